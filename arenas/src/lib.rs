@@ -1,0 +1,92 @@
+//! # animat-arenas
+//!
+//! Simulated worlds that controllers are scored in. An arena knows nothing of fuzzy logic or of
+//! genomes: it takes numbers (actions, candidate solutions) and gives numbers back (observations,
+//! rewards, scores).
+//!
+//! * [`Environment`]: a step-wise world for lifetime learners (`reset`, then `step` per action).
+//! * [`Arena`]: an episodic evaluator for evolution (`evaluate(candidate, rng) -> score`).
+//! * Benchmarks: [`OneMax`] and [`Rastrigin`], defined exactly as the peers' workloads.
+//!
+//! ```
+//! use animat_arenas::{Arena, Rastrigin};
+//! use rand::SeedableRng;
+//!
+//! let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(1);
+//! let f = Rastrigin::new(3).evaluate(&[0.0, 0.0, 0.0][..], &mut rng).unwrap();
+//! assert_eq!(f, 0.0);
+//! ```
+
+mod benchmarks;
+
+pub use benchmarks::{OneMax, Rastrigin};
+
+use rand::Rng;
+
+/// Errors an arena reports instead of panicking.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ArenaError {
+    /// The candidate does not fit the arena (wrong length, say).
+    #[error("candidate does not fit the arena: {0}")]
+    Candidate(String),
+    /// The simulation produced a non-finite value.
+    #[error("simulation diverged: {0}")]
+    Diverged(String),
+    /// A layout or arena file is malformed.
+    #[error("{file}: field `{field}` = {value}: {reason}")]
+    Layout {
+        /// The file.
+        file: String,
+        /// The field (dotted path).
+        field: String,
+        /// The offending value, as text.
+        value: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+}
+
+/// An episodic evaluator: scores one candidate.
+///
+/// `C` is what the arena reads: a slice of numbers for a benchmark function, a controller for a
+/// robot arena. `evaluate` must be a pure function of the candidate and the generator, so that a
+/// run is reproducible for any thread count.
+pub trait Arena<C: ?Sized>: Sync {
+    /// Scores `candidate`; stochastic arenas draw from `rng` only.
+    fn evaluate<R: Rng + ?Sized>(&self, candidate: &C, rng: &mut R) -> Result<f64, ArenaError>;
+
+    /// True when smaller scores are better (a cost), false for a fitness (the default).
+    fn lower_is_better(&self) -> bool {
+        false
+    }
+}
+
+/// What one [`Environment::step`] gives besides the new observation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Step {
+    /// The reward for the action just taken.
+    pub reward: f64,
+    /// True when the episode has ended.
+    pub done: bool,
+}
+
+/// A step-wise world for lifetime learners.
+///
+/// Observations are written into a caller-owned buffer of [`Environment::observation_size`]
+/// numbers, so the hot loop allocates nothing.
+pub trait Environment: Send {
+    /// Number of observation values.
+    fn observation_size(&self) -> usize;
+    /// Number of action values.
+    fn action_size(&self) -> usize;
+    /// Starts an episode and writes the first observation.
+    fn reset<R: Rng + ?Sized>(&mut self, rng: &mut R, observation: &mut [f64]);
+    /// Applies `action`, advances one control period and writes the next observation.
+    fn step<R: Rng + ?Sized>(
+        &mut self,
+        action: &[f64],
+        rng: &mut R,
+        observation: &mut [f64],
+    ) -> Result<Step, ArenaError>;
+}

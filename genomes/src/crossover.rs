@@ -1,0 +1,268 @@
+use rand::{Rng, RngExt};
+use serde::{Deserialize, Serialize};
+
+use crate::{BitString, Bounds, GenomeError, RealVector, check_probability};
+
+/// Recombines two parents in place into two children.
+///
+/// Whether a pair is crossed at all (DEAP's `cxpb`) is the evolver's decision; an operator always
+/// recombines.
+pub trait Crossover<G> {
+    /// Recombines `a` and `b` in place.
+    fn crossover<R: Rng + ?Sized>(&self, a: &mut G, b: &mut G, rng: &mut R);
+}
+
+/// One-point crossover: cut `c ~ U{1..L-1}`, swap the tails `[c, L)`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OnePoint;
+
+/// Two-point crossover: two distinct cuts `c1 < c2` in `1..L`, swap `[c1, c2)` (DEAP's `cxTwoPoint`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TwoPoint;
+
+/// Uniform crossover: each position is swapped with probability `swap`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Uniform {
+    /// Probability that a position is swapped.
+    pub swap: f64,
+}
+
+impl Uniform {
+    /// Uniform crossover with swap probability `swap`.
+    pub fn new(swap: f64) -> Result<Self, GenomeError> {
+        Ok(Self {
+            swap: check_probability("swap", swap)?,
+        })
+    }
+}
+
+fn one_point_cut<R: Rng + ?Sized>(len: usize, rng: &mut R) -> Option<usize> {
+    (len >= 2).then(|| rng.random_range(1..len))
+}
+
+fn two_point_cuts<R: Rng + ?Sized>(len: usize, rng: &mut R) -> Option<(usize, usize)> {
+    if len < 2 {
+        return None;
+    }
+    // DEAP: c1 = randint(1, L), c2 = randint(1, L-1); if c2 >= c1 then c2 += 1 else swap.
+    let c1 = rng.random_range(1..=len);
+    let mut c2 = rng.random_range(1..len);
+    Some(if c2 >= c1 {
+        c2 += 1;
+        (c1, c2.min(len))
+    } else {
+        (c2, c1)
+    })
+}
+
+impl Crossover<BitString> for OnePoint {
+    fn crossover<R: Rng + ?Sized>(&self, a: &mut BitString, b: &mut BitString, rng: &mut R) {
+        if let Some(c) = one_point_cut(a.len(), rng) {
+            a.swap_range(b, c, a.len());
+        }
+    }
+}
+
+impl Crossover<BitString> for TwoPoint {
+    fn crossover<R: Rng + ?Sized>(&self, a: &mut BitString, b: &mut BitString, rng: &mut R) {
+        if let Some((c1, c2)) = two_point_cuts(a.len(), rng) {
+            a.swap_range(b, c1, c2);
+        }
+    }
+}
+
+impl Crossover<BitString> for Uniform {
+    fn crossover<R: Rng + ?Sized>(&self, a: &mut BitString, b: &mut BitString, rng: &mut R) {
+        for i in 0..a.len() {
+            if rng.random_bool(self.swap) {
+                let (x, y) = (a.get(i), b.get(i));
+                a.set(i, y);
+                b.set(i, x);
+            }
+        }
+    }
+}
+
+impl Crossover<RealVector> for OnePoint {
+    fn crossover<R: Rng + ?Sized>(&self, a: &mut RealVector, b: &mut RealVector, rng: &mut R) {
+        let n = a.len().min(b.len());
+        if let Some(c) = one_point_cut(n, rng) {
+            a.values[c..n].swap_with_slice(&mut b.values[c..n]);
+        }
+    }
+}
+
+impl Crossover<RealVector> for TwoPoint {
+    fn crossover<R: Rng + ?Sized>(&self, a: &mut RealVector, b: &mut RealVector, rng: &mut R) {
+        let n = a.len().min(b.len());
+        if let Some((c1, c2)) = two_point_cuts(n, rng) {
+            a.values[c1..c2].swap_with_slice(&mut b.values[c1..c2]);
+        }
+    }
+}
+
+impl Crossover<RealVector> for Uniform {
+    fn crossover<R: Rng + ?Sized>(&self, a: &mut RealVector, b: &mut RealVector, rng: &mut R) {
+        for (x, y) in a.values.iter_mut().zip(b.values.iter_mut()) {
+            if rng.random_bool(self.swap) {
+                std::mem::swap(x, y);
+            }
+        }
+    }
+}
+
+/// Bounded simulated binary crossover (SBX), as DEAP's `cxSimulatedBinaryBounded` (Deb's NSGA-II
+/// code): each gene is crossed with probability `gene_rate` (0.5 in DEAP) unless the parents
+/// agree to 1e-14, children are clipped to the box, and the two children are assigned to the
+/// parents in random order.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SbxBounded {
+    /// Distribution index: large values make children close to their parents.
+    pub eta: f64,
+    /// Probability that a gene is crossed.
+    #[serde(default = "half")]
+    pub gene_rate: f64,
+    /// The box every gene lies in.
+    pub bounds: Bounds,
+}
+
+fn half() -> f64 {
+    0.5
+}
+
+impl SbxBounded {
+    /// SBX with distribution index `eta` (> 0) in `bounds`, crossing each gene with probability 0.5.
+    pub fn new(eta: f64, bounds: Bounds) -> Result<Self, GenomeError> {
+        if !(eta.is_finite() && eta > 0.0) {
+            return Err(GenomeError::OutOfRange {
+                name: "eta",
+                value: eta.to_string(),
+                expected: "a finite number > 0",
+            });
+        }
+        Ok(Self {
+            eta,
+            gene_rate: 0.5,
+            bounds,
+        })
+    }
+
+    /// The same operator with another per-gene crossing probability.
+    pub fn with_gene_rate(mut self, rate: f64) -> Result<Self, GenomeError> {
+        self.gene_rate = check_probability("gene_rate", rate)?;
+        Ok(self)
+    }
+
+    #[inline]
+    fn beta_q(rand: f64, beta: f64, exponent: f64) -> f64 {
+        let alpha = 2.0 - beta.powf(-(exponent));
+        if rand <= 1.0 / alpha {
+            (rand * alpha).powf(1.0 / exponent)
+        } else {
+            (1.0 / (2.0 - rand * alpha)).powf(1.0 / exponent)
+        }
+    }
+}
+
+impl Crossover<RealVector> for SbxBounded {
+    fn crossover<R: Rng + ?Sized>(&self, a: &mut RealVector, b: &mut RealVector, rng: &mut R) {
+        let (xl, xu) = (self.bounds.low, self.bounds.high);
+        let e1 = self.eta + 1.0;
+        for (g1, g2) in a.values.iter_mut().zip(b.values.iter_mut()) {
+            if rng.random::<f64>() > self.gene_rate {
+                continue;
+            }
+            if (*g1 - *g2).abs() <= 1e-14 {
+                continue;
+            }
+            let (x1, x2) = if *g1 < *g2 { (*g1, *g2) } else { (*g2, *g1) };
+            let rand = rng.random::<f64>();
+            let d = x2 - x1;
+            let bq1 = Self::beta_q(rand, 1.0 + 2.0 * (x1 - xl) / d, e1);
+            let c1 = (0.5 * (x1 + x2 - bq1 * d)).clamp(xl, xu);
+            let bq2 = Self::beta_q(rand, 1.0 + 2.0 * (xu - x2) / d, e1);
+            let c2 = (0.5 * (x1 + x2 + bq2 * d)).clamp(xl, xu);
+            if rng.random::<f64>() <= 0.5 {
+                *g1 = c2;
+                *g2 = c1;
+            } else {
+                *g1 = c1;
+                *g2 = c2;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_xoshiro::Xoshiro256PlusPlus;
+
+    #[test]
+    fn one_point_swaps_a_tail() {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(5);
+        for _ in 0..200 {
+            let mut a = BitString::from_bools(&[true; 100]);
+            let mut b = BitString::zeros(100);
+            OnePoint.crossover(&mut a, &mut b, &mut rng);
+            let c = (0..100).position(|i| !a.get(i)).expect("a tail was swapped");
+            assert!((1..100).contains(&c));
+            assert!((c..100).all(|i| !a.get(i) && b.get(i)));
+            assert!((0..c).all(|i| a.get(i) && !b.get(i)));
+        }
+    }
+
+    #[test]
+    fn two_point_keeps_the_multiset_of_genes() {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(6);
+        for _ in 0..200 {
+            let mut a = RealVector { values: (0..10).map(f64::from).collect() };
+            let mut b = RealVector { values: (10..20).map(f64::from).collect() };
+            TwoPoint.crossover(&mut a, &mut b, &mut rng);
+            for i in 0..10 {
+                let (x, y) = (a.values[i], b.values[i]);
+                assert!(x == i as f64 && y == (i + 10) as f64 || x == (i + 10) as f64 && y == i as f64);
+            }
+        }
+    }
+
+    #[test]
+    fn sbx_children_stay_in_bounds() {
+        let bounds = Bounds::new(-5.12, 5.12).unwrap();
+        let sbx = SbxBounded::new(20.0, bounds).unwrap().with_gene_rate(1.0).unwrap();
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(9);
+        for _ in 0..500 {
+            let mut a = RealVector::random(30, bounds, &mut rng);
+            let mut b = RealVector::random(30, bounds, &mut rng);
+            sbx.crossover(&mut a, &mut b, &mut rng);
+            assert!(a.values.iter().chain(&b.values).all(|x| (-5.12..=5.12).contains(x)));
+        }
+    }
+
+    #[test]
+    fn sbx_far_from_the_bounds_keeps_the_parents_mean() {
+        // Far from the box, both spread factors agree and SBX is mean-preserving.
+        let bounds = Bounds::new(-1e6, 1e6).unwrap();
+        let sbx = SbxBounded::new(2.0, bounds).unwrap().with_gene_rate(1.0).unwrap();
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(10);
+        let unit = Bounds::new(-1.0, 1.0).unwrap();
+        let mut moved = 0;
+        for _ in 0..200 {
+            let mut a = RealVector::random(10, unit, &mut rng);
+            let mut b = RealVector::random(10, unit, &mut rng);
+            let sums: Vec<f64> = a.values.iter().zip(&b.values).map(|(x, y)| x + y).collect();
+            let a0 = a.clone();
+            sbx.crossover(&mut a, &mut b, &mut rng);
+            moved += a.values.iter().zip(&a0.values).filter(|(x, y)| x != y).count();
+            for (i, s) in sums.iter().enumerate() {
+                assert!((a.values[i] + b.values[i] - s).abs() < 1e-9);
+            }
+        }
+        assert!(moved > 1000, "SBX changed only {moved} genes");
+    }
+}

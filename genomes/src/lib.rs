@@ -1,0 +1,87 @@
+//! # animat-genomes
+//!
+//! Heritable encodings and the operators that breed them. A genome knows nothing of arenas or of
+//! fuzzy logic: it is data plus the variation operators that act on it.
+//!
+//! * [`Genome`]: the bound every encoding meets (`Clone + Send + Sync + serde`), with a
+//!   [`Genome::phenotype`] view that an arena evaluates.
+//! * Encodings: [`BitString`] (bits packed into `u64` words) and [`RealVector`] (with [`Bounds`]).
+//! * Operators as values: [`Selection`] ([`Tournament`], [`Rank`], [`Roulette`]),
+//!   [`Crossover`] ([`OnePoint`], [`TwoPoint`], [`Uniform`], [`SbxBounded`]) and [`Mutation`]
+//!   ([`BitFlip`], [`Gaussian`]). Every stochastic function takes its generator explicitly.
+//! * [`Population`]: genomes with their scores, and per-generation [`Stats`].
+//!
+//! ```
+//! use animat_genomes::{BitFlip, BitString, Crossover, Mutation, OnePoint};
+//! use rand::SeedableRng;
+//! use rand_xoshiro::Xoshiro256PlusPlus;
+//!
+//! let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);
+//! let mut a = BitString::random(100, &mut rng);
+//! let mut b = BitString::zeros(100);
+//! OnePoint.crossover(&mut a, &mut b, &mut rng);
+//! BitFlip::new(0.01).mutate(&mut a, &mut rng);
+//! assert_eq!(a.len(), 100);
+//! ```
+
+mod bits;
+mod crossover;
+mod mutation;
+mod population;
+mod real;
+mod selection;
+
+pub use bits::BitString;
+pub use crossover::{Crossover, OnePoint, SbxBounded, TwoPoint, Uniform};
+pub use mutation::{BitFlip, Gaussian, Mutation};
+pub use population::{Objective, Population, Stats};
+pub use real::{Bounds, RealVector};
+pub use selection::{Rank, Roulette, Selection, Tournament};
+
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+
+/// A heritable encoding.
+///
+/// A genome is plain data: it can be cloned, sent between threads and serialized into a
+/// checkpoint. Variation happens through operator values ([`Mutation`], [`Crossover`]) so that one
+/// genome can be bred in several ways; fitness is never a method of the genome (the problem's data
+/// lives in the arena, not in every individual).
+///
+/// [`Genome::phenotype`] is the view an arena evaluates: a bit string shows its packed words, a
+/// real vector its values, and a custom genome usually shows itself.
+pub trait Genome: Clone + Send + Sync + Serialize + DeserializeOwned + std::fmt::Debug + 'static {
+    /// What an arena sees of this genome.
+    type Phenotype: ?Sized;
+    /// The view of this genome that an arena evaluates.
+    fn phenotype(&self) -> &Self::Phenotype;
+}
+
+/// Errors from building operators or genomes with invalid parameters.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum GenomeError {
+    /// A parameter is outside its valid range.
+    #[error("parameter `{name}` = {value} is out of range: {expected}")]
+    OutOfRange {
+        /// The parameter's name.
+        name: &'static str,
+        /// The offending value, as text.
+        value: String,
+        /// What would have been accepted.
+        expected: &'static str,
+    },
+}
+
+/// Checks that a probability lies in `[0, 1]` (and is not NaN).
+pub(crate) fn check_probability(name: &'static str, p: f64) -> Result<f64, GenomeError> {
+    if (0.0..=1.0).contains(&p) {
+        Ok(p)
+    } else {
+        Err(GenomeError::OutOfRange {
+            name,
+            value: p.to_string(),
+            expected: "a probability in [0, 1]",
+        })
+    }
+}

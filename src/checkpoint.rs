@@ -1,0 +1,348 @@
+//! Checkpoint files: magic, format version, header, bincode 2 payload, checksum.
+//!
+//! Layout (all integers little-endian):
+//!
+//! | bytes | field |
+//! |---|---|
+//! | 8 | magic `ANIMATCK` |
+//! | 4 | format version ([`FORMAT_VERSION`]) |
+//! | 2 + k | kind: length, then UTF-8 text (which evolver wrote it, e.g. `ga/onemax`) |
+//! | 8 | generation |
+//! | 8 | best score so far (f64 bits; NaN when none) |
+//! | 8 + n | payload: length, then the [`State`](crate::State) encoded by bincode 2 (serde, standard config) |
+//! | 32 | BLAKE3 hash of every byte before it |
+//!
+//! A file is written to a temporary name in the same folder, fsynced, renamed into place, and the
+//! folder is fsynced; a crash leaves either the old set of checkpoints or the new one, never a
+//! half-written file under a checkpoint's name. The digest of a state ([`digest`]) is the BLAKE3
+//! hash of its payload, so two runs can be compared from the shell.
+
+use std::fs::{self, File};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+
+/// The 8 bytes every checkpoint starts with.
+pub const MAGIC: &[u8; 8] = b"ANIMATCK";
+/// The format version this build writes and reads.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// Why a checkpoint was refused.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum CheckpointError {
+    /// The file does not start with the magic bytes.
+    #[error("{}: not an animat checkpoint (wrong magic bytes)", path.display())]
+    WrongMagic {
+        /// The file.
+        path: PathBuf,
+    },
+    /// The file was written by a newer (or unknown) format version.
+    #[error("{}: checkpoint format version {found}, this build reads version {FORMAT_VERSION}", path.display())]
+    Version {
+        /// The file.
+        path: PathBuf,
+        /// The version found.
+        found: u32,
+    },
+    /// The file ends before its declared contents.
+    #[error("{}: truncated checkpoint ({len} bytes, {needed} needed)", path.display())]
+    Truncated {
+        /// The file.
+        path: PathBuf,
+        /// Its length.
+        len: usize,
+        /// The length its header declares.
+        needed: usize,
+    },
+    /// The checksum does not match: the file is corrupted.
+    #[error("{}: corrupted checkpoint (checksum mismatch)", path.display())]
+    Corrupted {
+        /// The file.
+        path: PathBuf,
+    },
+    /// The checkpoint is of another kind of run.
+    #[error("{}: checkpoint of a `{found}` run, expected `{expected}`", path.display())]
+    Kind {
+        /// The file.
+        path: PathBuf,
+        /// The kind in the file.
+        found: String,
+        /// The kind asked for.
+        expected: String,
+    },
+    /// The payload does not decode into the expected state.
+    #[error("{}: checkpoint payload does not decode: {message}", path.display())]
+    Decode {
+        /// The file.
+        path: PathBuf,
+        /// The decoder's message.
+        message: String,
+    },
+    /// A run folder holds no usable checkpoint.
+    #[error("{}: no usable checkpoint{}", dir.display(), if skipped.is_empty() { String::new() } else { format!(" ({})", skipped.join("; ")) })]
+    NoneUsable {
+        /// The folder searched.
+        dir: PathBuf,
+        /// Why each file found was skipped.
+        skipped: Vec<String>,
+    },
+    /// Reading or writing failed.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+/// The header of a checkpoint, readable without knowing the state's type.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Header {
+    /// The format version.
+    pub version: u32,
+    /// The kind of run.
+    pub kind: String,
+    /// The generation the state is at.
+    pub generation: u64,
+    /// The best score so far (NaN when none).
+    pub best: f64,
+}
+
+/// A verified checkpoint: its header and its payload bytes.
+#[derive(Clone, Debug)]
+pub struct Verified {
+    /// The header.
+    pub header: Header,
+    /// The bincode payload.
+    pub payload: Vec<u8>,
+}
+
+impl Verified {
+    /// The digest of the payload (hex BLAKE3).
+    pub fn digest(&self) -> String {
+        blake3::hash(&self.payload).to_hex().to_string()
+    }
+
+    /// Decodes the payload into a state.
+    pub fn decode<S: DeserializeOwned>(&self, path: &Path) -> Result<S, CheckpointError> {
+        let (s, used) = bincode::serde::decode_from_slice(&self.payload, bincode::config::standard())
+            .map_err(|e| CheckpointError::Decode {
+                path: path.to_owned(),
+                message: e.to_string(),
+            })?;
+        if used != self.payload.len() {
+            return Err(CheckpointError::Decode {
+                path: path.to_owned(),
+                message: format!("{} trailing bytes", self.payload.len() - used),
+            });
+        }
+        Ok(s)
+    }
+}
+
+/// Encodes a state into its payload bytes.
+pub fn encode<S: Serialize>(state: &S) -> Vec<u8> {
+    bincode::serde::encode_to_vec(state, bincode::config::standard())
+        .expect("serde state encodes into bincode")
+}
+
+/// The digest of a state: hex BLAKE3 of its bincode encoding.
+pub fn digest<S: Serialize>(state: &S) -> String {
+    blake3::hash(&encode(state)).to_hex().to_string()
+}
+
+/// The complete bytes of a checkpoint file.
+pub fn to_bytes(header: &Header, payload: &[u8]) -> Vec<u8> {
+    let kind = header.kind.as_bytes();
+    let mut b = Vec::with_capacity(8 + 4 + 2 + kind.len() + 24 + payload.len() + 32);
+    b.extend_from_slice(MAGIC);
+    b.extend_from_slice(&header.version.to_le_bytes());
+    b.extend_from_slice(&(kind.len() as u16).to_le_bytes());
+    b.extend_from_slice(kind);
+    b.extend_from_slice(&header.generation.to_le_bytes());
+    b.extend_from_slice(&header.best.to_bits().to_le_bytes());
+    b.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    b.extend_from_slice(payload);
+    let h = blake3::hash(&b);
+    b.extend_from_slice(h.as_bytes());
+    b
+}
+
+/// Parses and verifies the bytes of a checkpoint file (`path` is for messages only).
+pub fn from_bytes(path: &Path, b: &[u8]) -> Result<Verified, CheckpointError> {
+    let p = || path.to_owned();
+    let truncated = |needed: usize| CheckpointError::Truncated {
+        path: p(),
+        len: b.len(),
+        needed,
+    };
+    if b.len() < 8 || &b[..8] != MAGIC {
+        if b.len() < 8 && MAGIC.starts_with(b) {
+            return Err(truncated(8));
+        }
+        return Err(CheckpointError::WrongMagic { path: p() });
+    }
+    let mut at = 8;
+    let take = |at: &mut usize, n: usize| -> Result<&[u8], CheckpointError> {
+        let s = b.get(*at..*at + n).ok_or_else(|| truncated(*at + n))?;
+        *at += n;
+        Ok(s)
+    };
+    let version = u32::from_le_bytes(take(&mut at, 4)?.try_into().expect("4 bytes"));
+    if version != FORMAT_VERSION {
+        return Err(CheckpointError::Version {
+            path: p(),
+            found: version,
+        });
+    }
+    let klen = u16::from_le_bytes(take(&mut at, 2)?.try_into().expect("2 bytes")) as usize;
+    let kind = take(&mut at, klen)?.to_vec();
+    let generation = u64::from_le_bytes(take(&mut at, 8)?.try_into().expect("8 bytes"));
+    let best = f64::from_bits(u64::from_le_bytes(take(&mut at, 8)?.try_into().expect("8 bytes")));
+    let plen = u64::from_le_bytes(take(&mut at, 8)?.try_into().expect("8 bytes"));
+    let plen = usize::try_from(plen).map_err(|_| truncated(usize::MAX))?;
+    let needed = at.checked_add(plen).and_then(|x| x.checked_add(32)).ok_or_else(|| truncated(usize::MAX))?;
+    if b.len() < needed {
+        return Err(truncated(needed));
+    }
+    let payload = b[at..at + plen].to_vec();
+    let sum = &b[at + plen..needed];
+    if blake3::hash(&b[..at + plen]).as_bytes() != sum || b.len() != needed {
+        return Err(CheckpointError::Corrupted { path: p() });
+    }
+    let kind = String::from_utf8(kind).map_err(|_| CheckpointError::Corrupted { path: p() })?;
+    Ok(Verified {
+        header: Header {
+            version,
+            kind,
+            generation,
+            best,
+        },
+        payload,
+    })
+}
+
+/// Reads and verifies a checkpoint file.
+pub fn read(path: &Path) -> Result<Verified, CheckpointError> {
+    let b = fs::read(path).map_err(|source| CheckpointError::Io {
+        path: path.to_owned(),
+        source,
+    })?;
+    from_bytes(path, &b)
+}
+
+/// Writes `bytes` to `path` atomically: temporary file, fsync, rename, fsync of the folder.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), CheckpointError> {
+    let io = |source| CheckpointError::Io {
+        path: path.to_owned(),
+        source,
+    };
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let tmp = dir.join(format!(".{name}.tmp"));
+    {
+        let mut f = File::create(&tmp).map_err(io)?;
+        f.write_all(bytes).map_err(io)?;
+        f.sync_all().map_err(io)?;
+    }
+    fs::rename(&tmp, path).map_err(io)?;
+    if let Ok(d) = File::open(dir) {
+        // Not every platform can fsync a folder; the rename itself is what matters most.
+        let _ = d.sync_all();
+    }
+    Ok(())
+}
+
+/// The file name of the checkpoint at `generation`.
+pub fn file_name(generation: u64) -> String {
+    format!("ckpt-{generation:010}.bin")
+}
+
+/// The checkpoint files in `dir`, newest (highest generation) first.
+pub fn list(dir: &Path) -> Result<Vec<(u64, PathBuf)>, CheckpointError> {
+    let rd = match fs::read_dir(dir) {
+        Ok(rd) => rd,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(source) => {
+            return Err(CheckpointError::Io {
+                path: dir.to_owned(),
+                source,
+            });
+        }
+    };
+    let mut out = Vec::new();
+    for e in rd.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        if let Some(g) = name
+            .strip_prefix("ckpt-")
+            .and_then(|s| s.strip_suffix(".bin"))
+            .and_then(|s| s.parse::<u64>().ok())
+        {
+            out.push((g, e.path()));
+        }
+    }
+    out.sort_by(|a, b| b.cmp(a));
+    Ok(out)
+}
+
+/// The newest checkpoint in `dir` that verifies, with a message for each newer one skipped.
+///
+/// Damaged files are reported, never deleted.
+pub fn newest_good(dir: &Path) -> Result<(PathBuf, Verified, Vec<String>), CheckpointError> {
+    let mut skipped = Vec::new();
+    for (_, path) in list(dir)? {
+        match read(&path) {
+            Ok(v) => return Ok((path, v, skipped)),
+            Err(e) => skipped.push(e.to_string()),
+        }
+    }
+    Err(CheckpointError::NoneUsable {
+        dir: dir.to_owned(),
+        skipped,
+    })
+}
+
+/// When and where a run writes checkpoints.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CheckpointPolicy {
+    /// Write one every this many generations (0 = never by count).
+    #[serde(default = "default_every")]
+    pub every_generations: u64,
+    /// Write one when this many seconds have passed since the last (none = never by time).
+    #[serde(default)]
+    pub every_seconds: Option<f64>,
+    /// How many of the newest checkpoints to keep (at least 1).
+    #[serde(default = "default_keep")]
+    pub keep: usize,
+}
+
+fn default_every() -> u64 {
+    50
+}
+fn default_keep() -> usize {
+    3
+}
+
+impl Default for CheckpointPolicy {
+    fn default() -> Self {
+        Self {
+            every_generations: default_every(),
+            every_seconds: None,
+            keep: default_keep(),
+        }
+    }
+}
+
+/// Deletes all but the `keep` newest checkpoints in `dir` (never the one just written).
+pub fn prune(dir: &Path, keep: usize) -> Result<(), CheckpointError> {
+    for (_, path) in list(dir)?.into_iter().skip(keep.max(1)) {
+        fs::remove_file(&path).map_err(|source| CheckpointError::Io { path, source })?;
+    }
+    Ok(())
+}

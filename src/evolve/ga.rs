@@ -1,0 +1,344 @@
+//! A generational genetic algorithm with elitism.
+
+use animat_arenas::Arena;
+use animat_genomes::{
+    Crossover, Genome, Mutation, Objective, Population, Rank, Roulette, Selection, Tournament,
+};
+use rand::{Rng, RngExt};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::{Evolver, Report};
+use crate::rng::{self, MasterRng, WorkerRng};
+use crate::{Error, Result};
+
+/// How a genome is made, recombined and mutated.
+///
+/// Implement it for your own genome, or bundle existing operator values with [`Operators`].
+pub trait Breeder: Sync {
+    /// The genome bred.
+    type Genome: Genome;
+    /// A random genome for the initial population.
+    fn random<R: Rng + ?Sized>(&self, rng: &mut R) -> Self::Genome;
+    /// Recombines two parents in place.
+    fn crossover<R: Rng + ?Sized>(&self, a: &mut Self::Genome, b: &mut Self::Genome, rng: &mut R);
+    /// Mutates a child in place.
+    fn mutate<R: Rng + ?Sized>(&self, g: &mut Self::Genome, rng: &mut R);
+}
+
+/// A [`Breeder`] made of an initialiser and two operator values.
+#[derive(Clone, Debug)]
+pub struct Operators<I, X, M> {
+    /// Makes a random genome: `Fn(&mut WorkerRng) -> G`.
+    pub init: I,
+    /// The crossover operator.
+    pub crossover: X,
+    /// The mutation operator.
+    pub mutation: M,
+}
+
+impl<G, I, X, M> Breeder for Operators<I, X, M>
+where
+    G: Genome,
+    I: Fn(&mut MasterRng) -> G + Sync,
+    X: Crossover<G> + Sync,
+    M: Mutation<G> + Sync,
+{
+    type Genome = G;
+    fn random<R: Rng + ?Sized>(&self, rng: &mut R) -> G {
+        // The initialiser takes a concrete generator; seed one from the caller's.
+        let mut r = rng::master(rng.next_u64());
+        (self.init)(&mut r)
+    }
+    fn crossover<R: Rng + ?Sized>(&self, a: &mut G, b: &mut G, rng: &mut R) {
+        self.crossover.crossover(a, b, rng);
+    }
+    fn mutate<R: Rng + ?Sized>(&self, g: &mut G, rng: &mut R) {
+        self.mutation.mutate(g, rng);
+    }
+}
+
+/// Parent selection, as a serde value for experiment files.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Select {
+    /// Tournament of `size` aspirants.
+    Tournament {
+        /// Aspirants per tournament.
+        size: usize,
+    },
+    /// Linear ranking.
+    Rank {
+        /// Selection pressure in `[1, 2]`.
+        pressure: f64,
+    },
+    /// Fitness-proportional, windowed.
+    Roulette,
+}
+
+impl Select {
+    fn run<R: Rng + ?Sized>(&self, scores: &[f64], objective: Objective, n: usize, rng: &mut R, out: &mut Vec<usize>) {
+        match *self {
+            Select::Tournament { size } => Tournament { size }.select(scores, objective, n, rng, out),
+            Select::Rank { pressure } => Rank { pressure }.select(scores, objective, n, rng, out),
+            Select::Roulette => Roulette.select(scores, objective, n, rng, out),
+        }
+    }
+
+    fn check(&self) -> Result<()> {
+        match *self {
+            Select::Tournament { size } => Tournament::new(size).map(|_| ())?,
+            Select::Rank { pressure } => Rank::new(pressure).map(|_| ())?,
+            Select::Roulette => {}
+        }
+        Ok(())
+    }
+}
+
+/// Parameters of the generational GA.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GaParams {
+    /// Population size N.
+    pub population: usize,
+    /// Individuals copied unchanged into the next generation (the best ones).
+    #[serde(default = "one")]
+    pub elitism: usize,
+    /// Probability that a pair of parents is recombined.
+    #[serde(default = "cx_rate")]
+    pub crossover_rate: f64,
+    /// Probability that an offspring is mutated (its operator then decides which genes).
+    #[serde(default = "one_f")]
+    pub mutation_rate: f64,
+    /// Parent selection.
+    #[serde(default = "tournament3")]
+    pub selection: Select,
+}
+
+fn one() -> usize {
+    1
+}
+fn one_f() -> f64 {
+    1.0
+}
+fn cx_rate() -> f64 {
+    0.9
+}
+fn tournament3() -> Select {
+    Select::Tournament { size: 3 }
+}
+
+impl Default for GaParams {
+    /// The peers' workload: N = 100, one elite, tournaments of 3, crossover 0.9, every child mutated.
+    fn default() -> Self {
+        Self {
+            population: 100,
+            elitism: 1,
+            crossover_rate: 0.9,
+            mutation_rate: 1.0,
+            selection: tournament3(),
+        }
+    }
+}
+
+impl GaParams {
+    /// Checks every field, naming the first bad one.
+    pub fn check(&self) -> Result<()> {
+        let bad = |field: &str, value: String, expected: &str| Error::Param {
+            field: field.into(),
+            value,
+            expected: expected.into(),
+        };
+        if self.population < 2 {
+            return Err(bad("population", self.population.to_string(), "at least 2"));
+        }
+        if self.elitism >= self.population {
+            return Err(bad("elitism", self.elitism.to_string(), "smaller than the population"));
+        }
+        for (f, p) in [("crossover_rate", self.crossover_rate), ("mutation_rate", self.mutation_rate)] {
+            if !(0.0..=1.0).contains(&p) {
+                return Err(bad(f, p.to_string(), "a probability in [0, 1]"));
+            }
+        }
+        self.selection.check().map_err(|e| match e {
+            Error::Genome(g) => bad("selection", format!("{:?}", self.selection), &g.to_string()),
+            e => e,
+        })
+    }
+}
+
+/// The population a [`Ga`] carries from generation to generation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GaState<G> {
+    /// The current, fully evaluated population.
+    pub population: Population<G>,
+}
+
+/// A generational GA with elitism, evaluating offspring in parallel.
+///
+/// Each generation: keep the `elitism` best; choose `N - elitism` parents by [`Select`] from the
+/// master generator; draw one seed per pair of parents; then, in parallel over pairs, each pair
+/// with its own generator is crossed with probability `crossover_rate`, each child is mutated with
+/// probability `mutation_rate` and evaluated. With the defaults and N - 1 offspring this is the
+/// peers' workload (`../shared/peers/README.md`); the result does not depend on the thread count.
+pub struct Ga<A, B> {
+    params: GaParams,
+    arena: A,
+    breeder: B,
+    objective: Objective,
+}
+
+impl<A, B> Ga<A, B>
+where
+    B: Breeder,
+    A: Arena<<B::Genome as Genome>::Phenotype>,
+{
+    /// A GA scoring genomes from `breeder` in `arena`.
+    pub fn new(params: GaParams, arena: A, breeder: B) -> Result<Self> {
+        params.check()?;
+        let objective = if arena.lower_is_better() {
+            Objective::Minimize
+        } else {
+            Objective::Maximize
+        };
+        Ok(Self {
+            params,
+            arena,
+            breeder,
+            objective,
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &GaParams {
+        &self.params
+    }
+
+    fn evaluate(&self, g: &B::Genome, rng: &mut WorkerRng, generation: u64, index: usize) -> Result<f64> {
+        let s = self.arena.evaluate(g.phenotype(), rng)?;
+        if s.is_finite() {
+            Ok(s)
+        } else {
+            Err(Error::NonFinite {
+                generation,
+                index,
+                value: s,
+            })
+        }
+    }
+
+    fn report(&self, pop: &Population<B::Genome>, evaluations: u64) -> Report<B::Genome> {
+        let champion = pop.best(self.objective).map(|(g, s)| (s, g.clone()));
+        Report {
+            stats: pop.stats(self.objective),
+            evaluations,
+            champion,
+            extra: Vec::new(),
+        }
+    }
+
+    /// Indices of the `k` best individuals (ties by index).
+    fn elites(&self, scores: &[f64], k: usize) -> Vec<usize> {
+        if k == 1 {
+            return self.objective.best_index(scores).into_iter().collect();
+        }
+        let mut order: Vec<usize> = (0..scores.len()).collect();
+        let obj = self.objective;
+        order.sort_by(|&a, &b| obj.fitness(scores[b]).total_cmp(&obj.fitness(scores[a])));
+        order.truncate(k);
+        order
+    }
+}
+
+/// Runs `f` over `items` in parallel when the pool has more than one thread, else sequentially.
+/// Either way every item sees the same inputs, so the results are identical.
+fn for_each_chunk<T: Send, U: Send>(
+    a: &mut [T],
+    b: &mut [U],
+    chunk: usize,
+    seeds: &[u64],
+    f: impl Fn(usize, &mut [T], &mut [U], u64) -> Result<()> + Sync,
+) -> Result<()> {
+    if rayon::current_num_threads() <= 1 {
+        for (k, ((x, y), &s)) in a.chunks_mut(chunk).zip(b.chunks_mut(chunk)).zip(seeds).enumerate() {
+            f(k, x, y, s)?;
+        }
+        Ok(())
+    } else {
+        a.par_chunks_mut(chunk)
+            .zip(b.par_chunks_mut(chunk))
+            .zip(seeds.par_iter())
+            .enumerate()
+            .try_for_each(|(k, ((x, y), &s))| f(k, x, y, s))
+    }
+}
+
+impl<A, B> Evolver for Ga<A, B>
+where
+    B: Breeder,
+    A: Arena<<B::Genome as Genome>::Phenotype>,
+{
+    type State = GaState<B::Genome>;
+    type Best = B::Genome;
+
+    fn objective(&self) -> Objective {
+        self.objective
+    }
+
+    fn init(&self, rng: &mut MasterRng) -> Result<(Self::State, Report<B::Genome>)> {
+        let n = self.params.population;
+        let mut genomes: Vec<B::Genome> = (0..n).map(|_| self.breeder.random(rng)).collect();
+        let mut seeds = Vec::new();
+        rng::seeds(rng, n, &mut seeds);
+        let mut scores = vec![0.0; n];
+        for_each_chunk(&mut genomes, &mut scores, 1, &seeds, |i, g, s, seed| {
+            s[0] = self.evaluate(&g[0], &mut rng::worker(seed), 0, i)?;
+            Ok(())
+        })?;
+        let population = Population::new(genomes, scores);
+        let report = self.report(&population, n as u64);
+        Ok((GaState { population }, report))
+    }
+
+    fn step(&self, state: &mut Self::State, generation: u64, rng: &mut MasterRng) -> Result<Report<B::Genome>> {
+        let p = &self.params;
+        let pop = &state.population;
+        let n = pop.len();
+        let elites = self.elites(&pop.scores, p.elitism);
+        let n_off = n - elites.len();
+        let mut parents = Vec::with_capacity(n_off);
+        p.selection.run(&pop.scores, self.objective, n_off, rng, &mut parents);
+        let mut seeds = Vec::new();
+        rng::seeds(rng, n_off.div_ceil(2), &mut seeds);
+
+        let mut children: Vec<B::Genome> = parents.iter().map(|&i| pop.genomes[i].clone()).collect();
+        let mut scores = vec![0.0; n_off];
+        for_each_chunk(&mut children, &mut scores, 2, &seeds, |k, pair, sc, seed| {
+            let mut r = rng::worker(seed);
+            if let [a, b] = pair
+                && r.random_bool(p.crossover_rate)
+            {
+                self.breeder.crossover(a, b, &mut r);
+            }
+            for (j, (child, s)) in pair.iter_mut().zip(sc.iter_mut()).enumerate() {
+                if r.random_bool(p.mutation_rate) {
+                    self.breeder.mutate(child, &mut r);
+                }
+                let mut er = rng::worker(r.next_u64());
+                *s = self.evaluate(child, &mut er, generation, elites.len() + 2 * k + j)?;
+            }
+            Ok(())
+        })?;
+
+        let mut genomes = Vec::with_capacity(n);
+        let mut all_scores = Vec::with_capacity(n);
+        for &e in &elites {
+            genomes.push(pop.genomes[e].clone());
+            all_scores.push(pop.scores[e]);
+        }
+        genomes.append(&mut children);
+        all_scores.append(&mut scores);
+        state.population = Population::new(genomes, all_scores);
+        Ok(self.report(&state.population, n_off as u64))
+    }
+}

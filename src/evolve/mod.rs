@@ -1,0 +1,53 @@
+//! Evolvers: one generation at a time, driven by the [`Executor`](crate::Executor).
+
+mod ga;
+
+pub use ga::{Breeder, Ga, GaParams, GaState, Operators, Select};
+
+use animat_genomes::{Objective, Stats};
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+
+use crate::Result;
+use crate::rng::MasterRng;
+
+/// What one iteration of an evolver reports to the executor.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Report<B> {
+    /// Statistics of this generation's scores.
+    pub stats: Stats,
+    /// Evaluations (episodes, fitness calls) done in this iteration.
+    pub evaluations: u64,
+    /// The best individual of this generation with its score, if the evolver has one to offer.
+    pub champion: Option<(f64, B)>,
+    /// Further per-iteration numbers for the log (collisions, steps, rule count, ...).
+    pub extra: Vec<(String, f64)>,
+}
+
+/// An algorithm that improves something one iteration at a time: a generation of a GA or a
+/// classifier system, a trial of a lifetime learner.
+///
+/// The evolver itself is configuration (arena, operators, parameters) and never changes; all
+/// that changes lives in [`Evolver::State`], which the executor stores in checkpoints together
+/// with the master generator. An evolver must draw randomness only from the `rng` it is given
+/// (or from generators seeded by it), so that a resumed run equals an uninterrupted one.
+pub trait Evolver: Sync {
+    /// Everything that changes from one iteration to the next (population, learner tables, ...).
+    type State: Clone + Serialize + DeserializeOwned + Send + std::fmt::Debug;
+    /// What is kept of the best individual (a genome, a rule base, ...).
+    type Best: Clone + Serialize + DeserializeOwned + Send + std::fmt::Debug;
+
+    /// Whether larger or smaller scores are better.
+    fn objective(&self) -> Objective;
+
+    /// Builds and evaluates the initial state (generation 0).
+    fn init(&self, rng: &mut MasterRng) -> Result<(Self::State, Report<Self::Best>)>;
+
+    /// Advances `state` by one iteration; `generation` is the number of the iteration being made.
+    fn step(
+        &self,
+        state: &mut Self::State,
+        generation: u64,
+        rng: &mut MasterRng,
+    ) -> Result<Report<Self::Best>>;
+}

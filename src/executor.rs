@@ -1,0 +1,359 @@
+//! The executor: owns the loop of any [`Evolver`], its termination, observers and checkpoints.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use animat_genomes::Objective;
+use serde::{Deserialize, Serialize};
+
+use crate::checkpoint::{self, CheckpointPolicy, Header};
+use crate::evolve::{Evolver, Report};
+use crate::observe::Observer;
+use crate::rng::{self, MasterRng};
+use crate::{Error, Result};
+
+/// One line of a run's history: the statistics of one generation (or trial).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Record {
+    /// The generation (0 = the initial population).
+    pub generation: u64,
+    /// Best score of this generation.
+    pub best: f64,
+    /// Mean score.
+    pub mean: f64,
+    /// Worst score.
+    pub worst: f64,
+    /// Standard deviation of the scores.
+    pub std: f64,
+    /// Evaluations so far, all generations included.
+    pub evaluations: u64,
+    /// Best score of the whole run so far.
+    pub best_so_far: f64,
+    /// Further numbers the evolver reported (name, value).
+    pub extra: Vec<(String, f64)>,
+}
+
+/// The best individual of a run so far.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Best<B> {
+    /// Its score.
+    pub score: f64,
+    /// The generation it was found in.
+    pub generation: u64,
+    /// The individual.
+    pub individual: B,
+}
+
+/// Everything a run needs to continue: the unit of checkpoints and digests.
+///
+/// No wall-clock time is stored here, so the digest of a state depends only on the run's
+/// configuration, seed and generation count, never on the machine, thread count or speed.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(bound = "")]
+pub struct State<E: Evolver> {
+    /// The experiment this run belongs to (free text; the command line stores the experiment's
+    /// model configuration as TOML here).
+    pub config: String,
+    /// The seed the run started from.
+    pub seed: u64,
+    /// Generations (iterations) done; 0 after the initial evaluation.
+    pub generation: u64,
+    /// Evaluations done so far.
+    pub evaluations: u64,
+    /// The master generator.
+    pub rng: MasterRng,
+    /// The evolver's own state (population, learner tables, ...).
+    pub evolver: E::State,
+    /// One record per generation, from 0 to `generation`.
+    pub history: Vec<Record>,
+    /// The best individual so far.
+    pub best: Option<Best<E::Best>>,
+}
+
+impl<E: Evolver> State<E> {
+    /// The digest of this state (hex BLAKE3 of its bincode encoding).
+    pub fn digest(&self) -> String {
+        checkpoint::digest(self)
+    }
+
+    /// The best score so far, NaN when there is none.
+    pub fn best_score(&self) -> f64 {
+        self.best.as_ref().map_or(f64::NAN, |b| b.score)
+    }
+}
+
+/// When a run stops.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Termination {
+    /// Stop when this many generations have been done in total (counted from the start of the
+    /// run, not from a resume).
+    #[serde(default)]
+    pub generations: Option<u64>,
+    /// Stop as soon as the best score so far reaches this value (or beats it).
+    #[serde(default)]
+    pub target: Option<f64>,
+}
+
+/// Why a run stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stopped {
+    /// The generation limit was reached.
+    Generations,
+    /// The target score was reached.
+    Target,
+    /// The stop signal was raised (Ctrl-C); the generation in progress was finished.
+    Signal,
+    /// No limit was set and nothing stopped the run: never returned.
+    Never,
+}
+
+/// Where a run's checkpoints go and how often.
+#[derive(Clone, Debug)]
+pub struct Checkpointing {
+    /// The folder of checkpoint files.
+    pub dir: PathBuf,
+    /// The kind written into each header (which evolver the state belongs to).
+    pub kind: String,
+    /// When to write.
+    pub policy: CheckpointPolicy,
+}
+
+/// Runs an [`Evolver`] one generation at a time.
+///
+/// ```
+/// use animat::prelude::*;
+///
+/// let ga = Ga::new(
+///     GaParams { population: 20, ..GaParams::default() },
+///     OneMax::new(32),
+///     Operators { init: |r: &mut MasterRng| BitString::random(32, r), crossover: OnePoint, mutation: BitFlip::new(1.0 / 32.0) },
+/// ).unwrap();
+/// let mut exec = Executor::new(ga).terminate(Termination { generations: Some(30), target: None });
+/// let state = exec.run(exec.init(42, "").unwrap()).unwrap();
+/// assert_eq!(state.generation, 30);
+/// assert!(state.best_score() > 24.0);
+/// ```
+pub struct Executor<E: Evolver> {
+    evolver: E,
+    termination: Termination,
+    observers: Vec<Box<dyn Observer<E>>>,
+    checkpointing: Option<Checkpointing>,
+    stop: Arc<AtomicBool>,
+    stopped: Option<Stopped>,
+}
+
+impl<E: Evolver> Executor<E> {
+    /// An executor for `evolver`, with no limit, observer or checkpoint yet.
+    pub fn new(evolver: E) -> Self {
+        Self {
+            evolver,
+            termination: Termination::default(),
+            observers: Vec::new(),
+            checkpointing: None,
+            stop: Arc::new(AtomicBool::new(false)),
+            stopped: None,
+        }
+    }
+
+    /// Sets when to stop.
+    pub fn terminate(mut self, termination: Termination) -> Self {
+        self.termination = termination;
+        self
+    }
+
+    /// Adds an observer.
+    pub fn observe(mut self, observer: impl Observer<E> + 'static) -> Self {
+        self.observers.push(Box::new(observer));
+        self
+    }
+
+    /// Writes checkpoints as `checkpointing` says.
+    pub fn checkpoint(mut self, checkpointing: Checkpointing) -> Self {
+        self.checkpointing = Some(checkpointing);
+        self
+    }
+
+    /// Uses `flag` as the stop signal: when it becomes true the executor finishes the generation in
+    /// progress, writes a checkpoint and returns.
+    pub fn stop_signal(mut self, flag: Arc<AtomicBool>) -> Self {
+        self.stop = flag;
+        self
+    }
+
+    /// The stop signal (set it to true to stop the run cleanly).
+    pub fn stop_flag(&self) -> Arc<AtomicBool> {
+        self.stop.clone()
+    }
+
+    /// Why the last [`Executor::run`] returned.
+    pub fn stopped(&self) -> Option<Stopped> {
+        self.stopped
+    }
+
+    /// The evolver.
+    pub fn evolver(&self) -> &E {
+        &self.evolver
+    }
+
+    /// Builds the initial state: the master generator from `seed`, the evolver's generation 0.
+    pub fn init(&self, seed: u64, config: &str) -> Result<State<E>> {
+        let mut rng = rng::master(seed);
+        let (evolver, report) = self.evolver.init(&mut rng)?;
+        let mut state = State {
+            config: config.to_owned(),
+            seed,
+            generation: 0,
+            evaluations: 0,
+            rng,
+            evolver,
+            history: Vec::new(),
+            best: None,
+        };
+        self.absorb(&mut state, report);
+        Ok(state)
+    }
+
+    fn absorb(&self, state: &mut State<E>, report: Report<E::Best>) {
+        let objective = self.evolver.objective();
+        state.evaluations += report.evaluations;
+        if let Some((score, individual)) = report.champion {
+            let better = match &state.best {
+                None => true,
+                Some(b) => objective.better(score, b.score),
+            };
+            if better {
+                state.best = Some(Best {
+                    score,
+                    generation: state.generation,
+                    individual,
+                });
+            }
+        }
+        state.history.push(Record {
+            generation: state.generation,
+            best: report.stats.best,
+            mean: report.stats.mean,
+            worst: report.stats.worst,
+            std: report.stats.std,
+            evaluations: state.evaluations,
+            best_so_far: state.best_score(),
+            extra: report.extra,
+        });
+    }
+
+    fn reached_target(&self, state: &State<E>) -> bool {
+        match (self.termination.target, &state.best) {
+            (Some(t), Some(b)) => match self.evolver.objective() {
+                Objective::Maximize => b.score >= t,
+                Objective::Minimize => b.score <= t,
+            },
+            _ => false,
+        }
+    }
+
+    fn why_stop(&self, state: &State<E>) -> Option<Stopped> {
+        if self.reached_target(state) {
+            Some(Stopped::Target)
+        } else if self.termination.generations.is_some_and(|g| state.generation >= g) {
+            Some(Stopped::Generations)
+        } else if self.stop.load(Ordering::SeqCst) {
+            Some(Stopped::Signal)
+        } else {
+            None
+        }
+    }
+
+    /// Writes a checkpoint of `state` now (if checkpointing is set), keeping the newest K.
+    pub fn write_checkpoint(&self, state: &State<E>) -> Result<Option<PathBuf>> {
+        let Some(c) = &self.checkpointing else {
+            return Ok(None);
+        };
+        Ok(Some(write_checkpoint(c, state)?))
+    }
+
+    /// Runs from `state` until a termination condition holds, and returns the final state.
+    ///
+    /// Observers see the state's last record first (so a fresh run logs generation 0), then every
+    /// new generation. A checkpoint is written by the policy, when the stop signal is raised, and
+    /// at the end.
+    pub fn run(&mut self, mut state: State<E>) -> Result<State<E>> {
+        let started = Instant::now();
+        let mut last_ckpt = Instant::now();
+        let mut since_ckpt = 0u64;
+        let wrote_initial = state.generation == 0 && state.history.len() == 1;
+        for o in &mut self.observers {
+            o.start(&state)?;
+        }
+        if wrote_initial {
+            for o in &mut self.observers {
+                o.observe(&state, started.elapsed().as_secs_f64())?;
+            }
+        }
+        let stopped = loop {
+            if let Some(why) = self.why_stop(&state) {
+                break why;
+            }
+            let generation = state.generation + 1;
+            let report = self.evolver.step(&mut state.evolver, generation, &mut state.rng)?;
+            state.generation = generation;
+            self.absorb(&mut state, report);
+            since_ckpt += 1;
+            for o in &mut self.observers {
+                o.observe(&state, started.elapsed().as_secs_f64())?;
+            }
+            if let Some(c) = &self.checkpointing {
+                let by_count = c.policy.every_generations > 0 && since_ckpt >= c.policy.every_generations;
+                let by_time = c
+                    .policy
+                    .every_seconds
+                    .is_some_and(|s| last_ckpt.elapsed().as_secs_f64() >= s);
+                if by_count || by_time {
+                    write_checkpoint(c, &state)?;
+                    since_ckpt = 0;
+                    last_ckpt = Instant::now();
+                }
+            }
+        };
+        if self.checkpointing.is_some() && (since_ckpt > 0 || wrote_initial) {
+            self.write_checkpoint(&state)?;
+        }
+        for o in &mut self.observers {
+            o.finish(&state)?;
+        }
+        self.stopped = Some(stopped);
+        Ok(state)
+    }
+}
+
+/// Writes one checkpoint of `state` by `c` and prunes old ones.
+fn write_checkpoint<E: Evolver>(c: &Checkpointing, state: &State<E>) -> Result<PathBuf> {
+    std::fs::create_dir_all(&c.dir).map_err(|e| Error::io(&c.dir, e))?;
+    let payload = checkpoint::encode(state);
+    let header = Header {
+        version: checkpoint::FORMAT_VERSION,
+        kind: c.kind.clone(),
+        generation: state.generation,
+        best: state.best_score(),
+    };
+    let path = c.dir.join(checkpoint::file_name(state.generation));
+    checkpoint::write_atomic(&path, &checkpoint::to_bytes(&header, &payload))?;
+    checkpoint::prune(&c.dir, c.policy.keep)?;
+    Ok(path)
+}
+
+/// Loads the state in the checkpoint at `path`, checking that it is of `kind`.
+pub fn load_state<E: Evolver>(path: &Path, kind: &str) -> Result<State<E>> {
+    let v = checkpoint::read(path)?;
+    if v.header.kind != kind {
+        return Err(checkpoint::CheckpointError::Kind {
+            path: path.to_owned(),
+            found: v.header.kind,
+            expected: kind.to_owned(),
+        }
+        .into());
+    }
+    Ok(v.decode(path)?)
+}

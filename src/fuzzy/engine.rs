@@ -1,0 +1,386 @@
+//! The compiled evaluator of a [`FuzzySystem`].
+
+use super::{Connective, Defuzzifier, FuzzyError, FuzzySystem, Grid, Kind, Mf, SNorm, TNorm};
+
+/// A sampled output term: the samples `[lo, hi)` where its membership is non-zero, and those
+/// memberships.
+#[derive(Clone, Debug)]
+struct Sampled {
+    lo: usize,
+    mu: Vec<f64>,
+}
+
+/// Per output: the sample grid and each term sampled on it.
+#[derive(Clone, Debug)]
+struct OutputGrid {
+    xs: Vec<f64>,
+    terms: Vec<Sampled>,
+}
+
+/// A compiled [`FuzzySystem`]: evaluates without allocating.
+///
+/// Input memberships are computed once per input term; a Mamdani output's terms are sampled on
+/// the centroid grid once at compile time. With maximum aggregation, rules that share a
+/// consequent term are merged first (`max_r min(d_r, mu) = min(max_r d_r, mu)`, exact in floating
+/// point), so the aggregate is built from at most one clipped set per term, over each term's
+/// support only; the centroid sums then run over the whole grid in order, exactly as fuzzylite
+/// sums them.
+#[derive(Clone, Debug)]
+pub struct Engine {
+    sys: FuzzySystem,
+    /// Offset of each input's first term in `mu_in`.
+    offsets: Vec<usize>,
+    /// Rule antecedents flattened: (index into `mu_in`) per clause; `clause_ends[r]` ends rule r.
+    clauses: Vec<usize>,
+    clause_ends: Vec<usize>,
+    grids: Vec<OutputGrid>,
+    // scratch
+    mu_in: Vec<f64>,
+    strength: Vec<f64>,
+    level: Vec<f64>,
+    agg: Vec<f64>,
+    fired: usize,
+}
+
+impl Engine {
+    /// Compiles `sys` (checked first).
+    pub fn new(sys: FuzzySystem) -> Result<Self, FuzzyError> {
+        sys.check()?;
+        let mut offsets = Vec::with_capacity(sys.inputs.len());
+        let mut n = 0;
+        for v in &sys.inputs {
+            offsets.push(n);
+            n += v.terms.len();
+        }
+        let mut clauses = Vec::new();
+        let mut clause_ends = Vec::new();
+        for r in &sys.rules {
+            for (i, a) in r.antecedent.iter().enumerate() {
+                if let Some(t) = a {
+                    clauses.push(offsets[i] + t);
+                }
+            }
+            clause_ends.push(clauses.len());
+        }
+        let mut grids = Vec::new();
+        let mut max_res = 0;
+        if let Defuzzifier::Centroid { resolution, grid } = sys.defuzzifier {
+            max_res = resolution;
+            for o in &sys.outputs {
+                let (lo, hi) = o.var.range;
+                let xs: Vec<f64> = match grid {
+                    Grid::Midpoint => {
+                        let dx = (hi - lo) / resolution as f64;
+                        (0..resolution).map(|i| lo + (i as f64 + 0.5) * dx).collect()
+                    }
+                    Grid::Endpoints => {
+                        let dx = (hi - lo) / (resolution - 1) as f64;
+                        (0..resolution).map(|i| lo + i as f64 * dx).collect()
+                    }
+                };
+                let terms = o
+                    .var
+                    .terms
+                    .iter()
+                    .map(|t| {
+                        let all: Vec<f64> = xs.iter().map(|&x| t.mf.membership(x, sys.tolerance)).collect();
+                        let first = all.iter().position(|&m| m != 0.0).unwrap_or(all.len());
+                        let last = all.iter().rposition(|&m| m != 0.0).map_or(first, |l| l + 1);
+                        Sampled {
+                            lo: first,
+                            mu: all[first..last].to_vec(),
+                        }
+                    })
+                    .collect();
+                grids.push(OutputGrid { xs, terms });
+            }
+        }
+        let max_terms = sys.outputs.iter().map(|o| o.var.terms.len()).max().unwrap_or(0);
+        Ok(Self {
+            mu_in: vec![0.0; n],
+            strength: vec![0.0; sys.rules.len()],
+            level: vec![0.0; max_terms],
+            agg: vec![0.0; max_res],
+            fired: 0,
+            offsets,
+            clauses,
+            clause_ends,
+            grids,
+            sys,
+        })
+    }
+
+    /// The system this engine evaluates.
+    pub fn system(&self) -> &FuzzySystem {
+        &self.sys
+    }
+
+    /// Firing strength of each rule in the last evaluation (0 for rules that did not fire).
+    pub fn strengths(&self) -> &[f64] {
+        &self.strength
+    }
+
+    /// Number of rules that fired in the last evaluation.
+    pub fn fired(&self) -> usize {
+        self.fired
+    }
+
+    /// Evaluates the system on `inputs`, writing one value per output into `outputs`.
+    ///
+    /// An output for which no rule fires takes its default value; the result is never NaN.
+    pub fn eval(&mut self, inputs: &[f64], outputs: &mut [f64]) -> Result<(), FuzzyError> {
+        let sys = &self.sys;
+        if inputs.len() != sys.inputs.len() {
+            return Err(FuzzyError::Arity {
+                given: inputs.len(),
+                expected: sys.inputs.len(),
+            });
+        }
+        if outputs.len() != sys.outputs.len() {
+            return Err(FuzzyError::Arity {
+                given: outputs.len(),
+                expected: sys.outputs.len(),
+            });
+        }
+        let tol = sys.tolerance;
+        for (i, (v, &x)) in sys.inputs.iter().zip(inputs).enumerate() {
+            if !x.is_finite() {
+                return Err(FuzzyError::Input {
+                    name: v.name.clone(),
+                    value: x,
+                });
+            }
+            let o = self.offsets[i];
+            for (k, t) in v.terms.iter().enumerate() {
+                self.mu_in[o + k] = t.mf.membership(x, tol);
+            }
+        }
+        // Firing strengths.
+        let threshold = sys.min_firing;
+        let mut start = 0;
+        let mut fired = 0;
+        for (r, rule) in sys.rules.iter().enumerate() {
+            let end = self.clause_ends[r];
+            let cl = &self.clauses[start..end];
+            start = end;
+            let d = match rule.connective {
+                Connective::And => match sys.and {
+                    TNorm::Product => cl.iter().fold(1.0, |acc, &k| acc * self.mu_in[k]),
+                    TNorm::Minimum => cl.iter().fold(1.0, |acc: f64, &k| acc.min(self.mu_in[k])),
+                },
+                Connective::Or => cl.iter().fold(0.0, |acc, &k| sys.or.apply(acc, self.mu_in[k])),
+            };
+            // A rule with no clause (all don't care) always fires fully.
+            let d = rule.weight * if cl.is_empty() { 1.0 } else { d };
+            // fuzzylite: the rule fires when isGt(d, 0), i.e. d > 0 beyond the tolerance.
+            let fires = d > threshold && !(tol > 0.0 && (d - threshold).abs() < tol);
+            self.strength[r] = if fires { d } else { 0.0 };
+            fired += fires as usize;
+        }
+        self.fired = fired;
+        for o in 0..sys.outputs.len() {
+            outputs[o] = self.defuzzify(o, inputs);
+        }
+        Ok(())
+    }
+
+    /// Evaluates a single-output system and returns its value.
+    pub fn eval1(&mut self, inputs: &[f64]) -> Result<f64, FuzzyError> {
+        let mut out = [0.0];
+        self.eval(inputs, &mut out)?;
+        Ok(out[0])
+    }
+
+    fn defuzzify(&mut self, o: usize, inputs: &[f64]) -> f64 {
+        let value = match self.sys.defuzzifier {
+            Defuzzifier::WeightedAverage | Defuzzifier::WeightedSum => {
+                let sys = &self.sys;
+                let out = &sys.outputs[o];
+                let (mut num, mut den) = (0.0, 0.0);
+                for (r, rule) in sys.rules.iter().enumerate() {
+                    let w = self.strength[r];
+                    if let (true, Some(t)) = (w > 0.0, rule.consequent[o]) {
+                        let z = out.var.terms[t].mf.consequent(inputs).unwrap_or(0.0);
+                        num += w * z;
+                        den += w;
+                    }
+                }
+                if den <= 0.0 {
+                    f64::NAN
+                } else if sys.defuzzifier == Defuzzifier::WeightedAverage {
+                    num / den
+                } else {
+                    num
+                }
+            }
+            Defuzzifier::Centroid { .. } => self.centroid(o),
+            Defuzzifier::ExactCentroid => self.exact_centroid(o),
+        };
+        if value.is_finite() {
+            value
+        } else {
+            self.sys.outputs[o].default
+        }
+    }
+
+    fn centroid(&mut self, o: usize) -> f64 {
+        let sys = &self.sys;
+        let grid = &self.grids[o];
+        let res = grid.xs.len();
+        let agg = &mut self.agg[..res];
+        agg.iter_mut().for_each(|a| *a = 0.0);
+        let (mut lo, mut hi) = (res, 0);
+        let mut clip = |sampled: &Sampled, d: f64, agg: &mut [f64]| {
+            let s = sampled.lo;
+            let e = s + sampled.mu.len();
+            lo = lo.min(s);
+            hi = hi.max(e);
+            let a = &mut agg[s..e];
+            match (sys.implication, sys.aggregation) {
+                (TNorm::Minimum, SNorm::Maximum) => {
+                    for (y, &m) in a.iter_mut().zip(&sampled.mu) {
+                        *y = y.max(m.min(d));
+                    }
+                }
+                (imp, ag) => {
+                    for (y, &m) in a.iter_mut().zip(&sampled.mu) {
+                        *y = ag.apply(*y, imp.apply(m, d));
+                    }
+                }
+            }
+        };
+        if sys.aggregation == SNorm::Maximum {
+            let nt = sys.outputs[o].var.terms.len();
+            let level = &mut self.level[..nt];
+            level.iter_mut().for_each(|l| *l = 0.0);
+            let mut any = false;
+            for (r, rule) in sys.rules.iter().enumerate() {
+                let d = self.strength[r];
+                if let (true, Some(t)) = (d > 0.0, rule.consequent[o]) {
+                    level[t] = level[t].max(d);
+                    any = true;
+                }
+            }
+            if !any {
+                return f64::NAN;
+            }
+            for (t, &d) in level.iter().enumerate() {
+                if d > 0.0 {
+                    clip(&grid.terms[t], d, agg);
+                }
+            }
+        } else {
+            for (r, rule) in sys.rules.iter().enumerate() {
+                let d = self.strength[r];
+                if let (true, Some(t)) = (d > 0.0, rule.consequent[o]) {
+                    clip(&grid.terms[t], d, agg);
+                }
+            }
+        }
+        let (mut num, mut den) = (0.0, 0.0);
+        if lo < hi {
+            for (y, x) in agg[lo..hi].iter().zip(&grid.xs[lo..hi]) {
+                num += y * x;
+                den += y;
+            }
+        }
+        if den > 0.0 { num / den } else { f64::NAN }
+    }
+
+    /// The exact centroid of a piecewise-linear aggregate: every breakpoint of the clipped or
+    /// scaled sets and every crossing between two of their pieces is collected, the aggregate
+    /// is linear between consecutive breakpoints, and both integrals are taken exactly there.
+    fn exact_centroid(&self, o: usize) -> f64 {
+        let sys = &self.sys;
+        let out = &sys.outputs[o];
+        let (rlo, rhi) = out.var.range;
+        let tol = sys.tolerance;
+        // Activated sets: (term, degree).
+        let mut sets: Vec<(&Mf, f64)> = Vec::new();
+        for (r, rule) in sys.rules.iter().enumerate() {
+            let d = self.strength[r];
+            if let (true, Some(t)) = (d > 0.0, rule.consequent[o]) {
+                sets.push((&out.var.terms[t].mf, d));
+            }
+        }
+        if sets.is_empty() {
+            return f64::NAN;
+        }
+        let mut xs = vec![rlo, rhi];
+        // Linear pieces (x0, x1, slope, intercept) of every activated set, for crossings.
+        let mut pieces: Vec<(f64, f64, f64, f64)> = Vec::new();
+        for &(mf, d) in &sets {
+            let knots: Vec<(f64, f64)> = match *mf {
+                Mf::Triangle { a, b, c } => vec![(a, 0.0), (b, 1.0), (c, 0.0)],
+                Mf::Trapezoid { a, b, c, d } => vec![(a, 0.0), (b, 1.0), (c, 1.0), (d, 0.0)],
+                _ => return f64::NAN,
+            };
+            for w in knots.windows(2) {
+                let ((x0, y0), (x1, y1)) = (w[0], w[1]);
+                let (x0, x1) = (x0.max(rlo), x1.min(rhi));
+                if x1 <= x0 {
+                    continue;
+                }
+                xs.push(x0);
+                xs.push(x1);
+                let slope = (y1 - y0) / (w[1].0 - w[0].0);
+                let at = |x: f64| y0 + slope * (x - w[0].0);
+                // Where a clipped edge meets its clip level.
+                if sys.implication == TNorm::Minimum && slope != 0.0 {
+                    let xc = w[0].0 + (d - y0) / slope;
+                    if xc > x0 && xc < x1 {
+                        xs.push(xc);
+                    }
+                }
+                let (m, q) = (slope, at(0.0));
+                match sys.implication {
+                    TNorm::Product => pieces.push((x0, x1, m * d, q * d)),
+                    TNorm::Minimum => {
+                        pieces.push((x0, x1, m, q));
+                        pieces.push((x0, x1, 0.0, d));
+                    }
+                }
+            }
+        }
+        for i in 0..pieces.len() {
+            for j in i + 1..pieces.len() {
+                let (a0, a1, ma, qa) = pieces[i];
+                let (b0, b1, mb, qb) = pieces[j];
+                if ma != mb {
+                    let x = (qb - qa) / (ma - mb);
+                    if x > a0.max(b0) && x < a1.min(b1) {
+                        xs.push(x);
+                    }
+                }
+            }
+        }
+        xs.sort_by(f64::total_cmp);
+        xs.dedup();
+        let agg = |x: f64| {
+            sets.iter().fold(0.0, |acc, &(mf, d)| {
+                sys.aggregation.apply(acc, sys.implication.apply(mf.membership(x, tol), d))
+            })
+        };
+        let (mut area, mut moment) = (0.0, 0.0);
+        for w in xs.windows(2) {
+            let (x0, x1) = (w[0], w[1]);
+            let h = x1 - x0;
+            if h <= 0.0 {
+                continue;
+            }
+            // The aggregate is linear inside the segment: take the line through two interior
+            // points, so a jump at a knot (a vertical shoulder) does not leak in.
+            let (yp, yq) = (agg(x0 + 0.25 * h), agg(x0 + 0.75 * h));
+            let slope = (yq - yp) / (0.5 * h);
+            let (y0, y1) = (yp - 0.25 * h * slope, yq + 0.25 * h * slope);
+            area += 0.5 * h * (y0 + y1);
+            moment += h * (x0 * (2.0 * y0 + y1) + x1 * (y0 + 2.0 * y1)) / 6.0;
+        }
+        if area > 0.0 { moment / area } else { f64::NAN }
+    }
+
+    /// The kind of system.
+    pub fn kind(&self) -> Kind {
+        self.sys.kind
+    }
+}

@@ -1,0 +1,309 @@
+//! MATLAB `.fis`: reading and writing.
+//!
+//! A `.fis` file has no centroid resolution or grid: MATLAB's `evalfis` samples the output range
+//! on 101 points from its start to its end, so a system read from `.fis` does the same
+//! ([`Grid::Endpoints`], 101 points), with plain comparisons (tolerance 0).
+
+use super::{
+    Connective, Defuzzifier, FuzzyError, FuzzySystem, Grid, Kind, Mf, Output, Rule, SNorm, TNorm, Term, Variable,
+    num, parse_num,
+};
+
+/// MATLAB's default number of points for evaluating a Mamdani output.
+pub const MATLAB_POINTS: usize = 101;
+
+fn tnorm(t: TNorm) -> &'static str {
+    match t {
+        TNorm::Minimum => "min",
+        TNorm::Product => "prod",
+    }
+}
+
+fn snorm(s: SNorm) -> &'static str {
+    match s {
+        SNorm::Maximum => "max",
+        SNorm::Sum | SNorm::BoundedSum => "sum",
+        SNorm::ProbabilisticSum => "probor",
+    }
+}
+
+fn mf_text(mf: &Mf) -> (&'static str, Vec<f64>) {
+    match mf {
+        Mf::Triangle { .. } => ("trimf", mf.params()),
+        Mf::Trapezoid { .. } => ("trapmf", mf.params()),
+        Mf::Gaussian { mean, sigma } => ("gaussmf", vec![*sigma, *mean]),
+        Mf::Bell { a, b, c } => ("gbellmf", vec![*a, *b, *c]),
+        Mf::Singleton { x } => ("trimf", vec![*x, *x, *x]),
+        Mf::Constant { value } => ("constant", vec![*value]),
+        Mf::Linear { coefficients } => ("linear", coefficients.clone()),
+    }
+}
+
+/// Writes `sys` as `.fis`.
+pub(super) fn write(sys: &FuzzySystem) -> String {
+    let mut s = String::new();
+    let (ty, defuzz) = match (sys.kind, sys.defuzzifier) {
+        (Kind::Tsk, Defuzzifier::WeightedSum) => ("sugeno", "wtsum"),
+        (Kind::Tsk, _) => ("sugeno", "wtaver"),
+        (Kind::Mamdani, Defuzzifier::WeightedAverage) => ("mamdani", "wtaver"),
+        (Kind::Mamdani, Defuzzifier::WeightedSum) => ("mamdani", "wtsum"),
+        (Kind::Mamdani, _) => ("mamdani", "centroid"),
+    };
+    s.push_str("[System]\n");
+    s.push_str(&format!("Name='{}'\n", sys.name));
+    s.push_str(&format!("Type='{ty}'\n"));
+    s.push_str("Version=2.0\n");
+    s.push_str(&format!("NumInputs={}\n", sys.inputs.len()));
+    s.push_str(&format!("NumOutputs={}\n", sys.outputs.len()));
+    s.push_str(&format!("NumRules={}\n", sys.rules.len()));
+    s.push_str(&format!("AndMethod='{}'\n", tnorm(sys.and)));
+    s.push_str(&format!("OrMethod='{}'\n", snorm(sys.or)));
+    s.push_str(&format!("ImpMethod='{}'\n", tnorm(sys.implication)));
+    s.push_str(&format!("AggMethod='{}'\n", snorm(sys.aggregation)));
+    s.push_str(&format!("DefuzzMethod='{defuzz}'\n"));
+    let var = |s: &mut String, head: String, v: &Variable| {
+        s.push_str(&format!("\n[{head}]\n"));
+        s.push_str(&format!("Name='{}'\n", v.name));
+        s.push_str(&format!("Range=[{} {}]\n", num(v.range.0), num(v.range.1)));
+        s.push_str(&format!("NumMFs={}\n", v.terms.len()));
+        for (k, t) in v.terms.iter().enumerate() {
+            let (ty, p) = mf_text(&t.mf);
+            let p: Vec<String> = p.iter().map(|&x| num(x)).collect();
+            s.push_str(&format!("MF{}='{}':'{ty}',[{}]\n", k + 1, t.name, p.join(" ")));
+        }
+    };
+    for (i, v) in sys.inputs.iter().enumerate() {
+        var(&mut s, format!("Input{}", i + 1), v);
+    }
+    for (o, v) in sys.outputs.iter().enumerate() {
+        var(&mut s, format!("Output{}", o + 1), &v.var);
+    }
+    s.push_str("\n[Rules]\n");
+    let idx = |t: &Option<usize>| t.map_or(0, |t| t + 1).to_string();
+    for r in &sys.rules {
+        let a: Vec<String> = r.antecedent.iter().map(idx).collect();
+        let c: Vec<String> = r.consequent.iter().map(idx).collect();
+        let conn = match r.connective {
+            Connective::And => 1,
+            Connective::Or => 2,
+        };
+        s.push_str(&format!("{}, {} ({}) : {conn}\n", a.join(" "), c.join(" "), num(r.weight)));
+    }
+    s
+}
+
+fn err<T>(file: &str, line: usize, message: impl Into<String>) -> Result<T, FuzzyError> {
+    Err(FuzzyError::Parse {
+        file: file.into(),
+        line,
+        message: message.into(),
+    })
+}
+
+fn unquote(s: &str) -> &str {
+    s.trim().trim_matches('\'')
+}
+
+fn numbers(file: &str, line: usize, field: &str, s: &str) -> Result<Vec<f64>, FuzzyError> {
+    let inner = s.trim().trim_start_matches('[').trim_end_matches(']');
+    inner
+        .split(|c: char| c.is_whitespace() || c == ',')
+        .filter(|t| !t.is_empty())
+        .map(|t| parse_num(t).map_or_else(|| err(file, line, format!("`{field}`: `{t}` is not a number")), Ok))
+        .collect()
+}
+
+fn index(file: &str, line: usize, x: f64, rule: &str) -> Result<Option<usize>, FuzzyError> {
+    if x.fract() != 0.0 {
+        return err(file, line, format!("rule `{rule}`: index {x} is not a whole number"));
+    }
+    if x < 0.0 {
+        return err(file, line, format!("rule `{rule}`: negated clause {x} (NOT) is not supported"));
+    }
+    Ok(if x == 0.0 { None } else { Some(x as usize - 1) })
+}
+
+/// Parses `.fis` text.
+pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
+    let mut sys = FuzzySystem::mamdani("");
+    sys.and = TNorm::Minimum;
+    sys.defuzzifier = Defuzzifier::Centroid { resolution: MATLAB_POINTS, grid: Grid::Endpoints };
+    let mut section = String::new();
+    let mut defuzz = ("centroid".to_string(), 0);
+    for (i, raw) in text.lines().enumerate() {
+        let ln = i + 1;
+        let line = raw.trim();
+        if line.is_empty() || line.starts_with('#') || line.starts_with('%') {
+            continue;
+        }
+        if line.starts_with('[') && line.ends_with(']') {
+            section = line[1..line.len() - 1].to_string();
+            if let Some(n) = section.strip_prefix("Input") {
+                if n.parse::<usize>().ok() != Some(sys.inputs.len() + 1) {
+                    return err(file, ln, format!("section `[{section}]` out of order"));
+                }
+                sys.inputs.push(Variable { name: String::new(), range: (0.0, 1.0), terms: Vec::new() });
+            } else if let Some(n) = section.strip_prefix("Output") {
+                if n.parse::<usize>().ok() != Some(sys.outputs.len() + 1) {
+                    return err(file, ln, format!("section `[{section}]` out of order"));
+                }
+                sys.outputs.push(Output {
+                    var: Variable { name: String::new(), range: (0.0, 1.0), terms: Vec::new() },
+                    default: f64::NAN,
+                });
+            } else if section != "System" && section != "Rules" {
+                return err(file, ln, format!("unknown section `[{section}]`"));
+            }
+            continue;
+        }
+        if section == "Rules" {
+            sys.rules.push(parse_rule(file, ln, line, sys.inputs.len(), sys.outputs.len())?);
+            continue;
+        }
+        let Some((key, value)) = line.split_once('=') else {
+            return err(file, ln, format!("expected `Key=value`, found `{line}`"));
+        };
+        let (key, value) = (key.trim(), value.trim());
+        let var = if section.starts_with("Input") {
+            sys.inputs.last_mut()
+        } else if section.starts_with("Output") {
+            sys.outputs.last_mut().map(|o| &mut o.var)
+        } else {
+            None
+        };
+        match (section.as_str(), key, var) {
+            ("System", "Name", _) => sys.name = unquote(value).into(),
+            ("System", "Type", _) => {
+                sys.kind = match unquote(value) {
+                    "mamdani" => Kind::Mamdani,
+                    "sugeno" => Kind::Tsk,
+                    v => return err(file, ln, format!("`Type`: unsupported `{v}` (mamdani, sugeno)")),
+                }
+            }
+            ("System", "Version" | "NumInputs" | "NumOutputs" | "NumRules", _) => {}
+            ("System", "AndMethod", _) => {
+                sys.and = match unquote(value) {
+                    "min" => TNorm::Minimum,
+                    "prod" => TNorm::Product,
+                    v => return err(file, ln, format!("`AndMethod`: unsupported `{v}` (min, prod)")),
+                }
+            }
+            ("System", "ImpMethod", _) => {
+                sys.implication = match unquote(value) {
+                    "min" => TNorm::Minimum,
+                    "prod" => TNorm::Product,
+                    v => return err(file, ln, format!("`ImpMethod`: unsupported `{v}` (min, prod)")),
+                }
+            }
+            ("System", k @ ("OrMethod" | "AggMethod"), _) => {
+                let s = match unquote(value) {
+                    "max" => SNorm::Maximum,
+                    "sum" => SNorm::Sum,
+                    "probor" => SNorm::ProbabilisticSum,
+                    v => return err(file, ln, format!("`{k}`: unsupported `{v}` (max, sum, probor)")),
+                };
+                if k == "OrMethod" {
+                    sys.or = s;
+                } else {
+                    sys.aggregation = s;
+                }
+            }
+            ("System", "DefuzzMethod", _) => defuzz = (unquote(value).to_string(), ln),
+            (_, "Name", Some(v)) => v.name = unquote(value).into(),
+            (_, "Range", Some(v)) => {
+                let r = numbers(file, ln, "Range", value)?;
+                if r.len() != 2 {
+                    return err(file, ln, format!("`Range`: `{value}` needs two numbers"));
+                }
+                v.range = (r[0], r[1]);
+            }
+            (_, "NumMFs", Some(_)) => {}
+            (_, k, Some(v)) if k.starts_with("MF") => {
+                // 'name':'type',[params]
+                let mut parts = value.splitn(2, ':');
+                let name = unquote(parts.next().unwrap_or(""));
+                let rest = parts.next().unwrap_or("");
+                let Some((ty, params)) = rest.split_once(',') else {
+                    return err(file, ln, format!("`{k}`: cannot read `{value}` (expected 'name':'type',[params])"));
+                };
+                let ty = unquote(ty);
+                let p = numbers(file, ln, k, params)?;
+                let need = |n: usize| {
+                    if p.len() == n {
+                        Ok(())
+                    } else {
+                        err(file, ln, format!("`{k}`: {ty} takes {n} parameters, got {}", p.len()))
+                    }
+                };
+                let mf = match ty {
+                    "trimf" => {
+                        need(3)?;
+                        Mf::Triangle { a: p[0], b: p[1], c: p[2] }
+                    }
+                    "trapmf" => {
+                        need(4)?;
+                        Mf::Trapezoid { a: p[0], b: p[1], c: p[2], d: p[3] }
+                    }
+                    "gaussmf" => {
+                        need(2)?;
+                        Mf::Gaussian { mean: p[1], sigma: p[0] }
+                    }
+                    "gbellmf" => {
+                        need(3)?;
+                        Mf::Bell { a: p[0], b: p[1], c: p[2] }
+                    }
+                    "constant" => {
+                        need(1)?;
+                        Mf::Constant { value: p[0] }
+                    }
+                    "linear" => Mf::Linear { coefficients: p },
+                    _ => return err(file, ln, format!("`{k}`: unsupported membership function `{ty}` (trimf, trapmf, gaussmf, gbellmf, constant, linear)")),
+                };
+                v.terms.push(Term { name: name.into(), mf });
+            }
+            _ => return err(file, ln, format!("unknown key `{key}` in section `[{section}]`")),
+        }
+    }
+    sys.defuzzifier = match (defuzz.0.as_str(), sys.kind) {
+        ("centroid", Kind::Mamdani) => sys.defuzzifier,
+        ("wtaver", _) => Defuzzifier::WeightedAverage,
+        ("wtsum", _) => Defuzzifier::WeightedSum,
+        (d, _) => return err(file, defuzz.1, format!("`DefuzzMethod`: unsupported `{d}` (centroid for mamdani; wtaver, wtsum)")),
+    };
+    for o in &mut sys.outputs {
+        // MATLAB returns the middle of the range when no rule fires.
+        o.default = 0.5 * (o.var.range.0 + o.var.range.1);
+    }
+    sys.check().map_err(|e| FuzzyError::Parse { file: file.into(), line: 0, message: e.to_string() })?;
+    Ok(sys)
+}
+
+fn parse_rule(file: &str, ln: usize, line: &str, n_in: usize, n_out: usize) -> Result<Rule, FuzzyError> {
+    let Some((ante, rest)) = line.split_once(',') else {
+        return err(file, ln, format!("rule `{line}`: expected `inputs, outputs (weight) : connective`"));
+    };
+    let Some((cons, rest)) = rest.split_once('(') else {
+        return err(file, ln, format!("rule `{line}`: missing `(weight)`"));
+    };
+    let Some((weight, conn)) = rest.split_once(')') else {
+        return err(file, ln, format!("rule `{line}`: missing `)`"));
+    };
+    let a = numbers(file, ln, "rule", ante)?;
+    let c = numbers(file, ln, "rule", cons)?;
+    if a.len() != n_in || c.len() != n_out {
+        return err(file, ln, format!("rule `{line}`: {} antecedent and {} consequent entries for {n_in} inputs and {n_out} outputs", a.len(), c.len()));
+    }
+    let w = numbers(file, ln, "rule weight", weight)?;
+    let conn = conn.trim().trim_start_matches(':').trim();
+    let connective = match conn {
+        "1" => Connective::And,
+        "2" => Connective::Or,
+        _ => return err(file, ln, format!("rule `{line}`: connective `{conn}` (1 = AND, 2 = OR)")),
+    };
+    Ok(Rule {
+        antecedent: a.iter().map(|&x| index(file, ln, x, line)).collect::<Result<_, _>>()?,
+        consequent: c.iter().map(|&x| index(file, ln, x, line)).collect::<Result<_, _>>()?,
+        weight: *w.first().unwrap_or(&1.0),
+        connective,
+    })
+}

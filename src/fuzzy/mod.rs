@@ -1,0 +1,633 @@
+//! Fuzzy inference: membership functions, norms, Mamdani and TSK systems, and their file formats.
+//!
+//! A [`FuzzySystem`] is the description (serde, comparable, writable as `.fis`, FLL or FCL);
+//! [`FuzzySystem::engine`] compiles it into an [`Engine`] that evaluates it without allocating.
+//!
+//! ```
+//! use animat::fuzzy::{FuzzySystem, Mf};
+//!
+//! let fll = "Engine: tip
+//! InputVariable: service
+//!   range: 0 10
+//!   term: poor Triangle 0 0 5
+//!   term: good Triangle 5 10 10
+//! OutputVariable: tip
+//!   range: 0 30
+//!   aggregation: Maximum
+//!   defuzzifier: Centroid 100
+//!   default: 15
+//!   term: low Triangle 0 5 10
+//!   term: high Triangle 20 25 30
+//! RuleBlock:
+//!   conjunction: Minimum
+//!   implication: Minimum
+//!   rule: if service is poor then tip is low
+//!   rule: if service is good then tip is high
+//! ";
+//! let sys = FuzzySystem::from_fll(fll, "tip.fll")?;
+//! let mut engine = sys.engine()?;
+//! let tip = engine.eval1(&[9.0])?;
+//! assert!((tip - 25.0).abs() < 0.5);
+//! # Ok::<(), animat::fuzzy::FuzzyError>(())
+//! ```
+
+mod engine;
+mod fcl;
+mod fis;
+mod fll;
+
+pub use engine::Engine;
+
+use serde::{Deserialize, Serialize};
+
+/// fuzzylite's comparison tolerance (`fl::fuzzylite::macheps`): `a == b` when `|a - b| < 1e-6`.
+pub const FUZZYLITE_TOLERANCE: f64 = 1e-6;
+
+/// Errors of the fuzzy engine and its file formats.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum FuzzyError {
+    /// A file could not be parsed; names the file, the line and the offending text.
+    #[error("{file}:{line}: {message}")]
+    Parse {
+        /// The file (or a label for text).
+        file: String,
+        /// The 1-based line number (0 when the whole file is at fault).
+        line: usize,
+        /// What is wrong, with the offending text.
+        message: String,
+    },
+    /// The system is inconsistent (a rule names a missing term, a range is inverted, ...).
+    #[error("invalid fuzzy system: {0}")]
+    Invalid(String),
+    /// An input value is NaN or infinite.
+    #[error("input `{name}` = {value} is not a finite number")]
+    Input {
+        /// The input variable.
+        name: String,
+        /// The value given.
+        value: f64,
+    },
+    /// The wrong number of inputs was given.
+    #[error("{given} inputs given, the system has {expected}")]
+    Arity {
+        /// How many were given.
+        given: usize,
+        /// How many the system has.
+        expected: usize,
+    },
+}
+
+/// A membership function (or, for TSK outputs, a consequent function).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "kebab-case")]
+pub enum Mf {
+    /// Triangle with feet `a`, `c` and peak `b`; `a == b` or `b == c` gives a shoulder (1 at the
+    /// vertex side), and an infinite foot an open shoulder.
+    Triangle {
+        /// Left foot.
+        a: f64,
+        /// Peak.
+        b: f64,
+        /// Right foot.
+        c: f64,
+    },
+    /// Trapezoid with feet `a`, `d` and plateau `[b, c]`.
+    Trapezoid {
+        /// Left foot.
+        a: f64,
+        /// Start of the plateau.
+        b: f64,
+        /// End of the plateau.
+        c: f64,
+        /// Right foot.
+        d: f64,
+    },
+    /// Gaussian `exp(-(x - mean)^2 / (2 sigma^2))`.
+    Gaussian {
+        /// Centre.
+        mean: f64,
+        /// Width (> 0).
+        sigma: f64,
+    },
+    /// Generalised bell `1 / (1 + |(x - c) / a|^(2 b))`.
+    Bell {
+        /// Width.
+        a: f64,
+        /// Slope.
+        b: f64,
+        /// Centre.
+        c: f64,
+    },
+    /// 1 at `x`, 0 elsewhere (for weighted-average Mamdani outputs).
+    Singleton {
+        /// Where the membership is 1.
+        x: f64,
+    },
+    /// TSK zero-order consequent `z = value`.
+    Constant {
+        /// The value.
+        value: f64,
+    },
+    /// TSK first-order consequent `z = c_1 x_1 + ... + c_n x_n + c_0`, coefficients in input order,
+    /// constant last (MATLAB's order).
+    Linear {
+        /// `n + 1` coefficients.
+        coefficients: Vec<f64>,
+    },
+}
+
+#[inline]
+fn eq(a: f64, b: f64, tol: f64) -> bool {
+    a == b || (a - b).abs() < tol
+}
+#[inline]
+fn lt(a: f64, b: f64, tol: f64) -> bool {
+    !eq(a, b, tol) && a < b
+}
+#[inline]
+fn gt(a: f64, b: f64, tol: f64) -> bool {
+    !eq(a, b, tol) && a > b
+}
+
+impl Mf {
+    /// The membership of `x`, comparing with tolerance `tol` (0 for plain IEEE comparisons,
+    /// [`FUZZYLITE_TOLERANCE`] to reproduce fuzzylite). Consequent functions give 0.
+    #[inline]
+    pub fn membership(&self, x: f64, tol: f64) -> f64 {
+        match *self {
+            Mf::Triangle { a, b, c } => {
+                if lt(x, a, tol) || gt(x, c, tol) {
+                    0.0
+                } else if eq(x, b, tol) {
+                    1.0
+                } else if lt(x, b, tol) {
+                    if a == f64::NEG_INFINITY { 1.0 } else { (x - a) / (b - a) }
+                } else if c == f64::INFINITY {
+                    1.0
+                } else {
+                    (c - x) / (c - b)
+                }
+            }
+            Mf::Trapezoid { a, b, c, d } => {
+                if lt(x, a, tol) || gt(x, d, tol) {
+                    0.0
+                } else if lt(x, b, tol) {
+                    if a == f64::NEG_INFINITY { 1.0 } else { (x - a) / (b - a) }
+                } else if !gt(x, c, tol) {
+                    1.0
+                } else if lt(x, d, tol) {
+                    if d == f64::INFINITY { 1.0 } else { (d - x) / (d - c) }
+                } else if d == f64::INFINITY {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+            Mf::Gaussian { mean, sigma } => {
+                let z = (x - mean) / sigma;
+                (-0.5 * z * z).exp()
+            }
+            Mf::Bell { a, b, c } => 1.0 / (1.0 + ((x - c) / a).abs().powf(2.0 * b)),
+            Mf::Singleton { x: s } => {
+                if eq(x, s, tol) {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+            Mf::Constant { .. } | Mf::Linear { .. } => 0.0,
+        }
+    }
+
+    /// The consequent value of a TSK term (or the position of a singleton) for `inputs`.
+    pub fn consequent(&self, inputs: &[f64]) -> Option<f64> {
+        match self {
+            Mf::Constant { value } => Some(*value),
+            Mf::Singleton { x } => Some(*x),
+            Mf::Linear { coefficients } => {
+                let (c0, cs) = coefficients.split_last()?;
+                Some(cs.iter().zip(inputs).map(|(c, x)| c * x).sum::<f64>() + c0)
+            }
+            _ => None,
+        }
+    }
+
+    /// The interval outside which the membership is 0 (infinite for Gaussian and bell).
+    pub fn support(&self) -> (f64, f64) {
+        match *self {
+            Mf::Triangle { a, c, .. } => (a, c),
+            Mf::Trapezoid { a, d, .. } => (a, d),
+            Mf::Singleton { x } => (x, x),
+            _ => (f64::NEG_INFINITY, f64::INFINITY),
+        }
+    }
+
+    /// The parameters in the order the file formats write them.
+    pub fn params(&self) -> Vec<f64> {
+        match self {
+            Mf::Triangle { a, b, c } => vec![*a, *b, *c],
+            Mf::Trapezoid { a, b, c, d } => vec![*a, *b, *c, *d],
+            Mf::Gaussian { mean, sigma } => vec![*mean, *sigma],
+            Mf::Bell { a, b, c } => vec![*a, *b, *c],
+            Mf::Singleton { x } => vec![*x],
+            Mf::Constant { value } => vec![*value],
+            Mf::Linear { coefficients } => coefficients.clone(),
+        }
+    }
+
+    fn check(&self, what: &str) -> Result<(), FuzzyError> {
+        let bad = |m: &str| Err(FuzzyError::Invalid(format!("{what}: {m} ({self:?})")));
+        let p = self.params();
+        if p.iter().any(|v| v.is_nan()) {
+            return bad("a parameter is NaN");
+        }
+        match *self {
+            Mf::Triangle { a, b, c } if !(a <= b && b <= c) => bad("needs a <= b <= c"),
+            Mf::Trapezoid { a, b, c, d } if !(a <= b && b <= c && c <= d) => bad("needs a <= b <= c <= d"),
+            Mf::Gaussian { sigma, .. } if !(sigma > 0.0 && sigma.is_finite()) => bad("needs sigma > 0"),
+            Mf::Bell { a, .. } if a == 0.0 => bad("needs a != 0"),
+            _ => Ok(()),
+        }
+    }
+}
+
+/// A t-norm (fuzzy AND, implication).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TNorm {
+    /// `min(a, b)` (for implication: clipping).
+    Minimum,
+    /// `a * b` (for implication: scaling).
+    Product,
+}
+
+impl TNorm {
+    /// Applies the norm.
+    #[inline]
+    pub fn apply(self, a: f64, b: f64) -> f64 {
+        match self {
+            TNorm::Minimum => a.min(b),
+            TNorm::Product => a * b,
+        }
+    }
+}
+
+/// An s-norm (fuzzy OR, aggregation).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SNorm {
+    /// `max(a, b)`.
+    Maximum,
+    /// `min(1, a + b)`.
+    BoundedSum,
+    /// `a + b` (MATLAB's `sum` aggregation).
+    Sum,
+    /// `a + b - a b` (MATLAB's `probor`).
+    ProbabilisticSum,
+}
+
+impl SNorm {
+    /// Applies the norm.
+    #[inline]
+    pub fn apply(self, a: f64, b: f64) -> f64 {
+        match self {
+            SNorm::Maximum => a.max(b),
+            SNorm::BoundedSum => (a + b).min(1.0),
+            SNorm::Sum => a + b,
+            SNorm::ProbabilisticSum => a + b - a * b,
+        }
+    }
+}
+
+/// Where a numeric centroid samples the output range `[lo, hi]`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Grid {
+    /// `x_i = lo + (i + 0.5) (hi - lo) / n`, `i = 0..n` (fuzzylite's midpoint rule).
+    Midpoint,
+    /// `n` points from `lo` to `hi` inclusive (MATLAB's `linspace`).
+    Endpoints,
+}
+
+/// How a Mamdani output fuzzy set (or a TSK rule set) becomes a number.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "kebab-case")]
+pub enum Defuzzifier {
+    /// Numeric centroid `sum x_i mu(x_i) / sum mu(x_i)` over `resolution` samples.
+    Centroid {
+        /// Number of samples.
+        resolution: usize,
+        /// Where the samples lie.
+        grid: Grid,
+    },
+    /// Exact centroid of the piecewise-linear aggregate (triangles, trapezoids, singletons
+    /// excluded), computed by integrating between breakpoints.
+    ExactCentroid,
+    /// `sum w_r z_r / sum w_r` over fired rules (TSK, or singleton Mamdani outputs).
+    WeightedAverage,
+    /// `sum w_r z_r` over fired rules.
+    WeightedSum,
+}
+
+/// A named term of a linguistic variable.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Term {
+    /// The term's name.
+    pub name: String,
+    /// Its membership (or consequent) function.
+    pub mf: Mf,
+}
+
+/// A linguistic variable: a name, a range and its terms.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Variable {
+    /// The variable's name.
+    pub name: String,
+    /// The range `[min, max]`.
+    pub range: (f64, f64),
+    /// The terms.
+    pub terms: Vec<Term>,
+}
+
+/// An output variable: a variable with the value it takes when no rule fires.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Output {
+    /// The variable.
+    pub var: Variable,
+    /// The fallback value when no rule fires (or all firing is below the minimum): never NaN.
+    pub default: f64,
+}
+
+/// How a rule's antecedent clauses combine.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Connective {
+    /// All clauses (the system's AND norm).
+    And,
+    /// Any clause (the system's OR norm).
+    Or,
+}
+
+/// `if x_1 is A_1 and ... then y_1 is B_1, ...`; `None` is "don't care" (a missing clause).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Rule {
+    /// One entry per input: the term index, or `None` for don't care.
+    pub antecedent: Vec<Option<usize>>,
+    /// One entry per output: the term index, or `None` when the rule says nothing of it.
+    pub consequent: Vec<Option<usize>>,
+    /// The rule's weight (multiplies its firing strength).
+    pub weight: f64,
+    /// How the clauses combine.
+    pub connective: Connective,
+}
+
+/// Mamdani or Takagi-Sugeno-Kang.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Kind {
+    /// Fuzzy consequents, aggregated and defuzzified.
+    Mamdani,
+    /// Function consequents (constant or linear), averaged by firing strength.
+    Tsk,
+}
+
+/// A complete fuzzy inference system.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FuzzySystem {
+    /// The system's name.
+    pub name: String,
+    /// Mamdani or TSK.
+    pub kind: Kind,
+    /// The inputs.
+    pub inputs: Vec<Variable>,
+    /// The outputs.
+    pub outputs: Vec<Output>,
+    /// The rules.
+    pub rules: Vec<Rule>,
+    /// Fuzzy AND.
+    pub and: TNorm,
+    /// Fuzzy OR.
+    pub or: SNorm,
+    /// Implication (Mamdani).
+    pub implication: TNorm,
+    /// Aggregation (Mamdani).
+    pub aggregation: SNorm,
+    /// Defuzzification.
+    pub defuzzifier: Defuzzifier,
+    /// A rule fires only when its strength exceeds this (0 = any positive strength).
+    pub min_firing: f64,
+    /// Comparison tolerance: 0 for plain IEEE comparisons, [`FUZZYLITE_TOLERANCE`] to reproduce
+    /// fuzzylite (which uses it in membership functions and in the rule-fires test).
+    pub tolerance: f64,
+}
+
+impl FuzzySystem {
+    /// An empty Mamdani system with the given norms (product AND, max OR, min implication, max
+    /// aggregation, centroid over 200 midpoints: the maze controller's settings).
+    pub fn mamdani(name: impl Into<String>) -> Self {
+        Self {
+            name: name.into(),
+            kind: Kind::Mamdani,
+            inputs: Vec::new(),
+            outputs: Vec::new(),
+            rules: Vec::new(),
+            and: TNorm::Product,
+            or: SNorm::Maximum,
+            implication: TNorm::Minimum,
+            aggregation: SNorm::Maximum,
+            defuzzifier: Defuzzifier::Centroid {
+                resolution: 200,
+                grid: Grid::Midpoint,
+            },
+            min_firing: 0.0,
+            tolerance: 0.0,
+        }
+    }
+
+    /// Index of the input named `name`.
+    pub fn input_index(&self, name: &str) -> Option<usize> {
+        self.inputs.iter().position(|v| v.name == name)
+    }
+
+    /// Index of the output named `name`.
+    pub fn output_index(&self, name: &str) -> Option<usize> {
+        self.outputs.iter().position(|v| v.var.name == name)
+    }
+
+    /// Checks the system's consistency.
+    pub fn check(&self) -> Result<(), FuzzyError> {
+        let inv = |m: String| Err(FuzzyError::Invalid(m));
+        if self.inputs.is_empty() || self.outputs.is_empty() {
+            return inv(format!("`{}` needs at least one input and one output", self.name));
+        }
+        for v in self.inputs.iter().chain(self.outputs.iter().map(|o| &o.var)) {
+            let (lo, hi) = v.range;
+            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                return inv(format!("variable `{}` has range [{lo}, {hi}]", v.name));
+            }
+            for t in &v.terms {
+                t.mf.check(&format!("term `{}.{}`", v.name, t.name))?;
+            }
+        }
+        for o in &self.outputs {
+            if !o.default.is_finite() {
+                return inv(format!("output `{}` has default {} (must be a number)", o.var.name, o.default));
+            }
+            let functional = o
+                .var
+                .terms
+                .iter()
+                .any(|t| matches!(t.mf, Mf::Constant { .. } | Mf::Linear { .. }));
+            if functional && self.kind == Kind::Mamdani {
+                return inv(format!("Mamdani output `{}` has constant/linear terms", o.var.name));
+            }
+            for t in &o.var.terms {
+                if let Mf::Linear { coefficients } = &t.mf
+                    && coefficients.len() != self.inputs.len() + 1
+                {
+                    return inv(format!(
+                        "linear term `{}.{}` has {} coefficients, needs {}",
+                        o.var.name,
+                        t.name,
+                        coefficients.len(),
+                        self.inputs.len() + 1
+                    ));
+                }
+            }
+        }
+        if let Defuzzifier::Centroid { resolution, .. } = self.defuzzifier
+            && resolution < 2
+        {
+            return inv(format!("centroid resolution {resolution} (needs at least 2)"));
+        }
+        let weighted = matches!(self.defuzzifier, Defuzzifier::WeightedAverage | Defuzzifier::WeightedSum);
+        if self.kind == Kind::Tsk && !weighted {
+            return inv("a TSK system needs a weighted-average or weighted-sum defuzzifier".into());
+        }
+        if weighted {
+            for o in &self.outputs {
+                if let Some(t) = o.var.terms.iter().find(|t| t.mf.consequent(&[]).is_none() && !matches!(t.mf, Mf::Linear { .. })) {
+                    return inv(format!(
+                        "weighted defuzzification needs singleton/constant/linear terms, `{}.{}` is {:?}",
+                        o.var.name, t.name, t.mf
+                    ));
+                }
+            }
+        }
+        if !(self.min_firing >= 0.0 && self.tolerance >= 0.0) {
+            return inv(format!("min_firing {} / tolerance {} must be >= 0", self.min_firing, self.tolerance));
+        }
+        for (r, rule) in self.rules.iter().enumerate() {
+            if rule.antecedent.len() != self.inputs.len() || rule.consequent.len() != self.outputs.len() {
+                return inv(format!("rule {} has {} antecedent and {} consequent entries", r + 1, rule.antecedent.len(), rule.consequent.len()));
+            }
+            for (i, a) in rule.antecedent.iter().enumerate() {
+                if let Some(t) = a
+                    && *t >= self.inputs[i].terms.len()
+                {
+                    return inv(format!("rule {} names term {} of input `{}`, which has {}", r + 1, t + 1, self.inputs[i].name, self.inputs[i].terms.len()));
+                }
+            }
+            for (o, c) in rule.consequent.iter().enumerate() {
+                if let Some(t) = c
+                    && *t >= self.outputs[o].var.terms.len()
+                {
+                    return inv(format!("rule {} names term {} of output `{}`, which has {}", r + 1, t + 1, self.outputs[o].var.name, self.outputs[o].var.terms.len()));
+                }
+            }
+            if !(rule.weight.is_finite() && rule.weight >= 0.0) {
+                return inv(format!("rule {} has weight {}", r + 1, rule.weight));
+            }
+        }
+        Ok(())
+    }
+
+    /// Compiles the system into an evaluator.
+    pub fn engine(&self) -> Result<Engine, FuzzyError> {
+        Engine::new(self.clone())
+    }
+
+    /// Reads a system from fuzzylite FLL text (`file` names it in errors). fuzzylite compares with
+    /// a tolerance of 1e-6; the system read uses the same ([`FUZZYLITE_TOLERANCE`]).
+    pub fn from_fll(text: &str, file: &str) -> Result<Self, FuzzyError> {
+        fll::parse(text, file)
+    }
+
+    /// Writes the system as fuzzylite FLL.
+    pub fn to_fll(&self) -> String {
+        fll::write(self)
+    }
+
+    /// Reads a system from MATLAB `.fis` text. A `.fis` file has no centroid resolution: MATLAB
+    /// evaluates on 101 points from the range's start to its end, and so does the system read.
+    pub fn from_fis(text: &str, file: &str) -> Result<Self, FuzzyError> {
+        fis::parse(text, file)
+    }
+
+    /// Writes the system as MATLAB `.fis`.
+    pub fn to_fis(&self) -> String {
+        fis::write(self)
+    }
+
+    /// Writes the system as IEC 61131-7 FCL.
+    pub fn to_fcl(&self) -> String {
+        fcl::write(self)
+    }
+
+    /// Reads a system from a file, by extension (`.fis` or `.fll`).
+    pub fn load(path: &std::path::Path) -> Result<Self, crate::Error> {
+        let text = std::fs::read_to_string(path).map_err(|e| crate::Error::io(path, e))?;
+        let name = path.display().to_string();
+        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+        Ok(match ext.as_str() {
+            "fis" => Self::from_fis(&text, &name)?,
+            "fll" => Self::from_fll(&text, &name)?,
+            _ => {
+                return Err(crate::Error::Other(format!(
+                    "{name}: unknown controller format `.{ext}` (expected .fis or .fll)"
+                )));
+            }
+        })
+    }
+
+    /// Writes the system to a file, by extension (`.fis`, `.fll` or `.fcl`), atomically.
+    pub fn save(&self, path: &std::path::Path) -> Result<(), crate::Error> {
+        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+        let text = match ext.as_str() {
+            "fis" => self.to_fis(),
+            "fll" => self.to_fll(),
+            "fcl" => self.to_fcl(),
+            _ => {
+                return Err(crate::Error::Other(format!(
+                    "{}: unknown controller format `.{ext}` (expected .fis, .fll or .fcl)",
+                    path.display()
+                )));
+            }
+        };
+        crate::checkpoint::write_atomic(path, text.as_bytes()).map_err(crate::Error::from)
+    }
+}
+
+/// Formats a number so that it reads back to the same `f64` (shortest round-trip form).
+pub(crate) fn num(x: f64) -> String {
+    if x.is_nan() {
+        "nan".into()
+    } else if x == f64::INFINITY {
+        "inf".into()
+    } else if x == f64::NEG_INFINITY {
+        "-inf".into()
+    } else {
+        format!("{x:?}")
+    }
+}
+
+/// Parses a number as the formats write them (`nan`, `inf`, `-inf` included).
+pub(crate) fn parse_num(s: &str) -> Option<f64> {
+    match s.trim() {
+        "nan" | "NaN" => Some(f64::NAN),
+        "inf" | "Inf" | "+inf" => Some(f64::INFINITY),
+        "-inf" | "-Inf" => Some(f64::NEG_INFINITY),
+        t => t.parse().ok(),
+    }
+}

@@ -1,1 +1,140 @@
-pub fn x(){}
+//! The `animat bench` workloads: the peers' GA runs and the peer fuzzy controller.
+//!
+//! A GA figure is generations per second of one whole run (creating and evaluating the initial
+//! population, then 200 generations), as the peers time theirs; the fuzzy figure is evaluations
+//! per second over every row of the inputs, one `eval` call per row, single-threaded. Each figure
+//! is the median of several runs after one warm-up run that is not counted.
+
+use std::path::Path;
+use std::time::Instant;
+
+use rand::RngExt;
+use serde::Serialize;
+
+use crate::evolve::Evolver;
+use crate::executor::{Executor, Termination};
+use crate::experiment::{Built, Experiment};
+use crate::fuzzy::FuzzySystem;
+use crate::{Error, Result};
+
+/// The shipped OneMax N = 100 experiment.
+pub const ONEMAX_100: &str = include_str!("../experiments/onemax.toml");
+/// The shipped OneMax N = 1000 experiment.
+pub const ONEMAX_1000: &str = include_str!("../experiments/onemax-1000.toml");
+/// The shipped Rastrigin N = 200 experiment.
+pub const RASTRIGIN_200: &str = include_str!("../experiments/rastrigin.toml");
+/// The peer fuzzy controller (fuzzylite FLL).
+pub const PEER_CONTROLLER: &str = include_str!("../experiments/fuzzy/peer_controller.fll");
+
+/// One measured workload.
+#[derive(Clone, Debug, Serialize)]
+pub struct Measurement {
+    /// `onemax-100`, `onemax-1000`, `rastrigin-200` or `fuzzy-peer`.
+    pub workload: String,
+    /// The median rate.
+    pub per_sec: f64,
+    /// `generations` or `evaluations`.
+    pub unit: &'static str,
+    /// Every timed run's rate.
+    pub runs: Vec<f64>,
+    /// Worker threads used.
+    pub threads: usize,
+    /// Where the inputs came from, or the final best scores.
+    pub note: String,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n == 0 {
+        f64::NAN
+    } else if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+fn time_run<E: Evolver>(evolver: E, seed: u64, generations: u64) -> Result<(f64, f64)> {
+    let t0 = Instant::now();
+    let mut exec = Executor::new(evolver).terminate(Termination {
+        generations: Some(generations),
+        target: None,
+    });
+    let state = exec.run(exec.init(seed, "")?)?;
+    Ok((t0.elapsed().as_secs_f64(), state.best_score()))
+}
+
+/// Measures one GA experiment: `runs` timed runs (seeds 0, 1, ...) after a warm-up.
+pub fn measure_ga(workload: &str, text: &str, runs: usize) -> Result<Measurement> {
+    let exp = Experiment::parse(text, workload)?;
+    let gens = exp.generations.unwrap_or(200);
+    let once = |seed: u64| -> Result<(f64, f64)> {
+        match exp.build()? {
+            Built::OneMax(ga) => time_run(ga, seed, gens),
+            Built::Rastrigin(ga) => time_run(ga, seed, gens),
+        }
+    };
+    once(12345)?;
+    let mut rates = Vec::new();
+    let mut bests = Vec::new();
+    for r in 0..runs {
+        let (secs, best) = once(r as u64)?;
+        rates.push(gens as f64 / secs);
+        bests.push(best);
+    }
+    Ok(Measurement {
+        workload: workload.to_string(),
+        per_sec: median(rates.clone()),
+        unit: "generations",
+        runs: rates,
+        threads: rayon::current_num_threads(),
+        note: format!("final best {bests:?}"),
+    })
+}
+
+/// The peer fuzzy inputs: read from `path` when it exists, else 100 000 rows drawn uniformly in
+/// `[0, 5]^5` from a seeded generator (the throughput does not depend on the values).
+pub fn fuzzy_inputs(sys: &FuzzySystem, path: Option<&Path>) -> Result<(Vec<Vec<f64>>, String)> {
+    if let Some(p) = path
+        && p.exists()
+    {
+        return Ok((crate::fuzzy::read_inputs_csv(p, sys)?, p.display().to_string()));
+    }
+    let mut rng = crate::rng::master(42);
+    let rows = (0..100_000)
+        .map(|_| (0..sys.inputs.len()).map(|_| 5.0 * rng.random::<f64>()).collect())
+        .collect();
+    Ok((rows, "100000 generated rows (uniform in [0, 5], seed 42)".into()))
+}
+
+/// Measures evaluations per second of `sys` over `rows`, single-threaded.
+pub fn measure_fuzzy(sys: &FuzzySystem, rows: &[Vec<f64>], runs: usize, note: String) -> Result<Measurement> {
+    let mut engine = sys.engine()?;
+    let mut out = vec![0.0; sys.outputs.len()];
+    let mut pass = |engine: &mut crate::fuzzy::Engine| -> Result<f64> {
+        let t0 = Instant::now();
+        let mut acc = 0.0;
+        for r in rows {
+            engine.eval(r, &mut out)?;
+            acc += out[0];
+        }
+        std::hint::black_box(acc);
+        Ok(rows.len() as f64 / t0.elapsed().as_secs_f64())
+    };
+    pass(&mut engine)?;
+    let rates = (0..runs).map(|_| pass(&mut engine)).collect::<Result<Vec<_>>>()?;
+    Ok(Measurement {
+        workload: "fuzzy-peer".into(),
+        per_sec: median(rates.clone()),
+        unit: "evaluations",
+        runs: rates,
+        threads: 1,
+        note,
+    })
+}
+
+/// The peer controller as animat reads it.
+pub fn peer_controller() -> Result<FuzzySystem> {
+    FuzzySystem::from_fll(PEER_CONTROLLER, "experiments/fuzzy/peer_controller.fll").map_err(Error::from)
+}

@@ -1,1 +1,442 @@
-//! x
+//! Experiment files (TOML) as the command line runs them.
+//!
+//! ```toml
+//! name = "onemax-100"
+//! seed = 1
+//! generations = 200          # total generations of the run
+//! # target = 100.0           # stop early when the best score reaches this
+//! # threads = 0              # 0 = all cores
+//!
+//! [problem]
+//! type = "onemax"            # or "rastrigin" (with `dims`)
+//! bits = 100
+//!
+//! [ga]
+//! population = 100
+//! elitism = 1
+//! crossover_rate = 0.9
+//! mutation_rate = 1.0
+//! selection = { type = "tournament", size = 3 }
+//! crossover = { type = "one-point" }
+//! mutation = { type = "bit-flip", rate = 0.01 }
+//!
+//! [checkpoint]
+//! every_generations = 50
+//! keep = 3
+//! ```
+//!
+//! Unknown fields, wrong types and out-of-range values are refused with a message that names the
+//! file, the field, its line and the value.
+
+use std::path::Path;
+
+use animat_arenas::{OneMax, Rastrigin};
+use animat_genomes::{BitFlip, BitString, Bounds, Gaussian, OnePoint, RealVector, SbxBounded, TwoPoint, Uniform};
+use animat_genomes::{Crossover as _, Mutation as _};
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::checkpoint::CheckpointPolicy;
+use crate::evolve::{Breeder, Ga, GaParams, Select};
+use crate::{Error, Result};
+
+/// A whole experiment file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Experiment {
+    /// A name for the run (used for the default output folder).
+    pub name: String,
+    /// The seed of the master generator.
+    #[serde(default)]
+    pub seed: u64,
+    /// Total generations to run (the command line's `--generations` overrides it).
+    #[serde(default)]
+    pub generations: Option<u64>,
+    /// Stop when the best score reaches this value.
+    #[serde(default)]
+    pub target: Option<f64>,
+    /// Worker threads (0 = all cores). Results do not depend on it.
+    #[serde(default)]
+    pub threads: usize,
+    /// Checkpoint policy.
+    #[serde(default)]
+    pub checkpoint: CheckpointPolicy,
+    /// What is evolved and how it is scored.
+    pub problem: Problem,
+    /// The genetic algorithm.
+    #[serde(default)]
+    pub ga: Option<GaSpec>,
+}
+
+/// The problem an experiment solves.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Problem {
+    /// Maximise the ones of a bit string.
+    Onemax {
+        /// String length.
+        bits: usize,
+    },
+    /// Minimise Rastrigin in `[-5.12, 5.12]^dims`.
+    Rastrigin {
+        /// Dimension.
+        dims: usize,
+    },
+}
+
+/// Crossover, as written in an experiment file.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum CrossoverSpec {
+    /// One cut point.
+    OnePoint,
+    /// Two cut points.
+    TwoPoint,
+    /// Each gene swapped with probability `swap`.
+    Uniform {
+        /// Swap probability.
+        swap: f64,
+    },
+    /// Bounded simulated binary crossover (real genomes).
+    Sbx {
+        /// Distribution index.
+        eta: f64,
+        /// Per-gene crossing probability (0.5 in DEAP).
+        #[serde(default = "half")]
+        gene_rate: f64,
+    },
+}
+
+fn half() -> f64 {
+    0.5
+}
+
+/// Mutation, as written in an experiment file.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum MutationSpec {
+    /// Flip each bit with probability `rate` (default 1/L).
+    BitFlip {
+        /// Per-bit probability.
+        #[serde(default)]
+        rate: Option<f64>,
+    },
+    /// Add N(0, sigma^2) to each gene with probability `rate` (default 1/n), clipped to the box.
+    Gaussian {
+        /// Standard deviation.
+        sigma: f64,
+        /// Per-gene probability.
+        #[serde(default)]
+        rate: Option<f64>,
+    },
+}
+
+/// The `[ga]` table.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GaSpec {
+    /// Population size.
+    pub population: usize,
+    /// Elite count.
+    #[serde(default = "one")]
+    pub elitism: usize,
+    /// Pair crossover probability.
+    #[serde(default = "cx")]
+    pub crossover_rate: f64,
+    /// Offspring mutation probability.
+    #[serde(default = "onef")]
+    pub mutation_rate: f64,
+    /// Parent selection.
+    #[serde(default = "t3")]
+    pub selection: Select,
+    /// Crossover operator.
+    pub crossover: CrossoverSpec,
+    /// Mutation operator.
+    pub mutation: MutationSpec,
+}
+
+fn one() -> usize {
+    1
+}
+fn onef() -> f64 {
+    1.0
+}
+fn cx() -> f64 {
+    0.9
+}
+fn t3() -> Select {
+    Select::Tournament { size: 3 }
+}
+
+impl GaSpec {
+    /// The GA's own parameters.
+    pub fn params(&self) -> GaParams {
+        GaParams {
+            population: self.population,
+            elitism: self.elitism,
+            crossover_rate: self.crossover_rate,
+            mutation_rate: self.mutation_rate,
+            selection: self.selection,
+        }
+    }
+}
+
+/// Bit-string breeding from an experiment file.
+#[derive(Clone, Debug)]
+pub struct BitBreeder {
+    bits: usize,
+    crossover: CrossoverSpec,
+    mutation: BitFlip,
+}
+
+impl Breeder for BitBreeder {
+    type Genome = BitString;
+    fn random<R: Rng + ?Sized>(&self, rng: &mut R) -> BitString {
+        BitString::random(self.bits, rng)
+    }
+    fn crossover<R: Rng + ?Sized>(&self, a: &mut BitString, b: &mut BitString, rng: &mut R) {
+        match self.crossover {
+            CrossoverSpec::OnePoint => OnePoint.crossover(a, b, rng),
+            CrossoverSpec::TwoPoint => TwoPoint.crossover(a, b, rng),
+            CrossoverSpec::Uniform { swap } => Uniform { swap }.crossover(a, b, rng),
+            CrossoverSpec::Sbx { .. } => unreachable!("refused by Experiment::check"),
+        }
+    }
+    fn mutate<R: Rng + ?Sized>(&self, g: &mut BitString, rng: &mut R) {
+        self.mutation.mutate(g, rng);
+    }
+}
+
+/// Real-vector breeding from an experiment file.
+#[derive(Clone, Debug)]
+pub struct RealBreeder {
+    dims: usize,
+    bounds: Bounds,
+    crossover: CrossoverSpec,
+    sbx: Option<SbxBounded>,
+    mutation: Gaussian,
+}
+
+impl Breeder for RealBreeder {
+    type Genome = RealVector;
+    fn random<R: Rng + ?Sized>(&self, rng: &mut R) -> RealVector {
+        RealVector::random(self.dims, self.bounds, rng)
+    }
+    fn crossover<R: Rng + ?Sized>(&self, a: &mut RealVector, b: &mut RealVector, rng: &mut R) {
+        match (self.crossover, &self.sbx) {
+            (CrossoverSpec::OnePoint, _) => OnePoint.crossover(a, b, rng),
+            (CrossoverSpec::TwoPoint, _) => TwoPoint.crossover(a, b, rng),
+            (CrossoverSpec::Uniform { swap }, _) => Uniform { swap }.crossover(a, b, rng),
+            (CrossoverSpec::Sbx { .. }, Some(sbx)) => sbx.crossover(a, b, rng),
+            (CrossoverSpec::Sbx { .. }, None) => unreachable!("built with the SBX operator"),
+        }
+    }
+    fn mutate<R: Rng + ?Sized>(&self, g: &mut RealVector, rng: &mut R) {
+        self.mutation.mutate(g, rng);
+    }
+}
+
+/// An experiment built into its evolver.
+pub enum Built {
+    /// A GA on OneMax.
+    OneMax(Ga<OneMax, BitBreeder>),
+    /// A GA on Rastrigin.
+    Rastrigin(Ga<Rastrigin, RealBreeder>),
+}
+
+/// The line of `key` in `table` of a TOML text (1-based), for messages.
+fn locate(text: &str, table: &str, key: &str) -> Option<usize> {
+    let mut current = String::new();
+    for (i, line) in text.lines().enumerate() {
+        let l = line.trim();
+        if l.starts_with('[') && l.ends_with(']') {
+            current = l.trim_matches(|c| c == '[' || c == ']').trim().to_string();
+            continue;
+        }
+        let (parent, leaf) = match key.rsplit_once('.') {
+            Some((p, l)) => (Some(p), l),
+            None => (None, key),
+        };
+        let in_table = current == table;
+        let direct = l.starts_with(leaf) && l[leaf.len()..].trim_start().starts_with('=');
+        if in_table && direct && parent.is_none() {
+            return Some(i + 1);
+        }
+        if let Some(p) = parent
+            && in_table
+            && l.starts_with(p)
+            && l.contains(&format!("{leaf} ="))
+        {
+            return Some(i + 1);
+        }
+    }
+    None
+}
+
+impl Experiment {
+    /// Parses experiment text (`file` names it in messages) and checks it.
+    pub fn parse(text: &str, file: &str) -> Result<Self> {
+        let exp: Experiment = toml::from_str(text).map_err(|e| Error::Experiment {
+            file: file.to_string(),
+            message: e.to_string().trim_end().to_string(),
+        })?;
+        exp.check(text, file)?;
+        Ok(exp)
+    }
+
+    /// Reads and checks an experiment file.
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        Self::parse(&text, &path.display().to_string())
+    }
+
+    /// The experiment as TOML.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("experiment serializes")
+    }
+
+    /// The part of the experiment that decides the result (problem and algorithm, seed), as the
+    /// TOML stored in every checkpoint. Run control (generations, target, threads, checkpoints)
+    /// is left out, so that a run to N and a run to k resumed to N have the same state.
+    pub fn model_toml(&self) -> String {
+        #[derive(Serialize)]
+        struct Model<'a> {
+            name: &'a str,
+            seed: u64,
+            problem: &'a Problem,
+            ga: &'a Option<GaSpec>,
+        }
+        toml::to_string(&Model {
+            name: &self.name,
+            seed: self.seed,
+            problem: &self.problem,
+            ga: &self.ga,
+        })
+        .expect("model serializes")
+    }
+
+    /// The kind written into checkpoint headers.
+    pub fn kind(&self) -> &'static str {
+        match self.problem {
+            Problem::Onemax { .. } => "ga/onemax",
+            Problem::Rastrigin { .. } => "ga/rastrigin",
+        }
+    }
+
+    fn check(&self, text: &str, file: &str) -> Result<()> {
+        let fail = |table: &str, key: &str, value: String, expected: &str| {
+            let at = locate(text, table, key).map_or(String::new(), |l| format!(" (line {l})"));
+            let dotted = if table.is_empty() { key.to_string() } else { format!("{table}.{key}") };
+            Err(Error::Experiment {
+                file: file.to_string(),
+                message: format!("field `{dotted}`{at} = {value}: {expected}"),
+            })
+        };
+        match self.problem {
+            Problem::Onemax { bits } if bits < 2 => return fail("problem", "bits", bits.to_string(), "at least 2"),
+            Problem::Rastrigin { dims } if dims < 1 => return fail("problem", "dims", dims.to_string(), "at least 1"),
+            _ => {}
+        }
+        if self.checkpoint.keep == 0 {
+            return fail("checkpoint", "keep", "0".into(), "at least 1");
+        }
+        if let Some(s) = self.checkpoint.every_seconds
+            && !(s.is_finite() && s > 0.0)
+        {
+            return fail("checkpoint", "every_seconds", s.to_string(), "a number of seconds > 0");
+        }
+        if let Some(t) = self.target
+            && !t.is_finite()
+        {
+            return fail("", "target", t.to_string(), "a finite number");
+        }
+        let Some(ga) = &self.ga else {
+            return Err(Error::Experiment {
+                file: file.into(),
+                message: "missing table `[ga]`".into(),
+            });
+        };
+        if let Err(Error::Param { field, value, expected }) = ga.params().check() {
+            let key = if field == "selection" { "selection" } else { field.as_str() };
+            return fail("ga", key, value, &expected);
+        }
+        let real = matches!(self.problem, Problem::Rastrigin { .. });
+        match (ga.crossover, real) {
+            (CrossoverSpec::Sbx { .. }, false) => {
+                return fail("ga", "crossover.type", "\"sbx\"".into(), "SBX needs a real-valued problem");
+            }
+            (CrossoverSpec::Uniform { swap }, _) if !(0.0..=1.0).contains(&swap) => {
+                return fail("ga", "crossover.swap", swap.to_string(), "a probability in [0, 1]");
+            }
+            (CrossoverSpec::Sbx { eta, gene_rate }, true) => {
+                if !(eta.is_finite() && eta > 0.0) {
+                    return fail("ga", "crossover.eta", eta.to_string(), "a finite number > 0");
+                }
+                if !(0.0..=1.0).contains(&gene_rate) {
+                    return fail("ga", "crossover.gene_rate", gene_rate.to_string(), "a probability in [0, 1]");
+                }
+            }
+            _ => {}
+        }
+        match (ga.mutation, real) {
+            (MutationSpec::BitFlip { .. }, true) => {
+                return fail("ga", "mutation.type", "\"bit-flip\"".into(), "bit flips need a bit-string problem");
+            }
+            (MutationSpec::Gaussian { .. }, false) => {
+                return fail("ga", "mutation.type", "\"gaussian\"".into(), "Gaussian mutation needs a real-valued problem");
+            }
+            (MutationSpec::BitFlip { rate: Some(r) }, _) | (MutationSpec::Gaussian { rate: Some(r), .. }, _)
+                if !(0.0..=1.0).contains(&r) =>
+            {
+                return fail("ga", "mutation.rate", r.to_string(), "a probability in [0, 1]");
+            }
+            (MutationSpec::Gaussian { sigma, .. }, _) if !(sigma.is_finite() && sigma >= 0.0) => {
+                return fail("ga", "mutation.sigma", sigma.to_string(), "a finite number >= 0");
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+
+    /// Builds the evolver.
+    pub fn build(&self) -> Result<Built> {
+        let ga = self.ga.as_ref().ok_or_else(|| Error::Other("missing [ga]".into()))?;
+        Ok(match self.problem {
+            Problem::Onemax { bits } => {
+                let rate = match ga.mutation {
+                    MutationSpec::BitFlip { rate } => rate.unwrap_or(1.0 / bits as f64),
+                    MutationSpec::Gaussian { .. } => return Err(Error::Other("gaussian mutation on bits".into())),
+                };
+                let breeder = BitBreeder {
+                    bits,
+                    crossover: ga.crossover,
+                    mutation: BitFlip::checked(rate)?,
+                };
+                Built::OneMax(Ga::new(ga.params(), OneMax::new(bits), breeder)?)
+            }
+            Problem::Rastrigin { dims } => {
+                let bounds = Bounds::new(Rastrigin::BOX.0, Rastrigin::BOX.1)?;
+                let mutation = match ga.mutation {
+                    MutationSpec::Gaussian { sigma, rate } => {
+                        Gaussian::new(sigma, rate.unwrap_or(1.0 / dims as f64), Some(bounds))?
+                    }
+                    MutationSpec::BitFlip { .. } => return Err(Error::Other("bit flips on reals".into())),
+                };
+                let sbx = match ga.crossover {
+                    CrossoverSpec::Sbx { eta, gene_rate } => {
+                        Some(SbxBounded::new(eta, bounds)?.with_gene_rate(gene_rate)?)
+                    }
+                    _ => None,
+                };
+                let breeder = RealBreeder {
+                    dims,
+                    bounds,
+                    crossover: ga.crossover,
+                    sbx,
+                    mutation,
+                };
+                Built::Rastrigin(Ga::new(ga.params(), Rastrigin::new(dims), breeder)?)
+            }
+        })
+    }
+}

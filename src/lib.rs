@@ -40,6 +40,7 @@ pub mod experiment;
 pub mod fuzzy;
 pub mod observe;
 pub mod rng;
+pub mod run;
 
 pub use error::{Error, Result};
 pub use evolve::{Breeder, Evolver, Ga, GaParams, Operators, Report};

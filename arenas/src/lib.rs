@@ -19,7 +19,7 @@
 
 mod benchmarks;
 
-pub use benchmarks::{OneMax, Rastrigin};
+pub use benchmarks::{OneMax, Rastrigin, cos_2pi};
 
 use rand::Rng;
 

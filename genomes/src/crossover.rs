@@ -157,14 +157,22 @@ impl SbxBounded {
         Ok(self)
     }
 
+    /// The spread factor `beta_q` of Deb's bounded SBX for a uniform `rand`, the bound-side
+    /// `beta` and `e1 = eta + 1` (`inv_e1 = 1 / e1`).
     #[inline]
-    fn beta_q(rand: f64, beta: f64, exponent: f64) -> f64 {
-        let alpha = 2.0 - beta.powf(-(exponent));
-        if rand <= 1.0 / alpha {
-            (rand * alpha).powf(1.0 / exponent)
+    fn beta_q(rand: f64, beta: f64, e1: f64, inv_e1: f64) -> f64 {
+        // beta^-(eta + 1): an integer power for the usual integral eta (much cheaper than powf).
+        let p = if e1.fract() == 0.0 && e1 <= 64.0 {
+            1.0 / beta.powi(e1 as i32)
         } else {
-            (1.0 / (2.0 - rand * alpha)).powf(1.0 / exponent)
-        }
+            beta.powf(-e1)
+        };
+        let alpha = 2.0 - p;
+        // x^(1/(eta+1)) as exp(ln x / (eta+1)): within a few ulps of powf, at half its cost.
+        let root = |x: f64| (x.ln() * inv_e1).exp();
+        let ra = rand * alpha;
+        // rand <= 1/alpha, with alpha in [1, 2)
+        if ra <= 1.0 { root(ra) } else { root(1.0 / (2.0 - ra)) }
     }
 }
 
@@ -172,6 +180,7 @@ impl Crossover<RealVector> for SbxBounded {
     fn crossover<R: Rng + ?Sized>(&self, a: &mut RealVector, b: &mut RealVector, rng: &mut R) {
         let (xl, xu) = (self.bounds.low, self.bounds.high);
         let e1 = self.eta + 1.0;
+        let inv_e1 = 1.0 / e1;
         for (g1, g2) in a.values.iter_mut().zip(b.values.iter_mut()) {
             if rng.random::<f64>() > self.gene_rate {
                 continue;
@@ -182,9 +191,10 @@ impl Crossover<RealVector> for SbxBounded {
             let (x1, x2) = if *g1 < *g2 { (*g1, *g2) } else { (*g2, *g1) };
             let rand = rng.random::<f64>();
             let d = x2 - x1;
-            let bq1 = Self::beta_q(rand, 1.0 + 2.0 * (x1 - xl) / d, e1);
+            let two_over_d = 2.0 / d;
+            let bq1 = Self::beta_q(rand, 1.0 + (x1 - xl) * two_over_d, e1, inv_e1);
             let c1 = (0.5 * (x1 + x2 - bq1 * d)).clamp(xl, xu);
-            let bq2 = Self::beta_q(rand, 1.0 + 2.0 * (xu - x2) / d, e1);
+            let bq2 = Self::beta_q(rand, 1.0 + (xu - x2) * two_over_d, e1, inv_e1);
             let c2 = (0.5 * (x1 + x2 + bq2 * d)).clamp(xl, xu);
             if rng.random::<f64>() <= 0.5 {
                 *g1 = c2;

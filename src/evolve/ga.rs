@@ -6,6 +6,8 @@ use animat_genomes::{
 };
 use rand::{Rng, RngExt};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use super::{Evolver, Report};
@@ -186,6 +188,9 @@ pub struct Ga<A, B> {
     arena: A,
     breeder: B,
     objective: Objective,
+    /// Measured cost of one unit of parallel work (a pair: variation and two evaluations), in
+    /// nanoseconds; decides how finely work is split, never what is computed.
+    unit_ns: AtomicU64,
 }
 
 impl<A, B> Ga<A, B>
@@ -206,6 +211,7 @@ where
             arena,
             breeder,
             objective,
+            unit_ns: AtomicU64::new(0),
         })
     }
 
@@ -237,6 +243,22 @@ where
         }
     }
 
+    /// Chunks per parallel task, from the measured cost per unit (0 = not yet measured: split finely).
+    fn min_len(&self) -> usize {
+        match self.unit_ns.load(Ordering::Relaxed) {
+            0 => 1,
+            ns => (TASK_NS / ns.max(1)).max(1) as usize,
+        }
+    }
+
+    /// Updates the measured cost per unit from `units` done in `elapsed`.
+    fn record_cost(&self, units: usize, elapsed: std::time::Duration) {
+        let ns = (elapsed.as_nanos() as u64 / units.max(1) as u64).max(1);
+        let old = self.unit_ns.load(Ordering::Relaxed);
+        let new = if old == 0 { ns } else { (3 * old + ns) / 4 };
+        self.unit_ns.store(new, Ordering::Relaxed);
+    }
+
     /// Indices of the `k` best individuals (ties by index).
     fn elites(&self, scores: &[f64], k: usize) -> Vec<usize> {
         if k == 1 {
@@ -250,16 +272,23 @@ where
     }
 }
 
-/// Runs `f` over `items` in parallel when the pool has more than one thread, else sequentially.
-/// Either way every item sees the same inputs, so the results are identical.
+/// How much work (in nanoseconds) one parallel task should get at least; below it rayon's
+/// overhead outweighs the gain.
+const TASK_NS: u64 = 20_000;
+
+/// Runs `f` over chunks of `a` and `b` with one seed per chunk: in parallel when the pool has more
+/// than one thread and the work is worth splitting (at least `min_len` chunks per task), else
+/// sequentially. Every chunk sees the same inputs either way, so the results are identical; only
+/// the speed depends on the choice.
 fn for_each_chunk<T: Send, U: Send>(
     a: &mut [T],
     b: &mut [U],
     chunk: usize,
     seeds: &[u64],
+    min_len: usize,
     f: impl Fn(usize, &mut [T], &mut [U], u64) -> Result<()> + Sync,
 ) -> Result<()> {
-    if rayon::current_num_threads() <= 1 {
+    if rayon::current_num_threads() <= 1 || min_len >= seeds.len() {
         for (k, ((x, y), &s)) in a.chunks_mut(chunk).zip(b.chunks_mut(chunk)).zip(seeds).enumerate() {
             f(k, x, y, s)?;
         }
@@ -268,6 +297,7 @@ fn for_each_chunk<T: Send, U: Send>(
         a.par_chunks_mut(chunk)
             .zip(b.par_chunks_mut(chunk))
             .zip(seeds.par_iter())
+            .with_min_len(min_len.max(1))
             .enumerate()
             .try_for_each(|(k, ((x, y), &s))| f(k, x, y, s))
     }
@@ -291,10 +321,13 @@ where
         let mut seeds = Vec::new();
         rng::seeds(rng, n, &mut seeds);
         let mut scores = vec![0.0; n];
-        for_each_chunk(&mut genomes, &mut scores, 1, &seeds, |i, g, s, seed| {
+        let t0 = Instant::now();
+        for_each_chunk(&mut genomes, &mut scores, 1, &seeds, 1, |i, g, s, seed| {
             s[0] = self.evaluate(&g[0], &mut rng::worker(seed), 0, i)?;
             Ok(())
         })?;
+        // Roughly a pair's worth: two evaluations (variation is usually cheaper).
+        self.record_cost(n.div_ceil(2), t0.elapsed());
         let population = Population::new(genomes, scores);
         let report = self.report(&population, n as u64);
         Ok((GaState { population }, report))
@@ -313,7 +346,9 @@ where
 
         let mut children: Vec<B::Genome> = parents.iter().map(|&i| pop.genomes[i].clone()).collect();
         let mut scores = vec![0.0; n_off];
-        for_each_chunk(&mut children, &mut scores, 2, &seeds, |k, pair, sc, seed| {
+        let t0 = Instant::now();
+        let threads = rayon::current_num_threads().max(1) as u32;
+        for_each_chunk(&mut children, &mut scores, 2, &seeds, self.min_len(), |k, pair, sc, seed| {
             let mut r = rng::worker(seed);
             if let [a, b] = pair
                 && r.random_bool(p.crossover_rate)
@@ -329,6 +364,8 @@ where
             }
             Ok(())
         })?;
+        // Wall time times threads approximates the work when the loop ran in parallel.
+        self.record_cost(seeds.len(), t0.elapsed() * threads.min(seeds.len() as u32));
 
         let mut genomes = Vec::with_capacity(n);
         let mut all_scores = Vec::with_capacity(n);

@@ -631,3 +631,42 @@ pub(crate) fn parse_num(s: &str) -> Option<f64> {
         t => t.parse().ok(),
     }
 }
+
+/// Reads a CSV of inputs for `sys`: a header naming the inputs (in any order, each once), then
+/// one row per evaluation. Returns the rows, each in the system's input order.
+pub fn read_inputs_csv(path: &std::path::Path, sys: &FuzzySystem) -> Result<Vec<Vec<f64>>, crate::Error> {
+    let name = path.display().to_string();
+    let bad = |line: u64, message: String| crate::Error::Other(format!("{name}: line {line}: {message}"));
+    let mut rdr = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_path(path)
+        .map_err(|e| crate::Error::Other(format!("{name}: {e}")))?;
+    let header = rdr.headers().map_err(|e| bad(1, e.to_string()))?.clone();
+    let mut column = Vec::with_capacity(sys.inputs.len());
+    for v in &sys.inputs {
+        let idx: Vec<usize> = header.iter().enumerate().filter(|(_, h)| *h == v.name).map(|(i, _)| i).collect();
+        match idx.as_slice() {
+            [i] => column.push(*i),
+            [] => return Err(bad(1, format!("no column for input `{}` (header: {})", v.name, header.iter().collect::<Vec<_>>().join(",")))),
+            _ => return Err(bad(1, format!("input `{}` appears more than once in the header", v.name))),
+        }
+    }
+    if let Some(extra) = header.iter().find(|h| sys.input_index(h).is_none()) {
+        return Err(bad(1, format!("column `{extra}` is not an input of `{}`", sys.name)));
+    }
+    let mut rows = Vec::new();
+    for rec in rdr.records() {
+        let rec = rec.map_err(|e| crate::Error::Other(format!("{name}: {e}")))?;
+        let line = rec.position().map_or(0, |p| p.line());
+        let mut row = Vec::with_capacity(column.len());
+        for (v, &c) in sys.inputs.iter().zip(&column) {
+            let text = rec.get(c).unwrap_or("");
+            match parse_num(text) {
+                Some(x) if x.is_finite() => row.push(x),
+                _ => return Err(bad(line, format!("column `{}`: `{text}` is not a finite number", v.name))),
+            }
+        }
+        rows.push(row);
+    }
+    Ok(rows)
+}

@@ -1,0 +1,311 @@
+//! The `animat` command line.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use animat::bench;
+use animat::executor::Stopped;
+use animat::experiment::Experiment;
+use animat::fuzzy::FuzzySystem;
+use animat::run::{self, RunOptions, Summary};
+use animat::{Error, Result};
+use clap::{Parser, Subcommand};
+
+/// Evolve and teach fuzzy controllers.
+#[derive(Parser, Debug)]
+#[command(name = "animat", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Run an experiment file; writes DIR/log.jsonl, DIR/checkpoints/ and DIR/best.json.
+    Run {
+        /// The experiment (TOML).
+        file: PathBuf,
+        /// The run folder (default: runs/<name>-seed<seed>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// The seed (overrides the file's).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Worker threads (0 = all cores); results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Total generations (overrides the file's).
+        #[arg(long)]
+        generations: Option<u64>,
+    },
+    /// Continue a run from its newest good checkpoint.
+    Resume {
+        /// The run folder.
+        dir: PathBuf,
+        /// Total generations to reach (counted from the start of the run).
+        #[arg(long)]
+        generations: Option<u64>,
+        /// Worker threads (0 = all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Print the generation, best score and digest of a run folder or checkpoint file.
+    Inspect {
+        /// A run folder or a checkpoint file.
+        path: PathBuf,
+    },
+    /// Fuzzy controllers: evaluate and convert.
+    Fis {
+        #[command(subcommand)]
+        command: FisCommand,
+    },
+    /// Measure the shipped benchmark workloads.
+    Bench {
+        /// One JSON object per line: workload, per_sec, unit (and the runs).
+        #[arg(long)]
+        json: bool,
+        /// Timed runs per workload (after one warm-up run).
+        #[arg(long, default_value_t = 5)]
+        runs: usize,
+        /// Worker threads for the GA workloads (0 = all cores).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// The peer fuzzy inputs (CSV); if missing, generated inputs are used.
+        #[arg(long, default_value = "../shared/peers/data/fuzzy_inputs.csv")]
+        fuzzy_inputs: PathBuf,
+        /// Only these workloads (comma-separated).
+        #[arg(long, value_delimiter = ',')]
+        only: Vec<String>,
+    },
+}
+
+#[derive(Subcommand, Debug)]
+enum FisCommand {
+    /// Evaluate a .fis or .fll controller on a CSV of inputs (header = input names).
+    Eval {
+        /// The controller.
+        controller: PathBuf,
+        /// The inputs.
+        inputs: PathBuf,
+        /// Write the outputs here instead of stdout.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Convert between .fis, .fll and .fcl (by extension; .fcl is written only).
+    Convert {
+        /// The controller to read (.fis or .fll).
+        input: PathBuf,
+        /// The file to write (.fis, .fll or .fcl).
+        output: PathBuf,
+    },
+}
+
+fn print_summary(s: &Summary) {
+    if let Some(g) = s.resumed_from {
+        println!("resumed from generation {g}");
+    }
+    for k in &s.skipped {
+        eprintln!("warning: skipped damaged checkpoint (kept as *.damaged): {k}");
+    }
+    let why = match s.stopped {
+        Stopped::Generations => "generation limit",
+        Stopped::Target => "target reached",
+        Stopped::Signal => "stopped by signal",
+        Stopped::Never => "finished",
+    };
+    println!("generation: {} ({why})", s.generation);
+    println!("best: {}", s.best);
+    println!("evaluations: {}", s.evaluations);
+    println!("seconds: {:.3}", s.seconds);
+    println!("digest: {}", s.digest);
+    println!(
+        "results: {0}/log.jsonl, {0}/best.json, {0}/checkpoints/",
+        s.dir.display()
+    );
+    if s.stopped == Stopped::Signal {
+        println!("continue with: animat resume {}", s.dir.display());
+    }
+}
+
+fn stop_flag() -> Arc<AtomicBool> {
+    let flag = Arc::new(AtomicBool::new(false));
+    let f = flag.clone();
+    // If a handler cannot be installed the run still works; Ctrl-C then just kills it.
+    let _ = ctrlc::set_handler(move || {
+        if f.swap(true, Ordering::SeqCst) {
+            // A second Ctrl-C: give up at once.
+            std::process::exit(130);
+        }
+        eprintln!("\nstopping after this generation (Ctrl-C again to abort)");
+    });
+    flag
+}
+
+fn write_out(path: Option<&Path>, text: &str) -> Result<()> {
+    match path {
+        Some(p) => animat::checkpoint::write_atomic(p, text.as_bytes()).map_err(Error::from),
+        None => {
+            use std::io::Write;
+            std::io::stdout()
+                .write_all(text.as_bytes())
+                .map_err(|e| Error::io("<stdout>", e))
+        }
+    }
+}
+
+fn main_inner(cli: Cli) -> Result<ExitCode> {
+    match cli.command {
+        Command::Run {
+            file,
+            out,
+            seed,
+            threads,
+            generations,
+        } => {
+            let mut exp = Experiment::load(&file)?;
+            if let Some(s) = seed {
+                exp.seed = s;
+            }
+            let dir = out.unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-seed{}", exp.name, exp.seed)));
+            let opts = RunOptions {
+                generations,
+                threads,
+                stop: Some(stop_flag()),
+                progress: true,
+            };
+            let s = run::start(&exp, &dir, &opts)?;
+            print_summary(&s);
+            Ok(if s.stopped == Stopped::Signal { ExitCode::from(130) } else { ExitCode::SUCCESS })
+        }
+        Command::Resume {
+            dir,
+            generations,
+            threads,
+        } => {
+            let opts = RunOptions {
+                generations,
+                threads,
+                stop: Some(stop_flag()),
+                progress: true,
+            };
+            let s = run::resume(&dir, &opts)?;
+            print_summary(&s);
+            Ok(if s.stopped == Stopped::Signal { ExitCode::from(130) } else { ExitCode::SUCCESS })
+        }
+        Command::Inspect { path } => {
+            let i = run::inspect(&path)?;
+            for k in &i.skipped {
+                eprintln!("warning: skipped damaged checkpoint: {k}");
+            }
+            println!("checkpoint: {}", i.path.display());
+            println!("kind: {}", i.header.kind);
+            println!("generation: {}", i.header.generation);
+            println!("best: {}", i.header.best);
+            println!("digest: {}", i.digest);
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Fis { command } => match command {
+            FisCommand::Eval { controller, inputs, out } => {
+                let sys = FuzzySystem::load(&controller)?;
+                let rows = animat::fuzzy::read_inputs_csv(&inputs, &sys)?;
+                let mut engine = sys.engine()?;
+                let mut y = vec![0.0; sys.outputs.len()];
+                let names: Vec<&str> = sys.outputs.iter().map(|o| o.var.name.as_str()).collect();
+                let mut text = names.join(",");
+                text.push('\n');
+                for (i, r) in rows.iter().enumerate() {
+                    engine
+                        .eval(r, &mut y)
+                        .map_err(|e| Error::Other(format!("{}: row {}: {e}", inputs.display(), i + 1)))?;
+                    // `{:?}` is the shortest text that reads back to the same f64.
+                    let vals: Vec<String> = y.iter().map(|v| format!("{v:?}")).collect();
+                    text.push_str(&vals.join(","));
+                    text.push('\n');
+                }
+                write_out(out.as_deref(), &text)?;
+                Ok(ExitCode::SUCCESS)
+            }
+            FisCommand::Convert { input, output } => {
+                let sys = FuzzySystem::load(&input)?;
+                sys.save(&output)?;
+                eprintln!("wrote {}", output.display());
+                Ok(ExitCode::SUCCESS)
+            }
+        },
+        Command::Bench {
+            json,
+            runs,
+            threads,
+            fuzzy_inputs,
+            only,
+        } => {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .map_err(|e| Error::Other(e.to_string()))?;
+            let want = |w: &str| only.is_empty() || only.iter().any(|o| o == w);
+            let runs = runs.max(1);
+            let mut results = Vec::new();
+            for (w, text) in [
+                ("onemax-100", bench::ONEMAX_100),
+                ("onemax-1000", bench::ONEMAX_1000),
+                ("rastrigin-200", bench::RASTRIGIN_200),
+            ] {
+                if want(w) {
+                    let m = pool.install(|| bench::measure_ga(w, text, runs))?;
+                    report(&m, json);
+                    results.push(m);
+                }
+            }
+            if want("fuzzy-peer") {
+                let sys = bench::peer_controller()?;
+                let (rows, note) = bench::fuzzy_inputs(&sys, Some(&fuzzy_inputs))?;
+                let m = bench::measure_fuzzy(&sys, &rows, runs, note)?;
+                report(&m, json);
+                results.push(m);
+            }
+            if results.is_empty() {
+                return Err(Error::Other(format!(
+                    "--only {}: no such workload (onemax-100, onemax-1000, rastrigin-200, fuzzy-peer)",
+                    only.join(",")
+                )));
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}
+
+fn report(m: &bench::Measurement, json: bool) {
+    if json {
+        println!("{}", serde_json::to_string(m).expect("measurement serializes"));
+    } else {
+        println!(
+            "{:<14} {:>12.1} {}/s  (median of {}, {} thread{}; {})",
+            m.workload,
+            m.per_sec,
+            m.unit,
+            m.runs.len(),
+            m.threads,
+            if m.threads == 1 { "" } else { "s" },
+            m.note
+        );
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match main_inner(cli) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e}");
+            let mut src = std::error::Error::source(&e);
+            while let Some(s) = src {
+                eprintln!("  caused by: {s}");
+                src = s.source();
+            }
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -99,17 +99,32 @@ pub fn fuzzy_inputs(sys: &FuzzySystem, path: Option<&Path>) -> Result<(Vec<Vec<f
     if let Some(p) = path
         && p.exists()
     {
-        return Ok((crate::fuzzy::read_inputs_csv(p, sys)?, p.display().to_string()));
+        return Ok((
+            crate::fuzzy::read_inputs_csv(p, sys)?,
+            p.display().to_string(),
+        ));
     }
     let mut rng = crate::rng::master(42);
     let rows = (0..100_000)
-        .map(|_| (0..sys.inputs.len()).map(|_| 5.0 * rng.random::<f64>()).collect())
+        .map(|_| {
+            (0..sys.inputs.len())
+                .map(|_| 5.0 * rng.random::<f64>())
+                .collect()
+        })
         .collect();
-    Ok((rows, "100000 generated rows (uniform in [0, 5], seed 42)".into()))
+    Ok((
+        rows,
+        "100000 generated rows (uniform in [0, 5], seed 42)".into(),
+    ))
 }
 
 /// Measures evaluations per second of `sys` over `rows`, single-threaded.
-pub fn measure_fuzzy(sys: &FuzzySystem, rows: &[Vec<f64>], runs: usize, note: String) -> Result<Measurement> {
+pub fn measure_fuzzy(
+    sys: &FuzzySystem,
+    rows: &[Vec<f64>],
+    runs: usize,
+    note: String,
+) -> Result<Measurement> {
     let mut engine = sys.engine()?;
     let mut out = vec![0.0; sys.outputs.len()];
     let mut pass = |engine: &mut crate::fuzzy::Engine| -> Result<f64> {
@@ -123,7 +138,9 @@ pub fn measure_fuzzy(sys: &FuzzySystem, rows: &[Vec<f64>], runs: usize, note: St
         Ok(rows.len() as f64 / t0.elapsed().as_secs_f64())
     };
     pass(&mut engine)?;
-    let rates = (0..runs).map(|_| pass(&mut engine)).collect::<Result<Vec<_>>>()?;
+    let rates = (0..runs)
+        .map(|_| pass(&mut engine))
+        .collect::<Result<Vec<_>>>()?;
     Ok(Measurement {
         workload: "fuzzy-peer".into(),
         per_sec: median(rates.clone()),
@@ -136,5 +153,6 @@ pub fn measure_fuzzy(sys: &FuzzySystem, rows: &[Vec<f64>], runs: usize, note: St
 
 /// The peer controller as animat reads it.
 pub fn peer_controller() -> Result<FuzzySystem> {
-    FuzzySystem::from_fll(PEER_CONTROLLER, "experiments/fuzzy/peer_controller.fll").map_err(Error::from)
+    FuzzySystem::from_fll(PEER_CONTROLLER, "experiments/fuzzy/peer_controller.fll")
+        .map_err(Error::from)
 }

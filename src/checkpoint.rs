@@ -130,11 +130,13 @@ impl Verified {
 
     /// Decodes the payload into a state.
     pub fn decode<S: DeserializeOwned>(&self, path: &Path) -> Result<S, CheckpointError> {
-        let (s, used) = bincode::serde::decode_from_slice(&self.payload, bincode::config::standard())
-            .map_err(|e| CheckpointError::Decode {
-                path: path.to_owned(),
-                message: e.to_string(),
-            })?;
+        let (s, used) =
+            bincode::serde::decode_from_slice(&self.payload, bincode::config::standard()).map_err(
+                |e| CheckpointError::Decode {
+                    path: path.to_owned(),
+                    message: e.to_string(),
+                },
+            )?;
         if used != self.payload.len() {
             return Err(CheckpointError::Decode {
                 path: path.to_owned(),
@@ -203,10 +205,15 @@ pub fn from_bytes(path: &Path, b: &[u8]) -> Result<Verified, CheckpointError> {
     let klen = u16::from_le_bytes(take(&mut at, 2)?.try_into().expect("2 bytes")) as usize;
     let kind = take(&mut at, klen)?.to_vec();
     let generation = u64::from_le_bytes(take(&mut at, 8)?.try_into().expect("8 bytes"));
-    let best = f64::from_bits(u64::from_le_bytes(take(&mut at, 8)?.try_into().expect("8 bytes")));
+    let best = f64::from_bits(u64::from_le_bytes(
+        take(&mut at, 8)?.try_into().expect("8 bytes"),
+    ));
     let plen = u64::from_le_bytes(take(&mut at, 8)?.try_into().expect("8 bytes"));
     let plen = usize::try_from(plen).map_err(|_| truncated(usize::MAX))?;
-    let needed = at.checked_add(plen).and_then(|x| x.checked_add(32)).ok_or_else(|| truncated(usize::MAX))?;
+    let needed = at
+        .checked_add(plen)
+        .and_then(|x| x.checked_add(32))
+        .ok_or_else(|| truncated(usize::MAX))?;
     if b.len() < needed {
         return Err(truncated(needed));
     }
@@ -243,7 +250,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), CheckpointError> {
         source,
     };
     let dir = path.parent().unwrap_or(Path::new("."));
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let tmp = dir.join(format!(".{name}.tmp"));
     {
         let mut f = File::create(&tmp).map_err(io)?;

@@ -49,7 +49,9 @@ pub enum Error {
     #[error(transparent)]
     Fuzzy(#[from] FuzzyError),
     /// An evaluation produced NaN or infinity.
-    #[error("generation {generation}: individual {index} scored {value}, which is not a finite number")]
+    #[error(
+        "generation {generation}: individual {index} scored {value}, which is not a finite number"
+    )]
     NonFinite {
         /// The generation being evaluated.
         generation: u64,

@@ -257,7 +257,11 @@ impl<E: Evolver> Executor<E> {
     fn why_stop(&self, state: &State<E>) -> Option<Stopped> {
         if self.reached_target(state) {
             Some(Stopped::Target)
-        } else if self.termination.generations.is_some_and(|g| state.generation >= g) {
+        } else if self
+            .termination
+            .generations
+            .is_some_and(|g| state.generation >= g)
+        {
             Some(Stopped::Generations)
         } else if self.stop.load(Ordering::SeqCst) {
             Some(Stopped::Signal)
@@ -297,7 +301,9 @@ impl<E: Evolver> Executor<E> {
                 break why;
             }
             let generation = state.generation + 1;
-            let report = self.evolver.step(&mut state.evolver, generation, &mut state.rng)?;
+            let report = self
+                .evolver
+                .step(&mut state.evolver, generation, &mut state.rng)?;
             state.generation = generation;
             self.absorb(&mut state, report);
             since_ckpt += 1;
@@ -305,7 +311,8 @@ impl<E: Evolver> Executor<E> {
                 o.observe(&state, started.elapsed().as_secs_f64())?;
             }
             if let Some(c) = &self.checkpointing {
-                let by_count = c.policy.every_generations > 0 && since_ckpt >= c.policy.every_generations;
+                let by_count =
+                    c.policy.every_generations > 0 && since_ckpt >= c.policy.every_generations;
                 let by_time = c
                     .policy
                     .every_seconds

@@ -31,7 +31,9 @@
 use std::path::Path;
 
 use animat_arenas::{OneMax, Rastrigin};
-use animat_genomes::{BitFlip, BitString, Bounds, Gaussian, OnePoint, RealVector, SbxBounded, TwoPoint, Uniform};
+use animat_genomes::{
+    BitFlip, BitString, Bounds, Gaussian, OnePoint, RealVector, SbxBounded, TwoPoint, Uniform,
+};
 use animat_genomes::{Crossover as _, Mutation as _};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
@@ -70,7 +72,7 @@ pub struct Experiment {
 
 /// The problem an experiment solves.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
+#[serde(tag = "type", rename_all = "kebab-case", try_from = "Raw")]
 pub enum Problem {
     /// Maximise the ones of a bit string.
     Onemax {
@@ -86,7 +88,7 @@ pub enum Problem {
 
 /// Crossover, as written in an experiment file.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
+#[serde(tag = "type", rename_all = "kebab-case", try_from = "Raw")]
 pub enum CrossoverSpec {
     /// One cut point.
     OnePoint,
@@ -101,24 +103,18 @@ pub enum CrossoverSpec {
     Sbx {
         /// Distribution index.
         eta: f64,
-        /// Per-gene crossing probability (0.5 in DEAP).
-        #[serde(default = "half")]
+        /// Per-gene crossing probability (0.5 in DEAP, the default).
         gene_rate: f64,
     },
 }
 
-fn half() -> f64 {
-    0.5
-}
-
 /// Mutation, as written in an experiment file.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
+#[serde(tag = "type", rename_all = "kebab-case", try_from = "Raw")]
 pub enum MutationSpec {
     /// Flip each bit with probability `rate` (default 1/L).
     BitFlip {
         /// Per-bit probability.
-        #[serde(default)]
         rate: Option<f64>,
     },
     /// Add N(0, sigma^2) to each gene with probability `rate` (default 1/n), clipped to the box.
@@ -126,9 +122,115 @@ pub enum MutationSpec {
         /// Standard deviation.
         sigma: f64,
         /// Per-gene probability.
-        #[serde(default)]
         rate: Option<f64>,
     },
+}
+
+/// The fields of any tagged table of an experiment (`[problem]`, `crossover`, `mutation`), read
+/// as a plain struct so that a wrong type is reported at its own field and line; serde would
+/// buffer a tagged enum and lose both.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Raw {
+    #[serde(rename = "type")]
+    kind: String,
+    bits: Option<usize>,
+    dims: Option<usize>,
+    swap: Option<f64>,
+    eta: Option<f64>,
+    gene_rate: Option<f64>,
+    rate: Option<f64>,
+    sigma: Option<f64>,
+}
+
+impl Raw {
+    /// Refuses any field that is set but not in `allowed`.
+    fn only(&self, allowed: &[&str]) -> std::result::Result<(), String> {
+        let set = [
+            ("bits", self.bits.is_some()),
+            ("dims", self.dims.is_some()),
+            ("swap", self.swap.is_some()),
+            ("eta", self.eta.is_some()),
+            ("gene_rate", self.gene_rate.is_some()),
+            ("rate", self.rate.is_some()),
+            ("sigma", self.sigma.is_some()),
+        ];
+        match set.iter().find(|(f, on)| *on && !allowed.contains(f)) {
+            Some((f, _)) => Err(format!("type `{}` takes no field `{f}`", self.kind)),
+            None => Ok(()),
+        }
+    }
+
+    fn need<T>(&self, v: Option<T>, field: &str) -> std::result::Result<T, String> {
+        v.ok_or_else(|| format!("type `{}` needs field `{field}`", self.kind))
+    }
+}
+
+impl TryFrom<Raw> for Problem {
+    type Error = String;
+    fn try_from(r: Raw) -> std::result::Result<Self, String> {
+        match r.kind.as_str() {
+            "onemax" => {
+                r.only(&["bits"])?;
+                Ok(Problem::Onemax {
+                    bits: r.need(r.bits, "bits")?,
+                })
+            }
+            "rastrigin" => {
+                r.only(&["dims"])?;
+                Ok(Problem::Rastrigin {
+                    dims: r.need(r.dims, "dims")?,
+                })
+            }
+            k => Err(format!("unknown problem type `{k}` (onemax, rastrigin)")),
+        }
+    }
+}
+
+impl TryFrom<Raw> for CrossoverSpec {
+    type Error = String;
+    fn try_from(r: Raw) -> std::result::Result<Self, String> {
+        match r.kind.as_str() {
+            "one-point" => r.only(&[]).map(|_| CrossoverSpec::OnePoint),
+            "two-point" => r.only(&[]).map(|_| CrossoverSpec::TwoPoint),
+            "uniform" => {
+                r.only(&["swap"])?;
+                Ok(CrossoverSpec::Uniform {
+                    swap: r.need(r.swap, "swap")?,
+                })
+            }
+            "sbx" => {
+                r.only(&["eta", "gene_rate"])?;
+                Ok(CrossoverSpec::Sbx {
+                    eta: r.need(r.eta, "eta")?,
+                    gene_rate: r.gene_rate.unwrap_or(0.5),
+                })
+            }
+            k => Err(format!(
+                "unknown crossover type `{k}` (one-point, two-point, uniform, sbx)"
+            )),
+        }
+    }
+}
+
+impl TryFrom<Raw> for MutationSpec {
+    type Error = String;
+    fn try_from(r: Raw) -> std::result::Result<Self, String> {
+        match r.kind.as_str() {
+            "bit-flip" => {
+                r.only(&["rate"])?;
+                Ok(MutationSpec::BitFlip { rate: r.rate })
+            }
+            "gaussian" => {
+                r.only(&["sigma", "rate"])?;
+                Ok(MutationSpec::Gaussian {
+                    sigma: r.need(r.sigma, "sigma")?,
+                    rate: r.rate,
+                })
+            }
+            k => Err(format!("unknown mutation type `{k}` (bit-flip, gaussian)")),
+        }
+    }
 }
 
 /// The `[ga]` table.
@@ -265,6 +367,7 @@ fn locate(text: &str, table: &str, key: &str) -> Option<usize> {
         if let Some(p) = parent
             && in_table
             && l.starts_with(p)
+            && l[p.len()..].trim_start().starts_with('=')
             && l.contains(&format!("{leaf} ="))
         {
             return Some(i + 1);
@@ -326,15 +429,23 @@ impl Experiment {
     fn check(&self, text: &str, file: &str) -> Result<()> {
         let fail = |table: &str, key: &str, value: String, expected: &str| {
             let at = locate(text, table, key).map_or(String::new(), |l| format!(" (line {l})"));
-            let dotted = if table.is_empty() { key.to_string() } else { format!("{table}.{key}") };
+            let dotted = if table.is_empty() {
+                key.to_string()
+            } else {
+                format!("{table}.{key}")
+            };
             Err(Error::Experiment {
                 file: file.to_string(),
                 message: format!("field `{dotted}`{at} = {value}: {expected}"),
             })
         };
         match self.problem {
-            Problem::Onemax { bits } if bits < 2 => return fail("problem", "bits", bits.to_string(), "at least 2"),
-            Problem::Rastrigin { dims } if dims < 1 => return fail("problem", "dims", dims.to_string(), "at least 1"),
+            Problem::Onemax { bits } if bits < 2 => {
+                return fail("problem", "bits", bits.to_string(), "at least 2");
+            }
+            Problem::Rastrigin { dims } if dims < 1 => {
+                return fail("problem", "dims", dims.to_string(), "at least 1");
+            }
             _ => {}
         }
         if self.checkpoint.keep == 0 {
@@ -343,7 +454,12 @@ impl Experiment {
         if let Some(s) = self.checkpoint.every_seconds
             && !(s.is_finite() && s > 0.0)
         {
-            return fail("checkpoint", "every_seconds", s.to_string(), "a number of seconds > 0");
+            return fail(
+                "checkpoint",
+                "every_seconds",
+                s.to_string(),
+                "a number of seconds > 0",
+            );
         }
         if let Some(t) = self.target
             && !t.is_finite()
@@ -356,42 +472,92 @@ impl Experiment {
                 message: "missing table `[ga]`".into(),
             });
         };
-        if let Err(Error::Param { field, value, expected }) = ga.params().check() {
-            let key = if field == "selection" { "selection" } else { field.as_str() };
+        if let Err(Error::Param {
+            field,
+            value,
+            expected,
+        }) = ga.params().check()
+        {
+            let key = if field == "selection" {
+                "selection"
+            } else {
+                field.as_str()
+            };
             return fail("ga", key, value, &expected);
         }
         let real = matches!(self.problem, Problem::Rastrigin { .. });
         match (ga.crossover, real) {
             (CrossoverSpec::Sbx { .. }, false) => {
-                return fail("ga", "crossover.type", "\"sbx\"".into(), "SBX needs a real-valued problem");
+                return fail(
+                    "ga",
+                    "crossover.type",
+                    "\"sbx\"".into(),
+                    "SBX needs a real-valued problem",
+                );
             }
             (CrossoverSpec::Uniform { swap }, _) if !(0.0..=1.0).contains(&swap) => {
-                return fail("ga", "crossover.swap", swap.to_string(), "a probability in [0, 1]");
+                return fail(
+                    "ga",
+                    "crossover.swap",
+                    swap.to_string(),
+                    "a probability in [0, 1]",
+                );
             }
             (CrossoverSpec::Sbx { eta, gene_rate }, true) => {
                 if !(eta.is_finite() && eta > 0.0) {
-                    return fail("ga", "crossover.eta", eta.to_string(), "a finite number > 0");
+                    return fail(
+                        "ga",
+                        "crossover.eta",
+                        eta.to_string(),
+                        "a finite number > 0",
+                    );
                 }
                 if !(0.0..=1.0).contains(&gene_rate) {
-                    return fail("ga", "crossover.gene_rate", gene_rate.to_string(), "a probability in [0, 1]");
+                    return fail(
+                        "ga",
+                        "crossover.gene_rate",
+                        gene_rate.to_string(),
+                        "a probability in [0, 1]",
+                    );
                 }
             }
             _ => {}
         }
         match (ga.mutation, real) {
             (MutationSpec::BitFlip { .. }, true) => {
-                return fail("ga", "mutation.type", "\"bit-flip\"".into(), "bit flips need a bit-string problem");
+                return fail(
+                    "ga",
+                    "mutation.type",
+                    "\"bit-flip\"".into(),
+                    "bit flips need a bit-string problem",
+                );
             }
             (MutationSpec::Gaussian { .. }, false) => {
-                return fail("ga", "mutation.type", "\"gaussian\"".into(), "Gaussian mutation needs a real-valued problem");
+                return fail(
+                    "ga",
+                    "mutation.type",
+                    "\"gaussian\"".into(),
+                    "Gaussian mutation needs a real-valued problem",
+                );
             }
-            (MutationSpec::BitFlip { rate: Some(r) }, _) | (MutationSpec::Gaussian { rate: Some(r), .. }, _)
+            (MutationSpec::BitFlip { rate: Some(r) }, _)
+            | (MutationSpec::Gaussian { rate: Some(r), .. }, _)
                 if !(0.0..=1.0).contains(&r) =>
             {
-                return fail("ga", "mutation.rate", r.to_string(), "a probability in [0, 1]");
+                return fail(
+                    "ga",
+                    "mutation.rate",
+                    r.to_string(),
+                    "a probability in [0, 1]",
+                );
             }
             (MutationSpec::Gaussian { sigma, .. }, _) if !(sigma.is_finite() && sigma >= 0.0) => {
-                return fail("ga", "mutation.sigma", sigma.to_string(), "a finite number >= 0");
+                return fail(
+                    "ga",
+                    "mutation.sigma",
+                    sigma.to_string(),
+                    "a finite number >= 0",
+                );
             }
             _ => {}
         }
@@ -400,12 +566,17 @@ impl Experiment {
 
     /// Builds the evolver.
     pub fn build(&self) -> Result<Built> {
-        let ga = self.ga.as_ref().ok_or_else(|| Error::Other("missing [ga]".into()))?;
+        let ga = self
+            .ga
+            .as_ref()
+            .ok_or_else(|| Error::Other("missing [ga]".into()))?;
         Ok(match self.problem {
             Problem::Onemax { bits } => {
                 let rate = match ga.mutation {
                     MutationSpec::BitFlip { rate } => rate.unwrap_or(1.0 / bits as f64),
-                    MutationSpec::Gaussian { .. } => return Err(Error::Other("gaussian mutation on bits".into())),
+                    MutationSpec::Gaussian { .. } => {
+                        return Err(Error::Other("gaussian mutation on bits".into()));
+                    }
                 };
                 let breeder = BitBreeder {
                     bits,
@@ -420,7 +591,9 @@ impl Experiment {
                     MutationSpec::Gaussian { sigma, rate } => {
                         Gaussian::new(sigma, rate.unwrap_or(1.0 / dims as f64), Some(bounds))?
                     }
-                    MutationSpec::BitFlip { .. } => return Err(Error::Other("bit flips on reals".into())),
+                    MutationSpec::BitFlip { .. } => {
+                        return Err(Error::Other("bit flips on reals".into()));
+                    }
                 };
                 let sbx = match ga.crossover {
                     CrossoverSpec::Sbx { eta, gene_rate } => {

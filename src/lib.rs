@@ -46,10 +46,10 @@ pub use error::{Error, Result};
 pub use evolve::{Breeder, Evolver, Ga, GaParams, Operators, Report};
 pub use executor::{Best, Checkpointing, Executor, Record, State, Stopped, Termination};
 
-/// The genome crate, re-exported.
-pub use animat_genomes as genomes;
 /// The arena crate, re-exported.
 pub use animat_arenas as arenas;
+/// The genome crate, re-exported.
+pub use animat_genomes as genomes;
 
 /// Everything a custom experiment needs: `use animat::prelude::*;`.
 pub mod prelude {
@@ -62,8 +62,9 @@ pub mod prelude {
     pub use crate::{Error, Result};
     pub use animat_arenas::{Arena, ArenaError, Environment, OneMax, Rastrigin, Step};
     pub use animat_genomes::{
-        BitFlip, BitString, Bounds, Crossover, Gaussian, Genome, Mutation, Objective, OnePoint, Population, Rank,
-        RealVector, Roulette, SbxBounded, Selection, Stats, Tournament, TwoPoint, Uniform,
+        BitFlip, BitString, Bounds, Crossover, Gaussian, Genome, Mutation, Objective, OnePoint,
+        Population, Rank, RealVector, Roulette, SbxBounded, Selection, Stats, Tournament, TwoPoint,
+        Uniform,
     };
     pub use rand::{Rng, RngExt, SeedableRng};
 }

@@ -168,7 +168,9 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
             if let Some(s) = seed {
                 exp.seed = s;
             }
-            let dir = out.unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-seed{}", exp.name, exp.seed)));
+            let dir = out.unwrap_or_else(|| {
+                PathBuf::from("runs").join(format!("{}-seed{}", exp.name, exp.seed))
+            });
             let opts = RunOptions {
                 generations,
                 threads,
@@ -177,7 +179,11 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
             };
             let s = run::start(&exp, &dir, &opts)?;
             print_summary(&s);
-            Ok(if s.stopped == Stopped::Signal { ExitCode::from(130) } else { ExitCode::SUCCESS })
+            Ok(if s.stopped == Stopped::Signal {
+                ExitCode::from(130)
+            } else {
+                ExitCode::SUCCESS
+            })
         }
         Command::Resume {
             dir,
@@ -192,7 +198,11 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
             };
             let s = run::resume(&dir, &opts)?;
             print_summary(&s);
-            Ok(if s.stopped == Stopped::Signal { ExitCode::from(130) } else { ExitCode::SUCCESS })
+            Ok(if s.stopped == Stopped::Signal {
+                ExitCode::from(130)
+            } else {
+                ExitCode::SUCCESS
+            })
         }
         Command::Inspect { path } => {
             let i = run::inspect(&path)?;
@@ -207,7 +217,11 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Fis { command } => match command {
-            FisCommand::Eval { controller, inputs, out } => {
+            FisCommand::Eval {
+                controller,
+                inputs,
+                out,
+            } => {
                 let sys = FuzzySystem::load(&controller)?;
                 let rows = animat::fuzzy::read_inputs_csv(&inputs, &sys)?;
                 let mut engine = sys.engine()?;
@@ -216,9 +230,9 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
                 let mut text = names.join(",");
                 text.push('\n');
                 for (i, r) in rows.iter().enumerate() {
-                    engine
-                        .eval(r, &mut y)
-                        .map_err(|e| Error::Other(format!("{}: row {}: {e}", inputs.display(), i + 1)))?;
+                    engine.eval(r, &mut y).map_err(|e| {
+                        Error::Other(format!("{}: row {}: {e}", inputs.display(), i + 1))
+                    })?;
                     // `{:?}` is the shortest text that reads back to the same f64.
                     let vals: Vec<String> = y.iter().map(|v| format!("{v:?}")).collect();
                     text.push_str(&vals.join(","));
@@ -279,7 +293,10 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
 
 fn report(m: &bench::Measurement, json: bool) {
     if json {
-        println!("{}", serde_json::to_string(m).expect("measurement serializes"));
+        println!(
+            "{}",
+            serde_json::to_string(m).expect("measurement serializes")
+        );
     } else {
         println!(
             "{:<14} {:>12.1} {}/s  (median of {}, {} thread{}; {})",

@@ -61,7 +61,7 @@ impl<E: Evolver, O: Observer<E>> Observer<E> for When<O> {
     fn observe(&mut self, state: &State<E>, seconds: f64) -> Result<()> {
         let call = match self.mode {
             Mode::Always => true,
-            Mode::Every(n) => n > 0 && state.generation % n == 0,
+            Mode::Every(n) => n > 0 && state.generation.is_multiple_of(n),
             Mode::NewBest => {
                 let b = state.best_score();
                 let new = self.last_best.is_none_or(|l| l.to_bits() != b.to_bits());
@@ -174,7 +174,8 @@ impl<E: Evolver> Observer<E> for JsonlLog {
         };
         let mut line = record_json(r, self.offset + seconds).to_string();
         line.push('\n');
-        f.write_all(line.as_bytes()).map_err(|e| Error::io(&self.path, e))
+        f.write_all(line.as_bytes())
+            .map_err(|e| Error::io(&self.path, e))
     }
 
     fn finish(&mut self, _state: &State<E>) -> Result<()> {

@@ -97,14 +97,25 @@ pub fn resume(dir: &Path, opts: &RunOptions) -> Result<Summary> {
     dispatch(&exp, dir, Some((ckpt, skipped)), opts)
 }
 
-fn dispatch(exp: &Experiment, dir: &Path, from: Option<(PathBuf, Vec<String>)>, opts: &RunOptions) -> Result<Summary> {
+fn dispatch(
+    exp: &Experiment,
+    dir: &Path,
+    from: Option<(PathBuf, Vec<String>)>,
+    opts: &RunOptions,
+) -> Result<Summary> {
     match exp.build()? {
         Built::OneMax(ga) => drive(ga, exp, dir, from, opts),
         Built::Rastrigin(ga) => drive(ga, exp, dir, from, opts),
     }
 }
 
-fn drive<E>(evolver: E, exp: &Experiment, dir: &Path, from: Option<(PathBuf, Vec<String>)>, opts: &RunOptions) -> Result<Summary>
+fn drive<E>(
+    evolver: E,
+    exp: &Experiment,
+    dir: &Path,
+    from: Option<(PathBuf, Vec<String>)>,
+    opts: &RunOptions,
+) -> Result<Summary>
 where
     E: Evolver + Send,
     E::Best: Serialize,
@@ -186,11 +197,25 @@ pub struct Inspection {
 /// Reads a run folder's newest good checkpoint, or one checkpoint file.
 pub fn inspect(path: &Path) -> Result<Inspection> {
     if path.is_dir() {
-        let dir = if checkpoint_dir(path).is_dir() { checkpoint_dir(path) } else { path.to_owned() };
+        let dir = if checkpoint_dir(path).is_dir() {
+            checkpoint_dir(path)
+        } else {
+            path.to_owned()
+        };
         let (p, v, skipped) = checkpoint::newest_good(&dir)?;
-        Ok(Inspection { path: p, digest: v.digest(), header: v.header, skipped })
+        Ok(Inspection {
+            path: p,
+            digest: v.digest(),
+            header: v.header,
+            skipped,
+        })
     } else {
         let v = checkpoint::read(path)?;
-        Ok(Inspection { path: path.to_owned(), digest: v.digest(), header: v.header, skipped: Vec::new() })
+        Ok(Inspection {
+            path: path.to_owned(),
+            digest: v.digest(),
+            header: v.header,
+            skipped: Vec::new(),
+        })
     }
 }

@@ -2,7 +2,7 @@
 
 mod common;
 
-use animat::fuzzy::{Defuzzifier, FuzzySystem, Grid, Mf, FUZZYLITE_TOLERANCE};
+use animat::fuzzy::{Defuzzifier, FUZZYLITE_TOLERANCE, FuzzySystem, Grid, Mf};
 use common::*;
 
 fn peer_fll() -> FuzzySystem {
@@ -21,7 +21,10 @@ fn max_diff(sys: &FuzzySystem, inputs: &[[f64; 5]], expected: &[f64]) -> f64 {
 #[test]
 fn agrees_with_fuzzylite_to_1e12_in_compatibility_mode() {
     let sys = peer_fll();
-    assert_eq!(sys.tolerance, FUZZYLITE_TOLERANCE, "FLL is read with fuzzylite's tolerance");
+    assert_eq!(
+        sys.tolerance, FUZZYLITE_TOLERANCE,
+        "FLL is read with fuzzylite's tolerance"
+    );
     assert_eq!(sys.rules.len(), 50);
     let d = max_diff(&sys, &peer_inputs(1000), &peer_expected());
     assert!(d < 1e-12, "max |animat - fuzzylite| = {d:e}");
@@ -43,7 +46,10 @@ fn exact_centroid_is_close_to_a_fine_numeric_one() {
     let inputs = peer_inputs(200);
     let mut exact = sys.clone();
     exact.defuzzifier = Defuzzifier::ExactCentroid;
-    sys.defuzzifier = Defuzzifier::Centroid { resolution: 200_000, grid: Grid::Midpoint };
+    sys.defuzzifier = Defuzzifier::Centroid {
+        resolution: 200_000,
+        grid: Grid::Midpoint,
+    };
     let (mut a, mut b) = (exact.engine().unwrap(), sys.engine().unwrap());
     for x in &inputs {
         let (ya, yb) = (a.eval1(x).unwrap(), b.eval1(x).unwrap());
@@ -53,9 +59,16 @@ fn exact_centroid_is_close_to_a_fine_numeric_one() {
 
 #[test]
 fn fis_import_matches_fll_on_the_same_grid() {
-    let fis = FuzzySystem::load(&peer_data().join("fuzzy_controller.fis")).expect("peer .fis loads");
+    let fis =
+        FuzzySystem::load(&peer_data().join("fuzzy_controller.fis")).expect("peer .fis loads");
     // MATLAB's defaults: 101 points including both ends, plain comparisons.
-    assert_eq!(fis.defuzzifier, Defuzzifier::Centroid { resolution: 101, grid: Grid::Endpoints });
+    assert_eq!(
+        fis.defuzzifier,
+        Defuzzifier::Centroid {
+            resolution: 101,
+            grid: Grid::Endpoints
+        }
+    );
     assert_eq!(fis.tolerance, 0.0);
     let mut fll = peer_fll();
     fll.tolerance = 0.0;
@@ -65,14 +78,21 @@ fn fis_import_matches_fll_on_the_same_grid() {
     assert_eq!(fis.inputs, fll.inputs);
     let (mut a, mut b) = (fis.engine().unwrap(), fll.engine().unwrap());
     for x in peer_inputs(300) {
-        assert_eq!(a.eval1(&x).unwrap().to_bits(), b.eval1(&x).unwrap().to_bits());
+        assert_eq!(
+            a.eval1(&x).unwrap().to_bits(),
+            b.eval1(&x).unwrap().to_bits()
+        );
     }
 }
 
 fn same_outputs(a: &FuzzySystem, b: &FuzzySystem, inputs: &[[f64; 5]]) {
     let (mut ea, mut eb) = (a.engine().unwrap(), b.engine().unwrap());
     for x in inputs {
-        assert_eq!(ea.eval1(x).unwrap().to_bits(), eb.eval1(x).unwrap().to_bits(), "at {x:?}");
+        assert_eq!(
+            ea.eval1(x).unwrap().to_bits(),
+            eb.eval1(x).unwrap().to_bits(),
+            "at {x:?}"
+        );
     }
 }
 
@@ -92,7 +112,10 @@ fn round_trips_keep_every_output() {
     // A system with settings FLL cannot say keeps them through its comments.
     let mut odd = fll.clone();
     odd.tolerance = 0.0;
-    odd.defuzzifier = Defuzzifier::Centroid { resolution: 77, grid: Grid::Endpoints };
+    odd.defuzzifier = Defuzzifier::Centroid {
+        resolution: 77,
+        grid: Grid::Endpoints,
+    };
     odd.min_firing = 0.01;
     let again = FuzzySystem::from_fll(&odd.to_fll(), "odd.fll").unwrap();
     assert_eq!(odd, again);
@@ -160,26 +183,53 @@ fn no_rule_fires_gives_the_default_never_nan() {
     // A minimum firing strength above every rule's strength gives the default too.
     let mut sys = peer_fll();
     sys.min_firing = 1.1;
-    assert_eq!(sys.engine().unwrap().eval1(&[1.0; 5]).unwrap(), sys.outputs[0].default);
+    assert_eq!(
+        sys.engine().unwrap().eval1(&[1.0; 5]).unwrap(),
+        sys.outputs[0].default
+    );
     // NaN inputs are refused, not propagated.
-    let err = peer_fll().engine().unwrap().eval1(&[f64::NAN, 1.0, 1.0, 1.0, 1.0]).unwrap_err();
+    let err = peer_fll()
+        .engine()
+        .unwrap()
+        .eval1(&[f64::NAN, 1.0, 1.0, 1.0, 1.0])
+        .unwrap_err();
     assert!(err.to_string().contains("in1"), "{err}");
 }
 
 #[test]
 fn membership_functions() {
-    let t = Mf::Triangle { a: 0.0, b: 1.0, c: 3.0 };
+    let t = Mf::Triangle {
+        a: 0.0,
+        b: 1.0,
+        c: 3.0,
+    };
     assert_eq!(t.membership(0.5, 0.0), 0.5);
     assert_eq!(t.membership(2.0, 0.0), 0.5);
     assert_eq!(t.membership(3.5, 0.0), 0.0);
-    let shoulder = Mf::Triangle { a: 0.0, b: 0.0, c: 2.0 };
+    let shoulder = Mf::Triangle {
+        a: 0.0,
+        b: 0.0,
+        c: 2.0,
+    };
     assert_eq!(shoulder.membership(0.0, 0.0), 1.0);
-    let tz = Mf::Trapezoid { a: 0.0, b: 1.0, c: 2.0, d: 4.0 };
+    let tz = Mf::Trapezoid {
+        a: 0.0,
+        b: 1.0,
+        c: 2.0,
+        d: 4.0,
+    };
     assert_eq!(tz.membership(1.5, 0.0), 1.0);
     assert_eq!(tz.membership(3.0, 0.0), 0.5);
-    let g = Mf::Gaussian { mean: 1.0, sigma: 2.0 };
+    let g = Mf::Gaussian {
+        mean: 1.0,
+        sigma: 2.0,
+    };
     assert!((g.membership(3.0, 0.0) - (-0.5f64).exp()).abs() < 1e-15);
-    let b = Mf::Bell { a: 2.0, b: 1.0, c: 0.0 };
+    let b = Mf::Bell {
+        a: 2.0,
+        b: 1.0,
+        c: 0.0,
+    };
     assert_eq!(b.membership(2.0, 0.0), 0.5);
     // fuzzylite's tolerance: within 1e-6 of the peak counts as the peak.
     assert_eq!(t.membership(1.0 + 5e-7, 1e-6), 1.0);
@@ -189,13 +239,22 @@ fn membership_functions() {
 #[test]
 fn bad_files_name_file_line_and_value() {
     let bad = "Engine: e\nInputVariable: x\n  range: 0 one\n";
-    let e = FuzzySystem::from_fll(bad, "bad.fll").unwrap_err().to_string();
+    let e = FuzzySystem::from_fll(bad, "bad.fll")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("bad.fll:3") && e.contains("one"), "{e}");
     let fis = std::fs::read_to_string(peer_data().join("fuzzy_controller.fis")).unwrap();
     let broken = fis.replace("MF2='mid':'trimf'", "MF2='mid':'wavymf'");
-    let e = FuzzySystem::from_fis(&broken, "bad.fis").unwrap_err().to_string();
+    let e = FuzzySystem::from_fis(&broken, "bad.fis")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("bad.fis:") && e.contains("wavymf"), "{e}");
-    let rule = fis.replace("1.000 0.000 1.000 3.000 2.000 , 8.000", "1.000 0.000 1.000 3.000 2.000 , 18.000");
-    let e = FuzzySystem::from_fis(&rule, "bad.fis").unwrap_err().to_string();
+    let rule = fis.replace(
+        "1.000 0.000 1.000 3.000 2.000 , 8.000",
+        "1.000 0.000 1.000 3.000 2.000 , 18.000",
+    );
+    let e = FuzzySystem::from_fis(&rule, "bad.fis")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("18"), "{e}");
 }

@@ -84,7 +84,11 @@ pub fn cos_2pi(x: f64) -> f64 {
     // Round to nearest by the 1.5 * 2^52 trick (exact for |x| < 2^51; other x are huge periods
     // of a function that is only ever used in [-5.12, 5.12]).
     const SHIFT: f64 = 6_755_399_441_055_744.0;
-    let nearest = if x.abs() < 4.0e15 { (x + SHIFT) - SHIFT } else { x.round() };
+    let nearest = if x.abs() < 4.0e15 {
+        (x + SHIFT) - SHIFT
+    } else {
+        x.round()
+    };
     let s = (x - nearest).abs(); // [0, 1/2], exact
     // cos(2 pi s) = -cos(2 pi (1/2 - s)): fold into t in [0, 1/4].
     let flip = s > 0.25;
@@ -139,10 +143,15 @@ mod tests {
     #[test]
     fn definitions() {
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(0);
-        assert_eq!(OneMax::new(70).evaluate(&[u64::MAX, 0b101][..], &mut rng), Ok(66.0));
+        assert_eq!(
+            OneMax::new(70).evaluate(&[u64::MAX, 0b101][..], &mut rng),
+            Ok(66.0)
+        );
         assert!(OneMax::new(70).evaluate(&[0][..], &mut rng).is_err());
         // Each coordinate at an integer k contributes k^2 (cos = 1 cancels the 10).
-        let f = Rastrigin::new(2).evaluate(&[1.0, -2.0][..], &mut rng).unwrap();
+        let f = Rastrigin::new(2)
+            .evaluate(&[1.0, -2.0][..], &mut rng)
+            .unwrap();
         assert!((f - 5.0).abs() < 1e-12);
         // At 0.5 the cosine is -1: 0.25 + 10 + 10 per coordinate.
         let f = Rastrigin::new(1).evaluate(&[0.5][..], &mut rng).unwrap();

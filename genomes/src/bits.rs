@@ -114,7 +114,6 @@ impl BitString {
             *last &= (1u64 << r) - 1;
         }
     }
-
 }
 
 /// An arena sees the packed words (padding bits are zero).
@@ -142,7 +141,14 @@ mod tests {
     fn swap_range_matches_bitwise_definition() {
         let a0: Vec<bool> = (0..150).map(|i| i % 3 == 0).collect();
         let b0: Vec<bool> = (0..150).map(|i| i % 5 == 0).collect();
-        for (from, to) in [(0, 150), (1, 149), (63, 65), (64, 128), (10, 10), (100, 150)] {
+        for (from, to) in [
+            (0, 150),
+            (1, 149),
+            (63, 65),
+            (64, 128),
+            (10, 10),
+            (100, 150),
+        ] {
             let mut a = BitString::from_bools(&a0);
             let mut b = BitString::from_bools(&b0);
             a.swap_range(&mut b, from, to);

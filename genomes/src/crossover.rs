@@ -172,7 +172,11 @@ impl SbxBounded {
         let root = |x: f64| (x.ln() * inv_e1).exp();
         let ra = rand * alpha;
         // rand <= 1/alpha, with alpha in [1, 2)
-        if ra <= 1.0 { root(ra) } else { root(1.0 / (2.0 - ra)) }
+        if ra <= 1.0 {
+            root(ra)
+        } else {
+            root(1.0 / (2.0 - ra))
+        }
     }
 }
 
@@ -220,7 +224,9 @@ mod tests {
             let mut a = BitString::from_bools(&[true; 100]);
             let mut b = BitString::zeros(100);
             OnePoint.crossover(&mut a, &mut b, &mut rng);
-            let c = (0..100).position(|i| !a.get(i)).expect("a tail was swapped");
+            let c = (0..100)
+                .position(|i| !a.get(i))
+                .expect("a tail was swapped");
             assert!((1..100).contains(&c));
             assert!((c..100).all(|i| !a.get(i) && b.get(i)));
             assert!((0..c).all(|i| a.get(i) && !b.get(i)));
@@ -231,12 +237,18 @@ mod tests {
     fn two_point_keeps_the_multiset_of_genes() {
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(6);
         for _ in 0..200 {
-            let mut a = RealVector { values: (0..10).map(f64::from).collect() };
-            let mut b = RealVector { values: (10..20).map(f64::from).collect() };
+            let mut a = RealVector {
+                values: (0..10).map(f64::from).collect(),
+            };
+            let mut b = RealVector {
+                values: (10..20).map(f64::from).collect(),
+            };
             TwoPoint.crossover(&mut a, &mut b, &mut rng);
             for i in 0..10 {
                 let (x, y) = (a.values[i], b.values[i]);
-                assert!(x == i as f64 && y == (i + 10) as f64 || x == (i + 10) as f64 && y == i as f64);
+                assert!(
+                    x == i as f64 && y == (i + 10) as f64 || x == (i + 10) as f64 && y == i as f64
+                );
             }
         }
     }
@@ -244,13 +256,21 @@ mod tests {
     #[test]
     fn sbx_children_stay_in_bounds() {
         let bounds = Bounds::new(-5.12, 5.12).unwrap();
-        let sbx = SbxBounded::new(20.0, bounds).unwrap().with_gene_rate(1.0).unwrap();
+        let sbx = SbxBounded::new(20.0, bounds)
+            .unwrap()
+            .with_gene_rate(1.0)
+            .unwrap();
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(9);
         for _ in 0..500 {
             let mut a = RealVector::random(30, bounds, &mut rng);
             let mut b = RealVector::random(30, bounds, &mut rng);
             sbx.crossover(&mut a, &mut b, &mut rng);
-            assert!(a.values.iter().chain(&b.values).all(|x| (-5.12..=5.12).contains(x)));
+            assert!(
+                a.values
+                    .iter()
+                    .chain(&b.values)
+                    .all(|x| (-5.12..=5.12).contains(x))
+            );
         }
     }
 
@@ -258,7 +278,10 @@ mod tests {
     fn sbx_far_from_the_bounds_keeps_the_parents_mean() {
         // Far from the box, both spread factors agree and SBX is mean-preserving.
         let bounds = Bounds::new(-1e6, 1e6).unwrap();
-        let sbx = SbxBounded::new(2.0, bounds).unwrap().with_gene_rate(1.0).unwrap();
+        let sbx = SbxBounded::new(2.0, bounds)
+            .unwrap()
+            .with_gene_rate(1.0)
+            .unwrap();
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(10);
         let unit = Bounds::new(-1.0, 1.0).unwrap();
         let mut moved = 0;
@@ -268,7 +291,12 @@ mod tests {
             let sums: Vec<f64> = a.values.iter().zip(&b.values).map(|(x, y)| x + y).collect();
             let a0 = a.clone();
             sbx.crossover(&mut a, &mut b, &mut rng);
-            moved += a.values.iter().zip(&a0.values).filter(|(x, y)| x != y).count();
+            moved += a
+                .values
+                .iter()
+                .zip(&a0.values)
+                .filter(|(x, y)| x != y)
+                .count();
             for (i, s) in sums.iter().enumerate() {
                 assert!((a.values[i] + b.values[i] - s).abs() < 1e-9);
             }

@@ -50,7 +50,9 @@ use serde::de::DeserializeOwned;
 ///
 /// [`Genome::phenotype`] is the view an arena evaluates: a bit string shows its packed words, a
 /// real vector its values, and a custom genome usually shows itself.
-pub trait Genome: Clone + Send + Sync + Serialize + DeserializeOwned + std::fmt::Debug + 'static {
+pub trait Genome:
+    Clone + Send + Sync + Serialize + DeserializeOwned + std::fmt::Debug + 'static
+{
     /// What an arena sees of this genome.
     type Phenotype: ?Sized;
     /// The view of this genome that an arena evaluates.

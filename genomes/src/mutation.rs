@@ -16,7 +16,12 @@ pub trait Mutation<G> {
 /// proportional to the number of chosen indices rather than to `n`; the distribution is exactly
 /// that of `n` independent Bernoulli(`p`) trials.
 #[inline]
-fn for_each_bernoulli<R: Rng + ?Sized>(n: usize, p: f64, rng: &mut R, mut f: impl FnMut(usize, &mut R)) {
+fn for_each_bernoulli<R: Rng + ?Sized>(
+    n: usize,
+    p: f64,
+    rng: &mut R,
+    mut f: impl FnMut(usize, &mut R),
+) {
     if p <= 0.0 || n == 0 {
         return;
     }
@@ -157,7 +162,9 @@ mod tests {
         let b = Bounds::new(-1.0, 1.0).unwrap();
         let m = Gaussian::new(10.0, 1.0, Some(b)).unwrap();
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(3);
-        let mut g = RealVector { values: vec![0.0; 100] };
+        let mut g = RealVector {
+            values: vec![0.0; 100],
+        };
         m.mutate(&mut g, &mut rng);
         assert!(g.values.iter().all(|x| (-1.0..=1.0).contains(x)));
         assert!(g.values.iter().any(|&x| x == 1.0 || x == -1.0));

@@ -183,16 +183,28 @@ mod tests {
 
     #[test]
     fn tournament_prefers_better() {
-        let c = counts(&Tournament::new(3).unwrap(), &[1.0, 2.0, 3.0], Objective::Maximize);
+        let c = counts(
+            &Tournament::new(3).unwrap(),
+            &[1.0, 2.0, 3.0],
+            Objective::Maximize,
+        );
         // P(best wins a 3-tournament of 3) = 1 - (2/3)^3 = 0.7037
         assert!((c[2] as f64 / 20_000.0 - 0.7037).abs() < 0.02, "{c:?}");
-        let c = counts(&Tournament::new(3).unwrap(), &[1.0, 2.0, 3.0], Objective::Minimize);
+        let c = counts(
+            &Tournament::new(3).unwrap(),
+            &[1.0, 2.0, 3.0],
+            Objective::Minimize,
+        );
         assert!(c[0] > c[1] && c[1] > c[2]);
     }
 
     #[test]
     fn rank_weights_are_linear() {
-        let c = counts(&Rank::new(2.0).unwrap(), &[5.0, 1.0, 3.0], Objective::Maximize);
+        let c = counts(
+            &Rank::new(2.0).unwrap(),
+            &[5.0, 1.0, 3.0],
+            Objective::Maximize,
+        );
         // weights worst..best: 0, 1, 2 -> index 1 never, index 2 one third, index 0 two thirds
         assert_eq!(c[1], 0);
         assert!((c[0] as f64 / 20_000.0 - 2.0 / 3.0).abs() < 0.02, "{c:?}");

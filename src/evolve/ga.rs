@@ -6,9 +6,9 @@ use animat_genomes::{
 };
 use rand::{Rng, RngExt};
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
-use serde::{Deserialize, Serialize};
 
 use super::{Evolver, Report};
 use crate::rng::{self, MasterRng, WorkerRng};
@@ -60,9 +60,9 @@ where
     }
 }
 
-/// Parent selection, as a serde value for experiment files.
+/// Parent selection, as a serde value for experiment files (`{ type = "tournament", size = 3 }`).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
+#[serde(tag = "type", rename_all = "kebab-case", try_from = "SelectRaw")]
 pub enum Select {
     /// Tournament of `size` aspirants.
     Tournament {
@@ -78,10 +78,65 @@ pub enum Select {
     Roulette,
 }
 
+/// The fields of any [`Select`], read as a plain table so that a wrong type is reported at its
+/// field (a tagged enum would be buffered by serde and lose the field's position).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SelectRaw {
+    #[serde(rename = "type")]
+    kind: String,
+    size: Option<usize>,
+    pressure: Option<f64>,
+}
+
+impl TryFrom<SelectRaw> for Select {
+    type Error = String;
+    fn try_from(r: SelectRaw) -> std::result::Result<Self, String> {
+        let only = |ok: bool, field: &str| {
+            if ok {
+                Ok(())
+            } else {
+                Err(format!("selection `{}` takes no field `{field}`", r.kind))
+            }
+        };
+        match r.kind.as_str() {
+            "tournament" => {
+                only(r.pressure.is_none(), "pressure")?;
+                Ok(Select::Tournament {
+                    size: r.size.ok_or("selection `tournament` needs `size`")?,
+                })
+            }
+            "rank" => {
+                only(r.size.is_none(), "size")?;
+                Ok(Select::Rank {
+                    pressure: r.pressure.ok_or("selection `rank` needs `pressure`")?,
+                })
+            }
+            "roulette" => {
+                only(r.size.is_none(), "size")?;
+                only(r.pressure.is_none(), "pressure")?;
+                Ok(Select::Roulette)
+            }
+            k => Err(format!(
+                "unknown selection type `{k}` (tournament, rank, roulette)"
+            )),
+        }
+    }
+}
+
 impl Select {
-    fn run<R: Rng + ?Sized>(&self, scores: &[f64], objective: Objective, n: usize, rng: &mut R, out: &mut Vec<usize>) {
+    fn run<R: Rng + ?Sized>(
+        &self,
+        scores: &[f64],
+        objective: Objective,
+        n: usize,
+        rng: &mut R,
+        out: &mut Vec<usize>,
+    ) {
         match *self {
-            Select::Tournament { size } => Tournament { size }.select(scores, objective, n, rng, out),
+            Select::Tournament { size } => {
+                Tournament { size }.select(scores, objective, n, rng, out)
+            }
             Select::Rank { pressure } => Rank { pressure }.select(scores, objective, n, rng, out),
             Select::Roulette => Roulette.select(scores, objective, n, rng, out),
         }
@@ -155,9 +210,16 @@ impl GaParams {
             return Err(bad("population", self.population.to_string(), "at least 2"));
         }
         if self.elitism >= self.population {
-            return Err(bad("elitism", self.elitism.to_string(), "smaller than the population"));
+            return Err(bad(
+                "elitism",
+                self.elitism.to_string(),
+                "smaller than the population",
+            ));
         }
-        for (f, p) in [("crossover_rate", self.crossover_rate), ("mutation_rate", self.mutation_rate)] {
+        for (f, p) in [
+            ("crossover_rate", self.crossover_rate),
+            ("mutation_rate", self.mutation_rate),
+        ] {
             if !(0.0..=1.0).contains(&p) {
                 return Err(bad(f, p.to_string(), "a probability in [0, 1]"));
             }
@@ -220,7 +282,13 @@ where
         &self.params
     }
 
-    fn evaluate(&self, g: &B::Genome, rng: &mut WorkerRng, generation: u64, index: usize) -> Result<f64> {
+    fn evaluate(
+        &self,
+        g: &B::Genome,
+        rng: &mut WorkerRng,
+        generation: u64,
+        index: usize,
+    ) -> Result<f64> {
         let s = self.arena.evaluate(g.phenotype(), rng)?;
         if s.is_finite() {
             Ok(s)
@@ -289,7 +357,12 @@ fn for_each_chunk<T: Send, U: Send>(
     f: impl Fn(usize, &mut [T], &mut [U], u64) -> Result<()> + Sync,
 ) -> Result<()> {
     if rayon::current_num_threads() <= 1 || min_len >= seeds.len() {
-        for (k, ((x, y), &s)) in a.chunks_mut(chunk).zip(b.chunks_mut(chunk)).zip(seeds).enumerate() {
+        for (k, ((x, y), &s)) in a
+            .chunks_mut(chunk)
+            .zip(b.chunks_mut(chunk))
+            .zip(seeds)
+            .enumerate()
+        {
             f(k, x, y, s)?;
         }
         Ok(())
@@ -333,37 +406,51 @@ where
         Ok((GaState { population }, report))
     }
 
-    fn step(&self, state: &mut Self::State, generation: u64, rng: &mut MasterRng) -> Result<Report<B::Genome>> {
+    fn step(
+        &self,
+        state: &mut Self::State,
+        generation: u64,
+        rng: &mut MasterRng,
+    ) -> Result<Report<B::Genome>> {
         let p = &self.params;
         let pop = &state.population;
         let n = pop.len();
         let elites = self.elites(&pop.scores, p.elitism);
         let n_off = n - elites.len();
         let mut parents = Vec::with_capacity(n_off);
-        p.selection.run(&pop.scores, self.objective, n_off, rng, &mut parents);
+        p.selection
+            .run(&pop.scores, self.objective, n_off, rng, &mut parents);
         let mut seeds = Vec::new();
         rng::seeds(rng, n_off.div_ceil(2), &mut seeds);
 
-        let mut children: Vec<B::Genome> = parents.iter().map(|&i| pop.genomes[i].clone()).collect();
+        let mut children: Vec<B::Genome> =
+            parents.iter().map(|&i| pop.genomes[i].clone()).collect();
         let mut scores = vec![0.0; n_off];
         let t0 = Instant::now();
         let threads = rayon::current_num_threads().max(1) as u32;
-        for_each_chunk(&mut children, &mut scores, 2, &seeds, self.min_len(), |k, pair, sc, seed| {
-            let mut r = rng::worker(seed);
-            if let [a, b] = pair
-                && r.random_bool(p.crossover_rate)
-            {
-                self.breeder.crossover(a, b, &mut r);
-            }
-            for (j, (child, s)) in pair.iter_mut().zip(sc.iter_mut()).enumerate() {
-                if r.random_bool(p.mutation_rate) {
-                    self.breeder.mutate(child, &mut r);
+        for_each_chunk(
+            &mut children,
+            &mut scores,
+            2,
+            &seeds,
+            self.min_len(),
+            |k, pair, sc, seed| {
+                let mut r = rng::worker(seed);
+                if let [a, b] = pair
+                    && r.random_bool(p.crossover_rate)
+                {
+                    self.breeder.crossover(a, b, &mut r);
                 }
-                let mut er = rng::worker(r.next_u64());
-                *s = self.evaluate(child, &mut er, generation, elites.len() + 2 * k + j)?;
-            }
-            Ok(())
-        })?;
+                for (j, (child, s)) in pair.iter_mut().zip(sc.iter_mut()).enumerate() {
+                    if r.random_bool(p.mutation_rate) {
+                        self.breeder.mutate(child, &mut r);
+                    }
+                    let mut er = rng::worker(r.next_u64());
+                    *s = self.evaluate(child, &mut er, generation, elites.len() + 2 * k + j)?;
+                }
+                Ok(())
+            },
+        )?;
         // Wall time times threads approximates the work when the loop ran in parallel.
         self.record_cost(seeds.len(), t0.elapsed() * threads.min(seeds.len() as u32));
 

@@ -71,7 +71,9 @@ impl Engine {
                 let xs: Vec<f64> = match grid {
                     Grid::Midpoint => {
                         let dx = (hi - lo) / resolution as f64;
-                        (0..resolution).map(|i| lo + (i as f64 + 0.5) * dx).collect()
+                        (0..resolution)
+                            .map(|i| lo + (i as f64 + 0.5) * dx)
+                            .collect()
                     }
                     Grid::Endpoints => {
                         let dx = (hi - lo) / (resolution - 1) as f64;
@@ -83,7 +85,10 @@ impl Engine {
                     .terms
                     .iter()
                     .map(|t| {
-                        let all: Vec<f64> = xs.iter().map(|&x| t.mf.membership(x, sys.tolerance)).collect();
+                        let all: Vec<f64> = xs
+                            .iter()
+                            .map(|&x| t.mf.membership(x, sys.tolerance))
+                            .collect();
                         let first = all.iter().position(|&m| m != 0.0).unwrap_or(all.len());
                         let last = all.iter().rposition(|&m| m != 0.0).map_or(first, |l| l + 1);
                         Sampled {
@@ -95,7 +100,12 @@ impl Engine {
                 grids.push(OutputGrid { xs, terms });
             }
         }
-        let max_terms = sys.outputs.iter().map(|o| o.var.terms.len()).max().unwrap_or(0);
+        let max_terms = sys
+            .outputs
+            .iter()
+            .map(|o| o.var.terms.len())
+            .max()
+            .unwrap_or(0);
         Ok(Self {
             mu_in: vec![0.0; n],
             strength: vec![0.0; sys.rules.len()],
@@ -168,7 +178,9 @@ impl Engine {
                     TNorm::Product => cl.iter().fold(1.0, |acc, &k| acc * self.mu_in[k]),
                     TNorm::Minimum => cl.iter().fold(1.0, |acc: f64, &k| acc.min(self.mu_in[k])),
                 },
-                Connective::Or => cl.iter().fold(0.0, |acc, &k| sys.or.apply(acc, self.mu_in[k])),
+                Connective::Or => cl
+                    .iter()
+                    .fold(0.0, |acc, &k| sys.or.apply(acc, self.mu_in[k])),
             };
             // A rule with no clause (all don't care) always fires fully.
             let d = rule.weight * if cl.is_empty() { 1.0 } else { d };
@@ -358,7 +370,8 @@ impl Engine {
         xs.dedup();
         let agg = |x: f64| {
             sets.iter().fold(0.0, |acc, &(mf, d)| {
-                sys.aggregation.apply(acc, sys.implication.apply(mf.membership(x, tol), d))
+                sys.aggregation
+                    .apply(acc, sys.implication.apply(mf.membership(x, tol), d))
             })
         };
         let (mut area, mut moment) = (0.0, 0.0);

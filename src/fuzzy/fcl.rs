@@ -33,7 +33,11 @@ pub(super) fn write(sys: &FuzzySystem) -> String {
     }
     s.push_str("END_VAR\n\n");
     let terms = |s: &mut String, v: &Variable| {
-        s.push_str(&format!("  RANGE := ({} .. {});\n", num(v.range.0), num(v.range.1)));
+        s.push_str(&format!(
+            "  RANGE := ({} .. {});\n",
+            num(v.range.0),
+            num(v.range.1)
+        ));
         for t in &v.terms {
             let (ty, p) = term_fll(&t.mf);
             let p: Vec<String> = p.iter().map(|&x| num(x)).collect();

@@ -5,8 +5,8 @@
 //! ([`Grid::Endpoints`], 101 points), with plain comparisons (tolerance 0).
 
 use super::{
-    Connective, Defuzzifier, FuzzyError, FuzzySystem, Grid, Kind, Mf, Output, Rule, SNorm, TNorm, Term, Variable,
-    num, parse_num,
+    Connective, Defuzzifier, FuzzyError, FuzzySystem, Grid, Kind, Mf, Output, Rule, SNorm, TNorm,
+    Term, Variable, num, parse_num,
 };
 
 /// MATLAB's default number of points for evaluating a Mamdani output.
@@ -69,7 +69,12 @@ pub(super) fn write(sys: &FuzzySystem) -> String {
         for (k, t) in v.terms.iter().enumerate() {
             let (ty, p) = mf_text(&t.mf);
             let p: Vec<String> = p.iter().map(|&x| num(x)).collect();
-            s.push_str(&format!("MF{}='{}':'{ty}',[{}]\n", k + 1, t.name, p.join(" ")));
+            s.push_str(&format!(
+                "MF{}='{}':'{ty}',[{}]\n",
+                k + 1,
+                t.name,
+                p.join(" ")
+            ));
         }
     };
     for (i, v) in sys.inputs.iter().enumerate() {
@@ -87,7 +92,12 @@ pub(super) fn write(sys: &FuzzySystem) -> String {
             Connective::And => 1,
             Connective::Or => 2,
         };
-        s.push_str(&format!("{}, {} ({}) : {conn}\n", a.join(" "), c.join(" "), num(r.weight)));
+        s.push_str(&format!(
+            "{}, {} ({}) : {conn}\n",
+            a.join(" "),
+            c.join(" "),
+            num(r.weight)
+        ));
     }
     s
 }
@@ -109,16 +119,29 @@ fn numbers(file: &str, line: usize, field: &str, s: &str) -> Result<Vec<f64>, Fu
     inner
         .split(|c: char| c.is_whitespace() || c == ',')
         .filter(|t| !t.is_empty())
-        .map(|t| parse_num(t).map_or_else(|| err(file, line, format!("`{field}`: `{t}` is not a number")), Ok))
+        .map(|t| {
+            parse_num(t).map_or_else(
+                || err(file, line, format!("`{field}`: `{t}` is not a number")),
+                Ok,
+            )
+        })
         .collect()
 }
 
 fn index(file: &str, line: usize, x: f64, rule: &str) -> Result<Option<usize>, FuzzyError> {
     if x.fract() != 0.0 {
-        return err(file, line, format!("rule `{rule}`: index {x} is not a whole number"));
+        return err(
+            file,
+            line,
+            format!("rule `{rule}`: index {x} is not a whole number"),
+        );
     }
     if x < 0.0 {
-        return err(file, line, format!("rule `{rule}`: negated clause {x} (NOT) is not supported"));
+        return err(
+            file,
+            line,
+            format!("rule `{rule}`: negated clause {x} (NOT) is not supported"),
+        );
     }
     Ok(if x == 0.0 { None } else { Some(x as usize - 1) })
 }
@@ -127,7 +150,10 @@ fn index(file: &str, line: usize, x: f64, rule: &str) -> Result<Option<usize>, F
 pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
     let mut sys = FuzzySystem::mamdani("");
     sys.and = TNorm::Minimum;
-    sys.defuzzifier = Defuzzifier::Centroid { resolution: MATLAB_POINTS, grid: Grid::Endpoints };
+    sys.defuzzifier = Defuzzifier::Centroid {
+        resolution: MATLAB_POINTS,
+        grid: Grid::Endpoints,
+    };
     let mut section = String::new();
     let mut defuzz = ("centroid".to_string(), 0);
     for (i, raw) in text.lines().enumerate() {
@@ -142,13 +168,21 @@ pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
                 if n.parse::<usize>().ok() != Some(sys.inputs.len() + 1) {
                     return err(file, ln, format!("section `[{section}]` out of order"));
                 }
-                sys.inputs.push(Variable { name: String::new(), range: (0.0, 1.0), terms: Vec::new() });
+                sys.inputs.push(Variable {
+                    name: String::new(),
+                    range: (0.0, 1.0),
+                    terms: Vec::new(),
+                });
             } else if let Some(n) = section.strip_prefix("Output") {
                 if n.parse::<usize>().ok() != Some(sys.outputs.len() + 1) {
                     return err(file, ln, format!("section `[{section}]` out of order"));
                 }
                 sys.outputs.push(Output {
-                    var: Variable { name: String::new(), range: (0.0, 1.0), terms: Vec::new() },
+                    var: Variable {
+                        name: String::new(),
+                        range: (0.0, 1.0),
+                        terms: Vec::new(),
+                    },
                     default: f64::NAN,
                 });
             } else if section != "System" && section != "Rules" {
@@ -157,7 +191,13 @@ pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
             continue;
         }
         if section == "Rules" {
-            sys.rules.push(parse_rule(file, ln, line, sys.inputs.len(), sys.outputs.len())?);
+            sys.rules.push(parse_rule(
+                file,
+                ln,
+                line,
+                sys.inputs.len(),
+                sys.outputs.len(),
+            )?);
             continue;
         }
         let Some((key, value)) = line.split_once('=') else {
@@ -177,7 +217,13 @@ pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
                 sys.kind = match unquote(value) {
                     "mamdani" => Kind::Mamdani,
                     "sugeno" => Kind::Tsk,
-                    v => return err(file, ln, format!("`Type`: unsupported `{v}` (mamdani, sugeno)")),
+                    v => {
+                        return err(
+                            file,
+                            ln,
+                            format!("`Type`: unsupported `{v}` (mamdani, sugeno)"),
+                        );
+                    }
                 }
             }
             ("System", "Version" | "NumInputs" | "NumOutputs" | "NumRules", _) => {}
@@ -185,14 +231,26 @@ pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
                 sys.and = match unquote(value) {
                     "min" => TNorm::Minimum,
                     "prod" => TNorm::Product,
-                    v => return err(file, ln, format!("`AndMethod`: unsupported `{v}` (min, prod)")),
+                    v => {
+                        return err(
+                            file,
+                            ln,
+                            format!("`AndMethod`: unsupported `{v}` (min, prod)"),
+                        );
+                    }
                 }
             }
             ("System", "ImpMethod", _) => {
                 sys.implication = match unquote(value) {
                     "min" => TNorm::Minimum,
                     "prod" => TNorm::Product,
-                    v => return err(file, ln, format!("`ImpMethod`: unsupported `{v}` (min, prod)")),
+                    v => {
+                        return err(
+                            file,
+                            ln,
+                            format!("`ImpMethod`: unsupported `{v}` (min, prod)"),
+                        );
+                    }
                 }
             }
             ("System", k @ ("OrMethod" | "AggMethod"), _) => {
@@ -200,7 +258,13 @@ pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
                     "max" => SNorm::Maximum,
                     "sum" => SNorm::Sum,
                     "probor" => SNorm::ProbabilisticSum,
-                    v => return err(file, ln, format!("`{k}`: unsupported `{v}` (max, sum, probor)")),
+                    v => {
+                        return err(
+                            file,
+                            ln,
+                            format!("`{k}`: unsupported `{v}` (max, sum, probor)"),
+                        );
+                    }
                 };
                 if k == "OrMethod" {
                     sys.or = s;
@@ -224,7 +288,11 @@ pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
                 let name = unquote(parts.next().unwrap_or(""));
                 let rest = parts.next().unwrap_or("");
                 let Some((ty, params)) = rest.split_once(',') else {
-                    return err(file, ln, format!("`{k}`: cannot read `{value}` (expected 'name':'type',[params])"));
+                    return err(
+                        file,
+                        ln,
+                        format!("`{k}`: cannot read `{value}` (expected 'name':'type',[params])"),
+                    );
                 };
                 let ty = unquote(ty);
                 let p = numbers(file, ln, k, params)?;
@@ -232,55 +300,112 @@ pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
                     if p.len() == n {
                         Ok(())
                     } else {
-                        err(file, ln, format!("`{k}`: {ty} takes {n} parameters, got {}", p.len()))
+                        err(
+                            file,
+                            ln,
+                            format!("`{k}`: {ty} takes {n} parameters, got {}", p.len()),
+                        )
                     }
                 };
                 let mf = match ty {
                     "trimf" => {
                         need(3)?;
-                        Mf::Triangle { a: p[0], b: p[1], c: p[2] }
+                        Mf::Triangle {
+                            a: p[0],
+                            b: p[1],
+                            c: p[2],
+                        }
                     }
                     "trapmf" => {
                         need(4)?;
-                        Mf::Trapezoid { a: p[0], b: p[1], c: p[2], d: p[3] }
+                        Mf::Trapezoid {
+                            a: p[0],
+                            b: p[1],
+                            c: p[2],
+                            d: p[3],
+                        }
                     }
                     "gaussmf" => {
                         need(2)?;
-                        Mf::Gaussian { mean: p[1], sigma: p[0] }
+                        Mf::Gaussian {
+                            mean: p[1],
+                            sigma: p[0],
+                        }
                     }
                     "gbellmf" => {
                         need(3)?;
-                        Mf::Bell { a: p[0], b: p[1], c: p[2] }
+                        Mf::Bell {
+                            a: p[0],
+                            b: p[1],
+                            c: p[2],
+                        }
                     }
                     "constant" => {
                         need(1)?;
                         Mf::Constant { value: p[0] }
                     }
                     "linear" => Mf::Linear { coefficients: p },
-                    _ => return err(file, ln, format!("`{k}`: unsupported membership function `{ty}` (trimf, trapmf, gaussmf, gbellmf, constant, linear)")),
+                    _ => {
+                        return err(
+                            file,
+                            ln,
+                            format!(
+                                "`{k}`: unsupported membership function `{ty}` (trimf, trapmf, gaussmf, gbellmf, constant, linear)"
+                            ),
+                        );
+                    }
                 };
-                v.terms.push(Term { name: name.into(), mf });
+                v.terms.push(Term {
+                    name: name.into(),
+                    mf,
+                });
             }
-            _ => return err(file, ln, format!("unknown key `{key}` in section `[{section}]`")),
+            _ => {
+                return err(
+                    file,
+                    ln,
+                    format!("unknown key `{key}` in section `[{section}]`"),
+                );
+            }
         }
     }
     sys.defuzzifier = match (defuzz.0.as_str(), sys.kind) {
         ("centroid", Kind::Mamdani) => sys.defuzzifier,
         ("wtaver", _) => Defuzzifier::WeightedAverage,
         ("wtsum", _) => Defuzzifier::WeightedSum,
-        (d, _) => return err(file, defuzz.1, format!("`DefuzzMethod`: unsupported `{d}` (centroid for mamdani; wtaver, wtsum)")),
+        (d, _) => {
+            return err(
+                file,
+                defuzz.1,
+                format!("`DefuzzMethod`: unsupported `{d}` (centroid for mamdani; wtaver, wtsum)"),
+            );
+        }
     };
     for o in &mut sys.outputs {
         // MATLAB returns the middle of the range when no rule fires.
         o.default = 0.5 * (o.var.range.0 + o.var.range.1);
     }
-    sys.check().map_err(|e| FuzzyError::Parse { file: file.into(), line: 0, message: e.to_string() })?;
+    sys.check().map_err(|e| FuzzyError::Parse {
+        file: file.into(),
+        line: 0,
+        message: e.to_string(),
+    })?;
     Ok(sys)
 }
 
-fn parse_rule(file: &str, ln: usize, line: &str, n_in: usize, n_out: usize) -> Result<Rule, FuzzyError> {
+fn parse_rule(
+    file: &str,
+    ln: usize,
+    line: &str,
+    n_in: usize,
+    n_out: usize,
+) -> Result<Rule, FuzzyError> {
     let Some((ante, rest)) = line.split_once(',') else {
-        return err(file, ln, format!("rule `{line}`: expected `inputs, outputs (weight) : connective`"));
+        return err(
+            file,
+            ln,
+            format!("rule `{line}`: expected `inputs, outputs (weight) : connective`"),
+        );
     };
     let Some((cons, rest)) = rest.split_once('(') else {
         return err(file, ln, format!("rule `{line}`: missing `(weight)`"));
@@ -291,18 +416,38 @@ fn parse_rule(file: &str, ln: usize, line: &str, n_in: usize, n_out: usize) -> R
     let a = numbers(file, ln, "rule", ante)?;
     let c = numbers(file, ln, "rule", cons)?;
     if a.len() != n_in || c.len() != n_out {
-        return err(file, ln, format!("rule `{line}`: {} antecedent and {} consequent entries for {n_in} inputs and {n_out} outputs", a.len(), c.len()));
+        return err(
+            file,
+            ln,
+            format!(
+                "rule `{line}`: {} antecedent and {} consequent entries for {n_in} inputs and {n_out} outputs",
+                a.len(),
+                c.len()
+            ),
+        );
     }
     let w = numbers(file, ln, "rule weight", weight)?;
     let conn = conn.trim().trim_start_matches(':').trim();
     let connective = match conn {
         "1" => Connective::And,
         "2" => Connective::Or,
-        _ => return err(file, ln, format!("rule `{line}`: connective `{conn}` (1 = AND, 2 = OR)")),
+        _ => {
+            return err(
+                file,
+                ln,
+                format!("rule `{line}`: connective `{conn}` (1 = AND, 2 = OR)"),
+            );
+        }
     };
     Ok(Rule {
-        antecedent: a.iter().map(|&x| index(file, ln, x, line)).collect::<Result<_, _>>()?,
-        consequent: c.iter().map(|&x| index(file, ln, x, line)).collect::<Result<_, _>>()?,
+        antecedent: a
+            .iter()
+            .map(|&x| index(file, ln, x, line))
+            .collect::<Result<_, _>>()?,
+        consequent: c
+            .iter()
+            .map(|&x| index(file, ln, x, line))
+            .collect::<Result<_, _>>()?,
         weight: *w.first().unwrap_or(&1.0),
         connective,
     })

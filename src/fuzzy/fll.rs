@@ -5,8 +5,8 @@
 //! fuzzylite ignores and this reader takes back.
 
 use super::{
-    Connective, Defuzzifier, FUZZYLITE_TOLERANCE, FuzzyError, FuzzySystem, Grid, Kind, Mf, Output, Rule, SNorm,
-    TNorm, Term, Variable, num, parse_num,
+    Connective, Defuzzifier, FUZZYLITE_TOLERANCE, FuzzyError, FuzzySystem, Grid, Kind, Mf, Output,
+    Rule, SNorm, TNorm, Term, Variable, num, parse_num,
 };
 
 fn tnorm_name(t: TNorm) -> &'static str {
@@ -49,7 +49,9 @@ pub(super) fn rule_text(sys: &FuzzySystem, rule: &Rule) -> String {
         .antecedent
         .iter()
         .enumerate()
-        .filter_map(|(i, t)| t.map(|t| format!("{} is {}", sys.inputs[i].name, sys.inputs[i].terms[t].name)))
+        .filter_map(|(i, t)| {
+            t.map(|t| format!("{} is {}", sys.inputs[i].name, sys.inputs[i].terms[t].name))
+        })
         .collect();
     if ante.is_empty() {
         ante.push(format!("{} is any", sys.inputs[0].name));
@@ -58,7 +60,14 @@ pub(super) fn rule_text(sys: &FuzzySystem, rule: &Rule) -> String {
         .consequent
         .iter()
         .enumerate()
-        .filter_map(|(o, t)| t.map(|t| format!("{} is {}", sys.outputs[o].var.name, sys.outputs[o].var.terms[t].name)))
+        .filter_map(|(o, t)| {
+            t.map(|t| {
+                format!(
+                    "{} is {}",
+                    sys.outputs[o].var.name, sys.outputs[o].var.terms[t].name
+                )
+            })
+        })
         .collect();
     let mut s = format!("if {} then {}", ante.join(join), cons.join(" and "));
     if rule.weight != 1.0 {
@@ -78,7 +87,10 @@ pub(super) fn write(sys: &FuzzySystem) -> String {
         notes.push(format!("min-firing {}", num(sys.min_firing)));
     }
     match sys.defuzzifier {
-        Defuzzifier::Centroid { grid: Grid::Endpoints, .. } => notes.push("grid endpoints".into()),
+        Defuzzifier::Centroid {
+            grid: Grid::Endpoints,
+            ..
+        } => notes.push("grid endpoints".into()),
         Defuzzifier::ExactCentroid => notes.push("defuzzifier exact-centroid".into()),
         _ => {}
     }
@@ -107,7 +119,10 @@ pub(super) fn write(sys: &FuzzySystem) -> String {
         s.push_str(&format!("OutputVariable: {}\n", o.var.name));
         var(&mut s, &o.var);
         let (agg, defuzz) = match sys.kind {
-            Kind::Mamdani => (snorm_name(sys.aggregation).to_string(), defuzzifier_name(sys.defuzzifier)),
+            Kind::Mamdani => (
+                snorm_name(sys.aggregation).to_string(),
+                defuzzifier_name(sys.defuzzifier),
+            ),
             Kind::Tsk => ("none".to_string(), defuzzifier_name(sys.defuzzifier)),
         };
         s.push_str(&format!("  aggregation: {agg}\n"));
@@ -163,7 +178,9 @@ fn parse_tnorm(c: &Ctx, field: &str, v: &str) -> Result<TNorm, FuzzyError> {
     match v {
         "Minimum" => Ok(TNorm::Minimum),
         "AlgebraicProduct" => Ok(TNorm::Product),
-        _ => c.err(format!("`{field}`: unsupported t-norm `{v}` (Minimum, AlgebraicProduct)")),
+        _ => c.err(format!(
+            "`{field}`: unsupported t-norm `{v}` (Minimum, AlgebraicProduct)"
+        )),
     }
 }
 
@@ -185,12 +202,14 @@ fn parse_term(c: &Ctx, v: &str) -> Result<Term, FuzzyError> {
         return c.err(format!("`term`: `{v}` needs a name, a type and parameters"));
     }
     let (name, ty) = (parts[0].to_string(), parts[1]);
-    let p: Vec<f64> = parts[2..].iter().map(|s| c.num("term", s)).collect::<Result<_, _>>()?;
+    let p: Vec<f64> = parts[2..]
+        .iter()
+        .map(|s| c.num("term", s))
+        .collect::<Result<_, _>>()?;
     let want = |n: usize| -> Result<(), FuzzyError> {
-        if p.len() == n {
+        // An explicit height of 1 is accepted too.
+        if p.len() == n || (p.len() == n + 1 && p[n] == 1.0) {
             Ok(())
-        } else if p.len() == n + 1 && p[n] == 1.0 {
-            Ok(()) // an explicit height of 1
         } else {
             c.err(format!("term `{name}`: {ty} takes {n} parameters, got {} (`{v}`; heights other than 1 are not supported)", p.len()))
         }
@@ -234,7 +253,10 @@ enum Section {
 pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
     let mut sys = FuzzySystem::mamdani("");
     sys.tolerance = FUZZYLITE_TOLERANCE;
-    sys.defuzzifier = Defuzzifier::Centroid { resolution: 100, grid: Grid::Midpoint };
+    sys.defuzzifier = Defuzzifier::Centroid {
+        resolution: 100,
+        grid: Grid::Midpoint,
+    };
     sys.and = TNorm::Minimum;
     let mut section = Section::None;
     let mut rule_lines: Vec<(usize, String)> = Vec::new();
@@ -267,12 +289,20 @@ pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
             "Engine" => sys.name = value.to_string(),
             "InputVariable" => {
                 section = Section::Input;
-                sys.inputs.push(Variable { name: value.into(), range: (0.0, 1.0), terms: Vec::new() });
+                sys.inputs.push(Variable {
+                    name: value.into(),
+                    range: (0.0, 1.0),
+                    terms: Vec::new(),
+                });
             }
             "OutputVariable" => {
                 section = Section::Output;
                 sys.outputs.push(Output {
-                    var: Variable { name: value.into(), range: (0.0, 1.0), terms: Vec::new() },
+                    var: Variable {
+                        name: value.into(),
+                        range: (0.0, 1.0),
+                        terms: Vec::new(),
+                    },
                     default: f64::NAN,
                 });
                 defaults.push(f64::NAN);
@@ -321,7 +351,9 @@ pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
             }
             "default" => {
                 let d = c.num("default", value)?;
-                *defaults.last_mut().map_or_else(|| c.err("`default` outside an output"), Ok)? = d;
+                *defaults
+                    .last_mut()
+                    .map_or_else(|| c.err("`default` outside an output"), Ok)? = d;
             }
             "conjunction" if value != "none" => sys.and = parse_tnorm(&c, key, value)?,
             "disjunction" if value != "none" => sys.or = parse_snorm(&c, key, value)?,
@@ -335,19 +367,31 @@ pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
         sys.kind = Kind::Tsk;
     }
     if let Defuzzifier::Centroid { resolution, .. } = sys.defuzzifier {
-        sys.defuzzifier = if exact { Defuzzifier::ExactCentroid } else { Defuzzifier::Centroid { resolution, grid } };
+        sys.defuzzifier = if exact {
+            Defuzzifier::ExactCentroid
+        } else {
+            Defuzzifier::Centroid { resolution, grid }
+        };
     }
     for (o, d) in sys.outputs.iter_mut().zip(defaults) {
         // fuzzylite's default is NaN; animat never returns NaN, so it falls back to the middle of
         // the range.
-        o.default = if d.is_finite() { d } else { 0.5 * (o.var.range.0 + o.var.range.1) };
+        o.default = if d.is_finite() {
+            d
+        } else {
+            0.5 * (o.var.range.0 + o.var.range.1)
+        };
     }
     for (line, text) in rule_lines {
         let c = Ctx { file, line };
         let rule = parse_rule(&c, &sys, &text)?;
         sys.rules.push(rule);
     }
-    sys.check().map_err(|e| FuzzyError::Parse { file: file.into(), line: 0, message: e.to_string() })?;
+    sys.check().map_err(|e| FuzzyError::Parse {
+        file: file.into(),
+        line: 0,
+        message: e.to_string(),
+    })?;
     Ok(sys)
 }
 
@@ -369,7 +413,11 @@ fn parse_rule(c: &Ctx, sys: &FuzzySystem, text: &str) -> Result<Rule, FuzzyError
     if has_and && has_or {
         return c.err(format!("rule `{t}` mixes `and` and `or` (not supported)"));
     }
-    let (connective, sep) = if has_or { (Connective::Or, " or ") } else { (Connective::And, " and ") };
+    let (connective, sep) = if has_or {
+        (Connective::Or, " or ")
+    } else {
+        (Connective::And, " and ")
+    };
     if ante.contains('(') {
         return c.err(format!("rule `{t}`: parentheses are not supported"));
     }
@@ -401,15 +449,25 @@ fn parse_rule(c: &Ctx, sys: &FuzzySystem, text: &str) -> Result<Rule, FuzzyError
         };
         consequent[o] = Some(k);
     }
-    Ok(Rule { antecedent, consequent, weight, connective })
+    Ok(Rule {
+        antecedent,
+        consequent,
+        weight,
+        connective,
+    })
 }
 
-fn clause_parts<'a>(c: &Ctx, clause: &'a str, rule: &str) -> Result<(&'a str, &'a str), FuzzyError> {
+fn clause_parts<'a>(
+    c: &Ctx,
+    clause: &'a str,
+    rule: &str,
+) -> Result<(&'a str, &'a str), FuzzyError> {
     let w: Vec<&str> = clause.split_whitespace().collect();
     match w.as_slice() {
         [var, "is", term] => Ok((var, term)),
         [_, "is", hedge, _] => c.err(format!("rule `{rule}`: hedge `{hedge}` is not supported")),
-        _ => c.err(format!("rule `{rule}`: cannot read clause `{clause}` (expected `variable is term`)")),
+        _ => c.err(format!(
+            "rule `{rule}`: cannot read clause `{clause}` (expected `variable is term`)"
+        )),
     }
 }
-

@@ -79,8 +79,11 @@ pub enum FuzzyError {
 }
 
 /// A membership function (or, for TSK outputs, a consequent function).
+///
+/// Serialized externally tagged (`{"triangle": {"a": 0, ...}}`), so that it also goes through
+/// bincode into checkpoints.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "type", rename_all = "kebab-case")]
+#[serde(rename_all = "kebab-case")]
 pub enum Mf {
     /// Triangle with feet `a`, `c` and peak `b`; `a == b` or `b == c` gives a shoulder (1 at the
     /// vertex side), and an infinite foot an open shoulder.
@@ -162,7 +165,11 @@ impl Mf {
                 } else if eq(x, b, tol) {
                     1.0
                 } else if lt(x, b, tol) {
-                    if a == f64::NEG_INFINITY { 1.0 } else { (x - a) / (b - a) }
+                    if a == f64::NEG_INFINITY {
+                        1.0
+                    } else {
+                        (x - a) / (b - a)
+                    }
                 } else if c == f64::INFINITY {
                     1.0
                 } else {
@@ -173,11 +180,19 @@ impl Mf {
                 if lt(x, a, tol) || gt(x, d, tol) {
                     0.0
                 } else if lt(x, b, tol) {
-                    if a == f64::NEG_INFINITY { 1.0 } else { (x - a) / (b - a) }
+                    if a == f64::NEG_INFINITY {
+                        1.0
+                    } else {
+                        (x - a) / (b - a)
+                    }
                 } else if !gt(x, c, tol) {
                     1.0
                 } else if lt(x, d, tol) {
-                    if d == f64::INFINITY { 1.0 } else { (d - x) / (d - c) }
+                    if d == f64::INFINITY {
+                        1.0
+                    } else {
+                        (d - x) / (d - c)
+                    }
                 } else if d == f64::INFINITY {
                     1.0
                 } else {
@@ -244,9 +259,13 @@ impl Mf {
         }
         match *self {
             Mf::Triangle { a, b, c } if !(a <= b && b <= c) => bad("needs a <= b <= c"),
-            Mf::Trapezoid { a, b, c, d } if !(a <= b && b <= c && c <= d) => bad("needs a <= b <= c <= d"),
-            Mf::Gaussian { sigma, .. } if !(sigma > 0.0 && sigma.is_finite()) => bad("needs sigma > 0"),
-            Mf::Bell { a, .. } if a == 0.0 => bad("needs a != 0"),
+            Mf::Trapezoid { a, b, c, d } if !(a <= b && b <= c && c <= d) => {
+                bad("needs a <= b <= c <= d")
+            }
+            Mf::Gaussian { sigma, .. } if !(sigma > 0.0 && sigma.is_finite()) => {
+                bad("needs sigma > 0")
+            }
+            Mf::Bell { a: 0.0, .. } => bad("needs a != 0"),
             _ => Ok(()),
         }
     }
@@ -312,7 +331,7 @@ pub enum Grid {
 
 /// How a Mamdani output fuzzy set (or a TSK rule set) becomes a number.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "type", rename_all = "kebab-case")]
+#[serde(rename_all = "kebab-case")]
 pub enum Defuzzifier {
     /// Numeric centroid `sum x_i mu(x_i) / sum mu(x_i)` over `resolution` samples.
     Centroid {
@@ -459,9 +478,16 @@ impl FuzzySystem {
     pub fn check(&self) -> Result<(), FuzzyError> {
         let inv = |m: String| Err(FuzzyError::Invalid(m));
         if self.inputs.is_empty() || self.outputs.is_empty() {
-            return inv(format!("`{}` needs at least one input and one output", self.name));
+            return inv(format!(
+                "`{}` needs at least one input and one output",
+                self.name
+            ));
         }
-        for v in self.inputs.iter().chain(self.outputs.iter().map(|o| &o.var)) {
+        for v in self
+            .inputs
+            .iter()
+            .chain(self.outputs.iter().map(|o| &o.var))
+        {
             let (lo, hi) = v.range;
             if !(lo.is_finite() && hi.is_finite() && lo < hi) {
                 return inv(format!("variable `{}` has range [{lo}, {hi}]", v.name));
@@ -472,7 +498,10 @@ impl FuzzySystem {
         }
         for o in &self.outputs {
             if !o.default.is_finite() {
-                return inv(format!("output `{}` has default {} (must be a number)", o.var.name, o.default));
+                return inv(format!(
+                    "output `{}` has default {} (must be a number)",
+                    o.var.name, o.default
+                ));
             }
             let functional = o
                 .var
@@ -480,7 +509,10 @@ impl FuzzySystem {
                 .iter()
                 .any(|t| matches!(t.mf, Mf::Constant { .. } | Mf::Linear { .. }));
             if functional && self.kind == Kind::Mamdani {
-                return inv(format!("Mamdani output `{}` has constant/linear terms", o.var.name));
+                return inv(format!(
+                    "Mamdani output `{}` has constant/linear terms",
+                    o.var.name
+                ));
             }
             for t in &o.var.terms {
                 if let Mf::Linear { coefficients } = &t.mf
@@ -499,15 +531,24 @@ impl FuzzySystem {
         if let Defuzzifier::Centroid { resolution, .. } = self.defuzzifier
             && resolution < 2
         {
-            return inv(format!("centroid resolution {resolution} (needs at least 2)"));
+            return inv(format!(
+                "centroid resolution {resolution} (needs at least 2)"
+            ));
         }
-        let weighted = matches!(self.defuzzifier, Defuzzifier::WeightedAverage | Defuzzifier::WeightedSum);
+        let weighted = matches!(
+            self.defuzzifier,
+            Defuzzifier::WeightedAverage | Defuzzifier::WeightedSum
+        );
         if self.kind == Kind::Tsk && !weighted {
             return inv("a TSK system needs a weighted-average or weighted-sum defuzzifier".into());
         }
         if weighted {
             for o in &self.outputs {
-                if let Some(t) = o.var.terms.iter().find(|t| t.mf.consequent(&[]).is_none() && !matches!(t.mf, Mf::Linear { .. })) {
+                if let Some(t) =
+                    o.var.terms.iter().find(|t| {
+                        t.mf.consequent(&[]).is_none() && !matches!(t.mf, Mf::Linear { .. })
+                    })
+                {
                     return inv(format!(
                         "weighted defuzzification needs singleton/constant/linear terms, `{}.{}` is {:?}",
                         o.var.name, t.name, t.mf
@@ -516,24 +557,46 @@ impl FuzzySystem {
             }
         }
         if !(self.min_firing >= 0.0 && self.tolerance >= 0.0) {
-            return inv(format!("min_firing {} / tolerance {} must be >= 0", self.min_firing, self.tolerance));
+            return inv(format!(
+                "min_firing {} / tolerance {} must be >= 0",
+                self.min_firing, self.tolerance
+            ));
         }
         for (r, rule) in self.rules.iter().enumerate() {
-            if rule.antecedent.len() != self.inputs.len() || rule.consequent.len() != self.outputs.len() {
-                return inv(format!("rule {} has {} antecedent and {} consequent entries", r + 1, rule.antecedent.len(), rule.consequent.len()));
+            if rule.antecedent.len() != self.inputs.len()
+                || rule.consequent.len() != self.outputs.len()
+            {
+                return inv(format!(
+                    "rule {} has {} antecedent and {} consequent entries",
+                    r + 1,
+                    rule.antecedent.len(),
+                    rule.consequent.len()
+                ));
             }
             for (i, a) in rule.antecedent.iter().enumerate() {
                 if let Some(t) = a
                     && *t >= self.inputs[i].terms.len()
                 {
-                    return inv(format!("rule {} names term {} of input `{}`, which has {}", r + 1, t + 1, self.inputs[i].name, self.inputs[i].terms.len()));
+                    return inv(format!(
+                        "rule {} names term {} of input `{}`, which has {}",
+                        r + 1,
+                        t + 1,
+                        self.inputs[i].name,
+                        self.inputs[i].terms.len()
+                    ));
                 }
             }
             for (o, c) in rule.consequent.iter().enumerate() {
                 if let Some(t) = c
                     && *t >= self.outputs[o].var.terms.len()
                 {
-                    return inv(format!("rule {} names term {} of output `{}`, which has {}", r + 1, t + 1, self.outputs[o].var.name, self.outputs[o].var.terms.len()));
+                    return inv(format!(
+                        "rule {} names term {} of output `{}`, which has {}",
+                        r + 1,
+                        t + 1,
+                        self.outputs[o].var.name,
+                        self.outputs[o].var.terms.len()
+                    ));
                 }
             }
             if !(rule.weight.is_finite() && rule.weight >= 0.0) {
@@ -579,7 +642,11 @@ impl FuzzySystem {
     pub fn load(path: &std::path::Path) -> Result<Self, crate::Error> {
         let text = std::fs::read_to_string(path).map_err(|e| crate::Error::io(path, e))?;
         let name = path.display().to_string();
-        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .unwrap_or("")
+            .to_ascii_lowercase();
         Ok(match ext.as_str() {
             "fis" => Self::from_fis(&text, &name)?,
             "fll" => Self::from_fll(&text, &name)?,
@@ -593,7 +660,11 @@ impl FuzzySystem {
 
     /// Writes the system to a file, by extension (`.fis`, `.fll` or `.fcl`), atomically.
     pub fn save(&self, path: &std::path::Path) -> Result<(), crate::Error> {
-        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .unwrap_or("")
+            .to_ascii_lowercase();
         let text = match ext.as_str() {
             "fis" => self.to_fis(),
             "fll" => self.to_fll(),
@@ -634,9 +705,13 @@ pub(crate) fn parse_num(s: &str) -> Option<f64> {
 
 /// Reads a CSV of inputs for `sys`: a header naming the inputs (in any order, each once), then
 /// one row per evaluation. Returns the rows, each in the system's input order.
-pub fn read_inputs_csv(path: &std::path::Path, sys: &FuzzySystem) -> Result<Vec<Vec<f64>>, crate::Error> {
+pub fn read_inputs_csv(
+    path: &std::path::Path,
+    sys: &FuzzySystem,
+) -> Result<Vec<Vec<f64>>, crate::Error> {
     let name = path.display().to_string();
-    let bad = |line: u64, message: String| crate::Error::Other(format!("{name}: line {line}: {message}"));
+    let bad =
+        |line: u64, message: String| crate::Error::Other(format!("{name}: line {line}: {message}"));
     let mut rdr = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .from_path(path)
@@ -644,15 +719,37 @@ pub fn read_inputs_csv(path: &std::path::Path, sys: &FuzzySystem) -> Result<Vec<
     let header = rdr.headers().map_err(|e| bad(1, e.to_string()))?.clone();
     let mut column = Vec::with_capacity(sys.inputs.len());
     for v in &sys.inputs {
-        let idx: Vec<usize> = header.iter().enumerate().filter(|(_, h)| *h == v.name).map(|(i, _)| i).collect();
+        let idx: Vec<usize> = header
+            .iter()
+            .enumerate()
+            .filter(|(_, h)| *h == v.name)
+            .map(|(i, _)| i)
+            .collect();
         match idx.as_slice() {
             [i] => column.push(*i),
-            [] => return Err(bad(1, format!("no column for input `{}` (header: {})", v.name, header.iter().collect::<Vec<_>>().join(",")))),
-            _ => return Err(bad(1, format!("input `{}` appears more than once in the header", v.name))),
+            [] => {
+                return Err(bad(
+                    1,
+                    format!(
+                        "no column for input `{}` (header: {})",
+                        v.name,
+                        header.iter().collect::<Vec<_>>().join(",")
+                    ),
+                ));
+            }
+            _ => {
+                return Err(bad(
+                    1,
+                    format!("input `{}` appears more than once in the header", v.name),
+                ));
+            }
         }
     }
     if let Some(extra) = header.iter().find(|h| sys.input_index(h).is_none()) {
-        return Err(bad(1, format!("column `{extra}` is not an input of `{}`", sys.name)));
+        return Err(bad(
+            1,
+            format!("column `{extra}` is not an input of `{}`", sys.name),
+        ));
     }
     let mut rows = Vec::new();
     for rec in rdr.records() {
@@ -663,7 +760,12 @@ pub fn read_inputs_csv(path: &std::path::Path, sys: &FuzzySystem) -> Result<Vec<
             let text = rec.get(c).unwrap_or("");
             match parse_num(text) {
                 Some(x) if x.is_finite() => row.push(x),
-                _ => return Err(bad(line, format!("column `{}`: `{text}` is not a finite number", v.name))),
+                _ => {
+                    return Err(bad(
+                        line,
+                        format!("column `{}`: `{text}` is not a finite number", v.name),
+                    ));
+                }
             }
         }
         rows.push(row);

@@ -28,11 +28,71 @@ pub fn peer_inputs(n: usize) -> Vec<[f64; 5]> {
 
 /// fuzzylite's outputs for the first 1000 inputs.
 pub fn peer_expected() -> Vec<f64> {
-    let text = std::fs::read_to_string(peer_data().join("fuzzy_expected_fuzzylite_first1000.csv")).expect("expected");
-    text.lines().skip(1).map(|l| l.trim().parse().expect("number")).collect()
+    let text = std::fs::read_to_string(peer_data().join("fuzzy_expected_fuzzylite_first1000.csv"))
+        .expect("expected");
+    text.lines()
+        .skip(1)
+        .map(|l| l.trim().parse().expect("number"))
+        .collect()
 }
 
 /// A fresh temporary folder.
 pub fn tempdir() -> tempfile::TempDir {
     tempfile::tempdir().expect("temp dir")
+}
+
+use animat::experiment::Experiment;
+use animat::run::{self, RunOptions, Summary};
+
+/// A shipped experiment, with a smaller checkpoint interval so that tests see several.
+pub fn shipped(name: &str) -> Experiment {
+    let mut e =
+        Experiment::load(&root().join("experiments").join(name)).expect("shipped experiment");
+    e.checkpoint.every_generations = 7;
+    e.checkpoint.keep = 3;
+    e
+}
+
+/// Runs `exp` to `generations` in `dir` with `threads` threads.
+pub fn run_to(
+    exp: &Experiment,
+    dir: &std::path::Path,
+    generations: u64,
+    threads: usize,
+) -> Summary {
+    run::start(
+        exp,
+        dir,
+        &RunOptions {
+            generations: Some(generations),
+            threads: Some(threads),
+            ..RunOptions::default()
+        },
+    )
+    .expect("run")
+}
+
+/// Resumes the run in `dir` to `generations`.
+pub fn resume_to(dir: &std::path::Path, generations: u64, threads: usize) -> Summary {
+    run::resume(
+        dir,
+        &RunOptions {
+            generations: Some(generations),
+            threads: Some(threads),
+            ..RunOptions::default()
+        },
+    )
+    .expect("resume")
+}
+
+/// The `generation` field of every line of a run's log.
+pub fn logged_generations(dir: &std::path::Path) -> Vec<u64> {
+    std::fs::read_to_string(dir.join("log.jsonl"))
+        .expect("log")
+        .lines()
+        .map(|l| {
+            let v: serde_json::Value = serde_json::from_str(l).expect("json line");
+            v["generation"].as_u64().expect("generation")
+        })
+        .collect()
 }

@@ -1,0 +1,301 @@
+//! End-to-end tests of the `animat` command line.
+
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use common::*;
+
+fn animat(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_animat"))
+        .args(args)
+        .output()
+        .expect("animat runs")
+}
+
+fn ok(args: &[&str]) -> String {
+    let o = animat(args);
+    assert!(
+        o.status.success(),
+        "animat {args:?} failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8(o.stdout).unwrap()
+}
+
+fn field(out: &str, key: &str) -> String {
+    out.lines()
+        .find_map(|l| l.strip_prefix(&format!("{key}: ")))
+        .unwrap_or_else(|| panic!("no `{key}:` in {out}"))
+        .to_string()
+}
+
+fn exp(name: &str) -> String {
+    root().join("experiments").join(name).display().to_string()
+}
+
+fn p(path: &Path) -> &str {
+    path.to_str().unwrap()
+}
+
+#[test]
+fn run_inspect_resume() {
+    let t = tempdir();
+    let a = t.path().join("a");
+    let b = t.path().join("b");
+    let out = ok(&[
+        "run",
+        &exp("rastrigin.toml"),
+        "--out",
+        p(&a),
+        "--generations",
+        "60",
+        "--threads",
+        "2",
+    ]);
+    assert!(
+        out.contains("log.jsonl"),
+        "tells where the results are: {out}"
+    );
+    let digest = field(&out, "digest");
+    assert_eq!(field(&ok(&["inspect", p(&a)]), "digest"), digest);
+    assert_eq!(field(&ok(&["inspect", p(&a)]), "generation"), "60");
+
+    ok(&[
+        "run",
+        &exp("rastrigin.toml"),
+        "--out",
+        p(&b),
+        "--generations",
+        "25",
+        "--threads",
+        "1",
+    ]);
+    let resumed = ok(&["resume", p(&b), "--generations", "60", "--threads", "2"]);
+    assert_eq!(field(&resumed, "digest"), digest, "25 + resume to 60 == 60");
+    let ckpt = animat::checkpoint::list(&b.join("checkpoints")).unwrap()[0]
+        .1
+        .clone();
+    assert_eq!(
+        field(&ok(&["inspect", p(&ckpt)]), "digest"),
+        digest,
+        "inspect of a file"
+    );
+    assert!(b.join("best.json").exists());
+}
+
+#[test]
+fn seed_changes_the_run() {
+    let t = tempdir();
+    let a = ok(&[
+        "run",
+        &exp("onemax.toml"),
+        "--out",
+        p(&t.path().join("a")),
+        "--generations",
+        "5",
+        "--seed",
+        "1",
+    ]);
+    let b = ok(&[
+        "run",
+        &exp("onemax.toml"),
+        "--out",
+        p(&t.path().join("b")),
+        "--generations",
+        "5",
+        "--seed",
+        "2",
+    ]);
+    assert_ne!(field(&a, "digest"), field(&b, "digest"));
+}
+
+#[cfg(unix)]
+#[test]
+fn ctrl_c_finishes_the_generation_checkpoints_and_resumes_exactly() {
+    let t = tempdir();
+    let dir = t.path().join("run");
+    let child = Command::new(env!("CARGO_BIN_EXE_animat"))
+        .args([
+            "run",
+            &exp("onemax-1000.toml"),
+            "--out",
+            p(&dir),
+            "--generations",
+            "100000000",
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait until the run is under way (its log has lines), then send SIGINT as Ctrl-C does.
+    let log = dir.join("log.jsonl");
+    for _ in 0..200 {
+        if std::fs::read_to_string(&log)
+            .map(|s| s.lines().count() > 3)
+            .unwrap_or(false)
+        {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(25));
+    }
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let out = child.wait_with_output().unwrap();
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(130),
+        "{stdout} {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains("stopped by signal") && stdout.contains("animat resume"),
+        "{stdout}"
+    );
+    let stopped_at: u64 = field(&stdout, "generation")
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert_eq!(
+        logged_generations(&dir),
+        (0..=stopped_at).collect::<Vec<_>>()
+    );
+
+    let target = (stopped_at + 5).to_string();
+    let resumed = ok(&["resume", p(&dir), "--generations", &target]);
+    let fresh = ok(&[
+        "run",
+        &exp("onemax-1000.toml"),
+        "--out",
+        p(&t.path().join("fresh")),
+        "--generations",
+        &target,
+    ]);
+    assert_eq!(field(&resumed, "digest"), field(&fresh, "digest"));
+}
+
+#[test]
+fn fis_eval_reproduces_fuzzylite_and_reads_back_exactly() {
+    let t = tempdir();
+    // The first 1000 rows of the peer inputs.
+    let all = std::fs::read_to_string(peer_data().join("fuzzy_inputs.csv")).unwrap();
+    let head: Vec<&str> = all.lines().take(1001).collect();
+    let inputs = t.path().join("in.csv");
+    std::fs::write(&inputs, head.join("\n") + "\n").unwrap();
+    let out = t.path().join("out.csv");
+    let fll = peer_data().join("fuzzy_controller.fll");
+    ok(&["fis", "eval", p(&fll), p(&inputs), "--out", p(&out)]);
+    let text = std::fs::read_to_string(&out).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("out"));
+    let ours: Vec<f64> = lines.map(|l| l.parse().unwrap()).collect();
+    let expected = peer_expected();
+    assert_eq!(ours.len(), 1000);
+    // Printed values read back to exactly what the engine computes.
+    let sys = animat::fuzzy::FuzzySystem::load(&fll).unwrap();
+    let mut e = sys.engine().unwrap();
+    for (row, (y, want)) in peer_inputs(1000).iter().zip(ours.iter().zip(&expected)) {
+        assert_eq!(e.eval1(row).unwrap().to_bits(), y.to_bits());
+        assert!((y - want).abs() < 1e-12);
+    }
+    // Columns in another order are matched by name.
+    let swapped: String = head
+        .iter()
+        .map(|l| {
+            let c: Vec<&str> = l.split(',').collect();
+            format!("{},{},{},{},{}\n", c[4], c[3], c[2], c[1], c[0])
+        })
+        .collect();
+    std::fs::write(&inputs, swapped).unwrap();
+    let again = ok(&["fis", "eval", p(&fll), p(&inputs)]);
+    assert_eq!(again, text);
+}
+
+#[test]
+fn fis_convert_round_trips() {
+    let t = tempdir();
+    let fll = peer_data().join("fuzzy_controller.fll");
+    let fis = t.path().join("c.fis");
+    let fcl = t.path().join("c.fcl");
+    let back = t.path().join("back.fll");
+    ok(&["fis", "convert", p(&fll), p(&fis)]);
+    ok(&["fis", "convert", p(&fll), p(&fcl)]);
+    ok(&["fis", "convert", p(&fis), p(&back)]);
+    assert!(
+        std::fs::read_to_string(&fcl)
+            .unwrap()
+            .contains("FUNCTION_BLOCK")
+    );
+    let a = animat::fuzzy::FuzzySystem::load(&fis).unwrap();
+    let b = animat::fuzzy::FuzzySystem::load(&back).unwrap();
+    assert_eq!(a.rules, b.rules);
+}
+
+#[test]
+fn user_errors_are_clear_and_exit_nonzero() {
+    let t = tempdir();
+    let bad = t.path().join("bad.csv");
+    std::fs::write(&bad, "in1,in2,in3,in4,in5\n1,2,3,4,x\n").unwrap();
+    let o = animat(&[
+        "fis",
+        "eval",
+        p(&peer_data().join("fuzzy_controller.fll")),
+        p(&bad),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("bad.csv")
+            && err.contains("line 2")
+            && err.contains("in5")
+            && err.contains("`x`"),
+        "{err}"
+    );
+
+    let o = animat(&["resume", p(&t.path().join("nothing"))]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("experiment.toml"),
+        "{err}"
+    );
+
+    let o = animat(&[
+        "fis",
+        "convert",
+        p(&peer_data().join("fuzzy_controller.fll")),
+        p(&t.path().join("x.docx")),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("x.docx"), "{err}");
+}
+
+#[test]
+fn bench_json_lines() {
+    let out = ok(&[
+        "bench",
+        "--json",
+        "--runs",
+        "1",
+        "--only",
+        "onemax-100,fuzzy-peer",
+        "--fuzzy-inputs",
+        p(&peer_data().join("fuzzy_inputs.csv")),
+    ]);
+    let lines: Vec<serde_json::Value> = out
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 2);
+    assert_eq!(lines[0]["workload"], "onemax-100");
+    assert_eq!(lines[0]["unit"], "generations");
+    assert_eq!(lines[1]["workload"], "fuzzy-peer");
+    assert_eq!(lines[1]["unit"], "evaluations");
+    assert!(lines.iter().all(|l| l["per_sec"].as_f64().unwrap() > 0.0));
+}

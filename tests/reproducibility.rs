@@ -1,0 +1,187 @@
+//! Reproducibility: resume equals an uninterrupted run, thread count changes nothing, seeds pin
+//! results.
+
+mod common;
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use animat::prelude::*;
+use common::*;
+
+#[test]
+fn resume_equals_uninterrupted_at_1_and_2_threads() {
+    for file in ["onemax.toml", "rastrigin.toml"] {
+        let exp = shipped(file);
+        let full = tempdir();
+        let whole = run_to(&exp, full.path(), 40, 1);
+        assert_eq!(whole.generation, 40);
+        for threads in [1, 2] {
+            let part = tempdir();
+            let first = run_to(&exp, part.path(), 17, threads);
+            assert_eq!(first.generation, 17);
+            let rest = resume_to(part.path(), 40, threads);
+            assert_eq!(rest.resumed_from, Some(17));
+            assert_eq!(
+                rest.digest, whole.digest,
+                "{file}: 17 + resume to 40 at {threads} threads"
+            );
+            assert_eq!(
+                logged_generations(part.path()),
+                (0..=40).collect::<Vec<_>>(),
+                "{file}: log"
+            );
+        }
+    }
+}
+
+#[test]
+fn thread_count_does_not_change_the_result() {
+    for file in ["onemax-1000.toml", "rastrigin.toml"] {
+        let exp = shipped(file);
+        let digests: Vec<String> = [1, 2, 4]
+            .iter()
+            .map(|&t| {
+                let d = tempdir();
+                run_to(&exp, d.path(), 12, t).digest
+            })
+            .collect();
+        assert_eq!(digests[0], digests[1], "{file}: 1 vs 2 threads");
+        assert_eq!(digests[0], digests[2], "{file}: 1 vs 4 threads");
+    }
+}
+
+#[test]
+fn a_crash_after_the_last_checkpoint_loses_only_unsaved_generations() {
+    // Run to 20 with checkpoints every 7: the newest is at 20 (the final one), the ones before at
+    // 14 and 7. Remove the final checkpoint to simulate a crash after generation 20 was logged.
+    let exp = shipped("onemax.toml");
+    let whole = tempdir();
+    let reference = run_to(&exp, whole.path(), 30, 2);
+    let d = tempdir();
+    run_to(&exp, d.path(), 20, 2);
+    std::fs::remove_file(d.path().join("checkpoints/ckpt-0000000020.bin")).unwrap();
+    let s = resume_to(d.path(), 30, 1);
+    assert_eq!(s.resumed_from, Some(14));
+    assert_eq!(s.digest, reference.digest);
+    // The log lines 15..=20 written before the "crash" were replaced, not repeated.
+    assert_eq!(logged_generations(d.path()), (0..=30).collect::<Vec<_>>());
+}
+
+#[test]
+fn stop_signal_finishes_the_generation_checkpoints_and_resumes_exactly() {
+    let exp = shipped("rastrigin.toml");
+    let whole = tempdir();
+    let reference = run_to(&exp, whole.path(), 25, 2);
+
+    struct RaiseAt(u64, Arc<AtomicBool>);
+    impl<E: Evolver> Observer<E> for RaiseAt {
+        fn observe(&mut self, state: &State<E>, _: f64) -> animat::Result<()> {
+            if state.generation == self.0 {
+                self.1.store(true, Ordering::SeqCst);
+            }
+            Ok(())
+        }
+    }
+    // The command line raises the flag from Ctrl-C; here an observer raises it at generation 11.
+    let d = tempdir();
+    let flag = Arc::new(AtomicBool::new(false));
+    let mut e = exp.clone();
+    e.generations = Some(25);
+    let animat::experiment::Built::Rastrigin(ga) = e.build().unwrap() else {
+        panic!("rastrigin")
+    };
+    let mut exec = Executor::new(ga)
+        .terminate(Termination {
+            generations: Some(25),
+            target: None,
+        })
+        .checkpoint(Checkpointing {
+            dir: d.path().join("checkpoints"),
+            kind: e.kind().into(),
+            policy: e.checkpoint.clone(),
+        })
+        .observe(RaiseAt(11, flag.clone()))
+        .stop_signal(flag);
+    let state = exec
+        .run(exec.init(e.seed, &e.model_toml()).unwrap())
+        .unwrap();
+    assert_eq!(exec.stopped(), Some(Stopped::Signal));
+    assert_eq!(state.generation, 11);
+    let newest = animat::checkpoint::list(&d.path().join("checkpoints")).unwrap()[0].0;
+    assert_eq!(newest, 11, "a checkpoint is written at the stop");
+    // Resume it through the run-folder machinery.
+    std::fs::write(d.path().join("experiment.toml"), e.to_toml()).unwrap();
+    let s = resume_to(d.path(), 25, 2);
+    assert_eq!(s.digest, reference.digest);
+}
+
+#[test]
+fn target_stops_early() {
+    let mut exp = shipped("onemax.toml");
+    exp.target = Some(90.0);
+    let d = tempdir();
+    let s = run_to(&exp, d.path(), 200, 1);
+    assert_eq!(s.stopped, Stopped::Target);
+    assert!(s.best >= 90.0 && s.generation < 200, "{s:?}");
+}
+
+/// Value stability (as rand pins its generators' outputs): a seeded run's results are pinned, so
+/// an accidental change of behaviour shows. If a change of the algorithm is intended, update the
+/// numbers and say so in the commit.
+#[test]
+fn value_stability_onemax_50_generations() {
+    let exp = shipped("onemax.toml");
+    let d = tempdir();
+    run_to(&exp, d.path(), 50, 2);
+    let log = std::fs::read_to_string(d.path().join("log.jsonl")).unwrap();
+    let best: Vec<f64> = log
+        .lines()
+        .map(|l| {
+            serde_json::from_str::<serde_json::Value>(l).unwrap()["best"]
+                .as_f64()
+                .unwrap()
+        })
+        .collect();
+    assert_eq!(best.len(), 51);
+    assert_eq!(best[0], PINNED_ONEMAX_GEN0);
+    assert_eq!(best[50], PINNED_ONEMAX_GEN50);
+    assert_eq!(
+        best.iter().filter(|&&b| b == 100.0).count(),
+        PINNED_ONEMAX_AT_100
+    );
+}
+
+const PINNED_ONEMAX_GEN0: f64 = 65.0;
+const PINNED_ONEMAX_GEN50: f64 = 100.0;
+const PINNED_ONEMAX_AT_100: usize = 12;
+
+#[test]
+fn library_types_are_send_sync_and_serde_round_trip() {
+    fn send_sync<T: Send + Sync>() {}
+    send_sync::<BitString>();
+    send_sync::<RealVector>();
+    send_sync::<animat::fuzzy::FuzzySystem>();
+    send_sync::<animat::fuzzy::Engine>();
+    send_sync::<Record>();
+    fn round_trip<
+        T: serde::Serialize + serde::de::DeserializeOwned + PartialEq + std::fmt::Debug,
+    >(
+        v: &T,
+    ) {
+        let b = bincode::serde::encode_to_vec(v, bincode::config::standard()).unwrap();
+        let (back, _): (T, usize) =
+            bincode::serde::decode_from_slice(&b, bincode::config::standard()).unwrap();
+        assert_eq!(&back, v);
+    }
+    let mut rng = animat::rng::master(3);
+    round_trip(&BitString::random(77, &mut rng));
+    round_trip(&RealVector::random(
+        5,
+        Bounds::new(-1.0, 1.0).unwrap(),
+        &mut rng,
+    ));
+    round_trip(&Population::new(vec![1u8, 2], vec![0.5, 1.5]));
+    round_trip(&animat::bench::peer_controller().unwrap());
+    round_trip(&Stats::of(&[1.0, 2.0], Objective::Maximize));
+}

@@ -317,23 +317,32 @@ pub fn newest_good(dir: &Path) -> Result<(PathBuf, Verified, Vec<String>), Check
     })
 }
 
-/// When and where a run writes checkpoints.
+/// When a run writes checkpoints (besides at its end and on the stop signal, which it always does).
+///
+/// With neither `every_generations` nor `every_seconds` set, checkpoints come as often as the
+/// overhead budget allows: the next is written once the time since the last is at least its
+/// cost divided by `max_overhead` (5 % by default), so checkpoints never take more than that
+/// share of a run, however cheap its generations.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CheckpointPolicy {
-    /// Write one every this many generations (0 = never by count).
-    #[serde(default = "default_every")]
+    /// Write one every this many generations (0 = not by count).
+    #[serde(default)]
     pub every_generations: u64,
-    /// Write one when this many seconds have passed since the last (none = never by time).
+    /// Write one when this many seconds have passed since the last (none = not by time).
     #[serde(default)]
     pub every_seconds: Option<f64>,
+    /// With no explicit interval: the largest share of the run's time checkpoints may take
+    /// (0 = only at the end and on the stop signal).
+    #[serde(default = "default_overhead")]
+    pub max_overhead: f64,
     /// How many of the newest checkpoints to keep (at least 1).
     #[serde(default = "default_keep")]
     pub keep: usize,
 }
 
-fn default_every() -> u64 {
-    50
+fn default_overhead() -> f64 {
+    0.05
 }
 fn default_keep() -> usize {
     3
@@ -342,9 +351,36 @@ fn default_keep() -> usize {
 impl Default for CheckpointPolicy {
     fn default() -> Self {
         Self {
-            every_generations: default_every(),
+            every_generations: 0,
             every_seconds: None,
+            max_overhead: default_overhead(),
             keep: default_keep(),
+        }
+    }
+}
+
+impl CheckpointPolicy {
+    /// Every `n` generations (and at the end), keeping `keep`.
+    pub fn every(n: u64, keep: usize) -> Self {
+        Self {
+            every_generations: n,
+            keep,
+            ..Self::default()
+        }
+    }
+
+    /// Whether a checkpoint is due, `generations` and `seconds` after the last one, whose
+    /// writing took `last_cost` seconds (`None` before the first of this session).
+    pub fn due(&self, generations: u64, seconds: f64, last_cost: Option<f64>) -> bool {
+        let explicit = self.every_generations > 0 || self.every_seconds.is_some();
+        if explicit {
+            (self.every_generations > 0 && generations >= self.every_generations)
+                || self.every_seconds.is_some_and(|s| seconds >= s)
+        } else if self.max_overhead > 0.0 && generations > 0 {
+            // Before the first write, assume a slow disk (10 ms).
+            seconds >= last_cost.unwrap_or(0.01) / self.max_overhead
+        } else {
+            false
         }
     }
 }

@@ -286,6 +286,7 @@ impl<E: Evolver> Executor<E> {
     pub fn run(&mut self, mut state: State<E>) -> Result<State<E>> {
         let started = Instant::now();
         let mut last_ckpt = Instant::now();
+        let mut last_cost: Option<f64> = None;
         let mut since_ckpt = 0u64;
         let wrote_initial = state.generation == 0 && state.history.len() == 1;
         for o in &mut self.observers {
@@ -310,18 +311,15 @@ impl<E: Evolver> Executor<E> {
             for o in &mut self.observers {
                 o.observe(&state, started.elapsed().as_secs_f64())?;
             }
-            if let Some(c) = &self.checkpointing {
-                let by_count =
-                    c.policy.every_generations > 0 && since_ckpt >= c.policy.every_generations;
-                let by_time = c
-                    .policy
-                    .every_seconds
-                    .is_some_and(|s| last_ckpt.elapsed().as_secs_f64() >= s);
-                if by_count || by_time {
-                    write_checkpoint(c, &state)?;
-                    since_ckpt = 0;
-                    last_ckpt = Instant::now();
-                }
+            if let Some(c) = &self.checkpointing
+                && c.policy
+                    .due(since_ckpt, last_ckpt.elapsed().as_secs_f64(), last_cost)
+            {
+                let t = Instant::now();
+                write_checkpoint(c, &state)?;
+                last_cost = Some(t.elapsed().as_secs_f64());
+                since_ckpt = 0;
+                last_ckpt = Instant::now();
             }
         };
         if self.checkpointing.is_some() && (since_ckpt > 0 || wrote_initial) {

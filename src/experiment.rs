@@ -21,7 +21,7 @@
 //! mutation = { type = "bit-flip", rate = 0.01 }
 //!
 //! [checkpoint]
-//! every_generations = 50
+//! max_overhead = 0.05        # checkpoints take at most 5 % of the run (the default)
 //! keep = 3
 //! ```
 //!
@@ -459,6 +459,15 @@ impl Experiment {
                 "every_seconds",
                 s.to_string(),
                 "a number of seconds > 0",
+            );
+        }
+        let o = self.checkpoint.max_overhead;
+        if !(0.0..1.0).contains(&o) {
+            return fail(
+                "checkpoint",
+                "max_overhead",
+                o.to_string(),
+                "a fraction in [0, 1)",
             );
         }
         if let Some(t) = self.target

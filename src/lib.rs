@@ -68,3 +68,8 @@ pub mod prelude {
     };
     pub use rand::{Rng, RngExt, SeedableRng};
 }
+
+/// The README's examples, compiled and run as doctests.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;

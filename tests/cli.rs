@@ -140,8 +140,9 @@ fn ctrl_c_finishes_the_generation_checkpoints_and_resumes_exactly() {
         }
         std::thread::sleep(std::time::Duration::from_millis(25));
     }
-    let status = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
+    // The shell's own `kill`, so no package is needed for it.
+    let status = Command::new("sh")
+        .args(["-c", &format!("kill -INT {}", child.id())])
         .status()
         .unwrap();
     assert!(status.success());

@@ -67,7 +67,14 @@ fn out_of_range_values() {
             "-0.01",
             19,
         ),
-        ("keep = 3", "keep = 0", "checkpoint.keep", "0", 23),
+        ("keep = 3", "keep = 0", "checkpoint.keep", "0", 25),
+        (
+            "max_overhead = 0.05",
+            "max_overhead = 2.0",
+            "checkpoint.max_overhead",
+            "2",
+            24,
+        ),
         ("bits = 100", "bits = 1", "problem.bits", "1", 10),
     ] {
         let text = GOOD.replace(from, to);

@@ -321,8 +321,9 @@ pub fn newest_good(dir: &Path) -> Result<(PathBuf, Verified, Vec<String>), Check
 ///
 /// With neither `every_generations` nor `every_seconds` set, checkpoints come as often as the
 /// overhead budget allows: the next is written once the time since the last is at least its
-/// cost divided by `max_overhead` (5 % by default), so checkpoints never take more than that
-/// share of a run, however cheap its generations.
+/// cost divided by `max_overhead` (1.5 % by default; measured on OneMax N = 1000 this keeps the
+/// whole cost of checkpoints, page-cache effects included, under 5 % of the run), however cheap
+/// its generations are.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CheckpointPolicy {
@@ -342,7 +343,7 @@ pub struct CheckpointPolicy {
 }
 
 fn default_overhead() -> f64 {
-    0.05
+    0.015
 }
 fn default_keep() -> usize {
     3

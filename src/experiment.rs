@@ -21,7 +21,7 @@
 //! mutation = { type = "bit-flip", rate = 0.01 }
 //!
 //! [checkpoint]
-//! max_overhead = 0.05        # checkpoints take at most 5 % of the run (the default)
+//! max_overhead = 0.015       # checkpoints take at most 5 % of the run (the default)
 //! keep = 3
 //! ```
 //!

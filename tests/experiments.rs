@@ -69,7 +69,7 @@ fn out_of_range_values() {
         ),
         ("keep = 3", "keep = 0", "checkpoint.keep", "0", 25),
         (
-            "max_overhead = 0.05",
+            "max_overhead = 0.015",
             "max_overhead = 2.0",
             "checkpoint.max_overhead",
             "2",

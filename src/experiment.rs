@@ -240,34 +240,21 @@ pub struct GaSpec {
     /// Population size.
     pub population: usize,
     /// Elite count.
-    #[serde(default = "one")]
+    #[serde(default = "crate::evolve::ga::one")]
     pub elitism: usize,
     /// Pair crossover probability.
-    #[serde(default = "cx")]
+    #[serde(default = "crate::evolve::ga::cx_rate")]
     pub crossover_rate: f64,
     /// Offspring mutation probability.
-    #[serde(default = "onef")]
+    #[serde(default = "crate::evolve::ga::one_f")]
     pub mutation_rate: f64,
     /// Parent selection.
-    #[serde(default = "t3")]
+    #[serde(default = "crate::evolve::ga::tournament3")]
     pub selection: Select,
     /// Crossover operator.
     pub crossover: CrossoverSpec,
     /// Mutation operator.
     pub mutation: MutationSpec,
-}
-
-fn one() -> usize {
-    1
-}
-fn onef() -> f64 {
-    1.0
-}
-fn cx() -> f64 {
-    0.9
-}
-fn t3() -> Select {
-    Select::Tournament { size: 3 }
 }
 
 impl GaSpec {

@@ -172,16 +172,17 @@ pub struct GaParams {
     pub selection: Select,
 }
 
-fn one() -> usize {
+// Serde defaults, shared with the experiment file's `[ga]` table.
+pub(crate) fn one() -> usize {
     1
 }
-fn one_f() -> f64 {
+pub(crate) fn one_f() -> f64 {
     1.0
 }
-fn cx_rate() -> f64 {
+pub(crate) fn cx_rate() -> f64 {
     0.9
 }
-fn tournament3() -> Select {
+pub(crate) fn tournament3() -> Select {
     Select::Tournament { size: 3 }
 }
 

@@ -1,6 +1,6 @@
 //! Evolvers: one generation at a time, driven by the [`Executor`](crate::Executor).
 
-mod ga;
+pub(crate) mod ga;
 
 pub use ga::{Breeder, Ga, GaParams, GaState, Operators, Select};
 

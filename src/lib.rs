@@ -39,6 +39,7 @@ pub mod executor;
 pub mod experiment;
 pub mod fuzzy;
 pub mod observe;
+pub mod plot;
 pub mod rng;
 pub mod run;
 

@@ -56,6 +56,11 @@ enum Command {
         /// A run folder or a checkpoint file.
         path: PathBuf,
     },
+    /// Draw the pictures of a run folder (finished or checkpointed): DIR/fitness.png, ...
+    Plot {
+        /// The run folder.
+        dir: PathBuf,
+    },
     /// Fuzzy controllers: evaluate and convert.
     Fis {
         #[command(subcommand)]
@@ -124,6 +129,9 @@ fn print_summary(s: &Summary) {
         "results: {0}/log.jsonl, {0}/best.json, {0}/checkpoints/",
         s.dir.display()
     );
+    for p in &s.pictures {
+        println!("picture: {}", p.display());
+    }
     if s.stopped == Stopped::Signal {
         println!("continue with: animat resume {}", s.dir.display());
     }
@@ -214,6 +222,12 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
             println!("generation: {}", i.header.generation);
             println!("best: {}", i.header.best);
             println!("digest: {}", i.digest);
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Plot { dir } => {
+            for p in run::pictures(&dir)? {
+                println!("wrote {}", p.display());
+            }
             Ok(ExitCode::SUCCESS)
         }
         Command::Fis { command } => match command {

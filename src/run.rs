@@ -51,6 +51,13 @@ pub struct Summary {
     pub skipped: Vec<String>,
     /// The generation resumed from, for a resumed run.
     pub resumed_from: Option<u64>,
+    /// The pictures drawn of the run.
+    pub pictures: Vec<PathBuf>,
+}
+
+/// Draws the pictures of the run in `dir` (the curves of its log), as `animat plot` does.
+pub fn pictures(dir: &Path) -> Result<Vec<PathBuf>> {
+    Ok(vec![crate::plot::fitness(dir)?])
 }
 
 fn checkpoint_dir(dir: &Path) -> PathBuf {
@@ -167,7 +174,9 @@ where
             let json = serde_json::to_string_pretty(b).map_err(|e| Error::Other(e.to_string()))?;
             checkpoint::write_atomic(&dir.join("best.json"), json.as_bytes())?;
         }
+        let pictures = pictures(dir)?;
         Ok(Summary {
+            pictures,
             dir: dir.to_owned(),
             generation: state.generation,
             best: state.best_score(),

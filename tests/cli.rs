@@ -83,6 +83,17 @@ fn run_inspect_resume() {
         "inspect of a file"
     );
     assert!(b.join("best.json").exists());
+    // Pictures: drawn at the end of a run, and again on demand.
+    std::fs::remove_file(b.join("fitness.png")).unwrap();
+    let plotted = ok(&["plot", p(&b)]);
+    assert!(plotted.contains("fitness.png"), "{plotted}");
+    let png = std::fs::read(b.join("fitness.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    assert!(
+        png.len() > 10_000,
+        "a drawn chart, not an empty image: {} bytes",
+        png.len()
+    );
 }
 
 #[test]

@@ -23,6 +23,8 @@ pub const ONEMAX_100: &str = include_str!("../experiments/onemax.toml");
 pub const ONEMAX_1000: &str = include_str!("../experiments/onemax-1000.toml");
 /// The shipped Rastrigin N = 200 experiment.
 pub const RASTRIGIN_200: &str = include_str!("../experiments/rastrigin.toml");
+/// The shipped fuzzy Q-learning experiment.
+pub const OBSTACLE_FQL: &str = include_str!("../experiments/obstacle-fql.toml");
 /// The peer fuzzy controller (fuzzylite FLL).
 pub const PEER_CONTROLLER: &str = include_str!("../experiments/fuzzy/peer_controller.fll");
 
@@ -73,6 +75,7 @@ pub fn measure_ga(workload: &str, text: &str, runs: usize) -> Result<Measurement
         match exp.build()? {
             Built::OneMax(ga) => time_run(ga, seed, gens),
             Built::Rastrigin(ga) => time_run(ga, seed, gens),
+            Built::Fql(l) => time_run(*l, seed, gens),
         }
     };
     once(12345)?;
@@ -148,6 +151,42 @@ pub fn measure_fuzzy(
         runs: rates,
         threads: 1,
         note,
+    })
+}
+
+/// Measures learner steps per second of the shipped 27-rule FQL experiment: whole trials (the
+/// course's simulation included), `runs` timed runs of `trials` trials each after a warm-up.
+pub fn measure_fql(runs: usize, trials: u64) -> Result<Measurement> {
+    let exp = Experiment::parse(OBSTACLE_FQL, "obstacle-fql")?;
+    let Built::Fql(run) = exp.build()? else {
+        return Err(Error::Other(
+            "obstacle-fql is not a learner experiment".into(),
+        ));
+    };
+    let mut rng = crate::rng::master(1);
+    let mut state = crate::learn::Learner::init(run.learner(), &mut rng)?;
+    let mut pass = |seed0: u64| -> Result<f64> {
+        let t0 = Instant::now();
+        let mut steps = 0usize;
+        for t in 0..trials {
+            let (ep, _) = run.trial(&mut state, t + 1, seed0 + t)?;
+            steps += ep.rewards.len();
+        }
+        Ok(steps as f64 / t0.elapsed().as_secs_f64())
+    };
+    pass(1_000_000)?;
+    let rates = (0..runs)
+        .map(|r| pass(r as u64 * trials))
+        .collect::<Result<Vec<_>>>()?;
+    Ok(Measurement {
+        workload: "fql-steps".into(),
+        per_sec: median(rates.clone()),
+        unit: "steps",
+        runs: rates,
+        threads: 1,
+        note: format!(
+            "27 rules x 5 actions, {trials} trials of 600 steps, course simulation included"
+        ),
     })
 }
 

@@ -216,7 +216,12 @@ impl<E: Evolver> Executor<E> {
         Ok(state)
     }
 
+    /// Takes in an iteration's report. An iteration that evaluated nothing (a learner's
+    /// initialisation, before any trial) adds no record.
     fn absorb(&self, state: &mut State<E>, report: Report<E::Best>) {
+        if report.evaluations == 0 && report.champion.is_none() {
+            return;
+        }
         let objective = self.evolver.objective();
         state.evaluations += report.evaluations;
         if let Some((score, individual)) = report.champion {

@@ -40,7 +40,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::checkpoint::CheckpointPolicy;
 use crate::evolve::{Breeder, Ga, GaParams, Select};
+use crate::learn::{Fql, FqlParams, LearnerEvolver, course_inputs};
 use crate::{Error, Result};
+use animat_arenas::{CourseLayout, CourseRobot, ObstacleCourse};
 
 /// A whole experiment file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -68,6 +70,15 @@ pub struct Experiment {
     /// The genetic algorithm.
     #[serde(default)]
     pub ga: Option<GaSpec>,
+    /// Fuzzy Q-learning (for the obstacle course).
+    #[serde(default)]
+    pub fql: Option<FqlParams>,
+    /// The obstacle course's box and obstacles (default: the paper's).
+    #[serde(default)]
+    pub course: Option<CourseLayout>,
+    /// The obstacle course's robot (default: see [`CourseRobot`]).
+    #[serde(default)]
+    pub robot: Option<CourseRobot>,
 }
 
 /// The problem an experiment solves.
@@ -84,6 +95,8 @@ pub enum Problem {
         /// Dimension.
         dims: usize,
     },
+    /// Learn obstacle avoidance in the infrared obstacle course (`[fql]`, `[course]`, `[robot]`).
+    ObstacleCourse,
 }
 
 /// Crossover, as written in an experiment file.
@@ -182,7 +195,10 @@ impl TryFrom<Raw> for Problem {
                     dims: r.need(r.dims, "dims")?,
                 })
             }
-            k => Err(format!("unknown problem type `{k}` (onemax, rastrigin)")),
+            "obstacle-course" => r.only(&[]).map(|_| Problem::ObstacleCourse),
+            k => Err(format!(
+                "unknown problem type `{k}` (onemax, rastrigin, obstacle-course)"
+            )),
         }
     }
 }
@@ -331,6 +347,8 @@ pub enum Built {
     OneMax(Ga<OneMax, BitBreeder>),
     /// A GA on Rastrigin.
     Rastrigin(Ga<Rastrigin, RealBreeder>),
+    /// Fuzzy Q-learning in the obstacle course (boxed: it is much larger than the GAs).
+    Fql(Box<LearnerEvolver<Fql, ObstacleCourse>>),
 }
 
 /// The line of `key` in `table` of a TOML text (1-based), for messages.
@@ -374,10 +392,32 @@ impl Experiment {
         Ok(exp)
     }
 
-    /// Reads and checks an experiment file.
+    /// Reads and checks an experiment file. Relative paths inside it (a prior rule base) are
+    /// relative to the file's folder; they are made absolute here, so the copy of the experiment
+    /// in a run folder still finds them.
     pub fn load(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        Self::parse(&text, &path.display().to_string())
+        let name = path.display().to_string();
+        let mut exp = Self::parse(&text, &name)?;
+        if let Some(prior) = exp.fql.as_mut().and_then(|f| f.prior.as_mut()) {
+            let p = Path::new(&prior.file);
+            let full = if p.is_absolute() {
+                p.to_path_buf()
+            } else {
+                path.parent().unwrap_or(Path::new(".")).join(p)
+            };
+            let full = full.canonicalize().map_err(|e| Error::Experiment {
+                file: name.clone(),
+                message: format!(
+                    "field `fql.prior.file`{} = \"{}\": {e}",
+                    locate(&text, "fql", "prior.file")
+                        .map_or(String::new(), |l| format!(" (line {l})")),
+                    prior.file
+                ),
+            })?;
+            prior.file = full.display().to_string();
+        }
+        Ok(exp)
     }
 
     /// The experiment as TOML.
@@ -395,12 +435,18 @@ impl Experiment {
             seed: u64,
             problem: &'a Problem,
             ga: &'a Option<GaSpec>,
+            fql: &'a Option<FqlParams>,
+            course: &'a Option<CourseLayout>,
+            robot: &'a Option<CourseRobot>,
         }
         toml::to_string(&Model {
             name: &self.name,
             seed: self.seed,
             problem: &self.problem,
             ga: &self.ga,
+            fql: &self.fql,
+            course: &self.course,
+            robot: &self.robot,
         })
         .expect("model serializes")
     }
@@ -410,6 +456,7 @@ impl Experiment {
         match self.problem {
             Problem::Onemax { .. } => "ga/onemax",
             Problem::Rastrigin { .. } => "ga/rastrigin",
+            Problem::ObstacleCourse => "fql/obstacle",
         }
     }
 
@@ -461,6 +508,24 @@ impl Experiment {
             && !t.is_finite()
         {
             return fail("", "target", t.to_string(), "a finite number");
+        }
+        if self.problem == Problem::ObstacleCourse {
+            return self.check_fql(text, file);
+        }
+        for (table, given) in [
+            ("fql", self.fql.is_some()),
+            ("course", self.course.is_some()),
+            ("robot", self.robot.is_some()),
+        ] {
+            if given {
+                return Err(Error::Experiment {
+                    file: file.into(),
+                    message: format!(
+                        "table `[{table}]` is for the obstacle-course problem, not `{}`",
+                        self.kind()
+                    ),
+                });
+            }
         }
         let Some(ga) = &self.ga else {
             return Err(Error::Experiment {
@@ -560,13 +625,87 @@ impl Experiment {
         Ok(())
     }
 
+    fn check_fql(&self, text: &str, file: &str) -> Result<()> {
+        let fail = |table: &str, key: &str, value: String, expected: &str| {
+            let at = locate(text, table, key).map_or(String::new(), |l| format!(" (line {l})"));
+            Err(Error::Experiment {
+                file: file.to_string(),
+                message: format!("field `{table}.{key}`{at} = {value}: {expected}"),
+            })
+        };
+        if self.ga.is_some() {
+            return Err(Error::Experiment { file: file.into(), message: "table `[ga]` is not used by the obstacle-course problem (it learns with `[fql]`)".into() });
+        }
+        let Some(fql) = &self.fql else {
+            return Err(Error::Experiment {
+                file: file.into(),
+                message: "missing table `[fql]`".into(),
+            });
+        };
+        if let Err(Error::Param {
+            field,
+            value,
+            expected,
+        }) = fql.check()
+        {
+            return fail("fql", &field, value, &expected);
+        }
+        if let Err(animat_arenas::ArenaError::Layout {
+            field,
+            value,
+            reason,
+            ..
+        }) = ObstacleCourse::new(
+            self.course.clone().unwrap_or_default(),
+            self.robot.clone().unwrap_or_default(),
+            file,
+        ) {
+            let (table, key) = field.split_once('.').unwrap_or(("course", field.as_str()));
+            let key = key
+                .split('[')
+                .next()
+                .unwrap_or(key)
+                .split('/')
+                .next()
+                .unwrap_or(key)
+                .to_string();
+            let at = locate(text, table, &key).map_or(String::new(), |l| format!(" (line {l})"));
+            return Err(Error::Experiment {
+                file: file.into(),
+                message: format!("field `{field}`{at} = {value}: {reason}"),
+            });
+        }
+        Ok(())
+    }
+
     /// Builds the evolver.
     pub fn build(&self) -> Result<Built> {
+        if self.problem == Problem::ObstacleCourse {
+            let params = self
+                .fql
+                .clone()
+                .ok_or_else(|| Error::Other("missing [fql]".into()))?;
+            let course = ObstacleCourse::new(
+                self.course.clone().unwrap_or_default(),
+                self.robot.clone().unwrap_or_default(),
+                "experiment",
+            )?;
+            let steps = course.robot().steps;
+            let mut fql = Fql::new(params.clone(), course_inputs())?;
+            if let Some(prior) = &params.prior {
+                let sys = crate::fuzzy::FuzzySystem::load(std::path::Path::new(&prior.file))?;
+                fql = fql.with_prior(&sys, prior.value)?;
+            }
+            return Ok(Built::Fql(Box::new(LearnerEvolver::new(
+                fql, course, steps,
+            ))));
+        }
         let ga = self
             .ga
             .as_ref()
             .ok_or_else(|| Error::Other("missing [ga]".into()))?;
         Ok(match self.problem {
+            Problem::ObstacleCourse => unreachable!("built above"),
             Problem::Onemax { bits } => {
                 let rate = match ga.mutation {
                     MutationSpec::BitFlip { rate } => rate.unwrap_or(1.0 / bits as f64),

@@ -38,6 +38,7 @@ pub mod evolve;
 pub mod executor;
 pub mod experiment;
 pub mod fuzzy;
+pub mod learn;
 pub mod observe;
 pub mod plot;
 pub mod rng;

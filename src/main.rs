@@ -40,6 +40,30 @@ enum Command {
         #[arg(long)]
         generations: Option<u64>,
     },
+    /// Run an experiment once per seed, in parallel; writes DIR/seed-<s>/, DIR/summary.csv,
+    /// DIR/seeds.csv and DIR/summary.png.
+    Seeds {
+        /// The experiment (TOML).
+        file: PathBuf,
+        /// How many seeds.
+        #[arg(long, default_value_t = 10)]
+        seeds: u64,
+        /// The first seed (the seeds are FIRST, FIRST+1, ...).
+        #[arg(long, default_value_t = 1)]
+        first: u64,
+        /// The folder (default: runs/<name>-seeds).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Total generations of each run (overrides the file's).
+        #[arg(long)]
+        generations: Option<u64>,
+        /// Runs at the same time (0 = one per core).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// Report the first generation each run's best so far reaches this.
+        #[arg(long)]
+        threshold: Option<f64>,
+    },
     /// Continue a run from its newest good checkpoint.
     Resume {
         /// The run folder.
@@ -137,6 +161,48 @@ fn print_summary(s: &Summary) {
     }
 }
 
+fn print_many(m: &run::ManySummary) {
+    println!(
+        "{} runs; median [first quartile, third quartile] across seeds:",
+        m.runs.len()
+    );
+    let n = m.table.len();
+    let window = (n / 10).clamp(1, 10);
+    for (k, name) in m.metrics.iter().enumerate() {
+        let mean_median = |rows: &[run::Row]| {
+            let v: Vec<f64> = rows.iter().map(|r| r.1[k].1).collect();
+            v.iter().sum::<f64>() / v.len().max(1) as f64
+        };
+        if let (Some(first), Some(last)) = (m.table.first(), m.table.last()) {
+            let (a, b, c) = first.1[k];
+            let (d, e, f) = last.1[k];
+            println!(
+                "  {name:<12} generation {}: {b:.4} [{a:.4}, {c:.4}]   generation {}: {e:.4} [{d:.4}, {f:.4}]   mean of medians, first {window}: {:.4}, last {window}: {:.4}",
+                first.0,
+                last.0,
+                mean_median(&m.table[..window]),
+                mean_median(&m.table[n - window..])
+            );
+        }
+    }
+    let reached: Vec<u64> = m.reached.iter().filter_map(|r| r.1).collect();
+    if m.reached.iter().any(|r| r.1.is_some()) || !reached.is_empty() {
+        let mut r: Vec<f64> = reached.iter().map(|&g| g as f64).collect();
+        r.sort_by(f64::total_cmp);
+        println!(
+            "  threshold reached by {}/{} runs; generation median {} [{}, {}]",
+            reached.len(),
+            m.reached.len(),
+            run::quantile(&r, 0.5),
+            run::quantile(&r, 0.25),
+            run::quantile(&r, 0.75)
+        );
+    }
+    for f in &m.files {
+        println!("wrote {}", f.display());
+    }
+}
+
 fn stop_flag() -> Arc<AtomicBool> {
     let flag = Arc::new(AtomicBool::new(false));
     let f = flag.clone();
@@ -192,6 +258,28 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
             } else {
                 ExitCode::SUCCESS
             })
+        }
+        Command::Seeds {
+            file,
+            seeds,
+            first,
+            out,
+            generations,
+            threads,
+            threshold,
+        } => {
+            let exp = Experiment::load(&file)?;
+            let dir =
+                out.unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-seeds", exp.name)));
+            let opts = run::ManyOptions {
+                seeds: (first..first + seeds).collect(),
+                generations,
+                threads,
+                threshold,
+            };
+            let m = run::many(&exp, &dir, &opts)?;
+            print_many(&m);
+            Ok(ExitCode::SUCCESS)
         }
         Command::Resume {
             dir,
@@ -287,6 +375,11 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
                     results.push(m);
                 }
             }
+            if want("fql-steps") {
+                let m = bench::measure_fql(runs, 20)?;
+                report(&m, json);
+                results.push(m);
+            }
             if want("fuzzy-peer") {
                 let sys = bench::peer_controller()?;
                 let (rows, note) = bench::fuzzy_inputs(&sys, Some(&fuzzy_inputs))?;
@@ -296,7 +389,7 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
             }
             if results.is_empty() {
                 return Err(Error::Other(format!(
-                    "--only {}: no such workload (onemax-100, onemax-1000, rastrigin-200, fuzzy-peer)",
+                    "--only {}: no such workload (onemax-100, onemax-1000, rastrigin-200, fql-steps, fuzzy-peer)",
                     only.join(",")
                 )));
             }

@@ -181,16 +181,17 @@ pub fn world(
     }
     for t in tracks {
         let color = t.color;
-        chart
+        let drawn = chart
             .draw_series(LineSeries::new(
                 t.points.iter().copied(),
                 color.stroke_width(2),
             ))
-            .map_err(|e| err(path, e))?
-            .label(t.label)
-            .legend(move |(x, y)| {
+            .map_err(|e| err(path, e))?;
+        if !t.label.is_empty() {
+            drawn.label(t.label).legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
             });
+        }
         if let Some(&start) = t.points.first() {
             chart
                 .draw_series(std::iter::once(Circle::new(start, 5, color.filled())))

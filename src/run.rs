@@ -55,9 +55,116 @@ pub struct Summary {
     pub pictures: Vec<PathBuf>,
 }
 
-/// Draws the pictures of the run in `dir` (the curves of its log), as `animat plot` does.
+/// Draws the pictures of the run in `dir`, as `animat plot` does: the curves of its log
+/// (`fitness.png`), and for a learner in the obstacle course the reward and collisions per
+/// trial (`reward.png`), the reward per step of the first and latest trial (`steps-first.png`,
+/// `steps-last.png`) and their paths with collisions marked (`path-first.png`, `path-last.png`).
 pub fn pictures(dir: &Path) -> Result<Vec<PathBuf>> {
-    Ok(vec![crate::plot::fitness(dir)?])
+    let mut out = vec![crate::plot::fitness(dir)?];
+    let exp = Experiment::load(&dir.join("experiment.toml"))?;
+    if let Built::Fql(_) = exp.build()? {
+        out.extend(fql_pictures(dir, &exp)?);
+    }
+    Ok(out)
+}
+
+fn fql_pictures(dir: &Path, exp: &Experiment) -> Result<Vec<PathBuf>> {
+    use crate::plot::{Series, Shape, Track, column, lines, read_log, world};
+    use plotters::style::RGBColor;
+    type FqlRun = crate::learn::LearnerEvolver<crate::learn::Fql, animat_arenas::ObstacleCourse>;
+    let log = read_log(dir)?;
+    let mut out = Vec::new();
+    let p = dir.join("reward.png");
+    lines(
+        &p,
+        "reward and collisions per trial",
+        "trial",
+        "per trial",
+        &[
+            Series {
+                label: "total reward",
+                points: column(&log, "reward"),
+                color: RGBColor(0, 90, 200),
+            },
+            Series {
+                label: "collisions x 10",
+                points: column(&log, "collisions")
+                    .into_iter()
+                    .map(|(x, y)| (x, 10.0 * y))
+                    .collect(),
+                color: RGBColor(200, 40, 40),
+            },
+        ],
+    )?;
+    out.push(p);
+    let (path, _, _) = checkpoint::newest_good(&checkpoint_dir(dir))?;
+    let state: State<FqlRun> = load_state(&path, exp.kind())?;
+    let layout = exp.course.clone().unwrap_or_default();
+    let mut shapes: Vec<Shape> = layout
+        .rects
+        .iter()
+        .map(|r| Shape::Rect(r[0], r[1], r[2], r[3]))
+        .collect();
+    shapes.extend(
+        layout
+            .circles
+            .iter()
+            .map(|c| Shape::Circle(c[0], c[1], c[2])),
+    );
+    for (name, ep) in [
+        ("first", &state.evolver.first),
+        ("last", &state.evolver.last),
+    ] {
+        let Some(ep) = ep else { continue };
+        let p = dir.join(format!("steps-{name}.png"));
+        let pts: Vec<(f64, f64)> = ep
+            .rewards
+            .iter()
+            .enumerate()
+            .map(|(i, &r)| (i as f64 + 1.0, r))
+            .collect();
+        lines(
+            &p,
+            &format!("reward per step, trial {}", ep.trial),
+            "step",
+            "reward",
+            &[Series {
+                label: "reward",
+                points: pts,
+                color: RGBColor(0, 90, 200),
+            }],
+        )?;
+        out.push(p);
+        let p = dir.join(format!("path-{name}.png"));
+        let title = format!(
+            "trial {}: path, {} collisions (x)",
+            ep.trial,
+            ep.collisions.len()
+        );
+        // Each respawn after a collision starts a new piece of path; draw the pieces apart.
+        let mut tracks = Vec::new();
+        let mut pieces: Vec<&[(f64, f64)]> = Vec::new();
+        let mut start = 0;
+        for k in 1..ep.positions.len() {
+            let (a, b) = (ep.positions[k - 1], ep.positions[k]);
+            if (a.0 - b.0).hypot(a.1 - b.1) > 0.05 {
+                pieces.push(&ep.positions[start..k]);
+                start = k;
+            }
+        }
+        pieces.push(&ep.positions[start..]);
+        for (k, piece) in pieces.iter().enumerate() {
+            tracks.push(Track {
+                label: if k == 0 { "path" } else { "" },
+                points: piece,
+                marks: if k == 0 { &ep.collisions } else { &[] },
+                color: RGBColor(0, 90, 200),
+            });
+        }
+        world(&p, &title, (layout.width, layout.height), &shapes, &tracks)?;
+        out.push(p);
+    }
+    Ok(out)
 }
 
 fn checkpoint_dir(dir: &Path) -> PathBuf {
@@ -113,6 +220,7 @@ fn dispatch(
     match exp.build()? {
         Built::OneMax(ga) => drive(ga, exp, dir, from, opts),
         Built::Rastrigin(ga) => drive(ga, exp, dir, from, opts),
+        Built::Fql(l) => drive(*l, exp, dir, from, opts),
     }
 }
 
@@ -227,4 +335,204 @@ pub fn inspect(path: &Path) -> Result<Inspection> {
             skipped: Vec::new(),
         })
     }
+}
+
+/// Options of a many-seed run.
+#[derive(Clone, Debug, Default)]
+pub struct ManyOptions {
+    /// The seeds, one run each.
+    pub seeds: Vec<u64>,
+    /// Total generations of each run (overrides the experiment's).
+    pub generations: Option<u64>,
+    /// Runs at the same time (0 = one per core); each run uses one thread.
+    pub threads: usize,
+    /// A score to reach: the summary tells, per seed, the first generation whose best so far
+    /// reaches it.
+    pub threshold: Option<f64>,
+}
+
+/// Quantile `q` of sorted values, interpolated linearly (numpy's default).
+pub fn quantile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let h = (sorted.len() - 1) as f64 * q;
+    let (lo, hi) = (h.floor() as usize, h.ceil() as usize);
+    sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo])
+}
+
+/// One generation of a many-seed summary: the generation and, per metric, (q1, median, q3).
+pub type Row = (u64, Vec<(f64, f64, f64)>);
+
+/// What a many-seed run found.
+#[derive(Clone, Debug)]
+pub struct ManySummary {
+    /// Each seed's run.
+    pub runs: Vec<(u64, Summary)>,
+    /// The metrics summarised (log fields).
+    pub metrics: Vec<String>,
+    /// Per generation: the generation and, per metric, (q1, median, q3) across seeds.
+    pub table: Vec<Row>,
+    /// Per seed: the first generation whose best so far reached the threshold.
+    pub reached: Vec<(u64, Option<u64>)>,
+    /// Files written.
+    pub files: Vec<PathBuf>,
+}
+
+/// Runs `exp` once per seed into `dir/seed-<s>/`, in parallel, then writes `dir/summary.csv`
+/// (median and quartiles of every logged number per generation), `dir/seeds.csv` (per seed: final
+/// generation, best, digest, generation reaching the threshold) and `dir/summary.png`.
+pub fn many(exp: &Experiment, dir: &Path, opts: &ManyOptions) -> Result<ManySummary> {
+    use rayon::prelude::*;
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.threads)
+        .build()
+        .map_err(|e| Error::Other(format!("cannot start {} threads: {e}", opts.threads)))?;
+    let runs: Vec<(u64, Summary)> = pool.install(|| {
+        opts.seeds
+            .par_iter()
+            .map(|&s| {
+                let mut e = exp.clone();
+                e.seed = s;
+                let run_opts = RunOptions {
+                    generations: opts.generations,
+                    threads: Some(1),
+                    stop: None,
+                    progress: false,
+                };
+                start(&e, &dir.join(format!("seed-{s}")), &run_opts).map(|r| (s, r))
+            })
+            .collect::<Result<Vec<_>>>()
+    })?;
+    let logs: Vec<Vec<serde_json::Value>> = runs
+        .iter()
+        .map(|(s, _)| crate::plot::read_log(&dir.join(format!("seed-{s}"))))
+        .collect::<Result<_>>()?;
+    let skip = ["generation", "seconds", "evaluations", "trial", "std"];
+    let metrics: Vec<String> = logs
+        .first()
+        .and_then(|l| l.first())
+        .and_then(|v| v.as_object())
+        .map(|o| {
+            o.keys()
+                .filter(|k| !skip.contains(&k.as_str()))
+                .cloned()
+                .collect()
+        })
+        .unwrap_or_default();
+    // A learner's best, mean and worst are its trial's reward again.
+    let metrics: Vec<String> = if metrics.iter().any(|m| m == "reward") {
+        metrics
+            .into_iter()
+            .filter(|m| !["best", "mean", "worst"].contains(&m.as_str()))
+            .collect()
+    } else {
+        metrics
+    };
+    let generations = logs.iter().map(|l| l.len()).min().unwrap_or(0);
+    let mut table = Vec::with_capacity(generations);
+    for g in 0..generations {
+        let gen_no = logs[0][g]["generation"].as_u64().unwrap_or(g as u64);
+        let cells: Vec<(f64, f64, f64)> = metrics
+            .iter()
+            .map(|m| {
+                let mut v: Vec<f64> = logs.iter().filter_map(|l| l[g][m].as_f64()).collect();
+                v.sort_by(f64::total_cmp);
+                (quantile(&v, 0.25), quantile(&v, 0.5), quantile(&v, 0.75))
+            })
+            .collect();
+        table.push((gen_no, cells));
+    }
+    let minimize = exp.kind() == "ga/rastrigin";
+    let reached = runs
+        .iter()
+        .zip(&logs)
+        .map(|((s, _), l)| {
+            let g = opts.threshold.and_then(|t| {
+                l.iter().find_map(|v| {
+                    let b = v["best_so_far"].as_f64()?;
+                    let ok = if minimize { b <= t } else { b >= t };
+                    ok.then(|| v["generation"].as_u64()).flatten()
+                })
+            });
+            (*s, g)
+        })
+        .collect::<Vec<_>>();
+
+    let mut csv = String::from("generation");
+    for m in &metrics {
+        csv.push_str(&format!(",{m}_q1,{m}_median,{m}_q3"));
+    }
+    csv.push('\n');
+    for (g, cells) in &table {
+        csv.push_str(&g.to_string());
+        for (a, b, c) in cells {
+            csv.push_str(&format!(",{a:?},{b:?},{c:?}"));
+        }
+        csv.push('\n');
+    }
+    let summary_csv = dir.join("summary.csv");
+    checkpoint::write_atomic(&summary_csv, csv.as_bytes())?;
+    let mut seeds_csv = String::from("seed,generation,best,reached_threshold_at,digest\n");
+    for ((s, r), (_, g)) in runs.iter().zip(&reached) {
+        seeds_csv.push_str(&format!(
+            "{s},{},{:?},{},{}\n",
+            r.generation,
+            r.best,
+            g.map_or(String::new(), |g| g.to_string()),
+            r.digest
+        ));
+    }
+    let seeds_path = dir.join("seeds.csv");
+    checkpoint::write_atomic(&seeds_path, seeds_csv.as_bytes())?;
+
+    let main = if metrics.iter().any(|m| m == "reward") {
+        "reward"
+    } else {
+        "best"
+    };
+    let mut files = vec![summary_csv, seeds_path];
+    if let Some(k) = metrics.iter().position(|m| m == main) {
+        use crate::plot::{Series, lines};
+        use plotters::style::RGBColor;
+        let pick = |f: fn(&(f64, f64, f64)) -> f64| {
+            table
+                .iter()
+                .map(|(g, c)| (*g as f64, f(&c[k])))
+                .collect::<Vec<_>>()
+        };
+        let p = dir.join("summary.png");
+        lines(
+            &p,
+            &format!("{main} over {} seeds: median and quartiles", runs.len()),
+            "generation",
+            main,
+            &[
+                Series {
+                    label: "median",
+                    points: pick(|c| c.1),
+                    color: RGBColor(0, 90, 200),
+                },
+                Series {
+                    label: "first quartile",
+                    points: pick(|c| c.0),
+                    color: RGBColor(150, 170, 220),
+                },
+                Series {
+                    label: "third quartile",
+                    points: pick(|c| c.2),
+                    color: RGBColor(150, 170, 220),
+                },
+            ],
+        )?;
+        files.push(p);
+    }
+    Ok(ManySummary {
+        runs,
+        metrics,
+        table,
+        reached,
+        files,
+    })
 }

@@ -311,3 +311,97 @@ fn bench_json_lines() {
     assert_eq!(lines[1]["unit"], "evaluations");
     assert!(lines.iter().all(|l| l["per_sec"].as_f64().unwrap() > 0.0));
 }
+
+#[test]
+fn kill_9_loses_at_most_the_trial_in_progress_and_resumes_exactly() {
+    let t = tempdir();
+    let dir = t.path().join("run");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_animat"))
+        .args([
+            "run",
+            &exp("obstacle-fql.toml"),
+            "--out",
+            p(&dir),
+            "--generations",
+            "1000000",
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let log = dir.join("log.jsonl");
+    for _ in 0..400 {
+        if std::fs::read_to_string(&log)
+            .map(|s| s.lines().count() > 8)
+            .unwrap_or(false)
+        {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(25));
+    }
+    child.kill().unwrap(); // SIGKILL: no chance to clean up, like a power loss
+    child.wait().unwrap();
+    // The newest checkpoint is the last finished trial (checkpoints after every trial).
+    let at: u64 = field(&ok(&["inspect", p(&dir)]), "generation")
+        .parse()
+        .unwrap();
+    assert!(at >= 8, "stopped at {at}");
+    let target = (at + 4).to_string();
+    let resumed = ok(&["resume", p(&dir), "--generations", &target]);
+    assert!(
+        resumed.contains(&format!("resumed from generation {at}")),
+        "{resumed}"
+    );
+    let fresh = ok(&[
+        "run",
+        &exp("obstacle-fql.toml"),
+        "--out",
+        p(&t.path().join("fresh")),
+        "--generations",
+        &target,
+    ]);
+    assert_eq!(field(&resumed, "digest"), field(&fresh, "digest"));
+    assert_eq!(logged_generations(&dir), (1..=at + 4).collect::<Vec<_>>());
+}
+
+#[test]
+fn seeds_summarises_many_runs() {
+    let t = tempdir();
+    let out = ok(&[
+        "seeds",
+        &exp("obstacle-fql.toml"),
+        "--seeds",
+        "3",
+        "--generations",
+        "4",
+        "--out",
+        p(t.path()),
+    ]);
+    assert!(
+        out.contains("3 runs") && out.contains("collisions"),
+        "{out}"
+    );
+    let csv = std::fs::read_to_string(t.path().join("summary.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header = lines.next().unwrap();
+    assert!(
+        header.starts_with("generation,") && header.contains("reward_median"),
+        "{header}"
+    );
+    assert_eq!(lines.count(), 4, "one row per trial");
+    let seeds = std::fs::read_to_string(t.path().join("seeds.csv")).unwrap();
+    assert_eq!(seeds.lines().count(), 4, "a header and one row per seed");
+    // Each seed's run is an ordinary run folder, here compared with a run of its own.
+    let one = ok(&[
+        "run",
+        &exp("obstacle-fql.toml"),
+        "--seed",
+        "2",
+        "--generations",
+        "4",
+        "--out",
+        p(&t.path().join("one")),
+    ]);
+    assert!(seeds.contains(&field(&one, "digest")));
+    assert!(t.path().join("summary.png").exists());
+}

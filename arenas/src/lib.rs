@@ -7,6 +7,7 @@
 //! * [`Environment`]: a step-wise world for lifetime learners (`reset`, then `step` per action).
 //! * [`Arena`]: an episodic evaluator for evolution (`evaluate(candidate, rng) -> score`).
 //! * Benchmarks: [`OneMax`] and [`Rastrigin`], defined exactly as the peers' workloads.
+//! * [`ObstacleCourse`]: the infrared obstacle course of the fuzzy Q-learning robot.
 //!
 //! ```
 //! use animat_arenas::{Arena, Rastrigin};
@@ -18,8 +19,10 @@
 //! ```
 
 mod benchmarks;
+mod course;
 
 pub use benchmarks::{OneMax, Rastrigin, cos_2pi};
+pub use course::{COURSE_ACTIONS, CourseLayout, CourseRobot, ObstacleCourse, Trace};
 
 use rand::Rng;
 
@@ -89,4 +92,9 @@ pub trait Environment: Send {
         rng: &mut R,
         observation: &mut [f64],
     ) -> Result<Step, ArenaError>;
+
+    /// Numbers of the episode so far worth logging (collisions, ...), by name.
+    fn counters(&self) -> Vec<(&'static str, f64)> {
+        Vec::new()
+    }
 }

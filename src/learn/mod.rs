@@ -1,0 +1,235 @@
+//! Lifetime learners and the executor's learner mode.
+//!
+//! A [`Learner`] adapts a controller while it acts in an [`Environment`]. [`LearnerEvolver`] turns
+//! it into an [`Evolver`] whose iteration is one trial, so the executor's run, resume, inspect,
+//! logs, checkpoints and observers work for learners exactly as for evolutionary algorithms,
+//! with `--generations` counting trials.
+
+mod fql;
+
+pub use fql::{Epsilon, Fql, FqlParams, FqlState, Prior, QStore, QTable, course_inputs};
+
+use animat_arenas::Environment;
+use animat_genomes::{Objective, Stats};
+use rand::Rng;
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+use crate::evolve::{Evolver, Report};
+use crate::rng::{self, MasterRng};
+use crate::{Error, Result};
+
+/// Something that learns while it acts.
+///
+/// Its whole state (tables, traces, counters) is the serde value [`Learner::State`], so it goes
+/// into checkpoints; the learner itself is configuration and never changes.
+pub trait Learner: Sync {
+    /// Everything that changes while it learns.
+    type State: Clone + Serialize + DeserializeOwned + Send + std::fmt::Debug;
+
+    /// The initial state.
+    fn init(&self, rng: &mut MasterRng) -> Result<Self::State>;
+
+    /// Called when trial `trial` (1-based) starts: clears what does not carry over (traces).
+    fn begin_trial(&self, state: &mut Self::State, trial: u64);
+
+    /// Chooses the action for `observation` during trial `trial`, writing it into `action`.
+    fn act<R: Rng + ?Sized>(
+        &self,
+        state: &mut Self::State,
+        trial: u64,
+        observation: &[f64],
+        rng: &mut R,
+        action: &mut [f64],
+    );
+
+    /// Learns from the reward of the last action and the observation it led to.
+    fn learn(&self, state: &mut Self::State, reward: f64, next: &[f64], done: bool);
+}
+
+/// What is kept of one trial for pictures: rewards per step, positions, collisions.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Episode {
+    /// The trial's number.
+    pub trial: u64,
+    /// The reward of every step.
+    pub rewards: Vec<f64>,
+    /// Positions (when the environment records them).
+    pub positions: Vec<(f64, f64)>,
+    /// Collision points (when the environment records them).
+    pub collisions: Vec<(f64, f64)>,
+}
+
+/// An environment that can tell where its agent went, for [`Episode`]s.
+pub trait Traced {
+    /// Positions of this episode.
+    fn positions(&self) -> Vec<(f64, f64)> {
+        Vec::new()
+    }
+    /// Collision points of this episode.
+    fn collision_points(&self) -> Vec<(f64, f64)> {
+        Vec::new()
+    }
+}
+
+impl Traced for animat_arenas::ObstacleCourse {
+    fn positions(&self) -> Vec<(f64, f64)> {
+        self.trace().positions.clone()
+    }
+    fn collision_points(&self) -> Vec<(f64, f64)> {
+        self.trace().collisions.clone()
+    }
+}
+
+/// The state of a learner run: the learner's own, and the first and latest trials' episodes.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LearnState<S> {
+    /// The learner's state.
+    pub learner: S,
+    /// The first trial.
+    pub first: Option<Episode>,
+    /// The latest trial.
+    pub last: Option<Episode>,
+}
+
+/// A learner in an environment, as an [`Evolver`]: one iteration is one trial.
+///
+/// Each trial draws one seed from the master generator, clones the environment template,
+/// resets it and runs until the environment says the episode is done. The report's scores are
+/// the trial's total reward; its extra numbers are `trial`, `reward`, `steps` and the
+/// environment's counters (collisions, ...).
+pub struct LearnerEvolver<L, E> {
+    learner: L,
+    env: E,
+    max_steps: usize,
+}
+
+impl<L: Learner, E: Environment + Clone + Sync + Traced> LearnerEvolver<L, E> {
+    /// A learner in copies of `env`; a trial stops after `max_steps` steps even when the
+    /// environment does not end it.
+    pub fn new(learner: L, env: E, max_steps: usize) -> Self {
+        Self {
+            learner,
+            env,
+            max_steps,
+        }
+    }
+
+    /// The learner.
+    pub fn learner(&self) -> &L {
+        &self.learner
+    }
+
+    /// The environment template.
+    pub fn environment(&self) -> &E {
+        &self.env
+    }
+
+    /// Runs one trial of `state` with the generator seeded by `seed`.
+    pub fn trial(
+        &self,
+        state: &mut L::State,
+        trial: u64,
+        seed: u64,
+    ) -> Result<(Episode, Vec<(&'static str, f64)>)> {
+        let mut r = rng::worker(seed);
+        let mut env = self.env.clone();
+        let mut obs = vec![0.0; env.observation_size()];
+        let mut next = vec![0.0; env.observation_size()];
+        let mut action = vec![0.0; env.action_size()];
+        env.reset(&mut r, &mut obs);
+        self.learner.begin_trial(state, trial);
+        let mut rewards = Vec::with_capacity(self.max_steps);
+        for _ in 0..self.max_steps {
+            self.learner.act(state, trial, &obs, &mut r, &mut action);
+            let s = env.step(&action, &mut r, &mut next)?;
+            if !s.reward.is_finite() {
+                return Err(Error::NonFinite {
+                    generation: trial,
+                    index: rewards.len(),
+                    value: s.reward,
+                });
+            }
+            self.learner.learn(state, s.reward, &next, s.done);
+            rewards.push(s.reward);
+            std::mem::swap(&mut obs, &mut next);
+            if s.done {
+                break;
+            }
+        }
+        let episode = Episode {
+            trial,
+            rewards,
+            positions: env.positions(),
+            collisions: env.collision_points(),
+        };
+        Ok((episode, env.counters()))
+    }
+}
+
+impl<L: Learner, E: Environment + Clone + Sync + Traced> Evolver for LearnerEvolver<L, E> {
+    type State = LearnState<L::State>;
+    type Best = L::State;
+
+    fn objective(&self) -> Objective {
+        Objective::Maximize
+    }
+
+    fn init(&self, rng: &mut MasterRng) -> Result<(Self::State, Report<L::State>)> {
+        let learner = self.learner.init(rng)?;
+        let nan = f64::NAN;
+        // No trial yet: a report with no evaluations, which the executor does not record.
+        let report = Report {
+            stats: Stats {
+                best: nan,
+                mean: nan,
+                worst: nan,
+                std: nan,
+            },
+            evaluations: 0,
+            champion: None,
+            extra: Vec::new(),
+        };
+        Ok((
+            LearnState {
+                learner,
+                first: None,
+                last: None,
+            },
+            report,
+        ))
+    }
+
+    fn step(
+        &self,
+        state: &mut Self::State,
+        generation: u64,
+        rng: &mut MasterRng,
+    ) -> Result<Report<L::State>> {
+        let seed = rng.next_u64();
+        let (episode, counters) = self.trial(&mut state.learner, generation, seed)?;
+        let total: f64 = episode.rewards.iter().sum();
+        let steps = episode.rewards.len();
+        let mut extra = vec![
+            ("trial".to_string(), generation as f64),
+            ("reward".to_string(), total),
+            ("steps".to_string(), steps as f64),
+        ];
+        extra.extend(counters.into_iter().map(|(k, v)| (k.to_string(), v)));
+        if state.first.is_none() {
+            state.first = Some(episode.clone());
+        }
+        state.last = Some(episode);
+        Ok(Report {
+            stats: Stats {
+                best: total,
+                mean: total,
+                worst: total,
+                std: 0.0,
+            },
+            evaluations: 1,
+            champion: Some((total, state.learner.clone())),
+            extra,
+        })
+    }
+}

@@ -46,6 +46,7 @@ fn generations(c: &mut Criterion) {
         match Experiment::parse(text, id).unwrap().build().unwrap() {
             Built::OneMax(ga) => step_bench(&mut g, id, ga),
             Built::Rastrigin(ga) => step_bench(&mut g, id, ga),
+            Built::Pittsburgh(ga) => step_bench(&mut g, id, *ga),
             Built::Fql(_) => unreachable!("GA workloads only"),
         }
     }

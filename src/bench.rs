@@ -25,6 +25,8 @@ pub const ONEMAX_1000: &str = include_str!("../experiments/onemax-1000.toml");
 pub const RASTRIGIN_200: &str = include_str!("../experiments/rastrigin.toml");
 /// The shipped fuzzy Q-learning experiment.
 pub const OBSTACLE_FQL: &str = include_str!("../experiments/obstacle-fql.toml");
+/// The shipped Pittsburgh classifier-system experiment (cluttered maze, population 50, 2000 steps).
+pub const MAZE_PITTSBURGH: &str = include_str!("../experiments/maze-pittsburgh.toml");
 /// The peer fuzzy controller (fuzzylite FLL).
 pub const PEER_CONTROLLER: &str = include_str!("../experiments/fuzzy/peer_controller.fll");
 
@@ -70,12 +72,31 @@ fn time_run<E: Evolver>(evolver: E, seed: u64, generations: u64) -> Result<(f64,
 /// Measures one GA experiment: `runs` timed runs (seeds 0, 1, ...) after a warm-up.
 pub fn measure_ga(workload: &str, text: &str, runs: usize) -> Result<Measurement> {
     let exp = Experiment::parse(text, workload)?;
+    measure_experiment(workload, exp, runs)
+}
+
+/// Measures the Pittsburgh system on the cluttered maze (the layout path resolved against the
+/// crate's folder, where the experiment file lives): generations per second.
+pub fn measure_pittsburgh(runs: usize, generations: u64) -> Result<Measurement> {
+    let mut exp = Experiment::parse(MAZE_PITTSBURGH, "experiments/maze-pittsburgh.toml")?;
+    if let Some(m) = exp.maze.as_mut() {
+        m.layout = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("arenas/layouts/cluttered.toml")
+            .display()
+            .to_string();
+    }
+    exp.generations = Some(generations);
+    measure_experiment("pittsburgh-maze", exp, runs)
+}
+
+fn measure_experiment(workload: &str, exp: Experiment, runs: usize) -> Result<Measurement> {
     let gens = exp.generations.unwrap_or(200);
     let once = |seed: u64| -> Result<(f64, f64)> {
         match exp.build()? {
             Built::OneMax(ga) => time_run(ga, seed, gens),
             Built::Rastrigin(ga) => time_run(ga, seed, gens),
             Built::Fql(l) => time_run(*l, seed, gens),
+            Built::Pittsburgh(ga) => time_run(*ga, seed, gens),
         }
     };
     once(12345)?;

@@ -40,9 +40,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::checkpoint::CheckpointPolicy;
 use crate::evolve::{Breeder, Ga, GaParams, Select};
+use crate::fcs::FitnessWeights;
 use crate::learn::{Fql, FqlParams, LearnerEvolver, course_inputs};
 use crate::{Error, Result};
 use animat_arenas::{CourseLayout, CourseRobot, ObstacleCourse};
+use animat_genomes::{RuleCrossover, RuleMutation, RuleSetShape, RuleShape};
 
 /// A whole experiment file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -79,6 +81,9 @@ pub struct Experiment {
     /// The obstacle course's robot (default: see [`CourseRobot`]).
     #[serde(default)]
     pub robot: Option<CourseRobot>,
+    /// The maze of the Pittsburgh system.
+    #[serde(default)]
+    pub maze: Option<MazeSpec>,
 }
 
 /// The problem an experiment solves.
@@ -97,6 +102,8 @@ pub enum Problem {
     },
     /// Learn obstacle avoidance in the infrared obstacle course (`[fql]`, `[course]`, `[robot]`).
     ObstacleCourse,
+    /// Evolve maze controllers with the Pittsburgh fuzzy classifier system (`[maze]`, `[ga]`).
+    Maze,
 }
 
 /// Crossover, as written in an experiment file.
@@ -112,6 +119,8 @@ pub enum CrossoverSpec {
         /// Swap probability.
         swap: f64,
     },
+    /// Rule sets: at rule boundaries, one cut point in each parent.
+    Rules,
     /// Bounded simulated binary crossover (real genomes).
     Sbx {
         /// Distribution index.
@@ -130,6 +139,16 @@ pub enum MutationSpec {
         /// Per-bit probability.
         rate: Option<f64>,
     },
+    /// Rule sets: redraw each field with `field_rate`, insert a rule with `insert_rate`, delete
+    /// one with `delete_rate`.
+    Rules {
+        /// Per-field redraw probability.
+        field_rate: f64,
+        /// Probability of inserting a rule.
+        insert_rate: f64,
+        /// Probability of deleting a rule.
+        delete_rate: f64,
+    },
     /// Add N(0, sigma^2) to each gene with probability `rate` (default 1/n), clipped to the box.
     Gaussian {
         /// Standard deviation.
@@ -137,6 +156,60 @@ pub enum MutationSpec {
         /// Per-gene probability.
         rate: Option<f64>,
     },
+}
+
+/// The `[maze]` table: the layout, the rule sets and the fitness of the Pittsburgh system.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MazeSpec {
+    /// The layout file (relative to the experiment file).
+    pub layout: String,
+    /// Whether input fields may be "don't care".
+    #[serde(default = "yes")]
+    pub dont_care: bool,
+    /// Smallest rule set.
+    #[serde(default = "two")]
+    pub min_rules: usize,
+    /// Largest rule set.
+    #[serde(default = "forty")]
+    pub max_rules: usize,
+    /// Rules of a random rule set.
+    #[serde(default = "twelve")]
+    pub initial_rules: usize,
+    /// Rules below this strength do not act (straight ahead when none does).
+    #[serde(default)]
+    pub min_firing: f64,
+    /// The robot.
+    #[serde(default)]
+    pub robot: animat_arenas::SonarRobot,
+    /// The fitness weights.
+    #[serde(default)]
+    pub weights: FitnessWeights,
+}
+
+fn yes() -> bool {
+    true
+}
+fn two() -> usize {
+    2
+}
+fn forty() -> usize {
+    40
+}
+fn twelve() -> usize {
+    12
+}
+
+impl MazeSpec {
+    /// The rule-set shape.
+    pub fn shape(&self) -> RuleSetShape {
+        RuleSetShape {
+            rule: RuleShape::maze(self.dont_care),
+            min_rules: self.min_rules,
+            max_rules: self.max_rules,
+            initial_rules: self.initial_rules,
+        }
+    }
 }
 
 /// The fields of any tagged table of an experiment (`[problem]`, `crossover`, `mutation`), read
@@ -154,6 +227,9 @@ struct Raw {
     gene_rate: Option<f64>,
     rate: Option<f64>,
     sigma: Option<f64>,
+    field_rate: Option<f64>,
+    insert_rate: Option<f64>,
+    delete_rate: Option<f64>,
 }
 
 impl Raw {
@@ -167,6 +243,9 @@ impl Raw {
             ("gene_rate", self.gene_rate.is_some()),
             ("rate", self.rate.is_some()),
             ("sigma", self.sigma.is_some()),
+            ("field_rate", self.field_rate.is_some()),
+            ("insert_rate", self.insert_rate.is_some()),
+            ("delete_rate", self.delete_rate.is_some()),
         ];
         match set.iter().find(|(f, on)| *on && !allowed.contains(f)) {
             Some((f, _)) => Err(format!("type `{}` takes no field `{f}`", self.kind)),
@@ -196,8 +275,9 @@ impl TryFrom<Raw> for Problem {
                 })
             }
             "obstacle-course" => r.only(&[]).map(|_| Problem::ObstacleCourse),
+            "maze" => r.only(&[]).map(|_| Problem::Maze),
             k => Err(format!(
-                "unknown problem type `{k}` (onemax, rastrigin, obstacle-course)"
+                "unknown problem type `{k}` (onemax, rastrigin, obstacle-course, maze)"
             )),
         }
     }
@@ -209,6 +289,7 @@ impl TryFrom<Raw> for CrossoverSpec {
         match r.kind.as_str() {
             "one-point" => r.only(&[]).map(|_| CrossoverSpec::OnePoint),
             "two-point" => r.only(&[]).map(|_| CrossoverSpec::TwoPoint),
+            "rules" => r.only(&[]).map(|_| CrossoverSpec::Rules),
             "uniform" => {
                 r.only(&["swap"])?;
                 Ok(CrossoverSpec::Uniform {
@@ -244,7 +325,17 @@ impl TryFrom<Raw> for MutationSpec {
                     rate: r.rate,
                 })
             }
-            k => Err(format!("unknown mutation type `{k}` (bit-flip, gaussian)")),
+            "rules" => {
+                r.only(&["field_rate", "insert_rate", "delete_rate"])?;
+                Ok(MutationSpec::Rules {
+                    field_rate: r.need(r.field_rate, "field_rate")?,
+                    insert_rate: r.need(r.insert_rate, "insert_rate")?,
+                    delete_rate: r.need(r.delete_rate, "delete_rate")?,
+                })
+            }
+            k => Err(format!(
+                "unknown mutation type `{k}` (bit-flip, gaussian, rules)"
+            )),
         }
     }
 }
@@ -304,7 +395,9 @@ impl Breeder for BitBreeder {
             CrossoverSpec::OnePoint => OnePoint.crossover(a, b, rng),
             CrossoverSpec::TwoPoint => TwoPoint.crossover(a, b, rng),
             CrossoverSpec::Uniform { swap } => Uniform { swap }.crossover(a, b, rng),
-            CrossoverSpec::Sbx { .. } => unreachable!("refused by Experiment::check"),
+            CrossoverSpec::Sbx { .. } | CrossoverSpec::Rules => {
+                unreachable!("refused by Experiment::check")
+            }
         }
     }
     fn mutate<R: Rng + ?Sized>(&self, g: &mut BitString, rng: &mut R) {
@@ -334,6 +427,7 @@ impl Breeder for RealBreeder {
             (CrossoverSpec::Uniform { swap }, _) => Uniform { swap }.crossover(a, b, rng),
             (CrossoverSpec::Sbx { .. }, Some(sbx)) => sbx.crossover(a, b, rng),
             (CrossoverSpec::Sbx { .. }, None) => unreachable!("built with the SBX operator"),
+            (CrossoverSpec::Rules, _) => unreachable!("refused by Experiment::check"),
         }
     }
     fn mutate<R: Rng + ?Sized>(&self, g: &mut RealVector, rng: &mut R) {
@@ -347,6 +441,8 @@ pub enum Built {
     OneMax(Ga<OneMax, BitBreeder>),
     /// A GA on Rastrigin.
     Rastrigin(Ga<Rastrigin, RealBreeder>),
+    /// The Pittsburgh fuzzy classifier system in a maze.
+    Pittsburgh(Box<Ga<crate::fcs::MazeTask, crate::fcs::RuleBreeder>>),
     /// Fuzzy Q-learning in the obstacle course (boxed: it is much larger than the GAs).
     Fql(Box<LearnerEvolver<Fql, ObstacleCourse>>),
 }
@@ -399,6 +495,27 @@ impl Experiment {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
         let name = path.display().to_string();
         let mut exp = Self::parse(&text, &name)?;
+        if let Some(m) = exp.maze.as_mut() {
+            let p = Path::new(&m.layout);
+            let full = if p.is_absolute() {
+                p.to_path_buf()
+            } else {
+                path.parent().unwrap_or(Path::new(".")).join(p)
+            };
+            let full = full.canonicalize().map_err(|e| Error::Experiment {
+                file: name.clone(),
+                message: format!(
+                    "field `maze.layout`{} = \"{}\": {e}",
+                    locate(&text, "maze", "layout")
+                        .map_or(String::new(), |l| format!(" (line {l})")),
+                    m.layout
+                ),
+            })?;
+            m.layout = full.display().to_string();
+            // The layout must load and fit the robot now, not at the first generation.
+            let layout = animat_arenas::MazeLayout::load(&full)?;
+            animat_arenas::Maze::new(layout, m.robot.clone(), &m.layout)?;
+        }
         if let Some(prior) = exp.fql.as_mut().and_then(|f| f.prior.as_mut()) {
             let p = Path::new(&prior.file);
             let full = if p.is_absolute() {
@@ -438,6 +555,7 @@ impl Experiment {
             fql: &'a Option<FqlParams>,
             course: &'a Option<CourseLayout>,
             robot: &'a Option<CourseRobot>,
+            maze: &'a Option<MazeSpec>,
         }
         toml::to_string(&Model {
             name: &self.name,
@@ -447,6 +565,7 @@ impl Experiment {
             fql: &self.fql,
             course: &self.course,
             robot: &self.robot,
+            maze: &self.maze,
         })
         .expect("model serializes")
     }
@@ -457,6 +576,7 @@ impl Experiment {
             Problem::Onemax { .. } => "ga/onemax",
             Problem::Rastrigin { .. } => "ga/rastrigin",
             Problem::ObstacleCourse => "fql/obstacle",
+            Problem::Maze => "pittsburgh/maze",
         }
     }
 
@@ -527,6 +647,15 @@ impl Experiment {
                 });
             }
         }
+        if self.maze.is_some() && self.problem != Problem::Maze {
+            return Err(Error::Experiment {
+                file: file.into(),
+                message: format!(
+                    "table `[maze]` is for the maze problem, not `{}`",
+                    self.kind()
+                ),
+            });
+        }
         let Some(ga) = &self.ga else {
             return Err(Error::Experiment {
                 file: file.into(),
@@ -546,17 +675,47 @@ impl Experiment {
             };
             return fail("ga", key, value, &expected);
         }
-        let real = matches!(self.problem, Problem::Rastrigin { .. });
-        match (ga.crossover, real) {
-            (CrossoverSpec::Sbx { .. }, false) => {
-                return fail(
-                    "ga",
-                    "crossover.type",
-                    "\"sbx\"".into(),
-                    "SBX needs a real-valued problem",
-                );
-            }
-            (CrossoverSpec::Uniform { swap }, _) if !(0.0..=1.0).contains(&swap) => {
+        // Which genome the problem evolves decides which operators fit.
+        #[derive(PartialEq)]
+        enum Family {
+            Bits,
+            Reals,
+            Rules,
+        }
+        let family = match self.problem {
+            Problem::Rastrigin { .. } => Family::Reals,
+            Problem::Maze => Family::Rules,
+            _ => Family::Bits,
+        };
+        let name = |f: &Family| match f {
+            Family::Bits => "a bit-string problem",
+            Family::Reals => "a real-valued problem",
+            Family::Rules => "a rule-set problem (the maze)",
+        };
+        let needs = match ga.crossover {
+            CrossoverSpec::Sbx { .. } => Family::Reals,
+            CrossoverSpec::Rules => Family::Rules,
+            _ if family == Family::Rules => Family::Bits,
+            _ => Family::Bits,
+        };
+        let cx_ok = match ga.crossover {
+            CrossoverSpec::Sbx { .. } | CrossoverSpec::Rules => needs == family,
+            _ => family != Family::Rules,
+        };
+        if !cx_ok {
+            let t = serde_json::to_value(ga.crossover)
+                .ok()
+                .and_then(|v| v["type"].as_str().map(String::from))
+                .unwrap_or_default();
+            let expected = if family == Family::Rules {
+                "rule sets cross with `rules`".to_string()
+            } else {
+                format!("this crossover needs {}", name(&needs))
+            };
+            return fail("ga", "crossover.type", format!("\"{t}\""), &expected);
+        }
+        match ga.crossover {
+            CrossoverSpec::Uniform { swap } if !(0.0..=1.0).contains(&swap) => {
                 return fail(
                     "ga",
                     "crossover.swap",
@@ -564,7 +723,7 @@ impl Experiment {
                     "a probability in [0, 1]",
                 );
             }
-            (CrossoverSpec::Sbx { eta, gene_rate }, true) => {
+            CrossoverSpec::Sbx { eta, gene_rate } => {
                 if !(eta.is_finite() && eta > 0.0) {
                     return fail(
                         "ga",
@@ -584,25 +743,22 @@ impl Experiment {
             }
             _ => {}
         }
-        match (ga.mutation, real) {
-            (MutationSpec::BitFlip { .. }, true) => {
-                return fail(
-                    "ga",
-                    "mutation.type",
-                    "\"bit-flip\"".into(),
-                    "bit flips need a bit-string problem",
-                );
-            }
-            (MutationSpec::Gaussian { .. }, false) => {
-                return fail(
-                    "ga",
-                    "mutation.type",
-                    "\"gaussian\"".into(),
-                    "Gaussian mutation needs a real-valued problem",
-                );
-            }
-            (MutationSpec::BitFlip { rate: Some(r) }, _)
-            | (MutationSpec::Gaussian { rate: Some(r), .. }, _)
+        let (m_family, m_type) = match ga.mutation {
+            MutationSpec::BitFlip { .. } => (Family::Bits, "bit-flip"),
+            MutationSpec::Gaussian { .. } => (Family::Reals, "gaussian"),
+            MutationSpec::Rules { .. } => (Family::Rules, "rules"),
+        };
+        if m_family != family {
+            return fail(
+                "ga",
+                "mutation.type",
+                format!("\"{m_type}\""),
+                &format!("this mutation needs {}", name(&m_family)),
+            );
+        }
+        match ga.mutation {
+            MutationSpec::BitFlip { rate: Some(r) }
+            | MutationSpec::Gaussian { rate: Some(r), .. }
                 if !(0.0..=1.0).contains(&r) =>
             {
                 return fail(
@@ -612,7 +768,7 @@ impl Experiment {
                     "a probability in [0, 1]",
                 );
             }
-            (MutationSpec::Gaussian { sigma, .. }, _) if !(sigma.is_finite() && sigma >= 0.0) => {
+            MutationSpec::Gaussian { sigma, .. } if !(sigma.is_finite() && sigma >= 0.0) => {
                 return fail(
                     "ga",
                     "mutation.sigma",
@@ -620,7 +776,71 @@ impl Experiment {
                     "a finite number >= 0",
                 );
             }
+            MutationSpec::Rules {
+                field_rate,
+                insert_rate,
+                delete_rate,
+            } => {
+                for (k, v) in [
+                    ("field_rate", field_rate),
+                    ("insert_rate", insert_rate),
+                    ("delete_rate", delete_rate),
+                ] {
+                    if !(0.0..=1.0).contains(&v) {
+                        return fail(
+                            "ga",
+                            &format!("mutation.{k}"),
+                            v.to_string(),
+                            "a probability in [0, 1]",
+                        );
+                    }
+                }
+            }
             _ => {}
+        }
+        if family == Family::Rules {
+            return self.check_maze(text, file);
+        }
+        Ok(())
+    }
+
+    fn check_maze(&self, text: &str, file: &str) -> Result<()> {
+        let fail = |key: &str, value: String, expected: &str| {
+            let at = locate(text, "maze", key).map_or(String::new(), |l| format!(" (line {l})"));
+            Err(Error::Experiment {
+                file: file.to_string(),
+                message: format!("field `maze.{key}`{at} = {value}: {expected}"),
+            })
+        };
+        let Some(m) = &self.maze else {
+            return Err(Error::Experiment {
+                file: file.into(),
+                message: "missing table `[maze]` (the layout and the rule sets)".into(),
+            });
+        };
+        if let Err(animat_genomes::GenomeError::OutOfRange {
+            name,
+            value,
+            expected,
+        }) = m.shape().check()
+        {
+            return fail(name, value, expected);
+        }
+        if !(m.min_firing.is_finite() && (0.0..1.0).contains(&m.min_firing)) {
+            return fail(
+                "min_firing",
+                m.min_firing.to_string(),
+                "a strength in [0, 1)",
+            );
+        }
+        for (k, v) in [
+            ("weights.goal", m.weights.goal),
+            ("weights.route", m.weights.route),
+            ("weights.generality", m.weights.generality),
+        ] {
+            if !v.is_finite() {
+                return fail(k, v.to_string(), "a finite number");
+            }
         }
         Ok(())
     }
@@ -680,6 +900,51 @@ impl Experiment {
 
     /// Builds the evolver.
     pub fn build(&self) -> Result<Built> {
+        if self.problem == Problem::Maze {
+            let m = self
+                .maze
+                .as_ref()
+                .ok_or_else(|| Error::Other("missing [maze]".into()))?;
+            let ga = self
+                .ga
+                .as_ref()
+                .ok_or_else(|| Error::Other("missing [ga]".into()))?;
+            let layout = animat_arenas::MazeLayout::load(Path::new(&m.layout))?;
+            let maze = animat_arenas::Maze::new(layout, m.robot.clone(), &m.layout)?;
+            let task = crate::fcs::MazeTask::new(
+                maze,
+                crate::fcs::maze_controller(m.robot.range, m.min_firing),
+                m.weights,
+            );
+            let shape = m.shape();
+            let MutationSpec::Rules {
+                field_rate,
+                insert_rate,
+                delete_rate,
+            } = ga.mutation
+            else {
+                return Err(Error::Other("the maze needs `rules` mutation".into()));
+            };
+            let breeder = crate::fcs::RuleBreeder {
+                shape,
+                crossover: RuleCrossover {
+                    min_rules: shape.min_rules,
+                    max_rules: shape.max_rules,
+                },
+                mutation: RuleMutation {
+                    shape,
+                    field_rate,
+                    insert_rate,
+                    delete_rate,
+                }
+                .check()?,
+            };
+            return Ok(Built::Pittsburgh(Box::new(Ga::new(
+                ga.params(),
+                task,
+                breeder,
+            )?)));
+        }
         if self.problem == Problem::ObstacleCourse {
             let params = self
                 .fql
@@ -705,12 +970,12 @@ impl Experiment {
             .as_ref()
             .ok_or_else(|| Error::Other("missing [ga]".into()))?;
         Ok(match self.problem {
-            Problem::ObstacleCourse => unreachable!("built above"),
+            Problem::ObstacleCourse | Problem::Maze => unreachable!("built above"),
             Problem::Onemax { bits } => {
                 let rate = match ga.mutation {
                     MutationSpec::BitFlip { rate } => rate.unwrap_or(1.0 / bits as f64),
-                    MutationSpec::Gaussian { .. } => {
-                        return Err(Error::Other("gaussian mutation on bits".into()));
+                    MutationSpec::Gaussian { .. } | MutationSpec::Rules { .. } => {
+                        return Err(Error::Other("only bit flips mutate bits".into()));
                     }
                 };
                 let breeder = BitBreeder {
@@ -726,8 +991,8 @@ impl Experiment {
                     MutationSpec::Gaussian { sigma, rate } => {
                         Gaussian::new(sigma, rate.unwrap_or(1.0 / dims as f64), Some(bounds))?
                     }
-                    MutationSpec::BitFlip { .. } => {
-                        return Err(Error::Other("bit flips on reals".into()));
+                    MutationSpec::BitFlip { .. } | MutationSpec::Rules { .. } => {
+                        return Err(Error::Other("only Gaussian mutation mutates reals".into()));
                     }
                 };
                 let sbx = match ga.crossover {

@@ -37,6 +37,7 @@ pub mod error;
 pub mod evolve;
 pub mod executor;
 pub mod experiment;
+pub mod fcs;
 pub mod fuzzy;
 pub mod learn;
 pub mod observe;

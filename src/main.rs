@@ -198,6 +198,16 @@ fn print_many(m: &run::ManySummary) {
             run::quantile(&r, 0.75)
         );
     }
+    let mut sizes: Vec<f64> = m.size_at_threshold.iter().flatten().copied().collect();
+    if !sizes.is_empty() {
+        sizes.sort_by(f64::total_cmp);
+        println!(
+            "  best rule-set size when reaching it: median {} [{}, {}]",
+            run::quantile(&sizes, 0.5),
+            run::quantile(&sizes, 0.25),
+            run::quantile(&sizes, 0.75)
+        );
+    }
     for f in &m.files {
         println!("wrote {}", f.display());
     }
@@ -375,6 +385,11 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
                     results.push(m);
                 }
             }
+            if want("pittsburgh-maze") {
+                let m = pool.install(|| bench::measure_pittsburgh(runs, 20))?;
+                report(&m, json);
+                results.push(m);
+            }
             if want("fql-steps") {
                 let m = bench::measure_fql(runs, 20)?;
                 report(&m, json);
@@ -389,7 +404,7 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
             }
             if results.is_empty() {
                 return Err(Error::Other(format!(
-                    "--only {}: no such workload (onemax-100, onemax-1000, rastrigin-200, fql-steps, fuzzy-peer)",
+                    "--only {}: no such workload (onemax-100, onemax-1000, rastrigin-200, pittsburgh-maze, fql-steps, fuzzy-peer)",
                     only.join(",")
                 )));
             }

@@ -62,9 +62,70 @@ pub struct Summary {
 pub fn pictures(dir: &Path) -> Result<Vec<PathBuf>> {
     let mut out = vec![crate::plot::fitness(dir)?];
     let exp = Experiment::load(&dir.join("experiment.toml"))?;
-    if let Built::Fql(_) = exp.build()? {
-        out.extend(fql_pictures(dir, &exp)?);
+    match exp.build()? {
+        Built::Fql(_) => out.extend(fql_pictures(dir, &exp)?),
+        Built::Pittsburgh(ga) => out.push(maze_picture(dir, &exp, &ga)?),
+        _ => {}
     }
+    Ok(out)
+}
+
+/// `path-best.png`: the best rule set's episode in the maze, replayed (an episode is a pure
+/// function of the rule set and its generator, and the maze's episodes draw nothing unless the
+/// sonar is noisy, in which case the replay is one more noisy episode).
+fn maze_picture(
+    dir: &Path,
+    exp: &Experiment,
+    ga: &crate::Ga<crate::fcs::MazeTask, crate::fcs::RuleBreeder>,
+) -> Result<PathBuf> {
+    use crate::plot::{Shape, Track, world};
+    use plotters::style::RGBColor;
+    type Pitt = crate::Ga<crate::fcs::MazeTask, crate::fcs::RuleBreeder>;
+    let (path, _, _) = checkpoint::newest_good(&checkpoint_dir(dir))?;
+    let state: State<Pitt> = load_state(&path, exp.kind())?;
+    let best = state
+        .best
+        .ok_or_else(|| Error::Other(format!("{}: no best individual yet", path.display())))?;
+    let task = ga.arena();
+    let ep = task.episode(&best.individual, &mut crate::rng::worker(0), true)?;
+    let layout = task.maze().layout();
+    let shapes: Vec<Shape> = layout
+        .obstacles
+        .iter()
+        .map(|o| Shape::Rect(o[0], o[1], o[2], o[3]))
+        .collect();
+    let crash: Vec<(f64, f64)> = if ep.ending == animat_arenas::Ending::Collision {
+        ep.positions.last().copied().into_iter().collect()
+    } else {
+        Vec::new()
+    };
+    let goal: Vec<(f64, f64)> = layout.goal.map(|[x, y]| vec![(x, y)]).unwrap_or_default();
+    let mut tracks = vec![Track {
+        label: "best controller",
+        points: &ep.positions,
+        marks: &crash,
+        color: RGBColor(0, 90, 200),
+    }];
+    if !goal.is_empty() {
+        tracks.push(Track {
+            label: "goal",
+            points: &goal,
+            marks: &[],
+            color: RGBColor(0, 160, 60),
+        });
+    }
+    let active = ep.fired.iter().filter(|&&n| n > 0).count();
+    let title = format!(
+        "generation {}: fitness {:.3}, {} rules ({} fired), {:?} after {} steps",
+        best.generation,
+        best.score,
+        best.individual.rules.len(),
+        active,
+        ep.ending,
+        ep.steps
+    );
+    let out = dir.join("path-best.png");
+    world(&out, &title, (layout.size, layout.size), &shapes, &tracks)?;
     Ok(out)
 }
 
@@ -221,6 +282,7 @@ fn dispatch(
         Built::OneMax(ga) => drive(ga, exp, dir, from, opts),
         Built::Rastrigin(ga) => drive(ga, exp, dir, from, opts),
         Built::Fql(l) => drive(*l, exp, dir, from, opts),
+        Built::Pittsburgh(ga) => drive(*ga, exp, dir, from, opts),
     }
 }
 
@@ -375,6 +437,8 @@ pub struct ManySummary {
     pub table: Vec<Row>,
     /// Per seed: the first generation whose best so far reached the threshold.
     pub reached: Vec<(u64, Option<u64>)>,
+    /// Per seed: the best genome's size (`size` in the log) at that generation, if logged.
+    pub size_at_threshold: Vec<Option<f64>>,
     /// Files written.
     pub files: Vec<PathBuf>,
 }
@@ -459,6 +523,13 @@ pub fn many(exp: &Experiment, dir: &Path, opts: &ManyOptions) -> Result<ManySumm
             (*s, g)
         })
         .collect::<Vec<_>>();
+    let size_at_threshold: Vec<Option<f64>> = reached
+        .iter()
+        .zip(&logs)
+        .map(|((_, g), l)| {
+            g.and_then(|g| l.iter().find(|v| v["generation"].as_u64() == Some(g))?["size"].as_f64())
+        })
+        .collect();
 
     let mut csv = String::from("generation");
     for m in &metrics {
@@ -474,13 +545,15 @@ pub fn many(exp: &Experiment, dir: &Path, opts: &ManyOptions) -> Result<ManySumm
     }
     let summary_csv = dir.join("summary.csv");
     checkpoint::write_atomic(&summary_csv, csv.as_bytes())?;
-    let mut seeds_csv = String::from("seed,generation,best,reached_threshold_at,digest\n");
-    for ((s, r), (_, g)) in runs.iter().zip(&reached) {
+    let mut seeds_csv =
+        String::from("seed,generation,best,reached_threshold_at,size_at_threshold,digest\n");
+    for (((s, r), (_, g)), z) in runs.iter().zip(&reached).zip(&size_at_threshold) {
         seeds_csv.push_str(&format!(
-            "{s},{},{:?},{},{}\n",
+            "{s},{},{:?},{},{},{}\n",
             r.generation,
             r.best,
             g.map_or(String::new(), |g| g.to_string()),
+            z.map_or(String::new(), |z| z.to_string()),
             r.digest
         ));
     }
@@ -533,6 +606,7 @@ pub fn many(exp: &Experiment, dir: &Path, opts: &ManyOptions) -> Result<ManySumm
         metrics,
         table,
         reached,
+        size_at_threshold,
         files,
     })
 }

@@ -8,6 +8,7 @@
 //! * [`Arena`]: an episodic evaluator for evolution (`evaluate(candidate, rng) -> score`).
 //! * Benchmarks: [`OneMax`] and [`Rastrigin`], defined exactly as the peers' workloads.
 //! * [`ObstacleCourse`]: the infrared obstacle course of the fuzzy Q-learning robot.
+//! * [`Maze`]: the sonar robot's maze of the fuzzy classifier systems, layouts in `arenas/layouts/`.
 //!
 //! ```
 //! use animat_arenas::{Arena, Rastrigin};
@@ -20,9 +21,11 @@
 
 mod benchmarks;
 mod course;
+mod maze;
 
 pub use benchmarks::{OneMax, Rastrigin, cos_2pi};
 pub use course::{COURSE_ACTIONS, CourseLayout, CourseRobot, ObstacleCourse, Trace};
+pub use maze::{Ending, Maze, MazeLayout, SONAR_ANGLES, SonarRobot};
 
 use rand::Rng;
 

@@ -5,7 +5,8 @@
 //!
 //! * [`Genome`]: the bound every encoding meets (`Clone + Send + Sync + serde`), with a
 //!   [`Genome::phenotype`] view that an arena evaluates.
-//! * Encodings: [`BitString`] (bits packed into `u64` words) and [`RealVector`] (with [`Bounds`]).
+//! * Encodings: [`BitString`] (bits packed into `u64` words), [`RealVector`] (with [`Bounds`]),
+//!   and fuzzy rules as integer fields ([`FuzzyRule`]) in variable-length [`RuleSet`]s.
 //! * Operators as values: [`Selection`] ([`Tournament`], [`Rank`], [`Roulette`]),
 //!   [`Crossover`] ([`OnePoint`], [`TwoPoint`], [`Uniform`], [`SbxBounded`]) and [`Mutation`]
 //!   ([`BitFlip`], [`Gaussian`]). Every stochastic function takes its generator explicitly.
@@ -29,6 +30,7 @@ mod crossover;
 mod mutation;
 mod population;
 mod real;
+mod rules;
 mod selection;
 
 pub use bits::BitString;
@@ -36,6 +38,7 @@ pub use crossover::{Crossover, OnePoint, SbxBounded, TwoPoint, Uniform};
 pub use mutation::{BitFlip, Gaussian, Mutation};
 pub use population::{Objective, Population, Stats};
 pub use real::{Bounds, RealVector};
+pub use rules::{FuzzyRule, RuleCrossover, RuleMutation, RuleSet, RuleSetShape, RuleShape};
 pub use selection::{Rank, Roulette, Selection, Tournament};
 
 use serde::Serialize;
@@ -57,6 +60,10 @@ pub trait Genome:
     type Phenotype: ?Sized;
     /// The view of this genome that an arena evaluates.
     fn phenotype(&self) -> &Self::Phenotype;
+    /// The genome's size where it varies (rules in a rule set), for logs; `None` otherwise.
+    fn size(&self) -> Option<usize> {
+        None
+    }
 }
 
 /// Errors from building operators or genomes with invalid parameters.

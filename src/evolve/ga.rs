@@ -283,6 +283,11 @@ where
         &self.params
     }
 
+    /// The arena.
+    pub fn arena(&self) -> &A {
+        &self.arena
+    }
+
     fn evaluate(
         &self,
         g: &B::Genome,
@@ -304,11 +309,19 @@ where
 
     fn report(&self, pop: &Population<B::Genome>, evaluations: u64) -> Report<B::Genome> {
         let champion = pop.best(self.objective).map(|(g, s)| (s, g.clone()));
+        // Genomes of varying size (rule sets) log the best one's size and the mean size.
+        let mut extra = Vec::new();
+        if let Some(size) = champion.as_ref().and_then(|(_, g)| g.size()) {
+            let mean = pop.genomes.iter().filter_map(|g| g.size()).sum::<usize>() as f64
+                / pop.len().max(1) as f64;
+            extra.push(("size".to_string(), size as f64));
+            extra.push(("mean_size".to_string(), mean));
+        }
         Report {
             stats: pop.stats(self.objective),
             evaluations,
             champion,
-            extra: Vec::new(),
+            extra,
         }
     }
 

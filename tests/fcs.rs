@@ -1,0 +1,100 @@
+//! The Pittsburgh fuzzy classifier system in the maze: reproducible, resumable, and refusing bad
+//! maze files.
+
+mod common;
+
+use animat::experiment::Experiment;
+use common::*;
+
+fn small() -> Experiment {
+    let mut e = Experiment::load(&root().join("experiments/maze-pittsburgh.toml")).unwrap();
+    let m = e.maze.as_mut().unwrap();
+    m.robot.steps = 300;
+    e.ga.as_mut().unwrap().population = 16;
+    e.checkpoint = animat::checkpoint::CheckpointPolicy::every(2, 3);
+    e
+}
+
+#[test]
+fn resume_and_thread_count_do_not_change_the_run() {
+    let exp = small();
+    let whole = tempdir();
+    let reference = run_to(&exp, whole.path(), 7, 1);
+    for threads in [2, 4] {
+        let d = tempdir();
+        assert_eq!(
+            run_to(&exp, d.path(), 7, threads).digest,
+            reference.digest,
+            "{threads} threads"
+        );
+    }
+    let part = tempdir();
+    run_to(&exp, part.path(), 3, 2);
+    let rest = resume_to(part.path(), 7, 1);
+    assert_eq!(rest.digest, reference.digest);
+    assert_eq!(logged_generations(part.path()), (0..=7).collect::<Vec<_>>());
+    // The log carries the best rule set's size; the picture of its path is drawn.
+    let log = animat::plot::read_log(part.path()).unwrap();
+    assert!(log.iter().all(|v| {
+        v["size"]
+            .as_f64()
+            .is_some_and(|s| (2.0..=40.0).contains(&s))
+    }));
+    assert!(part.path().join("path-best.png").exists());
+}
+
+#[test]
+fn evolution_improves_on_random_rule_sets() {
+    let mut exp = small();
+    exp.maze.as_mut().unwrap().robot.steps = 600;
+    let d = tempdir();
+    run_to(&exp, d.path(), 8, 2);
+    let log = animat::plot::read_log(d.path()).unwrap();
+    let (first, last) = (
+        log[0]["mean"].as_f64().unwrap(),
+        log[8]["mean"].as_f64().unwrap(),
+    );
+    assert!(last > first, "mean fitness {first} -> {last}");
+}
+
+#[test]
+fn bad_maze_files_are_refused_naming_file_field_and_value() {
+    let t = tempdir();
+    let good = std::fs::read_to_string(root().join("arenas/layouts/cluttered.toml")).unwrap();
+    let exp_text =
+        std::fs::read_to_string(root().join("experiments/maze-pittsburgh.toml")).unwrap();
+    let exp_file = t.path().join("exp.toml");
+    std::fs::write(
+        &exp_file,
+        exp_text.replace("../arenas/layouts/cluttered.toml", "maze.toml"),
+    )
+    .unwrap();
+    for (from, to, field, value) in [
+        (
+            "[7.0, 3.5, 10.0, 4.0]",
+            "[7.0, 3.5, 10.5, 4.0]",
+            "obstacles[4]",
+            "10.5",
+        ),
+        (
+            "start = [1.0, 9.0, -90.0]",
+            "start = [2.7, 5.0, -90.0]",
+            "start",
+            "2.7",
+        ),
+        ("size = 10.0", "size = -10.0", "size", "-10"),
+        ("goal = [9.0, 1.0]", "goal = [9.0, \"one\"]", "goal", "one"),
+    ] {
+        let bad = good.replace(from, to);
+        assert_ne!(bad, good, "{from}");
+        std::fs::write(t.path().join("maze.toml"), bad).unwrap();
+        let e = Experiment::load(&exp_file).unwrap_err().to_string();
+        assert!(
+            e.contains("maze.toml") && e.contains(field) && e.contains(value),
+            "{field}: {e}"
+        );
+    }
+    std::fs::remove_file(t.path().join("maze.toml")).unwrap();
+    let e = Experiment::load(&exp_file).unwrap_err().to_string();
+    assert!(e.contains("maze.layout") && e.contains("maze.toml"), "{e}");
+}

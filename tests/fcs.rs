@@ -71,8 +71,8 @@ fn bad_maze_files_are_refused_naming_file_field_and_value() {
     .unwrap();
     for (from, to, field, value) in [
         (
-            "[7.0, 3.5, 10.0, 4.0]",
-            "[7.0, 3.5, 10.5, 4.0]",
+            "[6.5, 2.5, 7.0, 6.0]",
+            "[6.5, 2.5, 10.5, 6.0]",
             "obstacles[4]",
             "10.5",
         ),

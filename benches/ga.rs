@@ -47,6 +47,7 @@ fn generations(c: &mut Criterion) {
             Built::OneMax(ga) => step_bench(&mut g, id, ga),
             Built::Rastrigin(ga) => step_bench(&mut g, id, ga),
             Built::Pittsburgh(ga) => step_bench(&mut g, id, *ga),
+            Built::Michigan(m) => step_bench(&mut g, id, *m),
             Built::Fql(_) => unreachable!("GA workloads only"),
         }
     }

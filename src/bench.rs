@@ -97,6 +97,7 @@ fn measure_experiment(workload: &str, exp: Experiment, runs: usize) -> Result<Me
             Built::Rastrigin(ga) => time_run(ga, seed, gens),
             Built::Fql(l) => time_run(*l, seed, gens),
             Built::Pittsburgh(ga) => time_run(*ga, seed, gens),
+            Built::Michigan(m) => time_run(*m, seed, gens),
         }
     };
     once(12345)?;

@@ -81,9 +81,12 @@ pub struct Experiment {
     /// The obstacle course's robot (default: see [`CourseRobot`]).
     #[serde(default)]
     pub robot: Option<CourseRobot>,
-    /// The maze of the Pittsburgh system.
+    /// The maze of the classifier systems.
     #[serde(default)]
     pub maze: Option<MazeSpec>,
+    /// The Michigan classifier system (for the maze; without it the maze runs Pittsburgh).
+    #[serde(default)]
+    pub michigan: Option<crate::fcs::MichiganParams>,
 }
 
 /// The problem an experiment solves.
@@ -441,6 +444,8 @@ pub enum Built {
     OneMax(Ga<OneMax, BitBreeder>),
     /// A GA on Rastrigin.
     Rastrigin(Ga<Rastrigin, RealBreeder>),
+    /// The Michigan fuzzy classifier system in a maze.
+    Michigan(Box<crate::fcs::Michigan>),
     /// The Pittsburgh fuzzy classifier system in a maze.
     Pittsburgh(Box<Ga<crate::fcs::MazeTask, crate::fcs::RuleBreeder>>),
     /// Fuzzy Q-learning in the obstacle course (boxed: it is much larger than the GAs).
@@ -556,6 +561,7 @@ impl Experiment {
             course: &'a Option<CourseLayout>,
             robot: &'a Option<CourseRobot>,
             maze: &'a Option<MazeSpec>,
+            michigan: &'a Option<crate::fcs::MichiganParams>,
         }
         toml::to_string(&Model {
             name: &self.name,
@@ -566,6 +572,7 @@ impl Experiment {
             course: &self.course,
             robot: &self.robot,
             maze: &self.maze,
+            michigan: &self.michigan,
         })
         .expect("model serializes")
     }
@@ -576,6 +583,7 @@ impl Experiment {
             Problem::Onemax { .. } => "ga/onemax",
             Problem::Rastrigin { .. } => "ga/rastrigin",
             Problem::ObstacleCourse => "fql/obstacle",
+            Problem::Maze if self.michigan.is_some() => "michigan/maze",
             Problem::Maze => "pittsburgh/maze",
         }
     }
@@ -631,6 +639,34 @@ impl Experiment {
         }
         if self.problem == Problem::ObstacleCourse {
             return self.check_fql(text, file);
+        }
+        if let Some(m) = &self.michigan {
+            if self.problem != Problem::Maze {
+                return Err(Error::Experiment {
+                    file: file.into(),
+                    message: format!(
+                        "table `[michigan]` is for the maze problem, not `{}`",
+                        self.kind()
+                    ),
+                });
+            }
+            if self.ga.is_some() {
+                return Err(Error::Experiment { file: file.into(), message: "`[michigan]` and `[ga]` both given: the Michigan system breeds rules itself (drop `[ga]`, or drop `[michigan]` for Pittsburgh)".into() });
+            }
+            if let Err(Error::Param {
+                field,
+                value,
+                expected,
+            }) = m.check()
+            {
+                let at = locate(text, "michigan", &field)
+                    .map_or(String::new(), |l| format!(" (line {l})"));
+                return Err(Error::Experiment {
+                    file: file.into(),
+                    message: format!("field `michigan.{field}`{at} = {value}: {expected}"),
+                });
+            }
+            return self.check_maze(text, file);
         }
         for (table, given) in [
             ("fql", self.fql.is_some()),
@@ -900,6 +936,24 @@ impl Experiment {
 
     /// Builds the evolver.
     pub fn build(&self) -> Result<Built> {
+        if let (Problem::Maze, Some(mp)) = (&self.problem, &self.michigan) {
+            let m = self
+                .maze
+                .as_ref()
+                .ok_or_else(|| Error::Other("missing [maze]".into()))?;
+            let layout = animat_arenas::MazeLayout::load(Path::new(&m.layout))?;
+            let maze = animat_arenas::Maze::new(layout, m.robot.clone(), &m.layout)?;
+            let task = crate::fcs::MazeTask::new(
+                maze,
+                crate::fcs::maze_controller(m.robot.range, m.min_firing),
+                m.weights,
+            );
+            return Ok(Built::Michigan(Box::new(crate::fcs::Michigan::new(
+                mp.clone(),
+                task,
+                RuleShape::maze(m.dont_care),
+            )?)));
+        }
         if self.problem == Problem::Maze {
             let m = self
                 .maze

@@ -208,6 +208,14 @@ fn print_many(m: &run::ManySummary) {
             run::quantile(&sizes, 0.75)
         );
     }
+    let mut d: Vec<f64> = m.drops.iter().map(|&x| x as f64).collect();
+    d.sort_by(f64::total_cmp);
+    println!(
+        "  generations whose best fell by more than 30 %: median {} [{}, {}]",
+        run::quantile(&d, 0.5),
+        run::quantile(&d, 0.25),
+        run::quantile(&d, 0.75)
+    );
     for f in &m.files {
         println!("wrote {}", f.display());
     }

@@ -64,7 +64,17 @@ pub fn pictures(dir: &Path) -> Result<Vec<PathBuf>> {
     let exp = Experiment::load(&dir.join("experiment.toml"))?;
     match exp.build()? {
         Built::Fql(_) => out.extend(fql_pictures(dir, &exp)?),
-        Built::Pittsburgh(ga) => out.push(maze_picture(dir, &exp, &ga)?),
+        Built::Pittsburgh(ga) => {
+            let (path, _, _) = checkpoint::newest_good(&checkpoint_dir(dir))?;
+            let state: State<crate::Ga<crate::fcs::MazeTask, crate::fcs::RuleBreeder>> =
+                load_state(&path, exp.kind())?;
+            out.push(maze_picture(dir, &path, ga.arena(), state.best.as_ref())?);
+        }
+        Built::Michigan(m) => {
+            let (path, _, _) = checkpoint::newest_good(&checkpoint_dir(dir))?;
+            let state: State<crate::fcs::Michigan> = load_state(&path, exp.kind())?;
+            out.push(maze_picture(dir, &path, m.task(), state.best.as_ref())?);
+        }
         _ => {}
     }
     Ok(out)
@@ -75,18 +85,14 @@ pub fn pictures(dir: &Path) -> Result<Vec<PathBuf>> {
 /// sonar is noisy, in which case the replay is one more noisy episode).
 fn maze_picture(
     dir: &Path,
-    exp: &Experiment,
-    ga: &crate::Ga<crate::fcs::MazeTask, crate::fcs::RuleBreeder>,
+    ckpt: &Path,
+    task: &crate::fcs::MazeTask,
+    best: Option<&crate::executor::Best<animat_genomes::RuleSet>>,
 ) -> Result<PathBuf> {
     use crate::plot::{Shape, Track, world};
     use plotters::style::RGBColor;
-    type Pitt = crate::Ga<crate::fcs::MazeTask, crate::fcs::RuleBreeder>;
-    let (path, _, _) = checkpoint::newest_good(&checkpoint_dir(dir))?;
-    let state: State<Pitt> = load_state(&path, exp.kind())?;
-    let best = state
-        .best
-        .ok_or_else(|| Error::Other(format!("{}: no best individual yet", path.display())))?;
-    let task = ga.arena();
+    let best =
+        best.ok_or_else(|| Error::Other(format!("{}: no best individual yet", ckpt.display())))?;
     let ep = task.episode(&best.individual, &mut crate::rng::worker(0), true)?;
     let layout = task.maze().layout();
     let shapes: Vec<Shape> = layout
@@ -283,6 +289,7 @@ fn dispatch(
         Built::Rastrigin(ga) => drive(ga, exp, dir, from, opts),
         Built::Fql(l) => drive(*l, exp, dir, from, opts),
         Built::Pittsburgh(ga) => drive(*ga, exp, dir, from, opts),
+        Built::Michigan(m) => drive(*m, exp, dir, from, opts),
     }
 }
 
@@ -439,6 +446,9 @@ pub struct ManySummary {
     pub reached: Vec<(u64, Option<u64>)>,
     /// Per seed: the best genome's size (`size` in the log) at that generation, if logged.
     pub size_at_threshold: Vec<Option<f64>>,
+    /// Per seed: generations whose best score fell by more than 30 % from the previous one
+    /// (the Michigan "sawtooth"; for a score to maximise that is positive).
+    pub drops: Vec<usize>,
     /// Files written.
     pub files: Vec<PathBuf>,
 }
@@ -531,6 +541,15 @@ pub fn many(exp: &Experiment, dir: &Path, opts: &ManyOptions) -> Result<ManySumm
         })
         .collect();
 
+    let drops: Vec<usize> = logs
+        .iter()
+        .map(|l| {
+            let b: Vec<f64> = l.iter().filter_map(|v| v["best"].as_f64()).collect();
+            b.windows(2)
+                .filter(|w| w[0] > 0.0 && w[1] < 0.7 * w[0])
+                .count()
+        })
+        .collect();
     let mut csv = String::from("generation");
     for m in &metrics {
         csv.push_str(&format!(",{m}_q1,{m}_median,{m}_q3"));
@@ -545,11 +564,17 @@ pub fn many(exp: &Experiment, dir: &Path, opts: &ManyOptions) -> Result<ManySumm
     }
     let summary_csv = dir.join("summary.csv");
     checkpoint::write_atomic(&summary_csv, csv.as_bytes())?;
-    let mut seeds_csv =
-        String::from("seed,generation,best,reached_threshold_at,size_at_threshold,digest\n");
-    for (((s, r), (_, g)), z) in runs.iter().zip(&reached).zip(&size_at_threshold) {
+    let mut seeds_csv = String::from(
+        "seed,generation,best,reached_threshold_at,size_at_threshold,drops_30,digest\n",
+    );
+    for ((((s, r), (_, g)), z), d) in runs
+        .iter()
+        .zip(&reached)
+        .zip(&size_at_threshold)
+        .zip(&drops)
+    {
         seeds_csv.push_str(&format!(
-            "{s},{},{:?},{},{},{}\n",
+            "{s},{},{:?},{},{},{d},{}\n",
             r.generation,
             r.best,
             g.map_or(String::new(), |g| g.to_string()),
@@ -607,6 +632,7 @@ pub fn many(exp: &Experiment, dir: &Path, opts: &ManyOptions) -> Result<ManySumm
         table,
         reached,
         size_at_threshold,
+        drops,
         files,
     })
 }

@@ -98,3 +98,95 @@ fn bad_maze_files_are_refused_naming_file_field_and_value() {
     let e = Experiment::load(&exp_file).unwrap_err().to_string();
     assert!(e.contains("maze.layout") && e.contains("maze.toml"), "{e}");
 }
+
+fn michigan() -> Experiment {
+    let mut e = Experiment::load(&root().join("experiments/maze-michigan.toml")).unwrap();
+    e.maze.as_mut().unwrap().robot.steps = 300;
+    e.checkpoint = animat::checkpoint::CheckpointPolicy::every(5, 3);
+    e
+}
+
+#[test]
+fn michigan_resumes_exactly_at_any_thread_count() {
+    let exp = michigan();
+    assert_eq!(exp.kind(), "michigan/maze");
+    let whole = tempdir();
+    let reference = run_to(&exp, whole.path(), 30, 1);
+    let part = tempdir();
+    run_to(&exp, part.path(), 12, 2);
+    assert_eq!(resume_to(part.path(), 30, 2).digest, reference.digest);
+    assert_eq!(
+        logged_generations(part.path()),
+        (0..=30).collect::<Vec<_>>()
+    );
+    assert!(part.path().join("path-best.png").exists());
+}
+
+#[test]
+fn corporations_stay_whole_and_bounded() {
+    use animat::evolve::Evolver;
+    let mut exp = michigan();
+    exp.maze.as_mut().unwrap().robot.steps = 2000;
+    exp.michigan.as_mut().unwrap().corporations = Some(animat::fcs::Corporations {
+        link_rate: 1.0,
+        max_size: 3,
+    });
+    let animat::experiment::Built::Michigan(m) = exp.build().unwrap() else {
+        panic!("michigan")
+    };
+    let mut rng = animat::rng::master(5);
+    let (mut state, _) = m.init(&mut rng).unwrap();
+    let mut seen = 0;
+    for g in 1..=150 {
+        m.step(&mut state, g, &mut rng).unwrap();
+        assert_eq!(state.rules.len(), 40);
+        let ids: Vec<u64> = state.rules.iter().map(|r| r.id).collect();
+        // Every link joins two rules of the population, and no corporation outgrows its limit.
+        assert!(
+            state
+                .links
+                .iter()
+                .all(|(a, b)| ids.contains(a) && ids.contains(b)),
+            "dangling link at {g}"
+        );
+        let units = state.units();
+        assert!(units.iter().all(|u| u.len() <= 3), "{units:?}");
+        assert_eq!(units.iter().map(|u| u.len()).sum::<usize>(), 40);
+        seen += units.iter().filter(|u| u.len() > 1).count();
+    }
+    assert!(seen > 0, "corporations were formed");
+}
+
+#[test]
+fn bad_michigan_parameters_are_refused() {
+    let text = std::fs::read_to_string(root().join("experiments/maze-michigan.toml")).unwrap();
+    let t = tempdir();
+    for (from, to, field) in [
+        ("elite = 10", "elite = 40", "michigan.elite"),
+        (
+            "mutation_rate = 0.1",
+            "mutation_rate = 1.1",
+            "michigan.mutation_rate",
+        ),
+        (
+            "credit = \"plain\"",
+            "credit = { td = { decay = 1.0 } }",
+            "michigan.credit",
+        ),
+    ] {
+        let f = t.path().join("m.toml");
+        std::fs::write(
+            &f,
+            text.replace(from, to).replace(
+                "../arenas/layouts/cluttered.toml",
+                &root()
+                    .join("arenas/layouts/cluttered.toml")
+                    .display()
+                    .to_string(),
+            ),
+        )
+        .unwrap();
+        let e = Experiment::load(&f).unwrap_err().to_string();
+        assert!(e.contains("m.toml") && e.contains(field), "{field}: {e}");
+    }
+}

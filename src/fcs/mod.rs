@@ -6,6 +6,12 @@
 //! generational [`Ga`](crate::Ga) over [`RuleSet`]s scored by [`MazeTask`], one episode each,
 //! in parallel.
 
+mod michigan;
+
+pub use michigan::{
+    Accuracy, Corporations, Credit, Michigan, MichiganParams, MichiganRule, MichiganState,
+};
+
 use animat_arenas::{Arena, ArenaError, Ending, Environment, Maze};
 use animat_genomes::{FuzzyRule, RuleCrossover, RuleMutation, RuleSet, RuleSetShape};
 use rand::Rng;
@@ -199,6 +205,19 @@ impl MazeTask {
         rng: &mut R,
         record: bool,
     ) -> Result<MazeEpisode, ArenaError> {
+        self.run(set, rng, record, |_, _| {})
+    }
+
+    /// Runs one episode of `set`, calling `on_step(strengths, reward)` after every control step
+    /// with each rule's firing strength in that step and the reward the step earned (progress
+    /// towards the goal in metres, or the distance travelled without a goal).
+    pub fn run<R: Rng + ?Sized>(
+        &self,
+        set: &RuleSet,
+        rng: &mut R,
+        record: bool,
+        mut on_step: impl FnMut(&[f64], f64),
+    ) -> Result<MazeEpisode, ArenaError> {
         let sys = decode(set, &self.template);
         let mut engine = sys
             .engine()
@@ -219,7 +238,9 @@ impl MazeTask {
                 *f += (s > 0.0) as usize;
             }
             steps += 1;
-            if env.step(&[u], rng, &mut obs)?.done {
+            let st = env.step(&[u], rng, &mut obs)?;
+            on_step(engine.strengths(), st.reward);
+            if st.done {
                 break;
             }
         }

@@ -500,8 +500,9 @@ impl Experiment {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
         let name = path.display().to_string();
         let mut exp = Self::parse(&text, &name)?;
-        if let Some(m) = exp.maze.as_mut() {
-            let p = Path::new(&m.layout);
+        // A relative path in the file is relative to the file's folder; made absolute here.
+        let resolve = |given: &str, table: &str, key: &str| -> Result<String> {
+            let p = Path::new(given);
             let full = if p.is_absolute() {
                 p.to_path_buf()
             } else {
@@ -510,34 +511,20 @@ impl Experiment {
             let full = full.canonicalize().map_err(|e| Error::Experiment {
                 file: name.clone(),
                 message: format!(
-                    "field `maze.layout`{} = \"{}\": {e}",
-                    locate(&text, "maze", "layout")
-                        .map_or(String::new(), |l| format!(" (line {l})")),
-                    m.layout
+                    "field `{table}.{key}`{} = \"{given}\": {e}",
+                    locate(&text, table, key).map_or(String::new(), |l| format!(" (line {l})"))
                 ),
             })?;
-            m.layout = full.display().to_string();
+            Ok(full.display().to_string())
+        };
+        if let Some(m) = exp.maze.as_mut() {
+            m.layout = resolve(&m.layout, "maze", "layout")?;
             // The layout must load and fit the robot now, not at the first generation.
-            let layout = animat_arenas::MazeLayout::load(&full)?;
+            let layout = animat_arenas::MazeLayout::load(Path::new(&m.layout))?;
             animat_arenas::Maze::new(layout, m.robot.clone(), &m.layout)?;
         }
         if let Some(prior) = exp.fql.as_mut().and_then(|f| f.prior.as_mut()) {
-            let p = Path::new(&prior.file);
-            let full = if p.is_absolute() {
-                p.to_path_buf()
-            } else {
-                path.parent().unwrap_or(Path::new(".")).join(p)
-            };
-            let full = full.canonicalize().map_err(|e| Error::Experiment {
-                file: name.clone(),
-                message: format!(
-                    "field `fql.prior.file`{} = \"{}\": {e}",
-                    locate(&text, "fql", "prior.file")
-                        .map_or(String::new(), |l| format!(" (line {l})")),
-                    prior.file
-                ),
-            })?;
-            prior.file = full.display().to_string();
+            prior.file = resolve(&prior.file, "fql", "prior.file")?;
         }
         Ok(exp)
     }

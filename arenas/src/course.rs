@@ -5,6 +5,9 @@ use rand::{Rng, RngExt};
 use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 
+use crate::geometry::{
+    clearance_circle, clearance_rect, clearance_walls, ray_circle, ray_rect, ray_walls, steering,
+};
 use crate::{ArenaError, Environment, Step};
 
 /// The box and its obstacles.
@@ -236,72 +239,31 @@ impl ObstacleCourse {
     /// Distance from the centre `(x, y)` to the nearest surface (negative inside an obstacle).
     pub fn clearance(&self, x: f64, y: f64) -> f64 {
         let l = &self.layout;
-        let mut d = x.min(l.width - x).min(y).min(l.height - y);
-        for r in &l.rects {
-            let dx = (r[0] - x).max(0.0).max(x - r[2]);
-            let dy = (r[1] - y).max(0.0).max(y - r[3]);
-            let inside = dx == 0.0 && dy == 0.0;
-            let e = if inside {
-                -((x - r[0]).min(r[2] - x).min(y - r[1]).min(r[3] - y))
-            } else {
-                (dx * dx + dy * dy).sqrt()
-            };
-            d = d.min(e);
-        }
-        for c in &l.circles {
-            d = d.min(((x - c[0]).powi(2) + (y - c[1]).powi(2)).sqrt() - c[2]);
-        }
-        d
+        let d = l
+            .rects
+            .iter()
+            .fold(clearance_walls(x, y, l.width, l.height), |d, r| {
+                d.min(clearance_rect(x, y, r))
+            });
+        l.circles
+            .iter()
+            .fold(d, |d, c| d.min(clearance_circle(x, y, c)))
     }
 
     /// Distance along the ray from `(x, y)` in direction `phi` to the first wall or obstacle.
     pub fn ray(&self, x: f64, y: f64, phi: f64) -> f64 {
         let (dx, dy) = (phi.cos(), phi.sin());
         let l = &self.layout;
-        let mut t = f64::INFINITY;
-        // Walls of the box, seen from inside.
-        if dx > 0.0 {
-            t = t.min((l.width - x) / dx);
-        } else if dx < 0.0 {
-            t = t.min(-x / dx);
-        }
-        if dy > 0.0 {
-            t = t.min((l.height - y) / dy);
-        } else if dy < 0.0 {
-            t = t.min(-y / dy);
-        }
-        for r in &l.rects {
-            // Slab method.
-            let (mut t0, mut t1) = (f64::NEG_INFINITY, f64::INFINITY);
-            for (o, d, lo, hi) in [(x, dx, r[0], r[2]), (y, dy, r[1], r[3])] {
-                if d == 0.0 {
-                    if o < lo || o > hi {
-                        t0 = f64::INFINITY;
-                    }
-                } else {
-                    let (a, b) = ((lo - o) / d, (hi - o) / d);
-                    t0 = t0.max(a.min(b));
-                    t1 = t1.min(a.max(b));
-                }
-            }
-            if t0 <= t1 && t1 >= 0.0 {
-                t = t.min(t0.max(0.0));
-            }
-        }
-        for c in &l.circles {
-            let (ox, oy) = (x - c[0], y - c[1]);
-            let b = ox * dx + oy * dy;
-            let q = ox * ox + oy * oy - c[2] * c[2];
-            let disc = b * b - q;
-            if disc >= 0.0 {
-                let s = disc.sqrt();
-                let (t0, t1) = (-b - s, -b + s);
-                if t1 >= 0.0 {
-                    t = t.min(t0.max(0.0));
-                }
-            }
-        }
-        t.max(0.0)
+        let t = l
+            .rects
+            .iter()
+            .fold(ray_walls(x, y, dx, dy, l.width, l.height), |t, r| {
+                t.min(ray_rect(x, y, dx, dy, r))
+            });
+        l.circles
+            .iter()
+            .fold(t, |t, c| t.min(ray_circle(x, y, dx, dy, c)))
+            .max(0.0)
     }
 
     /// The readings of every sensor at the current pose (without noise).
@@ -370,14 +332,7 @@ impl Environment for ObstacleCourse {
         rng: &mut R,
         observation: &mut [f64],
     ) -> Result<Step, ArenaError> {
-        let a = match action.first() {
-            Some(a) if a.is_finite() => a.clamp(-1.0, 1.0),
-            other => {
-                return Err(ArenaError::Candidate(format!(
-                    "action {other:?} is not a finite number"
-                )));
-            }
-        };
+        let a = steering(action)?;
         let rb = &self.robot;
         let (x, y, th) = self.pose;
         let th = th + a * rb.turn_rate * rb.dt;

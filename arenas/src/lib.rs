@@ -21,6 +21,7 @@
 
 mod benchmarks;
 mod course;
+mod geometry;
 mod maze;
 
 pub use benchmarks::{OneMax, Rastrigin, cos_2pi};

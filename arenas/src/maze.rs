@@ -3,10 +3,11 @@
 
 use std::path::Path;
 
-use rand::{Rng, RngExt};
+use rand::Rng;
 use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 
+use crate::geometry::{clearance_rect, clearance_walls, ray_rect, ray_walls, steering};
 use crate::{ArenaError, Environment, Step};
 
 /// A maze layout, as written in a TOML file under `arenas/layouts/`.
@@ -290,18 +291,12 @@ impl Maze {
     /// Distance from `(x, y)` to the nearest wall or obstacle (negative inside an obstacle).
     pub fn clearance(&self, x: f64, y: f64) -> f64 {
         let s = self.layout.size;
-        let mut d = x.min(s - x).min(y).min(s - y);
-        for r in &self.layout.obstacles {
-            let dx = (r[0] - x).max(0.0).max(x - r[2]);
-            let dy = (r[1] - y).max(0.0).max(y - r[3]);
-            let e = if dx == 0.0 && dy == 0.0 {
-                -((x - r[0]).min(r[2] - x).min(y - r[1]).min(r[3] - y))
-            } else {
-                dx.hypot(dy)
-            };
-            d = d.min(e);
-        }
-        d
+        self.layout
+            .obstacles
+            .iter()
+            .fold(clearance_walls(x, y, s, s), |d, r| {
+                d.min(clearance_rect(x, y, r))
+            })
     }
 
     /// Exact distance along the ray from `(x, y)` in direction `phi` to the first wall or
@@ -309,35 +304,13 @@ impl Maze {
     pub fn ray(&self, x: f64, y: f64, phi: f64) -> f64 {
         let (dx, dy) = (phi.cos(), phi.sin());
         let s = self.layout.size;
-        let mut t = f64::INFINITY;
-        if dx > 0.0 {
-            t = t.min((s - x) / dx);
-        } else if dx < 0.0 {
-            t = t.min(-x / dx);
-        }
-        if dy > 0.0 {
-            t = t.min((s - y) / dy);
-        } else if dy < 0.0 {
-            t = t.min(-y / dy);
-        }
-        for r in &self.layout.obstacles {
-            let (mut t0, mut t1) = (f64::NEG_INFINITY, f64::INFINITY);
-            for (o, d, lo, hi) in [(x, dx, r[0], r[2]), (y, dy, r[1], r[3])] {
-                if d.abs() < 1e-300 {
-                    if o < lo || o > hi {
-                        t0 = f64::INFINITY;
-                    }
-                } else {
-                    let (a, b) = ((lo - o) / d, (hi - o) / d);
-                    t0 = t0.max(a.min(b));
-                    t1 = t1.min(a.max(b));
-                }
-            }
-            if t0 <= t1 && t1 >= 0.0 {
-                t = t.min(t0.max(0.0));
-            }
-        }
-        t.max(0.0)
+        self.layout
+            .obstacles
+            .iter()
+            .fold(ray_walls(x, y, dx, dy, s, s), |t, r| {
+                t.min(ray_rect(x, y, dx, dy, r))
+            })
+            .max(0.0)
     }
 
     /// The five noiseless readings at the current pose (m, capped at the range).
@@ -378,8 +351,6 @@ impl Environment for Maze {
         if self.record {
             self.trajectory.push((x, y));
         }
-        // Keep the generator's use independent of whether noise is on.
-        let _ = rng.random::<u32>();
         self.observe(rng, observation);
     }
 
@@ -389,14 +360,7 @@ impl Environment for Maze {
         rng: &mut R,
         observation: &mut [f64],
     ) -> Result<Step, ArenaError> {
-        let u = match action.first() {
-            Some(u) if u.is_finite() => u.clamp(-1.0, 1.0),
-            other => {
-                return Err(ArenaError::Candidate(format!(
-                    "action {other:?} is not a finite number"
-                )));
-            }
-        };
+        let u = steering(action)?;
         if self.ending != Ending::Running {
             return Ok(Step {
                 reward: 0.0,

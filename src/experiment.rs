@@ -182,6 +182,10 @@ pub struct MazeSpec {
     /// Rules below this strength do not act (straight ahead when none does).
     #[serde(default)]
     pub min_firing: f64,
+    /// Pittsburgh: order each parent's rules by their credit in an episode before crossover, so
+    /// strong rules stay together (Grefenstette). Off by default.
+    #[serde(default)]
+    pub gather_strong_rules: bool,
     /// The robot.
     #[serde(default)]
     pub robot: animat_arenas::SonarRobot,
@@ -979,6 +983,9 @@ impl Experiment {
                     delete_rate,
                 }
                 .check()?,
+                gather: m
+                    .gather_strong_rules
+                    .then(|| std::sync::Arc::new(task.clone())),
             };
             return Ok(Built::Pittsburgh(Box::new(Ga::new(
                 ga.params(),

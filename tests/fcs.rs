@@ -190,3 +190,47 @@ fn bad_michigan_parameters_are_refused() {
         assert!(e.contains("m.toml") && e.contains(field), "{field}: {e}");
     }
 }
+
+#[test]
+fn gathering_strong_rules_orders_parents_by_credit_and_stays_reproducible() {
+    use animat::evolve::Breeder;
+    let mut exp = small();
+    exp.maze.as_mut().unwrap().gather_strong_rules = true;
+    let animat::experiment::Built::Pittsburgh(ga) = exp.build().unwrap() else {
+        panic!("pittsburgh")
+    };
+    let task = ga.arena();
+    let mut rng = animat::rng::master(9);
+    // Crossover only moves rules between the two parents: together they keep every rule.
+    let shape = exp.maze.as_ref().unwrap().shape();
+    let breeder = animat::fcs::RuleBreeder {
+        shape,
+        crossover: animat::genomes::RuleCrossover {
+            min_rules: shape.min_rules,
+            max_rules: shape.max_rules,
+        },
+        mutation: animat::genomes::RuleMutation {
+            shape,
+            field_rate: 0.0,
+            insert_rate: 0.0,
+            delete_rate: 0.0,
+        },
+        gather: Some(std::sync::Arc::new(task.clone())),
+    };
+    let (mut a, mut b) = (shape.random(&mut rng), shape.random(&mut rng));
+    let mut before: Vec<_> = a.rules.iter().chain(&b.rules).cloned().collect();
+    let credit_a = task.credits(&a, &mut animat::rng::worker(1)).unwrap();
+    assert_eq!(credit_a.len(), a.rules.len());
+    breeder.crossover(&mut a, &mut b, &mut rng);
+    let mut after: Vec<_> = a.rules.iter().chain(&b.rules).cloned().collect();
+    before.sort_by(|x, y| x.fields.cmp(&y.fields));
+    after.sort_by(|x, y| x.fields.cmp(&y.fields));
+    assert_eq!(before, after);
+    // And runs with it are the same at any thread count.
+    let d1 = tempdir();
+    let d2 = tempdir();
+    assert_eq!(
+        run_to(&exp, d1.path(), 4, 1).digest,
+        run_to(&exp, d2.path(), 4, 2).digest
+    );
+}

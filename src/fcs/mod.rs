@@ -198,6 +198,22 @@ impl MazeTask {
         &self.template
     }
 
+    /// The credit of every rule of `set` in one episode: `sum_t s(t) r(t)`, the reward of the
+    /// steps it fired in, by firing strength (as the Michigan system credits its rules).
+    pub fn credits<R: Rng + ?Sized>(
+        &self,
+        set: &RuleSet,
+        rng: &mut R,
+    ) -> Result<Vec<f64>, ArenaError> {
+        let mut credit = vec![0.0; set.rules.len()];
+        self.run(set, rng, false, |s, r| {
+            for (c, &sk) in credit.iter_mut().zip(s) {
+                *c += sk * r;
+            }
+        })?;
+        Ok(credit)
+    }
+
     /// Runs one episode of `set`; `record` keeps the positions.
     pub fn episode<R: Rng + ?Sized>(
         &self,
@@ -289,6 +305,10 @@ pub struct RuleBreeder {
     pub crossover: RuleCrossover,
     /// The mutation.
     pub mutation: RuleMutation,
+    /// Per-rule credit within a rule set (Grefenstette): before crossover each parent's rules
+    /// are ordered by the credit they earn in an episode of this task (strongest first), so a
+    /// cut keeps strong rules together. Costs one extra episode per parent crossed.
+    pub gather: Option<std::sync::Arc<MazeTask>>,
 }
 
 impl Breeder for RuleBreeder {
@@ -297,6 +317,16 @@ impl Breeder for RuleBreeder {
         self.shape.random(rng)
     }
     fn crossover<R: Rng + ?Sized>(&self, a: &mut RuleSet, b: &mut RuleSet, rng: &mut R) {
+        if let Some(task) = &self.gather {
+            for g in [&mut *a, &mut *b] {
+                // An episode that fails (it cannot for a valid rule set) leaves the order as is.
+                if let Ok(credit) = task.credits(g, rng) {
+                    let mut order: Vec<usize> = (0..g.rules.len()).collect();
+                    order.sort_by(|&i, &j| credit[j].total_cmp(&credit[i]).then(i.cmp(&j)));
+                    g.rules = order.into_iter().map(|i| g.rules[i].clone()).collect();
+                }
+            }
+        }
         animat_genomes::Crossover::crossover(&self.crossover, a, b, rng);
     }
     fn mutate<R: Rng + ?Sized>(&self, g: &mut RuleSet, rng: &mut R) {

@@ -27,6 +27,8 @@ pub const RASTRIGIN_200: &str = include_str!("../experiments/rastrigin.toml");
 pub const OBSTACLE_FQL: &str = include_str!("../experiments/obstacle-fql.toml");
 /// The shipped Pittsburgh classifier-system experiment (cluttered maze, population 50, 2000 steps).
 pub const MAZE_PITTSBURGH: &str = include_str!("../experiments/maze-pittsburgh.toml");
+/// The shipped Michigan classifier-system experiment (cluttered maze, 40 rules, 2000 steps).
+pub const MAZE_MICHIGAN: &str = include_str!("../experiments/maze-michigan.toml");
 /// The peer fuzzy controller (fuzzylite FLL).
 pub const PEER_CONTROLLER: &str = include_str!("../experiments/fuzzy/peer_controller.fll");
 
@@ -78,7 +80,16 @@ pub fn measure_ga(workload: &str, text: &str, runs: usize) -> Result<Measurement
 /// Measures the Pittsburgh system on the cluttered maze (the layout path resolved against the
 /// crate's folder, where the experiment file lives): generations per second.
 pub fn measure_pittsburgh(runs: usize, generations: u64) -> Result<Measurement> {
-    let mut exp = Experiment::parse(MAZE_PITTSBURGH, "experiments/maze-pittsburgh.toml")?;
+    measure_maze("pittsburgh-maze", MAZE_PITTSBURGH, runs, generations)
+}
+
+/// Measures the Michigan system on the cluttered maze: generations (episodes) per second.
+pub fn measure_michigan(runs: usize, generations: u64) -> Result<Measurement> {
+    measure_maze("michigan-maze", MAZE_MICHIGAN, runs, generations)
+}
+
+fn measure_maze(workload: &str, text: &str, runs: usize, generations: u64) -> Result<Measurement> {
+    let mut exp = Experiment::parse(text, workload)?;
     if let Some(m) = exp.maze.as_mut() {
         m.layout = Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("arenas/layouts/cluttered.toml")
@@ -86,7 +97,7 @@ pub fn measure_pittsburgh(runs: usize, generations: u64) -> Result<Measurement> 
             .to_string();
     }
     exp.generations = Some(generations);
-    measure_experiment("pittsburgh-maze", exp, runs)
+    measure_experiment(workload, exp, runs)
 }
 
 fn measure_experiment(workload: &str, exp: Experiment, runs: usize) -> Result<Measurement> {

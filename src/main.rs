@@ -398,6 +398,11 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
                 report(&m, json);
                 results.push(m);
             }
+            if want("michigan-maze") {
+                let m = pool.install(|| bench::measure_michigan(runs, 200))?;
+                report(&m, json);
+                results.push(m);
+            }
             if want("fql-steps") {
                 let m = bench::measure_fql(runs, 20)?;
                 report(&m, json);
@@ -412,7 +417,7 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
             }
             if results.is_empty() {
                 return Err(Error::Other(format!(
-                    "--only {}: no such workload (onemax-100, onemax-1000, rastrigin-200, pittsburgh-maze, fql-steps, fuzzy-peer)",
+                    "--only {}: no such workload (onemax-100, onemax-1000, rastrigin-200, pittsburgh-maze, michigan-maze, fql-steps, fuzzy-peer)",
                     only.join(",")
                 )));
             }

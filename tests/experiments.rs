@@ -11,10 +11,19 @@ fn error_of(text: &str) -> String {
 const GOOD: &str = include_str!("../experiments/onemax.toml");
 
 #[test]
-fn shipped_experiments_parse() {
-    for f in ["onemax.toml", "onemax-1000.toml", "rastrigin.toml"] {
-        Experiment::load(&common::root().join("experiments").join(f)).unwrap();
+fn shipped_experiments_parse_and_build() {
+    let dir = common::root().join("experiments");
+    let mut n = 0;
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "toml") {
+            let exp = Experiment::load(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+            exp.build()
+                .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+            n += 1;
+        }
     }
+    assert!(n >= 13, "{n} experiment files");
 }
 
 #[test]

@@ -18,10 +18,7 @@ use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::evolve::Breeder;
-use crate::fuzzy::{
-    Connective, Defuzzifier, FuzzySystem, Grid, Kind, Mf, Output, Rule, SNorm, TNorm, Term,
-    Variable,
-};
+use crate::fuzzy::{Connective, FuzzySystem, Mf, Output, Rule, Term, Variable};
 
 /// The names of the maze controller's inputs, in the order of a rule's fields.
 pub const MAZE_INPUTS: [&str; 5] = ["front", "left45", "left90", "right45", "right90"];
@@ -79,30 +76,19 @@ pub fn maze_controller(range: f64, min_firing: f64) -> FuzzySystem {
             }
         })
         .collect();
-    FuzzySystem {
-        name: "maze_controller".into(),
-        kind: Kind::Mamdani,
-        inputs,
-        outputs: vec![Output {
-            var: Variable {
-                name: "turn".into(),
-                range: (-1.0, 1.0),
-                terms,
-            },
-            default: 0.0,
-        }],
-        rules: Vec::new(),
-        and: TNorm::Product,
-        or: SNorm::Maximum,
-        implication: TNorm::Minimum,
-        aggregation: SNorm::Maximum,
-        defuzzifier: Defuzzifier::Centroid {
-            resolution: 200,
-            grid: Grid::Midpoint,
+    // FuzzySystem::mamdani's norms and centroid are exactly the maze controller's.
+    let mut sys = FuzzySystem::mamdani("maze_controller");
+    sys.inputs = inputs;
+    sys.outputs = vec![Output {
+        var: Variable {
+            name: "turn".into(),
+            range: (-1.0, 1.0),
+            terms,
         },
-        min_firing,
-        tolerance: 0.0,
-    }
+        default: 0.0,
+    }];
+    sys.min_firing = min_firing;
+    sys
 }
 
 /// The fuzzy rule a genome's rule stands for: input field `f` is term `f - 1` (0 = don't care),

@@ -321,6 +321,9 @@ impl<E: Evolver> Executor<E> {
                     .due(since_ckpt, last_ckpt.elapsed().as_secs_f64(), last_cost)
             {
                 let t = Instant::now();
+                for o in &mut self.observers {
+                    o.flush()?;
+                }
                 write_checkpoint(c, &state)?;
                 last_cost = Some(t.elapsed().as_secs_f64());
                 since_ckpt = 0;
@@ -328,6 +331,9 @@ impl<E: Evolver> Executor<E> {
             }
         };
         if self.checkpointing.is_some() && (since_ckpt > 0 || wrote_initial) {
+            for o in &mut self.observers {
+                o.flush()?;
+            }
             self.write_checkpoint(&state)?;
         }
         for o in &mut self.observers {

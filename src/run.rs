@@ -184,11 +184,12 @@ fn fql_pictures(dir: &Path, exp: &Experiment) -> Result<Vec<PathBuf>> {
     ] {
         let Some(ep) = ep else { continue };
         let p = dir.join(format!("steps-{name}.png"));
+        // A step plot: each step's reward held over its step.
         let pts: Vec<(f64, f64)> = ep
             .rewards
             .iter()
             .enumerate()
-            .map(|(i, &r)| (i as f64 + 1.0, r))
+            .flat_map(|(i, &r)| [(i as f64, r), (i as f64 + 1.0, r)])
             .collect();
         lines(
             &p,

@@ -66,6 +66,15 @@ pub enum Error {
 }
 
 impl Error {
+    /// An [`Error::Param`]: `field` = `value` is not `expected`.
+    pub fn param(field: &str, value: impl std::fmt::Display, expected: &str) -> Self {
+        Error::Param {
+            field: field.into(),
+            value: value.to_string(),
+            expected: expected.into(),
+        }
+    }
+
     /// An [`Error::Io`] for `path`.
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Io {

@@ -486,6 +486,64 @@ fn locate(text: &str, table: &str, key: &str) -> Option<usize> {
     None
 }
 
+/// An experiment file being checked: its text and name, for messages that name the file, the
+/// field, its line and the value.
+struct Src<'a> {
+    text: &'a str,
+    file: &'a str,
+}
+
+impl Src<'_> {
+    /// ` (line N)` for `key` in `table`, or nothing when it cannot be found.
+    fn at(&self, table: &str, key: &str) -> String {
+        locate(self.text, table, key).map_or(String::new(), |l| format!(" (line {l})"))
+    }
+
+    /// A message about the whole file.
+    fn msg(&self, message: impl Into<String>) -> Error {
+        Error::Experiment {
+            file: self.file.to_string(),
+            message: message.into(),
+        }
+    }
+
+    /// `field `table.key` (line N) = value: expected`.
+    fn field(
+        &self,
+        table: &str,
+        key: &str,
+        value: impl std::fmt::Display,
+        expected: &str,
+    ) -> Error {
+        let dotted = if table.is_empty() {
+            key.to_string()
+        } else {
+            format!("{table}.{key}")
+        };
+        self.msg(format!(
+            "field `{dotted}`{} = {value}: {expected}",
+            self.at(table, key)
+        ))
+    }
+
+    /// A parameter error of the table's checker, placed in the file; other errors pass through.
+    fn param(&self, table: &str, e: Error) -> Error {
+        match e {
+            Error::Param {
+                field,
+                value,
+                expected,
+            } => self.field(table, &field, value, &expected),
+            Error::Genome(animat_genomes::GenomeError::OutOfRange {
+                name,
+                value,
+                expected,
+            }) => self.field(table, name, value, expected),
+            e => e,
+        }
+    }
+}
+
 impl Experiment {
     /// Parses experiment text (`file` names it in messages) and checks it.
     pub fn parse(text: &str, file: &str) -> Result<Self> {
@@ -580,128 +638,92 @@ impl Experiment {
     }
 
     fn check(&self, text: &str, file: &str) -> Result<()> {
-        let fail = |table: &str, key: &str, value: String, expected: &str| {
-            let at = locate(text, table, key).map_or(String::new(), |l| format!(" (line {l})"));
-            let dotted = if table.is_empty() {
-                key.to_string()
-            } else {
-                format!("{table}.{key}")
-            };
-            Err(Error::Experiment {
-                file: file.to_string(),
-                message: format!("field `{dotted}`{at} = {value}: {expected}"),
-            })
-        };
+        let src = Src { text, file };
         match self.problem {
             Problem::Onemax { bits } if bits < 2 => {
-                return fail("problem", "bits", bits.to_string(), "at least 2");
+                return Err(src.field("problem", "bits", bits, "at least 2"));
             }
             Problem::Rastrigin { dims } if dims < 1 => {
-                return fail("problem", "dims", dims.to_string(), "at least 1");
+                return Err(src.field("problem", "dims", dims, "at least 1"));
             }
             _ => {}
         }
-        if self.checkpoint.keep == 0 {
-            return fail("checkpoint", "keep", "0".into(), "at least 1");
+        let c = &self.checkpoint;
+        if c.keep == 0 {
+            return Err(src.field("checkpoint", "keep", 0, "at least 1"));
         }
-        if let Some(s) = self.checkpoint.every_seconds
+        if let Some(s) = c.every_seconds
             && !(s.is_finite() && s > 0.0)
         {
-            return fail(
-                "checkpoint",
-                "every_seconds",
-                s.to_string(),
-                "a number of seconds > 0",
-            );
+            return Err(src.field("checkpoint", "every_seconds", s, "a number of seconds > 0"));
         }
-        let o = self.checkpoint.max_overhead;
-        if !(0.0..1.0).contains(&o) {
-            return fail(
+        if !(0.0..1.0).contains(&c.max_overhead) {
+            return Err(src.field(
                 "checkpoint",
                 "max_overhead",
-                o.to_string(),
+                c.max_overhead,
                 "a fraction in [0, 1)",
-            );
+            ));
         }
         if let Some(t) = self.target
             && !t.is_finite()
         {
-            return fail("", "target", t.to_string(), "a finite number");
+            return Err(src.field("", "target", t, "a finite number"));
         }
-        if self.problem == Problem::ObstacleCourse {
-            return self.check_fql(text, file);
+        // Tables that belong to another problem are refused rather than ignored.
+        let course = self.problem == Problem::ObstacleCourse;
+        let maze = self.problem == Problem::Maze;
+        for (table, given, allowed, owner) in [
+            (
+                "fql",
+                self.fql.is_some(),
+                course,
+                "the obstacle-course problem",
+            ),
+            (
+                "course",
+                self.course.is_some(),
+                course,
+                "the obstacle-course problem",
+            ),
+            (
+                "robot",
+                self.robot.is_some(),
+                course,
+                "the obstacle-course problem",
+            ),
+            ("maze", self.maze.is_some(), maze, "the maze problem"),
+            (
+                "michigan",
+                self.michigan.is_some(),
+                maze,
+                "the maze problem",
+            ),
+            (
+                "ga",
+                self.ga.is_some(),
+                !course && self.michigan.is_none(),
+                "the GA problems and Pittsburgh",
+            ),
+        ] {
+            if given && !allowed {
+                return Err(src.msg(format!(
+                    "table `[{table}]` is for {owner}, not `{}`",
+                    self.kind()
+                )));
+            }
+        }
+        if course {
+            return self.check_fql(&src);
         }
         if let Some(m) = &self.michigan {
-            if self.problem != Problem::Maze {
-                return Err(Error::Experiment {
-                    file: file.into(),
-                    message: format!(
-                        "table `[michigan]` is for the maze problem, not `{}`",
-                        self.kind()
-                    ),
-                });
-            }
-            if self.ga.is_some() {
-                return Err(Error::Experiment { file: file.into(), message: "`[michigan]` and `[ga]` both given: the Michigan system breeds rules itself (drop `[ga]`, or drop `[michigan]` for Pittsburgh)".into() });
-            }
-            if let Err(Error::Param {
-                field,
-                value,
-                expected,
-            }) = m.check()
-            {
-                let at = locate(text, "michigan", &field)
-                    .map_or(String::new(), |l| format!(" (line {l})"));
-                return Err(Error::Experiment {
-                    file: file.into(),
-                    message: format!("field `michigan.{field}`{at} = {value}: {expected}"),
-                });
-            }
-            return self.check_maze(text, file);
-        }
-        for (table, given) in [
-            ("fql", self.fql.is_some()),
-            ("course", self.course.is_some()),
-            ("robot", self.robot.is_some()),
-        ] {
-            if given {
-                return Err(Error::Experiment {
-                    file: file.into(),
-                    message: format!(
-                        "table `[{table}]` is for the obstacle-course problem, not `{}`",
-                        self.kind()
-                    ),
-                });
-            }
-        }
-        if self.maze.is_some() && self.problem != Problem::Maze {
-            return Err(Error::Experiment {
-                file: file.into(),
-                message: format!(
-                    "table `[maze]` is for the maze problem, not `{}`",
-                    self.kind()
-                ),
-            });
+            m.check().map_err(|e| src.param("michigan", e))?;
+            return self.check_maze(&src);
         }
         let Some(ga) = &self.ga else {
-            return Err(Error::Experiment {
-                file: file.into(),
-                message: "missing table `[ga]`".into(),
-            });
+            return Err(src.msg("missing table `[ga]`"));
         };
-        if let Err(Error::Param {
-            field,
-            value,
-            expected,
-        }) = ga.params().check()
-        {
-            let key = if field == "selection" {
-                "selection"
-            } else {
-                field.as_str()
-            };
-            return fail("ga", key, value, &expected);
-        }
+        ga.params().check().map_err(|e| src.param("ga", e))?;
         // Which genome the problem evolves decides which operators fit.
         #[derive(PartialEq)]
         enum Family {
@@ -715,58 +737,41 @@ impl Experiment {
             _ => Family::Bits,
         };
         let name = |f: &Family| match f {
-            Family::Bits => "a bit-string problem",
+            Family::Bits => "a bit-string or real-valued problem",
             Family::Reals => "a real-valued problem",
             Family::Rules => "a rule-set problem (the maze)",
         };
-        let needs = match ga.crossover {
-            CrossoverSpec::Sbx { .. } => Family::Reals,
-            CrossoverSpec::Rules => Family::Rules,
-            _ if family == Family::Rules => Family::Bits,
-            _ => Family::Bits,
+        // Cut-point and uniform crossovers fit bits and reals; SBX only reals; `rules` only rules.
+        let (cx_family, cx_type) = match ga.crossover {
+            CrossoverSpec::Sbx { .. } => (Family::Reals, "sbx"),
+            CrossoverSpec::Rules => (Family::Rules, "rules"),
+            CrossoverSpec::OnePoint => (Family::Bits, "one-point"),
+            CrossoverSpec::TwoPoint => (Family::Bits, "two-point"),
+            CrossoverSpec::Uniform { .. } => (Family::Bits, "uniform"),
         };
-        let cx_ok = match ga.crossover {
-            CrossoverSpec::Sbx { .. } | CrossoverSpec::Rules => needs == family,
-            _ => family != Family::Rules,
-        };
+        let cx_ok = cx_family == family || (cx_family == Family::Bits && family == Family::Reals);
         if !cx_ok {
-            let t = serde_json::to_value(ga.crossover)
-                .ok()
-                .and_then(|v| v["type"].as_str().map(String::from))
-                .unwrap_or_default();
-            let expected = if family == Family::Rules {
-                "rule sets cross with `rules`".to_string()
-            } else {
-                format!("this crossover needs {}", name(&needs))
-            };
-            return fail("ga", "crossover.type", format!("\"{t}\""), &expected);
+            return Err(src.field(
+                "ga",
+                "crossover.type",
+                format!("\"{cx_type}\""),
+                &format!("this crossover needs {}", name(&cx_family)),
+            ));
         }
         match ga.crossover {
             CrossoverSpec::Uniform { swap } if !(0.0..=1.0).contains(&swap) => {
-                return fail(
-                    "ga",
-                    "crossover.swap",
-                    swap.to_string(),
-                    "a probability in [0, 1]",
-                );
+                return Err(src.field("ga", "crossover.swap", swap, "a probability in [0, 1]"));
             }
-            CrossoverSpec::Sbx { eta, gene_rate } => {
-                if !(eta.is_finite() && eta > 0.0) {
-                    return fail(
-                        "ga",
-                        "crossover.eta",
-                        eta.to_string(),
-                        "a finite number > 0",
-                    );
-                }
-                if !(0.0..=1.0).contains(&gene_rate) {
-                    return fail(
-                        "ga",
-                        "crossover.gene_rate",
-                        gene_rate.to_string(),
-                        "a probability in [0, 1]",
-                    );
-                }
+            CrossoverSpec::Sbx { eta, .. } if !(eta.is_finite() && eta > 0.0) => {
+                return Err(src.field("ga", "crossover.eta", eta, "a finite number > 0"));
+            }
+            CrossoverSpec::Sbx { gene_rate, .. } if !(0.0..=1.0).contains(&gene_rate) => {
+                return Err(src.field(
+                    "ga",
+                    "crossover.gene_rate",
+                    gene_rate,
+                    "a probability in [0, 1]",
+                ));
             }
             _ => {}
         }
@@ -776,32 +781,28 @@ impl Experiment {
             MutationSpec::Rules { .. } => (Family::Rules, "rules"),
         };
         if m_family != family {
-            return fail(
+            let needs = if m_family == Family::Bits {
+                "a bit-string problem"
+            } else {
+                name(&m_family)
+            };
+            return Err(src.field(
                 "ga",
                 "mutation.type",
                 format!("\"{m_type}\""),
-                &format!("this mutation needs {}", name(&m_family)),
-            );
+                &format!("this mutation needs {needs}"),
+            ));
         }
+        let probability = "a probability in [0, 1]";
         match ga.mutation {
             MutationSpec::BitFlip { rate: Some(r) }
             | MutationSpec::Gaussian { rate: Some(r), .. }
                 if !(0.0..=1.0).contains(&r) =>
             {
-                return fail(
-                    "ga",
-                    "mutation.rate",
-                    r.to_string(),
-                    "a probability in [0, 1]",
-                );
+                return Err(src.field("ga", "mutation.rate", r, probability));
             }
             MutationSpec::Gaussian { sigma, .. } if !(sigma.is_finite() && sigma >= 0.0) => {
-                return fail(
-                    "ga",
-                    "mutation.sigma",
-                    sigma.to_string(),
-                    "a finite number >= 0",
-                );
+                return Err(src.field("ga", "mutation.sigma", sigma, "a finite number >= 0"));
             }
             MutationSpec::Rules {
                 field_rate,
@@ -814,115 +815,67 @@ impl Experiment {
                     ("delete_rate", delete_rate),
                 ] {
                     if !(0.0..=1.0).contains(&v) {
-                        return fail(
-                            "ga",
-                            &format!("mutation.{k}"),
-                            v.to_string(),
-                            "a probability in [0, 1]",
-                        );
+                        return Err(src.field("ga", &format!("mutation.{k}"), v, probability));
                     }
                 }
             }
             _ => {}
         }
         if family == Family::Rules {
-            return self.check_maze(text, file);
+            return self.check_maze(&src);
         }
         Ok(())
     }
 
-    fn check_maze(&self, text: &str, file: &str) -> Result<()> {
-        let fail = |key: &str, value: String, expected: &str| {
-            let at = locate(text, "maze", key).map_or(String::new(), |l| format!(" (line {l})"));
-            Err(Error::Experiment {
-                file: file.to_string(),
-                message: format!("field `maze.{key}`{at} = {value}: {expected}"),
-            })
-        };
+    fn check_maze(&self, src: &Src<'_>) -> Result<()> {
         let Some(m) = &self.maze else {
-            return Err(Error::Experiment {
-                file: file.into(),
-                message: "missing table `[maze]` (the layout and the rule sets)".into(),
-            });
+            return Err(src.msg("missing table `[maze]` (the layout and the rule sets)"));
         };
-        if let Err(animat_genomes::GenomeError::OutOfRange {
-            name,
-            value,
-            expected,
-        }) = m.shape().check()
-        {
-            return fail(name, value, expected);
-        }
+        m.shape().check().map_err(|e| src.param("maze", e.into()))?;
         if !(m.min_firing.is_finite() && (0.0..1.0).contains(&m.min_firing)) {
-            return fail(
-                "min_firing",
-                m.min_firing.to_string(),
-                "a strength in [0, 1)",
-            );
+            return Err(src.field("maze", "min_firing", m.min_firing, "a strength in [0, 1)"));
         }
+        let w = m.weights;
         for (k, v) in [
-            ("weights.goal", m.weights.goal),
-            ("weights.route", m.weights.route),
-            ("weights.generality", m.weights.generality),
+            ("weights.goal", w.goal),
+            ("weights.route", w.route),
+            ("weights.generality", w.generality),
         ] {
             if !v.is_finite() {
-                return fail(k, v.to_string(), "a finite number");
+                return Err(src.field("maze", k, v, "a finite number"));
             }
         }
         Ok(())
     }
 
-    fn check_fql(&self, text: &str, file: &str) -> Result<()> {
-        let fail = |table: &str, key: &str, value: String, expected: &str| {
-            let at = locate(text, table, key).map_or(String::new(), |l| format!(" (line {l})"));
-            Err(Error::Experiment {
-                file: file.to_string(),
-                message: format!("field `{table}.{key}`{at} = {value}: {expected}"),
-            })
-        };
-        if self.ga.is_some() {
-            return Err(Error::Experiment { file: file.into(), message: "table `[ga]` is not used by the obstacle-course problem (it learns with `[fql]`)".into() });
-        }
+    fn check_fql(&self, src: &Src<'_>) -> Result<()> {
         let Some(fql) = &self.fql else {
-            return Err(Error::Experiment {
-                file: file.into(),
-                message: "missing table `[fql]`".into(),
-            });
+            return Err(src.msg("missing table `[fql]`"));
         };
-        if let Err(Error::Param {
-            field,
-            value,
-            expected,
-        }) = fql.check()
-        {
-            return fail("fql", &field, value, &expected);
-        }
-        if let Err(animat_arenas::ArenaError::Layout {
-            field,
-            value,
-            reason,
-            ..
-        }) = ObstacleCourse::new(
+        fql.check().map_err(|e| src.param("fql", e))?;
+        let built = ObstacleCourse::new(
             self.course.clone().unwrap_or_default(),
             self.robot.clone().unwrap_or_default(),
-            file,
-        ) {
-            let (table, key) = field.split_once('.').unwrap_or(("course", field.as_str()));
-            let key = key
-                .split('[')
-                .next()
-                .unwrap_or(key)
-                .split('/')
-                .next()
-                .unwrap_or(key)
-                .to_string();
-            let at = locate(text, table, &key).map_or(String::new(), |l| format!(" (line {l})"));
-            return Err(Error::Experiment {
-                file: file.into(),
-                message: format!("field `{field}`{at} = {value}: {reason}"),
-            });
+            src.file,
+        );
+        match built {
+            Ok(_) => Ok(()),
+            Err(animat_arenas::ArenaError::Layout {
+                field,
+                value,
+                reason,
+                ..
+            }) => {
+                // `course.rects[0]` or `robot.noise/bias/steps`: the table and the key to find.
+                let (table, key) = field.split_once('.').unwrap_or(("course", field.as_str()));
+                let key = key.split(['[', '/']).next().unwrap_or(key);
+                Err(src.msg(format!(
+                    "field `{field}`{} = {value}: {reason}",
+                    src.at(table, key)
+                )))
+            }
+            Err(e) => Err(e.into()),
         }
-        Ok(())
     }
 
     /// Builds the evolver.

@@ -27,6 +27,31 @@ fn err(path: &Path, e: impl std::fmt::Display) -> Error {
     Error::Other(format!("{}: cannot draw: {e}", path.display()))
 }
 
+/// Draws the legend and writes the picture (shared by every chart).
+type Chart<'a, 'b> = ChartContext<
+    'a,
+    BitMapBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+fn finish<'a, 'b>(
+    path: &Path,
+    root: &DrawingArea<BitMapBackend<'b>, plotters::coord::Shift>,
+    mut chart: Chart<'a, 'b>,
+) -> Result<()>
+where
+    'b: 'a,
+{
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()
+        .map_err(|e| err(path, e))?;
+    root.present().map_err(|e| err(path, e))
+}
+
 /// One line of a chart.
 pub struct Series<'a> {
     /// Legend label.
@@ -97,14 +122,7 @@ pub fn lines(
                 PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
             });
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 14))
-        .draw()
-        .map_err(|e| err(path, e))?;
-    root.present().map_err(|e| err(path, e))
+    finish(path, &root, chart)
 }
 
 /// A shape in a 2-D world, for [`world`].
@@ -205,14 +223,7 @@ pub fn world(
             )
             .map_err(|e| err(path, e))?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 14))
-        .draw()
-        .map_err(|e| err(path, e))?;
-    root.present().map_err(|e| err(path, e))
+    finish(path, &root, chart)
 }
 
 /// Reads a run's `log.jsonl` into its JSON objects.

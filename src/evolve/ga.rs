@@ -202,11 +202,7 @@ impl Default for GaParams {
 impl GaParams {
     /// Checks every field, naming the first bad one.
     pub fn check(&self) -> Result<()> {
-        let bad = |field: &str, value: String, expected: &str| Error::Param {
-            field: field.into(),
-            value,
-            expected: expected.into(),
-        };
+        let bad = |field: &str, value: String, expected: &str| Error::param(field, value, expected);
         if self.population < 2 {
             return Err(bad("population", self.population.to_string(), "at least 2"));
         }

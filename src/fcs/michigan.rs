@@ -115,13 +115,8 @@ fn tenth() -> f64 {
 impl MichiganParams {
     /// Checks every field.
     pub fn check(&self) -> Result<()> {
-        let bad = |field: &str, value: String, expected: &str| {
-            Err(Error::Param {
-                field: field.into(),
-                value,
-                expected: expected.into(),
-            })
-        };
+        let bad =
+            |field: &str, value: String, expected: &str| Err(Error::param(field, value, expected));
         if self.rules < 2 {
             return bad("rules", self.rules.to_string(), "at least 2");
         }

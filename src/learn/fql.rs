@@ -205,13 +205,8 @@ impl Default for FqlParams {
 impl FqlParams {
     /// Checks every field; the error names the field and the value.
     pub fn check(&self) -> Result<()> {
-        let bad = |field: &str, value: String, expected: &str| {
-            Err(Error::Param {
-                field: field.into(),
-                value,
-                expected: expected.into(),
-            })
-        };
+        let bad =
+            |field: &str, value: String, expected: &str| Err(Error::param(field, value, expected));
         if !(self.alpha > 0.0 && self.alpha <= 1.0) {
             return bad("alpha", self.alpha.to_string(), "a learning rate in (0, 1]");
         }

@@ -7,19 +7,17 @@
 use std::hint::black_box;
 
 use animat::bench::OBSTACLE_FQL;
-use animat::experiment::{Built, Experiment};
+use animat::experiment::Experiment;
 use animat::learn::Learner;
+use animat::system::obstacle::ObstacleFql;
 use animat_arenas::Environment;
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 
 fn fql(c: &mut Criterion) {
-    let Built::Fql(run) = Experiment::parse(OBSTACLE_FQL, "obstacle-fql")
+    let run = Experiment::parse(OBSTACLE_FQL, "obstacle-fql")
         .unwrap()
-        .build()
-        .unwrap()
-    else {
-        unreachable!()
-    };
+        .build::<ObstacleFql>()
+        .unwrap();
     let fql = run.learner();
     let mut rng = animat::rng::master(3);
     let mut state = fql.init(&mut rng).unwrap();

@@ -8,8 +8,9 @@ use std::hint::black_box;
 
 use animat::bench::{ONEMAX_100, ONEMAX_1000, RASTRIGIN_200};
 use animat::evolve::Evolver;
-use animat::experiment::{Built, Experiment};
+use animat::experiment::Experiment;
 use animat::prelude::*;
+use animat::system::benchmarks::{OneMaxGa, RastriginGa};
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 
 fn step_bench<E: Evolver>(
@@ -43,25 +44,21 @@ fn generations(c: &mut Criterion) {
         ("onemax-1000", ONEMAX_1000),
         ("rastrigin-200", RASTRIGIN_200),
     ] {
-        match Experiment::parse(text, id).unwrap().build().unwrap() {
-            Built::OneMax(ga) => step_bench(&mut g, id, ga),
-            Built::Rastrigin(ga) => step_bench(&mut g, id, ga),
-            Built::Pittsburgh(ga) => step_bench(&mut g, id, *ga),
-            Built::Michigan(m) => step_bench(&mut g, id, *m),
-            Built::Fql(_) => unreachable!("GA workloads only"),
+        let exp = Experiment::parse(text, id).unwrap();
+        if let Ok(ga) = exp.build::<OneMaxGa>() {
+            step_bench(&mut g, id, ga);
+        } else {
+            step_bench(&mut g, id, exp.build::<RastriginGa>().unwrap());
         }
     }
     g.finish();
 }
 
 fn checkpoint(c: &mut Criterion) {
-    let Built::OneMax(ga) = Experiment::parse(ONEMAX_1000, "onemax-1000")
+    let ga = Experiment::parse(ONEMAX_1000, "onemax-1000")
         .unwrap()
-        .build()
-        .unwrap()
-    else {
-        unreachable!()
-    };
+        .build::<OneMaxGa>()
+        .unwrap();
     let mut exec = Executor::new(ga).terminate(Termination {
         generations: Some(200),
         target: None,
@@ -70,7 +67,7 @@ fn checkpoint(c: &mut Criterion) {
     let dir = tempfile::tempdir().unwrap();
     let exec = exec.checkpoint(Checkpointing {
         dir: dir.path().to_owned(),
-        kind: "ga/onemax".into(),
+        kind: "onemax".into(),
         policy: CheckpointPolicy {
             keep: 2,
             ..CheckpointPolicy::default()

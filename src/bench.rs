@@ -11,9 +11,7 @@ use std::time::Instant;
 use rand::RngExt;
 use serde::Serialize;
 
-use crate::evolve::Evolver;
-use crate::executor::{Executor, Termination};
-use crate::experiment::{Built, Experiment};
+use crate::experiment::Experiment;
 use crate::fuzzy::FuzzySystem;
 use crate::{Error, Result};
 
@@ -61,61 +59,23 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
-fn time_run<E: Evolver>(evolver: E, seed: u64, generations: u64) -> Result<(f64, f64)> {
-    let t0 = Instant::now();
-    let mut exec = Executor::new(evolver).terminate(Termination {
-        generations: Some(generations),
-        target: None,
-    });
-    let state = exec.run(exec.init(seed, "")?)?;
-    Ok((t0.elapsed().as_secs_f64(), state.best_score()))
-}
-
-/// Measures one GA experiment: `runs` timed runs (seeds 0, 1, ...) after a warm-up.
-pub fn measure_ga(workload: &str, text: &str, runs: usize) -> Result<Measurement> {
-    let exp = Experiment::parse(text, workload)?;
-    measure_experiment(workload, exp, runs)
-}
-
-/// Measures the Pittsburgh system on the cluttered maze (the layout path resolved against the
-/// crate's folder, where the experiment file lives): generations per second.
-pub fn measure_pittsburgh(runs: usize, generations: u64) -> Result<Measurement> {
-    measure_maze("pittsburgh-maze", MAZE_PITTSBURGH, runs, generations)
-}
-
-/// Measures the Michigan system on the cluttered maze: generations (episodes) per second.
-pub fn measure_michigan(runs: usize, generations: u64) -> Result<Measurement> {
-    measure_maze("michigan-maze", MAZE_MICHIGAN, runs, generations)
-}
-
-fn measure_maze(workload: &str, text: &str, runs: usize, generations: u64) -> Result<Measurement> {
-    let mut exp = Experiment::parse(text, workload)?;
-    if let Some(m) = exp.maze.as_mut() {
-        m.layout = Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("arenas/layouts/cluttered.toml")
-            .display()
-            .to_string();
-    }
-    exp.generations = Some(generations);
-    measure_experiment(workload, exp, runs)
-}
-
-fn measure_experiment(workload: &str, exp: Experiment, runs: usize) -> Result<Measurement> {
-    let gens = exp.generations.unwrap_or(200);
-    let once = |seed: u64| -> Result<(f64, f64)> {
-        match exp.build()? {
-            Built::OneMax(ga) => time_run(ga, seed, gens),
-            Built::Rastrigin(ga) => time_run(ga, seed, gens),
-            Built::Fql(l) => time_run(*l, seed, gens),
-            Built::Pittsburgh(ga) => time_run(*ga, seed, gens),
-            Built::Michigan(m) => time_run(*m, seed, gens),
-        }
-    };
-    once(12345)?;
+/// Measures the experiment `text` (its relative paths relative to the crate's `experiments/`
+/// folder, where the shipped files live): `runs` timed runs (seeds 0, 1, ...) after a warm-up,
+/// each of `generations` generations (default: the file's, else 200), in generations per second.
+pub fn measure_text(
+    workload: &str,
+    text: &str,
+    generations: Option<u64>,
+    runs: usize,
+) -> Result<Measurement> {
+    let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments");
+    let exp = Experiment::parse_in(text, workload, Some(&base))?;
+    let gens = generations.or(exp.generations).unwrap_or(200);
+    exp.system.time(12345, gens)?;
     let mut rates = Vec::new();
     let mut bests = Vec::new();
     for r in 0..runs {
-        let (secs, best) = once(r as u64)?;
+        let (secs, best) = exp.system.time(r as u64, gens)?;
         rates.push(gens as f64 / secs);
         bests.push(best);
     }
@@ -125,8 +85,17 @@ fn measure_experiment(workload: &str, exp: Experiment, runs: usize) -> Result<Me
         unit: "generations",
         runs: rates,
         threads: rayon::current_num_threads(),
-        note: format!("final best {bests:?}"),
+        note: format!("{gens} generations; final best {bests:?}"),
     })
+}
+
+/// Every workload of every registered system (`fuzzy-peer`, which is no system's, is measured
+/// by the caller with [`measure_fuzzy`]).
+pub fn workloads() -> Vec<crate::system::Workload> {
+    crate::system::SYSTEMS
+        .iter()
+        .flat_map(|e| (e.workloads)())
+        .collect()
 }
 
 /// The peer fuzzy inputs: read from `path` when it exists, else 100 000 rows drawn uniformly in
@@ -190,12 +159,9 @@ pub fn measure_fuzzy(
 /// Measures learner steps per second of the shipped 27-rule FQL experiment: whole trials (the
 /// course's simulation included), `runs` timed runs of `trials` trials each after a warm-up.
 pub fn measure_fql(runs: usize, trials: u64) -> Result<Measurement> {
-    let exp = Experiment::parse(OBSTACLE_FQL, "obstacle-fql")?;
-    let Built::Fql(run) = exp.build()? else {
-        return Err(Error::Other(
-            "obstacle-fql is not a learner experiment".into(),
-        ));
-    };
+    let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments");
+    let exp = Experiment::parse_in(OBSTACLE_FQL, "obstacle-fql", Some(&base))?;
+    let run = exp.build::<crate::system::obstacle::ObstacleFql>()?;
     let mut rng = crate::rng::master(1);
     let mut state = crate::learn::Learner::init(run.learner(), &mut rng)?;
     let mut pass = |seed0: u64| -> Result<f64> {

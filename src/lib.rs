@@ -9,7 +9,8 @@
 //!   [`checkpoint`]s; [`State`] is everything a run needs to continue, bit for bit.
 //! * [`fuzzy`]: Mamdani and TSK systems, membership functions, norms, defuzzifiers, and the
 //!   `.fis`, FLL and FCL formats.
-//! * [`experiment`]: TOML experiment files as the command line runs them.
+//! * [`experiment`]: TOML experiment files as the command line runs them; [`system`]: the
+//!   systems they choose from (one module each, listed in [`system::SYSTEMS`]).
 //!
 //! ```
 //! use animat::prelude::*;
@@ -44,6 +45,7 @@ pub mod observe;
 pub mod plot;
 pub mod rng;
 pub mod run;
+pub mod system;
 
 pub use error::{Error, Result};
 pub use evolve::{Breeder, Evolver, Ga, GaParams, Operators, Report};

@@ -382,31 +382,16 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
             let want = |w: &str| only.is_empty() || only.iter().any(|o| o == w);
             let runs = runs.max(1);
             let mut results = Vec::new();
-            for (w, text) in [
-                ("onemax-100", bench::ONEMAX_100),
-                ("onemax-1000", bench::ONEMAX_1000),
-                ("rastrigin-200", bench::RASTRIGIN_200),
-            ] {
-                if want(w) {
-                    let m = pool.install(|| bench::measure_ga(w, text, runs))?;
+            for w in bench::workloads() {
+                if want(w.name) {
+                    let m = if w.parallel {
+                        pool.install(|| (w.measure)(runs))?
+                    } else {
+                        (w.measure)(runs)?
+                    };
                     report(&m, json);
                     results.push(m);
                 }
-            }
-            if want("pittsburgh-maze") {
-                let m = pool.install(|| bench::measure_pittsburgh(runs, 20))?;
-                report(&m, json);
-                results.push(m);
-            }
-            if want("michigan-maze") {
-                let m = pool.install(|| bench::measure_michigan(runs, 200))?;
-                report(&m, json);
-                results.push(m);
-            }
-            if want("fql-steps") {
-                let m = bench::measure_fql(runs, 20)?;
-                report(&m, json);
-                results.push(m);
             }
             if want("fuzzy-peer") {
                 let sys = bench::peer_controller()?;
@@ -416,9 +401,12 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
                 results.push(m);
             }
             if results.is_empty() {
+                let mut names: Vec<&str> = bench::workloads().iter().map(|w| w.name).collect();
+                names.push("fuzzy-peer");
                 return Err(Error::Other(format!(
-                    "--only {}: no such workload (onemax-100, onemax-1000, rastrigin-200, pittsburgh-maze, michigan-maze, fql-steps, fuzzy-peer)",
-                    only.join(",")
+                    "--only {}: no such workload ({})",
+                    only.join(","),
+                    names.join(", ")
                 )));
             }
             Ok(ExitCode::SUCCESS)

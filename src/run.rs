@@ -8,12 +8,13 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
+use animat_genomes::Objective;
 use serde::Serialize;
 
 use crate::checkpoint;
 use crate::evolve::Evolver;
 use crate::executor::{Checkpointing, Executor, State, Stopped, Termination, load_state};
-use crate::experiment::{Built, Experiment};
+use crate::experiment::Experiment;
 use crate::observe::{JsonlLog, Progress};
 use crate::{Error, Result};
 
@@ -56,182 +57,13 @@ pub struct Summary {
 }
 
 /// Draws the pictures of the run in `dir`, as `animat plot` does: the curves of its log
-/// (`fitness.png`), and for a learner in the obstacle course the reward and collisions per
-/// trial (`reward.png`), the reward per step of the first and latest trial (`steps-first.png`,
-/// `steps-last.png`) and their paths with collisions marked (`path-first.png`, `path-last.png`).
+/// (`fitness.png`) and the system's own (the best controller's path in the maze; for a learner
+/// in the obstacle course the reward and collisions per trial, the reward per step and the
+/// paths of the first and latest trial).
 pub fn pictures(dir: &Path) -> Result<Vec<PathBuf>> {
     let mut out = vec![crate::plot::fitness(dir)?];
     let exp = Experiment::load(&dir.join("experiment.toml"))?;
-    match exp.build()? {
-        Built::Fql(_) => out.extend(fql_pictures(dir, &exp)?),
-        Built::Pittsburgh(ga) => {
-            let (path, _, _) = checkpoint::newest_good(&checkpoint_dir(dir))?;
-            let state: State<crate::Ga<crate::fcs::MazeTask, crate::fcs::RuleBreeder>> =
-                load_state(&path, exp.kind())?;
-            out.push(maze_picture(dir, &path, ga.arena(), state.best.as_ref())?);
-        }
-        Built::Michigan(m) => {
-            let (path, _, _) = checkpoint::newest_good(&checkpoint_dir(dir))?;
-            let state: State<crate::fcs::Michigan> = load_state(&path, exp.kind())?;
-            out.push(maze_picture(dir, &path, m.task(), state.best.as_ref())?);
-        }
-        _ => {}
-    }
-    Ok(out)
-}
-
-/// `path-best.png`: the best rule set's episode in the maze, replayed (an episode is a pure
-/// function of the rule set and its generator, and the maze's episodes draw nothing unless the
-/// sonar is noisy, in which case the replay is one more noisy episode).
-fn maze_picture(
-    dir: &Path,
-    ckpt: &Path,
-    task: &crate::fcs::MazeTask,
-    best: Option<&crate::executor::Best<animat_genomes::RuleSet>>,
-) -> Result<PathBuf> {
-    use crate::plot::{Shape, Track, world};
-    use plotters::style::RGBColor;
-    let best =
-        best.ok_or_else(|| Error::Other(format!("{}: no best individual yet", ckpt.display())))?;
-    let ep = task.episode(&best.individual, &mut crate::rng::worker(0), true)?;
-    let layout = task.maze().layout();
-    let shapes: Vec<Shape> = layout
-        .obstacles
-        .iter()
-        .map(|o| Shape::Rect(o[0], o[1], o[2], o[3]))
-        .collect();
-    let crash: Vec<(f64, f64)> = if ep.ending == animat_arenas::Ending::Collision {
-        ep.positions.last().copied().into_iter().collect()
-    } else {
-        Vec::new()
-    };
-    let goal: Vec<(f64, f64)> = layout.goal.map(|[x, y]| vec![(x, y)]).unwrap_or_default();
-    let mut tracks = vec![Track {
-        label: "best controller",
-        points: &ep.positions,
-        marks: &crash,
-        color: RGBColor(0, 90, 200),
-    }];
-    if !goal.is_empty() {
-        tracks.push(Track {
-            label: "goal",
-            points: &goal,
-            marks: &[],
-            color: RGBColor(0, 160, 60),
-        });
-    }
-    let active = ep.fired.iter().filter(|&&n| n > 0).count();
-    let title = format!(
-        "generation {}: fitness {:.3}, {} rules ({} fired), {:?} after {} steps",
-        best.generation,
-        best.score,
-        best.individual.rules.len(),
-        active,
-        ep.ending,
-        ep.steps
-    );
-    let out = dir.join("path-best.png");
-    world(&out, &title, (layout.size, layout.size), &shapes, &tracks)?;
-    Ok(out)
-}
-
-fn fql_pictures(dir: &Path, exp: &Experiment) -> Result<Vec<PathBuf>> {
-    use crate::plot::{Series, Shape, Track, column, lines, read_log, world};
-    use plotters::style::RGBColor;
-    type FqlRun = crate::learn::LearnerEvolver<crate::learn::Fql, animat_arenas::ObstacleCourse>;
-    let log = read_log(dir)?;
-    let mut out = Vec::new();
-    let p = dir.join("reward.png");
-    lines(
-        &p,
-        "reward and collisions per trial",
-        "trial",
-        "per trial",
-        &[
-            Series {
-                label: "total reward",
-                points: column(&log, "reward"),
-                color: RGBColor(0, 90, 200),
-            },
-            Series {
-                label: "collisions x 10",
-                points: column(&log, "collisions")
-                    .into_iter()
-                    .map(|(x, y)| (x, 10.0 * y))
-                    .collect(),
-                color: RGBColor(200, 40, 40),
-            },
-        ],
-    )?;
-    out.push(p);
-    let (path, _, _) = checkpoint::newest_good(&checkpoint_dir(dir))?;
-    let state: State<FqlRun> = load_state(&path, exp.kind())?;
-    let layout = exp.course.clone().unwrap_or_default();
-    let mut shapes: Vec<Shape> = layout
-        .rects
-        .iter()
-        .map(|r| Shape::Rect(r[0], r[1], r[2], r[3]))
-        .collect();
-    shapes.extend(
-        layout
-            .circles
-            .iter()
-            .map(|c| Shape::Circle(c[0], c[1], c[2])),
-    );
-    for (name, ep) in [
-        ("first", &state.evolver.first),
-        ("last", &state.evolver.last),
-    ] {
-        let Some(ep) = ep else { continue };
-        let p = dir.join(format!("steps-{name}.png"));
-        // A step plot: each step's reward held over its step.
-        let pts: Vec<(f64, f64)> = ep
-            .rewards
-            .iter()
-            .enumerate()
-            .flat_map(|(i, &r)| [(i as f64, r), (i as f64 + 1.0, r)])
-            .collect();
-        lines(
-            &p,
-            &format!("reward per step, trial {}", ep.trial),
-            "step",
-            "reward",
-            &[Series {
-                label: "reward",
-                points: pts,
-                color: RGBColor(0, 90, 200),
-            }],
-        )?;
-        out.push(p);
-        let p = dir.join(format!("path-{name}.png"));
-        let title = format!(
-            "trial {}: path, {} collisions (x)",
-            ep.trial,
-            ep.collisions.len()
-        );
-        // Each respawn after a collision starts a new piece of path; draw the pieces apart.
-        let mut tracks = Vec::new();
-        let mut pieces: Vec<&[(f64, f64)]> = Vec::new();
-        let mut start = 0;
-        for k in 1..ep.positions.len() {
-            let (a, b) = (ep.positions[k - 1], ep.positions[k]);
-            if (a.0 - b.0).hypot(a.1 - b.1) > 0.05 {
-                pieces.push(&ep.positions[start..k]);
-                start = k;
-            }
-        }
-        pieces.push(&ep.positions[start..]);
-        for (k, piece) in pieces.iter().enumerate() {
-            tracks.push(Track {
-                label: if k == 0 { "path" } else { "" },
-                points: piece,
-                marks: if k == 0 { &ep.collisions } else { &[] },
-                color: RGBColor(0, 90, 200),
-            });
-        }
-        world(&p, &title, (layout.width, layout.height), &shapes, &tracks)?;
-        out.push(p);
-    }
+    out.extend(exp.system.pictures(dir)?);
     Ok(out)
 }
 
@@ -255,7 +87,7 @@ pub fn start(exp: &Experiment, dir: &Path, opts: &RunOptions) -> Result<Summary>
     }
     let path = dir.join("experiment.toml");
     checkpoint::write_atomic(&path, exp.to_toml().as_bytes())?;
-    dispatch(&exp, dir, None, opts)
+    exp.system.run(&exp, dir, None, opts)
 }
 
 /// Continues the run in `dir` from its newest good checkpoint.
@@ -276,29 +108,32 @@ pub fn resume(dir: &Path, opts: &RunOptions) -> Result<Summary> {
             std::fs::rename(&p, &to).map_err(|e| Error::io(&p, e))?;
         }
     }
-    dispatch(&exp, dir, Some((ckpt, skipped)), opts)
+    exp.system.run(
+        &exp,
+        dir,
+        Some(Resume {
+            checkpoint: ckpt,
+            skipped,
+        }),
+        opts,
+    )
 }
 
-fn dispatch(
-    exp: &Experiment,
-    dir: &Path,
-    from: Option<(PathBuf, Vec<String>)>,
-    opts: &RunOptions,
-) -> Result<Summary> {
-    match exp.build()? {
-        Built::OneMax(ga) => drive(ga, exp, dir, from, opts),
-        Built::Rastrigin(ga) => drive(ga, exp, dir, from, opts),
-        Built::Fql(l) => drive(*l, exp, dir, from, opts),
-        Built::Pittsburgh(ga) => drive(*ga, exp, dir, from, opts),
-        Built::Michigan(m) => drive(*m, exp, dir, from, opts),
-    }
+/// Where a resumed run continues from.
+#[derive(Clone, Debug)]
+pub struct Resume {
+    /// The newest good checkpoint.
+    pub checkpoint: PathBuf,
+    /// Newer checkpoints skipped because they are damaged.
+    pub skipped: Vec<String>,
 }
 
-fn drive<E>(
+/// Runs `evolver` (built from `exp`) in the run folder `dir`, from its start or from a checkpoint.
+pub(crate) fn drive<E>(
     evolver: E,
     exp: &Experiment,
     dir: &Path,
-    from: Option<(PathBuf, Vec<String>)>,
+    from: Option<Resume>,
     opts: &RunOptions,
 ) -> Result<Summary>
 where
@@ -330,15 +165,17 @@ where
         if let Some(stop) = &opts.stop {
             exec = exec.stop_signal(stop.clone());
         }
-        let model = exp.model_toml();
         let (state, skipped, resumed_from) = match from {
-            None => (exec.init(exp.seed, &model)?, Vec::new(), None),
-            Some((path, skipped)) => {
+            None => (exec.init(exp.seed, &exp.model_toml()?)?, Vec::new(), None),
+            Some(Resume {
+                checkpoint: path,
+                skipped,
+            }) => {
                 let state: State<E> = load_state(&path, kind)?;
-                if state.config != model {
+                if let Some(why) = exp.model_difference(&state.config)? {
                     return Err(Error::Other(format!(
-                        "{}: the experiment differs from the one the checkpoint {} was made with; \
-                         a run resumes only with its own experiment",
+                        "{}: cannot resume from {}: {why}; a run resumes only with its own \
+                         experiment and files",
                         dir.join("experiment.toml").display(),
                         path.display()
                     )));
@@ -447,11 +284,22 @@ pub struct ManySummary {
     pub reached: Vec<(u64, Option<u64>)>,
     /// Per seed: the best genome's size (`size` in the log) at that generation, if logged.
     pub size_at_threshold: Vec<Option<f64>>,
-    /// Per seed: generations whose best score fell by more than 30 % from the previous one
-    /// (the Michigan "sawtooth"; for a score to maximise that is positive).
+    /// Per seed: generations whose best score got worse by more than 30 % of the previous one
+    /// (the Michigan "sawtooth"), by the evolver's objective (see [`worse_by`]).
     pub drops: Vec<usize>,
     /// Files written.
     pub files: Vec<PathBuf>,
+}
+
+/// Whether `next` is worse than `prev` by more than `share` of `|prev|` for `objective` (a
+/// score to maximise that falls, a cost to minimise that rises).
+pub fn worse_by(objective: Objective, prev: f64, next: f64, share: f64) -> bool {
+    let margin = share * prev.abs();
+    margin > 0.0
+        && match objective {
+            Objective::Maximize => next < prev - margin,
+            Objective::Minimize => next > prev + margin,
+        }
 }
 
 /// Runs `exp` once per seed into `dir/seed-<s>/`, in parallel, then writes `dir/summary.csv`
@@ -519,7 +367,8 @@ pub fn many(exp: &Experiment, dir: &Path, opts: &ManyOptions) -> Result<ManySumm
             .collect();
         table.push((gen_no, cells));
     }
-    let minimize = exp.kind() == "ga/rastrigin";
+    let objective = exp.system.objective()?;
+    let minimize = objective == Objective::Minimize;
     let reached = runs
         .iter()
         .zip(&logs)
@@ -547,7 +396,7 @@ pub fn many(exp: &Experiment, dir: &Path, opts: &ManyOptions) -> Result<ManySumm
         .map(|l| {
             let b: Vec<f64> = l.iter().filter_map(|v| v["best"].as_f64()).collect();
             b.windows(2)
-                .filter(|w| w[0] > 0.0 && w[1] < 0.7 * w[0])
+                .filter(|w| worse_by(objective, w[0], w[1], 0.3))
                 .count()
         })
         .collect();

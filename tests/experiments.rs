@@ -18,8 +18,13 @@ fn shipped_experiments_parse_and_build() {
         let p = e.unwrap().path();
         if p.extension().is_some_and(|x| x == "toml") {
             let exp = Experiment::load(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
-            exp.build()
+            exp.system
+                .objective()
                 .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+            // What the run folder stores reads back to the same experiment.
+            let again = Experiment::parse(&exp.to_toml(), "again.toml")
+                .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+            assert_eq!(again, exp, "{}", p.display());
             n += 1;
         }
     }
@@ -106,7 +111,7 @@ fn wrong_type_inside_a_tagged_table() {
     let e = error_of(&GOOD.replace("size = 3", "size = 3, pressure = 1.5"));
     assert!(e.contains("line 17") && e.contains("pressure"), "{e}");
     let e = error_of(&GOOD.replace("type = \"onemax\"", "type = \"twomax\""));
-    assert!(e.contains("twomax") && e.contains("line 8"), "{e}");
+    assert!(e.contains("twomax") && e.contains("line 9"), "{e}");
 }
 
 #[test]

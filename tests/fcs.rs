@@ -4,13 +4,15 @@
 mod common;
 
 use animat::experiment::Experiment;
+use animat::system::michigan::MazeMichigan;
+use animat::system::pittsburgh::MazePittsburgh;
 use common::*;
 
 fn small() -> Experiment {
     let mut e = Experiment::load(&root().join("experiments/maze-pittsburgh.toml")).unwrap();
-    let m = e.maze.as_mut().unwrap();
-    m.robot.steps = 300;
-    e.ga.as_mut().unwrap().population = 16;
+    let c = e.config_mut::<MazePittsburgh>().unwrap();
+    c.maze.robot.steps = 300;
+    c.ga.population = 16;
     e.checkpoint = animat::checkpoint::CheckpointPolicy::every(2, 3);
     e
 }
@@ -46,7 +48,7 @@ fn resume_and_thread_count_do_not_change_the_run() {
 #[test]
 fn evolution_improves_on_random_rule_sets() {
     let mut exp = small();
-    exp.maze.as_mut().unwrap().robot.steps = 600;
+    exp.config_mut::<MazePittsburgh>().unwrap().maze.robot.steps = 600;
     let d = tempdir();
     run_to(&exp, d.path(), 8, 2);
     let log = animat::plot::read_log(d.path()).unwrap();
@@ -101,7 +103,7 @@ fn bad_maze_files_are_refused_naming_file_field_and_value() {
 
 fn michigan() -> Experiment {
     let mut e = Experiment::load(&root().join("experiments/maze-michigan.toml")).unwrap();
-    e.maze.as_mut().unwrap().robot.steps = 300;
+    e.config_mut::<MazeMichigan>().unwrap().maze.robot.steps = 300;
     e.checkpoint = animat::checkpoint::CheckpointPolicy::every(5, 3);
     e
 }
@@ -109,7 +111,7 @@ fn michigan() -> Experiment {
 #[test]
 fn michigan_resumes_exactly_at_any_thread_count() {
     let exp = michigan();
-    assert_eq!(exp.kind(), "michigan/maze");
+    assert_eq!(exp.kind(), "maze-michigan");
     let whole = tempdir();
     let reference = run_to(&exp, whole.path(), 30, 1);
     let part = tempdir();
@@ -126,14 +128,13 @@ fn michigan_resumes_exactly_at_any_thread_count() {
 fn corporations_stay_whole_and_bounded() {
     use animat::evolve::Evolver;
     let mut exp = michigan();
-    exp.maze.as_mut().unwrap().robot.steps = 2000;
-    exp.michigan.as_mut().unwrap().corporations = Some(animat::fcs::Corporations {
+    let c = exp.config_mut::<MazeMichigan>().unwrap();
+    c.maze.robot.steps = 2000;
+    c.michigan.corporations = Some(animat::fcs::Corporations {
         link_rate: 1.0,
         max_size: 3,
     });
-    let animat::experiment::Built::Michigan(m) = exp.build().unwrap() else {
-        panic!("michigan")
-    };
+    let m = exp.build::<MazeMichigan>().unwrap();
     let mut rng = animat::rng::master(5);
     let (mut state, _) = m.init(&mut rng).unwrap();
     let mut seen = 0;
@@ -195,14 +196,15 @@ fn bad_michigan_parameters_are_refused() {
 fn gathering_strong_rules_orders_parents_by_credit_and_stays_reproducible() {
     use animat::evolve::Breeder;
     let mut exp = small();
-    exp.maze.as_mut().unwrap().gather_strong_rules = true;
-    let animat::experiment::Built::Pittsburgh(ga) = exp.build().unwrap() else {
-        panic!("pittsburgh")
-    };
+    exp.config_mut::<MazePittsburgh>()
+        .unwrap()
+        .maze
+        .gather_strong_rules = true;
+    let ga = exp.build::<MazePittsburgh>().unwrap();
     let task = ga.arena();
     let mut rng = animat::rng::master(9);
     // Crossover only moves rules between the two parents: together they keep every rule.
-    let shape = exp.maze.as_ref().unwrap().shape();
+    let shape = exp.config::<MazePittsburgh>().unwrap().maze.shape();
     let breeder = animat::fcs::RuleBreeder {
         shape,
         crossover: animat::genomes::RuleCrossover {

@@ -217,9 +217,9 @@ fn prior_knowledge_sets_initial_q_values() {
     let exp =
         animat::experiment::Experiment::load(&root().join("experiments/obstacle-fql-prior.toml"))
             .unwrap();
-    let animat::experiment::Built::Fql(run) = exp.build().unwrap() else {
-        panic!("a learner")
-    };
+    let run = exp
+        .build::<animat::system::obstacle::ObstacleFql>()
+        .unwrap();
     let s = run.learner().init(&mut animat::rng::master(1)).unwrap();
     let q: Vec<f64> = (0..s.q.len()).map(|k| s.q.get(k)).collect();
     assert_eq!(q.len(), 27 * 5);

@@ -88,9 +88,9 @@ fn stop_signal_finishes_the_generation_checkpoints_and_resumes_exactly() {
     let flag = Arc::new(AtomicBool::new(false));
     let mut e = exp.clone();
     e.generations = Some(25);
-    let animat::experiment::Built::Rastrigin(ga) = e.build().unwrap() else {
-        panic!("rastrigin")
-    };
+    let ga = e
+        .build::<animat::system::benchmarks::RastriginGa>()
+        .unwrap();
     let mut exec = Executor::new(ga)
         .terminate(Termination {
             generations: Some(25),
@@ -104,7 +104,7 @@ fn stop_signal_finishes_the_generation_checkpoints_and_resumes_exactly() {
         .observe(RaiseAt(11, flag.clone()))
         .stop_signal(flag);
     let state = exec
-        .run(exec.init(e.seed, &e.model_toml()).unwrap())
+        .run(exec.init(e.seed, &e.model_toml().unwrap()).unwrap())
         .unwrap();
     assert_eq!(exec.stopped(), Some(Stopped::Signal));
     assert_eq!(state.generation, 11);

@@ -1,0 +1,127 @@
+//! The GA benchmarks: OneMax and Rastrigin, exactly the peers' workloads.
+
+use animat_arenas::{OneMax, Rastrigin};
+use animat_genomes::Bounds;
+use serde::{Deserialize, Serialize};
+
+use super::ga::{BitBreeder, Family, GaSpec, RealBreeder};
+use super::{System, Workload};
+use crate::Result;
+use crate::evolve::Ga;
+use crate::experiment::Src;
+
+/// `[problem]` of OneMax.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OneMaxProblem {
+    /// `"onemax"`.
+    #[serde(rename = "type")]
+    pub kind: String,
+    /// String length.
+    pub bits: usize,
+}
+
+/// The tables of a OneMax experiment.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct OneMaxConfig {
+    /// `[problem] type = "onemax"`, `bits`.
+    pub problem: OneMaxProblem,
+    /// The GA.
+    pub ga: GaSpec,
+}
+
+/// The generational GA maximising the ones of a bit string.
+#[derive(Debug)]
+pub struct OneMaxGa;
+
+impl System for OneMaxGa {
+    const KIND: &'static str = "onemax";
+    const ABOUT: &'static str = "the GA on OneMax (`bits`), [ga]";
+    type Config = OneMaxConfig;
+    type Evolver = Ga<OneMax, BitBreeder>;
+
+    fn check(c: &OneMaxConfig, src: &Src<'_>) -> Result<()> {
+        if c.problem.bits < 2 {
+            return Err(src.field("problem", "bits", c.problem.bits, "at least 2"));
+        }
+        c.ga.check(Family::Bits, src)
+    }
+
+    fn evolver(c: &OneMaxConfig) -> Result<Self::Evolver> {
+        let breeder = BitBreeder::new(c.problem.bits, &c.ga)?;
+        Ga::new(c.ga.params(), OneMax::new(c.problem.bits), breeder)
+    }
+
+    fn workloads() -> Vec<Workload> {
+        vec![
+            Workload {
+                name: "onemax-100",
+                measure: |runs| {
+                    crate::bench::measure_text("onemax-100", crate::bench::ONEMAX_100, None, runs)
+                },
+                parallel: true,
+            },
+            Workload {
+                name: "onemax-1000",
+                measure: |runs| {
+                    crate::bench::measure_text("onemax-1000", crate::bench::ONEMAX_1000, None, runs)
+                },
+                parallel: true,
+            },
+        ]
+    }
+}
+
+/// `[problem]` of Rastrigin.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RastriginProblem {
+    /// `"rastrigin"`.
+    #[serde(rename = "type")]
+    pub kind: String,
+    /// Dimension.
+    pub dims: usize,
+}
+
+/// The tables of a Rastrigin experiment.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RastriginConfig {
+    /// `[problem] type = "rastrigin"`, `dims`.
+    pub problem: RastriginProblem,
+    /// The GA.
+    pub ga: GaSpec,
+}
+
+/// The generational GA minimising Rastrigin in `[-5.12, 5.12]^dims`.
+#[derive(Debug)]
+pub struct RastriginGa;
+
+impl System for RastriginGa {
+    const KIND: &'static str = "rastrigin";
+    const ABOUT: &'static str = "the GA minimising Rastrigin (`dims`), [ga]";
+    type Config = RastriginConfig;
+    type Evolver = Ga<Rastrigin, RealBreeder>;
+
+    fn check(c: &RastriginConfig, src: &Src<'_>) -> Result<()> {
+        if c.problem.dims < 1 {
+            return Err(src.field("problem", "dims", c.problem.dims, "at least 1"));
+        }
+        c.ga.check(Family::Reals, src)
+    }
+
+    fn evolver(c: &RastriginConfig) -> Result<Self::Evolver> {
+        let bounds = Bounds::new(Rastrigin::BOX.0, Rastrigin::BOX.1)?;
+        let breeder = RealBreeder::new(c.problem.dims, bounds, &c.ga)?;
+        Ga::new(c.ga.params(), Rastrigin::new(c.problem.dims), breeder)
+    }
+
+    fn workloads() -> Vec<Workload> {
+        vec![Workload {
+            name: "rastrigin-200",
+            measure: |runs| {
+                crate::bench::measure_text("rastrigin-200", crate::bench::RASTRIGIN_200, None, runs)
+            },
+            parallel: true,
+        }]
+    }
+}

@@ -1,0 +1,176 @@
+//! The maze of the fuzzy classifier systems: the `[maze]` table shared by Pittsburgh and
+//! Michigan, the task it builds and the picture of the best controller's path.
+
+use std::path::{Path, PathBuf};
+
+use animat_genomes::{RuleSetShape, RuleShape};
+use serde::{Deserialize, Serialize};
+
+use crate::experiment::Src;
+use crate::fcs::{FitnessWeights, MazeTask};
+use crate::{Error, Result};
+
+/// The `[maze]` table: the layout, the rule sets and the fitness of the Pittsburgh system.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MazeSpec {
+    /// The layout file (relative to the experiment file).
+    pub layout: String,
+    /// Whether input fields may be "don't care".
+    #[serde(default = "yes")]
+    pub dont_care: bool,
+    /// Smallest rule set.
+    #[serde(default = "two")]
+    pub min_rules: usize,
+    /// Largest rule set.
+    #[serde(default = "forty")]
+    pub max_rules: usize,
+    /// Rules of a random rule set.
+    #[serde(default = "twelve")]
+    pub initial_rules: usize,
+    /// Rules below this strength do not act (straight ahead when none does).
+    #[serde(default)]
+    pub min_firing: f64,
+    /// Pittsburgh: order each parent's rules by their credit in an episode before crossover, so
+    /// strong rules stay together (Grefenstette). Off by default.
+    #[serde(default)]
+    pub gather_strong_rules: bool,
+    /// The robot.
+    #[serde(default)]
+    pub robot: animat_arenas::SonarRobot,
+    /// The fitness weights.
+    #[serde(default)]
+    pub weights: FitnessWeights,
+}
+
+fn yes() -> bool {
+    true
+}
+fn two() -> usize {
+    2
+}
+fn forty() -> usize {
+    40
+}
+fn twelve() -> usize {
+    12
+}
+
+impl MazeSpec {
+    /// The rule-set shape.
+    pub fn shape(&self) -> RuleSetShape {
+        RuleSetShape {
+            rule: RuleShape::maze(self.dont_care),
+            min_rules: self.min_rules,
+            max_rules: self.max_rules,
+            initial_rules: self.initial_rules,
+        }
+    }
+}
+
+impl MazeSpec {
+    /// Checks the table.
+    pub fn check(&self, src: &Src<'_>) -> Result<()> {
+        self.shape()
+            .check()
+            .map_err(|e| src.param("maze", e.into()))?;
+        if !(self.min_firing.is_finite() && (0.0..1.0).contains(&self.min_firing)) {
+            return Err(src.field(
+                "maze",
+                "min_firing",
+                self.min_firing,
+                "a strength in [0, 1)",
+            ));
+        }
+        let w = self.weights;
+        for (k, v) in [
+            ("weights.goal", w.goal),
+            ("weights.route", w.route),
+            ("weights.generality", w.generality),
+        ] {
+            if !v.is_finite() {
+                return Err(src.field("maze", k, v, "a finite number"));
+            }
+        }
+        Ok(())
+    }
+
+    /// Makes the layout path absolute (relative to `base`) and loads the layout with the robot,
+    /// so a bad layout is refused now rather than at the first generation.
+    pub fn resolve(&mut self, base: &Path, src: &Src<'_>) -> Result<()> {
+        self.layout = src.resolve(base, &self.layout, "maze", "layout")?;
+        self.task()?;
+        Ok(())
+    }
+
+    /// The layout file.
+    pub fn files(&self) -> Vec<PathBuf> {
+        vec![PathBuf::from(&self.layout)]
+    }
+
+    /// The task: the maze with its robot, the controller template and the fitness weights.
+    pub fn task(&self) -> Result<MazeTask> {
+        let layout = animat_arenas::MazeLayout::load(Path::new(&self.layout))?;
+        let maze = animat_arenas::Maze::new(layout, self.robot.clone(), &self.layout)?;
+        Ok(MazeTask::new(
+            maze,
+            crate::fcs::maze_controller(self.robot.range, self.min_firing),
+            self.weights,
+        ))
+    }
+}
+
+/// `path-best.png`: the best rule set's episode in the maze, replayed (an episode is a pure
+/// function of the rule set and its generator, and the maze's episodes draw nothing unless the
+/// sonar is noisy, in which case the replay is one more noisy episode).
+pub(crate) fn maze_picture(
+    dir: &Path,
+    ckpt: &Path,
+    task: &crate::fcs::MazeTask,
+    best: Option<&crate::executor::Best<animat_genomes::RuleSet>>,
+) -> Result<PathBuf> {
+    use crate::plot::{Shape, Track, world};
+    use plotters::style::RGBColor;
+    let best =
+        best.ok_or_else(|| Error::Other(format!("{}: no best individual yet", ckpt.display())))?;
+    let ep = task.episode(&best.individual, &mut crate::rng::worker(0), true)?;
+    let layout = task.maze().layout();
+    let shapes: Vec<Shape> = layout
+        .obstacles
+        .iter()
+        .map(|o| Shape::Rect(o[0], o[1], o[2], o[3]))
+        .collect();
+    let crash: Vec<(f64, f64)> = if ep.ending == animat_arenas::Ending::Collision {
+        ep.positions.last().copied().into_iter().collect()
+    } else {
+        Vec::new()
+    };
+    let goal: Vec<(f64, f64)> = layout.goal.map(|[x, y]| vec![(x, y)]).unwrap_or_default();
+    let mut tracks = vec![Track {
+        label: "best controller",
+        points: &ep.positions,
+        marks: &crash,
+        color: RGBColor(0, 90, 200),
+    }];
+    if !goal.is_empty() {
+        tracks.push(Track {
+            label: "goal",
+            points: &goal,
+            marks: &[],
+            color: RGBColor(0, 160, 60),
+        });
+    }
+    let active = ep.fired.iter().filter(|&&n| n > 0).count();
+    let title = format!(
+        "generation {}: fitness {:.3}, {} rules ({} fired), {:?} after {} steps",
+        best.generation,
+        best.score,
+        best.individual.rules.len(),
+        active,
+        ep.ending,
+        ep.steps
+    );
+    let out = dir.join("path-best.png");
+    world(&out, &title, (layout.size, layout.size), &shapes, &tracks)?;
+    Ok(out)
+}

@@ -1,0 +1,82 @@
+//! The Michigan fuzzy classifier system in the maze (seed 003): the population is the rules of
+//! one rule set, credited rule by rule from one episode per generation.
+
+use std::path::{Path, PathBuf};
+
+use animat_genomes::RuleShape;
+use serde::{Deserialize, Serialize};
+
+use super::maze::MazeSpec;
+use super::{ProblemType, RunFolder, System, Workload};
+use crate::Result;
+use crate::experiment::Src;
+use crate::fcs::{Michigan, MichiganParams};
+
+/// The tables of a Michigan experiment.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MichiganConfig {
+    /// `[problem] type = "maze-michigan"`.
+    pub problem: ProblemType,
+    /// The maze, the rules' shape and the fitness.
+    pub maze: MazeSpec,
+    /// The Michigan system's parameters.
+    pub michigan: MichiganParams,
+}
+
+/// The Michigan fuzzy classifier system.
+#[derive(Debug)]
+pub struct MazeMichigan;
+
+impl System for MazeMichigan {
+    const KIND: &'static str = "maze-michigan";
+    const ABOUT: &'static str =
+        "the Michigan fuzzy classifier system in the maze, [maze] and [michigan]";
+    type Config = MichiganConfig;
+    type Evolver = Michigan;
+
+    fn check(c: &MichiganConfig, src: &Src<'_>) -> Result<()> {
+        c.michigan.check().map_err(|e| src.param("michigan", e))?;
+        c.maze.check(src)
+    }
+
+    fn resolve(c: &mut MichiganConfig, base: &Path, src: &Src<'_>) -> Result<()> {
+        c.maze.resolve(base, src)
+    }
+
+    fn files(c: &MichiganConfig) -> Vec<PathBuf> {
+        c.maze.files()
+    }
+
+    fn evolver(c: &MichiganConfig) -> Result<Michigan> {
+        Michigan::new(
+            c.michigan.clone(),
+            c.maze.task()?,
+            RuleShape::maze(c.maze.dont_care),
+        )
+    }
+
+    fn pictures(_: &MichiganConfig, run: &RunFolder<'_, Self>) -> Result<Vec<PathBuf>> {
+        let (path, state) = run.state()?;
+        Ok(vec![super::maze::maze_picture(
+            run.dir,
+            &path,
+            run.evolver.task(),
+            state.best.as_ref(),
+        )?])
+    }
+
+    fn workloads() -> Vec<Workload> {
+        vec![Workload {
+            name: "michigan-maze",
+            measure: |runs| {
+                crate::bench::measure_text(
+                    "michigan-maze",
+                    crate::bench::MAZE_MICHIGAN,
+                    Some(200),
+                    runs,
+                )
+            },
+            parallel: false,
+        }]
+    }
+}

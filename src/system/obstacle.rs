@@ -1,0 +1,194 @@
+//! Fuzzy Q-learning in the infrared obstacle course (seed 004): one iteration is one trial of
+//! the learner.
+
+use std::path::{Path, PathBuf};
+
+use animat_arenas::{CourseLayout, CourseRobot, ObstacleCourse};
+use serde::{Deserialize, Serialize};
+
+use super::{ProblemType, RunFolder, System, Workload};
+use crate::Result;
+use crate::executor::State;
+use crate::experiment::Src;
+use crate::learn::{Fql, FqlParams, LearnerEvolver, course_inputs};
+
+type FqlRun = LearnerEvolver<Fql, ObstacleCourse>;
+
+/// The tables of an obstacle-course experiment.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ObstacleConfig {
+    /// `[problem] type = "obstacle-fql"`.
+    pub problem: ProblemType,
+    /// Fuzzy Q-learning.
+    pub fql: FqlParams,
+    /// The box and its obstacles (default: the paper's).
+    #[serde(default)]
+    pub course: CourseLayout,
+    /// The robot and its sensors (default: see [`CourseRobot`]).
+    #[serde(default)]
+    pub robot: CourseRobot,
+}
+
+/// Fuzzy Q-learning of obstacle avoidance in the infrared obstacle course.
+#[derive(Debug)]
+pub struct ObstacleFql;
+
+impl System for ObstacleFql {
+    const KIND: &'static str = "obstacle-fql";
+    const ABOUT: &'static str = "fuzzy Q-learning in the obstacle course, [fql], [course], [robot]";
+    type Config = ObstacleConfig;
+    type Evolver = FqlRun;
+
+    fn check(c: &ObstacleConfig, src: &Src<'_>) -> Result<()> {
+        c.fql.check().map_err(|e| src.param("fql", e))?;
+        match ObstacleCourse::new(c.course.clone(), c.robot.clone(), src.file) {
+            Ok(_) => Ok(()),
+            Err(animat_arenas::ArenaError::Layout {
+                field,
+                value,
+                reason,
+                ..
+            }) => {
+                // `course.rects[0]` or `robot.noise/bias/steps`: the table and the key to find.
+                let (table, key) = field.split_once('.').unwrap_or(("course", field.as_str()));
+                let key = key.split(['[', '/']).next().unwrap_or(key);
+                Err(src.msg(format!(
+                    "field `{field}`{} = {value}: {reason}",
+                    src.at(table, key)
+                )))
+            }
+            Err(e) => Err(e.into()),
+        }
+    }
+
+    fn resolve(c: &mut ObstacleConfig, base: &Path, src: &Src<'_>) -> Result<()> {
+        if let Some(prior) = c.fql.prior.as_mut() {
+            prior.file = src.resolve(base, &prior.file, "fql", "prior.file")?;
+        }
+        Ok(())
+    }
+
+    fn files(c: &ObstacleConfig) -> Vec<PathBuf> {
+        c.fql.prior.iter().map(|p| PathBuf::from(&p.file)).collect()
+    }
+
+    fn evolver(c: &ObstacleConfig) -> Result<FqlRun> {
+        let course = ObstacleCourse::new(c.course.clone(), c.robot.clone(), "experiment")?;
+        let steps = course.robot().steps;
+        let mut fql = Fql::new(c.fql.clone(), course_inputs())?;
+        if let Some(prior) = &c.fql.prior {
+            let sys = crate::fuzzy::FuzzySystem::load(Path::new(&prior.file))?;
+            fql = fql.with_prior(&sys, prior.value)?;
+        }
+        Ok(LearnerEvolver::new(fql, course, steps))
+    }
+
+    fn pictures(c: &ObstacleConfig, run: &RunFolder<'_, Self>) -> Result<Vec<PathBuf>> {
+        let (_, state) = run.state()?;
+        fql_pictures(run.dir, &c.course, &state)
+    }
+
+    fn workloads() -> Vec<Workload> {
+        vec![Workload {
+            name: "fql-steps",
+            measure: |runs| crate::bench::measure_fql(runs, 20),
+            parallel: false,
+        }]
+    }
+}
+
+fn fql_pictures(dir: &Path, layout: &CourseLayout, state: &State<FqlRun>) -> Result<Vec<PathBuf>> {
+    use crate::plot::{Series, Shape, Track, column, lines, read_log, world};
+    use plotters::style::RGBColor;
+    let log = read_log(dir)?;
+    let mut out = Vec::new();
+    let p = dir.join("reward.png");
+    lines(
+        &p,
+        "reward and collisions per trial",
+        "trial",
+        "per trial",
+        &[
+            Series {
+                label: "total reward",
+                points: column(&log, "reward"),
+                color: RGBColor(0, 90, 200),
+            },
+            Series {
+                label: "collisions x 10",
+                points: column(&log, "collisions")
+                    .into_iter()
+                    .map(|(x, y)| (x, 10.0 * y))
+                    .collect(),
+                color: RGBColor(200, 40, 40),
+            },
+        ],
+    )?;
+    out.push(p);
+    let mut shapes: Vec<Shape> = layout
+        .rects
+        .iter()
+        .map(|r| Shape::Rect(r[0], r[1], r[2], r[3]))
+        .collect();
+    shapes.extend(
+        layout
+            .circles
+            .iter()
+            .map(|c| Shape::Circle(c[0], c[1], c[2])),
+    );
+    for (name, ep) in [
+        ("first", &state.evolver.first),
+        ("last", &state.evolver.last),
+    ] {
+        let Some(ep) = ep else { continue };
+        let p = dir.join(format!("steps-{name}.png"));
+        // A step plot: each step's reward held over its step.
+        let pts: Vec<(f64, f64)> = ep
+            .rewards
+            .iter()
+            .enumerate()
+            .flat_map(|(i, &r)| [(i as f64, r), (i as f64 + 1.0, r)])
+            .collect();
+        lines(
+            &p,
+            &format!("reward per step, trial {}", ep.trial),
+            "step",
+            "reward",
+            &[Series {
+                label: "reward",
+                points: pts,
+                color: RGBColor(0, 90, 200),
+            }],
+        )?;
+        out.push(p);
+        let p = dir.join(format!("path-{name}.png"));
+        let title = format!(
+            "trial {}: path, {} collisions (x)",
+            ep.trial,
+            ep.collisions.len()
+        );
+        // Each respawn after a collision starts a new piece of path; draw the pieces apart.
+        let mut tracks = Vec::new();
+        let mut pieces: Vec<&[(f64, f64)]> = Vec::new();
+        let mut start = 0;
+        for k in 1..ep.positions.len() {
+            let (a, b) = (ep.positions[k - 1], ep.positions[k]);
+            if (a.0 - b.0).hypot(a.1 - b.1) > 0.05 {
+                pieces.push(&ep.positions[start..k]);
+                start = k;
+            }
+        }
+        pieces.push(&ep.positions[start..]);
+        for (k, piece) in pieces.iter().enumerate() {
+            tracks.push(Track {
+                label: if k == 0 { "path" } else { "" },
+                points: piece,
+                marks: if k == 0 { &ep.collisions } else { &[] },
+                color: RGBColor(0, 90, 200),
+            });
+        }
+        world(&p, &title, (layout.width, layout.height), &shapes, &tracks)?;
+        out.push(p);
+    }
+    Ok(out)
+}

@@ -1,0 +1,112 @@
+//! The Pittsburgh fuzzy classifier system in the maze (seed 003): the generational GA over
+//! variable-length rule sets, each scored by one episode of the sonar robot.
+
+use std::path::{Path, PathBuf};
+
+use animat_genomes::{RuleCrossover, RuleMutation};
+use serde::{Deserialize, Serialize};
+
+use super::ga::{Family, GaSpec, MutationSpec};
+use super::maze::MazeSpec;
+use super::{ProblemType, RunFolder, System, Workload};
+use crate::evolve::Ga;
+use crate::experiment::Src;
+use crate::fcs::{MazeTask, RuleBreeder};
+use crate::{Error, Result};
+
+/// The tables of a Pittsburgh experiment.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PittsburghConfig {
+    /// `[problem] type = "maze-pittsburgh"`.
+    pub problem: ProblemType,
+    /// The maze, the rule sets and the fitness.
+    pub maze: MazeSpec,
+    /// The GA (crossover and mutation `rules`).
+    pub ga: GaSpec,
+}
+
+/// The Pittsburgh fuzzy classifier system.
+#[derive(Debug)]
+pub struct MazePittsburgh;
+
+impl System for MazePittsburgh {
+    const KIND: &'static str = "maze-pittsburgh";
+    const ABOUT: &'static str =
+        "the Pittsburgh fuzzy classifier system in the maze, [maze] and [ga]";
+    type Config = PittsburghConfig;
+    type Evolver = Ga<MazeTask, RuleBreeder>;
+
+    fn check(c: &PittsburghConfig, src: &Src<'_>) -> Result<()> {
+        c.ga.check(Family::Rules, src)?;
+        c.maze.check(src)
+    }
+
+    fn resolve(c: &mut PittsburghConfig, base: &Path, src: &Src<'_>) -> Result<()> {
+        c.maze.resolve(base, src)
+    }
+
+    fn files(c: &PittsburghConfig) -> Vec<PathBuf> {
+        c.maze.files()
+    }
+
+    fn evolver(c: &PittsburghConfig) -> Result<Self::Evolver> {
+        let task = c.maze.task()?;
+        let shape = c.maze.shape();
+        let MutationSpec::Rules {
+            field_rate,
+            insert_rate,
+            delete_rate,
+        } = c.ga.mutation
+        else {
+            return Err(Error::param(
+                "ga.mutation",
+                format!("{:?}", c.ga.mutation),
+                "`rules` mutation (the maze evolves rule sets)",
+            ));
+        };
+        let breeder = RuleBreeder {
+            shape,
+            crossover: RuleCrossover {
+                min_rules: shape.min_rules,
+                max_rules: shape.max_rules,
+            },
+            mutation: RuleMutation {
+                shape,
+                field_rate,
+                insert_rate,
+                delete_rate,
+            }
+            .check()?,
+            gather: c
+                .maze
+                .gather_strong_rules
+                .then(|| std::sync::Arc::new(task.clone())),
+        };
+        Ga::new(c.ga.params(), task, breeder)
+    }
+
+    fn pictures(_: &PittsburghConfig, run: &RunFolder<'_, Self>) -> Result<Vec<PathBuf>> {
+        let (path, state) = run.state()?;
+        Ok(vec![super::maze::maze_picture(
+            run.dir,
+            &path,
+            run.evolver.arena(),
+            state.best.as_ref(),
+        )?])
+    }
+
+    fn workloads() -> Vec<Workload> {
+        vec![Workload {
+            name: "pittsburgh-maze",
+            measure: |runs| {
+                crate::bench::measure_text(
+                    "pittsburgh-maze",
+                    crate::bench::MAZE_PITTSBURGH,
+                    Some(20),
+                    runs,
+                )
+            },
+            parallel: true,
+        }]
+    }
+}

@@ -162,9 +162,11 @@ pub fn measure_fql(runs: usize, trials: u64) -> Result<Measurement> {
     let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments");
     let exp = Experiment::parse_in(OBSTACLE_FQL, "obstacle-fql", Some(&base))?;
     let run = exp.build::<crate::system::obstacle::ObstacleFql>()?;
-    let mut rng = crate::rng::master(1);
-    let mut state = crate::learn::Learner::init(run.learner(), &mut rng)?;
-    let mut pass = |seed0: u64| -> Result<f64> {
+    // Every pass, the warm-up included, starts from a fresh learner: each times the same
+    // `trials` first trials of learning (a trained learner collides less and so steps
+    // differently).
+    let pass = |seed0: u64| -> Result<f64> {
+        let mut state = crate::learn::Learner::init(run.learner(), &mut crate::rng::master(1))?;
         let t0 = Instant::now();
         let mut steps = 0usize;
         for t in 0..trials {

@@ -154,3 +154,17 @@ fn drops_count_worsening_by_the_objective() {
     // Negative scores: worse by a share of the magnitude.
     assert!(worse_by(Objective::Maximize, -1.0, -1.5, 0.3));
 }
+
+#[test]
+fn a_course_robot_whose_sensors_do_not_fit_the_learner_is_refused() {
+    let text = std::fs::read_to_string(root().join("experiments/obstacle-fql.toml")).unwrap();
+    for angles in ["[45.0, -45.0]", "[60.0, 30.0, 0.0, -30.0]"] {
+        let bad = text.replace("[45.0, 0.0, -45.0]", angles);
+        assert_ne!(bad, text);
+        let e = Experiment::parse(&bad, "fql.toml").unwrap_err().to_string();
+        assert!(
+            e.contains("fql.toml") && e.contains("robot.sensor_angles") && e.contains("line "),
+            "{e}"
+        );
+    }
+}

@@ -69,12 +69,7 @@ impl System for MazeMichigan {
         vec![Workload {
             name: "michigan-maze",
             measure: |runs| {
-                crate::bench::measure_text(
-                    "michigan-maze",
-                    crate::bench::MAZE_MICHIGAN,
-                    Some(200),
-                    runs,
-                )
+                crate::bench::measure_text("michigan-maze", crate::bench::MAZE_MICHIGAN, None, runs)
             },
             parallel: false,
         }]

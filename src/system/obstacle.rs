@@ -42,7 +42,24 @@ impl System for ObstacleFql {
     fn check(c: &ObstacleConfig, src: &Src<'_>) -> Result<()> {
         c.fql.check().map_err(|e| src.param("fql", e))?;
         match ObstacleCourse::new(c.course.clone(), c.robot.clone(), src.file) {
-            Ok(_) => Ok(()),
+            Ok(course) => {
+                // The learner's rule grid is built over one input per sensor reading: a robot
+                // with another number of sensors would feed it the wrong observation.
+                use animat_arenas::Environment;
+                let inputs = course_inputs().len();
+                if course.observation_size() != inputs {
+                    return Err(src.field(
+                        "robot",
+                        "sensor_angles",
+                        format!("{:?}", c.robot.sensor_angles),
+                        &format!(
+                            "{} sensors, but the fuzzy Q-learner reads {inputs} (left, front, right)",
+                            course.observation_size()
+                        ),
+                    ));
+                }
+                Ok(())
+            }
             Err(animat_arenas::ArenaError::Layout {
                 field,
                 value,

@@ -102,7 +102,7 @@ impl System for MazePittsburgh {
                 crate::bench::measure_text(
                     "pittsburgh-maze",
                     crate::bench::MAZE_PITTSBURGH,
-                    Some(20),
+                    None,
                     runs,
                 )
             },

@@ -34,17 +34,17 @@ fn fql(c: &mut Criterion) {
     for _ in 0..600 {
         fql.act(&mut state, 1, &obs, &mut rng, &mut act);
         let s = env.step(&act, &mut rng, &mut next).unwrap();
-        fql.learn(&mut state, s.reward, &next, s.done);
-        stream.push((obs.clone(), s.reward, next.clone()));
+        fql.learn(&mut state, &s, &next, &mut rng);
+        stream.push((obs.clone(), s, next.clone()));
         std::mem::swap(&mut obs, &mut next);
     }
     let mut g = c.benchmark_group("fql-27-rules");
     g.throughput(Throughput::Elements(stream.len() as u64));
     g.bench_function(BenchmarkId::from_parameter("act+learn"), |b| {
         b.iter(|| {
-            for (x, r, y) in &stream {
+            for (x, s, y) in &stream {
                 fql.act(&mut state, 5, x, &mut rng, &mut act);
-                fql.learn(&mut state, *r, y, false);
+                fql.learn(&mut state, s, y, &mut rng);
             }
             black_box(act[0])
         })

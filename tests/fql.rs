@@ -3,8 +3,9 @@
 
 mod common;
 
+use animat::arenas::Step;
 use animat::fuzzy::{Mf, Term, Variable};
-use animat::learn::{Epsilon, Fql, FqlParams, Learner, QStore, QTable};
+use animat::learn::{Epsilon, Fql, FqlParams, FqlState, Learner, QStore, QTable};
 use common::*;
 
 /// One input on [0, 1] with two terms, low = Tri(0, 0, 1) and high = Tri(0, 1, 1): two rules.
@@ -51,6 +52,27 @@ fn close(a: f64, b: f64) -> bool {
     (a - b).abs() < 1e-12
 }
 
+/// The example's table q = [[0.2, 0.5], [0.4, -0.1]] (rule-major), after one greedy act at
+/// x = 0.25.
+fn example_after_act(fql: &Fql, rng: &mut animat::rng::MasterRng) -> FqlState {
+    let mut s = fql.init(rng).unwrap();
+    for (k, v) in [0.2, 0.5, 0.4, -0.1].into_iter().enumerate() {
+        s.q.set(k, v);
+    }
+    fql.begin_trial(&mut s, 1);
+    fql.act(&mut s, 1, &[0.25], rng, &mut [0.0]);
+    s
+}
+
+fn step(reward: f64, terminated: bool, truncated: bool) -> Step {
+    Step {
+        reward,
+        terminated,
+        truncated,
+        restarted: terminated,
+    }
+}
+
 #[test]
 fn every_equation_on_a_hand_computed_example() {
     let fql = two_rules(QStore::Float);
@@ -75,7 +97,7 @@ fn every_equation_on_a_hand_computed_example() {
     // Reward 1, next state y = 0.5: phi(y) = (0.5, 0.5).
     // eq. 4: V(y) = 0.5 * max(0.2, 0.5) + 0.5 * max(0.4, -0.1) = 0.45
     assert!(close(fql.value(&s.q, &[0.5, 0.5]), 0.45));
-    fql.learn(&mut s, 1.0, &[0.5], false);
+    fql.learn(&mut s, &Step::running(1.0), &[0.5], &mut rng);
     // TD error: 1 + 0.9 * 0.45 - 0.475 = 0.93
     assert!(close(s.td, 0.93), "{}", s.td);
     // eq. 7: q[0,1] += 0.1 * 0.93 * 0.75; q[1,0] += 0.1 * 0.93 * 0.25; the others unchanged.
@@ -94,6 +116,102 @@ fn every_equation_on_a_hand_computed_example() {
 }
 
 #[test]
+fn a_terminal_step_uses_v_zero_and_clears_the_traces() {
+    let fql = two_rules(QStore::Float);
+    let mut rng = animat::rng::master(0);
+    let mut s = example_after_act(&fql, &mut rng);
+    // As in the example: phi(0.25) = (0.75, 0.25), rule 0 chose action 1, rule 1 action 0,
+    // Q = 0.475, traces e[0,1] = 0.75 and e[1,0] = 0.25.
+    assert!(close(s.q_sa, 0.475) && close(s.e[1], 0.75) && close(s.e[2], 0.25));
+    // A collision: reward -1, terminal; y = 0.5 is the first observation of the new life, where
+    // V would be 0.45 but must not count.
+    fql.learn(&mut s, &step(-1.0, true, false), &[0.5], &mut rng);
+    // TD error: -1 + 0 - 0.475 = -1.475 (bootstrapping would give -1 + 0.9 * 0.45 - 0.475 = -1.07).
+    assert!(close(s.td, -1.475), "{}", s.td);
+    // q[0,1] += 0.1 * (-1.475) * 0.75; q[1,0] += 0.1 * (-1.475) * 0.25.
+    assert!(close(s.q.get(1), 0.5 - 0.110625), "{}", s.q.get(1));
+    assert!(close(s.q.get(2), 0.4 - 0.036875), "{}", s.q.get(2));
+    assert!(close(s.q.get(0), 0.2) && close(s.q.get(3), -0.1));
+    // Both rules fired, so both moved from their initial values.
+    assert_eq!(fql.rules_learnt(&s), 2);
+    // Traces are cleared: the new life starts with no credit for the old one's actions.
+    assert!(s.e.iter().all(|&e| e == 0.0), "{:?}", s.e);
+    // The next act at y = 0.5 puts phi(y) = 0.5 on the chosen actions (still 1 and 0: 0.389 >
+    // 0.2 and 0.363 > -0.1), with nothing decayed from before (it would be 0.27 * 0.75 + 0.5).
+    fql.act(&mut s, 1, &[0.5], &mut rng, &mut [0.0]);
+    assert_eq!(s.chosen, vec![1, 0]);
+    assert!(close(s.e[1], 0.5) && close(s.e[2], 0.5) && s.e[0] == 0.0 && s.e[3] == 0.0);
+}
+
+#[test]
+fn a_truncated_step_bootstraps_and_keeps_the_traces() {
+    let fql = two_rules(QStore::Float);
+    let mut rng = animat::rng::master(0);
+    let mut s = example_after_act(&fql, &mut rng);
+    // The trial's time limit at y = 0.5: V(y) = 0.45 still counts.
+    fql.learn(&mut s, &step(-1.0, false, true), &[0.5], &mut rng);
+    assert!(close(s.td, -1.0 + 0.9 * 0.45 - 0.475), "{}", s.td);
+    assert!(close(s.q.get(1), 0.5 + 0.1 * s.td * 0.75), "{}", s.q.get(1));
+    assert!(close(s.e[1], 0.75) && close(s.e[2], 0.25));
+    // Terminal and truncated at once (a collision on the last step): terminal wins.
+    let mut s = example_after_act(&fql, &mut rng);
+    fql.learn(&mut s, &step(-1.0, true, true), &[0.5], &mut rng);
+    assert!(close(s.td, -1.475), "{}", s.td);
+    // From a fresh table at x = 0 only rule 0 fires (phi = (1, 0)): one rule learnt.
+    let mut s = fql.init(&mut rng).unwrap();
+    assert_eq!(fql.rules_learnt(&s), 0);
+    fql.begin_trial(&mut s, 1);
+    fql.act(&mut s, 1, &[0.0], &mut rng, &mut [0.0]);
+    fql.learn(&mut s, &Step::running(1.0), &[0.0], &mut rng);
+    assert_eq!(fql.rules_learnt(&s), 1);
+}
+
+#[test]
+fn rules_learnt_appears_in_every_trial_log_line() {
+    use animat::prelude::*;
+    let exp = animat::experiment::Experiment::load(&root().join("experiments/obstacle-fql.toml"))
+        .unwrap();
+    let animat::experiment::Built::Fql(run) = exp.build().unwrap() else {
+        panic!("a learner")
+    };
+    // A fresh learner has learnt no rule.
+    let fresh = run.learner().init(&mut animat::rng::master(1)).unwrap();
+    assert_eq!(run.learner().rules_learnt(&fresh), 0);
+    let d = tempdir();
+    let log = d.path().join("log.jsonl");
+    let mut exec = Executor::new(*run)
+        .terminate(Termination {
+            generations: Some(3),
+            target: None,
+        })
+        .observe(JsonlLog::new(&log));
+    let state = exec
+        .run(exec.init(exp.seed, &exp.model_toml()).unwrap())
+        .unwrap();
+    let lines: Vec<serde_json::Value> = std::fs::read_to_string(&log)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 3, "one line per trial");
+    let learnt: Vec<f64> = lines
+        .iter()
+        .map(|v| {
+            v["rules_learnt"]
+                .as_f64()
+                .expect("rules_learnt in the line")
+        })
+        .collect();
+    // 600 steps move the q-values of some of the 27 rules.
+    assert!(learnt.iter().all(|&n| n > 0.0 && n <= 27.0), "{learnt:?}");
+    let now = exec
+        .evolver()
+        .learner()
+        .rules_learnt(&state.evolver.learner);
+    assert_eq!(learnt[2], now as f64);
+}
+
+#[test]
 fn fixed_point_rounds_every_update_to_its_grid() {
     let fql = two_rules(QStore::I16);
     let mut rng = animat::rng::master(0);
@@ -103,7 +221,7 @@ fn fixed_point_rounds_every_update_to_its_grid() {
     fql.begin_trial(&mut s, 1);
     let mut a = [0.0];
     fql.act(&mut s, 1, &[0.25], &mut rng, &mut a);
-    fql.learn(&mut s, 1.0, &[0.5], false);
+    fql.learn(&mut s, &Step::running(1.0), &[0.5], &mut rng);
     // Every stored value is a multiple of 2^-8.
     for k in 0..4 {
         let v = s.q.get(k) * 256.0;

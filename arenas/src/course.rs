@@ -91,7 +91,9 @@ pub struct Trace {
 /// number `a` in `[-1, 1]`: turn rate `a * turn_rate` (positive = left), forward speed
 /// `speed * (1 - |a| / 2)`. Reward (the paper's eq. 8) from the largest reading `d_s`: -1 on a
 /// collision or `d_s > 250`, 0 if `d_s > 180`, else +1. After a collision the robot is put back at
-/// a free pose drawn from the episode's generator. The episode ends after `steps` steps.
+/// a free pose drawn from the episode's generator: the step is terminal for learning
+/// ([`Step::terminated`]) and [`Step::restarted`], its observation the new pose's first. The
+/// episode ends after `steps` steps ([`Step::truncated`], a time limit).
 #[derive(Clone, Debug)]
 pub struct ObstacleCourse {
     layout: CourseLayout,
@@ -365,7 +367,11 @@ impl Environment for ObstacleCourse {
         }
         Ok(Step {
             reward,
-            done: self.step >= self.robot.steps,
+            // A collision ends a life: terminal for learning, and the observation is already
+            // the new pose's. The trial itself goes on to its step limit.
+            terminated: collided,
+            truncated: self.step >= self.robot.steps,
+            restarted: collided,
         })
     }
 
@@ -441,10 +447,46 @@ mod tests {
         c.set_pose((0.955, 0.25, 0.0));
         let s = c.step(&[0.0], &mut rng, &mut obs).unwrap();
         assert_eq!(s.reward, -1.0);
+        // Terminal for learning, but the trial goes on from the new pose.
+        assert!(
+            s.terminated && s.restarted && !s.truncated && !s.done(),
+            "{s:?}"
+        );
+        let mut fresh = [0.0; 3];
+        c.readings(&mut fresh);
+        assert_eq!(obs, fresh, "the observation is the new pose's");
         assert_eq!(c.collisions(), 1);
         let (x, y, _) = c.pose();
         assert!(c.clearance(x, y) >= 0.06 - 1e-12);
         assert_eq!(c.trace().collisions.len(), 1);
+    }
+
+    #[test]
+    fn the_step_limit_truncates_and_a_free_step_runs_on() {
+        let mut c = ObstacleCourse::new(
+            CourseLayout {
+                rects: vec![],
+                circles: vec![],
+                ..CourseLayout::default()
+            },
+            CourseRobot {
+                steps: 3,
+                ..CourseRobot::default()
+            },
+            "test",
+        )
+        .unwrap();
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(1);
+        let mut obs = [0.0; 3];
+        c.reset(&mut rng, &mut obs);
+        // Circling on the spot in the middle of the empty box never touches a wall.
+        c.set_pose((0.5, 0.25, 0.0));
+        let steps: Vec<Step> = (0..3)
+            .map(|_| c.step(&[1.0], &mut rng, &mut obs).unwrap())
+            .collect();
+        assert_eq!(steps[0], Step::running(1.0));
+        assert_eq!(steps[1], Step::running(1.0));
+        assert!(steps[2].truncated && !steps[2].terminated && steps[2].done());
     }
 
     #[test]

@@ -70,12 +70,49 @@ pub trait Arena<C: ?Sized>: Sync {
 }
 
 /// What one [`Environment::step`] gives besides the new observation.
+///
+/// Gymnasium's convention, with one addition for worlds that go on after a terminal state:
+///
+/// | `terminated` | `truncated` | `restarted` | for a learner | the episode |
+/// |---|---|---|---|---|
+/// | false | false | - | bootstraps from the observation | goes on |
+/// | false | true | - | bootstraps (a time limit is not a state of the task) | ends |
+/// | true | any | false | `V = 0`, traces cleared | ends |
+/// | true | false | true | `V = 0`, traces cleared; the observation is the new life's first | goes on |
+///
+/// The obstacle course is the last row: a collision ends a life (terminal for learning), the
+/// robot is put at a new pose and the trial goes on, like Gymnasium's autoreset within one
+/// episode. [`Step::done`] says whether the episode is over.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Step {
     /// The reward for the action just taken.
     pub reward: f64,
-    /// True when the episode has ended.
-    pub done: bool,
+    /// The action led to a terminal state: nothing that follows is its consequence, so a
+    /// learner takes the value of the next state as 0.
+    pub terminated: bool,
+    /// The episode was cut short by a limit outside the task (the step limit): the observation
+    /// is a state like any other and a learner still bootstraps from it.
+    pub truncated: bool,
+    /// Only with `terminated`: the environment has begun a new life within the same episode (a
+    /// respawn) and the observation written is that life's first; the episode goes on.
+    pub restarted: bool,
+}
+
+impl Step {
+    /// A step within the episode: not terminal, not truncated.
+    pub fn running(reward: f64) -> Self {
+        Self {
+            reward,
+            terminated: false,
+            truncated: false,
+            restarted: false,
+        }
+    }
+
+    /// True when the episode is over: truncated, or terminated without a new life.
+    pub fn done(&self) -> bool {
+        self.truncated || (self.terminated && !self.restarted)
+    }
 }
 
 /// A step-wise world for lifetime learners.
@@ -89,7 +126,8 @@ pub trait Environment: Send {
     fn action_size(&self) -> usize;
     /// Starts an episode and writes the first observation.
     fn reset<R: Rng + ?Sized>(&mut self, rng: &mut R, observation: &mut [f64]);
-    /// Applies `action`, advances one control period and writes the next observation.
+    /// Applies `action`, advances one control period and writes the next observation (after a
+    /// terminal step with [`Step::restarted`], the first observation of the new life).
     fn step<R: Rng + ?Sized>(
         &mut self,
         action: &[f64],

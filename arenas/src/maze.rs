@@ -364,7 +364,9 @@ impl Environment for Maze {
         if self.ending != Ending::Running {
             return Ok(Step {
                 reward: 0.0,
-                done: true,
+                terminated: self.ending != Ending::Steps,
+                truncated: self.ending == Ending::Steps,
+                restarted: false,
             });
         }
         let rb = &self.robot;
@@ -398,7 +400,10 @@ impl Environment for Maze {
         self.observe(rng, observation);
         Ok(Step {
             reward,
-            done: self.ending != Ending::Running,
+            // A collision or the goal ends the task; the step limit only cuts it short.
+            terminated: matches!(self.ending, Ending::Collision | Ending::Goal),
+            truncated: self.ending == Ending::Steps,
+            restarted: false,
         })
     }
 }
@@ -495,10 +500,18 @@ mod tests {
         m.reset(&mut rng, &mut obs);
         assert!((obs[0] - 0.5).abs() < 1e-12);
         let mut n = 0;
-        while !m.step(&[0.0], &mut rng, &mut obs).unwrap().done {
+        let last = loop {
+            let s = m.step(&[0.0], &mut rng, &mut obs).unwrap();
+            if s.done() {
+                break s;
+            }
             n += 1;
-        }
+        };
         assert_eq!(m.ending(), Ending::Collision);
+        assert!(
+            last.terminated && !last.truncated && !last.restarted,
+            "{last:?}"
+        );
         assert_eq!(n + 1, 36, "0.35 m at 1 cm a step");
     }
 

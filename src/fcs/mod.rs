@@ -242,7 +242,7 @@ impl MazeTask {
             steps += 1;
             let st = env.step(&[u], rng, &mut obs)?;
             on_step(engine.strengths(), st.reward);
-            if st.done {
+            if st.done() {
                 break;
             }
         }

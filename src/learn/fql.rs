@@ -3,6 +3,8 @@
 use rand::{Rng, RngExt};
 use serde::{Deserialize, Serialize};
 
+use animat_arenas::Step;
+
 use super::Learner;
 use crate::fuzzy::{FuzzySystem, Mf, Term, Variable};
 use crate::rng::MasterRng;
@@ -267,7 +269,13 @@ impl FqlParams {
 /// * the action is `a = sum phi_i a[i°]`, its value `Q = sum phi_i q[i, i°]`;
 /// * traces decay by `lambda gamma` and the chosen actions gain `phi_i`;
 /// * after the reward `r` and the next state `y`: `V(y) = sum phi_i(y) q[i, i*]`,
-///   `dQ = r + gamma V(y) - Q`, and every `q[i, j] += alpha dQ e[i, j]`.
+///   `dQ = r + gamma V(y) - Q`, and every `q[i, j] += alpha dQ e[i, j]`;
+/// * on a terminal step ([`Step::terminated`]: the course's collision) `V(y) = 0`, so
+///   `dQ = r - Q`, and the traces are cleared after the update: the next life does not credit
+///   the actions of the last. A truncated step (the trial's time limit) bootstraps as usual.
+///
+/// Its log metric ([`Learner::metrics`]) is `rules_learnt`: the rules whose q-values have moved
+/// from their initial values.
 #[derive(Clone, Debug)]
 pub struct Fql {
     params: FqlParams,
@@ -426,6 +434,17 @@ impl Fql {
         self.rules.len()
     }
 
+    /// Number of rules of `state` with at least one q-value that differs from its initial value
+    /// (as stored: rounded to the grid in fixed point, so updates too small for the grid do not
+    /// count).
+    pub fn rules_learnt(&self, state: &FqlState) -> usize {
+        let init = QTable::new(self.params.q_store, &self.initial);
+        let na = self.params.actions.len();
+        (0..self.rules.len())
+            .filter(|&i| (i * na..(i + 1) * na).any(|k| state.q.get(k) != init.get(k)))
+            .count()
+    }
+
     /// Writes the normalised firing strength of every rule at `x` into `phi` (all 0 when no
     /// rule fires).
     pub fn strengths(&self, x: &[f64], phi: &mut [f64]) {
@@ -559,14 +578,20 @@ impl Learner for Fql {
         action[0] = a;
     }
 
-    fn learn(&self, s: &mut FqlState, reward: f64, next: &[f64], _done: bool) {
+    fn learn<R: Rng + ?Sized>(&self, s: &mut FqlState, step: &Step, next: &[f64], _rng: &mut R) {
         let p = &self.params;
-        // The trial's end is a time limit, not a terminal state: V(y) still bootstraps.
-        let mut phi = std::mem::take(&mut s.phi);
-        self.strengths(next, &mut phi);
-        let v = self.value(&s.q, &phi);
-        s.phi = phi;
-        let td = reward + p.gamma * v - s.q_sa;
+        // A terminal state has no future: V = 0. Any other state, the one at the trial's time
+        // limit included, bootstraps from V(y).
+        let v = if step.terminated {
+            0.0
+        } else {
+            let mut phi = std::mem::take(&mut s.phi);
+            self.strengths(next, &mut phi);
+            let v = self.value(&s.q, &phi);
+            s.phi = phi;
+            v
+        };
+        let td = step.reward + p.gamma * v - s.q_sa;
         s.td = td;
         for k in 0..s.e.len() {
             let e = s.e[k];
@@ -575,5 +600,12 @@ impl Learner for Fql {
                 s.q.set(k, q);
             }
         }
+        if step.terminated {
+            s.e.iter_mut().for_each(|e| *e = 0.0);
+        }
+    }
+
+    fn metrics(&self, s: &FqlState) -> Vec<(String, f64)> {
+        vec![("rules_learnt".to_string(), self.rules_learnt(s) as f64)]
     }
 }

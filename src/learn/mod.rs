@@ -9,7 +9,7 @@ mod fql;
 
 pub use fql::{Epsilon, Fql, FqlParams, FqlState, Prior, QStore, QTable, course_inputs};
 
-use animat_arenas::Environment;
+use animat_arenas::{Environment, Step};
 use animat_genomes::{Objective, Stats};
 use rand::Rng;
 use serde::de::DeserializeOwned;
@@ -43,11 +43,31 @@ pub trait Learner: Sync {
         action: &mut [f64],
     );
 
-    /// Learns from the reward of the last action and the observation it led to.
-    fn learn(&self, state: &mut Self::State, reward: f64, next: &[f64], done: bool);
+    /// Learns from the last action's [`Step`] and the observation `next` it led to.
+    ///
+    /// On a terminal step ([`Step::terminated`]) nothing follows the action: the learner takes
+    /// the next state's value as 0 and forgets what led there (traces), since `next` belongs to
+    /// a new life when the environment [`restarted`](Step::restarted). On any other step,
+    /// truncated ones included (a time limit is not a state of the task), it bootstraps from
+    /// `next`. Learners that grow (new rules with random values) draw from `rng` only.
+    fn learn<R: Rng + ?Sized>(
+        &self,
+        state: &mut Self::State,
+        step: &Step,
+        next: &[f64],
+        rng: &mut R,
+    );
+
+    /// Named numbers of `state` for each trial's log line (rule counts, ...); none by default.
+    /// The names must differ from the trial's own (`trial`, `reward`, `steps`) and from the
+    /// environment's counters.
+    fn metrics(&self, _state: &Self::State) -> Vec<(String, f64)> {
+        Vec::new()
+    }
 }
 
-/// What is kept of one trial for pictures: rewards per step, positions, collisions.
+/// What is kept of one trial for pictures: rewards per step, positions, collisions, and any
+/// named per-step series the environment traces.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Episode {
     /// The trial's number.
@@ -58,6 +78,22 @@ pub struct Episode {
     pub positions: Vec<(f64, f64)>,
     /// Collision points (when the environment records them).
     pub collisions: Vec<(f64, f64)>,
+    /// Named per-step series from [`Traced::traces`] (a biped's ZMP x and y, the desired ZMP,
+    /// ...), in the environment's order. They go into checkpoints with the episode (only the
+    /// first and the latest trial are kept), so an environment should trace a few numbers a
+    /// step, not its whole state.
+    #[serde(default)]
+    pub traces: Vec<(String, Vec<f64>)>,
+}
+
+impl Episode {
+    /// The trace named `name`, if the environment recorded one.
+    pub fn trace(&self, name: &str) -> Option<&[f64]> {
+        self.traces
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.as_slice())
+    }
 }
 
 /// An environment that can tell where its agent went, for [`Episode`]s.
@@ -68,6 +104,10 @@ pub trait Traced {
     }
     /// Collision points of this episode.
     fn collision_points(&self) -> Vec<(f64, f64)> {
+        Vec::new()
+    }
+    /// Named per-step series of this episode, for [`Episode::traces`] (none by default).
+    fn traces(&self) -> Vec<(String, Vec<f64>)> {
         Vec::new()
     }
 }
@@ -95,9 +135,12 @@ pub struct LearnState<S> {
 /// A learner in an environment, as an [`Evolver`]: one iteration is one trial.
 ///
 /// Each trial draws one seed from the master generator, clones the environment template,
-/// resets it and runs until the environment says the episode is done. The report's scores are
-/// the trial's total reward; its extra numbers are `trial`, `reward`, `steps` and the
-/// environment's counters (collisions, ...).
+/// resets it and runs until the environment says the episode is done ([`Step::done`]) or for
+/// `max_steps` steps, whichever comes first; the last step at `max_steps` is handed to the
+/// learner as truncated. Terminal steps within the episode (the course's collisions) reach the
+/// learner as such and the trial goes on from the environment's new observation. The report's
+/// scores are the trial's total reward; its extra numbers are `trial`, `reward`, `steps`, the
+/// environment's counters (collisions, ...) and the learner's [`Learner::metrics`].
 pub struct LearnerEvolver<L, E> {
     learner: L,
     env: E,
@@ -140,20 +183,29 @@ impl<L: Learner, E: Environment + Clone + Sync + Traced> LearnerEvolver<L, E> {
         env.reset(&mut r, &mut obs);
         self.learner.begin_trial(state, trial);
         let mut rewards = Vec::with_capacity(self.max_steps);
-        for _ in 0..self.max_steps {
+        for k in 0..self.max_steps {
             self.learner.act(state, trial, &obs, &mut r, &mut action);
-            let s = env.step(&action, &mut r, &mut next)?;
+            let mut s = env.step(&action, &mut r, &mut next)?;
             if !s.reward.is_finite() {
                 return Err(Error::NonFinite {
                     generation: trial,
-                    index: rewards.len(),
+                    index: k,
                     value: s.reward,
                 });
             }
-            self.learner.learn(state, s.reward, &next, s.done);
+            if let Some((i, v)) = next.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                return Err(Error::Other(format!(
+                    "trial {trial}, step {}: observation value {i} is {v}, not a finite number",
+                    k + 1
+                )));
+            }
+            if k + 1 == self.max_steps {
+                s.truncated = true;
+            }
+            self.learner.learn(state, &s, &next, &mut r);
             rewards.push(s.reward);
             std::mem::swap(&mut obs, &mut next);
-            if s.done {
+            if s.done() {
                 break;
             }
         }
@@ -162,6 +214,7 @@ impl<L: Learner, E: Environment + Clone + Sync + Traced> LearnerEvolver<L, E> {
             rewards,
             positions: env.positions(),
             collisions: env.collision_points(),
+            traces: env.traces(),
         };
         Ok((episode, env.counters()))
     }
@@ -216,6 +269,7 @@ impl<L: Learner, E: Environment + Clone + Sync + Traced> Evolver for LearnerEvol
             ("steps".to_string(), steps as f64),
         ];
         extra.extend(counters.into_iter().map(|(k, v)| (k.to_string(), v)));
+        extra.extend(self.learner.metrics(&state.learner));
         if state.first.is_none() {
             state.first = Some(episode.clone());
         }

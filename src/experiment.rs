@@ -380,6 +380,7 @@ impl GaSpec {
             crossover_rate: self.crossover_rate,
             mutation_rate: self.mutation_rate,
             selection: self.selection,
+            split: Default::default(),
         }
     }
 }

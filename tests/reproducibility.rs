@@ -3,9 +3,12 @@
 
 mod common;
 
-use std::sync::Arc;
+use std::collections::BTreeSet;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
 
+use animat::evolve::batch::Split;
+use animat::experiment::{Built, Experiment};
 use animat::prelude::*;
 use common::*;
 
@@ -49,6 +52,129 @@ fn thread_count_does_not_change_the_result() {
         assert_eq!(digests[0], digests[1], "{file}: 1 vs 2 threads");
         assert_eq!(digests[0], digests[2], "{file}: 1 vs 4 threads");
     }
+}
+
+/// An arena that notes on which of rayon's threads it was evaluated, for the forced-split tests.
+struct Seen<A> {
+    inner: A,
+    threads: Mutex<BTreeSet<Option<usize>>>,
+}
+
+impl<A> Seen<A> {
+    fn new(inner: A) -> Self {
+        Self {
+            inner,
+            threads: Mutex::new(BTreeSet::new()),
+        }
+    }
+}
+
+impl<C: ?Sized, A: Arena<C>> Arena<C> for Seen<A> {
+    fn evaluate<R: Rng + ?Sized>(&self, c: &C, rng: &mut R) -> Result<f64, ArenaError> {
+        self.threads
+            .lock()
+            .unwrap()
+            .insert(rayon::current_thread_index());
+        self.inner.evaluate(c, rng)
+    }
+    fn lower_is_better(&self) -> bool {
+        self.inner.lower_is_better()
+    }
+}
+
+/// Runs `evolver` for `generations` in a pool of `threads` threads; the final digest and the
+/// executor (for its evolver).
+fn run_in_pool<E: Evolver + Send>(
+    evolver: E,
+    generations: u64,
+    threads: usize,
+) -> (String, Executor<E>) {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let mut exec = Executor::new(evolver).terminate(Termination {
+            generations: Some(generations),
+            target: None,
+        });
+        let state = exec.run(exec.init(5, "forced split").unwrap()).unwrap();
+        (state.digest(), exec)
+    })
+}
+
+/// The pool's threads, as `rayon::current_thread_index` names them.
+fn all_threads(threads: usize) -> BTreeSet<Option<usize>> {
+    (0..threads).map(Some).collect()
+}
+
+#[test]
+fn forced_split_gives_one_digest_at_1_2_and_4_threads_for_the_ga() {
+    // OneMax with 100 bits and N = 100 is too cheap for the automatic split to ever go
+    // parallel; forced, every thread of the pool evaluates offspring.
+    let Built::OneMax(ga) = shipped("onemax.toml").build().unwrap() else {
+        panic!("onemax")
+    };
+    let (auto, _) = run_in_pool(ga, 15, 2);
+    for threads in [1, 2, 4] {
+        let Built::OneMax(ga) = shipped("onemax.toml").build().unwrap() else {
+            panic!("onemax")
+        };
+        let forced = Ga::new(
+            ga.params().clone(),
+            Seen::new(*ga.arena()),
+            ga.breeder().clone(),
+        )
+        .unwrap()
+        .with_split(Split::Always);
+        assert_eq!(forced.params().split, Split::Always);
+        let (digest, exec) = run_in_pool(forced, 15, threads);
+        assert_eq!(digest, auto, "OneMax, forced split, {threads} threads");
+        let seen = exec.evolver().arena().threads.lock().unwrap().clone();
+        assert_eq!(seen, all_threads(threads), "{threads} threads took part");
+    }
+}
+
+#[test]
+fn forced_split_gives_one_digest_at_1_2_and_4_threads_for_pittsburgh() {
+    fn small() -> Experiment {
+        let mut e = shipped("maze-pittsburgh.toml");
+        e.maze.as_mut().unwrap().robot.steps = 200;
+        e.ga.as_mut().unwrap().population = 10;
+        e
+    }
+    let Built::Pittsburgh(ga) = small().build().unwrap() else {
+        panic!("pittsburgh")
+    };
+    let (auto, _) = run_in_pool(*ga, 3, 1);
+    for threads in [1, 2, 4] {
+        let Built::Pittsburgh(ga) = small().build().unwrap() else {
+            panic!("pittsburgh")
+        };
+        let forced = Ga::new(
+            ga.params().clone(),
+            Seen::new(ga.arena().clone()),
+            ga.breeder().clone(),
+        )
+        .unwrap()
+        .with_split(Split::Always);
+        let (digest, exec) = run_in_pool(forced, 3, threads);
+        assert_eq!(digest, auto, "Pittsburgh, forced split, {threads} threads");
+        let seen = exec.evolver().arena().threads.lock().unwrap().clone();
+        assert_eq!(seen, all_threads(threads), "{threads} threads took part");
+    }
+}
+
+#[test]
+fn split_setting_reads_from_toml_and_defaults_to_auto() {
+    let p: GaParams = toml::from_str("population = 10").unwrap();
+    assert_eq!(p.split, Split::Auto);
+    let p: GaParams = toml::from_str("population = 10\nsplit = \"always\"").unwrap();
+    assert_eq!(p.split, Split::Always);
+    let e = toml::from_str::<GaParams>("population = 10\nsplit = \"sometimes\"")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("sometimes") && e.contains("always"), "{e}");
 }
 
 #[test]

@@ -5,11 +5,9 @@ use animat_genomes::{
     Crossover, Genome, Mutation, Objective, Population, Rank, Roulette, Selection, Tournament,
 };
 use rand::{Rng, RngExt};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use std::sync::atomic::{AtomicU64, Ordering};
-use std::time::Instant;
 
+use super::batch::{Batch, Split};
 use super::{Evolver, Report};
 use crate::rng::{self, MasterRng, WorkerRng};
 use crate::{Error, Result};
@@ -170,6 +168,11 @@ pub struct GaParams {
     /// Parent selection.
     #[serde(default = "tournament3")]
     pub selection: Select,
+    /// How the evaluations are split over threads: `"auto"` (the default; cheap generations
+    /// stay on one thread) or `"always"` (every generation through rayon on every thread, for
+    /// tests of thread-count independence). Never changes the results.
+    #[serde(default)]
+    pub split: Split,
 }
 
 // Serde defaults, shared with the experiment file's `[ga]` table.
@@ -195,6 +198,7 @@ impl Default for GaParams {
             crossover_rate: 0.9,
             mutation_rate: 1.0,
             selection: tournament3(),
+            split: Split::Auto,
         }
     }
 }
@@ -242,14 +246,14 @@ pub struct GaState<G> {
 /// with its own generator is crossed with probability `crossover_rate`, each child is mutated with
 /// probability `mutation_rate` and evaluated. With the defaults and N - 1 offspring this is the
 /// peers' workload (`../shared/peers/README.md`); the result does not depend on the thread count.
+/// The parallel loops are [`Batch`]es split as `params.split` says.
 pub struct Ga<A, B> {
     params: GaParams,
     arena: A,
     breeder: B,
     objective: Objective,
-    /// Measured cost of one unit of parallel work (a pair: variation and two evaluations), in
-    /// nanoseconds; decides how finely work is split, never what is computed.
-    unit_ns: AtomicU64,
+    /// Evaluates the initial population and the offspring (pairs), measuring their cost.
+    batch: Batch,
 }
 
 impl<A, B> Ga<A, B>
@@ -266,11 +270,11 @@ where
             Objective::Maximize
         };
         Ok(Self {
-            params,
             arena,
             breeder,
             objective,
-            unit_ns: AtomicU64::new(0),
+            batch: Batch::new(params.split),
+            params,
         })
     }
 
@@ -282,6 +286,18 @@ where
     /// The arena.
     pub fn arena(&self) -> &A {
         &self.arena
+    }
+
+    /// The breeder.
+    pub fn breeder(&self) -> &B {
+        &self.breeder
+    }
+
+    /// The same GA with the evaluations split as `split` says (results are unchanged).
+    pub fn with_split(mut self, split: Split) -> Self {
+        self.params.split = split;
+        self.batch = Batch::new(split);
+        self
     }
 
     fn evaluate(
@@ -321,22 +337,6 @@ where
         }
     }
 
-    /// Chunks per parallel task, from the measured cost per unit (0 = not yet measured: split finely).
-    fn min_len(&self) -> usize {
-        match self.unit_ns.load(Ordering::Relaxed) {
-            0 => 1,
-            ns => (TASK_NS / ns.max(1)).max(1) as usize,
-        }
-    }
-
-    /// Updates the measured cost per unit from `units` done in `elapsed`.
-    fn record_cost(&self, units: usize, elapsed: std::time::Duration) {
-        let ns = (elapsed.as_nanos() as u64 / units.max(1) as u64).max(1);
-        let old = self.unit_ns.load(Ordering::Relaxed);
-        let new = if old == 0 { ns } else { (3 * old + ns) / 4 };
-        self.unit_ns.store(new, Ordering::Relaxed);
-    }
-
     /// Indices of the `k` best individuals (ties by index).
     fn elites(&self, scores: &[f64], k: usize) -> Vec<usize> {
         if k == 1 {
@@ -347,42 +347,6 @@ where
         order.sort_by(|&a, &b| obj.fitness(scores[b]).total_cmp(&obj.fitness(scores[a])));
         order.truncate(k);
         order
-    }
-}
-
-/// How much work (in nanoseconds) one parallel task should get at least; below it rayon's
-/// overhead outweighs the gain.
-const TASK_NS: u64 = 20_000;
-
-/// Runs `f` over chunks of `a` and `b` with one seed per chunk: in parallel when the pool has more
-/// than one thread and the work is worth splitting (at least `min_len` chunks per task), else
-/// sequentially. Every chunk sees the same inputs either way, so the results are identical; only
-/// the speed depends on the choice.
-fn for_each_chunk<T: Send, U: Send>(
-    a: &mut [T],
-    b: &mut [U],
-    chunk: usize,
-    seeds: &[u64],
-    min_len: usize,
-    f: impl Fn(usize, &mut [T], &mut [U], u64) -> Result<()> + Sync,
-) -> Result<()> {
-    if rayon::current_num_threads() <= 1 || min_len >= seeds.len() {
-        for (k, ((x, y), &s)) in a
-            .chunks_mut(chunk)
-            .zip(b.chunks_mut(chunk))
-            .zip(seeds)
-            .enumerate()
-        {
-            f(k, x, y, s)?;
-        }
-        Ok(())
-    } else {
-        a.par_chunks_mut(chunk)
-            .zip(b.par_chunks_mut(chunk))
-            .zip(seeds.par_iter())
-            .with_min_len(min_len.max(1))
-            .enumerate()
-            .try_for_each(|(k, ((x, y), &s))| f(k, x, y, s))
     }
 }
 
@@ -400,17 +364,12 @@ where
 
     fn init(&self, rng: &mut MasterRng) -> Result<(Self::State, Report<B::Genome>)> {
         let n = self.params.population;
-        let mut genomes: Vec<B::Genome> = (0..n).map(|_| self.breeder.random(rng)).collect();
+        let genomes: Vec<B::Genome> = (0..n).map(|_| self.breeder.random(rng)).collect();
         let mut seeds = Vec::new();
         rng::seeds(rng, n, &mut seeds);
-        let mut scores = vec![0.0; n];
-        let t0 = Instant::now();
-        for_each_chunk(&mut genomes, &mut scores, 1, &seeds, 1, |i, g, s, seed| {
-            s[0] = self.evaluate(&g[0], &mut rng::worker(seed), 0, i)?;
-            Ok(())
-        })?;
-        // Roughly a pair's worth: two evaluations (variation is usually cheaper).
-        self.record_cost(n.div_ceil(2), t0.elapsed());
+        let scores = self
+            .batch
+            .evaluate(&genomes, &seeds, |i, g, r| self.evaluate(g, r, 0, i))?;
         let population = Population::new(genomes, scores);
         let report = self.report(&population, n as u64);
         Ok((GaState { population }, report))
@@ -436,15 +395,11 @@ where
         let mut children: Vec<B::Genome> =
             parents.iter().map(|&i| pop.genomes[i].clone()).collect();
         let mut scores = vec![0.0; n_off];
-        let t0 = Instant::now();
-        let threads = rayon::current_num_threads().max(1) as u32;
-        for_each_chunk(
-            &mut children,
-            &mut scores,
-            2,
-            &seeds,
-            self.min_len(),
-            |k, pair, sc, seed| {
+        // One part per pair of children (with its two scores) and one seed per pair.
+        let mut pairs: Vec<(&mut [B::Genome], &mut [f64])> =
+            children.chunks_mut(2).zip(scores.chunks_mut(2)).collect();
+        self.batch
+            .for_each(&mut pairs, &seeds, |k, (pair, sc), seed| {
                 let mut r = rng::worker(seed);
                 if let [a, b] = pair
                     && r.random_bool(p.crossover_rate)
@@ -459,10 +414,8 @@ where
                     *s = self.evaluate(child, &mut er, generation, elites.len() + 2 * k + j)?;
                 }
                 Ok(())
-            },
-        )?;
-        // Wall time times threads approximates the work when the loop ran in parallel.
-        self.record_cost(seeds.len(), t0.elapsed() * threads.min(seeds.len() as u32));
+            })?;
+        drop(pairs);
 
         let mut genomes = Vec::with_capacity(n);
         let mut all_scores = Vec::with_capacity(n);

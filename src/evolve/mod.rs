@@ -1,5 +1,6 @@
 //! Evolvers: one generation at a time, driven by the [`Executor`](crate::Executor).
 
+pub mod batch;
 pub(crate) mod ga;
 
 pub use ga::{Breeder, Ga, GaParams, GaState, Operators, Select};

@@ -1,0 +1,292 @@
+//! Seeded batch evaluation over rayon's threads, with results independent of the thread count.
+//!
+//! Any evolver that scores several things per generation (the [`Ga`](crate::Ga)'s offspring,
+//! Pittsburgh's rule sets) draws one seed per item from its master generator and hands items and
+//! seeds to a [`Batch`]. Every item is evaluated with a generator made from its own seed only,
+//! so which thread runs it, and in which order, changes nothing but the speed.
+//!
+//! ```
+//! use animat::evolve::batch::{Batch, Split};
+//! use animat::rng;
+//! use rand::RngExt;
+//!
+//! let mut master = rng::master(7);
+//! let items = vec![1.0, 2.0, 3.0];
+//! let mut seeds = Vec::new();
+//! rng::seeds(&mut master, items.len(), &mut seeds);
+//! let f = |_: usize, x: &f64, r: &mut rng::WorkerRng| Ok(x + r.random::<f64>());
+//! let auto = Batch::new(Split::Auto).evaluate(&items, &seeds, f).unwrap();
+//! let forced = Batch::new(Split::Always).evaluate(&items, &seeds, f).unwrap();
+//! assert_eq!(auto, forced);
+//! ```
+
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::rng::{self, WorkerRng};
+use crate::{Error, Result};
+
+/// How a batch is split over rayon's threads (`split` in [`GaParams`](crate::GaParams)).
+///
+/// The choice decides only how fast a batch runs, never what it computes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Split {
+    /// In parallel when the pool has more than one thread and the measured work is worth
+    /// splitting (at least about 20 microseconds a task), else sequentially on the calling
+    /// thread. Cheap batches (OneMax with 100 bits) stay sequential.
+    #[default]
+    Auto,
+    /// Always through rayon, whatever the work costs: part `k` runs on the pool's thread
+    /// `k mod threads` (a broadcast to every thread), so a pool of `n` threads really runs
+    /// the batch on `n` threads when there are at least `n` parts. For tests of the
+    /// thread-count independence, which cheap work would otherwise never exercise.
+    Always,
+}
+
+/// Below this much work (nanoseconds) a parallel task costs more in rayon's overhead than it
+/// gains.
+const TASK_NS: u64 = 20_000;
+
+/// A seeded batch evaluator: a [`Split`] and the measured cost of a part, which decides (in
+/// [`Split::Auto`]) how finely the next batches are split.
+#[derive(Debug, Default)]
+pub struct Batch {
+    split: Split,
+    /// Measured nanoseconds of work per part (0 = not yet measured: split finely).
+    part_ns: AtomicU64,
+}
+
+impl Batch {
+    /// A batch evaluator splitting by `split`.
+    pub fn new(split: Split) -> Self {
+        Self {
+            split,
+            part_ns: AtomicU64::new(0),
+        }
+    }
+
+    /// The split.
+    pub fn split(&self) -> Split {
+        self.split
+    }
+
+    /// Evaluates every item with a generator seeded by its own seed (`seeds[i]` for
+    /// `items[i]`, through [`rng::worker`]); `f` gets the item's index too. The results are in
+    /// the items' order and do not depend on the thread count or the split. On errors, the
+    /// error of the first failing item (by index) is returned.
+    pub fn evaluate<T: Sync, U: Send>(
+        &self,
+        items: &[T],
+        seeds: &[u64],
+        f: impl Fn(usize, &T, &mut WorkerRng) -> Result<U> + Sync,
+    ) -> Result<Vec<U>> {
+        let mut out: Vec<Option<U>> = (0..items.len()).map(|_| None).collect();
+        let mut parts: Vec<(&T, &mut Option<U>)> = items.iter().zip(out.iter_mut()).collect();
+        self.for_each(&mut parts, seeds, |k, (item, slot), seed| {
+            **slot = Some(f(k, item, &mut rng::worker(seed))?);
+            Ok(())
+        })?;
+        drop(parts);
+        Ok(out
+            .into_iter()
+            .map(|u| u.expect("for_each ran every part"))
+            .collect())
+    }
+
+    /// Runs `f(k, &mut parts[k], seeds[k])` for every part, in parallel or not as the split
+    /// says. A part is whatever the caller makes of its data (the GA: a pair of children and
+    /// their two scores); `f` must depend only on its arguments, so that the outcome is the
+    /// same on any thread. The error of the first failing part (by index) is returned.
+    pub fn for_each<P: Send>(
+        &self,
+        parts: &mut [P],
+        seeds: &[u64],
+        f: impl Fn(usize, &mut P, u64) -> Result<()> + Sync,
+    ) -> Result<()> {
+        if parts.len() != seeds.len() {
+            return Err(Error::Other(format!(
+                "batch evaluation: {} parts but {} seeds",
+                parts.len(),
+                seeds.len()
+            )));
+        }
+        if parts.is_empty() {
+            return Ok(());
+        }
+        let threads = rayon::current_num_threads().max(1);
+        let t0 = Instant::now();
+        let (first_error, used) = match self.split {
+            Split::Always => (broadcast(parts, seeds, threads, &f), threads),
+            Split::Auto => {
+                let min_len = self.min_len();
+                if threads <= 1 || min_len >= parts.len() {
+                    let e = parts
+                        .iter_mut()
+                        .zip(seeds)
+                        .enumerate()
+                        .find_map(|(k, (p, &s))| f(k, p, s).err().map(|e| (k, e)));
+                    (e, 1)
+                } else {
+                    let e = parts
+                        .par_iter_mut()
+                        .zip(seeds.par_iter())
+                        .with_min_len(min_len)
+                        .enumerate()
+                        .filter_map(|(k, (p, &s))| f(k, p, s).err().map(|e| (k, e)))
+                        .min_by_key(|(k, _)| *k);
+                    (e, threads)
+                }
+            }
+        };
+        // Wall time times the threads used approximates the work.
+        self.record_cost(parts.len(), t0.elapsed() * used.min(parts.len()) as u32);
+        first_error.map_or(Ok(()), |(_, e)| Err(e))
+    }
+
+    /// Parts per parallel task, from the measured cost per part.
+    fn min_len(&self) -> usize {
+        match self.part_ns.load(Ordering::Relaxed) {
+            0 => 1,
+            ns => (TASK_NS / ns.max(1)).max(1) as usize,
+        }
+    }
+
+    /// Updates the measured cost per part from `parts` done in `work`.
+    fn record_cost(&self, parts: usize, work: std::time::Duration) {
+        let ns = (work.as_nanos() as u64 / parts.max(1) as u64).max(1);
+        let old = self.part_ns.load(Ordering::Relaxed);
+        let new = if old == 0 { ns } else { (3 * old + ns) / 4 };
+        self.part_ns.store(new, Ordering::Relaxed);
+    }
+}
+
+/// Evaluates `seeds` with a fresh [`Batch`] of `split` (no cost measured yet); see
+/// [`Batch::evaluate`]. An evolver that evaluates every generation should keep a `Batch`, so
+/// that [`Split::Auto`] learns what a part costs.
+pub fn evaluate<T: Sync, U: Send>(
+    items: &[T],
+    seeds: &[u64],
+    split: Split,
+    f: impl Fn(usize, &T, &mut WorkerRng) -> Result<U> + Sync,
+) -> Result<Vec<U>> {
+    Batch::new(split).evaluate(items, seeds, f)
+}
+
+/// [`Split::Always`]: part `k` on thread `k mod threads` of the current pool, every thread
+/// taking its share through one broadcast; returns the first error by part index.
+fn broadcast<P: Send>(
+    parts: &mut [P],
+    seeds: &[u64],
+    threads: usize,
+    f: &(impl Fn(usize, &mut P, u64) -> Result<()> + Sync),
+) -> Option<(usize, Error)> {
+    type Lane<'a, P> = Vec<(usize, &'a mut P, u64)>;
+    let mut lanes: Vec<Lane<'_, P>> = (0..threads).map(|_| Vec::new()).collect();
+    for (k, (p, &s)) in parts.iter_mut().zip(seeds).enumerate() {
+        lanes[k % threads].push((k, p, s));
+    }
+    // One lock per lane, each taken once by its own thread: never contended.
+    let lanes: Vec<Mutex<Lane<'_, P>>> = lanes.into_iter().map(Mutex::new).collect();
+    let errors: Vec<Option<(usize, Error)>> = rayon::broadcast(|ctx| {
+        let mut lane = match lanes.get(ctx.index()) {
+            Some(l) => l.lock().unwrap_or_else(|e| e.into_inner()),
+            None => return None,
+        };
+        lane.iter_mut()
+            .find_map(|(k, p, s)| f(*k, p, *s).err().map(|e| (*k, e)))
+    });
+    errors.into_iter().flatten().min_by_key(|(k, _)| *k)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::RngExt;
+    use std::collections::BTreeSet;
+
+    fn pool(threads: usize) -> rayon::ThreadPool {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+    }
+
+    #[test]
+    fn forced_split_runs_on_every_thread_and_gives_the_same_results() {
+        let items: Vec<u64> = (0..40).collect();
+        let seeds: Vec<u64> = (100..140).collect();
+        let reference = Batch::new(Split::Auto)
+            .evaluate(
+                &items,
+                &seeds,
+                |_, &x, r| Ok(x + r.random_range(0..1000u64)),
+            )
+            .unwrap();
+        for threads in [1, 2, 4] {
+            let seen = Mutex::new(BTreeSet::new());
+            let out = pool(threads).install(|| {
+                Batch::new(Split::Always)
+                    .evaluate(&items, &seeds, |_, &x, r| {
+                        seen.lock().unwrap().insert(rayon::current_thread_index());
+                        Ok(x + r.random_range(0..1000u64))
+                    })
+                    .unwrap()
+            });
+            assert_eq!(out, reference, "{threads} threads");
+            let seen = seen.into_inner().unwrap();
+            let all: BTreeSet<_> = (0..threads).map(Some).collect();
+            assert_eq!(seen, all, "every one of {threads} threads took part");
+        }
+    }
+
+    #[test]
+    fn cheap_work_stays_on_one_thread_in_auto() {
+        // Measured as cheap, a small batch is not worth splitting: it runs on the caller.
+        let items: Vec<u64> = (0..8).collect();
+        let seeds: Vec<u64> = (0..8).collect();
+        let b = Batch::new(Split::Auto);
+        b.record_cost(1, std::time::Duration::from_nanos(10));
+        let seen = Mutex::new(BTreeSet::new());
+        pool(2).install(|| {
+            let here = rayon::current_thread_index();
+            b.evaluate(&items, &seeds, |_, &x, _| {
+                seen.lock().unwrap().insert(rayon::current_thread_index());
+                Ok(x)
+            })
+            .unwrap();
+            assert_eq!(seen.into_inner().unwrap(), BTreeSet::from([here]));
+        });
+    }
+
+    #[test]
+    fn the_first_error_by_index_is_returned_whatever_the_split() {
+        let items: Vec<usize> = (0..30).collect();
+        let seeds: Vec<u64> = (0..30).collect();
+        let f = |k: usize, _: &usize, _: &mut WorkerRng| -> Result<usize> {
+            if k == 7 || k == 20 {
+                Err(Error::Other(format!("item {k} failed")))
+            } else {
+                Ok(k)
+            }
+        };
+        for split in [Split::Auto, Split::Always] {
+            for threads in [1, 3] {
+                let e = pool(threads)
+                    .install(|| evaluate(&items, &seeds, split, f))
+                    .unwrap_err();
+                assert_eq!(
+                    e.to_string(),
+                    "item 7 failed",
+                    "{split:?}, {threads} threads"
+                );
+            }
+        }
+        let e = evaluate(&items, &seeds[..3], Split::Auto, f).unwrap_err();
+        assert!(e.to_string().contains("30 parts but 3 seeds"), "{e}");
+    }
+}

@@ -1,8 +1,12 @@
 //! Evolvers: one generation at a time, driven by the [`Executor`](crate::Executor).
+//!
+//! [`batch`] is the seeded parallel evaluation any evolver can use for the several things it
+//! scores per generation (the [`Ga`] does).
 
 pub mod batch;
 pub(crate) mod ga;
 
+pub use batch::{Batch, Split};
 pub use ga::{Breeder, Ga, GaParams, GaState, Operators, Select};
 
 use animat_genomes::{Objective, Stats};

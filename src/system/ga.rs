@@ -185,6 +185,11 @@ pub struct GaSpec {
     pub crossover: CrossoverSpec,
     /// Mutation operator.
     pub mutation: MutationSpec,
+    /// How evaluations are split over the worker threads: `"auto"` (by measured cost, the
+    /// default) or `"always"` (every pool thread gets work, even when it is cheap; for tests of
+    /// the parallel path). Never changes a result.
+    #[serde(default)]
+    pub split: crate::evolve::batch::Split,
 }
 
 /// The genomes a problem evolves, which decide the operators that fit.
@@ -217,6 +222,7 @@ impl GaSpec {
             crossover_rate: self.crossover_rate,
             mutation_rate: self.mutation_rate,
             selection: self.selection,
+            split: self.split,
         }
     }
 

@@ -6,6 +6,7 @@
 //! |---|---|
 //! | 8 | magic `ANIMATCK` |
 //! | 4 | format version ([`FORMAT_VERSION`]) |
+//! | 4 | state layout version ([`STATE_VERSION`]; not in format 1, whose layout is 1) |
 //! | 2 + k | kind: length, then UTF-8 text (which evolver wrote it, e.g. `ga/onemax`) |
 //! | 8 | generation |
 //! | 8 | best score so far (f64 bits; NaN when none) |
@@ -16,6 +17,11 @@
 //! folder is fsynced; a crash leaves either the old set of checkpoints or the new one, never a
 //! half-written file under a checkpoint's name. The digest of a state ([`digest`]) is the BLAKE3
 //! hash of its payload, so two runs can be compared from the shell.
+//!
+//! The header of any format this build knows (1 or 2) can be read without decoding the state,
+//! so `animat inspect` shows every such checkpoint; decoding a state written by another layout
+//! is refused with [`CheckpointError::StateLayout`] ("written by state layout N, this build
+//! reads M"), never a decoder's message.
 
 use std::fs::{self, File};
 use std::io::Write;
@@ -26,8 +32,18 @@ use serde::de::DeserializeOwned;
 
 /// The 8 bytes every checkpoint starts with.
 pub const MAGIC: &[u8; 8] = b"ANIMATCK";
-/// The format version this build writes and reads.
-pub const FORMAT_VERSION: u32 = 1;
+/// The format version this build writes (it reads this one and format 1).
+pub const FORMAT_VERSION: u32 = 2;
+
+/// The layout of the [`State`](crate::State) this build writes and reads: bump it whenever the
+/// encoding of a state changes (a field of `State`, or of an evolver's state).
+///
+/// Layout 1 held the whole statistics history; layout 2 holds only the newest generation's
+/// record, so a checkpoint's size does not depend on the generation.
+pub const STATE_VERSION: u32 = 2;
+
+/// The oldest format version this build reads.
+const OLDEST_FORMAT: u32 = 1;
 
 /// Why a checkpoint was refused.
 #[derive(Debug, thiserror::Error)]
@@ -40,11 +56,19 @@ pub enum CheckpointError {
         path: PathBuf,
     },
     /// The file was written by a newer (or unknown) format version.
-    #[error("{}: checkpoint format version {found}, this build reads version {FORMAT_VERSION}", path.display())]
+    #[error("{}: checkpoint format version {found}, this build reads versions {OLDEST_FORMAT} to {FORMAT_VERSION}", path.display())]
     Version {
         /// The file.
         path: PathBuf,
         /// The version found.
+        found: u32,
+    },
+    /// The state was written in another layout than this build's ([`STATE_VERSION`]).
+    #[error("{}: written by state layout {found}, this build reads {STATE_VERSION}", path.display())]
+    StateLayout {
+        /// The file.
+        path: PathBuf,
+        /// The layout version in its header.
         found: u32,
     },
     /// The file ends before its declared contents.
@@ -105,6 +129,8 @@ pub enum CheckpointError {
 pub struct Header {
     /// The format version.
     pub version: u32,
+    /// The layout version of the state in the payload (1 for a format 1 file).
+    pub state_version: u32,
     /// The kind of run.
     pub kind: String,
     /// The generation the state is at.
@@ -128,8 +154,14 @@ impl Verified {
         blake3::hash(&self.payload).to_hex().to_string()
     }
 
-    /// Decodes the payload into a state.
+    /// Decodes the payload into a state, after checking that its layout is this build's.
     pub fn decode<S: DeserializeOwned>(&self, path: &Path) -> Result<S, CheckpointError> {
+        if self.header.state_version != STATE_VERSION {
+            return Err(CheckpointError::StateLayout {
+                path: path.to_owned(),
+                found: self.header.state_version,
+            });
+        }
         let (s, used) =
             bincode::serde::decode_from_slice(&self.payload, bincode::config::standard()).map_err(
                 |e| CheckpointError::Decode {
@@ -158,12 +190,16 @@ pub fn digest<S: Serialize>(state: &S) -> String {
     blake3::hash(&encode(state)).to_hex().to_string()
 }
 
-/// The complete bytes of a checkpoint file.
+/// The complete bytes of a checkpoint file, in the format `header.version` says (1 has no
+/// state layout field).
 pub fn to_bytes(header: &Header, payload: &[u8]) -> Vec<u8> {
     let kind = header.kind.as_bytes();
-    let mut b = Vec::with_capacity(8 + 4 + 2 + kind.len() + 24 + payload.len() + 32);
+    let mut b = Vec::with_capacity(8 + 8 + 2 + kind.len() + 24 + payload.len() + 32);
     b.extend_from_slice(MAGIC);
     b.extend_from_slice(&header.version.to_le_bytes());
+    if header.version >= 2 {
+        b.extend_from_slice(&header.state_version.to_le_bytes());
+    }
     b.extend_from_slice(&(kind.len() as u16).to_le_bytes());
     b.extend_from_slice(kind);
     b.extend_from_slice(&header.generation.to_le_bytes());
@@ -196,12 +232,17 @@ pub fn from_bytes(path: &Path, b: &[u8]) -> Result<Verified, CheckpointError> {
         Ok(s)
     };
     let version = u32::from_le_bytes(take(&mut at, 4)?.try_into().expect("4 bytes"));
-    if version != FORMAT_VERSION {
+    if !(OLDEST_FORMAT..=FORMAT_VERSION).contains(&version) {
         return Err(CheckpointError::Version {
             path: p(),
             found: version,
         });
     }
+    let state_version = if version >= 2 {
+        u32::from_le_bytes(take(&mut at, 4)?.try_into().expect("4 bytes"))
+    } else {
+        1
+    };
     let klen = u16::from_le_bytes(take(&mut at, 2)?.try_into().expect("2 bytes")) as usize;
     let kind = take(&mut at, klen)?.to_vec();
     let generation = u64::from_le_bytes(take(&mut at, 8)?.try_into().expect("8 bytes"));
@@ -226,6 +267,7 @@ pub fn from_bytes(path: &Path, b: &[u8]) -> Result<Verified, CheckpointError> {
     Ok(Verified {
         header: Header {
             version,
+            state_version,
             kind,
             generation,
             best,

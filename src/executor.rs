@@ -14,7 +14,7 @@ use crate::observe::Observer;
 use crate::rng::{self, MasterRng};
 use crate::{Error, Result};
 
-/// One line of a run's history: the statistics of one generation (or trial).
+/// One line of a run's log: the statistics of one generation (or trial).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Record {
     /// The generation (0 = the initial population).
@@ -50,6 +50,10 @@ pub struct Best<B> {
 ///
 /// No wall-clock time is stored here, so the digest of a state depends only on the run's
 /// configuration, seed and generation count, never on the machine, thread count or speed.
+///
+/// Nor does it hold the run's history: only the newest generation's [`Record`], so its size (and
+/// a checkpoint's) does not grow with the run. The history is the log (one line per record,
+/// see [`JsonlLog`](crate::observe::JsonlLog)), or in memory [`Executor::history`].
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(bound = "")]
 pub struct State<E: Evolver> {
@@ -66,8 +70,12 @@ pub struct State<E: Evolver> {
     pub rng: MasterRng,
     /// The evolver's own state (population, learner tables, ...).
     pub evolver: E::State,
-    /// One record per generation, from 0 to `generation`.
-    pub history: Vec<Record>,
+    /// How many records the run has made: one per generation, generation 0 included when it
+    /// evaluated anything (a learner's initialisation does not), so the run's records are the
+    /// generations `generation + 1 - records ..= generation`.
+    pub records: u64,
+    /// The record of generation `generation` (none before anything was evaluated).
+    pub record: Option<Record>,
     /// The best individual so far.
     pub best: Option<Best<E::Best>>,
 }
@@ -131,10 +139,15 @@ pub struct Checkpointing {
 ///     OneMax::new(32),
 ///     Operators { init: |r: &mut MasterRng| BitString::random(32, r), crossover: OnePoint, mutation: BitFlip::new(1.0 / 32.0) },
 /// ).unwrap();
-/// let mut exec = Executor::new(ga).terminate(Termination { generations: Some(30), target: None });
+/// let mut exec = Executor::new(ga)
+///     .terminate(Termination { generations: Some(30), target: None })
+///     .keep_history();
 /// let state = exec.run(exec.init(42, "").unwrap()).unwrap();
 /// assert_eq!(state.generation, 30);
 /// assert!(state.best_score() > 24.0);
+/// // Generations 0 to 30, one record each; the state holds only the last.
+/// assert_eq!(exec.history().len(), 31);
+/// assert_eq!(exec.history().last(), state.record.as_ref());
 /// ```
 pub struct Executor<E: Evolver> {
     evolver: E,
@@ -143,6 +156,7 @@ pub struct Executor<E: Evolver> {
     checkpointing: Option<Checkpointing>,
     stop: Arc<AtomicBool>,
     stopped: Option<Stopped>,
+    history: Option<Vec<Record>>,
 }
 
 impl<E: Evolver> Executor<E> {
@@ -155,7 +169,23 @@ impl<E: Evolver> Executor<E> {
             checkpointing: None,
             stop: Arc::new(AtomicBool::new(false)),
             stopped: None,
+            history: None,
         }
+    }
+
+    /// Keeps in memory every record the observers see (see [`Executor::history`]). Off by
+    /// default: a long run's history belongs in its log, not in memory.
+    pub fn keep_history(mut self) -> Self {
+        self.history.get_or_insert_with(Vec::new);
+        self
+    }
+
+    /// The records of every generation [`Executor::run`] has shown its observers so far, in
+    /// order: for a fresh run generation 0 (if it evaluated anything) onwards, for a resumed
+    /// run the generations after the resumed one. Empty unless [`Executor::keep_history`] was
+    /// called.
+    pub fn history(&self) -> &[Record] {
+        self.history.as_deref().unwrap_or(&[])
     }
 
     /// Sets when to stop.
@@ -209,19 +239,20 @@ impl<E: Evolver> Executor<E> {
             evaluations: 0,
             rng,
             evolver,
-            history: Vec::new(),
+            records: 0,
+            record: None,
             best: None,
         };
-        self.absorb(&mut state, report);
+        if report.evaluations > 0 || report.champion.is_some() {
+            // An initialisation that evaluated nothing (a learner's, before any trial) makes
+            // no record; every later generation makes one.
+            self.absorb(&mut state, report);
+        }
         Ok(state)
     }
 
-    /// Takes in an iteration's report. An iteration that evaluated nothing (a learner's
-    /// initialisation, before any trial) adds no record.
+    /// Takes in an iteration's report, making the record of `state.generation`.
     fn absorb(&self, state: &mut State<E>, report: Report<E::Best>) {
-        if report.evaluations == 0 && report.champion.is_none() {
-            return;
-        }
         let objective = self.evolver.objective();
         state.evaluations += report.evaluations;
         if let Some((score, individual)) = report.champion {
@@ -237,7 +268,8 @@ impl<E: Evolver> Executor<E> {
                 });
             }
         }
-        state.history.push(Record {
+        state.records += 1;
+        state.record = Some(Record {
             generation: state.generation,
             best: report.stats.best,
             mean: report.stats.mean,
@@ -283,6 +315,17 @@ impl<E: Evolver> Executor<E> {
         Ok(Some(write_checkpoint(c, state)?))
     }
 
+    /// Shows the state's newest record to the observers (and keeps it, with a history).
+    fn show(&mut self, state: &State<E>, started: Instant) -> Result<()> {
+        if let (Some(h), Some(r)) = (self.history.as_mut(), state.record.as_ref()) {
+            h.push(r.clone());
+        }
+        for o in &mut self.observers {
+            o.observe(state, started.elapsed().as_secs_f64())?;
+        }
+        Ok(())
+    }
+
     /// Runs from `state` until a termination condition holds, and returns the final state.
     ///
     /// Observers see the state's last record first (so a fresh run logs generation 0), then every
@@ -293,14 +336,12 @@ impl<E: Evolver> Executor<E> {
         let mut last_ckpt = Instant::now();
         let mut last_cost: Option<f64> = None;
         let mut since_ckpt = 0u64;
-        let wrote_initial = state.generation == 0 && state.history.len() == 1;
+        let wrote_initial = state.generation == 0 && state.record.is_some();
         for o in &mut self.observers {
             o.start(&state)?;
         }
         if wrote_initial {
-            for o in &mut self.observers {
-                o.observe(&state, started.elapsed().as_secs_f64())?;
-            }
+            self.show(&state, started)?;
         }
         let stopped = loop {
             if let Some(why) = self.why_stop(&state) {
@@ -313,9 +354,7 @@ impl<E: Evolver> Executor<E> {
             state.generation = generation;
             self.absorb(&mut state, report);
             since_ckpt += 1;
-            for o in &mut self.observers {
-                o.observe(&state, started.elapsed().as_secs_f64())?;
-            }
+            self.show(&state, started)?;
             if let Some(c) = &self.checkpointing
                 && c.policy
                     .due(since_ckpt, last_ckpt.elapsed().as_secs_f64(), last_cost)
@@ -350,6 +389,7 @@ fn write_checkpoint<E: Evolver>(c: &Checkpointing, state: &State<E>) -> Result<P
     let payload = checkpoint::encode(state);
     let header = Header {
         version: checkpoint::FORMAT_VERSION,
+        state_version: checkpoint::STATE_VERSION,
         kind: c.kind.clone(),
         generation: state.generation,
         best: state.best_score(),

@@ -24,9 +24,11 @@
 //!         mutation: BitFlip::new(1.0 / 64.0),
 //!     },
 //! )?;
-//! let mut exec = Executor::new(ga).terminate(Termination { generations: Some(40), target: None });
+//! let mut exec = Executor::new(ga)
+//!     .terminate(Termination { generations: Some(40), target: None })
+//!     .keep_history();
 //! let state = exec.run(exec.init(7, "")?)?;
-//! assert_eq!(state.history.len(), 41);
+//! assert_eq!(exec.history().len(), 41);
 //! assert!(state.best_score() >= 50.0);
 //! # Ok::<(), animat::Error>(())
 //! ```

@@ -1,6 +1,5 @@
 //! Observers: statistics logs, progress bars, anything that watches a run.
 
-use std::collections::BTreeMap;
 use std::fs::{self, File, OpenOptions};
 use std::io::{BufRead, BufReader, BufWriter, IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -129,12 +128,18 @@ pub fn record_json(r: &Record, seconds: f64) -> String {
 /// Appends one JSON line per generation to a file: `generation, best, mean, worst, std,
 /// best_so_far, evaluations, seconds` and any extra numbers of the evolver.
 ///
-/// Lines are buffered and written at least every second, and flushed and synced before every
+/// The log is the run's history: a checkpoint holds only its newest generation's record. Lines
+/// are buffered and written at least every second, and flushed and synced before every
 /// checkpoint, so the log always covers what the newest checkpoint covers. On a resumed run the
-/// log is rebuilt for the resumed state: lines after the resumed generation (written after the
-/// checkpoint a crash left behind) are dropped, and a generation of the state's history that has
-/// no line (lost with the page cache in a power cut) gets one from the history, with `seconds`
-/// null. So the log holds every generation exactly once; `seconds` continues from the last line.
+/// log is rewritten for the resumed state: lines after the resumed generation (written after the
+/// checkpoint a crash left behind) are dropped, as are repeated lines and a last line cut short;
+/// the generations after it are run again and logged anew. So the log holds every generation
+/// exactly once; `seconds` continues from the last line.
+///
+/// A line of the resumed generation itself, if missing, is rebuilt from the state's record with
+/// `seconds` null. A missing older line cannot be rebuilt (no checkpoint holds it, and syncing
+/// before every checkpoint means no crash loses it): resuming then fails with an error naming
+/// the log and the missing generations, and the log is left as it was.
 pub struct JsonlLog {
     path: PathBuf,
     file: Option<BufWriter<File>>,
@@ -154,10 +159,52 @@ impl JsonlLog {
     }
 }
 
-/// Rewrites the log at `path` for a run resumed at the end of `history`; returns the `seconds`
-/// of the last line kept.
-fn rebuild_log(path: &Path, history: &[Record]) -> Result<f64> {
-    let mut lines: BTreeMap<u64, (String, Option<f64>)> = BTreeMap::new();
+/// `5`, `5..=9` or `5..=9, 12, 20..=21`: a sorted list of generations as ranges.
+fn ranges(gens: &[(u64, u64)]) -> String {
+    let shown: Vec<String> = gens
+        .iter()
+        .take(8)
+        .map(|&(a, b)| {
+            if a == b {
+                a.to_string()
+            } else {
+                format!("{a}..={b}")
+            }
+        })
+        .collect();
+    let more = if gens.len() > 8 {
+        format!(" and {} more ranges", gens.len() - 8)
+    } else {
+        String::new()
+    };
+    format!("{}{more}", shown.join(", "))
+}
+
+/// Rewrites the log at `path` for a run resumed at `state`; returns the `seconds` of the last
+/// line kept. The log is read and rewritten one line at a time (into a temporary file, synced
+/// and renamed over it), so its length costs no memory; on an error it is left as it was.
+fn rebuild_log<E: Evolver>(path: &Path, state: &State<E>) -> Result<f64> {
+    let tmp = path.with_extension("jsonl.tmp");
+    let result = rewrite_log(path, &tmp, state);
+    if result.is_err() {
+        let _ = fs::remove_file(&tmp);
+    }
+    result
+}
+
+fn rewrite_log<E: Evolver>(path: &Path, tmp: &Path, state: &State<E>) -> Result<f64> {
+    let io = |p: &Path| {
+        let p = p.to_owned();
+        move |e| Error::io(p, e)
+    };
+    let mut kept = BufWriter::with_capacity(1 << 16, File::create(tmp).map_err(io(tmp))?);
+    let last = state.generation;
+    // The generations the run has records of (none when `records` is 0).
+    let first = (last + 1).saturating_sub(state.records);
+    let mut next = first; // The next generation the rewritten log needs.
+    let mut missing: Vec<(u64, u64)> = Vec::new();
+    let mut out_of_order: Option<u64> = None;
+    let mut seconds = 0.0;
     match File::open(path) {
         Ok(f) => {
             for line in BufReader::new(f).lines() {
@@ -166,30 +213,77 @@ fn rebuild_log(path: &Path, history: &[Record]) -> Result<f64> {
                 let Ok(v) = serde_json::from_str::<serde_json::Value>(&line) else {
                     continue;
                 };
-                if let Some(g) = v.get("generation").and_then(|g| g.as_u64()) {
-                    let secs = v.get("seconds").and_then(|s| s.as_f64());
-                    lines.entry(g).or_insert((line, secs));
+                let Some(g) = v.get("generation").and_then(|g| g.as_u64()) else {
+                    continue;
+                };
+                if state.records == 0 || g < first || g > last {
+                    continue;
+                }
+                if g < next {
+                    // A repeat is dropped; a line filling an earlier gap came out of order.
+                    if missing.iter().any(|&(a, b)| (a..=b).contains(&g)) {
+                        out_of_order.get_or_insert(g);
+                    }
+                    continue;
+                }
+                if g > next {
+                    missing.push((next, g - 1));
+                }
+                next = g + 1;
+                if missing.is_empty() {
+                    if let Some(s) = v.get("seconds").and_then(|s| s.as_f64()) {
+                        seconds = s;
+                    }
+                    kept.write_all(line.as_bytes()).map_err(io(tmp))?;
+                    kept.write_all(b"\n").map_err(io(tmp))?;
                 }
             }
         }
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
         Err(e) => return Err(Error::io(path, e)),
     }
-    let mut kept = String::new();
-    let mut seconds = 0.0;
-    for r in history {
-        match lines.get(&r.generation) {
-            Some((line, secs)) => {
-                kept.push_str(line);
-                seconds = secs.unwrap_or(seconds);
+    if state.records > 0 && next <= last {
+        match &state.record {
+            // Only the resumed generation's own line can come back, from the state's record.
+            Some(r) if next == last && r.generation == last && missing.is_empty() => {
+                let mut line = record_json(r, f64::NAN);
+                line.push('\n');
+                kept.write_all(line.as_bytes()).map_err(io(tmp))?;
             }
-            None => kept.push_str(&record_json(r, f64::NAN)),
+            _ => missing.push((next, last)),
         }
-        kept.push('\n');
     }
-    let tmp = path.with_extension("jsonl.tmp");
-    fs::write(&tmp, kept).map_err(|e| Error::io(&tmp, e))?;
-    fs::rename(&tmp, path).map_err(|e| Error::io(path, e))?;
+    if !missing.is_empty() {
+        let order = out_of_order.map_or(String::new(), |g| {
+            format!(
+                " (the line of generation {g} is out of order: lines must be in generation order)"
+            )
+        });
+        return Err(Error::Other(format!(
+            "{}: no line for generation {}{order}; the run resumes at generation {last} from a \
+             checkpoint, which keeps only that generation's statistics, so the log must hold \
+             generations {first}..={last} and lost lines cannot be rebuilt: put them back from a \
+             copy of the log",
+            path.display(),
+            ranges(&missing),
+        )));
+    }
+    let f = kept
+        .into_inner()
+        .map_err(|e| Error::io(tmp, e.into_error()))?;
+    f.sync_all().map_err(io(tmp))?;
+    drop(f);
+    fs::rename(tmp, path).map_err(io(path))?;
+    if let Some(dir) = path.parent()
+        && let Ok(d) = File::open(if dir.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            dir
+        })
+    {
+        // Not every platform can fsync a folder; the rename itself is what matters most.
+        let _ = d.sync_all();
+    }
     Ok(seconds)
 }
 
@@ -198,7 +292,7 @@ impl<E: Evolver> Observer<E> for JsonlLog {
         if state.generation == 0 {
             File::create(&self.path).map_err(|e| Error::io(&self.path, e))?;
         } else {
-            self.offset = rebuild_log(&self.path, &state.history)?;
+            self.offset = rebuild_log(&self.path, state)?;
         }
         let f = OpenOptions::new()
             .append(true)
@@ -211,7 +305,7 @@ impl<E: Evolver> Observer<E> for JsonlLog {
     }
 
     fn observe(&mut self, state: &State<E>, seconds: f64) -> Result<()> {
-        let (Some(f), Some(r)) = (self.file.as_mut(), state.history.last()) else {
+        let (Some(f), Some(r)) = (self.file.as_mut(), state.record.as_ref()) else {
             return Ok(());
         };
         let mut line = record_json(r, self.offset + seconds);

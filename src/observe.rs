@@ -205,6 +205,7 @@ fn rewrite_log<E: Evolver>(path: &Path, tmp: &Path, state: &State<E>) -> Result<
     let mut missing: Vec<(u64, u64)> = Vec::new();
     let mut out_of_order: Option<u64> = None;
     let mut seconds = 0.0;
+    let mut absent = false;
     match File::open(path) {
         Ok(f) => {
             for line in BufReader::new(f).lines() {
@@ -239,13 +240,13 @@ fn rewrite_log<E: Evolver>(path: &Path, tmp: &Path, state: &State<E>) -> Result<
                 }
             }
         }
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => absent = true,
         Err(e) => return Err(Error::io(path, e)),
     }
     if state.records > 0 && next <= last {
         match &state.record {
             // Only the resumed generation's own line can come back, from the state's record.
-            Some(r) if next == last && r.generation == last && missing.is_empty() => {
+            Some(r) if next == last && r.generation == last && missing.is_empty() && !absent => {
                 let mut line = record_json(r, f64::NAN);
                 line.push('\n');
                 kept.write_all(line.as_bytes()).map_err(io(tmp))?;
@@ -254,18 +255,18 @@ fn rewrite_log<E: Evolver>(path: &Path, tmp: &Path, state: &State<E>) -> Result<
         }
     }
     if !missing.is_empty() {
-        let order = out_of_order.map_or(String::new(), |g| {
-            format!(
-                " (the line of generation {g} is out of order: lines must be in generation order)"
-            )
-        });
+        let what = match (absent, out_of_order) {
+            (true, _) => "does not exist".to_string(),
+            (false, Some(g)) => format!(
+                "the line of generation {g} is out of order (lines must be in generation order)"
+            ),
+            (false, None) => format!("no line for generation {}", ranges(&missing)),
+        };
         return Err(Error::Other(format!(
-            "{}: no line for generation {}{order}; the run resumes at generation {last} from a \
-             checkpoint, which keeps only that generation's statistics, so the log must hold \
-             generations {first}..={last} and lost lines cannot be rebuilt: put them back from a \
-             copy of the log",
+            "{}: {what}; the run resumes at generation {last} from a checkpoint, which keeps only \
+             that generation's statistics, so the log must hold generations {first}..={last} and \
+             lost lines cannot be rebuilt: put them back from a copy of the log",
             path.display(),
-            ranges(&missing),
         )));
     }
     let f = kept
@@ -274,23 +275,28 @@ fn rewrite_log<E: Evolver>(path: &Path, tmp: &Path, state: &State<E>) -> Result<
     f.sync_all().map_err(io(tmp))?;
     drop(f);
     fs::rename(tmp, path).map_err(io(path))?;
-    if let Some(dir) = path.parent()
-        && let Ok(d) = File::open(if dir.as_os_str().is_empty() {
-            Path::new(".")
-        } else {
-            dir
-        })
-    {
+    sync_parent(path);
+    Ok(seconds)
+}
+
+/// Syncs the folder holding `path`, so that a file created or renamed there survives a power cut.
+fn sync_parent(path: &Path) {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if let Ok(d) = File::open(dir) {
         // Not every platform can fsync a folder; the rename itself is what matters most.
         let _ = d.sync_all();
     }
-    Ok(seconds)
 }
 
 impl<E: Evolver> Observer<E> for JsonlLog {
     fn start(&mut self, state: &State<E>) -> Result<()> {
         if state.generation == 0 {
             File::create(&self.path).map_err(|e| Error::io(&self.path, e))?;
+            // The log's name must outlive a power cut as surely as the checkpoints do.
+            sync_parent(&self.path);
         } else {
             self.offset = rebuild_log(&self.path, state)?;
         }

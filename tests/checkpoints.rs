@@ -1,10 +1,12 @@
-//! Damaged checkpoints are refused with a clear error, and resume falls back to the last good one.
+//! Damaged checkpoints are refused with a clear error, and resume falls back to the last good one;
+//! checkpoints do not grow with the run, and the log stays exactly-once across resumes.
 
 mod common;
 
 use std::path::{Path, PathBuf};
 
 use animat::checkpoint::{self, CheckpointError};
+use animat::run::RunOptions;
 use common::*;
 
 fn newest(dir: &Path) -> PathBuf {
@@ -167,4 +169,258 @@ fn a_checkpoint_of_another_kind_is_refused() {
         err.contains("ga/onemax") && err.contains("ga/rastrigin"),
         "{err}"
     );
+}
+
+/// Resumes the run in `dir` to `generations`, returning the error as text.
+fn resume_err(dir: &Path, generations: u64) -> String {
+    animat::run::resume(
+        dir,
+        &RunOptions {
+            generations: Some(generations),
+            threads: Some(1),
+            ..RunOptions::default()
+        },
+    )
+    .expect_err("resume must fail")
+    .to_string()
+}
+
+/// The log's lines as JSON, `seconds` removed.
+fn log_without_seconds(dir: &Path) -> Vec<serde_json::Value> {
+    std::fs::read_to_string(dir.join("log.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
+            v.as_object_mut().unwrap().remove("seconds");
+            v
+        })
+        .collect()
+}
+
+#[test]
+fn checkpoint_size_does_not_depend_on_the_generation() {
+    use animat::prelude::*;
+    let d = tempdir();
+    let ga = Ga::new(
+        GaParams {
+            population: 20,
+            ..GaParams::default()
+        },
+        OneMax::new(100),
+        Operators {
+            init: |r: &mut MasterRng| BitString::random(100, r),
+            crossover: OnePoint,
+            mutation: BitFlip::new(0.01),
+        },
+    )
+    .unwrap();
+    let until = |g| Termination {
+        generations: Some(g),
+        target: None,
+    };
+    // Only the checkpoints at the end of each run: at 100 and at 5 000.
+    let policy = CheckpointPolicy {
+        max_overhead: 0.0,
+        ..CheckpointPolicy::default()
+    };
+    let mut exec = Executor::new(ga)
+        .terminate(until(100))
+        .checkpoint(Checkpointing {
+            dir: d.path().to_owned(),
+            kind: "ga/onemax".into(),
+            policy,
+        });
+    let state = exec.run(exec.init(5, "").unwrap()).unwrap();
+    let mut exec = exec.terminate(until(5000));
+    let state = exec.run(state).unwrap();
+    assert_eq!(state.generation, 5000);
+    assert_eq!(state.records, 5001);
+    let size = |g| {
+        std::fs::metadata(d.path().join(checkpoint::file_name(g)))
+            .unwrap()
+            .len()
+    };
+    let (at100, at5000) = (size(100), size(5000));
+    // Only varints grow (generation, evaluations: 1 to 3 and 3 to 5 bytes each, a few times).
+    assert!(
+        at100.abs_diff(at5000) <= 16,
+        "checkpoint at 100: {at100} bytes, at 5000: {at5000} bytes"
+    );
+    // And the state in it is the whole state: it resumes where the run is.
+    fn load_for<E: Evolver>(_: &Executor<E>, path: &Path) -> State<E> {
+        animat::executor::load_state(path, "ga/onemax").unwrap()
+    }
+    let back = load_for(&exec, &d.path().join(checkpoint::file_name(5000)));
+    assert_eq!(back.digest(), state.digest());
+    assert_eq!(back.record.as_ref().map(|r| r.generation), Some(5000));
+}
+
+#[test]
+fn a_crash_after_a_checkpoint_regenerates_the_unsaved_lines_once() {
+    let exp = shipped("onemax.toml"); // every 7
+    let whole = tempdir();
+    run_to(&exp, whole.path(), 30, 1);
+    // Run to 20 (checkpoints at 7, 14, 20), then "crash" before the checkpoint at 20: it is gone,
+    // lines 15..=20 are in the log, the last cut short by the crash.
+    let d = tempdir();
+    run_to(&exp, d.path(), 20, 1);
+    std::fs::remove_file(d.path().join("checkpoints/ckpt-0000000020.bin")).unwrap();
+    let log = d.path().join("log.jsonl");
+    let text = std::fs::read_to_string(&log).unwrap();
+    let cut = text.trim_end().len() - 20;
+    std::fs::write(&log, &text[..cut]).unwrap();
+
+    let s = resume_to(d.path(), 30, 1);
+    assert_eq!(s.resumed_from, Some(14));
+    assert_eq!(logged_generations(d.path()), (0..=30).collect::<Vec<_>>());
+    // Generations 15..=20 were run again and logged with the same numbers.
+    assert_eq!(
+        log_without_seconds(d.path()),
+        log_without_seconds(whole.path())
+    );
+}
+
+#[test]
+fn lost_log_lines_older_than_the_checkpoint_are_an_error_naming_the_log() {
+    let exp = shipped("onemax.toml");
+    let reference = {
+        let d = tempdir();
+        run_to(&exp, d.path(), 30, 1)
+    };
+    let d = tempdir();
+    run_to(&exp, d.path(), 20, 1);
+    let log = d.path().join("log.jsonl");
+    let good = std::fs::read_to_string(&log).unwrap();
+    // Delete generations 5..=9 and 12.
+    let damaged: String = good
+        .lines()
+        .enumerate()
+        .filter(|(i, _)| !(5..=9).contains(i) && *i != 12)
+        .map(|(_, l)| format!("{l}\n"))
+        .collect();
+    std::fs::write(&log, &damaged).unwrap();
+    let err = resume_err(d.path(), 30);
+    assert!(
+        err.contains("log.jsonl")
+            && err.contains("no line for generation 5..=9, 12")
+            && err.contains("generations 0..=20"),
+        "{err}"
+    );
+    // Nothing was changed: the log, and the checkpoints (no run happened).
+    assert_eq!(std::fs::read_to_string(&log).unwrap(), damaged);
+    assert!(!d.path().join("log.jsonl.tmp").exists());
+    assert_eq!(
+        checkpoint::list(&d.path().join("checkpoints")).unwrap()[0].0,
+        20
+    );
+
+    // A log whose lines came out of order says so.
+    let mut lines: Vec<&str> = good.lines().collect();
+    lines.swap(3, 4);
+    std::fs::write(&log, lines.join("\n") + "\n").unwrap();
+    let err = resume_err(d.path(), 30);
+    assert!(
+        err.contains("the line of generation 3 is out of order"),
+        "{err}"
+    );
+
+    // A missing log is no log of generations 0..=20 either.
+    std::fs::remove_file(&log).unwrap();
+    let err = resume_err(d.path(), 30);
+    assert!(
+        err.contains("log.jsonl: does not exist") && err.contains("0..=20"),
+        "{err}"
+    );
+
+    // With the lines put back, the run resumes and ends as an uninterrupted one.
+    std::fs::write(&log, &good).unwrap();
+    let s = resume_to(d.path(), 30, 1);
+    assert_eq!(s.digest, reference.digest);
+    assert_eq!(logged_generations(d.path()), (0..=30).collect::<Vec<_>>());
+}
+
+#[test]
+fn the_resumed_generations_own_line_comes_back_from_the_checkpoint() {
+    let exp = shipped("onemax.toml");
+    let d = tempdir();
+    run_to(&exp, d.path(), 20, 1);
+    let before = log_without_seconds(d.path());
+    let log = d.path().join("log.jsonl");
+    let text = std::fs::read_to_string(&log).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    std::fs::write(&log, lines[..20].join("\n") + "\n").unwrap();
+    resume_to(d.path(), 25, 1);
+    assert_eq!(logged_generations(d.path()), (0..=25).collect::<Vec<_>>());
+    let after = log_without_seconds(d.path());
+    // The line of generation 20 is rebuilt from the checkpoint's record: same numbers, no time.
+    assert_eq!(after[..=20], before[..]);
+    let rebuilt: serde_json::Value = serde_json::from_str(
+        std::fs::read_to_string(&log)
+            .unwrap()
+            .lines()
+            .nth(20)
+            .unwrap(),
+    )
+    .unwrap();
+    assert!(rebuilt["seconds"].is_null(), "{rebuilt}");
+    // The time of the lines after it continues from the last line that had one.
+    let line21: serde_json::Value = serde_json::from_str(
+        std::fs::read_to_string(&log)
+            .unwrap()
+            .lines()
+            .nth(21)
+            .unwrap(),
+    )
+    .unwrap();
+    let line19: serde_json::Value = serde_json::from_str(lines[19]).unwrap();
+    assert!(line21["seconds"].as_f64().unwrap() >= line19["seconds"].as_f64().unwrap());
+}
+
+/// Rewrites the checkpoint at `path` with `header` (re-checksummed: a well-formed file).
+fn rewrite_header(path: &Path, header: impl Fn(&mut checkpoint::Header)) {
+    let mut v = checkpoint::read(path).unwrap();
+    header(&mut v.header);
+    std::fs::write(path, checkpoint::to_bytes(&v.header, &v.payload)).unwrap();
+}
+
+#[test]
+fn a_checkpoint_of_another_state_layout_is_refused_by_name_but_inspected() {
+    let exp = shipped("onemax.toml");
+    let d = tempdir();
+    run_to(&exp, d.path(), 21, 1);
+    let path = newest(d.path());
+    let digest = checkpoint::read(&path).unwrap().digest();
+    assert_eq!(
+        checkpoint::read(&path).unwrap().header.state_version,
+        checkpoint::STATE_VERSION
+    );
+    // A format 2 header saying layout 1, and a format 1 file (which has no layout field and
+    // was always layout 1).
+    for (format, layout) in [(2, 1), (1, 1), (2, checkpoint::STATE_VERSION + 1)] {
+        rewrite_header(&path, |h| {
+            h.version = format;
+            h.state_version = layout;
+        });
+        let v = checkpoint::read(&path).unwrap();
+        assert_eq!((v.header.version, v.header.state_version), (format, layout));
+        // `animat inspect` reads the header and the digest, whatever the layout.
+        let i = animat::run::inspect(d.path()).unwrap();
+        assert_eq!(i.path, path);
+        assert_eq!(i.header.generation, 21);
+        assert_eq!(i.digest, digest);
+        // Resume (which takes the newest checkpoint that verifies: this one) is refused.
+        let err = resume_err(d.path(), 30);
+        let want = format!(
+            "ckpt-0000000021.bin: written by state layout {layout}, this build reads {}",
+            checkpoint::STATE_VERSION
+        );
+        assert!(err.contains(&want), "format {format}: {err}");
+    }
+    // Back to this build's layout, the same payload resumes.
+    rewrite_header(&path, |h| {
+        h.version = checkpoint::FORMAT_VERSION;
+        h.state_version = checkpoint::STATE_VERSION;
+    });
+    assert_eq!(resume_to(d.path(), 30, 1).resumed_from, Some(21));
 }

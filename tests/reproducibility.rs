@@ -102,6 +102,7 @@ fn stop_signal_finishes_the_generation_checkpoints_and_resumes_exactly() {
             policy: e.checkpoint.clone(),
         })
         .observe(RaiseAt(11, flag.clone()))
+        .observe(JsonlLog::new(d.path().join("log.jsonl")))
         .stop_signal(flag);
     let state = exec
         .run(exec.init(e.seed, &e.model_toml()).unwrap())
@@ -184,35 +185,4 @@ fn library_types_are_send_sync_and_serde_round_trip() {
     round_trip(&Population::new(vec![1u8, 2], vec![0.5, 1.5]));
     round_trip(&animat::bench::peer_controller().unwrap());
     round_trip(&Stats::of(&[1.0, 2.0], Objective::Maximize));
-}
-
-#[test]
-fn a_log_that_lost_lines_is_rebuilt_from_the_state_on_resume() {
-    let exp = shipped("onemax.toml");
-    let d = tempdir();
-    run_to(&exp, d.path(), 20, 1);
-    // Lose generations 5..=9 (as a power cut could lose unsynced pages) and cut the last line.
-    let log = d.path().join("log.jsonl");
-    let text = std::fs::read_to_string(&log).unwrap();
-    let mut kept: Vec<&str> = text
-        .lines()
-        .enumerate()
-        .filter(|(i, _)| !(5..=9).contains(i))
-        .map(|(_, l)| l)
-        .collect();
-    let last = kept.pop().unwrap();
-    let mut damaged = kept.join("\n");
-    damaged.push('\n');
-    damaged.push_str(&last[..last.len() / 2]);
-    std::fs::write(&log, damaged).unwrap();
-    resume_to(d.path(), 30, 1);
-    assert_eq!(logged_generations(d.path()), (0..=30).collect::<Vec<_>>());
-    let lines: Vec<serde_json::Value> = std::fs::read_to_string(&log)
-        .unwrap()
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
-    // Rebuilt lines carry the statistics of the state's history, and no time.
-    assert!(lines[7]["seconds"].is_null() && lines[7]["best"].as_f64().is_some());
-    assert!(lines[4]["seconds"].as_f64().is_some());
 }

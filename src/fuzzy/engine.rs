@@ -1,6 +1,8 @@
 //! The compiled evaluator of a [`FuzzySystem`].
 
-use super::{Connective, Defuzzifier, FuzzyError, FuzzySystem, Grid, Kind, Mf, SNorm, TNorm};
+use super::{
+    Connective, Defuzzifier, FuzzyError, FuzzySystem, Grid, Kind, Mf, OutputMethod, SNorm, TNorm,
+};
 
 /// A sampled output term: the samples `[lo, hi)` where its membership is non-zero, and those
 /// memberships.
@@ -10,9 +12,11 @@ struct Sampled {
     mu: Vec<f64>,
 }
 
-/// Per output: the sample grid and each term sampled on it.
+/// Per output: its method, the sample grid and each term sampled on it (empty for the
+/// defuzzifiers that do not sample).
 #[derive(Clone, Debug)]
 struct OutputGrid {
+    method: OutputMethod,
     xs: Vec<f64>,
     terms: Vec<Sampled>,
 }
@@ -21,8 +25,8 @@ struct OutputGrid {
 ///
 /// Input memberships are computed once per input term; a Mamdani output's terms are sampled on
 /// the centroid grid once at compile time. With maximum aggregation, rules that share a
-/// consequent term are merged first (`max_r min(d_r, mu) = min(max_r d_r, mu)`, exact in floating
-/// point), so the aggregate is built from at most one clipped set per term, over each term's
+/// consequent term and implication are merged first (`max_r min(d_r, mu) = min(max_r d_r, mu)`,
+/// exact in floating point), so the aggregate is built from at most one clipped set per term, over each term's
 /// support only; the centroid sums then run over the whole grid in order, exactly as fuzzylite
 /// sums them.
 #[derive(Clone, Debug)]
@@ -33,6 +37,8 @@ pub struct Engine {
     /// Rule antecedents flattened: (index into `mu_in`) per clause; `clause_ends[r]` ends rule r.
     clauses: Vec<usize>,
     clause_ends: Vec<usize>,
+    /// Per rule: its block's AND, OR and implication.
+    operators: Vec<(TNorm, SNorm, TNorm)>,
     grids: Vec<OutputGrid>,
     // scratch
     mu_in: Vec<f64>,
@@ -64,42 +70,36 @@ impl Engine {
         }
         let mut grids = Vec::new();
         let mut max_res = 0;
-        if let Defuzzifier::Centroid { resolution, grid } = sys.defuzzifier {
-            max_res = resolution;
-            for o in &sys.outputs {
-                let (lo, hi) = o.var.range;
-                let xs: Vec<f64> = match grid {
-                    Grid::Midpoint => {
-                        let dx = (hi - lo) / resolution as f64;
-                        (0..resolution)
-                            .map(|i| lo + (i as f64 + 0.5) * dx)
-                            .collect()
-                    }
-                    Grid::Endpoints => {
-                        let dx = (hi - lo) / (resolution - 1) as f64;
-                        (0..resolution).map(|i| lo + i as f64 * dx).collect()
-                    }
-                };
-                let terms = o
-                    .var
-                    .terms
-                    .iter()
-                    .map(|t| {
-                        let all: Vec<f64> = xs
-                            .iter()
-                            .map(|&x| t.mf.membership(x, sys.tolerance))
-                            .collect();
-                        let first = all.iter().position(|&m| m != 0.0).unwrap_or(all.len());
-                        let last = all.iter().rposition(|&m| m != 0.0).map_or(first, |l| l + 1);
-                        Sampled {
-                            lo: first,
-                            mu: all[first..last].to_vec(),
-                        }
-                    })
-                    .collect();
-                grids.push(OutputGrid { xs, terms });
-            }
+        for (o, out) in sys.outputs.iter().enumerate() {
+            let method = sys.output_method(o);
+            let (xs, terms) = match method.defuzzifier.sampling() {
+                Some((resolution, grid)) => {
+                    max_res = max_res.max(resolution);
+                    let xs = sample_points(out.var.range, resolution, grid);
+                    let terms = out
+                        .var
+                        .terms
+                        .iter()
+                        .map(|t| {
+                            let all: Vec<f64> = xs
+                                .iter()
+                                .map(|&x| t.mf.membership(x, sys.tolerance))
+                                .collect();
+                            let first = all.iter().position(|&m| m != 0.0).unwrap_or(all.len());
+                            let last = all.iter().rposition(|&m| m != 0.0).map_or(first, |l| l + 1);
+                            Sampled {
+                                lo: first,
+                                mu: all[first..last].to_vec(),
+                            }
+                        })
+                        .collect();
+                    (xs, terms)
+                }
+                None => (Vec::new(), Vec::new()),
+            };
+            grids.push(OutputGrid { method, xs, terms });
         }
+        let operators = (0..sys.rules.len()).map(|r| sys.rule_operators(r)).collect();
         let max_terms = sys
             .outputs
             .iter()
@@ -109,12 +109,13 @@ impl Engine {
         Ok(Self {
             mu_in: vec![0.0; n],
             strength: vec![0.0; sys.rules.len()],
-            level: vec![0.0; max_terms],
+            level: vec![0.0; 2 * max_terms],
             agg: vec![0.0; max_res],
             fired: 0,
             offsets,
             clauses,
             clause_ends,
+            operators,
             grids,
             sys,
         })
@@ -173,14 +174,15 @@ impl Engine {
             let end = self.clause_ends[r];
             let cl = &self.clauses[start..end];
             start = end;
+            let (and, or, _) = self.operators[r];
             let d = match rule.connective {
-                Connective::And => match sys.and {
+                Connective::And => match and {
                     TNorm::Product => cl.iter().fold(1.0, |acc, &k| acc * self.mu_in[k]),
                     TNorm::Minimum => cl.iter().fold(1.0, |acc: f64, &k| acc.min(self.mu_in[k])),
                 },
                 Connective::Or => cl
                     .iter()
-                    .fold(0.0, |acc, &k| sys.or.apply(acc, self.mu_in[k])),
+                    .fold(0.0, |acc, &k| or.apply(acc, self.mu_in[k])),
             };
             // A rule with no clause (all don't care) always fires fully.
             let d = rule.weight * if cl.is_empty() { 1.0 } else { d };
@@ -204,7 +206,8 @@ impl Engine {
     }
 
     fn defuzzify(&mut self, o: usize, inputs: &[f64]) -> f64 {
-        let value = match self.sys.defuzzifier {
+        let defuzzifier = self.grids[o].method.defuzzifier;
+        let value = match defuzzifier {
             Defuzzifier::WeightedAverage | Defuzzifier::WeightedSum => {
                 let sys = &self.sys;
                 let out = &sys.outputs[o];
@@ -219,14 +222,17 @@ impl Engine {
                 }
                 if den <= 0.0 {
                     f64::NAN
-                } else if sys.defuzzifier == Defuzzifier::WeightedAverage {
+                } else if defuzzifier == Defuzzifier::WeightedAverage {
                     num / den
                 } else {
                     num
                 }
             }
-            Defuzzifier::Centroid { .. } => self.centroid(o),
             Defuzzifier::ExactCentroid => self.exact_centroid(o),
+            _ => match self.aggregate(o) {
+                None => f64::NAN,
+                Some((lo, hi)) => self.sampled(o, lo, hi),
+            },
         };
         if value.is_finite() {
             value
@@ -235,20 +241,23 @@ impl Engine {
         }
     }
 
-    fn centroid(&mut self, o: usize) -> f64 {
+    /// Builds output `o`'s aggregate on its grid into `agg[..resolution]`; returns the samples
+    /// `[lo, hi)` outside which it is 0, or `None` when no rule fired for `o`.
+    fn aggregate(&mut self, o: usize) -> Option<(usize, usize)> {
         let sys = &self.sys;
         let grid = &self.grids[o];
+        let aggregation = grid.method.aggregation;
         let res = grid.xs.len();
         let agg = &mut self.agg[..res];
         agg.iter_mut().for_each(|a| *a = 0.0);
         let (mut lo, mut hi) = (res, 0);
-        let mut clip = |sampled: &Sampled, d: f64, agg: &mut [f64]| {
+        let mut clip = |sampled: &Sampled, d: f64, imp: TNorm, agg: &mut [f64]| {
             let s = sampled.lo;
             let e = s + sampled.mu.len();
             lo = lo.min(s);
             hi = hi.max(e);
             let a = &mut agg[s..e];
-            match (sys.implication, sys.aggregation) {
+            match (imp, aggregation) {
                 (TNorm::Minimum, SNorm::Maximum) => {
                     for (y, &m) in a.iter_mut().zip(&sampled.mu) {
                         *y = y.max(m.min(d));
@@ -261,42 +270,180 @@ impl Engine {
                 }
             }
         };
-        if sys.aggregation == SNorm::Maximum {
+        let mut any = false;
+        if aggregation == SNorm::Maximum {
+            // Levels per term: minimum implication first, product after.
             let nt = sys.outputs[o].var.terms.len();
-            let level = &mut self.level[..nt];
+            let level = &mut self.level[..2 * nt];
             level.iter_mut().for_each(|l| *l = 0.0);
-            let mut any = false;
             for (r, rule) in sys.rules.iter().enumerate() {
                 let d = self.strength[r];
                 if let (true, Some(t)) = (d > 0.0, rule.consequent[o]) {
-                    level[t] = level[t].max(d);
+                    let k = match self.operators[r].2 {
+                        TNorm::Minimum => t,
+                        TNorm::Product => nt + t,
+                    };
+                    level[k] = level[k].max(d);
                     any = true;
                 }
             }
-            if !any {
-                return f64::NAN;
-            }
-            for (t, &d) in level.iter().enumerate() {
+            for (k, &d) in level.iter().enumerate() {
                 if d > 0.0 {
-                    clip(&grid.terms[t], d, agg);
+                    let (t, imp) = if k < nt {
+                        (k, TNorm::Minimum)
+                    } else {
+                        (k - nt, TNorm::Product)
+                    };
+                    clip(&grid.terms[t], d, imp, agg);
                 }
             }
         } else {
             for (r, rule) in sys.rules.iter().enumerate() {
                 let d = self.strength[r];
                 if let (true, Some(t)) = (d > 0.0, rule.consequent[o]) {
-                    clip(&grid.terms[t], d, agg);
+                    clip(&grid.terms[t], d, self.operators[r].2, agg);
+                    any = true;
                 }
             }
         }
-        let (mut num, mut den) = (0.0, 0.0);
-        if lo < hi {
-            for (y, x) in agg[lo..hi].iter().zip(&grid.xs[lo..hi]) {
-                num += y * x;
-                den += y;
-            }
+        any.then_some((lo, hi))
+    }
+
+    /// Defuzzifies the aggregate built by [`Engine::aggregate`] (zero outside `[lo, hi)`).
+    fn sampled(&self, o: usize, lo: usize, hi: usize) -> f64 {
+        let grid = &self.grids[o];
+        let Some((res, kind)) = grid.method.defuzzifier.sampling() else {
+            return f64::NAN;
+        };
+        let agg = &self.agg[..res];
+        let xs = &grid.xs;
+        if lo >= hi {
+            return f64::NAN;
         }
-        if den > 0.0 { num / den } else { f64::NAN }
+        let tol = self.sys.tolerance;
+        let (rlo, rhi) = self.sys.outputs[o].var.range;
+        let fl_gt = |a: f64, b: f64| a > b && !(a == b || (a - b).abs() < tol);
+        match (grid.method.defuzzifier, kind) {
+            (Defuzzifier::Centroid { .. }, _) => {
+                let (mut num, mut den) = (0.0, 0.0);
+                for (y, x) in agg[lo..hi].iter().zip(&xs[lo..hi]) {
+                    num += y * x;
+                    den += y;
+                }
+                if den > 0.0 { num / den } else { f64::NAN }
+            }
+            (Defuzzifier::Bisector { .. }, Grid::Midpoint) => {
+                // fuzzylite 6 `Bisector::defuzzify`.
+                let dx = (rhi - rlo) / res as f64;
+                let (mut left, mut right) = (0usize, 0usize);
+                let (mut left_area, mut right_area) = (0.0f64, 0.0f64);
+                let (mut x_left, mut x_right) = (rlo, rhi);
+                for _ in 0..res {
+                    let le = left_area < right_area
+                        || left_area == right_area
+                        || (left_area - right_area).abs() < tol;
+                    if le {
+                        x_left = rlo + (left as f64 + 0.5) * dx;
+                        left_area += agg[left];
+                        left += 1;
+                    } else {
+                        x_right = rhi - (right as f64 + 0.5) * dx;
+                        right_area += agg[res - 1 - right];
+                        right += 1;
+                    }
+                }
+                (left_area * x_right + right_area * x_left) / (left_area + right_area)
+            }
+            (Defuzzifier::Bisector { .. }, Grid::Endpoints) => {
+                // MATLAB `defuzz(x, mf, 'bisector')`.
+                let total: f64 = agg.iter().sum();
+                if total <= 0.0 {
+                    return f64::NAN;
+                }
+                let mut run = 0.0;
+                for (k, y) in agg.iter().enumerate() {
+                    run += y;
+                    if run >= total / 2.0 {
+                        return xs[k];
+                    }
+                }
+                xs[res - 1]
+            }
+            (Defuzzifier::MeanOfMaximum { .. }, Grid::Midpoint) => {
+                // fuzzylite 6 `MeanOfMaximum::defuzzify`.
+                let mut ymax = -1.0;
+                let (mut small, mut large) = (rlo, rhi);
+                let mut same = false;
+                for (&y, &x) in agg.iter().zip(xs) {
+                    if fl_gt(y, ymax) {
+                        ymax = y;
+                        small = x;
+                        large = x;
+                        same = true;
+                    } else if same && (y == ymax || (y - ymax).abs() < tol) {
+                        large = x;
+                    } else if fl_gt(ymax, y) {
+                        same = false;
+                    }
+                }
+                if ymax > 0.0 {
+                    (large + small) / 2.0
+                } else {
+                    f64::NAN
+                }
+            }
+            (Defuzzifier::SmallestOfMaximum { .. }, Grid::Midpoint) => {
+                let mut ymax = -1.0;
+                let mut small = rlo;
+                for (&y, &x) in agg.iter().zip(xs) {
+                    if fl_gt(y, ymax) {
+                        ymax = y;
+                        small = x;
+                    }
+                }
+                if ymax > 0.0 { small } else { f64::NAN }
+            }
+            (Defuzzifier::LargestOfMaximum { .. }, Grid::Midpoint) => {
+                // fuzzylite walks down from the top: x = max - (i + 0.5) dx.
+                let dx = (rhi - rlo) / res as f64;
+                let mut ymax = -1.0;
+                let mut large = rhi;
+                for i in 0..res {
+                    let y = agg[res - 1 - i];
+                    if fl_gt(y, ymax) {
+                        ymax = y;
+                        large = rhi - (i as f64 + 0.5) * dx;
+                    }
+                }
+                if ymax > 0.0 { large } else { f64::NAN }
+            }
+            (d, Grid::Endpoints) => {
+                // MATLAB `defuzz` mom / som / lom: the samples equal to the maximum.
+                let ymax = agg.iter().fold(0.0, |m: f64, &y| m.max(y));
+                if ymax <= 0.0 {
+                    return f64::NAN;
+                }
+                let at_max = || {
+                    agg.iter()
+                        .zip(xs)
+                        .filter(move |&(&y, _)| y == ymax || (y - ymax).abs() < tol)
+                        .map(|(_, &x)| x)
+                };
+                match d {
+                    Defuzzifier::MeanOfMaximum { .. } => {
+                        let (sum, n) = at_max().fold((0.0, 0usize), |(s, n), x| (s + x, n + 1));
+                        sum / n as f64
+                    }
+                    Defuzzifier::SmallestOfMaximum { .. } => at_max()
+                        .reduce(|best, x| if x.abs() < best.abs() { x } else { best })
+                        .unwrap_or(f64::NAN),
+                    _ => at_max()
+                        .reduce(|best, x| if x.abs() > best.abs() { x } else { best })
+                        .unwrap_or(f64::NAN),
+                }
+            }
+            _ => f64::NAN,
+        }
     }
 
     /// The exact centroid of a piecewise-linear aggregate: every breakpoint of the clipped or
@@ -307,12 +454,13 @@ impl Engine {
         let out = &sys.outputs[o];
         let (rlo, rhi) = out.var.range;
         let tol = sys.tolerance;
-        // Activated sets: (term, degree).
-        let mut sets: Vec<(&Mf, f64)> = Vec::new();
+        let aggregation = self.grids[o].method.aggregation;
+        // Activated sets: (term, degree, implication).
+        let mut sets: Vec<(&Mf, f64, TNorm)> = Vec::new();
         for (r, rule) in sys.rules.iter().enumerate() {
             let d = self.strength[r];
             if let (true, Some(t)) = (d > 0.0, rule.consequent[o]) {
-                sets.push((&out.var.terms[t].mf, d));
+                sets.push((&out.var.terms[t].mf, d, self.operators[r].2));
             }
         }
         if sets.is_empty() {
@@ -321,7 +469,7 @@ impl Engine {
         let mut xs = vec![rlo, rhi];
         // Linear pieces (x0, x1, slope, intercept) of every activated set, for crossings.
         let mut pieces: Vec<(f64, f64, f64, f64)> = Vec::new();
-        for &(mf, d) in &sets {
+        for &(mf, d, imp) in &sets {
             let knots: Vec<(f64, f64)> = match *mf {
                 Mf::Triangle { a, b, c } => vec![(a, 0.0), (b, 1.0), (c, 0.0)],
                 Mf::Trapezoid { a, b, c, d } => vec![(a, 0.0), (b, 1.0), (c, 1.0), (d, 0.0)],
@@ -338,14 +486,14 @@ impl Engine {
                 let slope = (y1 - y0) / (w[1].0 - w[0].0);
                 let at = |x: f64| y0 + slope * (x - w[0].0);
                 // Where a clipped edge meets its clip level.
-                if sys.implication == TNorm::Minimum && slope != 0.0 {
+                if imp == TNorm::Minimum && slope != 0.0 {
                     let xc = w[0].0 + (d - y0) / slope;
                     if xc > x0 && xc < x1 {
                         xs.push(xc);
                     }
                 }
                 let (m, q) = (slope, at(0.0));
-                match sys.implication {
+                match imp {
                     TNorm::Product => pieces.push((x0, x1, m * d, q * d)),
                     TNorm::Minimum => {
                         pieces.push((x0, x1, m, q));
@@ -369,9 +517,8 @@ impl Engine {
         xs.sort_by(f64::total_cmp);
         xs.dedup();
         let agg = |x: f64| {
-            sets.iter().fold(0.0, |acc, &(mf, d)| {
-                sys.aggregation
-                    .apply(acc, sys.implication.apply(mf.membership(x, tol), d))
+            sets.iter().fold(0.0, |acc, &(mf, d, imp)| {
+                aggregation.apply(acc, imp.apply(mf.membership(x, tol), d))
             })
         };
         let (mut area, mut moment) = (0.0, 0.0);
@@ -395,5 +542,21 @@ impl Engine {
     /// The kind of system.
     pub fn kind(&self) -> Kind {
         self.sys.kind
+    }
+}
+
+/// The `resolution` sample points of `range` on `grid`.
+fn sample_points((lo, hi): (f64, f64), resolution: usize, grid: Grid) -> Vec<f64> {
+    match grid {
+        Grid::Midpoint => {
+            let dx = (hi - lo) / resolution as f64;
+            (0..resolution)
+                .map(|i| lo + (i as f64 + 0.5) * dx)
+                .collect()
+        }
+        Grid::Endpoints => {
+            let dx = (hi - lo) / (resolution - 1) as f64;
+            (0..resolution).map(|i| lo + i as f64 * dx).collect()
+        }
     }
 }

@@ -3,6 +3,16 @@
 //! A `.fis` file has no centroid resolution or grid: MATLAB's `evalfis` samples the output range
 //! on 101 points from its start to its end, so a system read from `.fis` does the same
 //! ([`Grid::Endpoints`], 101 points), with plain comparisons (tolerance 0).
+//!
+//! Writing refuses, with a message naming the setting, what MATLAB would read back as a
+//! different system: a bounded sum (MATLAB has no such OR or aggregation method; its `sum` is
+//! the unbounded sum), singleton terms (MATLAB's Mamdani outputs have no singleton membership
+//! function, and `trimf [x x x]` reads back as a triangle), a Mamdani system with weighted
+//! defuzzification (`wtaver`/`wtsum` are Sugeno methods: write it as TSK with `constant` terms),
+//! outputs or rule blocks with operators of their own (`.fis` has one of each per system), and a
+//! minimum firing strength. The numerical settings of a sampled defuzzifier (resolution, grid,
+//! the exact centroid) and the comparison tolerance are not carried: the file reads back with
+//! MATLAB's 101 points and plain comparisons.
 
 use super::{
     Connective, Defuzzifier, FuzzyError, FuzzySystem, Grid, Kind, Mf, Output, Rule, SNorm, TNorm,
@@ -22,7 +32,9 @@ fn tnorm(t: TNorm) -> &'static str {
 fn snorm(s: SNorm) -> &'static str {
     match s {
         SNorm::Maximum => "max",
-        SNorm::Sum | SNorm::BoundedSum => "sum",
+        SNorm::Sum => "sum",
+        // Refused before writing (see `refusal`).
+        SNorm::BoundedSum => "bounded-sum",
         SNorm::ProbabilisticSum => "probor",
     }
 }
@@ -33,20 +45,93 @@ fn mf_text(mf: &Mf) -> (&'static str, Vec<f64>) {
         Mf::Trapezoid { .. } => ("trapmf", mf.params()),
         Mf::Gaussian { mean, sigma } => ("gaussmf", vec![*sigma, *mean]),
         Mf::Bell { a, b, c } => ("gbellmf", vec![*a, *b, *c]),
-        Mf::Singleton { x } => ("trimf", vec![*x, *x, *x]),
+        // Refused before writing (see `refusal`).
+        Mf::Singleton { x } => ("singleton", vec![*x]),
         Mf::Constant { value } => ("constant", vec![*value]),
         Mf::Linear { coefficients } => ("linear", coefficients.clone()),
     }
 }
 
-/// Writes `sys` as `.fis`.
-pub(super) fn write(sys: &FuzzySystem) -> String {
+/// The first line of the text [`FuzzySystem::to_fis`] gives for a system `.fis` cannot carry.
+pub(super) const REFUSED: &str = "% animat: not written:";
+
+/// Why `sys` cannot be written as `.fis`, naming the setting; `None` when it can.
+fn refusal(sys: &FuzzySystem) -> Option<String> {
+    let bounded = |what: &str| {
+        format!(
+            "{what} is a bounded sum, which MATLAB's .fis cannot say (its `sum` is the unbounded sum)"
+        )
+    };
+    if sys.min_firing != 0.0 {
+        return Some(format!(
+            "min_firing = {} (a minimum firing strength) has no .fis setting",
+            sys.min_firing
+        ));
+    }
+    if sys.or == SNorm::BoundedSum {
+        return Some(bounded("OrMethod (the OR norm)"));
+    }
+    for (o, out) in sys.outputs.iter().enumerate() {
+        let m = sys.output_method(o);
+        let name = &out.var.name;
+        if m.aggregation != sys.aggregation || m.defuzzifier != sys.defuzzifier {
+            return Some(format!(
+                "output `{name}` has its own aggregation/defuzzifier ({:?}, {:?}); .fis has one AggMethod and one DefuzzMethod per system ({:?}, {:?})",
+                m.aggregation, m.defuzzifier, sys.aggregation, sys.defuzzifier
+            ));
+        }
+    }
+    for b in &sys.blocks {
+        if (b.and, b.or, b.implication) != (sys.and, sys.or, sys.implication) {
+            return Some(format!(
+                "rule block `{}` has its own operators (AND {:?}, OR {:?}, implication {:?}); .fis has one AndMethod, OrMethod and ImpMethod per system ({:?}, {:?}, {:?})",
+                b.name, b.and, b.or, b.implication, sys.and, sys.or, sys.implication
+            ));
+        }
+    }
+    if sys.kind == Kind::Mamdani {
+        if sys.aggregation == SNorm::BoundedSum {
+            return Some(bounded("AggMethod (the aggregation)"));
+        }
+        if sys.defuzzifier.is_weighted() {
+            return Some(format!(
+                "DefuzzMethod: a Mamdani system defuzzified by {:?} has no .fis form (MATLAB's wtaver/wtsum are Sugeno methods; make it TSK with constant terms)",
+                sys.defuzzifier
+            ));
+        }
+    }
+    for out in &sys.outputs {
+        if let Some(t) = out
+            .var
+            .terms
+            .iter()
+            .find(|t| matches!(t.mf, Mf::Singleton { .. }))
+        {
+            return Some(format!(
+                "term `{}.{}` is a singleton, which .fis has no membership function for (`trimf [x x x]` reads back as a triangle; use a `constant` term in a TSK system)",
+                out.var.name, t.name
+            ));
+        }
+    }
+    None
+}
+
+/// Writes `sys` as `.fis`, or refuses (see the module's documentation).
+pub(super) fn write(sys: &FuzzySystem) -> Result<String, FuzzyError> {
+    if let Some(why) = refusal(sys) {
+        return Err(FuzzyError::Invalid(format!(
+            "`{}` cannot be written as .fis: {why}",
+            sys.name
+        )));
+    }
     let mut s = String::new();
     let (ty, defuzz) = match (sys.kind, sys.defuzzifier) {
         (Kind::Tsk, Defuzzifier::WeightedSum) => ("sugeno", "wtsum"),
         (Kind::Tsk, _) => ("sugeno", "wtaver"),
-        (Kind::Mamdani, Defuzzifier::WeightedAverage) => ("mamdani", "wtaver"),
-        (Kind::Mamdani, Defuzzifier::WeightedSum) => ("mamdani", "wtsum"),
+        (Kind::Mamdani, Defuzzifier::Bisector { .. }) => ("mamdani", "bisector"),
+        (Kind::Mamdani, Defuzzifier::MeanOfMaximum { .. }) => ("mamdani", "mom"),
+        (Kind::Mamdani, Defuzzifier::SmallestOfMaximum { .. }) => ("mamdani", "som"),
+        (Kind::Mamdani, Defuzzifier::LargestOfMaximum { .. }) => ("mamdani", "lom"),
         (Kind::Mamdani, _) => ("mamdani", "centroid"),
     };
     s.push_str("[System]\n");
@@ -99,7 +184,7 @@ pub(super) fn write(sys: &FuzzySystem) -> String {
             num(r.weight)
         ));
     }
-    s
+    Ok(s)
 }
 
 fn err<T>(file: &str, line: usize, message: impl Into<String>) -> Result<T, FuzzyError> {
@@ -159,6 +244,13 @@ pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
     for (i, raw) in text.lines().enumerate() {
         let ln = i + 1;
         let line = raw.trim();
+        if let Some(why) = line.strip_prefix(REFUSED) {
+            return err(
+                file,
+                ln,
+                format!("this file holds no system: {}", why.trim()),
+            );
+        }
         if line.is_empty() || line.starts_with('#') || line.starts_with('%') {
             continue;
         }
@@ -369,15 +461,34 @@ pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
             }
         }
     }
+    let sampled = |d: fn(usize, Grid) -> Defuzzifier| d(MATLAB_POINTS, Grid::Endpoints);
     sys.defuzzifier = match (defuzz.0.as_str(), sys.kind) {
         ("centroid", Kind::Mamdani) => sys.defuzzifier,
+        ("bisector", Kind::Mamdani) => sampled(|resolution, grid| Defuzzifier::Bisector {
+            resolution,
+            grid,
+        }),
+        ("mom", Kind::Mamdani) => sampled(|resolution, grid| Defuzzifier::MeanOfMaximum {
+            resolution,
+            grid,
+        }),
+        ("som", Kind::Mamdani) => sampled(|resolution, grid| Defuzzifier::SmallestOfMaximum {
+            resolution,
+            grid,
+        }),
+        ("lom", Kind::Mamdani) => sampled(|resolution, grid| Defuzzifier::LargestOfMaximum {
+            resolution,
+            grid,
+        }),
         ("wtaver", _) => Defuzzifier::WeightedAverage,
         ("wtsum", _) => Defuzzifier::WeightedSum,
         (d, _) => {
             return err(
                 file,
                 defuzz.1,
-                format!("`DefuzzMethod`: unsupported `{d}` (centroid for mamdani; wtaver, wtsum)"),
+                format!(
+                    "`DefuzzMethod`: unsupported `{d}` (centroid, bisector, mom, som, lom for mamdani; wtaver, wtsum)"
+                ),
             );
         }
     };

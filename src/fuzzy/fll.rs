@@ -6,7 +6,7 @@
 
 use super::{
     Connective, Defuzzifier, FUZZYLITE_TOLERANCE, FuzzyError, FuzzySystem, Grid, Kind, Mf, Output,
-    Rule, SNorm, TNorm, Term, Variable, num, parse_num,
+    OutputMethod, Rule, RuleBlock, SNorm, TNorm, Term, Variable, num, parse_num,
 };
 
 fn tnorm_name(t: TNorm) -> &'static str {
@@ -76,7 +76,19 @@ pub(super) fn rule_text(sys: &FuzzySystem, rule: &Rule) -> String {
     s
 }
 
-/// Writes `sys` as FLL.
+/// The `# animat:` notes an output needs for its defuzzifier (an endpoint grid, the exact
+/// centroid).
+fn defuzzifier_notes(d: Defuzzifier) -> Vec<&'static str> {
+    match d {
+        Defuzzifier::ExactCentroid => vec!["defuzzifier exact-centroid"],
+        d if matches!(d.sampling(), Some((_, Grid::Endpoints))) => vec!["grid endpoints"],
+        _ => Vec::new(),
+    }
+}
+
+/// Writes `sys` as FLL: each output with its own aggregation and defuzzifier, each rule block
+/// with its own operators. The notes for an endpoint grid or the exact centroid go at the top
+/// when every output needs the same, else inside the output's section.
 pub(super) fn write(sys: &FuzzySystem) -> String {
     let mut s = String::new();
     let mut notes = Vec::new();
@@ -86,13 +98,16 @@ pub(super) fn write(sys: &FuzzySystem) -> String {
     if sys.min_firing != 0.0 {
         notes.push(format!("min-firing {}", num(sys.min_firing)));
     }
-    match sys.defuzzifier {
-        Defuzzifier::Centroid {
-            grid: Grid::Endpoints,
-            ..
-        } => notes.push("grid endpoints".into()),
-        Defuzzifier::ExactCentroid => notes.push("defuzzifier exact-centroid".into()),
-        _ => {}
+    let methods: Vec<_> = (0..sys.outputs.len())
+        .map(|o| sys.output_method(o))
+        .collect();
+    let per_output: Vec<Vec<&str>> = methods
+        .iter()
+        .map(|m| defuzzifier_notes(m.defuzzifier))
+        .collect();
+    let shared = per_output.windows(2).all(|w| w[0] == w[1]);
+    if shared && let Some(first) = per_output.first() {
+        notes.extend(first.iter().map(|n| n.to_string()));
     }
     for n in notes {
         s.push_str(&format!("# animat: {n}\n"));
@@ -115,34 +130,54 @@ pub(super) fn write(sys: &FuzzySystem) -> String {
         var(&mut s, v);
         terms(&mut s, v);
     }
-    for o in &sys.outputs {
-        s.push_str(&format!("OutputVariable: {}\n", o.var.name));
-        var(&mut s, &o.var);
-        let (agg, defuzz) = match sys.kind {
-            Kind::Mamdani => (
-                snorm_name(sys.aggregation).to_string(),
-                defuzzifier_name(sys.defuzzifier),
-            ),
-            Kind::Tsk => ("none".to_string(), defuzzifier_name(sys.defuzzifier)),
+    for (o, out) in sys.outputs.iter().enumerate() {
+        s.push_str(&format!("OutputVariable: {}\n", out.var.name));
+        if !shared {
+            for n in &per_output[o] {
+                s.push_str(&format!("# animat: {n}\n"));
+            }
+        }
+        var(&mut s, &out.var);
+        let m = methods[o];
+        let agg = match sys.kind {
+            Kind::Mamdani => snorm_name(m.aggregation),
+            Kind::Tsk => "none",
         };
         s.push_str(&format!("  aggregation: {agg}\n"));
-        s.push_str(&format!("  defuzzifier: {defuzz}\n"));
-        s.push_str(&format!("  default: {}\n", num(o.default)));
+        s.push_str(&format!(
+            "  defuzzifier: {}\n",
+            defuzzifier_name(m.defuzzifier)
+        ));
+        s.push_str(&format!("  default: {}\n", num(out.default)));
         s.push_str("  lock-previous: false\n");
-        terms(&mut s, &o.var);
+        terms(&mut s, &out.var);
     }
-    s.push_str("RuleBlock: rules\n");
-    s.push_str("  enabled: true\n");
-    s.push_str(&format!("  conjunction: {}\n", tnorm_name(sys.and)));
-    s.push_str(&format!("  disjunction: {}\n", snorm_name(sys.or)));
-    let imp = match sys.kind {
-        Kind::Mamdani => tnorm_name(sys.implication),
-        Kind::Tsk => "none",
-    };
-    s.push_str(&format!("  implication: {imp}\n"));
-    s.push_str("  activation: General\n");
-    for r in &sys.rules {
-        s.push_str(&format!("  rule: {}\n", rule_text(sys, r)));
+    let first_end = sys.blocks.first().map_or(sys.rules.len(), |b| b.start);
+    let mut blocks = vec![(
+        "rules",
+        sys.and,
+        sys.or,
+        sys.implication,
+        0..first_end,
+    )];
+    for (k, b) in sys.blocks.iter().enumerate() {
+        let end = sys.blocks.get(k + 1).map_or(sys.rules.len(), |n| n.start);
+        blocks.push((b.name.as_str(), b.and, b.or, b.implication, b.start..end));
+    }
+    for (name, and, or, implication, rules) in blocks {
+        s.push_str(&format!("RuleBlock: {name}\n"));
+        s.push_str("  enabled: true\n");
+        s.push_str(&format!("  conjunction: {}\n", tnorm_name(and)));
+        s.push_str(&format!("  disjunction: {}\n", snorm_name(or)));
+        let imp = match sys.kind {
+            Kind::Mamdani => tnorm_name(implication),
+            Kind::Tsk => "none",
+        };
+        s.push_str(&format!("  implication: {imp}\n"));
+        s.push_str("  activation: General\n");
+        for r in &sys.rules[rules] {
+            s.push_str(&format!("  rule: {}\n", rule_text(sys, r)));
+        }
     }
     s
 }
@@ -153,6 +188,14 @@ fn defuzzifier_name(d: Defuzzifier) -> String {
         Defuzzifier::ExactCentroid => "Centroid 1000".into(),
         Defuzzifier::WeightedAverage => "WeightedAverage Automatic".into(),
         Defuzzifier::WeightedSum => "WeightedSum Automatic".into(),
+        Defuzzifier::Bisector { resolution, .. } => format!("Bisector {resolution}"),
+        Defuzzifier::MeanOfMaximum { resolution, .. } => format!("MeanOfMaximum {resolution}"),
+        Defuzzifier::SmallestOfMaximum { resolution, .. } => {
+            format!("SmallestOfMaximum {resolution}")
+        }
+        Defuzzifier::LargestOfMaximum { resolution, .. } => {
+            format!("LargestOfMaximum {resolution}")
+        }
     }
 }
 
@@ -249,31 +292,117 @@ enum Section {
     Rules,
 }
 
-/// Parses FLL text.
+/// What an output section said (its own notes included).
+#[derive(Default)]
+struct OutputSpec {
+    aggregation: Option<SNorm>,
+    defuzzifier: Option<Defuzzifier>,
+    default: Option<f64>,
+    grid: Option<Grid>,
+    exact: bool,
+}
+
+/// Parses a `defuzzifier:` value.
+fn parse_defuzzifier(c: &Ctx, value: &str) -> Result<Defuzzifier, FuzzyError> {
+    let mut it = value.split_whitespace();
+    let name = it.next().unwrap_or("");
+    let resolution = |it: &mut std::str::SplitWhitespace| -> Result<usize, FuzzyError> {
+        match it.next() {
+            Some(r) => r.parse().map_or_else(
+                |_| {
+                    c.err(format!(
+                        "`defuzzifier`: resolution `{r}` of `{name}` is not a whole number"
+                    ))
+                },
+                Ok,
+            ),
+            None => Ok(100),
+        }
+    };
+    let grid = Grid::Midpoint;
+    Ok(match name {
+        "Centroid" => Defuzzifier::Centroid {
+            resolution: resolution(&mut it)?,
+            grid,
+        },
+        "Bisector" => Defuzzifier::Bisector {
+            resolution: resolution(&mut it)?,
+            grid,
+        },
+        "MeanOfMaximum" => Defuzzifier::MeanOfMaximum {
+            resolution: resolution(&mut it)?,
+            grid,
+        },
+        "SmallestOfMaximum" => Defuzzifier::SmallestOfMaximum {
+            resolution: resolution(&mut it)?,
+            grid,
+        },
+        "LargestOfMaximum" => Defuzzifier::LargestOfMaximum {
+            resolution: resolution(&mut it)?,
+            grid,
+        },
+        "WeightedAverage" | "WeightedSum" => {
+            match it.next() {
+                None | Some("Automatic" | "TakagiSugeno") => {}
+                Some(t) => {
+                    return c.err(format!(
+                        "`defuzzifier`: `{name}` of type `{t}` is not supported (Automatic, TakagiSugeno)"
+                    ));
+                }
+            }
+            if name == "WeightedAverage" {
+                Defuzzifier::WeightedAverage
+            } else {
+                Defuzzifier::WeightedSum
+            }
+        }
+        _ => {
+            return c.err(format!(
+                "`defuzzifier`: unsupported `{value}` (Centroid, Bisector, MeanOfMaximum, SmallestOfMaximum, LargestOfMaximum, WeightedAverage, WeightedSum)"
+            ));
+        }
+    })
+}
+
+/// Parses FLL text: every output keeps its own aggregation and defuzzifier, every rule block its
+/// own operators (the first output's and the first block's become the system's).
 pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
     let mut sys = FuzzySystem::mamdani("");
     sys.tolerance = FUZZYLITE_TOLERANCE;
-    sys.defuzzifier = Defuzzifier::Centroid {
-        resolution: 100,
-        grid: Grid::Midpoint,
-    };
     sys.and = TNorm::Minimum;
     let mut section = Section::None;
-    let mut rule_lines: Vec<(usize, String)> = Vec::new();
+    // (line, block, text) per rule; blocks as (name, and, or, implication).
+    let mut rule_lines: Vec<(usize, usize, String)> = Vec::new();
+    let mut blocks: Vec<(String, TNorm, SNorm, TNorm)> = Vec::new();
     let mut grid = Grid::Midpoint;
     let mut exact = false;
     let mut tsk = false;
-    let mut defaults: Vec<f64> = Vec::new();
+    let mut specs: Vec<OutputSpec> = Vec::new();
     for (i, raw) in text.lines().enumerate() {
         let c = Ctx { file, line: i + 1 };
         let line = raw.trim();
         if let Some(note) = line.strip_prefix("# animat:") {
             let mut it = note.split_whitespace();
-            match (it.next(), it.next()) {
-                (Some("tolerance"), Some(v)) => sys.tolerance = c.num("tolerance", v)?,
-                (Some("min-firing"), Some(v)) => sys.min_firing = c.num("min-firing", v)?,
-                (Some("grid"), Some("endpoints")) => grid = Grid::Endpoints,
-                (Some("defuzzifier"), Some("exact-centroid")) => exact = true,
+            let here = match section {
+                Section::None => None,
+                Section::Output => specs.last_mut(),
+                _ => {
+                    if !matches!(it.clone().next(), Some("tolerance" | "min-firing")) {
+                        return c.err(format!(
+                            "animat setting `{}` belongs at the top or in an output's section",
+                            note.trim()
+                        ));
+                    }
+                    None
+                }
+            };
+            match (it.next(), it.next(), here) {
+                (Some("tolerance"), Some(v), _) => sys.tolerance = c.num("tolerance", v)?,
+                (Some("min-firing"), Some(v), _) => sys.min_firing = c.num("min-firing", v)?,
+                (Some("grid"), Some("endpoints"), None) => grid = Grid::Endpoints,
+                (Some("grid"), Some("endpoints"), Some(o)) => o.grid = Some(Grid::Endpoints),
+                (Some("defuzzifier"), Some("exact-centroid"), None) => exact = true,
+                (Some("defuzzifier"), Some("exact-centroid"), Some(o)) => o.exact = true,
                 _ => return c.err(format!("unknown animat setting `{}`", note.trim())),
             }
             continue;
@@ -305,10 +434,31 @@ pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
                     },
                     default: f64::NAN,
                 });
-                defaults.push(f64::NAN);
+                specs.push(OutputSpec::default());
             }
-            "RuleBlock" => section = Section::Rules,
-            "description" | "enabled" | "lock-range" | "lock-previous" | "activation" => {}
+            "RuleBlock" => {
+                section = Section::Rules;
+                blocks.push((
+                    value.to_string(),
+                    TNorm::Minimum,
+                    SNorm::Maximum,
+                    TNorm::Minimum,
+                ));
+            }
+            "description" => {}
+            "enabled" | "lock-range" | "lock-previous" => {
+                let unsupported = if key == "enabled" { "false" } else { "true" };
+                if value == unsupported {
+                    return c.err(format!("`{key}: {value}` is not supported"));
+                }
+            }
+            "activation" => {
+                if !matches!(value, "General" | "none" | "") {
+                    return c.err(format!(
+                        "`activation`: `{value}` is not supported (General: every rule fires)"
+                    ));
+                }
+            }
             "range" => {
                 let p: Vec<&str> = value.split_whitespace().collect();
                 if p.len() != 2 {
@@ -332,57 +482,90 @@ pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
                     _ => return c.err("`term` outside a variable"),
                 }
             }
-            "aggregation" if value != "none" => sys.aggregation = parse_snorm(&c, key, value)?,
-            "aggregation" => {}
-            "defuzzifier" => {
-                let mut it = value.split_whitespace();
-                sys.defuzzifier = match it.next() {
-                    Some("Centroid") => {
-                        let resolution = match it.next() {
-                            Some(r) => r.parse().map_or_else(|_| c.err(format!("`defuzzifier`: resolution `{r}` is not a whole number")), Ok)?,
-                            None => 100,
-                        };
-                        Defuzzifier::Centroid { resolution, grid: Grid::Midpoint }
-                    }
-                    Some("WeightedAverage") => Defuzzifier::WeightedAverage,
-                    Some("WeightedSum") => Defuzzifier::WeightedSum,
-                    _ => return c.err(format!("`defuzzifier`: unsupported `{value}` (Centroid, WeightedAverage, WeightedSum)")),
+            "aggregation" | "defuzzifier" | "default" if !matches!(section, Section::Output) => {
+                return c.err(format!("`{key}` outside an output"));
+            }
+            "aggregation" => {
+                let spec = specs.last_mut().expect("output");
+                spec.aggregation = if value == "none" {
+                    None
+                } else {
+                    Some(parse_snorm(&c, key, value)?)
                 };
             }
-            "default" => {
-                let d = c.num("default", value)?;
-                *defaults
-                    .last_mut()
-                    .map_or_else(|| c.err("`default` outside an output"), Ok)? = d;
+            "defuzzifier" => {
+                let spec = specs.last_mut().expect("output");
+                spec.defuzzifier = Some(parse_defuzzifier(&c, value)?);
             }
-            "conjunction" if value != "none" => sys.and = parse_tnorm(&c, key, value)?,
-            "disjunction" if value != "none" => sys.or = parse_snorm(&c, key, value)?,
-            "implication" if value != "none" => sys.implication = parse_tnorm(&c, key, value)?,
-            "conjunction" | "disjunction" | "implication" => {}
-            "rule" => rule_lines.push((i + 1, value.to_string())),
+            "default" => {
+                specs.last_mut().expect("output").default = Some(c.num("default", value)?);
+            }
+            "conjunction" | "disjunction" | "implication" if blocks.is_empty() => {
+                return c.err(format!("`{key}` outside a rule block"));
+            }
+            "conjunction" | "disjunction" | "implication" if value == "none" => {}
+            "conjunction" => blocks.last_mut().expect("block").1 = parse_tnorm(&c, key, value)?,
+            "disjunction" => blocks.last_mut().expect("block").2 = parse_snorm(&c, key, value)?,
+            "implication" => blocks.last_mut().expect("block").3 = parse_tnorm(&c, key, value)?,
+            "rule" if blocks.is_empty() => return c.err("`rule` outside a rule block"),
+            "rule" => rule_lines.push((i + 1, blocks.len() - 1, value.to_string())),
             _ => return c.err(format!("unknown key `{key}`")),
         }
     }
     if tsk {
         sys.kind = Kind::Tsk;
     }
-    if let Defuzzifier::Centroid { resolution, .. } = sys.defuzzifier {
-        sys.defuzzifier = if exact {
-            Defuzzifier::ExactCentroid
-        } else {
-            Defuzzifier::Centroid { resolution, grid }
-        };
-    }
-    for (o, d) in sys.outputs.iter_mut().zip(defaults) {
+    let mut methods = Vec::with_capacity(specs.len());
+    for (o, spec) in sys.outputs.iter_mut().zip(&specs) {
         // fuzzylite's default is NaN; animat never returns NaN, so it falls back to the middle of
         // the range.
-        o.default = if d.is_finite() {
-            d
-        } else {
-            0.5 * (o.var.range.0 + o.var.range.1)
+        o.default = match spec.default {
+            Some(d) if d.is_finite() => d,
+            _ => 0.5 * (o.var.range.0 + o.var.range.1),
         };
+        let mut defuzzifier = spec.defuzzifier.unwrap_or(Defuzzifier::Centroid {
+            resolution: 100,
+            grid: Grid::Midpoint,
+        });
+        if let Some((resolution, _)) = defuzzifier.sampling() {
+            defuzzifier = defuzzifier.with_sampling(resolution, spec.grid.unwrap_or(grid));
+        }
+        if (exact || spec.exact) && matches!(defuzzifier, Defuzzifier::Centroid { .. }) {
+            defuzzifier = Defuzzifier::ExactCentroid;
+        }
+        methods.push(OutputMethod {
+            aggregation: spec.aggregation.unwrap_or(SNorm::Maximum),
+            defuzzifier,
+        });
     }
-    for (line, text) in rule_lines {
+    if let Some(first) = methods.first().copied() {
+        sys.aggregation = first.aggregation;
+        sys.defuzzifier = first.defuzzifier;
+        if methods.iter().any(|m| *m != first) {
+            sys.output_methods = methods
+                .iter()
+                .map(|m| (*m != first).then_some(*m))
+                .collect();
+        }
+    }
+    let mut starts = vec![0; blocks.len()];
+    for (k, start) in starts.iter_mut().enumerate() {
+        *start = rule_lines.iter().filter(|(_, b, _)| *b < k).count();
+    }
+    for (k, (name, and, or, implication)) in blocks.into_iter().enumerate() {
+        if k == 0 {
+            (sys.and, sys.or, sys.implication) = (and, or, implication);
+        } else {
+            sys.blocks.push(RuleBlock {
+                name,
+                start: starts[k],
+                and,
+                or,
+                implication,
+            });
+        }
+    }
+    for (line, _, text) in rule_lines {
         let c = Ctx { file, line };
         let rule = parse_rule(&c, &sys, &text)?;
         sys.rules.push(rule);

@@ -330,6 +330,15 @@ pub enum Grid {
 }
 
 /// How a Mamdani output fuzzy set (or a TSK rule set) becomes a number.
+///
+/// The sampled defuzzifiers (centroid, bisector and the three maxima) evaluate the aggregate on
+/// `resolution` points of the output range. On the [`Grid::Midpoint`] grid they compute exactly
+/// what fuzzylite 6 computes (its `Centroid`, `Bisector`, `MeanOfMaximum`, `SmallestOfMaximum`,
+/// `LargestOfMaximum`, comparing with the system's tolerance); on the [`Grid::Endpoints`] grid
+/// what MATLAB's `defuzz` computes (`centroid`, `bisector`, `mom`, `som`, `lom`: there the
+/// smallest and largest of maximum are the maximisers of smallest and largest magnitude, and the
+/// mean of maximum averages every maximiser). When the aggregate is 0 on every sample the output
+/// takes its default.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Defuzzifier {
@@ -340,13 +349,111 @@ pub enum Defuzzifier {
         /// Where the samples lie.
         grid: Grid,
     },
-    /// Exact centroid of the piecewise-linear aggregate (triangles, trapezoids, singletons
-    /// excluded), computed by integrating between breakpoints.
+    /// Exact centroid of the piecewise-linear aggregate (triangle and trapezoid terms only, maximum
+    /// or sum aggregation; [`FuzzySystem::check`] refuses the rest), computed by integrating
+    /// between breakpoints.
     ExactCentroid,
     /// `sum w_r z_r / sum w_r` over fired rules (TSK, or singleton Mamdani outputs).
     WeightedAverage,
     /// `sum w_r z_r` over fired rules.
     WeightedSum,
+    /// The point that splits the sampled area in two halves (fuzzylite: walks in from both ends,
+    /// then interpolates; MATLAB: the first sample where the running sum reaches half).
+    Bisector {
+        /// Number of samples.
+        resolution: usize,
+        /// Where the samples lie.
+        grid: Grid,
+    },
+    /// The middle of the maximum (fuzzylite: of the first plateau of maximum samples; MATLAB: the
+    /// mean of all maximum samples).
+    MeanOfMaximum {
+        /// Number of samples.
+        resolution: usize,
+        /// Where the samples lie.
+        grid: Grid,
+    },
+    /// The smallest sample of maximum membership (MATLAB: of smallest magnitude).
+    SmallestOfMaximum {
+        /// Number of samples.
+        resolution: usize,
+        /// Where the samples lie.
+        grid: Grid,
+    },
+    /// The largest sample of maximum membership (MATLAB: of largest magnitude).
+    LargestOfMaximum {
+        /// Number of samples.
+        resolution: usize,
+        /// Where the samples lie.
+        grid: Grid,
+    },
+}
+
+impl Defuzzifier {
+    /// The resolution and grid of a sampled defuzzifier (`None` for the exact centroid and the
+    /// weighted ones).
+    pub fn sampling(self) -> Option<(usize, Grid)> {
+        match self {
+            Defuzzifier::Centroid { resolution, grid }
+            | Defuzzifier::Bisector { resolution, grid }
+            | Defuzzifier::MeanOfMaximum { resolution, grid }
+            | Defuzzifier::SmallestOfMaximum { resolution, grid }
+            | Defuzzifier::LargestOfMaximum { resolution, grid } => Some((resolution, grid)),
+            Defuzzifier::ExactCentroid
+            | Defuzzifier::WeightedAverage
+            | Defuzzifier::WeightedSum => None,
+        }
+    }
+
+    /// The same defuzzifier sampled with `resolution` points on `grid` (unchanged when it does not
+    /// sample).
+    pub fn with_sampling(self, resolution: usize, grid: Grid) -> Self {
+        match self {
+            Defuzzifier::Centroid { .. } => Defuzzifier::Centroid { resolution, grid },
+            Defuzzifier::Bisector { .. } => Defuzzifier::Bisector { resolution, grid },
+            Defuzzifier::MeanOfMaximum { .. } => Defuzzifier::MeanOfMaximum { resolution, grid },
+            Defuzzifier::SmallestOfMaximum { .. } => {
+                Defuzzifier::SmallestOfMaximum { resolution, grid }
+            }
+            Defuzzifier::LargestOfMaximum { .. } => {
+                Defuzzifier::LargestOfMaximum { resolution, grid }
+            }
+            d => d,
+        }
+    }
+
+    /// Whether it averages rule consequents (weighted average or sum) instead of a fuzzy set.
+    pub fn is_weighted(self) -> bool {
+        matches!(
+            self,
+            Defuzzifier::WeightedAverage | Defuzzifier::WeightedSum
+        )
+    }
+}
+
+/// An output's aggregation and defuzzifier.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct OutputMethod {
+    /// How the output's activated terms combine (Mamdani).
+    pub aggregation: SNorm,
+    /// How the output's fuzzy set (or its rules' consequents) becomes a number.
+    pub defuzzifier: Defuzzifier,
+}
+
+/// The operators of a rule block: the rules from `start` up to the next block's `start` (or the
+/// end) are evaluated with them (fuzzylite's `RuleBlock`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RuleBlock {
+    /// The block's name (as written in FLL and FCL).
+    pub name: String,
+    /// Index of the block's first rule in [`FuzzySystem::rules`].
+    pub start: usize,
+    /// Fuzzy AND.
+    pub and: TNorm,
+    /// Fuzzy OR.
+    pub or: SNorm,
+    /// Implication (Mamdani).
+    pub implication: TNorm,
 }
 
 /// A named term of a linguistic variable.
@@ -439,6 +546,16 @@ pub struct FuzzySystem {
     /// Comparison tolerance: 0 for plain IEEE comparisons, [`FUZZYLITE_TOLERANCE`] to reproduce
     /// fuzzylite (which uses it in membership functions and in the rule-fires test).
     pub tolerance: f64,
+    /// Outputs whose aggregation and defuzzifier differ from the system's `aggregation` and
+    /// `defuzzifier`: entry `o` (when present and `Some`) is output `o`'s own; the others use the
+    /// system's. Empty for a system whose outputs all agree.
+    #[serde(default)]
+    pub output_methods: Vec<Option<OutputMethod>>,
+    /// Rule blocks after the first: the rules before `blocks[0].start` (all rules, when empty) use
+    /// the system's `and`, `or` and `implication`; the rules from each block's `start` on use that
+    /// block's. Starts must not decrease and must not exceed the number of rules.
+    #[serde(default)]
+    pub blocks: Vec<RuleBlock>,
 }
 
 impl FuzzySystem {
@@ -461,6 +578,37 @@ impl FuzzySystem {
             },
             min_firing: 0.0,
             tolerance: 0.0,
+            output_methods: Vec::new(),
+            blocks: Vec::new(),
+        }
+    }
+
+    /// The aggregation and defuzzifier of output `o` (its own, or the system's).
+    pub fn output_method(&self, o: usize) -> OutputMethod {
+        self.output_methods
+            .get(o)
+            .copied()
+            .flatten()
+            .unwrap_or(OutputMethod {
+                aggregation: self.aggregation,
+                defuzzifier: self.defuzzifier,
+            })
+    }
+
+    /// The block rule `r` belongs to: `None` for the first (the system's operators), else the
+    /// index into [`FuzzySystem::blocks`].
+    pub fn block_of(&self, r: usize) -> Option<usize> {
+        self.blocks.iter().rposition(|b| b.start <= r)
+    }
+
+    /// The AND, OR and implication of rule `r` (those of its block).
+    pub fn rule_operators(&self, r: usize) -> (TNorm, SNorm, TNorm) {
+        match self.block_of(r) {
+            Some(b) => {
+                let b = &self.blocks[b];
+                (b.and, b.or, b.implication)
+            }
+            None => (self.and, self.or, self.implication),
         }
     }
 
@@ -528,33 +676,72 @@ impl FuzzySystem {
                 }
             }
         }
-        if let Defuzzifier::Centroid { resolution, .. } = self.defuzzifier
-            && resolution < 2
-        {
+        if self.output_methods.len() > self.outputs.len() {
             return inv(format!(
-                "centroid resolution {resolution} (needs at least 2)"
+                "{} output methods for {} outputs",
+                self.output_methods.len(),
+                self.outputs.len()
             ));
         }
-        let weighted = matches!(
-            self.defuzzifier,
-            Defuzzifier::WeightedAverage | Defuzzifier::WeightedSum
-        );
-        if self.kind == Kind::Tsk && !weighted {
-            return inv("a TSK system needs a weighted-average or weighted-sum defuzzifier".into());
-        }
-        if weighted {
-            for o in &self.outputs {
-                if let Some(t) =
-                    o.var.terms.iter().find(|t| {
-                        t.mf.consequent(&[]).is_none() && !matches!(t.mf, Mf::Linear { .. })
-                    })
+        for (o, out) in self.outputs.iter().enumerate() {
+            let name = &out.var.name;
+            let OutputMethod {
+                aggregation,
+                defuzzifier,
+            } = self.output_method(o);
+            if let Some((resolution, _)) = defuzzifier.sampling()
+                && resolution < 2
+            {
+                return inv(format!(
+                    "output `{name}`: defuzzifier resolution {resolution} (needs at least 2)"
+                ));
+            }
+            let weighted = defuzzifier.is_weighted();
+            if self.kind == Kind::Tsk && !weighted {
+                return inv(format!(
+                    "TSK output `{name}` needs a weighted-average or weighted-sum defuzzifier, has {defuzzifier:?}"
+                ));
+            }
+            if weighted
+                && let Some(t) = out.var.terms.iter().find(|t| {
+                    t.mf.consequent(&[]).is_none() && !matches!(t.mf, Mf::Linear { .. })
+                })
+            {
+                return inv(format!(
+                    "weighted defuzzification needs singleton/constant/linear terms, `{name}.{}` is {:?}",
+                    t.name, t.mf
+                ));
+            }
+            if defuzzifier == Defuzzifier::ExactCentroid {
+                if let Some(t) = out
+                    .var
+                    .terms
+                    .iter()
+                    .find(|t| !matches!(t.mf, Mf::Triangle { .. } | Mf::Trapezoid { .. }))
                 {
                     return inv(format!(
-                        "weighted defuzzification needs singleton/constant/linear terms, `{}.{}` is {:?}",
-                        o.var.name, t.name, t.mf
+                        "output `{name}`: the exact centroid integrates triangles and trapezoids only, term `{}` is {:?} (use a sampled centroid)",
+                        t.name, t.mf
+                    ));
+                }
+                if !matches!(aggregation, SNorm::Maximum | SNorm::Sum) {
+                    return inv(format!(
+                        "output `{name}`: the exact centroid needs maximum or sum aggregation (the aggregate is not piecewise linear under {aggregation:?})"
                     ));
                 }
             }
+        }
+        let mut previous = 0;
+        for b in &self.blocks {
+            if b.start < previous || b.start > self.rules.len() {
+                return inv(format!(
+                    "rule block `{}` starts at rule {} (after {previous}, at most {})",
+                    b.name,
+                    b.start,
+                    self.rules.len()
+                ));
+            }
+            previous = b.start;
         }
         if !(self.min_firing >= 0.0 && self.tolerance >= 0.0) {
             return inv(format!(
@@ -628,9 +815,20 @@ impl FuzzySystem {
         fis::parse(text, file)
     }
 
-    /// Writes the system as MATLAB `.fis`.
-    pub fn to_fis(&self) -> String {
+    /// Writes the system as MATLAB `.fis`, or refuses with a message naming the setting `.fis`
+    /// cannot carry: a bounded sum, singleton terms, a weighted Mamdani system, outputs or rule
+    /// blocks with operators of their own, a minimum firing strength. A sampled defuzzifier's
+    /// resolution and grid, the exact centroid and the tolerance are not carried: the file reads
+    /// back with MATLAB's 101 points and plain comparisons.
+    pub fn try_to_fis(&self) -> Result<String, FuzzyError> {
         fis::write(self)
+    }
+
+    /// Writes the system as MATLAB `.fis` ([`FuzzySystem::try_to_fis`]); for a system `.fis`
+    /// cannot carry, the text is a single `%` comment saying why, which [`FuzzySystem::from_fis`]
+    /// refuses with that reason (never a file that reads back as another system).
+    pub fn to_fis(&self) -> String {
+        fis::write(self).unwrap_or_else(|e| format!("{} {e}\n", fis::REFUSED))
     }
 
     /// Writes the system as IEC 61131-7 FCL.
@@ -666,7 +864,9 @@ impl FuzzySystem {
             .unwrap_or("")
             .to_ascii_lowercase();
         let text = match ext.as_str() {
-            "fis" => self.to_fis(),
+            "fis" => self.try_to_fis().map_err(|e| {
+                crate::Error::Other(format!("{}: {e}", path.display()))
+            })?,
             "fll" => self.to_fll(),
             "fcl" => self.to_fcl(),
             _ => {

@@ -99,7 +99,9 @@ impl Engine {
             };
             grids.push(OutputGrid { method, xs, terms });
         }
-        let operators = (0..sys.rules.len()).map(|r| sys.rule_operators(r)).collect();
+        let operators = (0..sys.rules.len())
+            .map(|r| sys.rule_operators(r))
+            .collect();
         let max_terms = sys
             .outputs
             .iter()
@@ -180,9 +182,7 @@ impl Engine {
                     TNorm::Product => cl.iter().fold(1.0, |acc, &k| acc * self.mu_in[k]),
                     TNorm::Minimum => cl.iter().fold(1.0, |acc: f64, &k| acc.min(self.mu_in[k])),
                 },
-                Connective::Or => cl
-                    .iter()
-                    .fold(0.0, |acc, &k| or.apply(acc, self.mu_in[k])),
+                Connective::Or => cl.iter().fold(0.0, |acc, &k| or.apply(acc, self.mu_in[k])),
             };
             // A rule with no clause (all don't care) always fires fully.
             let d = rule.weight * if cl.is_empty() { 1.0 } else { d };
@@ -339,9 +339,7 @@ impl Engine {
                 let (mut left_area, mut right_area) = (0.0f64, 0.0f64);
                 let (mut x_left, mut x_right) = (rlo, rhi);
                 for _ in 0..res {
-                    let le = left_area < right_area
-                        || left_area == right_area
-                        || (left_area - right_area).abs() < tol;
+                    let le = left_area <= right_area || (left_area - right_area).abs() < tol;
                     if le {
                         x_left = rlo + (left as f64 + 0.5) * dx;
                         left_area += agg[left];

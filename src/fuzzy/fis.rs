@@ -9,8 +9,8 @@
 //! the unbounded sum), singleton terms (MATLAB's Mamdani outputs have no singleton membership
 //! function, and `trimf [x x x]` reads back as a triangle), a Mamdani system with weighted
 //! defuzzification (`wtaver`/`wtsum` are Sugeno methods: write it as TSK with `constant` terms),
-//! outputs or rule blocks with operators of their own (`.fis` has one of each per system), and a
-//! minimum firing strength. The numerical settings of a sampled defuzzifier (resolution, grid,
+//! outputs or rule blocks with operators of their own (`.fis` has one of each per system), a
+//! minimum firing strength, and a default other than the middle of the output's range. The numerical settings of a sampled defuzzifier (resolution, grid,
 //! the exact centroid) and the comparison tolerance are not carried: the file reads back with
 //! MATLAB's 101 points and plain comparisons.
 
@@ -101,6 +101,13 @@ fn refusal(sys: &FuzzySystem) -> Option<String> {
         }
     }
     for out in &sys.outputs {
+        let middle = 0.5 * (out.var.range.0 + out.var.range.1);
+        if out.default != middle {
+            return Some(format!(
+                "output `{}` has default {}; .fis has no default (MATLAB gives the middle of the range, {middle}, when no rule fires)",
+                out.var.name, out.default
+            ));
+        }
         if let Some(t) = out
             .var
             .terms
@@ -464,22 +471,18 @@ pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
     let sampled = |d: fn(usize, Grid) -> Defuzzifier| d(MATLAB_POINTS, Grid::Endpoints);
     sys.defuzzifier = match (defuzz.0.as_str(), sys.kind) {
         ("centroid", Kind::Mamdani) => sys.defuzzifier,
-        ("bisector", Kind::Mamdani) => sampled(|resolution, grid| Defuzzifier::Bisector {
-            resolution,
-            grid,
-        }),
-        ("mom", Kind::Mamdani) => sampled(|resolution, grid| Defuzzifier::MeanOfMaximum {
-            resolution,
-            grid,
-        }),
-        ("som", Kind::Mamdani) => sampled(|resolution, grid| Defuzzifier::SmallestOfMaximum {
-            resolution,
-            grid,
-        }),
-        ("lom", Kind::Mamdani) => sampled(|resolution, grid| Defuzzifier::LargestOfMaximum {
-            resolution,
-            grid,
-        }),
+        ("bisector", Kind::Mamdani) => {
+            sampled(|resolution, grid| Defuzzifier::Bisector { resolution, grid })
+        }
+        ("mom", Kind::Mamdani) => {
+            sampled(|resolution, grid| Defuzzifier::MeanOfMaximum { resolution, grid })
+        }
+        ("som", Kind::Mamdani) => {
+            sampled(|resolution, grid| Defuzzifier::SmallestOfMaximum { resolution, grid })
+        }
+        ("lom", Kind::Mamdani) => {
+            sampled(|resolution, grid| Defuzzifier::LargestOfMaximum { resolution, grid })
+        }
         ("wtaver", _) => Defuzzifier::WeightedAverage,
         ("wtsum", _) => Defuzzifier::WeightedSum,
         (d, _) => {

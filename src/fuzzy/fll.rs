@@ -153,13 +153,7 @@ pub(super) fn write(sys: &FuzzySystem) -> String {
         terms(&mut s, &out.var);
     }
     let first_end = sys.blocks.first().map_or(sys.rules.len(), |b| b.start);
-    let mut blocks = vec![(
-        "rules",
-        sys.and,
-        sys.or,
-        sys.implication,
-        0..first_end,
-    )];
+    let mut blocks = vec![("rules", sys.and, sys.or, sys.implication, 0..first_end)];
     for (k, b) in sys.blocks.iter().enumerate() {
         let end = sys.blocks.get(k + 1).map_or(sys.rules.len(), |n| n.start);
         blocks.push((b.name.as_str(), b.and, b.or, b.implication, b.start..end));

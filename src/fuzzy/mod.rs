@@ -703,9 +703,10 @@ impl FuzzySystem {
                 ));
             }
             if weighted
-                && let Some(t) = out.var.terms.iter().find(|t| {
-                    t.mf.consequent(&[]).is_none() && !matches!(t.mf, Mf::Linear { .. })
-                })
+                && let Some(t) =
+                    out.var.terms.iter().find(|t| {
+                        t.mf.consequent(&[]).is_none() && !matches!(t.mf, Mf::Linear { .. })
+                    })
             {
                 return inv(format!(
                     "weighted defuzzification needs singleton/constant/linear terms, `{name}.{}` is {:?}",
@@ -817,7 +818,8 @@ impl FuzzySystem {
 
     /// Writes the system as MATLAB `.fis`, or refuses with a message naming the setting `.fis`
     /// cannot carry: a bounded sum, singleton terms, a weighted Mamdani system, outputs or rule
-    /// blocks with operators of their own, a minimum firing strength. A sampled defuzzifier's
+    /// blocks with operators of their own, a minimum firing strength, a default other than the
+    /// middle of the range (what MATLAB gives when no rule fires). A sampled defuzzifier's
     /// resolution and grid, the exact centroid and the tolerance are not carried: the file reads
     /// back with MATLAB's 101 points and plain comparisons.
     pub fn try_to_fis(&self) -> Result<String, FuzzyError> {
@@ -864,9 +866,9 @@ impl FuzzySystem {
             .unwrap_or("")
             .to_ascii_lowercase();
         let text = match ext.as_str() {
-            "fis" => self.try_to_fis().map_err(|e| {
-                crate::Error::Other(format!("{}: {e}", path.display()))
-            })?,
+            "fis" => self
+                .try_to_fis()
+                .map_err(|e| crate::Error::Other(format!("{}: {e}", path.display())))?,
             "fll" => self.to_fll(),
             "fcl" => self.to_fcl(),
             _ => {

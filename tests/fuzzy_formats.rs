@@ -563,3 +563,26 @@ fn shipped_controllers_round_trip_unchanged() {
         fis
     );
 }
+
+#[test]
+fn fll_settings_the_engine_cannot_honour_are_refused_not_ignored() {
+    let good = std::fs::read_to_string(data("two_blocks_mamdani.fll")).unwrap();
+    for (from, to, says) in [
+        ("activation: General", "activation: Highest 2", "Highest 2"),
+        (
+            "lock-previous: false",
+            "lock-previous: true",
+            "lock-previous",
+        ),
+        ("  lock-range: false", "  lock-range: true", "lock-range"),
+        ("  enabled: true", "  enabled: false", "enabled"),
+        ("Centroid 100", "Centroid many", "many"),
+        ("Bisector 200", "Tsukamoto 200", "Tsukamoto"),
+    ] {
+        let bad = good.replacen(from, to, 1);
+        let e = FuzzySystem::from_fll(&bad, "bad.fll").expect_err(to);
+        let m = e.to_string();
+        assert!(m.starts_with("bad.fll:") && m.contains(says), "{to}: {m}");
+    }
+    assert!(FuzzySystem::from_fll(&good, "good.fll").is_ok());
+}

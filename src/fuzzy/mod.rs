@@ -531,15 +531,16 @@ pub struct FuzzySystem {
     pub outputs: Vec<Output>,
     /// The rules.
     pub rules: Vec<Rule>,
-    /// Fuzzy AND.
+    /// Fuzzy AND (of the first rule block; see [`FuzzySystem::blocks`]).
     pub and: TNorm,
-    /// Fuzzy OR.
+    /// Fuzzy OR (of the first rule block).
     pub or: SNorm,
-    /// Implication (Mamdani).
+    /// Implication (Mamdani; of the first rule block).
     pub implication: TNorm,
-    /// Aggregation (Mamdani).
+    /// Aggregation (Mamdani; of every output without its own, see
+    /// [`FuzzySystem::output_methods`]).
     pub aggregation: SNorm,
-    /// Defuzzification.
+    /// Defuzzification (of every output without its own).
     pub defuzzifier: Defuzzifier,
     /// A rule fires only when its strength exceeds this (0 = any positive strength).
     pub min_firing: f64,

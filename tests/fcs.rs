@@ -219,15 +219,43 @@ fn gathering_strong_rules_orders_parents_by_credit_and_stays_reproducible() {
         },
         gather: Some(std::sync::Arc::new(task.clone())),
     };
-    let (mut a, mut b) = (shape.random(&mut rng), shape.random(&mut rng));
-    let mut before: Vec<_> = a.rules.iter().chain(&b.rules).cloned().collect();
-    let credit_a = task.credits(&a, &mut animat::rng::worker(1)).unwrap();
-    assert_eq!(credit_a.len(), a.rules.len());
-    breeder.crossover(&mut a, &mut b, &mut rng);
-    let mut after: Vec<_> = a.rules.iter().chain(&b.rules).cloned().collect();
-    before.sort_by(|x, y| x.fields.cmp(&y.fields));
-    after.sort_by(|x, y| x.fields.cmp(&y.fields));
-    assert_eq!(before, after);
+    // Each parent's rules ordered by their credit in an episode (strongest first, ties by
+    // position): the order gathering must give them before the cut.
+    let by_credit = |s: &animat::genomes::RuleSet| {
+        let credit = task.credits(s, &mut animat::rng::worker(1)).unwrap();
+        assert_eq!(credit.len(), s.rules.len());
+        let mut order: Vec<usize> = (0..s.rules.len()).collect();
+        order.sort_by(|&i, &j| credit[j].total_cmp(&credit[i]).then(i.cmp(&j)));
+        order
+            .into_iter()
+            .map(|i| s.rules[i].clone())
+            .collect::<Vec<_>>()
+    };
+    let mut reordered = 0;
+    for _ in 0..20 {
+        let (mut a, mut b) = (shape.random(&mut rng), shape.random(&mut rng));
+        let (sa, sb) = (by_credit(&a), by_credit(&b));
+        // Parents whose credit order is their own order cannot tell gathering from none.
+        reordered += usize::from(sa != a.rules || sb != b.rules);
+        let mut before: Vec<_> = a.rules.iter().chain(&b.rules).cloned().collect();
+        breeder.crossover(&mut a, &mut b, &mut rng);
+        let mut after: Vec<_> = a.rules.iter().chain(&b.rules).cloned().collect();
+        before.sort_by(|x, y| x.fields.cmp(&y.fields));
+        after.sort_by(|x, y| x.fields.cmp(&y.fields));
+        assert_eq!(before, after, "crossover keeps every rule");
+        // The children are `sa[..i] + sb[j..]` and `sb[..j] + sa[i..]` for some cuts i, j:
+        // the parents were ordered by credit before they were cut.
+        let cut = (0..=sa.len()).any(|i| {
+            (0..=sb.len()).any(|j| {
+                a.rules == [&sa[..i], &sb[j..]].concat() && b.rules == [&sb[..j], &sa[i..]].concat()
+            })
+        });
+        assert!(cut, "children are cuts of the credit-ordered parents");
+    }
+    assert!(
+        reordered >= 10,
+        "{reordered} of 20 pairs were reordered by credit"
+    );
     // And runs with it are the same at any thread count.
     let d1 = tempdir();
     let d2 = tempdir();
@@ -235,4 +263,56 @@ fn gathering_strong_rules_orders_parents_by_credit_and_stays_reproducible() {
         run_to(&exp, d1.path(), 4, 1).digest,
         run_to(&exp, d2.path(), 4, 2).digest
     );
+}
+
+#[test]
+fn generality_counts_rules_held_so_bloat_does_not_pay() {
+    use animat::fcs::Generality;
+    let exp = small();
+    let task = exp.build::<MazePittsburgh>().unwrap().arena().clone();
+    let shape = exp.config::<MazePittsburgh>().unwrap().maze.shape();
+    let mut rng = animat::rng::master(11);
+    // A rule set with a rule that never fires; a copy of that rule changes nothing the robot
+    // does (max aggregation of two equal rules), only the size of the set.
+    let (set, idle) = loop {
+        let s = shape.random(&mut rng);
+        let ep = task
+            .episode(&s, &mut animat::rng::worker(0), false)
+            .unwrap();
+        if let Some(k) = ep.fired.iter().position(|&n| n == 0) {
+            break (s, k);
+        }
+    };
+    let mut bloated = set.clone();
+    bloated.rules.push(set.rules[idle].clone());
+    let score = |t: &animat::fcs::MazeTask, s: &animat::genomes::RuleSet| {
+        t.episode(s, &mut animat::rng::worker(0), true).unwrap()
+    };
+    let held = task
+        .clone()
+        .with_generality(Generality::Held, shape.max_rules);
+    let (a, b) = (score(&held, &set), score(&held, &bloated));
+    assert!(a.positions.len() > 1);
+    assert_eq!(
+        a.positions, b.positions,
+        "the copy changes nothing the robot does"
+    );
+    let w = exp
+        .config::<MazePittsburgh>()
+        .unwrap()
+        .maze
+        .weights
+        .generality;
+    let expected = w / shape.max_rules as f64;
+    assert!(
+        (a.fitness - b.fitness - expected).abs() < 1e-12,
+        "one more rule held costs {expected}: {} -> {}",
+        a.fitness,
+        b.fitness
+    );
+    // The earlier form paid for the idle copy.
+    let fired = task
+        .clone()
+        .with_generality(Generality::Fired, shape.max_rules);
+    assert!(score(&fired, &bloated).fitness > score(&fired, &set).fitness);
 }

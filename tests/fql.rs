@@ -233,7 +233,9 @@ fn fixed_point_rounds_every_update_to_its_grid() {
 }
 
 #[test]
-fn learner_runs_resume_exactly_and_ignore_threads() {
+fn learner_runs_resume_exactly() {
+    // (The learner is sequential: a thread count cannot change it, so none is compared here;
+    // `seeds_in_parallel_equal_seeds_alone` checks that runs side by side do not interfere.)
     let mut exp =
         animat::experiment::Experiment::load(&root().join("experiments/obstacle-fql.toml"))
             .unwrap();
@@ -363,4 +365,36 @@ fn prior_knowledge_sets_initial_q_values() {
         e.contains("fql.prior.file") && e.contains("missing.fll"),
         "{e}"
     );
+}
+
+#[test]
+fn seeds_in_parallel_equal_seeds_alone() {
+    // `animat seeds` runs learners side by side on a pool; shared state between runs (a global
+    // generator, a cache) would make a run depend on its neighbours.
+    let exp = animat::experiment::Experiment::load(&root().join("experiments/obstacle-fql.toml"))
+        .unwrap();
+    let d = tempdir();
+    let many = animat::run::many(
+        &exp,
+        d.path(),
+        &animat::run::ManyOptions {
+            seeds: vec![3, 4, 5, 6],
+            generations: Some(4),
+            threads: 2,
+            threshold: None,
+        },
+    )
+    .unwrap();
+    for (seed, s) in &many.runs {
+        let mut e = exp.clone();
+        e.seed = *seed;
+        let alone = tempdir();
+        assert_eq!(
+            run_to(&e, alone.path(), 4, 1).digest,
+            s.digest,
+            "seed {seed}"
+        );
+    }
+    // Different seeds are different runs.
+    assert_ne!(many.runs[0].1.digest, many.runs[1].1.digest);
 }

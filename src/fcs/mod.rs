@@ -121,8 +121,21 @@ pub struct FitnessWeights {
     pub goal: f64,
     /// Route: progress made per metre travelled, `(start - final distance) / max(path, start distance)`.
     pub route: f64,
-    /// Generality: `1 - rules that fired / rules`.
+    /// Generality (parsimony): see [`Generality`] for what it counts.
     pub generality: f64,
+}
+
+/// What the generality term of the Pittsburgh fitness counts.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Generality {
+    /// `1 - rules held / max_rules`: a smaller rule set scores higher, whether its rules fire or
+    /// not (the default; the paper's claim about don't care is about rule-set size).
+    #[default]
+    Held,
+    /// `1 - rules that fired / rules held`: the earlier form, which rises whenever a rule that
+    /// never fires is added, and so rewards bloat. Kept to compare with.
+    Fired,
 }
 
 impl Default for FitnessWeights {
@@ -162,16 +175,29 @@ pub struct MazeTask {
     maze: Maze,
     template: FuzzySystem,
     weights: FitnessWeights,
+    generality: Generality,
+    max_rules: usize,
 }
 
 impl MazeTask {
-    /// A task in `maze` with the controller template and fitness weights.
+    /// A task in `maze` with the controller template and fitness weights; the generality term
+    /// counts rules held against at most 40 (see [`MazeTask::with_generality`]).
     pub fn new(maze: Maze, template: FuzzySystem, weights: FitnessWeights) -> Self {
         Self {
             maze,
             template,
             weights,
+            generality: Generality::Held,
+            max_rules: 40,
         }
+    }
+
+    /// What the generality term counts, and the largest rule set (the `max_rules` of
+    /// [`Generality::Held`], at least 1).
+    pub fn with_generality(mut self, generality: Generality, max_rules: usize) -> Self {
+        self.generality = generality;
+        self.max_rules = max_rules.max(1);
+        self
     }
 
     /// The maze.
@@ -259,8 +285,13 @@ impl MazeTask {
             let w = self.weights;
             let proximity = (1.0 - d1 / d0).max(0.0);
             let route = ((d0 - d1) / path.max(d0)).max(0.0);
-            let active = fired.iter().filter(|&&n| n > 0).count();
-            let generality = 1.0 - active as f64 / set.rules.len().max(1) as f64;
+            let generality = match self.generality {
+                Generality::Held => 1.0 - set.rules.len() as f64 / self.max_rules as f64,
+                Generality::Fired => {
+                    let active = fired.iter().filter(|&&n| n > 0).count();
+                    1.0 - active as f64 / set.rules.len().max(1) as f64
+                }
+            };
             w.goal * proximity + w.route * route + w.generality * generality
         };
         Ok(MazeEpisode {
@@ -335,10 +366,10 @@ mod tests {
         assert_eq!(d.antecedent, vec![Some(2), None, Some(0), Some(1), None]);
         assert_eq!(d.consequent, vec![Some(16)]);
         let sys = decode(&RuleSet { rules: vec![r] }, &maze_controller(5.0, 0.0));
-        assert_eq!(
-            sys.inputs[d.antecedent[0].map(|_| 0).unwrap()].terms[2].name,
-            "far"
-        );
+        // The decoded system holds the rule, and its first antecedent names `far` of `front`.
+        assert_eq!(sys.rules.len(), 1);
+        let front = sys.rules[0].antecedent[0].expect("front is set");
+        assert_eq!(sys.inputs[0].terms[front].name, "far");
         assert_eq!(
             sys.outputs[0].var.terms[16].mf,
             Mf::Triangle {

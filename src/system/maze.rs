@@ -7,7 +7,7 @@ use animat_genomes::{RuleSetShape, RuleShape};
 use serde::{Deserialize, Serialize};
 
 use crate::experiment::Src;
-use crate::fcs::{FitnessWeights, MazeTask};
+use crate::fcs::{FitnessWeights, Generality, MazeTask};
 use crate::{Error, Result};
 
 /// The `[maze]` table: the layout, the rule sets and the fitness of the Pittsburgh system.
@@ -41,6 +41,10 @@ pub struct MazeSpec {
     /// The fitness weights.
     #[serde(default)]
     pub weights: FitnessWeights,
+    /// What the generality term counts: `"held"` (`1 - rules / max_rules`, the default) or
+    /// `"fired"` (`1 - rules that fired / rules`, the earlier form, which rewards bloat).
+    #[serde(default)]
+    pub generality: Generality,
 }
 
 fn yes() -> bool {
@@ -116,7 +120,8 @@ impl MazeSpec {
             maze,
             crate::fcs::maze_controller(self.robot.range, self.min_firing),
             self.weights,
-        ))
+        )
+        .with_generality(self.generality, self.max_rules))
     }
 }
 

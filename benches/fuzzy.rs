@@ -1,4 +1,6 @@
-//! Evaluations per second of the peer fuzzy controller (single thread), on the peers' inputs.
+//! Evaluations per second of the peer fuzzy controller (single thread), on the peers' inputs:
+//! the first 10 000 of their 100 000 rows, shipped in `tests/data/peers/fuzzy_inputs_first10000.csv`
+//! (see `tests/data/README.md`).
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 
 use std::hint::black_box;
@@ -9,9 +11,13 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 
 fn fuzzy(c: &mut Criterion) {
     let sys = peer_controller().unwrap();
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/peers/data/fuzzy_inputs.csv");
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/peers/fuzzy_inputs_first10000.csv");
+    // Read the file itself: `fuzzy_inputs` would silently generate rows for a missing path.
+    assert!(path.exists(), "{} is missing", path.display());
     let (rows, _) = fuzzy_inputs(&sys, Some(&path)).unwrap();
-    let rows = &rows[..10_000];
+    assert_eq!(rows.len(), 10_000, "{}", path.display());
+    let rows = &rows[..];
     let mut g = c.benchmark_group("fuzzy-peer");
     g.throughput(Throughput::Elements(rows.len() as u64));
     for tolerance in [0.0, animat::fuzzy::FUZZYLITE_TOLERANCE] {

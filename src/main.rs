@@ -102,7 +102,7 @@ enum Command {
         #[arg(long, default_value_t = 0)]
         threads: usize,
         /// The peer fuzzy inputs (CSV); if missing, generated inputs are used.
-        #[arg(long, default_value = "../shared/peers/data/fuzzy_inputs.csv")]
+        #[arg(long, default_value = "tests/data/peers/fuzzy_inputs_first10000.csv")]
         fuzzy_inputs: PathBuf,
         /// Only these workloads (comma-separated).
         #[arg(long, value_delimiter = ',')]

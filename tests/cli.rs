@@ -197,7 +197,7 @@ fn ctrl_c_finishes_the_generation_checkpoints_and_resumes_exactly() {
 fn fis_eval_reproduces_fuzzylite_and_reads_back_exactly() {
     let t = tempdir();
     // The first 1000 rows of the peer inputs.
-    let all = std::fs::read_to_string(peer_data().join("fuzzy_inputs.csv")).unwrap();
+    let all = std::fs::read_to_string(peer_inputs_csv()).unwrap();
     let head: Vec<&str> = all.lines().take(1001).collect();
     let inputs = t.path().join("in.csv");
     std::fs::write(&inputs, head.join("\n") + "\n").unwrap();
@@ -298,7 +298,7 @@ fn bench_json_lines() {
         "--only",
         "onemax-100,fuzzy-peer",
         "--fuzzy-inputs",
-        p(&peer_data().join("fuzzy_inputs.csv")),
+        p(&peer_inputs_csv()),
     ]);
     let lines: Vec<serde_json::Value> = out
         .lines()

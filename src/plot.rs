@@ -7,6 +7,7 @@ use std::path::Path;
 use std::sync::Once;
 
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::{Error, Result};
 
@@ -27,46 +28,157 @@ fn err(path: &Path, e: impl std::fmt::Display) -> Error {
     Error::Other(format!("{}: cannot draw: {e}", path.display()))
 }
 
-/// Draws the legend and writes the picture (shared by every chart).
+/// The backend every picture is drawn on (a PNG file, or a buffer in the tests).
+type Area<'b> = DrawingArea<BitMapBackend<'b>, plotters::coord::Shift>;
+
+/// A chart with `f64` axes.
 type Chart<'a, 'b> = ChartContext<
     'a,
     BitMapBackend<'b>,
     Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
 >;
 
-fn finish<'a, 'b>(
-    path: &Path,
-    root: &DrawingArea<BitMapBackend<'b>, plotters::coord::Shift>,
-    mut chart: Chart<'a, 'b>,
-) -> Result<()>
-where
-    'b: 'a,
-{
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 14))
-        .draw()
-        .map_err(|e| err(path, e))?;
-    root.present().map_err(|e| err(path, e))
+const TITLE_FONT: u32 = 22;
+const LABEL_FONT: u32 = 14;
+const LEGEND_FONT: u32 = 14;
+const LEGEND_ROW: u32 = 22;
+/// Most tick labels on an axis.
+const MAX_TICKS: usize = 10;
+
+/// The sample drawn before a legend label.
+#[derive(Clone, Copy)]
+enum Glyph {
+    /// A line of this colour and width.
+    Line(RGBColor, u32),
+    /// A filled dot.
+    Dot(RGBColor),
+    /// A cross (the collision mark).
+    Cross(RGBColor),
 }
 
-/// One line of a chart.
-pub struct Series<'a> {
-    /// Legend label.
-    pub label: &'a str,
-    /// Points `(x, y)`.
-    pub points: Vec<(f64, f64)>,
-    /// Line colour.
-    pub color: RGBColor,
+/// One legend entry.
+struct Entry {
+    label: String,
+    glyph: Glyph,
 }
 
-fn bounds(series: &[Series<'_>]) -> ((f64, f64), (f64, f64)) {
+/// Rows of legend entries `(entry index, x offset)` that fit in `width` pixels, and the width of
+/// each row.
+fn legend_layout(area: &Area<'_>, entries: &[Entry], width: u32) -> Vec<(Vec<(usize, u32)>, u32)> {
+    let font = TextStyle::from(("sans-serif", LEGEND_FONT).into_font());
+    let mut rows: Vec<(Vec<(usize, u32)>, u32)> = Vec::new();
+    let mut row: Vec<(usize, u32)> = Vec::new();
+    let mut x = 0u32;
+    for (i, e) in entries.iter().enumerate() {
+        let text = area
+            .estimate_text_size(&e.label, &font)
+            .map(|(w, _)| w)
+            .unwrap_or(8 * e.label.len() as u32);
+        let w = 30 + text;
+        if !row.is_empty() && x + w > width {
+            rows.push((std::mem::take(&mut row), x.saturating_sub(20)));
+            x = 0;
+        }
+        row.push((i, x));
+        x += w + 20;
+    }
+    if !row.is_empty() {
+        rows.push((row, x.saturating_sub(20)));
+    }
+    rows
+}
+
+/// Draws the title and, below it, the legend in rows centred across the picture (outside the
+/// plot, so it never covers data); returns the area left for the chart.
+fn frame<'b>(root: &Area<'b>, title: &str, entries: &[Entry]) -> Result<Area<'b>, String> {
+    let body = root
+        .titled(title, ("sans-serif", TITLE_FONT))
+        .map_err(|e| e.to_string())?;
+    if entries.is_empty() {
+        return Ok(body);
+    }
+    let (width, _) = body.dim_in_pixel();
+    let rows = legend_layout(&body, entries, width.saturating_sub(40));
+    let (legend, body) = body.split_vertically(rows.len() as u32 * LEGEND_ROW + 6);
+    let font = ("sans-serif", LEGEND_FONT)
+        .into_font()
+        .color(&BLACK)
+        .pos(Pos::new(HPos::Left, VPos::Center));
+    for (r, (row, row_width)) in rows.iter().enumerate() {
+        let left = (width.saturating_sub(*row_width) / 2) as i32;
+        let y = (r as u32 * LEGEND_ROW + LEGEND_ROW / 2) as i32;
+        for &(i, dx) in row {
+            let x = left + dx as i32;
+            let e = &entries[i];
+            let drawn = match e.glyph {
+                Glyph::Line(c, w) => legend.draw(&PathElement::new(
+                    vec![(x, y), (x + 24, y)],
+                    c.stroke_width(w),
+                )),
+                Glyph::Dot(c) => legend.draw(&Circle::new((x + 12, y), 5, c.filled())),
+                Glyph::Cross(c) => legend.draw(&Cross::new((x + 12, y), 6, c.stroke_width(2))),
+            };
+            drawn.map_err(|e| e.to_string())?;
+            legend
+                .draw_text(&e.label, &font, (x + 30, y))
+                .map_err(|e| e.to_string())?;
+        }
+    }
+    Ok(body)
+}
+
+/// The label step plotters uses for at most `n` labels on `[lo, hi]`: the smallest of
+/// 1, 2 and 5 times a power of ten that puts at most `n` multiples in the range.
+fn tick_step(lo: f64, hi: f64, n: usize) -> f64 {
+    let span = hi - lo;
+    if !(span.is_finite() && span > 0.0) {
+        return 1.0;
+    }
+    let mut k = (span / n as f64).log10().floor() as i32 - 1;
+    loop {
+        for m in [1.0, 2.0, 5.0] {
+            let s = m * 10f64.powi(k);
+            if (hi / s).floor() - (lo / s).ceil() + 1.0 <= n as f64 {
+                return s;
+            }
+        }
+        k += 1;
+    }
+}
+
+/// Formats a tick label `v` with the decimals its `step` needs ("0.2", "600", never "-0.0");
+/// one or two more if `v` is not a multiple of the step at that precision.
+fn tick_label(v: f64, step: f64) -> String {
+    let mut d = (-(step.log10() + 1e-9).floor()).max(0.0) as usize;
+    while d < 12 {
+        let scale = 10f64.powi(d as i32);
+        if ((v * scale).round() - v * scale).abs() <= 1e-6 * scale.max(1.0) * step.max(1.0) {
+            break;
+        }
+        d += 1;
+    }
+    let s = format!("{v:.d$}");
+    match s.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
+        _ => s,
+    }
+}
+
+/// Formats an integer axis (generations, trials, steps): whole numbers only, as integers.
+fn integer_label(v: f64) -> String {
+    if (v - v.round()).abs() < 1e-9 {
+        format!("{:.0}", v.round() + 0.0)
+    } else {
+        String::new()
+    }
+}
+
+/// Axis ranges covering every finite point of `series`, the y range padded by 5 %.
+fn bounds<'p>(series: impl IntoIterator<Item = &'p [(f64, f64)]>) -> ((f64, f64), (f64, f64)) {
     let mut x = (f64::INFINITY, f64::NEG_INFINITY);
     let mut y = (f64::INFINITY, f64::NEG_INFINITY);
-    for s in series {
-        for &(a, b) in &s.points {
+    for points in series {
+        for &(a, b) in points {
             if a.is_finite() && b.is_finite() {
                 x = (x.0.min(a), x.1.max(a));
                 y = (y.0.min(b), y.1.max(b));
@@ -79,11 +191,159 @@ fn bounds(series: &[Series<'_>]) -> ((f64, f64), (f64, f64)) {
     if x.1 <= x.0 {
         x.1 = x.0 + 1.0;
     }
-    let pad = ((y.1 - y.0) * 0.05).max(1e-9);
+    let span = y.1 - y.0;
+    let pad = if span > 1e-12 * y.0.abs().max(y.1.abs()).max(1.0) {
+        span * 0.05
+    } else {
+        (y.0.abs() * 0.05).max(0.5)
+    };
     ((x.0, x.1), (y.0 - pad, y.1 + pad))
 }
 
-/// Draws `series` as lines into a PNG at `path`.
+/// Draws `points` as a line of `color` and `width` pixels. Points that fall on the same pixel are
+/// merged and a non-finite point breaks the line. A wide line is drawn as one-pixel lines shifted
+/// over a `width` x `width` square (a square pen): plotters joins the segments of a wide line
+/// with miters that, where a dense, noisy series turns back on itself, send spikes far outside
+/// the axes; a square pen keeps every pixel within `width / 2` of the data.
+fn polyline(
+    root: &Area<'_>,
+    chart: &Chart<'_, '_>,
+    points: &[(f64, f64)],
+    color: RGBColor,
+    width: u32,
+) -> Result<(), String> {
+    let mut pieces: Vec<Vec<(i32, i32)>> = vec![Vec::new()];
+    for &(x, y) in points {
+        if !(x.is_finite() && y.is_finite()) {
+            pieces.push(Vec::new());
+            continue;
+        }
+        let p = chart.backend_coord(&(x, y));
+        let piece = pieces.last_mut().expect("one piece at least");
+        if piece.last() != Some(&p) {
+            piece.push(p);
+        }
+    }
+    let w = width.max(1) as i32;
+    let offsets: Vec<i32> = (0..w).map(|k| k - (w - 1) / 2).collect();
+    for piece in pieces.iter().filter(|p| !p.is_empty()) {
+        for &dx in &offsets {
+            for &dy in &offsets {
+                let shifted: Vec<(i32, i32)> =
+                    piece.iter().map(|&(x, y)| (x + dx, y + dy)).collect();
+                if shifted.len() == 1 {
+                    root.draw_pixel(shifted[0], &color)
+                } else {
+                    root.draw(&PathElement::new(shifted, color.stroke_width(1)))
+                }
+                .map_err(|e| e.to_string())?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// One line of a chart.
+pub struct Series<'a> {
+    /// Legend label (an empty label has no legend entry).
+    pub label: &'a str,
+    /// Points `(x, y)`.
+    pub points: Vec<(f64, f64)>,
+    /// Line colour.
+    pub color: RGBColor,
+}
+
+/// A line with its width, for [`draw_lines`] (which draws the first on top).
+struct Styled<'a> {
+    label: String,
+    points: &'a [(f64, f64)],
+    color: RGBColor,
+    width: u32,
+}
+
+/// Draws `series` onto `root` (a 900 x 540 picture) and returns the pixel rectangle of the plot
+/// area, `(x range, y range)`. The axes cover every finite point; an x axis whose points are all
+/// whole numbers (generations, trials, steps) is labelled with integers.
+fn draw_lines(
+    root: &Area<'_>,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Styled<'_>],
+) -> Result<(std::ops::Range<i32>, std::ops::Range<i32>), String> {
+    fonts();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let entries: Vec<Entry> = series
+        .iter()
+        .filter(|s| !s.label.is_empty())
+        .map(|s| Entry {
+            label: s.label.clone(),
+            glyph: Glyph::Line(s.color, s.width),
+        })
+        .collect();
+    let body = frame(root, title, &entries)?;
+    let ((x0, x1), (y0, y1)) = bounds(series.iter().map(|s| s.points));
+    let integer_x = series
+        .iter()
+        .flat_map(|s| s.points.iter())
+        .filter(|p| p.0.is_finite() && p.1.is_finite())
+        .all(|p| p.0.fract() == 0.0);
+    let mut chart = ChartBuilder::on(&body)
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(|e| e.to_string())?;
+    let x_ticks = if integer_x {
+        MAX_TICKS.min((x1 - x0) as usize + 1).max(2)
+    } else {
+        MAX_TICKS
+    };
+    let (x_step, y_step) = (tick_step(x0, x1, x_ticks), tick_step(y0, y1, MAX_TICKS));
+    let x_fmt = move |v: &f64| {
+        if integer_x {
+            integer_label(*v)
+        } else {
+            tick_label(*v, x_step)
+        }
+    };
+    let y_fmt = move |v: &f64| tick_label(*v, y_step);
+    chart
+        .configure_mesh()
+        .x_labels(x_ticks)
+        .y_labels(MAX_TICKS)
+        .x_label_formatter(&x_fmt)
+        .y_label_formatter(&y_fmt)
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .label_style(("sans-serif", LABEL_FONT))
+        .axis_desc_style(("sans-serif", LABEL_FONT))
+        .bold_line_style(BLACK.mix(0.12))
+        .light_line_style(TRANSPARENT)
+        .draw()
+        .map_err(|e| e.to_string())?;
+    // The first series is drawn last, on top of the others.
+    for s in series.iter().rev() {
+        polyline(root, &chart, s.points, s.color, s.width)?;
+    }
+    Ok(chart.plotting_area().get_pixel_range())
+}
+
+/// Draws `styled` into a PNG at `path`.
+fn write_lines(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    styled: &[Styled<'_>],
+) -> Result<()> {
+    let root = BitMapBackend::new(path, (900, 540)).into_drawing_area();
+    draw_lines(&root, title, x_label, y_label, styled).map_err(|e| err(path, e))?;
+    root.present().map_err(|e| err(path, e))
+}
+
+/// Draws `series` as lines into a PNG at `path`, with the legend above the plot. The axes cover
+/// every point; an x axis of whole numbers (generations, trials, steps) gets integer labels.
 pub fn lines(
     path: &Path,
     title: &str,
@@ -91,38 +351,16 @@ pub fn lines(
     y_label: &str,
     series: &[Series<'_>],
 ) -> Result<()> {
-    fonts();
-    let root = BitMapBackend::new(path, (900, 540)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(path, e))?;
-    let ((x0, x1), (y0, y1)) = bounds(series);
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 22))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(|e| err(path, e))?;
-    chart
-        .configure_mesh()
-        .x_desc(x_label)
-        .y_desc(y_label)
-        .label_style(("sans-serif", 14))
-        .draw()
-        .map_err(|e| err(path, e))?;
-    for s in series {
-        let color = s.color;
-        chart
-            .draw_series(LineSeries::new(
-                s.points.iter().copied(),
-                color.stroke_width(2),
-            ))
-            .map_err(|e| err(path, e))?
-            .label(s.label)
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-            });
-    }
-    finish(path, &root, chart)
+    let styled: Vec<Styled<'_>> = series
+        .iter()
+        .map(|s| Styled {
+            label: s.label.to_string(),
+            points: &s.points,
+            color: s.color,
+            width: 2,
+        })
+        .collect();
+    write_lines(path, title, x_label, y_label, &styled)
 }
 
 /// A shape in a 2-D world, for [`world`].
@@ -145,7 +383,10 @@ pub struct Track<'a> {
     pub color: RGBColor,
 }
 
-/// Draws a world of `size` (width, height) with its obstacles and tracks into a PNG at `path`.
+/// Draws a world of `size` (width, height) in metres, to scale, with its obstacles and tracks into
+/// a PNG at `path`. Each track is a line with a dot at its start (a one-point track is just the
+/// dot) and a red cross at each of its marks; the legend above the picture names the tracks and,
+/// when there are any, the start dots and the crosses.
 pub fn world(
     path: &Path,
     title: &str,
@@ -154,25 +395,104 @@ pub fn world(
     tracks: &[Track<'_>],
 ) -> Result<()> {
     fonts();
+    let mut entries: Vec<Entry> = Vec::new();
+    for t in tracks.iter().filter(|t| !t.label.is_empty()) {
+        entries.push(Entry {
+            label: t.label.to_string(),
+            glyph: if t.points.len() == 1 {
+                Glyph::Dot(t.color)
+            } else {
+                Glyph::Line(t.color, 2)
+            },
+        });
+    }
+    let lines: Vec<&Track<'_>> = tracks.iter().filter(|t| t.points.len() >= 2).collect();
+    if let Some(first) = lines.first() {
+        entries.push(Entry {
+            label: if lines.len() > 1 {
+                "start / restart".into()
+            } else {
+                "start".into()
+            },
+            glyph: Glyph::Dot(first.color),
+        });
+    }
+    if tracks.iter().any(|t| !t.marks.is_empty()) {
+        entries.push(Entry {
+            label: "collision".into(),
+            glyph: Glyph::Cross(RED),
+        });
+    }
+    // The plot area keeps the world's aspect ratio: 900 px wide less the margins and the y labels.
     let px = 900u32;
-    let py = ((px as f64 - 100.0) * size.1 / size.0 + 100.0) as u32;
+    let (margin, x_area, y_area) = (12u32, 45u32, 60u32);
+    let plot_w = px - 2 * margin - y_area;
+    let plot_h = (plot_w as f64 * size.1 / size.0).round() as u32;
+    let probe = BitMapBackend::new(path, (px, 100)).into_drawing_area();
+    let title_h = probe
+        .estimate_text_size(
+            title,
+            &TextStyle::from(("sans-serif", TITLE_FONT).into_font()),
+        )
+        .map(|(_, h)| h + 2 * (h / 2).min(5))
+        .unwrap_or(34);
+    let legend_h = if entries.is_empty() {
+        0
+    } else {
+        legend_layout(&probe, &entries, px - 40).len() as u32 * LEGEND_ROW + 6
+    };
+    drop(probe);
+    let py = plot_h + 2 * margin + x_area + title_h + legend_h;
     let root = BitMapBackend::new(path, (px, py)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(path, e))?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 22))
-        .margin(12)
-        .x_label_area_size(35)
-        .y_label_area_size(50)
+    draw_world(
+        &root,
+        title,
+        size,
+        shapes,
+        tracks,
+        &entries,
+        (margin, x_area, y_area),
+    )
+    .map_err(|e| err(path, e))?;
+    root.present().map_err(|e| err(path, e))
+}
+
+fn draw_world(
+    root: &Area<'_>,
+    title: &str,
+    size: (f64, f64),
+    shapes: &[Shape],
+    tracks: &[Track<'_>],
+    entries: &[Entry],
+    (margin, x_area, y_area): (u32, u32, u32),
+) -> Result<(), String> {
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let body = frame(root, title, entries)?;
+    let mut chart = ChartBuilder::on(&body)
+        .margin(margin)
+        .x_label_area_size(x_area)
+        .y_label_area_size(y_area)
         .build_cartesian_2d(0.0..size.0, 0.0..size.1)
-        .map_err(|e| err(path, e))?;
+        .map_err(|e| e.to_string())?;
+    let (x_step, y_step) = (
+        tick_step(0.0, size.0, MAX_TICKS),
+        tick_step(0.0, size.1, MAX_TICKS),
+    );
+    let x_fmt = move |v: &f64| tick_label(*v, x_step);
+    let y_fmt = move |v: &f64| tick_label(*v, y_step);
     chart
         .configure_mesh()
         .disable_mesh()
+        .x_labels(MAX_TICKS)
+        .y_labels(MAX_TICKS)
+        .x_label_formatter(&x_fmt)
+        .y_label_formatter(&y_fmt)
         .x_desc("x (m)")
         .y_desc("y (m)")
-        .label_style(("sans-serif", 13))
+        .label_style(("sans-serif", LABEL_FONT))
+        .axis_desc_style(("sans-serif", LABEL_FONT))
         .draw()
-        .map_err(|e| err(path, e))?;
+        .map_err(|e| e.to_string())?;
     let grey = RGBColor(150, 150, 150);
     for s in shapes {
         match *s {
@@ -182,7 +502,7 @@ pub fn world(
                         [(x0, y0), (x1, y1)],
                         grey.filled(),
                     )))
-                    .map_err(|e| err(path, e))?;
+                    .map_err(|e| e.to_string())?;
             }
             Shape::Circle(cx, cy, r) => {
                 let pts: Vec<(f64, f64)> = (0..=64)
@@ -193,27 +513,16 @@ pub fn world(
                     .collect();
                 chart
                     .draw_series(std::iter::once(Polygon::new(pts, grey.filled())))
-                    .map_err(|e| err(path, e))?;
+                    .map_err(|e| e.to_string())?;
             }
         }
     }
     for t in tracks {
-        let color = t.color;
-        let drawn = chart
-            .draw_series(LineSeries::new(
-                t.points.iter().copied(),
-                color.stroke_width(2),
-            ))
-            .map_err(|e| err(path, e))?;
-        if !t.label.is_empty() {
-            drawn.label(t.label).legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-            });
-        }
+        polyline(root, &chart, t.points, t.color, 2)?;
         if let Some(&start) = t.points.first() {
             chart
-                .draw_series(std::iter::once(Circle::new(start, 5, color.filled())))
-                .map_err(|e| err(path, e))?;
+                .draw_series(std::iter::once(Circle::new(start, 5, t.color.filled())))
+                .map_err(|e| e.to_string())?;
         }
         chart
             .draw_series(
@@ -221,9 +530,9 @@ pub fn world(
                     .iter()
                     .map(|&p| Cross::new(p, 6, RED.stroke_width(2))),
             )
-            .map_err(|e| err(path, e))?;
+            .map_err(|e| e.to_string())?;
     }
-    finish(path, &root, chart)
+    Ok(())
 }
 
 /// Reads a run's `log.jsonl` into its JSON objects.
@@ -247,37 +556,115 @@ pub fn column(log: &[serde_json::Value], field: &str) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// `DIR/fitness.png`: best, mean and worst score per generation, from the run's log.
+/// Whether a log has one score per generation: `best`, `mean` and `worst` equal on every line,
+/// or `std` zero on every line (a Michigan system or a learner, one episode per generation).
+pub fn one_score_per_generation(log: &[serde_json::Value]) -> bool {
+    let field = |v: &serde_json::Value, f: &str| v.get(f).and_then(|x| x.as_f64());
+    let equal = log.iter().all(|v| {
+        matches!(
+            (field(v, "best"), field(v, "mean"), field(v, "worst")),
+            (Some(b), Some(m), Some(w)) if b == m && m == w
+        )
+    });
+    let no_spread = log.iter().all(|v| field(v, "std") == Some(0.0));
+    !log.is_empty() && (equal || no_spread)
+}
+
+/// The window of the moving median over `n` points: `2 * max(2, n / 100) + 1` (5 up to 299
+/// points, 41 for 2 000).
+pub fn median_window(n: usize) -> usize {
+    2 * (n / 100).max(2) + 1
+}
+
+/// The centred moving median of `points`' y values over `window` points (odd), truncated at the
+/// ends (the first point is the median of the first `window / 2 + 1`).
+pub fn moving_median(points: &[(f64, f64)], window: usize) -> Vec<(f64, f64)> {
+    let half = window / 2;
+    let mut buf = Vec::with_capacity(window);
+    (0..points.len())
+        .map(|i| {
+            buf.clear();
+            let hi = (i + half + 1).min(points.len());
+            buf.extend(points[i.saturating_sub(half)..hi].iter().map(|p| p.1));
+            buf.sort_by(f64::total_cmp);
+            let m = buf.len();
+            let median = if m % 2 == 1 {
+                buf[m / 2]
+            } else {
+                0.5 * (buf[m / 2 - 1] + buf[m / 2])
+            };
+            (points[i].0, median)
+        })
+        .collect()
+}
+
+/// The lines of `fitness.png` for a log. With a population per generation: best, mean and worst,
+/// over a wide grey band of the best so far (which the best of an elitist run covers). With one
+/// score per generation ([`one_score_per_generation`]): the raw score, faint, its moving median
+/// ([`median_window`]) and the best so far.
+fn fitness_lines(
+    log: &[serde_json::Value],
+    unit: &str,
+) -> Vec<(String, Vec<(f64, f64)>, RGBColor, u32)> {
+    let best_so_far = column(log, "best_so_far");
+    if one_score_per_generation(log) {
+        let raw = column(log, "best");
+        let w = median_window(raw.len());
+        let median = moving_median(&raw, w);
+        vec![
+            ("best so far".into(), best_so_far, BLACK, 2),
+            (
+                format!("moving median ({w} {unit}s)"),
+                median,
+                RGBColor(0, 90, 200),
+                2,
+            ),
+            ("score".into(), raw, RGBColor(160, 190, 235), 1),
+        ]
+    } else {
+        vec![
+            ("best".into(), column(log, "best"), RGBColor(0, 90, 200), 2),
+            ("mean".into(), column(log, "mean"), RGBColor(0, 160, 60), 2),
+            (
+                "worst".into(),
+                column(log, "worst"),
+                RGBColor(200, 120, 0),
+                2,
+            ),
+            (
+                "best so far".into(),
+                best_so_far,
+                RGBColor(200, 200, 200),
+                8,
+            ),
+        ]
+    }
+}
+
+/// `DIR/fitness.png`, from the run's log: for a population, best, mean and worst score per
+/// generation and the best so far; for one score per generation (Michigan, learners), the raw
+/// score drawn faintly, its centred moving median over [`median_window`] generations and the
+/// best so far.
 pub fn fitness(dir: &Path) -> Result<std::path::PathBuf> {
     let log = read_log(dir)?;
     let out = dir.join("fitness.png");
-    lines(
-        &out,
-        "score per generation",
-        "generation",
-        "score",
-        &[
-            Series {
-                label: "best",
-                points: column(&log, "best"),
-                color: RGBColor(0, 90, 200),
-            },
-            Series {
-                label: "mean",
-                points: column(&log, "mean"),
-                color: RGBColor(0, 160, 60),
-            },
-            Series {
-                label: "worst",
-                points: column(&log, "worst"),
-                color: RGBColor(200, 120, 0),
-            },
-            Series {
-                label: "best so far",
-                points: column(&log, "best_so_far"),
-                color: BLACK,
-            },
-        ],
-    )?;
+    let trials = log.iter().all(|v| v.get("trial").is_some()) && !log.is_empty();
+    let unit = if trials { "trial" } else { "generation" };
+    let lines = fitness_lines(&log, unit);
+    let styled: Vec<Styled<'_>> = lines
+        .iter()
+        .map(|(label, points, color, width)| Styled {
+            label: label.clone(),
+            points,
+            color: *color,
+            width: *width,
+        })
+        .collect();
+    let title = match (one_score_per_generation(&log), trials) {
+        (true, true) => "score per trial",
+        (true, false) => "score per generation (one episode each)",
+        (false, _) => "score per generation",
+    };
+    write_lines(&out, title, unit, "score", &styled)?;
     Ok(out)
 }

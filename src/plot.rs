@@ -31,6 +31,9 @@ fn err(path: &Path, e: impl std::fmt::Display) -> Error {
 /// The backend every picture is drawn on (a PNG file, or a buffer in the tests).
 type Area<'b> = DrawingArea<BitMapBackend<'b>, plotters::coord::Shift>;
 
+/// The pixel rectangle of a plot area, `(x range, y range)`.
+type PixelRect = (std::ops::Range<i32>, std::ops::Range<i32>);
+
 /// A chart with `f64` axes.
 type Chart<'a, 'b> = ChartContext<
     'a,
@@ -42,8 +45,12 @@ const TITLE_FONT: u32 = 22;
 const LABEL_FONT: u32 = 14;
 const LEGEND_FONT: u32 = 14;
 const LEGEND_ROW: u32 = 22;
-/// Most tick labels on an axis.
+/// Most tick labels on an axis of a chart.
 const MAX_TICKS: usize = 10;
+/// Most tick labels on an axis of a world (11 gives a label every metre in a 10 m maze).
+const WORLD_TICKS: usize = 11;
+/// Blank pixels above the title.
+const TOP: u32 = 8;
 
 /// The sample drawn before a legend label.
 #[derive(Clone, Copy)]
@@ -92,6 +99,7 @@ fn legend_layout(area: &Area<'_>, entries: &[Entry], width: u32) -> Vec<(Vec<(us
 /// plot, so it never covers data); returns the area left for the chart.
 fn frame<'b>(root: &Area<'b>, title: &str, entries: &[Entry]) -> Result<Area<'b>, String> {
     let body = root
+        .margin(TOP, 0, 0, 0)
         .titled(title, ("sans-serif", TITLE_FONT))
         .map_err(|e| e.to_string())?;
     if entries.is_empty() {
@@ -200,11 +208,32 @@ fn bounds<'p>(series: impl IntoIterator<Item = &'p [(f64, f64)]>) -> ((f64, f64)
     ((x.0, x.1), (y.0 - pad, y.1 + pad))
 }
 
-/// Draws `points` as a line of `color` and `width` pixels. Points that fall on the same pixel are
-/// merged and a non-finite point breaks the line. A wide line is drawn as one-pixel lines shifted
-/// over a `width` x `width` square (a square pen): plotters joins the segments of a wide line
-/// with miters that, where a dense, noisy series turns back on itself, send spikes far outside
-/// the axes; a square pen keeps every pixel within `width / 2` of the data.
+/// The pixels of the straight line from `a` to `b`, both included (Bresenham).
+fn line_pixels(a: (i32, i32), b: (i32, i32), mut put: impl FnMut(i32, i32)) {
+    let (dx, dy) = ((b.0 - a.0).abs(), -(b.1 - a.1).abs());
+    let (sx, sy) = ((b.0 - a.0).signum(), (b.1 - a.1).signum());
+    let (mut x, mut y, mut e) = (a.0, a.1, dx + dy);
+    loop {
+        put(x, y);
+        if (x, y) == b {
+            return;
+        }
+        let e2 = 2 * e;
+        if e2 >= dy {
+            e += dy;
+            x += sx;
+        }
+        if e2 <= dx {
+            e += dx;
+            y += sy;
+        }
+    }
+}
+
+/// Draws `points` as a solid line of `color`, `width` pixels wide, with a square pen: every
+/// pixel of the line is within `width / 2` of the data, so a line never leaves its axes.
+/// (plotters draws a wide line as a polygon whose mitred joins, where a dense, noisy series turns
+/// back on itself, send spikes far outside the axes.) A non-finite point breaks the line.
 fn polyline(
     root: &Area<'_>,
     chart: &Chart<'_, '_>,
@@ -212,33 +241,71 @@ fn polyline(
     color: RGBColor,
     width: u32,
 ) -> Result<(), String> {
-    let mut pieces: Vec<Vec<(i32, i32)>> = vec![Vec::new()];
+    let w = width.max(1) as i32;
+    let lo = -(w - 1) / 2;
+    let mut result = Ok(());
+    let mut stamp = |x: i32, y: i32| {
+        for dx in lo..lo + w {
+            for dy in lo..lo + w {
+                if result.is_ok() {
+                    result = root
+                        .draw_pixel((x + dx, y + dy), &color)
+                        .map_err(|e| e.to_string());
+                }
+            }
+        }
+    };
+    let mut last: Option<(i32, i32)> = None;
     for &(x, y) in points {
         if !(x.is_finite() && y.is_finite()) {
-            pieces.push(Vec::new());
+            last = None;
             continue;
         }
         let p = chart.backend_coord(&(x, y));
-        let piece = pieces.last_mut().expect("one piece at least");
-        if piece.last() != Some(&p) {
-            piece.push(p);
+        match last {
+            Some(q) if q == p => {}
+            Some(q) => line_pixels(q, p, &mut stamp),
+            None => stamp(p.0, p.1),
+        }
+        last = Some(p);
+    }
+    result
+}
+
+/// Fills the area between `lower` and `upper` (the same x values), one pixel column at a time,
+/// linearly interpolated between the points; a non-finite point leaves a gap.
+fn fill_between(
+    root: &Area<'_>,
+    chart: &Chart<'_, '_>,
+    lower: &[(f64, f64)],
+    upper: &[(f64, f64)],
+    color: RGBColor,
+) -> Result<(), String> {
+    let finite = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite();
+    let columns: Vec<Option<((i32, i32), i32)>> = lower
+        .iter()
+        .zip(upper)
+        .map(|(a, b)| {
+            (finite(a) && finite(b)).then(|| (chart.backend_coord(a), chart.backend_coord(b).1))
+        })
+        .collect();
+    let column = |x: i32, y0: f64, y1: f64| {
+        let (lo, hi) = (y0.min(y1).round() as i32, y0.max(y1).round() as i32);
+        (lo..=hi).try_for_each(|y| root.draw_pixel((x, y), &color))
+    };
+    for pair in columns.windows(2) {
+        let (Some(((xa, la), ua)), Some(((xb, lb), ub))) = (pair[0], pair[1]) else {
+            continue;
+        };
+        let span = (xb - xa).max(1);
+        for x in xa..=xb {
+            let t = f64::from(x - xa) / f64::from(span);
+            let lerp = |a: i32, b: i32| f64::from(a) + t * f64::from(b - a);
+            column(x, lerp(la, lb), lerp(ua, ub)).map_err(|e| e.to_string())?;
         }
     }
-    let w = width.max(1) as i32;
-    let offsets: Vec<i32> = (0..w).map(|k| k - (w - 1) / 2).collect();
-    for piece in pieces.iter().filter(|p| !p.is_empty()) {
-        for &dx in &offsets {
-            for &dy in &offsets {
-                let shifted: Vec<(i32, i32)> =
-                    piece.iter().map(|&(x, y)| (x + dx, y + dy)).collect();
-                if shifted.len() == 1 {
-                    root.draw_pixel(shifted[0], &color)
-                } else {
-                    root.draw(&PathElement::new(shifted, color.stroke_width(1)))
-                }
-                .map_err(|e| e.to_string())?;
-            }
-        }
+    if let [Some(((x, l), u))] = columns[..] {
+        column(x, f64::from(l), f64::from(u)).map_err(|e| e.to_string())?;
     }
     Ok(())
 }
@@ -259,6 +326,8 @@ struct Styled<'a> {
     points: &'a [(f64, f64)],
     color: RGBColor,
     width: u32,
+    /// Shown in the legend as a wide band (the series itself is drawn `width` wide).
+    band: bool,
 }
 
 /// Draws `series` onto `root` (a 900 x 540 picture) and returns the pixel rectangle of the plot
@@ -270,7 +339,19 @@ fn draw_lines(
     x_label: &str,
     y_label: &str,
     series: &[Styled<'_>],
-) -> Result<(std::ops::Range<i32>, std::ops::Range<i32>), String> {
+) -> Result<PixelRect, String> {
+    draw_chart(root, title, x_label, y_label, series, |_, _| Ok(()))
+}
+
+/// [`draw_lines`], with `under` drawn after the axes and before the lines.
+fn draw_chart(
+    root: &Area<'_>,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Styled<'_>],
+    under: impl FnOnce(&Area<'_>, &Chart<'_, '_>) -> Result<(), String>,
+) -> Result<PixelRect, String> {
     fonts();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let entries: Vec<Entry> = series
@@ -278,7 +359,7 @@ fn draw_lines(
         .filter(|s| !s.label.is_empty())
         .map(|s| Entry {
             label: s.label.clone(),
-            glyph: Glyph::Line(s.color, s.width),
+            glyph: Glyph::Line(s.color, if s.band { 10 } else { s.width }),
         })
         .collect();
     let body = frame(root, title, &entries)?;
@@ -322,6 +403,7 @@ fn draw_lines(
         .light_line_style(TRANSPARENT)
         .draw()
         .map_err(|e| e.to_string())?;
+    under(root, &chart)?;
     // The first series is drawn last, on top of the others.
     for s in series.iter().rev() {
         polyline(root, &chart, s.points, s.color, s.width)?;
@@ -358,9 +440,71 @@ pub fn lines(
             points: &s.points,
             color: s.color,
             width: 2,
+            band: false,
         })
         .collect();
     write_lines(path, title, x_label, y_label, &styled)
+}
+
+/// Draws the median of many runs over a shaded band from the first to the third quartile into a
+/// PNG at `path` (what `animat seeds` draws); `rows` are `(x, [first quartile, median, third
+/// quartile])`. With `smooth`, each of the three curves is first replaced by its centred moving
+/// median over [`median_window`] points, and the legend says so: for runs with one noisy score
+/// per generation (Michigan, learners), where the raw quartiles are as unreadable as the raw
+/// score.
+pub fn quartiles(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    rows: &[(f64, [f64; 3])],
+    smooth: bool,
+) -> Result<()> {
+    let curve = |k: usize| -> Vec<(f64, f64)> {
+        let raw: Vec<(f64, f64)> = rows.iter().map(|(x, q)| (*x, q[k])).collect();
+        if smooth {
+            moving_median(&raw, median_window(raw.len()))
+        } else {
+            raw
+        }
+    };
+    let (q1, median, q3) = (curve(0), curve(1), curve(2));
+    let suffix = if smooth {
+        format!(", moving median of {}", median_window(rows.len()))
+    } else {
+        String::new()
+    };
+    let band = RGBColor(190, 205, 235);
+    let root = BitMapBackend::new(path, (900, 540)).into_drawing_area();
+    let styled = [
+        Styled {
+            label: format!("median{suffix}"),
+            points: &median,
+            color: RGBColor(0, 90, 200),
+            width: 2,
+            band: false,
+        },
+        // The band between them is filled below; its edges are drawn one pixel wide.
+        Styled {
+            label: format!("first to third quartile{suffix}"),
+            points: &q1,
+            color: band,
+            width: 1,
+            band: true,
+        },
+        Styled {
+            label: String::new(),
+            points: &q3,
+            color: band,
+            width: 1,
+            band: false,
+        },
+    ];
+    draw_chart(&root, title, x_label, y_label, &styled, |root, chart| {
+        fill_between(root, chart, &q1, &q3, band)
+    })
+    .map_err(|e| err(path, e))?;
+    root.present().map_err(|e| err(path, e))
 }
 
 /// A shape in a 2-D world, for [`world`].
@@ -395,18 +539,16 @@ pub fn world(
     tracks: &[Track<'_>],
 ) -> Result<()> {
     fonts();
-    let mut entries: Vec<Entry> = Vec::new();
-    for t in tracks.iter().filter(|t| !t.label.is_empty()) {
-        entries.push(Entry {
-            label: t.label.to_string(),
-            glyph: if t.points.len() == 1 {
-                Glyph::Dot(t.color)
-            } else {
-                Glyph::Line(t.color, 2)
-            },
-        });
-    }
+    // Legend: the paths, their start dots, the one-point tracks (e.g. the goal), the crosses.
     let lines: Vec<&Track<'_>> = tracks.iter().filter(|t| t.points.len() >= 2).collect();
+    let mut entries: Vec<Entry> = lines
+        .iter()
+        .filter(|t| !t.label.is_empty())
+        .map(|t| Entry {
+            label: t.label.to_string(),
+            glyph: Glyph::Line(t.color, 2),
+        })
+        .collect();
     if let Some(first) = lines.first() {
         entries.push(Entry {
             label: if lines.len() > 1 {
@@ -417,6 +559,15 @@ pub fn world(
             glyph: Glyph::Dot(first.color),
         });
     }
+    entries.extend(
+        tracks
+            .iter()
+            .filter(|t| t.points.len() == 1 && !t.label.is_empty())
+            .map(|t| Entry {
+                label: t.label.to_string(),
+                glyph: Glyph::Dot(t.color),
+            }),
+    );
     if tracks.iter().any(|t| !t.marks.is_empty()) {
         entries.push(Entry {
             label: "collision".into(),
@@ -442,7 +593,7 @@ pub fn world(
         legend_layout(&probe, &entries, px - 40).len() as u32 * LEGEND_ROW + 6
     };
     drop(probe);
-    let py = plot_h + 2 * margin + x_area + title_h + legend_h;
+    let py = TOP + plot_h + 2 * margin + x_area + title_h + legend_h;
     let root = BitMapBackend::new(path, (px, py)).into_drawing_area();
     draw_world(
         &root,
@@ -475,16 +626,16 @@ fn draw_world(
         .build_cartesian_2d(0.0..size.0, 0.0..size.1)
         .map_err(|e| e.to_string())?;
     let (x_step, y_step) = (
-        tick_step(0.0, size.0, MAX_TICKS),
-        tick_step(0.0, size.1, MAX_TICKS),
+        tick_step(0.0, size.0, WORLD_TICKS),
+        tick_step(0.0, size.1, WORLD_TICKS),
     );
     let x_fmt = move |v: &f64| tick_label(*v, x_step);
     let y_fmt = move |v: &f64| tick_label(*v, y_step);
     chart
         .configure_mesh()
         .disable_mesh()
-        .x_labels(MAX_TICKS)
-        .y_labels(MAX_TICKS)
+        .x_labels(WORLD_TICKS)
+        .y_labels(WORLD_TICKS)
         .x_label_formatter(&x_fmt)
         .y_label_formatter(&y_fmt)
         .x_desc("x (m)")
@@ -598,14 +749,14 @@ pub fn moving_median(points: &[(f64, f64)], window: usize) -> Vec<(f64, f64)> {
         .collect()
 }
 
+/// A line of `fitness.png`: label, points, colour, width.
+type Owned = (String, Vec<(f64, f64)>, RGBColor, u32);
+
 /// The lines of `fitness.png` for a log. With a population per generation: best, mean and worst,
 /// over a wide grey band of the best so far (which the best of an elitist run covers). With one
 /// score per generation ([`one_score_per_generation`]): the raw score, faint, its moving median
 /// ([`median_window`]) and the best so far.
-fn fitness_lines(
-    log: &[serde_json::Value],
-    unit: &str,
-) -> Vec<(String, Vec<(f64, f64)>, RGBColor, u32)> {
+fn fitness_lines(log: &[serde_json::Value], unit: &str) -> Vec<Owned> {
     let best_so_far = column(log, "best_so_far");
     if one_score_per_generation(log) {
         let raw = column(log, "best");
@@ -658,6 +809,7 @@ pub fn fitness(dir: &Path) -> Result<std::path::PathBuf> {
             points,
             color: *color,
             width: *width,
+            band: false,
         })
         .collect();
     let title = match (one_score_per_generation(&log), trials) {
@@ -667,4 +819,206 @@ pub fn fitness(dir: &Path) -> Result<std::path::PathBuf> {
     };
     write_lines(&out, title, unit, "score", &styled)?;
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    const PEN: RGBColor = RGBColor(255, 0, 255);
+
+    /// Draws `series` (unlabelled, in the colour [`PEN`]) into a buffer; returns the plot area and
+    /// every pixel of that colour.
+    fn render(
+        series: &[(&[(f64, f64)], u32)],
+        fill: Option<[&[(f64, f64)]; 2]>,
+    ) -> (PixelRect, Vec<(i32, i32)>) {
+        let (w, h) = (900u32, 540u32);
+        let mut buf = vec![0u8; (w * h * 3) as usize];
+        let area = {
+            let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+            let styled: Vec<Styled<'_>> = series
+                .iter()
+                .map(|&(points, width)| Styled {
+                    label: String::new(),
+                    points,
+                    color: PEN,
+                    width,
+                    band: false,
+                })
+                .collect();
+            let area = draw_chart(
+                &root,
+                "test",
+                "generation",
+                "score",
+                &styled,
+                |r, c| match fill {
+                    Some([lo, hi]) => fill_between(r, c, lo, hi, PEN),
+                    None => Ok(()),
+                },
+            )
+            .unwrap();
+            root.present().unwrap();
+            area
+        };
+        let pen: Vec<(i32, i32)> = buf
+            .chunks(3)
+            .enumerate()
+            .filter(|(_, p)| p == &[PEN.0, PEN.1, PEN.2])
+            .map(|(i, _)| ((i as u32 % w) as i32, (i as u32 / w) as i32))
+            .collect();
+        (area, pen)
+    }
+
+    /// A Michigan-like score: 2 000 generations of noise in [0, 1.1] with sharp single spikes.
+    fn noisy(n: usize) -> Vec<(f64, f64)> {
+        let mut state = 12345u64;
+        (0..n)
+            .map(|i| {
+                state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                let u = (state >> 11) as f64 / (1u64 << 53) as f64;
+                (i as f64, if i % 97 == 0 { 1.1 } else { 0.7 * u })
+            })
+            .collect()
+    }
+
+    #[test]
+    fn dense_noisy_lines_stay_inside_their_axes() {
+        let raw = noisy(2000);
+        for width in [1, 2, 8] {
+            let ((xs, ys), pen) = render(&[(&raw, width)], None);
+            assert!(pen.len() > 2000, "the line is drawn ({} pixels)", pen.len());
+            let m = width as i32 / 2 + 1;
+            let outside: Vec<_> = pen
+                .iter()
+                .filter(|&&(x, y)| {
+                    x < xs.start - m || x > xs.end + m || y < ys.start - m || y > ys.end + m
+                })
+                .collect();
+            assert!(
+                outside.is_empty(),
+                "width {width}: {} pixels outside {xs:?} x {ys:?}, e.g. {:?}",
+                outside.len(),
+                &outside[..outside.len().min(5)]
+            );
+            // The axes cover the data: the spikes reach the top tenth of the plot.
+            let top = ys.start + (ys.end - ys.start) / 10;
+            assert!(pen.iter().any(|&(_, y)| y <= top), "width {width}");
+        }
+    }
+
+    #[test]
+    fn a_band_is_filled_inside_the_axes() {
+        let lo: Vec<(f64, f64)> = (0..50).map(|i| (i as f64, 0.0)).collect();
+        let hi: Vec<(f64, f64)> = (0..50).map(|i| (i as f64, 1.0 + (i % 3) as f64)).collect();
+        let ((xs, ys), pen) = render(&[(&lo, 1), (&hi, 1)], Some([&lo, &hi]));
+        let inside = |&(x, y): &(i32, i32)| xs.contains(&x) && ys.contains(&y);
+        assert!(pen.iter().all(inside));
+        // Most of the area under 1.0 is filled.
+        let plot_px = (xs.end - xs.start) * (ys.end - ys.start);
+        assert!(pen.len() as i32 > plot_px / 4, "{} of {plot_px}", pen.len());
+    }
+
+    #[test]
+    fn tick_labels_are_plain_numbers() {
+        assert_eq!(tick_step(0.0, 2000.0, 10), 500.0);
+        assert_eq!(tick_step(0.0, 40.0, 10), 5.0);
+        assert_eq!(tick_step(-0.056, 1.18, 10), 0.2);
+        assert_eq!(tick_step(0.0, 10.0, 11), 1.0);
+        assert_eq!(tick_step(0.0, 0.5, 11), 0.05);
+        assert_eq!(tick_label(0.2, 0.2), "0.2");
+        assert_eq!(tick_label(0.30000000000000004, 0.1), "0.3");
+        assert_eq!(tick_label(600.0, 100.0), "600");
+        assert_eq!(tick_label(-0.0, 0.5), "0.0");
+        assert_eq!(tick_label(-1e-17, 0.5), "0.0");
+        assert_eq!(tick_label(-0.5, 0.5), "-0.5");
+        assert_eq!(tick_label(0.25, 0.5), "0.25");
+        assert_eq!(tick_label(0.15, 0.05), "0.15");
+        assert_eq!(integer_label(20.0), "20");
+        assert_eq!(integer_label(-0.0), "0");
+        assert_eq!(integer_label(2.5), "");
+    }
+
+    #[test]
+    fn axes_cover_every_series() {
+        let a = [(1.0, 0.0), (100.0, 580.0)];
+        let b = [(1.0, -3.0), (50.0, f64::NAN)];
+        let ((x0, x1), (y0, y1)) = bounds([&a[..], &b[..]]);
+        assert_eq!((x0, x1), (1.0, 100.0));
+        assert!(y0 < -3.0 && y1 > 580.0, "{y0} {y1}");
+        // A flat line gets a visible range.
+        let ((_, _), (y0, y1)) = bounds([&[(0.0, 100.0), (5.0, 100.0)][..]]);
+        assert!(y0 < 100.0 && y1 > 100.0 && y1 - y0 >= 1.0, "{y0} {y1}");
+    }
+
+    #[test]
+    fn moving_median_drops_spikes_and_keeps_the_ends() {
+        let p: Vec<(f64, f64)> = [1.0, 100.0, 2.0, 3.0, 4.0]
+            .iter()
+            .enumerate()
+            .map(|(i, &y)| (i as f64, y))
+            .collect();
+        let m: Vec<f64> = moving_median(&p, 3).iter().map(|q| q.1).collect();
+        assert_eq!(m, vec![50.5, 2.0, 3.0, 3.0, 3.5]);
+        assert_eq!(moving_median(&p, 3)[4].0, 4.0);
+        assert_eq!(median_window(2000), 41);
+        assert_eq!(median_window(100), 5);
+        assert_eq!(median_window(0), 5);
+        assert!(moving_median(&[], 5).is_empty());
+    }
+
+    fn line(g: u64, best: f64, mean: f64, worst: f64, std: f64) -> serde_json::Value {
+        json!({"generation": g, "best": best, "mean": mean, "worst": worst, "std": std,
+               "best_so_far": best})
+    }
+
+    #[test]
+    fn one_score_per_generation_is_read_from_the_log() {
+        let single: Vec<_> = (0..5)
+            .map(|g| line(g, g as f64, g as f64, g as f64, 0.0))
+            .collect();
+        assert!(one_score_per_generation(&single));
+        let population: Vec<_> = (0..5).map(|g| line(g, 3.0, 2.0, 1.0, 0.8)).collect();
+        assert!(!one_score_per_generation(&population));
+        // A population that has converged on some generations is still a population.
+        let mut converged = population.clone();
+        converged[3] = line(3, 2.0, 2.0, 2.0, 0.0);
+        assert!(!one_score_per_generation(&converged));
+        assert!(!one_score_per_generation(&[]));
+
+        let labels = |log: &[serde_json::Value]| -> Vec<String> {
+            fitness_lines(log, "generation")
+                .into_iter()
+                .map(|l| l.0)
+                .collect()
+        };
+        assert_eq!(
+            labels(&single),
+            ["best so far", "moving median (5 generations)", "score"]
+        );
+        assert_eq!(
+            labels(&population),
+            ["best", "mean", "worst", "best so far"]
+        );
+    }
+
+    #[test]
+    fn fitness_draws_a_picture_of_a_one_score_log() {
+        let dir = tempfile::tempdir().unwrap();
+        let log: String = noisy(300)
+            .iter()
+            .map(|&(g, y)| format!("{}\n", line(g as u64, y, y, y, 0.0)))
+            .collect();
+        std::fs::write(dir.path().join("log.jsonl"), log).unwrap();
+        let png = fitness(dir.path()).unwrap();
+        let bytes = std::fs::read(&png).unwrap();
+        assert_eq!(&bytes[1..4], b"PNG");
+        std::fs::write(dir.path().join("log.jsonl"), "{\"generation\": 0,\n").unwrap();
+        let e = fitness(dir.path()).unwrap_err().to_string();
+        assert!(e.contains("log.jsonl") && e.contains("line 1"), "{e}");
+    }
 }

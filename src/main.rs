@@ -132,6 +132,9 @@ enum FisCommand {
 }
 
 fn print_summary(s: &Summary) {
+    for w in &s.warnings {
+        eprintln!("warning: {w}");
+    }
     if let Some(g) = s.resumed_from {
         println!("resumed from generation {g}");
     }
@@ -328,6 +331,15 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
             println!("generation: {}", i.header.generation);
             println!("best: {}", i.header.best);
             println!("digest: {}", i.digest);
+            if let Some(p) = &i.problem {
+                eprintln!("error: a resume could not continue from it: {p}");
+                return Ok(ExitCode::FAILURE);
+            }
+            if !i.decoded {
+                println!(
+                    "payload: not decoded (no experiment.toml beside it); only the checksum was verified"
+                );
+            }
             Ok(ExitCode::SUCCESS)
         }
         Command::Plot { dir } => {

@@ -54,6 +54,8 @@ pub struct Summary {
     pub resumed_from: Option<u64>,
     /// The pictures drawn of the run.
     pub pictures: Vec<PathBuf>,
+    /// What went wrong without stopping the run (a picture that could not be drawn).
+    pub warnings: Vec<String>,
 }
 
 /// Draws the pictures of the run in `dir`, as `animat plot` does: the curves of its log
@@ -73,6 +75,7 @@ fn checkpoint_dir(dir: &Path) -> PathBuf {
 
 /// Starts a new run of `exp` in `dir` (which must not hold a run already).
 pub fn start(exp: &Experiment, dir: &Path, opts: &RunOptions) -> Result<Summary> {
+    prepare_folder(dir)?;
     if !checkpoint::list(&checkpoint_dir(dir))?.is_empty() {
         return Err(Error::Other(format!(
             "{} already holds a run; continue it with `animat resume {}` or choose another --out",
@@ -80,7 +83,6 @@ pub fn start(exp: &Experiment, dir: &Path, opts: &RunOptions) -> Result<Summary>
             dir.display()
         )));
     }
-    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let mut exp = exp.clone();
     if let Some(g) = opts.generations {
         exp.generations = Some(g);
@@ -100,7 +102,8 @@ pub fn resume(dir: &Path, opts: &RunOptions) -> Result<Summary> {
         exp.generations = Some(g);
         checkpoint::write_atomic(&path, exp.to_toml().as_bytes())?;
     }
-    let (ckpt, _, skipped) = checkpoint::newest_good(&checkpoint_dir(dir))?;
+    prepare_folder(dir)?;
+    let (ckpt, _, skipped) = newest_usable(&exp, dir)?;
     // Damaged newer files are kept, but moved out of the way of the checkpoints to come.
     for (_, p) in checkpoint::list(&checkpoint_dir(dir))? {
         if p > ckpt {
@@ -117,6 +120,59 @@ pub fn resume(dir: &Path, opts: &RunOptions) -> Result<Summary> {
         }),
         opts,
     )
+}
+
+/// The newest checkpoint of the run folder `dir` that a resume of `exp` can continue from: its
+/// checksum verifies and its state decodes as the experiment's (kind, layout and payload);
+/// newer ones that do not are skipped with the reason. Nothing is renamed here.
+pub fn newest_usable(exp: &Experiment, dir: &Path) -> Result<(PathBuf, String, Vec<String>)> {
+    let ckpts = checkpoint_dir(dir);
+    let mut skipped = Vec::new();
+    for (_, p) in checkpoint::list(&ckpts)? {
+        match exp.system.probe(&p) {
+            Ok(digest) => return Ok((p, digest, skipped)),
+            Err(e) => skipped.push(e.to_string()),
+        }
+    }
+    Err(checkpoint::CheckpointError::NoneUsable {
+        dir: ckpts,
+        skipped,
+    }
+    .into())
+}
+
+/// Makes sure the run folder `dir` and its `checkpoints/` can be written before any work is
+/// done: a run that computes for hours and then cannot write its checkpoint has lost it all.
+pub fn prepare_folder(dir: &Path) -> Result<()> {
+    for d in [dir.to_path_buf(), checkpoint_dir(dir)] {
+        if d.exists() && !d.is_dir() {
+            return Err(Error::Other(format!(
+                "{} is a file, not a folder: the run needs a folder there",
+                d.display()
+            )));
+        }
+        std::fs::create_dir_all(&d).map_err(|e| Error::io(&d, e))?;
+    }
+    for f in ["log.jsonl", "best.json", "experiment.toml"] {
+        let p = dir.join(f);
+        if p.is_dir() {
+            return Err(Error::Other(format!(
+                "{} is a folder: the run writes a file there",
+                p.display()
+            )));
+        }
+    }
+    for d in [dir.to_path_buf(), checkpoint_dir(dir)] {
+        let probe = d.join(".animat-write-test");
+        std::fs::write(&probe, b"").map_err(|e| {
+            Error::Other(format!(
+                "{}: cannot write there ({e}); the run would compute and then lose its results",
+                d.display()
+            ))
+        })?;
+        let _ = std::fs::remove_file(&probe);
+    }
+    Ok(())
 }
 
 /// Where a resumed run continues from.
@@ -184,14 +240,33 @@ where
                 (state, skipped, Some(g))
             }
         };
-        let state = exec.run(state)?;
+        let state = exec.run(state).map_err(|e| {
+            // Say where the run can go on from; the log and an earlier best.json are kept.
+            match checkpoint::newest_good(&checkpoint_dir(dir)) {
+                Ok((p, _, _)) => Error::Other(format!(
+                    "{e}\nthe last good checkpoint is {}; continue with `animat resume {}`",
+                    p.display(),
+                    dir.display()
+                )),
+                Err(_) => e,
+            }
+        })?;
         if let Some(b) = &state.best {
             let json = serde_json::to_string_pretty(b).map_err(|e| Error::Other(e.to_string()))?;
             checkpoint::write_atomic(&dir.join("best.json"), json.as_bytes())?;
         }
-        let pictures = pictures(dir)?;
+        // A picture that cannot be drawn is a warning: the run and its summary stand.
+        let mut warnings = Vec::new();
+        let pictures = match pictures(dir) {
+            Ok(p) => p,
+            Err(e) => {
+                warnings.push(format!("pictures not drawn: {e}"));
+                Vec::new()
+            }
+        };
         Ok(Summary {
             pictures,
+            warnings,
             dir: dir.to_owned(),
             generation: state.generation,
             best: state.best_score(),
@@ -214,31 +289,78 @@ pub struct Inspection {
     pub header: checkpoint::Header,
     /// The digest of its state.
     pub digest: String,
-    /// Newer checkpoints skipped because they are damaged.
+    /// Whether the payload was decoded as the run's experiment (false when no `experiment.toml`
+    /// is beside the checkpoints, so only the checksum vouches for it).
+    pub decoded: bool,
+    /// Why a resume could not continue from this checkpoint (for a single file inspected).
+    pub problem: Option<String>,
+    /// Newer checkpoints skipped because a resume could not continue from them.
     pub skipped: Vec<String>,
 }
 
-/// Reads a run folder's newest good checkpoint, or one checkpoint file.
+/// Reads a run folder's newest checkpoint that a resume could continue from, or one checkpoint
+/// file. The payload is decoded with the run's experiment when it is there
+/// (`DIR/experiment.toml`, or `../experiment.toml` of a file in `DIR/checkpoints/`), so inspect
+/// never vouches for a checkpoint resume would refuse.
 pub fn inspect(path: &Path) -> Result<Inspection> {
-    if path.is_dir() {
-        let dir = if checkpoint_dir(path).is_dir() {
-            checkpoint_dir(path)
+    let experiment_of = |run: &Path| -> Result<Option<Experiment>> {
+        let f = run.join("experiment.toml");
+        if f.is_file() {
+            Experiment::load(&f).map(Some)
         } else {
-            path.to_owned()
+            Ok(None)
+        }
+    };
+    if path.is_dir() {
+        let (run, dir) = if checkpoint_dir(path).is_dir() {
+            (path.to_owned(), checkpoint_dir(path))
+        } else {
+            (
+                path.parent().unwrap_or(Path::new(".")).to_owned(),
+                path.to_owned(),
+            )
         };
+        if let Some(exp) = experiment_of(&run)? {
+            let (p, digest, skipped) = newest_usable(&exp, &run)?;
+            let v = checkpoint::read(&p)?;
+            return Ok(Inspection {
+                path: p,
+                digest,
+                header: v.header,
+                decoded: true,
+                problem: None,
+                skipped,
+            });
+        }
         let (p, v, skipped) = checkpoint::newest_good(&dir)?;
         Ok(Inspection {
             path: p,
             digest: v.digest(),
             header: v.header,
+            decoded: false,
+            problem: None,
             skipped,
         })
     } else {
         let v = checkpoint::read(path)?;
+        let run = path.parent().and_then(Path::parent);
+        let exp = match run {
+            Some(r) => experiment_of(r)?,
+            None => None,
+        };
+        let (decoded, problem) = match exp {
+            Some(exp) => match exp.system.probe(path) {
+                Ok(_) => (true, None),
+                Err(e) => (false, Some(e.to_string())),
+            },
+            None => (false, None),
+        };
         Ok(Inspection {
             path: path.to_owned(),
             digest: v.digest(),
             header: v.header,
+            decoded,
+            problem,
             skipped: Vec::new(),
         })
     }
@@ -442,37 +564,21 @@ pub fn many(exp: &Experiment, dir: &Path, opts: &ManyOptions) -> Result<ManySumm
     };
     let mut files = vec![summary_csv, seeds_path];
     if let Some(k) = metrics.iter().position(|m| m == main) {
-        use crate::plot::{Series, lines};
-        use plotters::style::RGBColor;
-        let pick = |f: fn(&(f64, f64, f64)) -> f64| {
-            table
-                .iter()
-                .map(|(g, c)| (*g as f64, f(&c[k])))
-                .collect::<Vec<_>>()
-        };
         let p = dir.join("summary.png");
-        lines(
+        let rows: Vec<(f64, [f64; 3])> = table
+            .iter()
+            .map(|(g, c)| (*g as f64, [c[k].0, c[k].1, c[k].2]))
+            .collect();
+        let one_score = logs
+            .iter()
+            .all(|l| crate::plot::one_score_per_generation(l));
+        crate::plot::quartiles(
             &p,
             &format!("{main} over {} seeds: median and quartiles", runs.len()),
             "generation",
             main,
-            &[
-                Series {
-                    label: "median",
-                    points: pick(|c| c.1),
-                    color: RGBColor(0, 90, 200),
-                },
-                Series {
-                    label: "first quartile",
-                    points: pick(|c| c.0),
-                    color: RGBColor(150, 170, 220),
-                },
-                Series {
-                    label: "third quartile",
-                    points: pick(|c| c.2),
-                    color: RGBColor(150, 170, 220),
-                },
-            ],
+            &rows,
+            one_score,
         )?;
         files.push(p);
     }

@@ -389,38 +389,107 @@ fn a_checkpoint_of_another_state_layout_is_refused_by_name_but_inspected() {
     let exp = shipped("onemax.toml");
     let d = tempdir();
     run_to(&exp, d.path(), 21, 1);
+    let all: Vec<PathBuf> = checkpoint::list(&d.path().join("checkpoints"))
+        .unwrap()
+        .into_iter()
+        .map(|(_, p)| p)
+        .collect();
+    assert_eq!(all.len(), 3);
     let path = newest(d.path());
     let digest = checkpoint::read(&path).unwrap().digest();
     assert_eq!(
         checkpoint::read(&path).unwrap().header.state_version,
         checkpoint::STATE_VERSION
     );
-    // A format 2 header saying layout 1, and a format 1 file (which has no layout field and
-    // was always layout 1).
+    // A format 2 header saying layout 1, a format 1 file (which has no layout field and was
+    // always layout 1), and a layout from the future: on every checkpoint of the run, as after
+    // an upgrade of animat.
     for (format, layout) in [(2, 1), (1, 1), (2, checkpoint::STATE_VERSION + 1)] {
-        rewrite_header(&path, |h| {
-            h.version = format;
-            h.state_version = layout;
-        });
+        for p in &all {
+            rewrite_header(p, |h| {
+                h.version = format;
+                h.state_version = layout;
+            });
+        }
         let v = checkpoint::read(&path).unwrap();
         assert_eq!((v.header.version, v.header.state_version), (format, layout));
-        // `animat inspect` reads the header and the digest, whatever the layout.
-        let i = animat::run::inspect(d.path()).unwrap();
-        assert_eq!(i.path, path);
-        assert_eq!(i.header.generation, 21);
-        assert_eq!(i.digest, digest);
-        // Resume (which takes the newest checkpoint that verifies: this one) is refused.
-        let err = resume_err(d.path(), 30);
         let want = format!(
             "ckpt-0000000021.bin: written by state layout {layout}, this build reads {}",
             checkpoint::STATE_VERSION
         );
+        // `animat inspect` of the file shows its header and digest, and says it is unusable.
+        let i = animat::run::inspect(&path).unwrap();
+        assert_eq!(i.header.generation, 21);
+        assert_eq!(i.digest, digest);
+        assert!(
+            i.problem.as_deref().is_some_and(|p| p.contains(&want)),
+            "{:?}",
+            i.problem
+        );
+        // Inspect of the folder and resume find no checkpoint to continue from, and say why.
+        let err = animat::run::inspect(d.path()).unwrap_err().to_string();
+        assert!(err.contains(&want), "format {format}: {err}");
+        let err = resume_err(d.path(), 30);
         assert!(err.contains(&want), "format {format}: {err}");
     }
-    // Back to this build's layout, the same payload resumes.
-    rewrite_header(&path, |h| {
-        h.version = checkpoint::FORMAT_VERSION;
-        h.state_version = checkpoint::STATE_VERSION;
-    });
+    // Back to this build's layout, the same payloads resume; nothing was renamed.
+    for p in &all {
+        rewrite_header(p, |h| {
+            h.version = checkpoint::FORMAT_VERSION;
+            h.state_version = checkpoint::STATE_VERSION;
+        });
+    }
+    assert!(animat::run::inspect(&path).unwrap().problem.is_none());
     assert_eq!(resume_to(d.path(), 30, 1).resumed_from, Some(21));
+}
+
+#[test]
+fn resume_falls_back_past_a_checkpoint_that_does_not_decode() {
+    let exp = shipped("onemax.toml");
+    let whole = tempdir();
+    let reference = run_to(&exp, whole.path(), 30, 1);
+    let d = tempdir();
+    run_to(&exp, d.path(), 21, 1);
+    let path = newest(d.path());
+    // A well-formed file (valid checksum) whose payload is not a OneMax state.
+    let mut v = checkpoint::read(&path).unwrap();
+    v.payload.truncate(v.payload.len() / 2);
+    std::fs::write(&path, checkpoint::to_bytes(&v.header, &v.payload)).unwrap();
+    assert!(checkpoint::read(&path).is_ok(), "the checksum verifies");
+    // Inspect does not vouch for it.
+    let i = animat::run::inspect(&path).unwrap();
+    assert!(i.problem.is_some());
+    let i = animat::run::inspect(d.path()).unwrap();
+    assert_eq!(i.header.generation, 14);
+    assert_eq!(i.skipped.len(), 1, "{:?}", i.skipped);
+    // Resume continues from the older good one, keeps the bad one aside, ends as an
+    // uninterrupted run.
+    let s = resume_to(d.path(), 30, 1);
+    assert_eq!(s.resumed_from, Some(14));
+    assert_eq!(s.skipped.len(), 1);
+    assert_eq!(s.digest, reference.digest);
+    assert!(path.with_extension("bin.damaged").exists());
+}
+
+#[test]
+fn an_unwritable_or_misshapen_run_folder_is_found_before_the_work() {
+    let exp = shipped("onemax.toml");
+    let d = tempdir();
+    // `checkpoints` is a file: said plainly, not "File exists".
+    std::fs::write(d.path().join("checkpoints"), b"").unwrap();
+    let err = animat::run::start(&exp, d.path(), &Default::default())
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("is a file, not a folder"), "{err}");
+    assert!(!d.path().join("log.jsonl").exists(), "nothing was run");
+    // A leftover temporary file of a failed first checkpoint does not block a run.
+    let e = tempdir();
+    std::fs::create_dir_all(e.path().join("checkpoints")).unwrap();
+    std::fs::write(
+        e.path().join("checkpoints/ckpt-0000000005.bin.tmp"),
+        b"half",
+    )
+    .unwrap();
+    let s = run_to(&exp, e.path(), 10, 1);
+    assert_eq!(s.generation, 10);
 }

@@ -162,6 +162,9 @@ pub trait Chosen: Send + Sync + fmt::Debug {
     ) -> Result<Summary>;
     /// Draws the system's pictures of the run folder `dir`.
     fn pictures(&self, dir: &Path) -> Result<Vec<PathBuf>>;
+    /// Reads the checkpoint at `path` whole, as a resume would (checksum, kind, state layout and
+    /// payload): an error if a resume could not continue from it.
+    fn probe(&self, path: &Path) -> Result<String>;
     /// Runs `generations` generations from `seed` without I/O: (seconds, best score).
     fn time(&self, seed: u64, generations: u64) -> Result<(f64, f64)>;
     /// A copy.
@@ -238,6 +241,9 @@ impl<S: System> Chosen for Configured<S> {
     }
     fn time(&self, seed: u64, generations: u64) -> Result<(f64, f64)> {
         time_run(S::build(&self.config)?, seed, generations)
+    }
+    fn probe(&self, path: &Path) -> Result<String> {
+        Ok(load_state::<S::Evolver>(path, S::KIND)?.digest())
     }
     fn clone_box(&self) -> Box<dyn Chosen> {
         Box::new(Configured::<S> {

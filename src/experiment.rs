@@ -324,6 +324,14 @@ impl Experiment {
                 "a fraction in [0, 1)",
             ));
         }
+        if h.threads > crate::limits::THREADS {
+            return Err(src.field(
+                "",
+                "threads",
+                h.threads,
+                &format!("at most {} (0 = all cores)", crate::limits::THREADS),
+            ));
+        }
         if let Some(t) = h.target
             && !t.is_finite()
         {

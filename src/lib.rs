@@ -43,6 +43,7 @@ pub mod experiment;
 pub mod fcs;
 pub mod fuzzy;
 pub mod learn;
+pub mod limits;
 pub mod observe;
 pub mod plot;
 pub mod rng;

@@ -388,7 +388,7 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
             only,
         } => {
             let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
+                .num_threads(run::check_threads(threads)?)
                 .build()
                 .map_err(|e| Error::Other(e.to_string()))?;
             let want = |w: &str| only.is_empty() || only.iter().any(|o| o == w);

@@ -75,6 +75,7 @@ fn checkpoint_dir(dir: &Path) -> PathBuf {
 
 /// Starts a new run of `exp` in `dir` (which must not hold a run already).
 pub fn start(exp: &Experiment, dir: &Path, opts: &RunOptions) -> Result<Summary> {
+    check_threads(opts.threads.unwrap_or(exp.threads))?;
     prepare_folder(dir)?;
     if !checkpoint::list(&checkpoint_dir(dir))?.is_empty() {
         return Err(Error::Other(format!(
@@ -175,6 +176,17 @@ pub fn prepare_folder(dir: &Path) -> Result<()> {
     Ok(())
 }
 
+/// `threads` if it is at most [`limits::THREADS`](crate::limits::THREADS) (0 = all cores).
+pub fn check_threads(threads: usize) -> Result<usize> {
+    if threads > crate::limits::THREADS {
+        return Err(Error::Other(format!(
+            "--threads {threads}: at most {} worker threads (0 = all cores)",
+            crate::limits::THREADS
+        )));
+    }
+    Ok(threads)
+}
+
 /// Where a resumed run continues from.
 #[derive(Clone, Debug)]
 pub struct Resume {
@@ -196,7 +208,7 @@ where
     E: Evolver + Send,
     E::Best: Serialize,
 {
-    let threads = opts.threads.unwrap_or(exp.threads);
+    let threads = check_threads(opts.threads.unwrap_or(exp.threads))?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -431,7 +443,7 @@ pub fn many(exp: &Experiment, dir: &Path, opts: &ManyOptions) -> Result<ManySumm
     use rayon::prelude::*;
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.threads)
+        .num_threads(check_threads(opts.threads)?)
         .build()
         .map_err(|e| Error::Other(format!("cannot start {} threads: {e}", opts.threads)))?;
     let runs: Vec<(u64, Summary)> = pool.install(|| {

@@ -19,9 +19,30 @@ pub struct CourseLayout {
     /// Height of the box (y), metres.
     pub height: f64,
     /// Axis-aligned rectangles `[x0, y0, x1, y1]`.
+    #[serde(deserialize_with = "exact_arrays")]
     pub rects: Vec<[f64; 4]>,
     /// Circles `[cx, cy, r]`.
+    #[serde(deserialize_with = "exact_arrays")]
     pub circles: Vec<[f64; 3]>,
+}
+
+/// A list of arrays of exactly `N` numbers: a longer or shorter one is refused, not cut.
+pub(crate) fn exact_arrays<'de, D, const N: usize>(d: D) -> Result<Vec<[f64; N]>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+{
+    let rows: Vec<Vec<f64>> = Deserialize::deserialize(d)?;
+    rows.into_iter()
+        .enumerate()
+        .map(|(k, r)| {
+            <[f64; N]>::try_from(r.as_slice()).map_err(|_| {
+                serde::de::Error::custom(format!(
+                    "entry {k} has {} numbers {r:?}, expected exactly {N}",
+                    r.len()
+                ))
+            })
+        })
+        .collect()
 }
 
 impl Default for CourseLayout {
@@ -109,6 +130,9 @@ pub struct ObstacleCourse {
 /// turn left.
 pub const COURSE_ACTIONS: [f64; 5] = [-1.0, -0.5, 0.0, 0.5, 1.0];
 
+/// The most control steps of a trial.
+pub const MAX_STEPS: usize = 10_000_000;
+
 impl ObstacleCourse {
     /// A course, checked: every obstacle inside the box, positive sizes, a robot that fits.
     pub fn new(layout: CourseLayout, robot: CourseRobot, file: &str) -> Result<Self, ArenaError> {
@@ -126,6 +150,13 @@ impl ObstacleCourse {
                 "course.width/height",
                 format!("{} x {}", layout.width, layout.height),
                 "must be positive",
+            );
+        }
+        if layout.width > 100.0 || layout.height > 100.0 {
+            return bad(
+                "course.width/height",
+                format!("{} x {}", layout.width, layout.height),
+                "at most 100 m (the course is a tabletop box)",
             );
         }
         for (k, r) in layout.rects.iter().enumerate() {
@@ -164,19 +195,46 @@ impl ObstacleCourse {
                 );
             }
         }
-        for (f, v) in [
-            ("robot.radius", robot.radius),
-            ("robot.speed", robot.speed),
-            ("robot.turn_rate", robot.turn_rate),
-            ("robot.dt", robot.dt),
-            ("robot.sensor_range", robot.sensor_range),
+        // Positive, and below a bound no robot of this arena comes near (so no product of them
+        // overflows and no trial is absurd).
+        for (f, v, max, unit) in [
+            ("robot.radius", robot.radius, 10.0, "m"),
+            ("robot.speed", robot.speed, 100.0, "m/s"),
+            ("robot.turn_rate", robot.turn_rate, 1000.0, "rad/s"),
+            ("robot.dt", robot.dt, 10.0, "s"),
+            ("robot.sensor_range", robot.sensor_range, 1000.0, "m"),
         ] {
             if !pos(v) {
-                return bad(f, v.to_string(), "must be a positive number");
+                return bad(f, format!("{v:?}"), "must be a positive number");
+            }
+            if v > max {
+                return bad(f, format!("{v:?}"), &format!("at most {max} {unit}"));
             }
         }
-        if !(robot.noise.is_finite() && robot.noise >= 0.0) {
-            return bad("robot.noise", robot.noise.to_string(), "must be >= 0");
+        if !(robot.noise.is_finite() && (0.0..=255.0).contains(&robot.noise)) {
+            return bad(
+                "robot.noise",
+                format!("{:?}", robot.noise),
+                "a standard deviation from 0 to 255 (sensor units)",
+            );
+        }
+        if let Some(a) = robot
+            .sensor_angles
+            .iter()
+            .find(|a| !(a.is_finite() && (-360.0..=360.0).contains(*a)))
+        {
+            return bad(
+                "robot.sensor_angles",
+                format!("{:?}", robot.sensor_angles),
+                &format!("angles in degrees from -360 to 360 ({a} is not)"),
+            );
+        }
+        if robot.steps > MAX_STEPS {
+            return bad(
+                "robot.steps",
+                robot.steps.to_string(),
+                &format!("at most {MAX_STEPS}"),
+            );
         }
         if robot.steps == 0 || robot.sensor_angles.is_empty() {
             return bad(

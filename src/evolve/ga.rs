@@ -210,6 +210,22 @@ impl GaParams {
         if self.population < 2 {
             return Err(bad("population", self.population.to_string(), "at least 2"));
         }
+        if self.population > crate::limits::POPULATION {
+            return Err(bad(
+                "population",
+                self.population.to_string(),
+                &format!("at most {}", crate::limits::POPULATION),
+            ));
+        }
+        if let Select::Tournament { size } = self.selection
+            && size > self.population
+        {
+            return Err(bad(
+                "selection",
+                format!("{:?}", self.selection),
+                "a tournament no larger than the population",
+            ));
+        }
         if self.elitism >= self.population {
             return Err(bad(
                 "elitism",

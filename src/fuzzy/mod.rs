@@ -691,10 +691,11 @@ impl FuzzySystem {
                 defuzzifier,
             } = self.output_method(o);
             if let Some((resolution, _)) = defuzzifier.sampling()
-                && resolution < 2
+                && !(2..=crate::limits::RESOLUTION).contains(&resolution)
             {
                 return inv(format!(
-                    "output `{name}`: defuzzifier resolution {resolution} (needs at least 2)"
+                    "output `{name}`: defuzzifier resolution {resolution} (needs 2 to {})",
+                    crate::limits::RESOLUTION
                 ));
             }
             let weighted = defuzzifier.is_weighted();

@@ -6,9 +6,9 @@ use serde::{Deserialize, Serialize};
 
 use super::ga::{BitBreeder, Family, GaSpec, RealBreeder};
 use super::{System, Workload};
-use crate::Result;
 use crate::evolve::Ga;
 use crate::experiment::Src;
+use crate::{Result, limits};
 
 /// `[problem]` of OneMax.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -41,10 +41,31 @@ impl System for OneMaxGa {
     type Evolver = Ga<OneMax, BitBreeder>;
 
     fn check(c: &OneMaxConfig, src: &Src<'_>) -> Result<()> {
-        if c.problem.bits < 2 {
-            return Err(src.field("problem", "bits", c.problem.bits, "at least 2"));
+        let bits = c.problem.bits;
+        if !(2..=limits::BITS).contains(&bits) {
+            return Err(src.field(
+                "problem",
+                "bits",
+                bits,
+                &format!("from 2 to {}", limits::BITS),
+            ));
         }
-        c.ga.check(Family::Bits, src)
+        // Checked before the GA's table so that the memory estimate never overflows.
+        c.ga.check(Family::Bits, src)?;
+        if limits::population_bytes(c.ga.population, bits.div_ceil(64) as u128 * 8).is_none() {
+            return Err(src.field(
+                "ga",
+                "population",
+                c.ga.population,
+                &format!(
+                    "{} strings of {bits} bits need about {}, more than the {} allowed",
+                    c.ga.population,
+                    limits::bytes(3 * c.ga.population as u128 * bits.div_ceil(8) as u128),
+                    limits::bytes(limits::POPULATION_BYTES)
+                ),
+            ));
+        }
+        Ok(())
     }
 
     fn evolver(c: &OneMaxConfig) -> Result<Self::Evolver> {
@@ -103,10 +124,30 @@ impl System for RastriginGa {
     type Evolver = Ga<Rastrigin, RealBreeder>;
 
     fn check(c: &RastriginConfig, src: &Src<'_>) -> Result<()> {
-        if c.problem.dims < 1 {
-            return Err(src.field("problem", "dims", c.problem.dims, "at least 1"));
+        let dims = c.problem.dims;
+        if !(1..=limits::DIMS).contains(&dims) {
+            return Err(src.field(
+                "problem",
+                "dims",
+                dims,
+                &format!("from 1 to {}", limits::DIMS),
+            ));
         }
-        c.ga.check(Family::Reals, src)
+        c.ga.check(Family::Reals, src)?;
+        if limits::population_bytes(c.ga.population, dims as u128 * 8).is_none() {
+            return Err(src.field(
+                "ga",
+                "population",
+                c.ga.population,
+                &format!(
+                    "{} vectors of {dims} numbers need about {}, more than the {} allowed",
+                    c.ga.population,
+                    limits::bytes(3 * c.ga.population as u128 * dims as u128 * 8),
+                    limits::bytes(limits::POPULATION_BYTES)
+                ),
+            ));
+        }
+        Ok(())
     }
 
     fn evolver(c: &RastriginConfig) -> Result<Self::Evolver> {

@@ -86,15 +86,69 @@ impl MazeSpec {
                 "a strength in [0, 1)",
             ));
         }
+        if self.max_rules > crate::limits::RULES {
+            return Err(src.field(
+                "maze",
+                "max_rules",
+                self.max_rules,
+                &format!("at most {}", crate::limits::RULES),
+            ));
+        }
         let w = self.weights;
         for (k, v) in [
             ("weights.goal", w.goal),
             ("weights.route", w.route),
             ("weights.generality", w.generality),
         ] {
-            if !v.is_finite() {
-                return Err(src.field("maze", k, v, "a finite number"));
+            if !(v.is_finite() && v.abs() <= 1e6) {
+                return Err(src.field(
+                    "maze",
+                    k,
+                    format!("{v:?}"),
+                    "a finite number of at most 1e6 in size",
+                ));
             }
+        }
+        // The robot's fields are checked here, against the experiment file and its lines
+        // (the maze checks them again against the layout).
+        let r = &self.robot;
+        for (k, v, lo, hi, unit) in [
+            ("speed", r.speed, 0.0, 100.0, "m/s"),
+            ("max_turn", r.max_turn, 0.0, 1000.0, "rad/s"),
+            ("dt", r.dt, 0.0, 10.0, "s"),
+            ("radius", r.radius, 0.0, 10.0, "m"),
+            ("range", r.range, 0.0, 1000.0, "m"),
+            ("goal_radius", r.goal_radius, 0.0, 1000.0, "m"),
+        ] {
+            if !(v.is_finite() && v > lo && v <= hi) {
+                return Err(src.field(
+                    "maze.robot",
+                    k,
+                    format!("{v:?}"),
+                    &format!("a number above {lo} and at most {hi} {unit}"),
+                ));
+            }
+        }
+        for (k, v) in [("noise", r.noise), ("bias", r.bias)] {
+            if !(v.is_finite() && v.abs() <= 1000.0) {
+                return Err(src.field(
+                    "maze.robot",
+                    k,
+                    format!("{v:?}"),
+                    "a number of metres of at most 1000 in size",
+                ));
+            }
+        }
+        if r.noise < 0.0 {
+            return Err(src.field("maze.robot", "noise", r.noise, "a standard deviation >= 0"));
+        }
+        if !(1..=crate::limits::STEPS).contains(&r.steps) {
+            return Err(src.field(
+                "maze.robot",
+                "steps",
+                r.steps,
+                &format!("from 1 to {}", crate::limits::STEPS),
+            ));
         }
         Ok(())
     }

@@ -35,6 +35,14 @@ impl System for MazeMichigan {
     type Evolver = Michigan;
 
     fn check(c: &MichiganConfig, src: &Src<'_>) -> Result<()> {
+        if c.michigan.rules > crate::limits::RULES {
+            return Err(src.field(
+                "michigan",
+                "rules",
+                c.michigan.rules,
+                &format!("at most {}", crate::limits::RULES),
+            ));
+        }
         c.michigan.check().map_err(|e| src.param("michigan", e))?;
         c.maze.check(src)
     }

@@ -364,10 +364,12 @@ pub(crate) fn read_config<S: System>(
         }
     }
     let mut config: S::Config = toml::from_str(text).map_err(|e| src.toml(e))?;
+    // Values first (so an error in the experiment file is reported against it), then the files
+    // it names.
+    S::check(&config, src)?;
     if let Some(base) = base {
         S::resolve(&mut config, base, src)?;
     }
-    S::check(&config, src)?;
     Ok(config)
 }
 

@@ -1,0 +1,205 @@
+//! No bad number in a user's file may panic, abort or hang animat: sizes above their bounds,
+//! non-finite and absurd values are refused with the file, the field, its line and the value.
+
+mod common;
+
+use animat::experiment::Experiment;
+use common::*;
+
+/// The error of `file` with `from` replaced by `to`, which must name `field` and `value` and a
+/// line of the experiment file.
+fn refused(file: &str, from: &str, to: &str, field: &str, value: &str) {
+    refused_all(file, &[(from, to)], field, value)
+}
+
+/// As [`refused`], with several replacements.
+fn refused_all(file: &str, changes: &[(&str, &str)], field: &str, value: &str) {
+    let path = root().join("experiments").join(file);
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut bad = text.clone();
+    for (from, to) in changes {
+        let before = bad.clone();
+        bad = bad.replacen(from, to, 1);
+        assert_ne!(bad, before, "{file}: `{from}` not found");
+    }
+    // Written beside the shipped file, so relative paths resolve as they do there.
+    let t = tempfile::Builder::new()
+        .suffix(".toml")
+        .tempfile_in(root().join("experiments"))
+        .unwrap();
+    std::fs::write(t.path(), &bad).unwrap();
+    let name = t.path().file_name().unwrap().to_string_lossy().into_owned();
+    let e = match Experiment::load(t.path()) {
+        Ok(_) => panic!("{file}: {changes:?} accepted"),
+        Err(e) => e.to_string(),
+    };
+    assert!(e.contains(&name), "{file}: names the experiment file: {e}");
+    assert!(e.contains(field), "{file}: names `{field}`: {e}");
+    assert!(
+        e.to_lowercase().contains(&value.to_lowercase()),
+        "{file}: names `{value}`: {e}"
+    );
+    assert!(e.contains("line "), "{file}: names the line: {e}");
+}
+
+const HUGE: &str = "18446744073709551615";
+const BIG: &str = "4294967297";
+
+#[test]
+fn sizes_above_their_bounds_are_refused_before_anything_is_allocated() {
+    // Beyond i64, TOML itself refuses the number, at its line.
+    refused(
+        "onemax.toml",
+        "population = 100",
+        &format!("population = {HUGE}"),
+        "line 13",
+        HUGE,
+    );
+    {
+        let v = BIG;
+        refused(
+            "onemax.toml",
+            "population = 100",
+            &format!("population = {v}"),
+            "ga.population",
+            v,
+        );
+        refused(
+            "onemax.toml",
+            "bits = 100",
+            &format!("bits = {v}"),
+            "problem.bits",
+            v,
+        );
+        refused(
+            "rastrigin.toml",
+            "dims = 30",
+            &format!("dims = {v}"),
+            "problem.dims",
+            v,
+        );
+        refused(
+            "obstacle-fql.toml",
+            "steps = 600",
+            &format!("steps = {v}"),
+            "robot.steps",
+            v,
+        );
+        refused(
+            "maze-pittsburgh.toml",
+            "steps = 2000 ",
+            &format!("steps = {v} "),
+            "maze.robot.steps",
+            v,
+        );
+        refused(
+            "maze-michigan.toml",
+            "rules = 40",
+            &format!("rules = {v}"),
+            "michigan.rules",
+            v,
+        );
+    }
+    // A tournament larger than the population (it used to run for ever).
+    refused(
+        "onemax.toml",
+        "size = 3",
+        &format!("size = {BIG}"),
+        "ga.selection",
+        BIG,
+    );
+    // Each bound on its own is fine, together they would need too much memory.
+    refused_all(
+        "onemax.toml",
+        &[
+            ("population = 100", "population = 1000000"),
+            ("bits = 100", "bits = 100000"),
+        ],
+        "ga.population",
+        "GiB",
+    );
+    refused(
+        "onemax.toml",
+        "seed = 1",
+        "seed = 1\nthreads = 100000",
+        "threads",
+        "100000",
+    );
+}
+
+#[test]
+fn non_finite_and_absurd_values_are_refused() {
+    for (from, to, field) in [
+        (
+            "sensor_angles = [45.0, 0.0, -45.0]",
+            "sensor_angles = [45.0, nan, -45.0]",
+            "robot.sensor_angles",
+        ),
+        (
+            "sensor_angles = [45.0, 0.0, -45.0]",
+            "sensor_angles = [45.0, inf, -45.0]",
+            "robot.sensor_angles",
+        ),
+        ("speed = 0.10", "speed = 1e308", "robot.speed"),
+        ("dt = 0.1", "dt = 1e308", "robot.dt"),
+        (
+            "sensor_range = 0.20",
+            "sensor_range = 1e308",
+            "robot.sensor_range",
+        ),
+        ("noise = 0.0", "noise = 1e308", "robot.noise"),
+        ("height = 0.5", "height = 10000", "course"),
+    ] {
+        let value = to.split('=').nth(1).unwrap().trim();
+        let value = value
+            .trim_start_matches('[')
+            .split(',')
+            .find(|s| {
+                s.contains("nan") || s.contains("inf") || s.contains('e') || s.contains("10000")
+            })
+            .unwrap_or(value)
+            .trim();
+        refused("obstacle-fql.toml", from, to, field, value);
+    }
+    for (from, to, field, value) in [
+        ("speed = 0.1 ", "speed = 0.0 ", "maze.robot.speed", "0"),
+        (
+            "speed = 0.1 ",
+            "speed = 1e308 ",
+            "maze.robot.speed",
+            "1e308",
+        ),
+        ("range = 5.0 ", "range = inf ", "maze.robot.range", "inf"),
+        (
+            "noise = 0.0 ",
+            "noise = 1e308 ",
+            "maze.robot.noise",
+            "1e308",
+        ),
+        ("goal = 1.0,", "goal = 1e308,", "maze.weights.goal", "1e308"),
+    ] {
+        refused("maze-pittsburgh.toml", from, to, field, value);
+    }
+}
+
+#[test]
+fn a_circle_with_more_than_three_numbers_is_refused() {
+    let text = std::fs::read_to_string(root().join("experiments/obstacle-fql.toml")).unwrap();
+    let bad = text.replace("[[0.72, 0.30, 0.07]]", "[[0.72, 0.30, 0.07, 9.0]]");
+    assert_ne!(bad, text);
+    let e = Experiment::parse(&bad, "fql.toml").unwrap_err().to_string();
+    assert!(e.contains("fql.toml") && e.contains("circles"), "{e}");
+}
+
+#[test]
+fn a_defuzzifier_resolution_above_its_bound_is_refused_at_reading() {
+    let fll = std::fs::read_to_string(peer_data().join("fuzzy_controller.fll")).unwrap();
+    let at = fll.find("Centroid").expect("a centroid");
+    let end = at + fll[at..].find('\n').unwrap();
+    let bad = format!("{}Centroid 1000000000{}", &fll[..at], &fll[end..]);
+    let e = animat::fuzzy::FuzzySystem::from_fll(&bad, "big.fll")
+        .map(|_| ())
+        .expect_err("refused")
+        .to_string();
+    assert!(e.contains("1000000000"), "{e}");
+}

@@ -574,11 +574,24 @@ pub fn world(
             glyph: Glyph::Cross(RED),
         });
     }
-    // The plot area keeps the world's aspect ratio: 900 px wide less the margins and the y labels.
-    let px = 900u32;
+    // The plot area keeps the world's aspect ratio: 900 px wide less the margins and the y labels,
+    // and at most 1 200 px high (a tall world is drawn narrower); however large or oddly shaped
+    // the world, the picture stays the size of a screen.
     let (margin, x_area, y_area) = (12u32, 45u32, 60u32);
-    let plot_w = px - 2 * margin - y_area;
-    let plot_h = (plot_w as f64 * size.1 / size.0).round() as u32;
+    let aspect = size.1 / size.0;
+    let aspect = if aspect.is_finite() && aspect > 0.0 {
+        aspect
+    } else {
+        1.0
+    };
+    let (max_w, max_h) = (900.0 - f64::from(2 * margin + y_area), 1200.0);
+    let (plot_w, plot_h) = if max_w * aspect <= max_h {
+        (max_w, (max_w * aspect).max(60.0))
+    } else {
+        ((max_h / aspect).max(120.0), max_h)
+    };
+    let (plot_w, plot_h) = (plot_w.round() as u32, plot_h.round() as u32);
+    let px = (plot_w + 2 * margin + y_area).max(400);
     let probe = BitMapBackend::new(path, (px, 100)).into_drawing_area();
     let title_h = probe
         .estimate_text_size(

@@ -203,3 +203,36 @@ fn a_defuzzifier_resolution_above_its_bound_is_refused_at_reading() {
         .to_string();
     assert!(e.contains("1000000000"), "{e}");
 }
+
+#[test]
+fn pictures_of_huge_or_oddly_shaped_worlds_stay_screen_sized() {
+    use animat::plot::{Shape, Track, world};
+    let d = tempdir();
+    let png_size = |p: &std::path::Path| {
+        let b = std::fs::read(p).unwrap();
+        let be = |i: usize| u32::from_be_bytes([b[i], b[i + 1], b[i + 2], b[i + 3]]);
+        (be(16), be(20))
+    };
+    for (k, size) in [(1.0, 10_000.0), (10_000.0, 1.0), (1e6, 1e6), (0.01, 0.01)]
+        .into_iter()
+        .enumerate()
+    {
+        let p = d.path().join(format!("w{k}.png"));
+        let pts = [(0.0, 0.0), (size.0 / 2.0, size.1 / 2.0)];
+        world(
+            &p,
+            "a world",
+            size,
+            &[Shape::Rect(0.0, 0.0, size.0 / 4.0, size.1 / 4.0)],
+            &[Track {
+                label: "path",
+                points: &pts,
+                marks: &[],
+                color: plotters::style::RGBColor(0, 0, 200),
+            }],
+        )
+        .unwrap();
+        let (w, h) = png_size(&p);
+        assert!((300..=1000).contains(&w) && (100..=1600).contains(&h), "{size:?}: {w} x {h}");
+    }
+}

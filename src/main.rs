@@ -377,6 +377,21 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
                 let sys = FuzzySystem::load(&input)?;
                 sys.save(&output)?;
                 eprintln!("wrote {}", output.display());
+                // Say what the written format did not carry (read back where it can be read).
+                if output.extension().is_some_and(|e| e != "fcl") {
+                    let back = FuzzySystem::load(&output)?;
+                    let lost = sys.differences(&back);
+                    if !lost.is_empty() {
+                        eprintln!(
+                            "warning: {} does not carry every setting of {}:",
+                            output.display(),
+                            input.display()
+                        );
+                        for l in lost {
+                            eprintln!("  {l}");
+                        }
+                    }
+                }
                 Ok(ExitCode::SUCCESS)
             }
         },

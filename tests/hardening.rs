@@ -233,6 +233,62 @@ fn pictures_of_huge_or_oddly_shaped_worlds_stay_screen_sized() {
         )
         .unwrap();
         let (w, h) = png_size(&p);
-        assert!((300..=1000).contains(&w) && (100..=1600).contains(&h), "{size:?}: {w} x {h}");
+        assert!(
+            (300..=1000).contains(&w) && (100..=1600).contains(&h),
+            "{size:?}: {w} x {h}"
+        );
     }
+}
+
+#[test]
+fn fis_files_that_other_formats_cannot_carry_are_refused_at_reading() {
+    let fis = std::fs::read_to_string(peer_data().join("fuzzy_controller.fis")).unwrap();
+    animat::fuzzy::FuzzySystem::from_fis(&fis, "ok.fis").expect("the peer .fis reads");
+    // An output without a name.
+    let at = fis.find("[Output1]").unwrap();
+    let name = at + fis[at..].find("Name=").unwrap();
+    let end = name + fis[name..].find('\n').unwrap() + 1;
+    let bad = format!("{}{}", &fis[..name], &fis[end..]);
+    let e = animat::fuzzy::FuzzySystem::from_fis(&bad, "noname.fis")
+        .map(|_| ())
+        .expect_err("refused")
+        .to_string();
+    assert!(
+        e.contains("noname.fis") && e.contains("[Output1]") && e.contains("Name"),
+        "{e}"
+    );
+    // A rule whose consequent names no output term.
+    let rules = fis.find("[Rules]").unwrap();
+    let first = rules + fis[rules..].find('\n').unwrap() + 1;
+    let line_end = first + fis[first..].find('\n').unwrap();
+    let rule = &fis[first..line_end];
+    let (ante, rest) = rule.split_once(',').unwrap();
+    let (_, tail) = rest.trim_start().split_once(' ').unwrap();
+    let bad = format!("{}{ante}, 0 {tail}{}", &fis[..first], &fis[line_end..]);
+    let e = animat::fuzzy::FuzzySystem::from_fis(&bad, "zero.fis")
+        .map(|_| ())
+        .expect_err("refused")
+        .to_string();
+    assert!(e.contains("zero.fis") && e.contains("consequent"), "{e}");
+}
+
+#[test]
+fn a_conversion_that_loses_settings_says_which() {
+    let fll = animat::fuzzy::FuzzySystem::load(&peer_data().join("fuzzy_controller.fll")).unwrap();
+    // Through .fis: the tolerance and the centroid's resolution and grid are not carried.
+    let fis = fll.to_fis();
+    let back = animat::fuzzy::FuzzySystem::from_fis(&fis, "back.fis").unwrap();
+    let lost = fll.differences(&back);
+    assert!(lost.iter().any(|l| l.starts_with("tolerance")), "{lost:?}");
+    assert!(
+        lost.iter().any(|l| l.contains("resolution: 200")),
+        "{lost:?}"
+    );
+    assert!(
+        lost.iter().any(|l| l.starts_with("outputs differ")),
+        "{lost:?}"
+    );
+    // FLL to FLL carries everything.
+    let again = animat::fuzzy::FuzzySystem::from_fll(&fll.to_fll(), "again.fll").unwrap();
+    assert_eq!(fll.differences(&again), Vec::<String>::new());
 }

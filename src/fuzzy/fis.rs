@@ -247,6 +247,7 @@ pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
         grid: Grid::Endpoints,
     };
     let mut section = String::new();
+    let mut sections: Vec<(String, usize)> = Vec::new();
     let mut defuzz = ("centroid".to_string(), 0);
     for (i, raw) in text.lines().enumerate() {
         let ln = i + 1;
@@ -263,6 +264,7 @@ pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
         }
         if line.starts_with('[') && line.ends_with(']') {
             section = line[1..line.len() - 1].to_string();
+            sections.push((section.clone(), ln));
             if let Some(n) = section.strip_prefix("Input") {
                 if n.parse::<usize>().ok() != Some(sys.inputs.len() + 1) {
                     return err(file, ln, format!("section `[{section}]` out of order"));
@@ -495,6 +497,30 @@ pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
             );
         }
     };
+    // Every variable needs a name: rules and other formats refer to it.
+    let names = sys
+        .inputs
+        .iter()
+        .map(|v| ("Input", v))
+        .chain(sys.outputs.iter().map(|o| ("Output", &o.var)));
+    let mut counts = (0, 0);
+    for (kind, v) in names {
+        let k = if kind == "Input" {
+            counts.0 += 1;
+            counts.0
+        } else {
+            counts.1 += 1;
+            counts.1
+        };
+        let head = format!("{kind}{k}");
+        if v.name.trim().is_empty() {
+            let at = sections
+                .iter()
+                .find(|(s, _)| *s == head)
+                .map_or(0, |(_, l)| *l);
+            return err(file, at, format!("section `[{head}]` has no `Name=`"));
+        }
+    }
     for o in &mut sys.outputs {
         // MATLAB returns the middle of the range when no rule fires.
         o.default = 0.5 * (o.var.range.0 + o.var.range.1);
@@ -529,6 +555,13 @@ fn parse_rule(
     };
     let a = numbers(file, ln, "rule", ante)?;
     let c = numbers(file, ln, "rule", cons)?;
+    if !c.is_empty() && c.iter().all(|&x| x == 0.0) {
+        return err(
+            file,
+            ln,
+            format!("rule `{line}`: its consequent names no output term (every entry is 0)"),
+        );
+    }
     if a.len() != n_in || c.len() != n_out {
         return err(
             file,

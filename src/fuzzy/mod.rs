@@ -623,6 +623,100 @@ impl FuzzySystem {
         self.outputs.iter().position(|v| v.var.name == name)
     }
 
+    /// The settings in which `other` (this system written to another format and read back, say)
+    /// differs from this one, by name, and the largest difference of their outputs on a grid of
+    /// at most 4 096 input points (5 per input, fewer for many inputs). Empty when nothing was lost.
+    pub fn differences(&self, other: &FuzzySystem) -> Vec<String> {
+        let mut out = Vec::new();
+        let mut cmp = |what: String, a: String, b: String| {
+            if a != b {
+                out.push(format!("{what}: {a} -> {b}"));
+            }
+        };
+        cmp(
+            "kind".into(),
+            format!("{:?}", self.kind),
+            format!("{:?}", other.kind),
+        );
+        cmp(
+            "inputs".into(),
+            self.inputs.len().to_string(),
+            other.inputs.len().to_string(),
+        );
+        cmp(
+            "outputs".into(),
+            self.outputs.len().to_string(),
+            other.outputs.len().to_string(),
+        );
+        cmp(
+            "rules".into(),
+            self.rules.len().to_string(),
+            other.rules.len().to_string(),
+        );
+        cmp(
+            "tolerance".into(),
+            self.tolerance.to_string(),
+            other.tolerance.to_string(),
+        );
+        cmp(
+            "min_firing".into(),
+            self.min_firing.to_string(),
+            other.min_firing.to_string(),
+        );
+        for r in 0..self.rules.len().min(other.rules.len()) {
+            cmp(
+                format!("rule {} operators", r + 1),
+                format!("{:?}", self.rule_operators(r)),
+                format!("{:?}", other.rule_operators(r)),
+            );
+        }
+        for (o, (a, b)) in self.outputs.iter().zip(&other.outputs).enumerate() {
+            let name = &a.var.name;
+            cmp(
+                format!("output `{name}` aggregation and defuzzifier"),
+                format!("{:?}", self.output_method(o)),
+                format!("{:?}", other.output_method(o)),
+            );
+            cmp(
+                format!("output `{name}` default"),
+                a.default.to_string(),
+                b.default.to_string(),
+            );
+        }
+        if self.inputs.len() == other.inputs.len()
+            && self.outputs.len() == other.outputs.len()
+            && !self.inputs.is_empty()
+            && let (Ok(mut ea), Ok(mut eb)) = (self.engine(), other.engine())
+        {
+            let n = self.inputs.len();
+            let per = (4096f64.powf(1.0 / n as f64).floor() as usize).clamp(2, 5);
+            let points = per.pow(n as u32);
+            let (mut ya, mut yb) = (vec![0.0; self.outputs.len()], vec![0.0; self.outputs.len()]);
+            let mut x = vec![0.0; n];
+            let mut worst: f64 = 0.0;
+            for k in 0..points {
+                let mut rest = k;
+                for (i, v) in self.inputs.iter().enumerate() {
+                    let j = rest % per;
+                    rest /= per;
+                    let (lo, hi) = v.range;
+                    x[i] = lo + (hi - lo) * j as f64 / (per - 1) as f64;
+                }
+                if ea.eval(&x, &mut ya).is_ok() && eb.eval(&x, &mut yb).is_ok() {
+                    for (p, q) in ya.iter().zip(&yb) {
+                        worst = worst.max((p - q).abs());
+                    }
+                }
+            }
+            if worst > 1e-12 {
+                out.push(format!(
+                    "outputs differ by up to {worst:.3e} on a grid of {points} input points"
+                ));
+            }
+        }
+        out
+    }
+
     /// Checks the system's consistency.
     pub fn check(&self) -> Result<(), FuzzyError> {
         let inv = |m: String| Err(FuzzyError::Invalid(m));

@@ -26,7 +26,9 @@ mod maze;
 
 pub use benchmarks::{OneMax, Rastrigin, cos_2pi};
 pub use course::{COURSE_ACTIONS, CourseLayout, CourseRobot, ObstacleCourse, Trace};
-pub use maze::{Ending, Maze, MazeLayout, SONAR_ANGLES, SonarRobot};
+pub use maze::{
+    DistanceField, Ending, FIELD_CELL, Maze, MazeLayout, Proximity, SONAR_ANGLES, SonarRobot,
+};
 
 use rand::Rng;
 

@@ -1,7 +1,10 @@
 //! The maze (seed 003): a square world with rectangular obstacles and a sonar robot with five
 //! range sensors.
 
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
 use std::path::Path;
+use std::sync::Arc;
 
 use rand::Rng;
 use rand_distr::{Distribution, Normal};
@@ -95,15 +98,239 @@ pub enum Ending {
     Steps,
 }
 
+/// Which distance to the goal an episode's score measures ([`Maze::proximity_distance`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Proximity {
+    /// The shortest free path for the robot's body (a disc of its radius), read from a
+    /// [`DistanceField`] computed once per maze: walls are gone round, not through.
+    #[default]
+    Geodesic,
+    /// The straight line, through walls and obstacles (deceptive where a wall stands between
+    /// the robot and the goal).
+    Straight,
+}
+
+/// Largest grid cell of a [`DistanceField`], m.
+pub const FIELD_CELL: f64 = 0.05;
+
+/// Largest number of cells per side of a [`DistanceField`] (a world of at most 100 m).
+const FIELD_MAX_CELLS: usize = 2000;
+
+/// The geodesic distance to the goal for a robot of a given radius, on a square grid over the
+/// world with cells of at most [`FIELD_CELL`] (200 x 200 cells for the 10 m world).
+///
+/// A cell is free when the robot centred on it touches nothing (clearance at least the radius,
+/// the same test as a collision). The free cells that see the goal within `goal_radius` plus a
+/// cell start at their straight-line distance to it; distances spread from them by Dijkstra
+/// over 16 neighbours (steps of 1, sqrt 2 and sqrt 5 cells; a step is taken only when the cells
+/// it crosses are free), which overestimates a free straight line by at most 2.7 % (8
+/// neighbours: 8.2 %). A point is read as the least `D(c) + |p - c|` over the free cells `c`
+/// of the smallest square of cells around it that holds one (at most the radius and a cell
+/// out); +inf when none is near or none is connected to the goal. Built once per maze and shared (`Arc`) by its clones.
+#[derive(Clone)]
+pub struct DistanceField {
+    n: usize,
+    cell: f64,
+    /// How many cells out [`DistanceField::at`] looks for a free cell (the robot's radius and one).
+    reach: isize,
+    /// Row-major (`j * n + i`, `i` along x), +inf for blocked or unconnected cells.
+    dist: Vec<f64>,
+}
+
+impl std::fmt::Debug for DistanceField {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let free = self.dist.iter().filter(|d| d.is_finite()).count();
+        write!(
+            f,
+            "DistanceField {{ {n} x {n} cells of {c} m, {free} connected to the goal }}",
+            n = self.n,
+            c = self.cell
+        )
+    }
+}
+
+/// A heap entry ordered by distance, then cell (so the order of equal distances is fixed).
+#[derive(PartialEq)]
+struct Entry(f64, usize);
+impl Eq for Entry {}
+impl PartialOrd for Entry {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Entry {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&other.0).then(self.1.cmp(&other.1))
+    }
+}
+
+impl DistanceField {
+    /// The field of `maze`'s goal for its robot; `None` without a goal or when the world needs
+    /// more than 2000 cells a side.
+    fn build(maze: &Maze) -> Option<Self> {
+        let [gx, gy] = maze.layout.goal?;
+        let size = maze.layout.size;
+        let n = (size / FIELD_CELL - 1e-9).ceil().max(1.0) as usize;
+        if n > FIELD_MAX_CELLS {
+            return None;
+        }
+        let cell = size / n as f64;
+        let r = maze.robot.radius;
+        let centre = |k: usize| (k as f64 + 0.5) * cell;
+        let mut free = vec![false; n * n];
+        for j in 0..n {
+            for i in 0..n {
+                free[j * n + i] = maze.clearance(centre(i), centre(j)) >= r;
+            }
+        }
+        let mut dist = vec![f64::INFINITY; n * n];
+        let mut heap = BinaryHeap::new();
+        // Seeds: free cells that see the goal from within the goal radius plus a cell.
+        let reach = maze.robot.goal_radius + cell;
+        let span = (reach / cell).ceil() as isize + 1;
+        let (gi, gj) = ((gx / cell) as isize, (gy / cell) as isize);
+        for j in gj - span..=gj + span {
+            for i in gi - span..=gi + span {
+                if i < 0 || j < 0 || i >= n as isize || j >= n as isize {
+                    continue;
+                }
+                let k = j as usize * n + i as usize;
+                let (cx, cy) = (centre(i as usize), centre(j as usize));
+                let d = (cx - gx).hypot(cy - gy);
+                if !free[k] || d > reach {
+                    continue;
+                }
+                if d > 0.0 && maze.ray(cx, cy, (gy - cy).atan2(gx - cx)) < d {
+                    continue;
+                }
+                dist[k] = d;
+                heap.push(Reverse(Entry(d, k)));
+            }
+        }
+        // 16 neighbours: (di, dj) with the cells the step crosses besides its ends.
+        let mut steps: Vec<(isize, isize, f64)> = Vec::new();
+        for (a, b) in [(1isize, 0isize), (1, 1), (2, 1), (1, 2)] {
+            for (sa, sb) in [(1, 1), (-1, 1), (1, -1), (-1, -1)] {
+                let s = (a * sa, b * sb);
+                if !steps.iter().any(|&(x, y, _)| (x, y) == s) {
+                    steps.push((s.0, s.1, ((a * a + b * b) as f64).sqrt() * cell));
+                }
+                let t = (b * sb, a * sa);
+                if !steps.iter().any(|&(x, y, _)| (x, y) == t) {
+                    steps.push((t.0, t.1, ((a * a + b * b) as f64).sqrt() * cell));
+                }
+            }
+        }
+        let ok = |i: isize, j: isize| {
+            i >= 0 && j >= 0 && i < n as isize && j < n as isize && free[j as usize * n + i as usize]
+        };
+        while let Some(Reverse(Entry(d, k))) = heap.pop() {
+            if d > dist[k] {
+                continue;
+            }
+            let (i, j) = ((k % n) as isize, (k / n) as isize);
+            for &(di, dj, len) in &steps {
+                let (ni, nj) = (i + di, j + dj);
+                if !ok(ni, nj) {
+                    continue;
+                }
+                // The cells a step crosses: both orthogonal neighbours of a diagonal step, the
+                // two cells beside a knight's step.
+                let clear = match (di.abs(), dj.abs()) {
+                    (1, 1) => ok(i + di, j) && ok(i, j + dj),
+                    (2, 1) => ok(i + di.signum(), j) && ok(i + di.signum(), j + dj),
+                    (1, 2) => ok(i, j + dj.signum()) && ok(i + di, j + dj.signum()),
+                    _ => true,
+                };
+                if !clear {
+                    continue;
+                }
+                let nk = nj as usize * n + ni as usize;
+                let nd = d + len;
+                if nd < dist[nk] {
+                    dist[nk] = nd;
+                    heap.push(Reverse(Entry(nd, nk)));
+                }
+            }
+        }
+        let reach = (r / cell).ceil() as isize + 1;
+        Some(Self {
+            n,
+            cell,
+            reach,
+            dist,
+        })
+    }
+
+    /// Cells per side.
+    pub fn cells(&self) -> usize {
+        self.n
+    }
+
+    /// Side of a cell, m.
+    pub fn cell(&self) -> f64 {
+        self.cell
+    }
+
+    /// The distance of cell `(i, j)` (`i` along x; +inf when blocked or unconnected, NaN
+    /// outside the grid).
+    pub fn cell_distance(&self, i: usize, j: usize) -> f64 {
+        if i < self.n && j < self.n {
+            self.dist[j * self.n + i]
+        } else {
+            f64::NAN
+        }
+    }
+
+    /// The geodesic distance from `(x, y)` to the goal: the least `D(c) + |p - c|` over the
+    /// connected cells of the smallest square around the point that holds one, up to the
+    /// robot's radius and a cell out (so never across a wall); +inf when there is none (deeper
+    /// in an obstacle's margin than a collision ends, or cut off from the goal).
+    pub fn at(&self, x: f64, y: f64) -> f64 {
+        if !(x.is_finite() && y.is_finite()) {
+            return f64::INFINITY;
+        }
+        let n = self.n as isize;
+        let i0 = ((x / self.cell).floor() as isize).clamp(0, n - 1);
+        let j0 = ((y / self.cell).floor() as isize).clamp(0, n - 1);
+        for k in 1..=self.reach {
+            let mut best = f64::INFINITY;
+            for j in (j0 - k).max(0)..=(j0 + k).min(n - 1) {
+                for i in (i0 - k).max(0)..=(i0 + k).min(n - 1) {
+                    let d = self.dist[j as usize * self.n + i as usize];
+                    if d.is_finite() {
+                        let (cx, cy) = (
+                            (i as f64 + 0.5) * self.cell,
+                            (j as f64 + 0.5) * self.cell,
+                        );
+                        best = best.min(d + (x - cx).hypot(y - cy));
+                    }
+                }
+            }
+            if best.is_finite() {
+                return best;
+            }
+        }
+        f64::INFINITY
+    }
+}
+
 /// The maze as a step-wise [`Environment`]: observation = five distances (m) from the robot's
 /// centre to the nearest wall or obstacle along each sensor's ray, capped at the range, with
 /// optional noise and bias; action = one number `u` in `[-1, 1]`, turn rate `u * max_turn`
-/// clockwise. Reward per step: the progress towards the goal (m), or the distance travelled when
-/// there is no goal. Touching a wall or obstacle ends the episode.
+/// clockwise. Reward per step: the progress towards the goal along the straight line (m), or
+/// the distance travelled when there is no goal. Touching a wall or obstacle ends the episode.
+///
+/// The score of an episode reads the distance to the goal by [`Maze::proximity_distance`]:
+/// the straight line unless [`Maze::with_proximity`] asked for the geodesic distance.
 #[derive(Clone, Debug)]
 pub struct Maze {
     layout: MazeLayout,
     robot: SonarRobot,
+    proximity: Proximity,
+    /// The geodesic field and the start's distance in it (geodesic proximity with a goal).
+    field: Option<(Arc<DistanceField>, f64)>,
     pose: (f64, f64, f64),
     step: usize,
     ending: Ending,
@@ -169,6 +396,8 @@ impl MazeLayout {
         let maze = Maze {
             layout: self.clone(),
             robot: robot.clone(),
+            proximity: Proximity::Straight,
+            field: None,
             pose: (0.0, 0.0, 0.0),
             step: 0,
             ending: Ending::Running,
@@ -240,6 +469,8 @@ impl Maze {
         Ok(Self {
             layout,
             robot,
+            proximity: Proximity::Straight,
+            field: None,
             pose: (x, y, h.to_radians()),
             step: 0,
             ending: Ending::Running,
@@ -247,6 +478,72 @@ impl Maze {
             trajectory: Vec::new(),
             record: true,
         })
+    }
+
+    /// The same maze scored with `proximity`. Geodesic proximity builds the [`DistanceField`]
+    /// of the goal (once; clones share it) and refuses, naming `file`, a goal the robot cannot
+    /// reach from the start, or a world too large for the grid. Without a goal nothing changes
+    /// (investigative mode has no proximity).
+    pub fn with_proximity(
+        mut self,
+        proximity: Proximity,
+        file: &str,
+    ) -> Result<Self, ArenaError> {
+        self.proximity = proximity;
+        self.field = None;
+        if proximity == Proximity::Straight || self.layout.goal.is_none() {
+            return Ok(self);
+        }
+        let field = DistanceField::build(&self).ok_or_else(|| ArenaError::Layout {
+            file: file.into(),
+            field: "size".into(),
+            value: self.layout.size.to_string(),
+            reason: format!(
+                "geodesic proximity needs a grid of at most {FIELD_MAX_CELLS} cells of {FIELD_CELL} m a side; \
+                 use proximity = \"straight\" for a larger world"
+            ),
+        })?;
+        let [x, y, _] = self.layout.start;
+        let d0 = field.at(x, y);
+        if !d0.is_finite() {
+            return Err(ArenaError::Layout {
+                file: file.into(),
+                field: "goal".into(),
+                value: format!("{:?}", self.layout.goal),
+                reason: format!(
+                    "no free path from the start for a robot of radius {} m (on a grid of {} m); \
+                     widen the passage or use proximity = \"straight\"",
+                    self.robot.radius,
+                    field.cell()
+                ),
+            });
+        }
+        self.field = Some((Arc::new(field), d0));
+        Ok(self)
+    }
+
+    /// The proximity this maze is scored with.
+    pub fn proximity(&self) -> Proximity {
+        self.proximity
+    }
+
+    /// The geodesic distance field (geodesic proximity with a goal only).
+    pub fn distance_field(&self) -> Option<&DistanceField> {
+        self.field.as_ref().map(|(f, _)| &**f)
+    }
+
+    /// The distance to the goal an episode is scored by: the geodesic distance with geodesic
+    /// proximity (a point cut off from the goal, possible only where a collision ended an
+    /// episode deep in an obstacle's margin, reads as the start's distance, so it scores no
+    /// progress), else the straight line; NaN without a goal.
+    pub fn proximity_distance(&self, x: f64, y: f64) -> f64 {
+        match &self.field {
+            Some((f, d0)) => {
+                let d = f.at(x, y);
+                if d.is_finite() { d } else { *d0 }
+            }
+            None => self.goal_distance(x, y),
+        }
     }
 
     /// The layout.
@@ -281,7 +578,7 @@ impl Maze {
     pub fn set_recording(&mut self, on: bool) {
         self.record = on;
     }
-    /// Distance from `(x, y)` to the goal (NaN without a goal).
+    /// Straight-line distance from `(x, y)` to the goal (NaN without a goal).
     pub fn goal_distance(&self, x: f64, y: f64) -> f64 {
         self.layout
             .goal
@@ -569,14 +866,164 @@ mod tests {
 }
 
 #[cfg(test)]
+mod geodesic {
+    use super::*;
+
+    fn maze(goal: [f64; 2], obstacles: Vec<[f64; 4]>) -> Maze {
+        Maze::new(
+            MazeLayout {
+                size: 10.0,
+                start: [2.0, 2.0, 0.0],
+                goal: Some(goal),
+                obstacles,
+            },
+            SonarRobot::default(),
+            "t",
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn in_the_open_the_geodesic_distance_is_the_straight_line_within_three_percent() {
+        let m = maze([8.0, 7.0], vec![])
+            .with_proximity(Proximity::Geodesic, "t")
+            .unwrap();
+        let f = m.distance_field().unwrap();
+        assert_eq!((f.cells(), f.cell()), (200, 0.05));
+        for (x, y) in [(2.0, 2.0), (5.0, 1.0), (1.3, 8.7), (8.0, 5.0), (7.9, 7.1)] {
+            let (g, s) = (m.proximity_distance(x, y), m.goal_distance(x, y));
+            assert!(g >= s - 1e-9 && g <= 1.03 * s + 0.02, "({x}, {y}): {g} vs {s}");
+        }
+    }
+
+    #[test]
+    fn a_wall_between_start_and_goal_is_gone_round_not_through() {
+        // A wall up from the bottom to y = 8 between (2, 2) and (8, 2): 6 m straight, and round
+        // the wall's end for a robot of radius 0.15 two tangents of sqrt(2.75^2 + 6^2) - a bit,
+        // 0.5 m across the top and a turn of radius 0.15 m at each corner: 14.05 m.
+        let wall = vec![[4.75, 0.0, 5.25, 8.0]];
+        let straight = maze([8.0, 2.0], wall.clone());
+        assert_eq!(straight.proximity_distance(2.0, 2.0), 6.0);
+        let m = maze([8.0, 2.0], wall)
+            .with_proximity(Proximity::Geodesic, "t")
+            .unwrap();
+        let t = (2.75f64.powi(2) + 6.0f64.powi(2) - 0.15f64.powi(2)).sqrt();
+        // Each corner turns from the tangent's heading to horizontal.
+        let turn = 6.0f64.atan2(2.75) + (0.15 / (2.75f64.hypot(6.0))).asin();
+        let exact = 2.0 * t + 0.5 + 2.0 * 0.15 * turn;
+        let g = m.proximity_distance(2.0, 2.0);
+        assert!(g >= exact - 0.05 && g <= exact * 1.03, "{g} vs {exact}");
+        // Straight through the wall, the point right of it is 0.6 m from the point left of it;
+        // geodesically the left point is a whole detour further from the goal.
+        let (l, r) = (m.proximity_distance(4.5, 1.0), m.proximity_distance(5.5, 1.0));
+        assert!(l - r > 12.0, "{l} {r}");
+        // Progress along the route: at the top of the wall the distance is about half.
+        let top = m.proximity_distance(5.0, 8.3);
+        assert!((top - exact / 2.0).abs() < 0.3, "{top} vs {}", exact / 2.0);
+    }
+
+    #[test]
+    fn a_gap_narrower_than_the_robot_is_closed_and_an_unreachable_goal_is_refused() {
+        // A wall across the world with a gap of 0.25 m: the 0.3 m robot cannot pass.
+        let narrow = vec![[4.75, 0.0, 5.25, 4.0], [4.75, 4.25, 5.25, 10.0]];
+        let e = maze([8.0, 2.0], narrow)
+            .with_proximity(Proximity::Geodesic, "maze.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("maze.toml") && e.contains("goal") && e.contains("radius 0.15"),
+            "{e}"
+        );
+        // A 0.5 m gap lets it through: about the straight line via the gap.
+        let wide = vec![[4.75, 0.0, 5.25, 4.0], [4.75, 4.5, 5.25, 10.0]];
+        let m = maze([8.0, 2.0], wide)
+            .with_proximity(Proximity::Geodesic, "t")
+            .unwrap();
+        let via = 2.0 * (3.0f64.powi(2) + 2.25f64.powi(2)).sqrt();
+        let g = m.proximity_distance(2.0, 2.0);
+        assert!(g >= via - 0.1 && g <= via * 1.03, "{g} vs {via}");
+        // Straight proximity never refuses.
+        maze(
+            [8.0, 2.0],
+            vec![[4.75, 0.0, 5.25, 4.0], [4.75, 4.25, 5.25, 10.0]],
+        )
+        .with_proximity(Proximity::Straight, "t")
+        .unwrap();
+    }
+
+    #[test]
+    fn clones_share_one_field_and_without_a_goal_there_is_none() {
+        let m = maze([8.0, 2.0], vec![[4.75, 0.0, 5.25, 8.0]])
+            .with_proximity(Proximity::Geodesic, "t")
+            .unwrap();
+        let c = m.clone();
+        assert!(std::ptr::eq(
+            m.distance_field().unwrap(),
+            c.distance_field().unwrap()
+        ));
+        assert_eq!(c.proximity(), Proximity::Geodesic);
+        // Investigative mode: no goal, no field, NaN distance.
+        let mut layout = m.layout().clone();
+        layout.goal = None;
+        let free = Maze::new(layout, SonarRobot::default(), "t")
+            .unwrap()
+            .with_proximity(Proximity::Geodesic, "t")
+            .unwrap();
+        assert!(free.distance_field().is_none());
+        assert!(free.proximity_distance(2.0, 2.0).is_nan());
+    }
+
+    #[test]
+    fn a_collision_pose_reads_a_finite_distance_near_the_last_free_one() {
+        let m = maze([8.0, 2.0], vec![[4.75, 0.0, 5.25, 8.0]])
+            .with_proximity(Proximity::Geodesic, "t")
+            .unwrap();
+        // 0.14 m from the wall's face (inside the robot's margin, as a collision ends).
+        let (hit, before) = (m.proximity_distance(4.61, 3.0), m.proximity_distance(4.59, 3.0));
+        assert!(hit.is_finite() && (hit - before).abs() < 0.1, "{hit} {before}");
+        // Deep inside the wall: nothing is near, read as the start's distance.
+        assert_eq!(m.proximity_distance(5.0, 3.0), m.proximity_distance(2.0, 2.0));
+        assert!(m.distance_field().unwrap().at(5.0, 3.0).is_infinite());
+    }
+}
+
+#[cfg(test)]
 mod layout_files {
     use super::*;
 
     #[test]
     fn shipped_layouts_load() {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("layouts");
-        for f in ["open.toml", "t-junction.toml", "cluttered.toml"] {
+        for f in [
+            "open.toml",
+            "t-junction.toml",
+            "cluttered.toml",
+            "u-turn.toml",
+            "s-corridor.toml",
+        ] {
             MazeLayout::load(&dir.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+        }
+    }
+
+    #[test]
+    fn the_blocked_layouts_route_round_their_walls_as_their_comments_say() {
+        // (file, straight-line distance, shortest free path in the comment, steps it asks for)
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("layouts");
+        for (f, route, steps) in [("u-turn.toml", 14.6, 3500), ("s-corridor.toml", 21.2, 5000)] {
+            let layout = MazeLayout::load(&dir.join(f)).unwrap();
+            let [x, y, _] = layout.start;
+            let m = Maze::new(layout, SonarRobot::default(), f)
+                .unwrap()
+                .with_proximity(Proximity::Geodesic, f)
+                .unwrap();
+            let (g, s) = (m.proximity_distance(x, y), m.goal_distance(x, y));
+            assert!((g - route).abs() < 0.3, "{f}: {g} m, comment says {route}");
+            assert!(g > 1.8 * s, "{f}: geodesic {g} against straight {s}");
+            // The steps asked for cover the shortest path more than twice at 1 cm a step.
+            assert!(steps as f64 * 0.01 > 2.0 * g, "{f}");
+            // The wall is in the way: the straight line from the start hits it before the goal.
+            let [gx, gy] = m.layout().goal.unwrap();
+            assert!(m.ray(x, y, (gy - y).atan2(gx - x)) < s, "{f}");
         }
     }
 

@@ -229,7 +229,8 @@ impl MazeTask {
         let mut obs = [0.0; 5];
         env.reset(rng, &mut obs);
         let (x0, y0, _) = env.pose();
-        let d0 = env.goal_distance(x0, y0);
+        // Straight-line or geodesic, as the maze was built ([maze] proximity).
+        let d0 = env.proximity_distance(x0, y0);
         let mut fired = vec![0usize; set.rules.len()];
         let mut steps = 0;
         loop {
@@ -247,7 +248,7 @@ impl MazeTask {
             }
         }
         let (x, y, _) = env.pose();
-        let d1 = env.goal_distance(x, y);
+        let d1 = env.proximity_distance(x, y);
         let path = env.path_length();
         let fitness = if d0.is_nan() {
             if env.ending() == Ending::Collision {

@@ -35,6 +35,15 @@ pub struct MazeSpec {
     /// strong rules stay together (Grefenstette). Off by default.
     #[serde(default)]
     pub gather_strong_rules: bool,
+    /// The distance to the goal that the fitness's proximity and route terms measure:
+    /// `"geodesic"` (the default: the shortest free path for the robot's body, from a
+    /// distance field on a grid of 5 cm cells computed once per layout, so a wall between the
+    /// robot and the goal is gone round, not through) or `"straight"` (the straight line, as
+    /// before; deceptive where a wall blocks it). The per-step reward (the Michigan system's
+    /// credit) stays the straight-line progress. A goal the robot cannot reach from the start
+    /// is refused with geodesic proximity.
+    #[serde(default)]
+    pub proximity: animat_arenas::Proximity,
     /// The robot.
     #[serde(default)]
     pub robot: animat_arenas::SonarRobot,
@@ -111,7 +120,8 @@ impl MazeSpec {
     /// The task: the maze with its robot, the controller template and the fitness weights.
     pub fn task(&self) -> Result<MazeTask> {
         let layout = animat_arenas::MazeLayout::load(Path::new(&self.layout))?;
-        let maze = animat_arenas::Maze::new(layout, self.robot.clone(), &self.layout)?;
+        let maze = animat_arenas::Maze::new(layout, self.robot.clone(), &self.layout)?
+            .with_proximity(self.proximity, &self.layout)?;
         Ok(MazeTask::new(
             maze,
             crate::fcs::maze_controller(self.robot.range, self.min_firing),

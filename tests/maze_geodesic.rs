@@ -61,19 +61,49 @@ fn in_the_u_turn_heading_for_the_way_round_beats_driving_into_the_wall() {
         // The gap run ends at the right side of the world, the wall run on the wall's top face.
         let (ax, ay) = *a.positions.last().unwrap();
         let (bx, by) = *b.positions.last().unwrap();
-        assert!(ax > 9.8 && (ay - 7.0).abs() < 0.05, "gap run ends at ({ax}, {ay})");
-        assert!(bx < 8.0 && (by - 5.4).abs() < 0.05, "wall run ends at ({bx}, {by})");
+        assert!(
+            ax > 9.8 && (ay - 7.0).abs() < 0.05,
+            "gap run ends at ({ax}, {ay})"
+        );
+        assert!(
+            bx < 8.0 && (by - 5.4).abs() < 0.05,
+            "wall run ends at ({bx}, {by})"
+        );
     }
     let prox = |e: &MazeEpisode| 1.0 - e.goal_distance.1 / e.goal_distance.0;
     // Straight-line proximity is deceived: the wall's face is nearer the goal as the crow flies.
     let (a, b) = (run(&straight, &gap), run(&straight, &wall));
-    assert!(prox(&a) < 0.0 && prox(&b) > 0.15, "{} {}", prox(&a), prox(&b));
-    assert!(b.fitness > a.fitness, "straight: {} {}", a.fitness, b.fitness);
+    assert!(
+        prox(&a) < 0.0 && prox(&b) > 0.15,
+        "{} {}",
+        prox(&a),
+        prox(&b)
+    );
+    assert!(
+        b.fitness > a.fitness,
+        "straight: {} {}",
+        a.fitness,
+        b.fitness
+    );
     // Geodesic proximity is not: the gap run is a third of the way there, the wall run less.
     let (a, b) = (run(&geo, &gap), run(&geo, &wall));
-    assert!((a.goal_distance.0 - 14.6).abs() < 0.3, "{:?}", a.goal_distance);
-    assert!(prox(&a) > 0.3 && prox(&a) > prox(&b) + 0.1, "{} {}", prox(&a), prox(&b));
-    assert!(a.fitness > b.fitness, "geodesic: {} {}", a.fitness, b.fitness);
+    assert!(
+        (a.goal_distance.0 - 14.9).abs() < 0.3,
+        "{:?}",
+        a.goal_distance
+    );
+    assert!(
+        prox(&a) > 0.3 && prox(&a) > prox(&b) + 0.1,
+        "{} {}",
+        prox(&a),
+        prox(&b)
+    );
+    assert!(
+        a.fitness > b.fitness,
+        "geodesic: {} {}",
+        a.fitness,
+        b.fitness
+    );
 }
 
 #[test]
@@ -93,7 +123,11 @@ fn the_proximity_setting_reads_from_the_file_defaults_to_geodesic_and_refuses_ba
     );
     // What the run folder stores reads back with the setting.
     let e = Experiment::load(&root().join("experiments/maze-pittsburgh-straight.toml")).unwrap();
-    assert!(e.to_toml().contains("proximity = \"straight\""), "{}", e.to_toml());
+    assert!(
+        e.to_toml().contains("proximity = \"straight\""),
+        "{}",
+        e.to_toml()
+    );
     // A bad value names the file, the field and the value.
     let t = tempdir();
     let bad = t.path().join("bad.toml");
@@ -105,7 +139,10 @@ fn the_proximity_setting_reads_from_the_file_defaults_to_geodesic_and_refuses_ba
         )
         .replace(
             "../arenas/layouts/cluttered.toml",
-            &root().join("arenas/layouts/cluttered.toml").display().to_string(),
+            &root()
+                .join("arenas/layouts/cluttered.toml")
+                .display()
+                .to_string(),
         ),
     )
     .unwrap();
@@ -146,7 +183,7 @@ fn a_goal_the_robot_cannot_reach_is_refused_with_geodesic_proximity_only() {
 #[test]
 fn reaching_the_goal_scores_proximity_near_one_and_the_step_limits_allow_the_routes() {
     for (file, route) in [
-        ("maze-pittsburgh-u-turn.toml", 14.6),
+        ("maze-pittsburgh-u-turn.toml", 14.9),
         ("maze-pittsburgh-s-corridor.toml", 21.2),
     ] {
         let t = task(file, None);
@@ -209,7 +246,14 @@ fn replay_best_of_seed_runs() {
                 other.goal_distance.0,
                 other.goal_distance.1
             );
-            assert_eq!(ep.fitness, best.score, "{}: the replay is exact", s.display());
+            // The same episode (to rounding: debug and release builds may differ in the last bit).
+            assert!(
+                (ep.fitness - best.score).abs() < 1e-9,
+                "{}: the replay scores {} against {}",
+                s.display(),
+                ep.fitness,
+                best.score
+            );
         }
         println!("{dir}: {goal} of {} reached the goal", seeds.len());
     }

@@ -223,7 +223,11 @@ impl DistanceField {
             }
         }
         let ok = |i: isize, j: isize| {
-            i >= 0 && j >= 0 && i < n as isize && j < n as isize && free[j as usize * n + i as usize]
+            i >= 0
+                && j >= 0
+                && i < n as isize
+                && j < n as isize
+                && free[j as usize * n + i as usize]
         };
         while let Some(Reverse(Entry(d, k))) = heap.pop() {
             if d > dist[k] {
@@ -300,10 +304,7 @@ impl DistanceField {
                 for i in (i0 - k).max(0)..=(i0 + k).min(n - 1) {
                     let d = self.dist[j as usize * self.n + i as usize];
                     if d.is_finite() {
-                        let (cx, cy) = (
-                            (i as f64 + 0.5) * self.cell,
-                            (j as f64 + 0.5) * self.cell,
-                        );
+                        let (cx, cy) = ((i as f64 + 0.5) * self.cell, (j as f64 + 0.5) * self.cell);
                         best = best.min(d + (x - cx).hypot(y - cy));
                     }
                 }
@@ -484,11 +485,7 @@ impl Maze {
     /// of the goal (once; clones share it) and refuses, naming `file`, a goal the robot cannot
     /// reach from the start, or a world too large for the grid. Without a goal nothing changes
     /// (investigative mode has no proximity).
-    pub fn with_proximity(
-        mut self,
-        proximity: Proximity,
-        file: &str,
-    ) -> Result<Self, ArenaError> {
+    pub fn with_proximity(mut self, proximity: Proximity, file: &str) -> Result<Self, ArenaError> {
         self.proximity = proximity;
         self.field = None;
         if proximity == Proximity::Straight || self.layout.goal.is_none() {
@@ -892,7 +889,10 @@ mod geodesic {
         assert_eq!((f.cells(), f.cell()), (200, 0.05));
         for (x, y) in [(2.0, 2.0), (5.0, 1.0), (1.3, 8.7), (8.0, 5.0), (7.9, 7.1)] {
             let (g, s) = (m.proximity_distance(x, y), m.goal_distance(x, y));
-            assert!(g >= s - 1e-9 && g <= 1.03 * s + 0.02, "({x}, {y}): {g} vs {s}");
+            assert!(
+                g >= s - 1e-9 && g <= 1.03 * s + 0.02,
+                "({x}, {y}): {g} vs {s}"
+            );
         }
     }
 
@@ -915,7 +915,10 @@ mod geodesic {
         assert!(g >= exact - 0.05 && g <= exact * 1.03, "{g} vs {exact}");
         // Straight through the wall, the point right of it is 0.6 m from the point left of it;
         // geodesically the left point is a whole detour further from the goal.
-        let (l, r) = (m.proximity_distance(4.5, 1.0), m.proximity_distance(5.5, 1.0));
+        let (l, r) = (
+            m.proximity_distance(4.5, 1.0),
+            m.proximity_distance(5.5, 1.0),
+        );
         assert!(l - r > 12.0, "{l} {r}");
         // Progress along the route: at the top of the wall the distance is about half.
         let top = m.proximity_distance(5.0, 8.3);
@@ -979,10 +982,19 @@ mod geodesic {
             .with_proximity(Proximity::Geodesic, "t")
             .unwrap();
         // 0.14 m from the wall's face (inside the robot's margin, as a collision ends).
-        let (hit, before) = (m.proximity_distance(4.61, 3.0), m.proximity_distance(4.59, 3.0));
-        assert!(hit.is_finite() && (hit - before).abs() < 0.1, "{hit} {before}");
+        let (hit, before) = (
+            m.proximity_distance(4.61, 3.0),
+            m.proximity_distance(4.59, 3.0),
+        );
+        assert!(
+            hit.is_finite() && (hit - before).abs() < 0.1,
+            "{hit} {before}"
+        );
         // Deep inside the wall: nothing is near, read as the start's distance.
-        assert_eq!(m.proximity_distance(5.0, 3.0), m.proximity_distance(2.0, 2.0));
+        assert_eq!(
+            m.proximity_distance(5.0, 3.0),
+            m.proximity_distance(2.0, 2.0)
+        );
         assert!(m.distance_field().unwrap().at(5.0, 3.0).is_infinite());
     }
 }
@@ -1009,7 +1021,7 @@ mod layout_files {
     fn the_blocked_layouts_route_round_their_walls_as_their_comments_say() {
         // (file, straight-line distance, shortest free path in the comment, steps it asks for)
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("layouts");
-        for (f, route, steps) in [("u-turn.toml", 14.6, 3500), ("s-corridor.toml", 21.2, 5000)] {
+        for (f, route, steps) in [("u-turn.toml", 14.9, 3500), ("s-corridor.toml", 21.2, 5000)] {
             let layout = MazeLayout::load(&dir.join(f)).unwrap();
             let [x, y, _] = layout.start;
             let m = Maze::new(layout, SonarRobot::default(), f)

@@ -108,11 +108,25 @@ fn in_the_u_turn_heading_for_the_way_round_beats_driving_into_the_wall() {
 
 #[test]
 fn the_proximity_setting_reads_from_the_file_defaults_to_geodesic_and_refuses_bad_values() {
-    // The shipped cluttered maze does not set it: geodesic.
-    let text = std::fs::read_to_string(root().join("experiments/maze-pittsburgh.toml")).unwrap();
-    assert!(!text.contains("proximity ="));
+    // Without the line: geodesic.
+    let t = tempdir();
+    let text = std::fs::read_to_string(root().join("experiments/maze-pittsburgh-straight.toml"))
+        .unwrap()
+        .replace(
+            "../arenas/layouts/cluttered.toml",
+            &root()
+                .join("arenas/layouts/cluttered.toml")
+                .display()
+                .to_string(),
+        );
+    let unset = text.replace("proximity = \"straight\"\n", "");
+    assert!(!unset.contains("proximity ="));
+    std::fs::write(t.path().join("unset.toml"), &unset).unwrap();
+    let mut e = Experiment::load(&t.path().join("unset.toml")).unwrap();
+    let c = e.config_mut::<MazePittsburgh>().unwrap();
+    assert_eq!(c.maze.proximity, Proximity::Geodesic);
     assert_eq!(
-        task("maze-pittsburgh.toml", None).maze().proximity(),
+        c.maze.task().unwrap().maze().proximity(),
         Proximity::Geodesic
     );
     assert_eq!(
@@ -129,21 +143,10 @@ fn the_proximity_setting_reads_from_the_file_defaults_to_geodesic_and_refuses_ba
         e.to_toml()
     );
     // A bad value names the file, the field and the value.
-    let t = tempdir();
     let bad = t.path().join("bad.toml");
     std::fs::write(
         &bad,
-        text.replace(
-            "min_firing = 0.0",
-            "min_firing = 0.0\nproximity = \"euclidean\"",
-        )
-        .replace(
-            "../arenas/layouts/cluttered.toml",
-            &root()
-                .join("arenas/layouts/cluttered.toml")
-                .display()
-                .to_string(),
-        ),
+        text.replace("proximity = \"straight\"", "proximity = \"euclidean\""),
     )
     .unwrap();
     let err = Experiment::load(&bad).unwrap_err().to_string();

@@ -30,6 +30,10 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
+/// The most memory a checkpoint's payload may claim while it is decoded (8 GiB): a damaged or
+/// crafted length field is refused instead of allocating without bound.
+pub const DECODE_LIMIT: usize = 8 << 30;
+
 /// The 8 bytes every checkpoint starts with.
 pub const MAGIC: &[u8; 8] = b"ANIMATCK";
 /// The format version this build writes (it reads this one and format 1).
@@ -162,13 +166,14 @@ impl Verified {
                 found: self.header.state_version,
             });
         }
-        let (s, used) =
-            bincode::serde::decode_from_slice(&self.payload, bincode::config::standard()).map_err(
-                |e| CheckpointError::Decode {
-                    path: path.to_owned(),
-                    message: e.to_string(),
-                },
-            )?;
+        let (s, used) = bincode::serde::decode_from_slice(
+            &self.payload,
+            bincode::config::standard().with_limit::<DECODE_LIMIT>(),
+        )
+        .map_err(|e| CheckpointError::Decode {
+            path: path.to_owned(),
+            message: e.to_string(),
+        })?;
         if used != self.payload.len() {
             return Err(CheckpointError::Decode {
                 path: path.to_owned(),

@@ -40,7 +40,7 @@ pub const FORMAT_VERSION: u32 = 2;
 ///
 /// Layout 1 held the whole statistics history; layout 2 holds only the newest generation's
 /// record, so a checkpoint's size does not depend on the generation.
-pub const STATE_VERSION: u32 = 2;
+pub const STATE_VERSION: u32 = 3;
 
 /// The oldest format version this build reads.
 const OLDEST_FORMAT: u32 = 1;

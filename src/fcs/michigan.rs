@@ -38,10 +38,22 @@ pub enum Credit {
     },
 }
 
-/// XCS-style accuracy-based fitness (Wilson 1995): each rule keeps a prediction `p` of its
-/// payoff (its credit per unit of firing strength), an error `eps`, an accuracy
+/// XCS-style accuracy-based fitness (Wilson 1995; Butz and Wilson's algorithmic description).
+///
+/// A rule's experience is the number of episodes it fired in; only rules that fired are
+/// updated. Each keeps a prediction `p` of its payoff (its credit per unit of firing strength),
+/// an error `eps` (both by the moyenne adaptative modifiee: rate `1 / exp` while
+/// `exp < 1 / beta`, then `beta`), an estimate of how many rules fire with it, an accuracy
 /// `k = 1 if eps < e0 else alpha (eps / e0)^-nu`, and a fitness that moves by `beta` towards its
-/// accuracy relative to the other rules that fired.
+/// accuracy relative to the other rules that fired. A child starts with experience 0 and its
+/// parents' fitness times 0.1 (XCS's fitness reduction).
+///
+/// Selection is steady state: each generation `offspring` rules are deleted and replaced by
+/// children. Only rules of experience at least `theta` may be parents or in the elite (which is
+/// never deleted); until some rule is that experienced, the children are random rules. A rule's
+/// deletion vote is its estimate of the rules firing with it, raised by `mean fitness / its
+/// fitness` when its experience exceeds `theta_del` and its fitness is below `delta` times the
+/// population's mean.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Accuracy {
@@ -53,7 +65,25 @@ pub struct Accuracy {
     pub alpha: f64,
     /// Accuracy fall-off exponent.
     pub nu: f64,
+    /// Experience (episodes fired in) a rule needs to be a parent or in the elite (default 5).
+    #[serde(default = "five")]
+    pub theta: u64,
+    /// Experience beyond which low fitness raises a rule's deletion vote (default 20).
+    #[serde(default = "twenty")]
+    pub theta_del: u64,
+    /// Fraction of the mean fitness below which an experienced rule's vote is raised
+    /// (default 0.1).
+    #[serde(default = "tenth")]
+    pub delta: f64,
+    /// Rules deleted and replaced by children each generation (default 4).
+    #[serde(default = "four")]
+    pub offspring: usize,
 }
+
+/// XCS's fitness reduction of a child.
+const FITNESS_REDUCTION: f64 = 0.1;
+/// XCS's initial fitness of a rule without parents.
+const INITIAL_FITNESS: f64 = 0.01;
 
 impl Default for Accuracy {
     fn default() -> Self {
@@ -62,13 +92,54 @@ impl Default for Accuracy {
             e0: 0.001,
             alpha: 0.1,
             nu: 5.0,
+            theta: five(),
+            theta_del: twenty(),
+            delta: tenth(),
+            offspring: four(),
         }
     }
 }
 
+impl Accuracy {
+    /// XCS's deletion vote of `rule` in a population of mean fitness `mean_fitness`: its
+    /// estimate of how many rules fire with it, times `mean_fitness / fitness` if its experience
+    /// exceeds `theta_del` and its fitness is below `delta mean_fitness`.
+    pub fn deletion_vote(&self, rule: &MichiganRule, mean_fitness: f64) -> f64 {
+        let vote = rule.set_size.max(0.0);
+        if rule.experience > self.theta_del && rule.fitness < self.delta * mean_fitness {
+            vote * mean_fitness / rule.fitness.max(f64::MIN_POSITIVE)
+        } else {
+            vote
+        }
+    }
+}
+
+/// How a corporation is scored when units are ranked.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum CorporateScore {
+    /// The mean of its members' fitness.
+    #[default]
+    Mean,
+    /// As one unit, by the sum of its members' fitness (Wilson and Goldberg 1989).
+    Sum,
+}
+
+/// Which pairs of rules may be linked into a corporation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Linking {
+    /// The two different rules that most often led in consecutive steps.
+    #[default]
+    Sequence,
+    /// As `sequence`, among the pairs both of whose rules earned a positive credit in the
+    /// episode (links formed by credit).
+    Credit,
+}
+
 /// Corporations (Wilson and Goldberg 1989): after each episode the pair of different rules that
-/// most often lead in consecutive steps is linked, with probability `link_rate`, if the
-/// corporation it makes has at most `max_size` rules.
+/// most often lead in consecutive steps (among those `link` allows) is linked, with probability
+/// `link_rate`, if the corporation it makes has at most `max_size` rules.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Corporations {
@@ -76,6 +147,12 @@ pub struct Corporations {
     pub link_rate: f64,
     /// Largest corporation.
     pub max_size: usize,
+    /// How a corporation is scored (default `mean`).
+    #[serde(default)]
+    pub score: CorporateScore,
+    /// Which pairs may be linked (default `sequence`).
+    #[serde(default)]
+    pub link: Linking,
 }
 
 /// Parameters of the Michigan system.
@@ -111,6 +188,15 @@ fn half() -> f64 {
 fn tenth() -> f64 {
     0.1
 }
+fn five() -> u64 {
+    5
+}
+fn twenty() -> u64 {
+    20
+}
+fn four() -> usize {
+    4
+}
 
 impl MichiganParams {
     /// Checks every field.
@@ -143,14 +229,24 @@ impl MichiganParams {
         {
             return bad("credit.decay", decay.to_string(), "in [0, 1)");
         }
-        if let Some(a) = self.accuracy
-            && !(a.beta > 0.0 && a.beta <= 1.0 && a.e0 > 0.0 && a.alpha > 0.0 && a.nu > 0.0)
-        {
-            return bad(
-                "accuracy",
-                format!("{a:?}"),
-                "beta in (0, 1], e0, alpha, nu > 0",
-            );
+        if let Some(a) = self.accuracy {
+            if !(a.beta > 0.0 && a.beta <= 1.0 && a.e0 > 0.0 && a.alpha > 0.0 && a.nu > 0.0) {
+                return bad(
+                    "accuracy",
+                    format!("{a:?}"),
+                    "beta in (0, 1], e0, alpha, nu > 0",
+                );
+            }
+            if !(a.delta > 0.0 && a.delta <= 1.0) {
+                return bad("accuracy.delta", a.delta.to_string(), "in (0, 1]");
+            }
+            if a.offspring == 0 || a.offspring > self.rules - self.elite {
+                return bad(
+                    "accuracy.offspring",
+                    a.offspring.to_string(),
+                    "between 1 and the rules less the elite",
+                );
+            }
         }
         if let Some(c) = self.corporations
             && !((0.0..=1.0).contains(&c.link_rate) && c.max_size >= 2)
@@ -182,6 +278,10 @@ pub struct MichiganRule {
     pub prediction: f64,
     /// Prediction error (accuracy mode).
     pub error: f64,
+    /// Episodes it fired in (accuracy mode).
+    pub experience: u64,
+    /// Estimate of how many rules fire with it, by strength (accuracy mode).
+    pub set_size: f64,
 }
 
 /// The population of a Michigan run.
@@ -233,6 +333,17 @@ impl MichiganState {
     }
 }
 
+/// What a generation keeps and breeds from (see [`Michigan::plan`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plan {
+    /// All units (corporations and single rules, as indices into the rules), best first.
+    pub units: Vec<Vec<usize>>,
+    /// The rules kept unchanged and never deleted: the best eligible units up to `elite` rules.
+    pub elite: Vec<usize>,
+    /// The units parents are drawn from: the best eligible units covering `parents` rules.
+    pub parents: Vec<Vec<usize>>,
+}
+
 /// The Michigan fuzzy classifier system in a maze.
 pub struct Michigan {
     params: MichiganParams,
@@ -264,13 +375,16 @@ impl Michigan {
         let mut credit = vec![0.0; n];
         let mut strength = vec![0.0; n];
         let mut trace = vec![0.0; n];
+        let mut together = vec![0.0; n];
         let mut last_lead: Option<usize> = None;
         let mut transitions = Transitions::new();
         let credit_kind = self.params.credit;
         let episode = self.task.run(&set, &mut rng::worker(seed), false, |s, r| {
             let mut lead = None;
             let mut top = 0.0;
+            let firing = s.iter().filter(|&&sk| sk > 0.0).count() as f64;
             for (k, &sk) in s.iter().enumerate() {
+                together[k] += sk * firing;
                 strength[k] += sk;
                 match credit_kind {
                     Credit::Plain => credit[k] += sk * r,
@@ -301,9 +415,16 @@ impl Michigan {
                 let mut kappa = vec![0.0; n];
                 for (k, r) in state.rules.iter_mut().enumerate() {
                     if r.strength > 0.0 {
+                        r.experience += 1;
+                        let rate = if (r.experience as f64) < 1.0 / a.beta {
+                            1.0 / r.experience as f64
+                        } else {
+                            a.beta
+                        };
                         let payoff = r.credit / r.strength;
-                        r.error += a.beta * ((payoff - r.prediction).abs() - r.error);
-                        r.prediction += a.beta * (payoff - r.prediction);
+                        r.prediction += rate * (payoff - r.prediction);
+                        r.error += rate * ((payoff - r.prediction).abs() - r.error);
+                        r.set_size += rate * (together[k] / r.strength - r.set_size);
                         kappa[k] = if r.error < a.e0 {
                             1.0
                         } else {
@@ -336,6 +457,12 @@ impl Michigan {
         like: &[&MichiganRule],
     ) -> MichiganRule {
         let m = like.len().max(1) as f64;
+        let mean = |f: fn(&MichiganRule) -> f64| like.iter().map(|r| f(r)).sum::<f64>() / m;
+        let fitness = match self.params.accuracy {
+            None => mean(|r| r.fitness),
+            Some(_) if like.is_empty() => INITIAL_FITNESS,
+            Some(_) => FITNESS_REDUCTION * mean(|r| r.fitness),
+        };
         let id = state.next_id;
         state.next_id += 1;
         MichiganRule {
@@ -343,9 +470,60 @@ impl Michigan {
             rule,
             credit: 0.0,
             strength: 0.0,
-            fitness: like.iter().map(|r| r.fitness).sum::<f64>() / m,
-            prediction: like.iter().map(|r| r.prediction).sum::<f64>() / m,
-            error: like.iter().map(|r| r.error).sum::<f64>() / m,
+            fitness,
+            prediction: mean(|r| r.prediction),
+            error: mean(|r| r.error),
+            experience: 0,
+            set_size: if like.is_empty() {
+                1.0
+            } else {
+                mean(|r| r.set_size)
+            },
+        }
+    }
+
+    /// The fitness by which `unit` (indices into `state.rules`) is ranked: its members' mean,
+    /// or their sum with [`CorporateScore::Sum`].
+    pub fn unit_fitness(&self, state: &MichiganState, unit: &[usize]) -> f64 {
+        let sum: f64 = unit.iter().map(|&i| state.rules[i].fitness).sum();
+        match self.params.corporations.map(|c| c.score) {
+            Some(CorporateScore::Sum) => sum,
+            _ => sum / unit.len().max(1) as f64,
+        }
+    }
+
+    /// Whether every member of `unit` may be a parent or in the elite: with accuracy-based
+    /// fitness, an experience of at least `theta`; otherwise always.
+    pub fn eligible(&self, state: &MichiganState, unit: &[usize]) -> bool {
+        self.params
+            .accuracy
+            .is_none_or(|a| unit.iter().all(|&i| state.rules[i].experience >= a.theta))
+    }
+
+    /// Which units the next generation keeps and breeds from, by the state's fitness.
+    pub fn plan(&self, state: &MichiganState) -> Plan {
+        let p = &self.params;
+        let mut units = state.units();
+        let fit: Vec<f64> = units.iter().map(|u| self.unit_fitness(state, u)).collect();
+        let mut order: Vec<usize> = (0..units.len()).collect();
+        order.sort_by(|&a, &b| fit[b].total_cmp(&fit[a]).then(units[a].cmp(&units[b])));
+        units = order.iter().map(|&k| units[k].clone()).collect();
+        let mut elite = Vec::new();
+        let mut parents = Vec::new();
+        let mut covered = 0;
+        for u in units.iter().filter(|u| self.eligible(state, u)) {
+            if elite.len() + u.len() <= p.elite {
+                elite.extend(u);
+            }
+            if covered < p.parents {
+                parents.push(u.clone());
+                covered += u.len();
+            }
+        }
+        Plan {
+            units,
+            elite,
+            parents,
         }
     }
 
@@ -416,27 +594,52 @@ impl Evolver for Michigan {
         rng: &mut MasterRng,
     ) -> Result<Report<RuleSet>> {
         let p = &self.params;
-        // Units (corporations and single rules) by fitness, best first; a unit's fitness is the
-        // mean of its members'.
-        let mut units = state.units();
+        let plan = self.plan(state);
         let old = state.rules.clone();
-        let fit = |u: &Vec<usize>| u.iter().map(|&i| old[i].fitness).sum::<f64>() / u.len() as f64;
-        units.sort_by(|a, b| fit(b).total_cmp(&fit(a)).then(a.cmp(b)));
-        let mut keep: Vec<usize> = Vec::new();
-        for u in &units {
-            if keep.len() + u.len() <= p.elite {
-                keep.extend(u);
+        // Survivors: the elite; with accuracy-based fitness also every rule not deleted.
+        let mut keep: Vec<usize> = plan.elite.clone();
+        if let Some(a) = p.accuracy {
+            let mean_fitness = old.iter().map(|r| r.fitness).sum::<f64>() / old.len() as f64;
+            let mut deletable: Vec<&Vec<usize>> = plan
+                .units
+                .iter()
+                .filter(|u| !u.iter().any(|i| plan.elite.contains(i)))
+                .collect();
+            deletable.sort();
+            let mut deleted = 0;
+            while deleted < a.offspring && !deletable.is_empty() {
+                let votes: Vec<f64> = deletable
+                    .iter()
+                    .map(|u| {
+                        u.iter()
+                            .map(|&i| a.deletion_vote(&old[i], mean_fitness))
+                            .sum()
+                    })
+                    .collect();
+                let total: f64 = votes.iter().sum();
+                let k = if total > 0.0 && total.is_finite() {
+                    let mut x = rng.random_range(0.0..total);
+                    votes
+                        .iter()
+                        .position(|&v| {
+                            x -= v;
+                            x < 0.0
+                        })
+                        .unwrap_or(votes.len() - 1)
+                } else {
+                    rng.random_range(0..deletable.len())
+                };
+                deleted += deletable.remove(k).len();
             }
+            let mut rest: Vec<usize> = deletable.into_iter().flatten().copied().collect();
+            rest.sort_unstable();
+            keep.extend(rest);
         }
-        let mut parent_units: Vec<&Vec<usize>> = Vec::new();
-        let mut covered = 0;
-        for u in &units {
-            if covered >= p.parents {
-                break;
-            }
-            parent_units.push(u);
-            covered += u.len();
-        }
+        let parent_units: Vec<&Vec<usize>> = plan.parents.iter().collect();
+        let parent_fit: Vec<f64> = parent_units
+            .iter()
+            .map(|u| self.unit_fitness(state, u))
+            .collect();
         let kept_ids: Vec<u64> = keep.iter().map(|&i| old[i].id).collect();
         let mut next: Vec<MichiganRule> = keep.iter().map(|&i| old[i].clone()).collect();
         let old_links = state.links.clone();
@@ -447,14 +650,17 @@ impl Evolver for Michigan {
             .collect();
         let mut misses = 0;
         while next.len() < p.rules {
+            if parent_units.is_empty() {
+                // No rule is experienced enough to be a parent yet: a random rule.
+                let r = self.shape.random_rule(rng);
+                let nr = self.new_rule(state, r, &[]);
+                next.push(nr);
+                continue;
+            }
             let pick = |rng: &mut MasterRng| {
                 let a = rng.random_range(0..parent_units.len());
                 let b = rng.random_range(0..parent_units.len());
-                parent_units[if fit(parent_units[a]) >= fit(parent_units[b]) {
-                    a
-                } else {
-                    b
-                }]
+                parent_units[if parent_fit[a] >= parent_fit[b] { a } else { b }]
             };
             let u = pick(rng);
             if u.len() == 1 {
@@ -503,9 +709,15 @@ impl Evolver for Michigan {
         state.links = links;
         let (fitness, transitions) = self.evaluate(state, rng.next_u64())?;
         if let Some(c) = p.corporations {
-            // Link the pair of rules that most often followed each other.
+            // Link the pair of rules that most often followed each other (with `credit`, among
+            // the pairs that both earned a positive credit).
+            let rules = &state.rules;
             let best = transitions
                 .iter()
+                .filter(|((a, b), _)| {
+                    c.link == Linking::Sequence
+                        || (rules[*a].credit > 0.0 && rules[*b].credit > 0.0)
+                })
                 .max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0)))
                 .map(|(k, _)| *k);
             if let Some((a, b)) = best

@@ -500,6 +500,26 @@ impl Michigan {
             .is_none_or(|a| unit.iter().all(|&i| state.rules[i].experience >= a.theta))
     }
 
+    /// The pair of rules (indices, smaller first) to link after an episode whose leading rules
+    /// followed each other as `transitions` counts: the most frequent pair (ties to the smaller
+    /// indices), with [`Linking::Credit`] among the pairs both of whose rules earned a positive
+    /// credit in the episode; `None` without corporations or a pair.
+    pub fn link_candidate(
+        &self,
+        state: &MichiganState,
+        transitions: &BTreeMap<(usize, usize), usize>,
+    ) -> Option<(usize, usize)> {
+        let c = self.params.corporations?;
+        let rules = &state.rules;
+        transitions
+            .iter()
+            .filter(|((a, b), _)| {
+                c.link == Linking::Sequence || (rules[*a].credit > 0.0 && rules[*b].credit > 0.0)
+            })
+            .max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0)))
+            .map(|(k, _)| *k)
+    }
+
     /// Which units the next generation keeps and breeds from, by the state's fitness.
     pub fn plan(&self, state: &MichiganState) -> Plan {
         let p = &self.params;
@@ -709,18 +729,8 @@ impl Evolver for Michigan {
         state.links = links;
         let (fitness, transitions) = self.evaluate(state, rng.next_u64())?;
         if let Some(c) = p.corporations {
-            // Link the pair of rules that most often followed each other (with `credit`, among
-            // the pairs that both earned a positive credit).
-            let rules = &state.rules;
-            let best = transitions
-                .iter()
-                .filter(|((a, b), _)| {
-                    c.link == Linking::Sequence
-                        || (rules[*a].credit > 0.0 && rules[*b].credit > 0.0)
-                })
-                .max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0)))
-                .map(|(k, _)| *k);
-            if let Some((a, b)) = best
+            // Link the pair of rules that most often followed each other.
+            if let Some((a, b)) = self.link_candidate(state, &transitions)
                 && rng.random_bool(c.link_rate)
             {
                 let units = state.units();

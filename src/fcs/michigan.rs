@@ -5,8 +5,10 @@
 //! strength. The fittest rules are the parents; an elite is kept (and so re-evaluated in the
 //! next episode); the rest is replaced by their offspring. Options, all off by default:
 //! temporal-difference credit ([`Credit::Td`]), XCS-style accuracy-based fitness
-//! ([`Accuracy`]) and corporations of rules that fire in sequence ([`Corporations`]), kept as a
-//! petgraph graph and scored, kept and deleted as one unit.
+//! ([`Accuracy`]: experience, a steady state with deletion by vote, and parents and elite only
+//! among experienced rules) and corporations of rules that fire in sequence
+//! ([`Corporations`]), kept as a petgraph graph and scored (by their members' mean or sum),
+//! kept and deleted as one unit.
 
 use std::collections::BTreeMap;
 

@@ -453,6 +453,10 @@ fn michigan_deletion_vote_follows_xcs() {
     // Experienced and below a tenth of the mean: raised by mean / fitness.
     r.experience = 21;
     assert!((a.deletion_vote(&r, 1.0) - 6000.0).abs() < 1e-6);
+    // A fitness of 0 gives a large but finite vote.
+    r.fitness = 0.0;
+    let v = a.deletion_vote(&r, 1.0);
+    assert!(v.is_finite() && v > 6000.0, "{v}");
     // Experienced and fit enough: the set size again.
     r.fitness = 0.2;
     assert_eq!(a.deletion_vote(&r, 1.0), 6.0);
@@ -544,4 +548,20 @@ fn michigan_in_investigative_mode_scores_the_distance_travelled() {
             report.stats.best
         );
     }
+}
+
+#[test]
+fn michigan_accuracy_and_corporate_sum_resume_exactly() {
+    // The state's experience, set sizes and links go through the checkpoints.
+    let mut exp = michigan_accuracy();
+    exp.checkpoint = animat::checkpoint::CheckpointPolicy::every(5, 3);
+    exp.config_mut::<MazeMichigan>()
+        .unwrap()
+        .michigan
+        .corporations = corporations(1.0, 4, "sum", "credit");
+    let whole = tempdir();
+    let reference = run_to(&exp, whole.path(), 30, 1);
+    let part = tempdir();
+    run_to(&exp, part.path(), 12, 2);
+    assert_eq!(resume_to(part.path(), 30, 1).digest, reference.digest);
 }

@@ -86,6 +86,8 @@ pub struct Accuracy {
 const FITNESS_REDUCTION: f64 = 0.1;
 /// XCS's initial fitness of a rule without parents.
 const INITIAL_FITNESS: f64 = 0.01;
+/// The largest factor by which low fitness raises a deletion vote.
+const MAX_VOTE_FACTOR: f64 = 1e9;
 
 impl Default for Accuracy {
     fn default() -> Self {
@@ -104,12 +106,18 @@ impl Default for Accuracy {
 
 impl Accuracy {
     /// XCS's deletion vote of `rule` in a population of mean fitness `mean_fitness`: its
-    /// estimate of how many rules fire with it, times `mean_fitness / fitness` if its experience
-    /// exceeds `theta_del` and its fitness is below `delta mean_fitness`.
+    /// estimate of how many rules fire with it, times `mean_fitness / fitness` (at most
+    /// 1e9, so that votes stay finite) if its experience exceeds `theta_del` and
+    /// its fitness is below `delta mean_fitness`.
     pub fn deletion_vote(&self, rule: &MichiganRule, mean_fitness: f64) -> f64 {
         let vote = rule.set_size.max(0.0);
         if rule.experience > self.theta_del && rule.fitness < self.delta * mean_fitness {
-            vote * mean_fitness / rule.fitness.max(f64::MIN_POSITIVE)
+            let factor = if rule.fitness > 0.0 {
+                (mean_fitness / rule.fitness).min(MAX_VOTE_FACTOR)
+            } else {
+                MAX_VOTE_FACTOR
+            };
+            vote * factor
         } else {
             vote
         }

@@ -9,7 +9,8 @@
 mod michigan;
 
 pub use michigan::{
-    Accuracy, Corporations, Credit, Michigan, MichiganParams, MichiganRule, MichiganState,
+    Accuracy, CorporateScore, Corporations, Credit, Linking, Michigan, MichiganParams,
+    MichiganRule, MichiganState, Plan,
 };
 
 use animat_arenas::{Arena, ArenaError, Ending, Environment, Maze};

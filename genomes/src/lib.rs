@@ -7,7 +7,7 @@
 //!   [`Genome::phenotype`] view that an arena evaluates.
 //! * Encodings: [`BitString`] (bits packed into `u64` words), [`RealVector`] (with [`Bounds`]),
 //!   and fuzzy rules as integer fields ([`FuzzyRule`]) in variable-length [`RuleSet`]s.
-//! * Operators as values: [`Selection`] ([`Tournament`], [`Rank`], [`Roulette`]),
+//! * Operators as values: [`Selection`] ([`Tournament`], [`Rank`], [`Roulette`], [`Proportional`]),
 //!   [`Crossover`] ([`OnePoint`], [`TwoPoint`], [`Uniform`], [`SbxBounded`]) and [`Mutation`]
 //!   ([`BitFlip`], [`Gaussian`]). Every stochastic function takes its generator explicitly.
 //! * [`Population`]: genomes with their scores, and per-generation [`Stats`].
@@ -39,7 +39,7 @@ pub use mutation::{BitFlip, Gaussian, Mutation};
 pub use population::{Objective, Population, Stats};
 pub use real::{Bounds, RealVector};
 pub use rules::{FuzzyRule, RuleCrossover, RuleMutation, RuleSet, RuleSetShape, RuleShape};
-pub use selection::{Rank, Roulette, Selection, Tournament};
+pub use selection::{Proportional, Rank, Roulette, Selection, Tournament};
 
 use serde::Serialize;
 use serde::de::DeserializeOwned;

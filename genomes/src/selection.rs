@@ -144,6 +144,40 @@ impl Selection for Roulette {
     }
 }
 
+/// Fitness-proportional selection on the raw scores, without windowing (Holland's roulette
+/// wheel, as Hinton and Nowlan use it): an individual's weight is its score.
+///
+/// Meant for maximised scores that are never negative; a negative (or minimised, whose fitness
+/// is the negated score) weight counts as 0, and when every weight is 0 the choice is uniform.
+/// Unlike [`Roulette`], an individual with the worst score is still chosen in proportion to it,
+/// so a baseline fitness (Hinton and Nowlan's 1) keeps the selection pressure mild.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Proportional;
+
+impl Selection for Proportional {
+    fn select<R: Rng + ?Sized>(
+        &self,
+        scores: &[f64],
+        objective: Objective,
+        count: usize,
+        rng: &mut R,
+        out: &mut Vec<usize>,
+    ) {
+        let n = scores.len();
+        assert!(n > 0, "selection from an empty population");
+        let mut weights: Vec<f64> = scores
+            .iter()
+            .map(|&s| objective.fitness(s).max(0.0))
+            .collect();
+        if weights.iter().all(|&w| w <= 0.0) {
+            weights.iter_mut().for_each(|w| *w = 1.0);
+        }
+        let order: Vec<usize> = (0..n).collect();
+        sample_weighted(&order, &weights, count, rng, out);
+    }
+}
+
 /// Draws `count` items of `items` with probability proportional to `weights`.
 fn sample_weighted<R: Rng + ?Sized>(
     items: &[usize],
@@ -218,5 +252,18 @@ mod tests {
         // fitness -s, shifted: 3, 2, 0
         assert_eq!(c[2], 0);
         assert!((c[0] as f64 / 20_000.0 - 0.6).abs() < 0.02, "{c:?}");
+    }
+
+    #[test]
+    fn proportional_weights_are_the_raw_scores() {
+        // Weights 1, 1, 2: the worst is still chosen (no windowing), the best half the time.
+        let c = counts(&Proportional, &[1.0, 1.0, 2.0], Objective::Maximize);
+        assert!((c[0] as f64 / 20_000.0 - 0.25).abs() < 0.02, "{c:?}");
+        assert!((c[2] as f64 / 20_000.0 - 0.5).abs() < 0.02, "{c:?}");
+        // A negative score weighs 0; all zero is uniform.
+        let c = counts(&Proportional, &[-1.0, 3.0], Objective::Maximize);
+        assert_eq!(c[0], 0);
+        let c = counts(&Proportional, &[0.0, 0.0], Objective::Maximize);
+        assert!((c[0] as f64 / 20_000.0 - 0.5).abs() < 0.02, "{c:?}");
     }
 }

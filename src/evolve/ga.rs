@@ -2,7 +2,8 @@
 
 use animat_arenas::Arena;
 use animat_genomes::{
-    Crossover, Genome, Mutation, Objective, Population, Rank, Roulette, Selection, Tournament,
+    Crossover, Genome, Mutation, Objective, Population, Proportional, Rank, Roulette, Selection,
+    Tournament,
 };
 use rand::{Rng, RngExt};
 use serde::{Deserialize, Serialize};
@@ -24,6 +25,77 @@ pub trait Breeder: Sync {
     fn crossover<R: Rng + ?Sized>(&self, a: &mut Self::Genome, b: &mut Self::Genome, rng: &mut R);
     /// Mutates a child in place.
     fn mutate<R: Rng + ?Sized>(&self, g: &mut Self::Genome, rng: &mut R);
+    /// Numbers of a population's genomes worth logging each generation (allele frequencies,
+    /// say), by name; they go into the report's `extra`. None by default.
+    fn census(&self, genomes: &[Self::Genome]) -> Vec<(String, f64)> {
+        let _ = genomes;
+        Vec::new()
+    }
+}
+
+/// How what an individual learns during its evaluation enters evolution (`[ga] lifetime`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LifetimeMode {
+    /// Baldwinian: the individual is scored by what it achieved after learning, but passes on
+    /// the genome it was born with.
+    Baldwin,
+    /// Lamarckian: the individual is scored after learning and the genome its learner ended with
+    /// replaces the one it was born with, in the population and in its offspring.
+    Lamarck,
+}
+
+/// Learning inside evolution: `[ga] lifetime = { mode = "baldwin" | "lamarck" }`.
+///
+/// Every new individual (the initial population and every offspring) lives one life through
+/// the GA's [`Learns`] learner, with the generator its plain evaluation would have had, so the
+/// run stays reproducible at any thread count and through resume. Elites do not learn again:
+/// an elite is the same individual carried into the next generation with the score of its one
+/// life, exactly as the plain GA keeps an elite's score without evaluating it again. Living
+/// again would give the best individuals a second (third, ...) lifetime budget the others do not
+/// get, make an elite's score the best of several noisy lives (a selection bias towards luck)
+/// and, in Lamarckian mode, let it compound learning generation after generation without
+/// reproducing. A Lamarckian elite carries the genome it learned.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Lifetime {
+    /// Baldwinian or Lamarckian.
+    pub mode: LifetimeMode,
+}
+
+/// What one life gave: the score after learning and, if the learner revised the genome, the
+/// genome it ended with.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Life<G> {
+    /// The score the individual earned in its life (after, or while, learning).
+    pub score: f64,
+    /// The genome the learner ended with; `None` when it learned nothing to write back.
+    pub learned: Option<G>,
+}
+
+/// An evaluation in which the individual learns: the lifetime learner of a GA with
+/// [`Lifetime`].
+///
+/// `live` must be a pure function of the genome and the generator (draw only from `rng`), so
+/// that a run is reproducible for any thread count.
+pub trait Learns<G>: Sync {
+    /// Lives one life of `genome`: learns, draws only from `rng`, and says what it scored and
+    /// what it ended with.
+    fn live<R: Rng + ?Sized>(&self, genome: &G, rng: &mut R) -> Result<Life<G>>;
+}
+
+/// The learner of a GA whose individuals do not learn (the GA without `lifetime`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Innate;
+
+impl<G> Learns<G> for Innate {
+    fn live<R: Rng + ?Sized>(&self, _: &G, _: &mut R) -> Result<Life<G>> {
+        Err(Error::param(
+            "lifetime",
+            "set",
+            "no lifetime: this GA's individuals cannot learn",
+        ))
+    }
 }
 
 /// A [`Breeder`] made of an initialiser and two operator values.
@@ -72,8 +144,11 @@ pub enum Select {
         /// Selection pressure in `[1, 2]`.
         pressure: f64,
     },
-    /// Fitness-proportional, windowed.
+    /// Fitness-proportional, windowed (the worst has weight 0).
     Roulette,
+    /// Fitness-proportional on the raw scores (Holland's, Hinton and Nowlan's): maximised,
+    /// non-negative scores.
+    Proportional,
 }
 
 /// The fields of any [`Select`], read as a plain table so that a wrong type is reported at its
@@ -115,8 +190,13 @@ impl TryFrom<SelectRaw> for Select {
                 only(r.pressure.is_none(), "pressure")?;
                 Ok(Select::Roulette)
             }
+            "proportional" => {
+                only(r.size.is_none(), "size")?;
+                only(r.pressure.is_none(), "pressure")?;
+                Ok(Select::Proportional)
+            }
             k => Err(format!(
-                "unknown selection type `{k}` (tournament, rank, roulette)"
+                "unknown selection type `{k}` (tournament, rank, roulette, proportional)"
             )),
         }
     }
@@ -137,6 +217,7 @@ impl Select {
             }
             Select::Rank { pressure } => Rank { pressure }.select(scores, objective, n, rng, out),
             Select::Roulette => Roulette.select(scores, objective, n, rng, out),
+            Select::Proportional => Proportional.select(scores, objective, n, rng, out),
         }
     }
 
@@ -144,7 +225,7 @@ impl Select {
         match *self {
             Select::Tournament { size } => Tournament::new(size).map(|_| ())?,
             Select::Rank { pressure } => Rank::new(pressure).map(|_| ())?,
-            Select::Roulette => {}
+            Select::Roulette | Select::Proportional => {}
         }
         Ok(())
     }
@@ -173,6 +254,10 @@ pub struct GaParams {
     /// tests of thread-count independence). Never changes the results.
     #[serde(default)]
     pub split: Split,
+    /// Learning inside evolution (see [`Lifetime`]); `None` (the default): individuals do not
+    /// learn and the GA runs its plain evaluation.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lifetime: Option<Lifetime>,
 }
 
 // Serde defaults, shared with the experiment file's `[ga]` table.
@@ -199,6 +284,7 @@ impl Default for GaParams {
             mutation_rate: 1.0,
             selection: tournament3(),
             split: Split::Auto,
+            lifetime: None,
         }
     }
 }
@@ -247,35 +333,78 @@ pub struct GaState<G> {
 /// probability `mutation_rate` and evaluated. With the defaults and N - 1 offspring this is the
 /// peers' workload (`../shared/peers/README.md`); the result does not depend on the thread count.
 /// The parallel loops are [`Batch`]es split as `params.split` says.
-pub struct Ga<A, B> {
+///
+/// With [`GaParams::lifetime`] set, new individuals are not scored by the arena but live one
+/// life through the learner `L` ([`Learns`]; see [`Lifetime`] for the modes and for why elites
+/// do not learn again). Without it the learner is [`Innate`] and never called.
+pub struct Ga<A, B, L = Innate> {
     params: GaParams,
     arena: A,
     breeder: B,
+    learner: L,
     objective: Objective,
     /// Evaluates the initial population and the offspring (pairs), measuring their cost.
     batch: Batch,
 }
 
-impl<A, B> Ga<A, B>
+impl<A, B> Ga<A, B, Innate>
 where
     B: Breeder,
     A: Arena<<B::Genome as Genome>::Phenotype>,
 {
-    /// A GA scoring genomes from `breeder` in `arena`.
+    /// A GA scoring genomes from `breeder` in `arena`; refuses `params.lifetime` (its
+    /// individuals have no learner: see [`Ga::learning`]).
     pub fn new(params: GaParams, arena: A, breeder: B) -> Result<Self> {
+        if let Some(l) = params.lifetime {
+            return Err(Error::param(
+                "lifetime",
+                format!("{:?}", l.mode).to_lowercase(),
+                "no lifetime: this problem's individuals cannot learn",
+            ));
+        }
+        Self::build(params, arena, breeder, Innate)
+    }
+}
+
+impl<A, B, L> Ga<A, B, L>
+where
+    B: Breeder,
+    A: Arena<<B::Genome as Genome>::Phenotype>,
+    L: Learns<B::Genome>,
+{
+    /// A GA whose individuals learn through `learner` when `params.lifetime` is set (and are
+    /// scored in `arena` without learning when it is not).
+    pub fn learning(params: GaParams, arena: A, breeder: B, learner: L) -> Result<Self> {
+        Self::build(params, arena, breeder, learner)
+    }
+
+    fn build(params: GaParams, arena: A, breeder: B, learner: L) -> Result<Self> {
         params.check()?;
         let objective = if arena.lower_is_better() {
             Objective::Minimize
         } else {
             Objective::Maximize
         };
+        if params.selection == Select::Proportional && objective == Objective::Minimize {
+            return Err(Error::param(
+                "selection",
+                "proportional",
+                "a maximised score (this arena's is minimised: use roulette, rank or tournament)",
+            ));
+        }
         Ok(Self {
             arena,
             breeder,
+            learner,
             objective,
             batch: Batch::new(params.split),
             params,
         })
+    }
+
+    /// The lifetime learner.
+    pub fn learner(&self) -> &L {
+        &self.learner
     }
 
     /// The parameters.
@@ -319,6 +448,30 @@ where
         }
     }
 
+    /// Lives one life of `g` (a new individual): its score, and in Lamarckian mode `g` becomes
+    /// what the learner ended with.
+    fn live(
+        &self,
+        g: &mut B::Genome,
+        mode: LifetimeMode,
+        rng: &mut WorkerRng,
+        generation: u64,
+        index: usize,
+    ) -> Result<f64> {
+        let life = self.learner.live(g, rng)?;
+        if !life.score.is_finite() {
+            return Err(Error::NonFinite {
+                generation,
+                index,
+                value: life.score,
+            });
+        }
+        if let (LifetimeMode::Lamarck, Some(learned)) = (mode, life.learned) {
+            *g = learned;
+        }
+        Ok(life.score)
+    }
+
     fn report(&self, pop: &Population<B::Genome>, evaluations: u64) -> Report<B::Genome> {
         let champion = pop.best(self.objective).map(|(g, s)| (s, g.clone()));
         // Genomes of varying size (rule sets) log the best one's size and the mean size.
@@ -329,6 +482,7 @@ where
             extra.push(("size".to_string(), size as f64));
             extra.push(("mean_size".to_string(), mean));
         }
+        extra.extend(self.breeder.census(&pop.genomes));
         Report {
             stats: pop.stats(self.objective),
             evaluations,
@@ -350,10 +504,11 @@ where
     }
 }
 
-impl<A, B> Evolver for Ga<A, B>
+impl<A, B, L> Evolver for Ga<A, B, L>
 where
     B: Breeder,
     A: Arena<<B::Genome as Genome>::Phenotype>,
+    L: Learns<B::Genome>,
 {
     type State = GaState<B::Genome>;
     type Best = B::Genome;
@@ -364,12 +519,26 @@ where
 
     fn init(&self, rng: &mut MasterRng) -> Result<(Self::State, Report<B::Genome>)> {
         let n = self.params.population;
-        let genomes: Vec<B::Genome> = (0..n).map(|_| self.breeder.random(rng)).collect();
+        let mut genomes: Vec<B::Genome> = (0..n).map(|_| self.breeder.random(rng)).collect();
         let mut seeds = Vec::new();
         rng::seeds(rng, n, &mut seeds);
-        let scores = self
-            .batch
-            .evaluate(&genomes, &seeds, |i, g, r| self.evaluate(g, r, 0, i))?;
+        let scores = match self.params.lifetime {
+            None => self
+                .batch
+                .evaluate(&genomes, &seeds, |i, g, r| self.evaluate(g, r, 0, i))?,
+            Some(life) => {
+                // The same generator per individual as the plain evaluation's.
+                let mut scores = vec![0.0; n];
+                let mut parts: Vec<(&mut B::Genome, &mut f64)> =
+                    genomes.iter_mut().zip(scores.iter_mut()).collect();
+                self.batch.for_each(&mut parts, &seeds, |i, (g, s), seed| {
+                    **s = self.live(g, life.mode, &mut rng::worker(seed), 0, i)?;
+                    Ok(())
+                })?;
+                drop(parts);
+                scores
+            }
+        };
         let population = Population::new(genomes, scores);
         let report = self.report(&population, n as u64);
         Ok((GaState { population }, report))
@@ -411,7 +580,11 @@ where
                         self.breeder.mutate(child, &mut r);
                     }
                     let mut er = rng::worker(r.next_u64());
-                    *s = self.evaluate(child, &mut er, generation, elites.len() + 2 * k + j)?;
+                    let index = elites.len() + 2 * k + j;
+                    *s = match p.lifetime {
+                        None => self.evaluate(child, &mut er, generation, index)?,
+                        Some(life) => self.live(child, life.mode, &mut er, generation, index)?,
+                    };
                 }
                 Ok(())
             })?;

@@ -7,7 +7,9 @@ pub mod batch;
 pub(crate) mod ga;
 
 pub use batch::{Batch, Split};
-pub use ga::{Breeder, Ga, GaParams, GaState, Operators, Select};
+pub use ga::{
+    Breeder, Ga, GaParams, GaState, Innate, Learns, Life, Lifetime, LifetimeMode, Operators, Select,
+};
 
 use animat_genomes::{Objective, Stats};
 use serde::Serialize;

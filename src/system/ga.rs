@@ -8,7 +8,7 @@ use animat_genomes::{
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::evolve::{Breeder, GaParams, Select};
+use crate::evolve::{Breeder, GaParams, Lifetime, Select};
 use crate::experiment::Src;
 use crate::{Error, Result};
 
@@ -59,6 +59,12 @@ pub enum MutationSpec {
     Gaussian {
         /// Standard deviation.
         sigma: f64,
+        /// Per-gene probability.
+        rate: Option<f64>,
+    },
+    /// Redraw each gene from the initial distribution with probability `rate` (default 1/L):
+    /// genomes of a few alleles per locus (Hinton and Nowlan's 1, 0, ?).
+    Redraw {
         /// Per-gene probability.
         rate: Option<f64>,
     },
@@ -148,6 +154,10 @@ impl TryFrom<Raw> for MutationSpec {
                     rate: r.rate,
                 })
             }
+            "redraw" => {
+                r.only(&["rate"])?;
+                Ok(MutationSpec::Redraw { rate: r.rate })
+            }
             "rules" => {
                 r.only(&["field_rate", "insert_rate", "delete_rate"])?;
                 Ok(MutationSpec::Rules {
@@ -157,7 +167,7 @@ impl TryFrom<Raw> for MutationSpec {
                 })
             }
             k => Err(format!(
-                "unknown mutation type `{k}` (bit-flip, gaussian, rules)"
+                "unknown mutation type `{k}` (bit-flip, gaussian, redraw, rules)"
             )),
         }
     }
@@ -190,6 +200,11 @@ pub struct GaSpec {
     /// the parallel path). Never changes a result.
     #[serde(default)]
     pub split: crate::evolve::batch::Split,
+    /// Learning inside evolution: `{ mode = "baldwin" }` or `{ mode = "lamarck" }` (see
+    /// [`Lifetime`]; elites do not learn again). Only for problems whose individuals learn
+    /// (`hinton-nowlan`); absent (the default), they do not.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lifetime: Option<Lifetime>,
 }
 
 /// The genomes a problem evolves, which decide the operators that fit.
@@ -201,6 +216,8 @@ pub enum Family {
     Reals,
     /// Rule sets.
     Rules,
+    /// A few alleles per locus (Hinton and Nowlan's 1, 0, ?): cut crossovers, `redraw` mutation.
+    Alleles,
 }
 
 impl Family {
@@ -209,6 +226,7 @@ impl Family {
             Family::Bits => "a bit-string or real-valued problem",
             Family::Reals => "a real-valued problem",
             Family::Rules => "a rule-set problem (the maze)",
+            Family::Alleles => "a problem of a few alleles per locus (hinton-nowlan)",
         }
     }
 }
@@ -223,12 +241,28 @@ impl GaSpec {
             mutation_rate: self.mutation_rate,
             selection: self.selection,
             split: self.split,
+            lifetime: self.lifetime,
         }
     }
 
-    /// Checks the table for a problem that evolves `family`: every value in range, and operators
-    /// that fit the genome.
+    /// Checks the table for a problem that evolves `family` and whose individuals do not learn:
+    /// every value in range, operators that fit the genome, and no `lifetime`.
     pub fn check(&self, family: Family, src: &Src<'_>) -> Result<()> {
+        if let Some(l) = self.lifetime {
+            let mode = serde_json::to_string(&l.mode).unwrap_or_default();
+            return Err(src.field(
+                "ga",
+                "lifetime.mode",
+                mode,
+                "no `lifetime`: this problem's individuals cannot learn (hinton-nowlan's can)",
+            ));
+        }
+        self.check_learning(family, src)
+    }
+
+    /// Checks the table like [`GaSpec::check`] for a problem whose individuals can learn, so
+    /// `lifetime` may be set.
+    pub fn check_learning(&self, family: Family, src: &Src<'_>) -> Result<()> {
         self.params().check().map_err(|e| src.param("ga", e))?;
         // Cut-point and uniform crossovers fit bits and reals; SBX only reals; `rules` only rules.
         let (cx_family, cx_type) = match self.crossover {
@@ -238,7 +272,8 @@ impl GaSpec {
             CrossoverSpec::TwoPoint => (Family::Bits, "two-point"),
             CrossoverSpec::Uniform { .. } => (Family::Bits, "uniform"),
         };
-        let cx_ok = cx_family == family || (cx_family == Family::Bits && family == Family::Reals);
+        let cx_ok = cx_family == family
+            || (cx_family == Family::Bits && matches!(family, Family::Reals | Family::Alleles));
         if !cx_ok {
             return Err(src.field(
                 "ga",
@@ -264,6 +299,7 @@ impl GaSpec {
             MutationSpec::BitFlip { .. } => (Family::Bits, "bit-flip"),
             MutationSpec::Gaussian { .. } => (Family::Reals, "gaussian"),
             MutationSpec::Rules { .. } => (Family::Rules, "rules"),
+            MutationSpec::Redraw { .. } => (Family::Alleles, "redraw"),
         };
         if m_family != family {
             let needs = if m_family == Family::Bits {
@@ -281,6 +317,7 @@ impl GaSpec {
         match self.mutation {
             MutationSpec::BitFlip { rate: Some(r) }
             | MutationSpec::Gaussian { rate: Some(r), .. }
+            | MutationSpec::Redraw { rate: Some(r) }
                 if !(0.0..=1.0).contains(&r) =>
             {
                 Err(src.field("ga", "mutation.rate", r, probability))

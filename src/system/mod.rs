@@ -18,6 +18,7 @@
 
 pub mod benchmarks;
 pub mod ga;
+pub mod hinton_nowlan;
 pub mod maze;
 pub mod michigan;
 pub mod obstacle;
@@ -318,6 +319,7 @@ pub static SYSTEMS: &[Entry] = &[
     entry::<pittsburgh::MazePittsburgh>(),
     entry::<michigan::MazeMichigan>(),
     entry::<obstacle::ObstacleFql>(),
+    entry::<hinton_nowlan::HintonNowlanSystem>(),
 ];
 
 /// The registry entry of `kind`.

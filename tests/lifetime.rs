@@ -432,3 +432,67 @@ fn lifetime_is_refused_where_individuals_cannot_learn_and_bad_values_are_named()
     };
     assert!(e.contains("selection") && e.contains("maximised"), "{e}");
 }
+
+fn small_obstacle(file: &str) -> Experiment {
+    use animat::system::obstacle_ga::EvolvedObstacleFql;
+    let mut e = shipped(file);
+    let c = e.config_mut::<EvolvedObstacleFql>().unwrap();
+    c.ga.population = 6;
+    c.problem.trials = 2;
+    c.robot.steps = 100;
+    e
+}
+
+#[test]
+fn evolved_fql_controllers_are_reproducible_at_1_2_and_4_threads_and_through_resume() {
+    use animat::system::obstacle_ga::EvolvedObstacleFql;
+    for file in [
+        "obstacle-baldwin.toml",
+        "obstacle-lamarck.toml",
+        "obstacle-evolved.toml",
+    ] {
+        let exp = small_obstacle(file);
+        let (auto, _) = digest_in_pool(exp.build::<EvolvedObstacleFql>().unwrap(), 3, 1);
+        for threads in [2, 4] {
+            let forced = exp
+                .build::<EvolvedObstacleFql>()
+                .unwrap()
+                .with_split(Split::Always);
+            let (digest, _) = digest_in_pool(forced, 3, threads);
+            assert_eq!(digest, auto, "{file}, forced split, {threads} threads");
+        }
+        let whole = tempdir();
+        let reference = run_to(&exp, whole.path(), 4, 2);
+        let part = tempdir();
+        run_to(&exp, part.path(), 2, 1);
+        let rest = resume_to(part.path(), 4, 2);
+        assert_eq!(rest.resumed_from, Some(2), "{file}");
+        assert_eq!(rest.digest, reference.digest, "{file}: resume");
+    }
+}
+
+#[test]
+fn evolved_fql_refuses_a_prior_and_an_initial_q_value() {
+    let text = include_str!("../experiments/obstacle-baldwin.toml");
+    for (to, words) in [
+        (
+            "q_store = \"float\"\nq_init = 0.5",
+            &["bad.toml", "fql.q_init", "0.5", "genome"][..],
+        ),
+        (
+            "q_store = \"float\"\nprior = { file = \"fuzzy/obstacle_prior.fll\", value = 1.0 }",
+            &["bad.toml", "fql.prior.file", "genome"][..],
+        ),
+    ] {
+        let e = Experiment::parse(&text.replace("q_store = \"float\"", to), "bad.toml")
+            .unwrap_err()
+            .to_string();
+        for w in words {
+            assert!(e.contains(w), "{to}: {e}");
+        }
+    }
+    let e = Experiment::parse(&text.replace("trials = 5", "trials = 0"), "bad.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("problem.trials") && e.contains('0'), "{e}");
+}

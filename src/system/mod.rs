@@ -22,6 +22,7 @@ pub mod hinton_nowlan;
 pub mod maze;
 pub mod michigan;
 pub mod obstacle;
+pub mod obstacle_ga;
 pub mod pittsburgh;
 
 use std::any::Any;
@@ -320,6 +321,7 @@ pub static SYSTEMS: &[Entry] = &[
     entry::<michigan::MazeMichigan>(),
     entry::<obstacle::ObstacleFql>(),
     entry::<hinton_nowlan::HintonNowlanSystem>(),
+    entry::<obstacle_ga::EvolvedObstacleFql>(),
 ];
 
 /// The registry entry of `kind`.

@@ -18,9 +18,11 @@
 
 pub mod benchmarks;
 pub mod ga;
+pub mod hinton_nowlan;
 pub mod maze;
 pub mod michigan;
 pub mod obstacle;
+pub mod obstacle_ga;
 pub mod pittsburgh;
 
 use std::any::Any;
@@ -324,6 +326,8 @@ pub static SYSTEMS: &[Entry] = &[
     entry::<pittsburgh::MazePittsburgh>(),
     entry::<michigan::MazeMichigan>(),
     entry::<obstacle::ObstacleFql>(),
+    entry::<hinton_nowlan::HintonNowlanSystem>(),
+    entry::<obstacle_ga::EvolvedObstacleFql>(),
 ];
 
 /// The registry entry of `kind`.

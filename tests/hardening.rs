@@ -292,3 +292,42 @@ fn a_conversion_that_loses_settings_says_which() {
     let again = animat::fuzzy::FuzzySystem::from_fll(&fll.to_fll(), "again.fll").unwrap();
     assert_eq!(fll.differences(&again), Vec::<String>::new());
 }
+
+#[test]
+fn membership_function_errors_name_the_line_of_the_term() {
+    let fll = std::fs::read_to_string(peer_data().join("fuzzy_controller.fll")).unwrap();
+    let (k, line) = fll
+        .lines()
+        .enumerate()
+        .find(|(_, l)| l.trim_start().starts_with("term:") && l.contains("Triangle"))
+        .unwrap();
+    let mut parts: Vec<&str> = line.split_whitespace().collect();
+    let n = parts.len();
+    parts.swap(n - 1, n - 3); // c < a: not a triangle
+    let bad_line = format!("  {}", parts.join(" "));
+    let bad = fll.replacen(line, &bad_line, 1);
+    let e = animat::fuzzy::FuzzySystem::from_fll(&bad, "mf.fll")
+        .map(|_| ())
+        .expect_err("refused")
+        .to_string();
+    assert!(e.contains(&format!("mf.fll:{}:", k + 1)), "{e}");
+    assert!(!e.contains("Triangle {"), "no debug dump: {e}");
+}
+
+#[test]
+fn michigan_accuracy_parameters_must_be_finite_and_plausible() {
+    for (from, to) in [
+        ("nu = 5.0", "nu = inf"),
+        ("nu = 5.0", "nu = 1e308"),
+        ("e0 = 0.001", "e0 = inf"),
+        ("beta = 0.2", "beta = nan"),
+    ] {
+        refused(
+            "maze-michigan-accuracy.toml",
+            from,
+            to,
+            "michigan.accuracy",
+            to.split("= ").nth(1).unwrap(),
+        );
+    }
+}

@@ -240,11 +240,14 @@ impl MichiganParams {
             return bad("credit.decay", decay.to_string(), "in [0, 1)");
         }
         if let Some(a) = self.accuracy {
-            if !(a.beta > 0.0 && a.beta <= 1.0 && a.e0 > 0.0 && a.alpha > 0.0 && a.nu > 0.0) {
+            // Finite and plausible: nu of 1e308 or an infinite e0 would make every accuracy 0
+            // or 1 and the fitness meaningless.
+            let ok = |v: f64, hi: f64| v.is_finite() && v > 0.0 && v <= hi;
+            if !(ok(a.beta, 1.0) && ok(a.e0, 1e6) && ok(a.alpha, 1.0) && ok(a.nu, 100.0)) {
                 return bad(
                     "accuracy",
                     format!("{a:?}"),
-                    "beta in (0, 1], e0, alpha, nu > 0",
+                    "beta and alpha in (0, 1], e0 in (0, 1e6], nu in (0, 100]",
                 );
             }
             if !(a.delta > 0.0 && a.delta <= 1.0) {

@@ -456,6 +456,10 @@ pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
                         );
                     }
                 };
+                // Checked here, so an error names this line.
+                if let Err(FuzzyError::Invalid(m)) = mf.check(&format!("`{k}` ('{name}')")) {
+                    return err(file, ln, m);
+                }
                 v.terms.push(Term {
                     name: name.into(),
                     mf,

@@ -276,6 +276,10 @@ fn parse_term(c: &Ctx, v: &str) -> Result<Term, FuzzyError> {
         "Linear" => Mf::Linear { coefficients: p },
         _ => return c.err(format!("term `{name}`: unsupported type `{ty}` (Triangle, Trapezoid, Gaussian, Bell, Constant, Linear)")),
     };
+    // Checked here, so an error names this line (not the whole system afterwards).
+    if let Err(FuzzyError::Invalid(m)) = mf.check(&format!("term `{name}`")) {
+        return c.err(m);
+    }
     Ok(Term { name, mf })
 }
 

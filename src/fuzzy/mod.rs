@@ -252,8 +252,12 @@ impl Mf {
     }
 
     fn check(&self, what: &str) -> Result<(), FuzzyError> {
-        let bad = |m: &str| Err(FuzzyError::Invalid(format!("{what}: {m} ({self:?})")));
         let p = self.params();
+        let bad = |m: &str| {
+            Err(FuzzyError::Invalid(format!(
+                "{what}: {m} (parameters {p:?})"
+            )))
+        };
         if p.iter().any(|v| v.is_nan()) {
             return bad("a parameter is NaN");
         }

@@ -331,3 +331,17 @@ fn michigan_accuracy_parameters_must_be_finite_and_plausible() {
         );
     }
 }
+
+#[test]
+fn two_variables_of_one_name_are_refused() {
+    // Found by the long fuzzing run: a `.fis` whose third input was renamed `in1` was read, and
+    // its conversion to FLL could not be read back.
+    let fis = std::fs::read_to_string(peer_data().join("fuzzy_controller.fis")).unwrap();
+    let bad = fis.replacen("Name='in3'", "Name='in1'", 1);
+    assert_ne!(bad, fis);
+    let e = animat::fuzzy::FuzzySystem::from_fis(&bad, "twice.fis")
+        .map(|_| ())
+        .expect_err("refused")
+        .to_string();
+    assert!(e.contains("twice.fis") && e.contains("`in1`"), "{e}");
+}

@@ -730,6 +730,24 @@ impl FuzzySystem {
                 self.name
             ));
         }
+        // Names are how rules and every file format refer to variables and terms.
+        let mut names = std::collections::BTreeSet::new();
+        for v in self
+            .inputs
+            .iter()
+            .chain(self.outputs.iter().map(|o| &o.var))
+        {
+            if !names.insert(v.name.as_str()) {
+                return inv(format!("two variables are named `{}`", v.name));
+            }
+            let mut terms = std::collections::BTreeSet::new();
+            if let Some(t) = v.terms.iter().find(|t| !terms.insert(t.name.as_str())) {
+                return inv(format!(
+                    "variable `{}` has two terms named `{}`",
+                    v.name, t.name
+                ));
+            }
+        }
         for v in self
             .inputs
             .iter()

@@ -9,6 +9,7 @@
 //! * Benchmarks: [`OneMax`] and [`Rastrigin`], defined exactly as the peers' workloads.
 //! * [`ObstacleCourse`]: the infrared obstacle course of the fuzzy Q-learning robot.
 //! * [`Maze`]: the sonar robot's maze of the fuzzy classifier systems, layouts in `arenas/layouts/`.
+//! * [`Walker`]: the FSR biped walker of the posture controller, walker files in `arenas/robots/`.
 //!
 //! ```
 //! use animat_arenas::{Arena, Rastrigin};
@@ -23,12 +24,15 @@ mod benchmarks;
 mod course;
 mod geometry;
 mod maze;
+mod walker;
 
 pub use benchmarks::{OneMax, Rastrigin, cos_2pi};
 pub use course::{COURSE_ACTIONS, CourseLayout, CourseRobot, ObstacleCourse, Trace};
 pub use maze::{
     DistanceField, Ending, FIELD_CELL, Maze, MazeLayout, Proximity, SONAR_ANGLES, SonarRobot,
 };
+
+pub use walker::{G, Sense, Side, Stride, Walker, WalkerSpec, fsr_read, fsr_zmp};
 
 use rand::Rng;
 

@@ -1,0 +1,680 @@
+//! The FSR biped walker (seed 002): an adult-sized biped balancing its single-leg stance on
+//! force-sensing soles.
+//!
+//! **Model** (parameters in [`WalkerSpec`], "ours" where the seed gives none). Per horizontal
+//! axis (x forward, y to the left) the body's centre of mass is a cart on a table of height
+//! `com_height` (Kajita's cart-table, the 3-D linear inverted pendulum taken per axis):
+//!
+//! * body COM `c = c_plan + s + w`: the planned COM, the posture servos' shift `s` (a first-order
+//!   lag of time constant `servo_lag` behind the commanded shift) and the trunk's compliant sway
+//!   `w` (`w'' = -omega^2 w - 2 zeta omega w' + a_swing`, natural frequency `sway_hz`, damping
+//!   `sway_damping`);
+//! * the swinging leg (mass `leg_mass`) follows a cubic spline through start, vertex and goal;
+//!   its hip acceleration `a_swing = -sway_gain * q''` excites the sway, so the disturbance grows
+//!   with the step length `L`;
+//! * the ZMP is `p = ((M - m) (c - h c'' / g) + m q) / M` with `M` the walker's mass, `m` the
+//!   leg's, `h` the COM height and `q` the swing foot's position. The plan is static: it puts
+//!   the body over the stance foot as if the swinging leg stayed where it started, so the leg's
+//!   travel `L` shifts the ZMP by about `m L / M`, which the posture controller must take back.
+//!
+//! The FSRs read each corner's force (bilinear share of the weight at the true ZMP), add
+//! Gaussian noise (`fsr_noise_kg`), saturate at `fsr_max_kg` and quantise to `fsr_step_kg`; the
+//! ZMP the controller sees is `(sum F_i a_i / sum F_i, sum F_i b_i / sum F_i)`.
+//!
+//! **Stride** (poses 1 to 4 of the seed's gait cycle; 5 to 8 mirror them in y): 1 incline the
+//! trunk over the stance foot (desired ZMP moves linearly from between the feet to the stance
+//! foot's centre); 2 lift the swing leg and carry it along the first half of the arc, start to
+//! vertex (desired ZMP at the stance foot's centre; the posture controller acts here, every
+//! sample); 3 the second half of the arc, vertex to goal (desired ZMP still at the centre; the
+//! servos hold); 4 put the foot down and move the ZMP back between the feet. A fall is the true
+//! ZMP outside the support polygon (the stance foot in poses 2 and 3, both feet's hull
+//! otherwise) for longer than `fall_time`: the stride ends and every remaining sample counts as
+//! an error of `fall_error`.
+
+use rand::Rng;
+use rand_distr::{Distribution, Normal};
+use serde::{Deserialize, Serialize};
+
+use crate::ArenaError;
+
+/// Gravity, m/s^2.
+pub const G: f64 = 9.81;
+
+/// The walker file (TOML under `arenas/robots/`); every field has the seed's or our default.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WalkerSpec {
+    /// Height, m (seed: 0.90).
+    pub height: f64,
+    /// Mass, kg (seed: 10).
+    pub mass: f64,
+    /// Sole length (x), m (seed: 0.205).
+    pub foot_length: f64,
+    /// Sole width (y), m (seed: 0.12).
+    pub foot_width: f64,
+    /// Foot mass, kg (seed: 0.11).
+    pub foot_mass: f64,
+    /// Distance between the legs' centres, m (seed: 0.21).
+    pub leg_spacing: f64,
+    /// FSRs' distance from the sole's edges, m (ours: 0.01).
+    pub fsr_inset: f64,
+    /// FSR saturation, kg (seed: 11.3).
+    pub fsr_max_kg: f64,
+    /// FSR resolution, kg (seed: 0.01).
+    pub fsr_step_kg: f64,
+    /// FSR Gaussian noise, standard deviation in kg (ours: 0.02).
+    pub fsr_noise_kg: f64,
+    /// COM height above the soles, m (ours: 0.45, half the height).
+    pub com_height: f64,
+    /// Swinging leg's mass, kg (ours: 1.5).
+    pub leg_mass: f64,
+    /// Servo time constant, s (ours: 0.05).
+    pub servo_lag: f64,
+    /// Trunk sway natural frequency, Hz (ours: 2.0).
+    pub sway_hz: f64,
+    /// Trunk sway damping ratio (ours: 0.1).
+    pub sway_damping: f64,
+    /// How strongly the swing's acceleration excites the sway (ours: 1.5).
+    pub sway_gain: f64,
+    /// Outward bulge of the arc in y, as a fraction of the step length (ours: 0.5).
+    pub arc_bulge: f64,
+    /// Standard deviation of the sway velocity at the start of a stride, m/s (ours: 0.01).
+    pub start_noise: f64,
+    /// Durations of poses 1 to 4, s (ours: 0.4, 0.6, 0.4, 0.4).
+    pub poses: [f64; 4],
+    /// Sampling and control period, s (ours: 0.01).
+    pub dt: f64,
+    /// A fall: the ZMP outside the support polygon longer than this, s (ours: 0.05).
+    pub fall_time: f64,
+    /// Error counted per sample left after a fall, m (ours: 0.1).
+    pub fall_error: f64,
+}
+
+impl Default for WalkerSpec {
+    fn default() -> Self {
+        Self {
+            height: 0.90,
+            mass: 10.0,
+            foot_length: 0.205,
+            foot_width: 0.12,
+            foot_mass: 0.11,
+            leg_spacing: 0.21,
+            fsr_inset: 0.01,
+            fsr_max_kg: 11.3,
+            fsr_step_kg: 0.01,
+            fsr_noise_kg: 0.02,
+            com_height: 0.45,
+            leg_mass: 1.5,
+            servo_lag: 0.05,
+            sway_hz: 2.0,
+            sway_damping: 0.1,
+            sway_gain: 1.5,
+            arc_bulge: 0.5,
+            start_noise: 0.01,
+            poses: [0.4, 0.6, 0.4, 0.4],
+            dt: 0.01,
+            fall_time: 0.05,
+            fall_error: 0.1,
+        }
+    }
+}
+
+fn bad(file: &str, field: &str, value: impl std::fmt::Display, reason: &str) -> ArenaError {
+    ArenaError::Layout {
+        file: file.into(),
+        field: field.into(),
+        value: value.to_string(),
+        reason: reason.into(),
+    }
+}
+
+impl WalkerSpec {
+    /// Reads a walker file's text (`file` names it in errors) and checks it.
+    pub fn from_toml(text: &str, file: &str) -> Result<Self, ArenaError> {
+        let spec: Self = toml::from_str(text).map_err(|e| ArenaError::Layout {
+            file: file.into(),
+            field: "-".into(),
+            value: "-".into(),
+            reason: e.to_string(),
+        })?;
+        spec.check(file)?;
+        Ok(spec)
+    }
+
+    /// Checks every field; the error names `file`, the field and its value.
+    pub fn check(&self, file: &str) -> Result<(), ArenaError> {
+        let positive: [(&str, f64); 15] = [
+            ("height", self.height),
+            ("mass", self.mass),
+            ("foot_length", self.foot_length),
+            ("foot_width", self.foot_width),
+            ("foot_mass", self.foot_mass),
+            ("leg_spacing", self.leg_spacing),
+            ("fsr_max_kg", self.fsr_max_kg),
+            ("fsr_step_kg", self.fsr_step_kg),
+            ("com_height", self.com_height),
+            ("leg_mass", self.leg_mass),
+            ("servo_lag", self.servo_lag),
+            ("sway_hz", self.sway_hz),
+            ("dt", self.dt),
+            ("fall_time", self.fall_time),
+            ("fall_error", self.fall_error),
+        ];
+        for (field, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(bad(file, field, v, "must be a positive number"));
+            }
+        }
+        let non_negative: [(&str, f64); 6] = [
+            ("fsr_inset", self.fsr_inset),
+            ("fsr_noise_kg", self.fsr_noise_kg),
+            ("sway_damping", self.sway_damping),
+            ("sway_gain", self.sway_gain),
+            ("arc_bulge", self.arc_bulge),
+            ("start_noise", self.start_noise),
+        ];
+        for (field, v) in non_negative {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(bad(file, field, v, "must be a number >= 0"));
+            }
+        }
+        for (k, &d) in self.poses.iter().enumerate() {
+            if !(d.is_finite() && d >= self.dt) {
+                return Err(bad(
+                    file,
+                    &format!("poses[{k}]"),
+                    d,
+                    &format!("a pose lasts at least one period dt = {} s", self.dt),
+                ));
+            }
+        }
+        if 2.0 * self.fsr_inset >= self.foot_width.min(self.foot_length) {
+            return Err(bad(
+                file,
+                "foot_width",
+                self.foot_width.min(self.foot_length),
+                &format!(
+                    "the foot is smaller than its sensor layout (FSRs {} m inside each edge)",
+                    self.fsr_inset
+                ),
+            ));
+        }
+        if self.leg_mass + 2.0 * self.foot_mass >= self.mass {
+            return Err(bad(
+                file,
+                "leg_mass",
+                self.leg_mass,
+                &format!("must be less than the walker's mass {} kg", self.mass),
+            ));
+        }
+        if self.com_height >= self.height {
+            return Err(bad(
+                file,
+                "com_height",
+                self.com_height,
+                &format!("must be below the walker's height {} m", self.height),
+            ));
+        }
+        if self.leg_spacing < self.foot_width {
+            return Err(bad(
+                file,
+                "leg_spacing",
+                self.leg_spacing,
+                &format!("the feet ({} m wide) would overlap", self.foot_width),
+            ));
+        }
+        if self.fsr_max_kg < self.fsr_step_kg {
+            return Err(bad(
+                file,
+                "fsr_max_kg",
+                self.fsr_max_kg,
+                "must be at least one resolution step",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Samples in poses 1 to 4 (each pose at least one).
+    pub fn pose_samples(&self) -> [usize; 4] {
+        self.poses.map(|d| ((d / self.dt).round() as usize).max(1))
+    }
+
+    /// FSR corner positions of a sole `[(a, b); 4]` relative to its centre, m.
+    pub fn fsr_layout(&self) -> [(f64, f64); 4] {
+        let a = self.foot_length / 2.0 - self.fsr_inset;
+        let b = self.foot_width / 2.0 - self.fsr_inset;
+        [(a, b), (a, -b), (-a, b), (-a, -b)]
+    }
+}
+
+/// One FSR's reading of the true force `kg`: noise, saturation at `max`, quantisation to `step`.
+pub fn fsr_read<R: Rng + ?Sized>(kg: f64, noise: f64, max: f64, step: f64, rng: &mut R) -> f64 {
+    let noisy = if noise > 0.0 {
+        kg + Normal::new(0.0, noise)
+            .expect("noise >= 0, checked")
+            .sample(rng)
+    } else {
+        kg
+    };
+    let clipped = noisy.clamp(0.0, max);
+    (clipped / step).round() * step
+}
+
+/// The ZMP of forces `f` at positions `at`: `(sum F a / sum F, sum F b / sum F)`; `None` when no
+/// force is measured.
+pub fn fsr_zmp(f: &[f64], at: &[(f64, f64)]) -> Option<(f64, f64)> {
+    let total: f64 = f.iter().sum();
+    if total <= 0.0 {
+        return None;
+    }
+    let x = f.iter().zip(at).map(|(f, p)| f * p.0).sum::<f64>() / total;
+    let y = f.iter().zip(at).map(|(f, p)| f * p.1).sum::<f64>() / total;
+    Some((x, y))
+}
+
+/// Which leg stands: a left stride (poses 1 to 4) stands on the left foot and swings the right.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Side {
+    /// Poses 1 to 4: stance on the left foot.
+    Left,
+    /// Poses 5 to 8: stance on the right foot (y mirrored).
+    Right,
+}
+
+/// What the posture controller gets each sample of pose 2: the sensed ZMP error and its change
+/// per axis `[x, y]` (y in the stance frame: positive towards the swing leg's side is negative
+/// for a left stance; the walker mirrors it so that both strides look alike).
+pub type Sense = ([f64; 2], [f64; 2]);
+
+/// One stride's outcome.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Stride {
+    /// Sum over the stride's samples of `|ZMP_sensed - desired|` (Euclidean), m.
+    pub error: f64,
+    /// Whether the walker fell.
+    pub fell: bool,
+    /// Sensed ZMP per sample, stance-foot frame (y mirrored for a right stride).
+    pub zmp: Vec<(f64, f64)>,
+    /// Desired ZMP per sample.
+    pub desired: Vec<(f64, f64)>,
+}
+
+/// The walker arena: a checked [`WalkerSpec`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Walker {
+    spec: WalkerSpec,
+}
+
+/// Cubic Hermite through start 0, vertex `v` at t = 1/2 and goal `g` at t = 1 with zero end
+/// velocities and the vertex velocity of the chord: position and second derivative (per unit
+/// time squared) at `t` in [0, 1].
+fn arc(t: f64, v: f64, g: f64, vertex_speed: f64) -> (f64, f64) {
+    let (p0, p1, m0, m1, u) = if t < 0.5 {
+        (0.0, v, 0.0, vertex_speed, t * 2.0)
+    } else {
+        (v, g, vertex_speed, 0.0, t * 2.0 - 1.0)
+    };
+    // Segment of length 1/2: tangents scaled by 1/2, second derivative by 4.
+    let (m0, m1) = (m0 * 0.5, m1 * 0.5);
+    let h00 = 2.0 * u.powi(3) - 3.0 * u * u + 1.0;
+    let h10 = u.powi(3) - 2.0 * u * u + u;
+    let h01 = -2.0 * u.powi(3) + 3.0 * u * u;
+    let h11 = u.powi(3) - u * u;
+    let pos = h00 * p0 + h10 * m0 + h01 * p1 + h11 * m1;
+    let d00 = 12.0 * u - 6.0;
+    let d10 = 6.0 * u - 4.0;
+    let d01 = -12.0 * u + 6.0;
+    let d11 = 6.0 * u - 2.0;
+    let acc = 4.0 * (d00 * p0 + d10 * m0 + d01 * p1 + d11 * m1);
+    (pos, acc)
+}
+
+impl Walker {
+    /// A walker from a spec, checked (`file` names it in errors).
+    pub fn new(spec: WalkerSpec, file: &str) -> Result<Self, ArenaError> {
+        spec.check(file)?;
+        Ok(Self { spec })
+    }
+
+    /// The spec.
+    pub fn spec(&self) -> &WalkerSpec {
+        &self.spec
+    }
+
+    /// Samples per stride.
+    pub fn stride_samples(&self) -> usize {
+        self.spec.pose_samples().iter().sum()
+    }
+
+    /// The four corner forces (kg) of a sole carrying `kg` with its centre of pressure at
+    /// `(x, y)` from the sole's centre: bilinear shares, clamped to the sensor rectangle.
+    pub fn corner_forces(&self, kg: f64, x: f64, y: f64) -> [f64; 4] {
+        let lay = self.spec.fsr_layout();
+        let (a, b) = lay[0];
+        let u = (0.5 + x / (2.0 * a)).clamp(0.0, 1.0);
+        let v = (0.5 + y / (2.0 * b)).clamp(0.0, 1.0);
+        [
+            kg * u * v,
+            kg * u * (1.0 - v),
+            kg * (1.0 - u) * v,
+            kg * (1.0 - u) * (1.0 - v),
+        ]
+    }
+
+    /// The sensed ZMP of a sole carrying `kg` at `(x, y)`: noisy, saturated, quantised FSRs.
+    pub fn sense_foot<R: Rng + ?Sized>(
+        &self,
+        kg: f64,
+        x: f64,
+        y: f64,
+        rng: &mut R,
+    ) -> Option<(f64, f64)> {
+        let s = &self.spec;
+        let f = self
+            .corner_forces(kg, x, y)
+            .map(|f| fsr_read(f, s.fsr_noise_kg, s.fsr_max_kg, s.fsr_step_kg, rng));
+        fsr_zmp(&f, &s.fsr_layout())
+    }
+
+    /// Runs one stride of step length `step` (m) with the posture `controller` acting in pose 2
+    /// (it returns the servo displacement per sample per axis, m; the servos move against it).
+    /// Coordinates: the stance foot's centre is the origin, the swing foot starts at
+    /// `(0, -leg_spacing)`; a right stride is simulated mirrored, so it differs from a left one
+    /// only in what its generator draws.
+    pub fn stride<R: Rng + ?Sized>(
+        &self,
+        step: f64,
+        mut controller: impl FnMut(Sense) -> [f64; 2],
+        rng: &mut R,
+        keep_trace: bool,
+    ) -> Result<Stride, ArenaError> {
+        let s = &self.spec;
+        if !(step.is_finite() && step >= 0.0) {
+            return Err(ArenaError::Candidate(format!(
+                "step length {step} m is not a number >= 0"
+            )));
+        }
+        let n = s.pose_samples();
+        let total = self.stride_samples();
+        let m_all = s.mass;
+        let m_leg = s.leg_mass;
+        let m_body = m_all - m_leg;
+        let h = s.com_height;
+        let dt = s.dt;
+        let omega = 2.0 * std::f64::consts::PI * s.sway_hz;
+        let mid_y = -s.leg_spacing / 2.0;
+        let (half_x, half_y) = (s.foot_length / 2.0, s.foot_width / 2.0);
+        let normal = Normal::new(0.0, s.start_noise.max(0.0)).expect("checked");
+        // Per axis: servo shift, commanded shift, sway and its velocity.
+        let mut servo = [0.0f64; 2];
+        let mut cmd = [0.0f64; 2];
+        let mut joint = [0.0f64; 2];
+        let mut sway = [0.0f64; 2];
+        let mut sway_v = [
+            if s.start_noise > 0.0 {
+                normal.sample(rng)
+            } else {
+                0.0
+            },
+            if s.start_noise > 0.0 {
+                normal.sample(rng)
+            } else {
+                0.0
+            },
+        ];
+        // The previous body COM and its velocity (for c'').
+        let mut prev_c: Option<[f64; 2]> = None;
+        let mut prev_v = [0.0f64; 2];
+        let mut prev_err = [0.0f64; 2];
+        let mut out = Stride::default();
+        let mut outside = 0.0;
+        let swing_t = (n[1] + n[2]) as f64 * dt;
+        for k in 0..total {
+            let (pose, i) = if k < n[0] {
+                (1, k)
+            } else if k < n[0] + n[1] {
+                (2, k - n[0])
+            } else if k < n[0] + n[1] + n[2] {
+                (3, k - n[0] - n[1])
+            } else {
+                (4, k - n[0] - n[1] - n[2])
+            };
+            let frac = (i as f64 + 1.0) / n[pose - 1] as f64;
+            // Desired ZMP and the swing foot.
+            let (des, foot, foot_acc, lifted) = match pose {
+                1 => (
+                    (0.0, mid_y * (1.0 - frac)),
+                    (0.0, -s.leg_spacing),
+                    (0.0, 0.0),
+                    false,
+                ),
+                2 | 3 => {
+                    let t = (k - n[0]) as f64 * dt / swing_t;
+                    let vs = 1.5 * step;
+                    let (x, ax) = arc(t, step / 2.0, step, vs);
+                    let bulge = s.arc_bulge * step;
+                    let (yb, ayb) = arc(t, -bulge, 0.0, 0.0);
+                    let sc = 1.0 / (swing_t * swing_t);
+                    (
+                        (0.0, 0.0),
+                        (x, -s.leg_spacing + yb),
+                        (ax * sc, ayb * sc),
+                        true,
+                    )
+                }
+                _ => (
+                    (step / 2.0 * frac, mid_y * frac),
+                    (step, -s.leg_spacing),
+                    (0.0, 0.0),
+                    false,
+                ),
+            };
+            // The plan (a cart-table pattern for the desired ZMP that ignores the swinging
+            // leg) is dynamically consistent; what moves the ZMP off it is the deviation of the
+            // body from the plan (servo shift and sway) and the leg's travel while lifted.
+            for a in 0..2 {
+                // Servo lag, then the trunk following the servo through the same lag.
+                joint[a] += (cmd[a] - joint[a]) * (dt / s.servo_lag).min(1.0);
+                servo[a] += (joint[a] - servo[a]) * (dt / s.servo_lag).min(1.0);
+                let acc_in = if a == 0 { foot_acc.0 } else { foot_acc.1 };
+                let acc = -omega * omega * sway[a]
+                    - 2.0 * s.sway_damping * omega * sway_v[a]
+                    - s.sway_gain * acc_in;
+                sway_v[a] += acc * dt;
+                sway[a] += sway_v[a] * dt;
+            }
+            let c = [servo[0] + sway[0], servo[1] + sway[1]];
+            let (v, a) = match prev_c {
+                None => ([0.0; 2], [0.0; 2]),
+                Some(p) => {
+                    let v = [(c[0] - p[0]) / dt, (c[1] - p[1]) / dt];
+                    (v, [(v[0] - prev_v[0]) / dt, (v[1] - prev_v[1]) / dt])
+                }
+            };
+            prev_c = Some(c);
+            prev_v = v;
+            let leg = if lifted {
+                (foot.0, foot.1 + s.leg_spacing)
+            } else {
+                (0.0, 0.0)
+            };
+            let zmp = (
+                des.0 + (m_body * (c[0] - h * a[0] / G) + m_leg * leg.0) / m_all,
+                des.1 + (m_body * (c[1] - h * a[1] / G) + m_leg * leg.1) / m_all,
+            );
+            if !(zmp.0.is_finite() && zmp.1.is_finite()) {
+                return Err(ArenaError::Diverged(format!(
+                    "ZMP ({}, {}) at sample {k}",
+                    zmp.0, zmp.1
+                )));
+            }
+            // Support polygon: the stance foot when lifted, else the hull of both feet.
+            let inside = if lifted {
+                zmp.0.abs() <= half_x && zmp.1.abs() <= half_y
+            } else {
+                let fx = foot.0;
+                let (x0, x1) = ((-half_x).min(fx - half_x), half_x.max(fx + half_x));
+                zmp.0 >= x0 && zmp.0 <= x1 && zmp.1 <= half_y && zmp.1 >= -s.leg_spacing - half_y
+            };
+            outside = if inside { 0.0 } else { outside + dt };
+            // The sensed ZMP: one foot, or the weight shared between both feet.
+            let kg = m_all - if lifted { m_leg + s.foot_mass } else { 0.0 };
+            let sensed = if lifted {
+                self.sense_foot(kg, zmp.0, zmp.1, rng)
+            } else {
+                let share = (zmp.1 / -s.leg_spacing).clamp(0.0, 1.0);
+                let stance = self.sense_foot(kg * (1.0 - share), zmp.0, 0.0, rng);
+                let swing = self.sense_foot(kg * share, zmp.0 - foot.0, 0.0, rng);
+                match (stance, swing) {
+                    (Some(a), Some(b)) => {
+                        let (wa, wb) = (1.0 - share, share);
+                        Some((
+                            (wa * a.0 + wb * (b.0 + foot.0)) / (wa + wb),
+                            (wa * a.1 + wb * (b.1 + foot.1)) / (wa + wb),
+                        ))
+                    }
+                    (a, b) => a.or(b.map(|b| (b.0 + foot.0, b.1 + foot.1))),
+                }
+            };
+            let sensed = sensed.unwrap_or((0.0, 0.0));
+            let err = [sensed.0 - des.0, sensed.1 - des.1];
+            out.error += err[0].hypot(err[1]);
+            if keep_trace {
+                out.zmp.push(sensed);
+                out.desired.push(des);
+            }
+            if outside > s.fall_time + 1e-12 {
+                out.fell = true;
+                out.error += (total - k - 1) as f64 * s.fall_error;
+                break;
+            }
+            if pose == 2 {
+                let de = [err[0] - prev_err[0], err[1] - prev_err[1]];
+                let u = controller((err, de));
+                for a in 0..2 {
+                    if !u[a].is_finite() {
+                        return Err(ArenaError::Candidate(format!(
+                            "controller output {} on axis {a} is not finite",
+                            u[a]
+                        )));
+                    }
+                    cmd[a] -= u[a];
+                }
+            }
+            prev_err = err;
+        }
+        Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_xoshiro::Xoshiro256PlusPlus as X;
+
+    fn walker() -> Walker {
+        Walker::new(WalkerSpec::default(), "test").unwrap()
+    }
+
+    #[test]
+    fn zmp_of_symmetric_forces_is_the_sole_centre_and_of_known_forces_their_mean() {
+        let w = walker();
+        let lay = w.spec().fsr_layout();
+        assert_eq!(fsr_zmp(&[2.0; 4], &lay), Some((0.0, 0.0)));
+        // All on the front-left corner, then 3:1 front:back.
+        let (x, y) = fsr_zmp(&[4.0, 0.0, 0.0, 0.0], &lay).unwrap();
+        assert!((x - lay[0].0).abs() < 1e-12 && (y - lay[0].1).abs() < 1e-12);
+        let (x, y) = fsr_zmp(&[3.0, 3.0, 1.0, 1.0], &lay).unwrap();
+        assert!(
+            (x - 0.5 * lay[0].0).abs() < 1e-12 && y.abs() < 1e-12,
+            "{x} {y}"
+        );
+        assert_eq!(fsr_zmp(&[0.0; 4], &lay), None);
+        // The bilinear corner forces reproduce a ZMP inside the sensors.
+        let f = w.corner_forces(9.0, 0.03, -0.02);
+        let (x, y) = fsr_zmp(&f, &lay).unwrap();
+        assert!((x - 0.03).abs() < 1e-12 && (y + 0.02).abs() < 1e-12);
+    }
+
+    #[test]
+    fn fsr_saturates_and_quantises() {
+        let mut r = X::seed_from_u64(1);
+        assert_eq!(fsr_read(20.0, 0.0, 11.3, 0.01, &mut r), 11.3);
+        assert_eq!(fsr_read(-1.0, 0.0, 11.3, 0.01, &mut r), 0.0);
+        let q = fsr_read(1.234_9, 0.0, 11.3, 0.01, &mut r);
+        assert!((q - 1.23).abs() < 1e-12, "{q}");
+        // Noisy readings are multiples of 10 g and spread.
+        let v: Vec<f64> = (0..200)
+            .map(|_| fsr_read(2.0, 0.02, 11.3, 0.01, &mut r))
+            .collect();
+        assert!(
+            v.iter()
+                .all(|x| ((x / 0.01).round() * 0.01 - x).abs() < 1e-9)
+        );
+        assert!(v.iter().any(|&x| x != v[0]));
+    }
+
+    #[test]
+    fn bad_walker_files_are_refused_naming_the_field() {
+        let e = WalkerSpec::from_toml("mass = -1.0", "w.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("w.toml") && e.contains("`mass`") && e.contains("-1"),
+            "{e}"
+        );
+        let e = WalkerSpec::from_toml("foot_width = 0.015", "w.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("foot_width") && e.contains("smaller than its sensor layout"),
+            "{e}"
+        );
+        let e = WalkerSpec::from_toml("wings = 2", "w.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("wings"), "{e}");
+        assert!(WalkerSpec::from_toml("", "w.toml").is_ok());
+    }
+
+    #[test]
+    fn a_zero_controller_falls_more_often_at_long_steps() {
+        let w = walker();
+        let falls = |step: f64| {
+            let mut r = X::seed_from_u64(5);
+            (0..100)
+                .filter(|_| w.stride(step, |_| [0.0; 2], &mut r, false).unwrap().fell)
+                .count()
+        };
+        let (short, long) = (falls(0.01), falls(0.09));
+        assert!(long > short, "falls at 1 cm {short}, at 9 cm {long}");
+    }
+
+    #[test]
+    fn a_stride_is_a_function_of_the_seed() {
+        let w = walker();
+        let ctl = |(e, de): Sense| [0.002 * e[0] + 0.01 * de[0], 0.002 * e[1] + 0.01 * de[1]];
+        let a = w.stride(0.05, ctl, &mut X::seed_from_u64(3), true).unwrap();
+        let b = w.stride(0.05, ctl, &mut X::seed_from_u64(3), true).unwrap();
+        let c = w.stride(0.05, ctl, &mut X::seed_from_u64(4), true).unwrap();
+        assert_eq!(a, b);
+        assert_ne!(a.error, c.error);
+        assert!(!a.fell);
+        assert_eq!(a.zmp.len(), w.stride_samples());
+    }
+}
+
+#[cfg(test)]
+mod file_tests {
+    use super::*;
+
+    #[test]
+    fn the_shipped_walker_file_is_the_default() {
+        let text = include_str!("../robots/walker.toml");
+        assert_eq!(
+            WalkerSpec::from_toml(text, "walker.toml").unwrap(),
+            WalkerSpec::default()
+        );
+    }
+}

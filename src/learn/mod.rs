@@ -6,8 +6,10 @@
 //! with `--generations` counting trials.
 
 mod fql;
+mod pgrl;
 
 pub use fql::{Epsilon, Fql, FqlParams, FqlState, Prior, QStore, QTable, course_inputs};
+pub use pgrl::{Pgrl, PgrlObjective, PgrlParams, PgrlState, pgrl_step};
 
 use animat_arenas::{Environment, Step};
 use animat_genomes::{Objective, Stats};

@@ -1,0 +1,343 @@
+//! Policy-gradient reinforcement learning after Kohl and Stone (2004), as an [`Evolver`]: one
+//! iteration scores `policies` perturbations of the parameter vector and steps along the
+//! normalised estimated gradient.
+//!
+//! Per iteration, each of the `t` policies is `theta + Delta_j` with every `Delta_ji` drawn
+//! uniformly from `{-eps_i, 0, +eps_i}`; the policies are scored (a cost: smaller is better)
+//! in parallel through a [`Batch`] with one seed each, so the result does not depend on the
+//! thread count. Per dimension the scores are averaged over the three groups; `A_i = 0` when the
+//! unmoved group is best or a group is empty, else `A_i = avg(+eps) - avg(-eps)`; theta moves by
+//! `-eta * A / |A|` (per dimension scaled by `eps_i / max eps`, so that `eta` is in the units of
+//! the largest perturbation) and is then projected by the objective (clamps, order).
+
+use animat_genomes::{Objective, Stats};
+use rand::{Rng, RngExt};
+use serde::{Deserialize, Serialize};
+
+use crate::evolve::{Batch, Evolver, Report, Split};
+use crate::rng::{self, MasterRng, WorkerRng};
+use crate::{Error, Result};
+
+/// What PGRL minimises: a stochastic cost of a parameter vector.
+pub trait PgrlObjective: Sync {
+    /// The cost of `theta`, drawing only from `rng`.
+    fn cost(&self, theta: &[f64], rng: &mut WorkerRng) -> Result<f64>;
+    /// Makes `theta` admissible after a move (clamps, ordering); nothing by default.
+    fn project(&self, theta: &mut [f64]) {
+        let _ = theta;
+    }
+}
+
+/// PGRL's parameters.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PgrlParams {
+    /// Policies per iteration (Kohl and Stone's `t`; the seed: 16).
+    pub policies: usize,
+    /// Perturbation per dimension (`eps_i`; one value is used for every dimension).
+    pub eps: Vec<f64>,
+    /// Step size.
+    pub eta: f64,
+    /// How the policies are split over the threads.
+    #[serde(default)]
+    pub split: Split,
+}
+
+impl PgrlParams {
+    /// Checks the values for a parameter vector of `dims` numbers.
+    pub fn check(&self, dims: usize) -> Result<()> {
+        if self.policies < 2 {
+            return Err(Error::Other(format!(
+                "pgrl: `policies` = {}: at least 2 are needed to compare groups",
+                self.policies
+            )));
+        }
+        if self.eps.len() != 1 && self.eps.len() != dims {
+            return Err(Error::Other(format!(
+                "pgrl: `eps` has {} values; give 1 or one per parameter ({dims})",
+                self.eps.len()
+            )));
+        }
+        if let Some(e) = self.eps.iter().find(|e| !(e.is_finite() && **e > 0.0)) {
+            return Err(Error::Other(format!(
+                "pgrl: `eps` = {e}: every perturbation must be a positive number"
+            )));
+        }
+        if !(self.eta.is_finite() && self.eta > 0.0) {
+            return Err(Error::Other(format!(
+                "pgrl: `eta` = {}: must be a positive number",
+                self.eta
+            )));
+        }
+        Ok(())
+    }
+
+    /// `eps_i` of dimension `i`.
+    pub fn eps_of(&self, i: usize) -> f64 {
+        if self.eps.len() == 1 {
+            self.eps[0]
+        } else {
+            self.eps[i]
+        }
+    }
+}
+
+/// One PGRL update: `signs[j][i]` in `{-1, 0, 1}` is policy `j`'s perturbation of dimension `i`
+/// and `scores[j]` its cost. Returns the move of theta per dimension (zero where the unmoved
+/// group is best or a group is empty; all zero when every `A_i` is zero).
+pub fn pgrl_step(signs: &[Vec<i8>], scores: &[f64], eps: &[f64], eta: f64) -> Vec<f64> {
+    let dims = eps.len();
+    let mut a = vec![0.0; dims];
+    for (i, ai) in a.iter_mut().enumerate() {
+        let mut sum = [0.0f64; 3];
+        let mut n = [0usize; 3];
+        for (s, &score) in signs.iter().zip(scores) {
+            let g = (s[i] + 1) as usize;
+            sum[g] += score;
+            n[g] += 1;
+        }
+        if n.contains(&0) {
+            continue;
+        }
+        let avg = [0, 1, 2].map(|g| sum[g] / n[g] as f64);
+        // A cost: the unmoved group best means the smallest average.
+        if avg[1] <= avg[0] && avg[1] <= avg[2] {
+            continue;
+        }
+        *ai = avg[2] - avg[0];
+    }
+    let max_eps = eps.iter().cloned().fold(0.0, f64::max);
+    let scaled: Vec<f64> = a.iter().zip(eps).map(|(a, e)| a * e / max_eps).collect();
+    let norm = scaled.iter().map(|x| x * x).sum::<f64>().sqrt();
+    if norm == 0.0 || !norm.is_finite() {
+        return vec![0.0; dims];
+    }
+    scaled.iter().map(|x| -eta * x / norm).collect()
+}
+
+/// PGRL's state: the parameter vector and the cost of its last re-evaluation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PgrlState {
+    /// The parameter vector.
+    pub theta: Vec<f64>,
+    /// The cost of theta, re-evaluated once per iteration (NaN before the first).
+    pub theta_cost: f64,
+}
+
+/// PGRL over an objective, as an [`Evolver`].
+pub struct Pgrl<O> {
+    params: PgrlParams,
+    objective: O,
+    start: Vec<f64>,
+    batch: Batch,
+}
+
+impl<O: PgrlObjective> Pgrl<O> {
+    /// PGRL from `start` over `objective`; `params` are checked.
+    pub fn new(params: PgrlParams, objective: O, start: Vec<f64>) -> Result<Self> {
+        params.check(start.len())?;
+        let batch = Batch::new(params.split);
+        Ok(Self {
+            params,
+            objective,
+            start,
+            batch,
+        })
+    }
+
+    /// The objective.
+    pub fn objective_fn(&self) -> &O {
+        &self.objective
+    }
+
+    fn eps(&self) -> Vec<f64> {
+        (0..self.start.len())
+            .map(|i| self.params.eps_of(i))
+            .collect()
+    }
+}
+
+fn stats(v: &[f64]) -> Stats {
+    let n = v.len().max(1) as f64;
+    let mean = v.iter().sum::<f64>() / n;
+    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n;
+    Stats {
+        best: v.iter().cloned().fold(f64::INFINITY, f64::min),
+        mean,
+        worst: v.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
+        std: var.sqrt(),
+    }
+}
+
+impl<O: PgrlObjective> Evolver for Pgrl<O> {
+    type State = PgrlState;
+    type Best = Vec<f64>;
+
+    fn objective(&self) -> Objective {
+        Objective::Minimize
+    }
+
+    fn init(&self, rng: &mut MasterRng) -> Result<(PgrlState, Report<Vec<f64>>)> {
+        let cost = self
+            .objective
+            .cost(&self.start, &mut rng::worker(rng.next_u64()))?;
+        let report = Report {
+            stats: stats(&[cost]),
+            evaluations: 1,
+            champion: Some((cost, self.start.clone())),
+            extra: vec![("theta_cost".into(), cost)],
+        };
+        Ok((
+            PgrlState {
+                theta: self.start.clone(),
+                theta_cost: cost,
+            },
+            report,
+        ))
+    }
+
+    fn step(
+        &self,
+        state: &mut PgrlState,
+        _generation: u64,
+        rng: &mut MasterRng,
+    ) -> Result<Report<Vec<f64>>> {
+        let eps = self.eps();
+        let dims = eps.len();
+        let signs: Vec<Vec<i8>> = (0..self.params.policies)
+            .map(|_| (0..dims).map(|_| rng.random_range(-1i8..=1)).collect())
+            .collect();
+        let policies: Vec<Vec<f64>> = signs
+            .iter()
+            .map(|s| {
+                let mut p: Vec<f64> = state
+                    .theta
+                    .iter()
+                    .zip(s)
+                    .zip(&eps)
+                    .map(|((t, &s), e)| t + f64::from(s) * e)
+                    .collect();
+                self.objective.project(&mut p);
+                p
+            })
+            .collect();
+        let mut seeds = Vec::new();
+        rng::seeds(rng, policies.len(), &mut seeds);
+        let scores = self.batch.evaluate(&policies, &seeds, |_, p, r| {
+            let c = self.objective.cost(p, r)?;
+            if c.is_finite() {
+                Ok(c)
+            } else {
+                Err(Error::Other(format!("pgrl: a policy's cost is {c}")))
+            }
+        })?;
+        let delta = pgrl_step(&signs, &scores, &eps, self.params.eta);
+        for (t, d) in state.theta.iter_mut().zip(&delta) {
+            *t += d;
+        }
+        self.objective.project(&mut state.theta);
+        state.theta_cost = self
+            .objective
+            .cost(&state.theta, &mut rng::worker(rng.next_u64()))?;
+        let st = stats(&scores);
+        Ok(Report {
+            extra: vec![
+                ("policies_mean".into(), st.mean),
+                ("theta_cost".into(), state.theta_cost),
+            ],
+            stats: st,
+            evaluations: policies.len() as u64 + 1,
+            champion: Some((state.theta_cost, state.theta.clone())),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::executor::{Executor, Termination};
+
+    #[test]
+    fn the_step_on_hand_made_scores() {
+        // Dimension 0: + group better (lower cost) than -: moves by +. Dimension 1: the unmoved
+        // group is best: stays. Dimension 2: never perturbed by -: empty group, stays.
+        let mut signs = Vec::new();
+        let mut scores = Vec::new();
+        for j in 0..16 {
+            let s0 = [-1i8, 0, 1][j % 3];
+            let s1 = [-1i8, 0, 1][(j / 3) % 3];
+            let s2 = [0i8, 1][j % 2];
+            signs.push(vec![s0, s1, s2]);
+            scores.push(10.0 - 2.0 * f64::from(s0) + 3.0 * f64::from(s1).abs());
+        }
+        let d = pgrl_step(&signs, &scores, &[0.1, 0.1, 0.1], 0.2);
+        assert!((d[0] - 0.2).abs() < 1e-12, "{d:?}");
+        assert_eq!(d[1], 0.0);
+        assert_eq!(d[2], 0.0);
+        // Every A zero: no move.
+        let d = pgrl_step(&signs, &[1.0; 16], &[0.1, 0.1, 0.1], 0.2);
+        assert_eq!(d, vec![0.0; 3]);
+    }
+
+    struct Quadratic;
+    impl PgrlObjective for Quadratic {
+        fn cost(&self, t: &[f64], r: &mut WorkerRng) -> Result<f64> {
+            let noise: f64 = r.random_range(-0.01..0.01);
+            Ok(t.iter()
+                .enumerate()
+                .map(|(i, x)| (x - i as f64 * 0.1).powi(2))
+                .sum::<f64>()
+                + noise)
+        }
+    }
+
+    fn run(threads: usize, generations: u64) -> crate::executor::State<Pgrl<Quadratic>> {
+        let params = PgrlParams {
+            policies: 16,
+            eps: vec![0.05],
+            eta: 0.1,
+            split: Split::Always,
+        };
+        let pgrl = Pgrl::new(params, Quadratic, vec![1.0; 10]).unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut exec = Executor::new(pgrl).terminate(Termination {
+                generations: Some(generations),
+                target: None,
+            });
+            let s = exec.init(11, "").unwrap();
+            exec.run(s).unwrap()
+        })
+    }
+
+    #[test]
+    fn pgrl_improves_a_noisy_quadratic_the_same_at_one_and_two_threads() {
+        let one = run(1, 60);
+        let two = run(2, 60);
+        assert_eq!(one.evolver, two.evolver);
+        let start: f64 = (0..10).map(|i| (1.0 - i as f64 * 0.1).powi(2)).sum();
+        assert!(
+            one.evolver.theta_cost < 0.2 * start,
+            "start {start}, after 60 iterations {}",
+            one.evolver.theta_cost
+        );
+    }
+
+    #[test]
+    fn bad_parameters_are_refused() {
+        let p = PgrlParams {
+            policies: 16,
+            eps: vec![0.0],
+            eta: 0.1,
+            split: Split::Auto,
+        };
+        let e = Pgrl::new(p, Quadratic, vec![0.0; 3])
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("eps") && e.contains("positive"), "{e}");
+    }
+}

@@ -7,9 +7,11 @@
 
 mod fql;
 mod pgrl;
+mod posture;
 
 pub use fql::{Epsilon, Fql, FqlParams, FqlState, Prior, QStore, QTable, course_inputs};
 pub use pgrl::{Pgrl, PgrlObjective, PgrlParams, PgrlState, pgrl_step};
+pub use posture::{Posture, PostureRanges, order_cores, posture_system, untuned_cores};
 
 use animat_arenas::{Environment, Step};
 use animat_genomes::{Objective, Stats};

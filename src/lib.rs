@@ -9,6 +9,7 @@
 //!   [`checkpoint`]s; [`State`] is everything a run needs to continue, bit for bit.
 //! * [`fuzzy`]: Mamdani and TSK systems, membership functions, norms, defuzzifiers, and the
 //!   `.fis`, FLL and FCL formats.
+//! * [`tsk`]: TSK neuro-fuzzy identification (subtractive clustering, hybrid learning, VAF).
 //! * [`experiment`]: TOML experiment files as the command line runs them; [`system`]: the
 //!   systems they choose from (one module each, listed in [`system::SYSTEMS`]).
 //!
@@ -48,6 +49,7 @@ pub mod plot;
 pub mod rng;
 pub mod run;
 pub mod system;
+pub mod tsk;
 
 pub use error::{Error, Result};
 pub use evolve::{Breeder, Evolver, Ga, GaParams, Operators, Report};

@@ -584,6 +584,20 @@ impl FuzzySystem {
         }
     }
 
+    /// An empty first-order TSK system with MATLAB's sugeno settings: product AND, probabilistic
+    /// OR, product implication, sum aggregation, weighted average (what `.fis` writes as
+    /// `sugeno`/`wtaver`; the identification of [`crate::tsk`] builds its models on it).
+    pub fn tsk(name: impl Into<String>) -> Self {
+        Self {
+            kind: Kind::Tsk,
+            or: SNorm::ProbabilisticSum,
+            implication: TNorm::Product,
+            aggregation: SNorm::Sum,
+            defuzzifier: Defuzzifier::WeightedAverage,
+            ..Self::mamdani(name)
+        }
+    }
+
     /// The aggregation and defuzzifier of output `o` (its own, or the system's).
     pub fn output_method(&self, o: usize) -> OutputMethod {
         self.output_methods

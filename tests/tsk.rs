@@ -1,0 +1,368 @@
+//! TSK identification: clustering, least squares, measures, premise gradient, saved models.
+
+use std::path::{Path, PathBuf};
+
+use animat::fuzzy::FuzzySystem;
+use animat::tsk::{
+    Dataset, Hybrid, HybridParams, MfShape, Premise, TskModel, measure, ndei, rmse, subclust, vaf,
+};
+use rand::{RngExt, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+
+fn data_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tsk")
+}
+
+fn names(v: &[&str]) -> Vec<String> {
+    v.iter().map(|s| s.to_string()).collect()
+}
+
+fn mackey_glass(file: &str) -> Dataset {
+    Dataset::load(
+        &data_dir().join(file),
+        &names(&["x_t18", "x_t12", "x_t6", "x_t"]),
+        &names(&["y"]),
+        0,
+    )
+    .unwrap()
+}
+
+#[test]
+fn clustering_finds_the_centres_of_separated_blobs() {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(11);
+    let centres = [
+        [0.0, 0.0],
+        [10.0, 0.0],
+        [0.0, 10.0],
+        [10.0, 10.0],
+        [5.0, 5.0],
+    ];
+    let mut pts = Vec::new();
+    for c in &centres {
+        for _ in 0..60 {
+            pts.push(c[0] + rng.random_range(-0.4..0.4));
+            pts.push(c[1] + rng.random_range(-0.4..0.4));
+        }
+    }
+    let cl = subclust(&pts, 2, 0.3, 1.5).unwrap();
+    assert_eq!(cl.centres.len(), 5, "{:?}", cl.centres);
+    for c in &centres {
+        let near = cl
+            .centres
+            .iter()
+            .map(|f| ((f[0] - c[0]).powi(2) + (f[1] - c[1]).powi(2)).sqrt())
+            .fold(f64::INFINITY, f64::min);
+        assert!(near < 0.4, "no centre near {c:?}: {:?}", cl.centres);
+    }
+    // sigma_j = r_a (max_j - min_j) / sqrt(8).
+    let span = 10.8;
+    assert!((cl.sigmas[0] - 0.3 * span / 8f64.sqrt()).abs() < 0.3 * 0.8 / 8f64.sqrt());
+    // A larger radius merges: fewer centres.
+    let wide = subclust(&pts, 2, 1.0, 1.5).unwrap();
+    assert!(wide.centres.len() < 5, "{:?}", wide.centres);
+}
+
+#[test]
+fn clustering_refuses_bad_parameters() {
+    let pts = [0.0, 1.0, 2.0, 3.0];
+    assert!(subclust(&pts, 2, 0.0, 1.5).is_err());
+    assert!(subclust(&pts, 2, 0.5, f64::NAN).is_err());
+    assert!(subclust(&pts, 3, 0.5, 1.5).is_err());
+    assert!(subclust(&[0.0, f64::NAN], 2, 0.5, 1.5).is_err());
+}
+
+/// A known first-order TSK model (2 inputs, 2 outputs, a 2 x 2 grid of bells) generates the
+/// data; least squares with the true premises recovers its consequents.
+#[test]
+fn least_squares_recovers_a_known_linear_tsk() {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(3);
+    let mut x = Vec::new();
+    for _ in 0..300 {
+        x.push(rng.random_range(-1.0..1.0));
+        x.push(rng.random_range(0.0..2.0));
+    }
+    let y0 = vec![0.0; 600];
+    let shape = Dataset::new(names(&["a", "b"]), names(&["u", "v"]), x.clone(), y0).unwrap();
+    let mut truth = TskModel::grid(&shape, 2, MfShape::Bell).unwrap();
+    for (k, c) in truth.consequents.iter_mut().enumerate() {
+        *c = ((k * 37 % 11) as f64 - 5.0) * 0.3;
+    }
+    let y = truth.predict(&x);
+    let data = Dataset::new(names(&["a", "b"]), names(&["u", "v"]), x, y).unwrap();
+    let mut fit = TskModel::grid(&data, 2, MfShape::Bell).unwrap();
+    fit.fit_consequents(&data, 0.0).unwrap();
+    for (a, b) in fit.consequents.iter().zip(&truth.consequents) {
+        assert!((a - b).abs() < 1e-9, "{a} vs {b}");
+    }
+    let f = measure(&fit, &data).unwrap();
+    assert!(f.rmse.iter().all(|r| *r < 1e-10), "{f:?}");
+    // With MATLAB's ridge the coefficients move, but by little.
+    fit.fit_consequents(&data, 1e-6).unwrap();
+    for (a, b) in fit.consequents.iter().zip(&truth.consequents) {
+        assert!((a - b).abs() < 1e-3, "{a} vs {b}");
+    }
+}
+
+#[test]
+fn vaf_of_equal_signals_is_100_and_of_a_constant_prediction_0() {
+    let y: Vec<f64> = (0..50).map(|k| (k as f64 * 0.3).sin()).collect();
+    assert!((vaf(&y, &y).unwrap() - 100.0).abs() < 1e-12);
+    let c = vec![0.7; y.len()];
+    assert!(vaf(&y, &c).unwrap().abs() < 1e-12);
+    let half: Vec<f64> = y.iter().map(|v| 0.5 * v).collect();
+    assert!((vaf(&y, &half).unwrap() - 75.0).abs() < 1e-9);
+    assert_eq!(vaf(&[1.0, 1.0], &[1.0, 2.0]), None);
+    assert_eq!(rmse(&[1.0, 3.0], &[2.0, 2.0]), 1.0);
+    assert!((ndei(&[1.0, 3.0], &[2.0, 2.0]).unwrap() - 1.0).abs() < 1e-12);
+}
+
+fn sse(model: &TskModel, data: &Dataset) -> f64 {
+    let yhat = model.predict(&data.x);
+    data.y.iter().zip(&yhat).map(|(a, b)| (a - b).powi(2)).sum()
+}
+
+fn check_gradient(model: &TskModel, data: &Dataset) {
+    let (e, g) = model.premise_gradient(data);
+    assert!((e - sse(model, data)).abs() < 1e-9 * e.max(1.0));
+    let p0 = model.premise_params();
+    assert_eq!(g.len(), p0.len());
+    let mut m = model.clone();
+    for j in 0..p0.len() {
+        let h = 1e-6 * p0[j].abs().max(1e-2);
+        let mut p = p0.clone();
+        p[j] = p0[j] + h;
+        m.set_premise_params(&p);
+        let up = sse(&m, data);
+        p[j] = p0[j] - h;
+        m.set_premise_params(&p);
+        let down = sse(&m, data);
+        let fd = (up - down) / (2.0 * h);
+        let scale = g.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        assert!(
+            (fd - g[j]).abs() < 1e-5 * scale.max(1e-6),
+            "parameter {j}: finite difference {fd}, gradient {}",
+            g[j]
+        );
+    }
+}
+
+#[test]
+fn premise_gradient_agrees_with_finite_differences() {
+    let train = mackey_glass("mg_train.csv");
+    let small = Dataset::new(
+        train.inputs.clone(),
+        train.outputs.clone(),
+        train.x[..4 * 120].to_vec(),
+        train.y[..120].to_vec(),
+    )
+    .unwrap();
+    // Bells on a grid (shared MFs, 3 parameters each).
+    let mut grid = TskModel::grid(&small, 2, MfShape::Bell).unwrap();
+    grid.fit_consequents(&small, 1e-6).unwrap();
+    // Move off the symmetric start so every parameter matters.
+    let mut p = grid.premise_params();
+    for (k, v) in p.iter_mut().enumerate() {
+        *v *= 1.0 + 0.01 * ((k % 5) as f64 - 2.0);
+    }
+    grid.set_premise_params(&p);
+    check_gradient(&grid, &small);
+    // Gaussians from clustering (one MF per rule), two outputs.
+    let two = Dataset::new(
+        small.inputs.clone(),
+        names(&["y", "z"]),
+        small.x.clone(),
+        small.y.iter().flat_map(|v| [*v, v * v]).collect(),
+    )
+    .unwrap();
+    let mut cl = TskModel::from_clusters(&two, 0.5, 1.5, MfShape::Gauss).unwrap();
+    assert!(cl.n_rules() >= 2);
+    cl.fit_consequents(&two, 1e-6).unwrap();
+    check_gradient(&cl, &two);
+}
+
+#[test]
+fn saved_model_reads_back_to_the_same_outputs() {
+    let train = mackey_glass("mg_train.csv");
+    let check = mackey_glass("mg_check.csv");
+    let params = HybridParams::default();
+    let model = TskModel::from_clusters(&train, 0.5, 1.5, MfShape::Gauss).unwrap();
+    let mut h = Hybrid::start(model, &train, &params).unwrap();
+    h.epoch(&train, &params).unwrap();
+    let model = h.model;
+    let dir = tempfile::tempdir().unwrap();
+    let fis = dir.path().join("model.fis");
+    model.to_system().save(&fis).unwrap();
+    let back = FuzzySystem::load(&fis).unwrap();
+    let mut engine = back.engine().unwrap();
+    let json = serde_json::to_string(&model).unwrap();
+    let again: TskModel = serde_json::from_str(&json).unwrap();
+    // serde_json reads floats to within an ulp (no `float_roundtrip`): same to 1e-12.
+    let ours = model.predict(&check.x);
+    for (a, b) in again.predict(&check.x).iter().zip(&ours) {
+        assert!(
+            (a - b).abs() <= 1e-12 * b.abs().max(1.0),
+            "JSON {a} vs model {b}"
+        );
+    }
+    assert_eq!(again.rules, model.rules);
+    let mut out = [0.0];
+    for (k, want) in ours.iter().enumerate() {
+        engine.eval(check.xs(k), &mut out).unwrap();
+        assert!(
+            (out[0] - want).abs() <= 1e-12 * want.abs().max(1.0),
+            "sample {k}: .fis {} vs model {want}",
+            out[0]
+        );
+    }
+    // Far outside the data no rule fires noticeably: both give the same value.
+    let far = [10.0, -10.0, 10.0, -10.0];
+    let mut s = Default::default();
+    let mut y = [0.0];
+    model.eval(&far, &mut y, &mut s);
+    engine.eval(&far, &mut out).unwrap();
+    assert!((y[0] - out[0]).abs() < 1e-9, "{} vs {}", y[0], out[0]);
+}
+
+#[test]
+fn mackey_glass_grid_hybrid_improves_on_least_squares_alone() {
+    let train = mackey_glass("mg_train.csv");
+    let check = mackey_glass("mg_check.csv");
+    let params = HybridParams::default();
+    let model = TskModel::grid(&train, 2, MfShape::Bell).unwrap();
+    assert_eq!(model.n_rules(), 16);
+    let mut h = Hybrid::start(model, &train, &params).unwrap();
+    let first = h.errors[0];
+    // The peers' reference: genfis1 + least squares with the 1e-6 ridge gives 0.003079.
+    assert!((first - 0.003079).abs() < 2e-5, "{first}");
+    for _ in 1..10 {
+        h.epoch(&train, &params).unwrap();
+    }
+    let last = *h.errors.last().unwrap();
+    assert!(last < first * 0.95, "{:?}", h.errors);
+    let fit = measure(&h.model, &check).unwrap();
+    assert!(fit.rmse[0] < 0.0032, "{fit:?}");
+    assert!(fit.vaf[0].unwrap() > 99.9);
+    let rules = h.model.rules_text();
+    assert_eq!(rules.len(), 16);
+    assert!(
+        rules[0].starts_with("if x_t18 is NB and x_t12 is NB"),
+        "{}",
+        rules[0]
+    );
+}
+
+#[test]
+fn premises_keep_positive_widths() {
+    let train = mackey_glass("mg_train.csv");
+    let params = HybridParams {
+        step_size: 5.0,
+        ..HybridParams::default()
+    };
+    let model = TskModel::grid(&train, 2, MfShape::Gauss).unwrap();
+    let mut h = Hybrid::start(model, &train, &params).unwrap();
+    for _ in 0..3 {
+        h.epoch(&train, &params).unwrap();
+    }
+    for p in h.model.mfs.iter().flatten() {
+        match *p {
+            Premise::Gauss { sigma, .. } => assert!(sigma > 0.0),
+            Premise::Bell { a, .. } => assert!(a > 0.0),
+        }
+    }
+    h.model.to_system().check().unwrap();
+}
+
+#[test]
+fn csv_errors_name_row_and_column() {
+    let dir = tempfile::tempdir().unwrap();
+    let write = |name: &str, text: &str| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let ins = names(&["a", "b"]);
+    let outs = names(&["y"]);
+    let p = write("missing.csv", "a,b,y\n1,2,3\n4,,6\n7,8,9\n1,1,1\n");
+    let e = Dataset::load(&p, &ins, &outs, 0).unwrap_err().to_string();
+    assert!(
+        e.contains("row 3") && e.contains("`b`") && e.contains("missing"),
+        "{e}"
+    );
+    let p = write("short.csv", "a,b,y\n1,2,3\n4,5\n7,8,9\n1,1,1\n");
+    let e = Dataset::load(&p, &ins, &outs, 0).unwrap_err().to_string();
+    assert!(
+        e.contains("row 3") && e.contains("`y`") && e.contains("missing"),
+        "{e}"
+    );
+    let p = write("text.csv", "a,b,y\n1,2,3\n4,5,6\n7,x8,9\n1,1,1\n");
+    let e = Dataset::load(&p, &ins, &outs, 0).unwrap_err().to_string();
+    assert!(
+        e.contains("row 4") && e.contains("`b`") && e.contains("x8"),
+        "{e}"
+    );
+    let p = write("ok.csv", "a,b,y\n1,2,3\n4,5,6\n7,8,9\n1,1,1\n");
+    let e = Dataset::load(&p, &names(&["a", "c"]), &outs, 0)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("row 1") && e.contains("`c`"), "{e}");
+    let e = Dataset::load(&p, &ins, &outs, 2).unwrap_err().to_string();
+    assert!(e.contains("fewer than the 2 inputs"), "{e}");
+    let d = Dataset::load(&p, &ins, &outs, 1).unwrap();
+    assert_eq!(d.len(), 3);
+    assert_eq!(d.xs(0), &[1.0, 2.0]);
+    assert_eq!(d.ys(0), &[6.0]);
+    // Columns by number.
+    let d = Dataset::load(&p, &names(&["1", "2"]), &names(&["3"]), 0).unwrap();
+    assert_eq!(d.inputs, ins);
+}
+
+/// Prints the Mackey-Glass figures (run with `--nocapture`); asserts only that they are sane.
+#[test]
+fn mackey_glass_figures() {
+    let train = mackey_glass("mg_train.csv");
+    let check = mackey_glass("mg_check.csv");
+    let params = HybridParams::default();
+    for (label, model) in [
+        (
+            "grid 2 bell",
+            TskModel::grid(&train, 2, MfShape::Bell).unwrap(),
+        ),
+        (
+            "subclust 0.5",
+            TskModel::from_clusters(&train, 0.5, 1.5, MfShape::Gauss).unwrap(),
+        ),
+        (
+            "subclust 0.5 sq1.25",
+            TskModel::from_clusters(&train, 0.5, 1.25, MfShape::Gauss).unwrap(),
+        ),
+        (
+            "subclust 0.4",
+            TskModel::from_clusters(&train, 0.4, 1.5, MfShape::Gauss).unwrap(),
+        ),
+        (
+            "subclust 0.3",
+            TskModel::from_clusters(&train, 0.3, 1.5, MfShape::Gauss).unwrap(),
+        ),
+    ] {
+        let rules = model.n_rules();
+        let mut h = Hybrid::start(model, &train, &params).unwrap();
+        let lse = (
+            measure(&h.model, &train).unwrap().rmse[0],
+            measure(&h.model, &check).unwrap().rmse[0],
+        );
+        let mut best = (f64::INFINITY, 0.0);
+        for _ in 1..10 {
+            h.epoch(&train, &params).unwrap();
+            let c = measure(&h.model, &check).unwrap().rmse[0];
+            let t = *h.errors.last().unwrap();
+            if t < best.0 {
+                best = (t, c);
+            }
+        }
+        println!(
+            "{label}: rules {rules} lse {lse:?} errors {:?} best-train (train, check) {best:?} step {}",
+            h.errors, h.step_size
+        );
+        assert!(best.1 < 0.02);
+    }
+}

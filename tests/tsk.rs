@@ -366,3 +366,63 @@ fn mackey_glass_figures() {
         assert!(best.1 < 0.02);
     }
 }
+
+#[test]
+fn the_experiment_runs_checkpoints_and_resumes_to_the_same_state() {
+    use animat::experiment::Experiment;
+    use animat::run::{self, RunOptions};
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let exp = Experiment::load(&root.join("experiments/mackey-glass.toml")).unwrap();
+    assert_eq!(exp.kind(), "tsk-identify");
+    let dir = tempfile::tempdir().unwrap();
+    let full = run::start(&exp, &dir.path().join("full"), &RunOptions::default()).unwrap();
+    assert_eq!(full.generation, 9);
+    // The check RMSE of MATLAB's ten epochs on the 16-rule grid (numpy reference: 0.002886).
+    assert!(full.best < 0.0029 && full.best > 0.0027, "{}", full.best);
+    let log = std::fs::read_to_string(dir.path().join("full/log.jsonl")).unwrap();
+    assert_eq!(log.lines().count(), 10);
+    assert!(log.contains("check_rmse") && log.contains("step_size"));
+    // Stop after 4 epochs, resume to 9: the same final state.
+    let part = dir.path().join("part");
+    let opts = RunOptions {
+        generations: Some(4),
+        ..RunOptions::default()
+    };
+    run::start(&exp, &part, &opts).unwrap();
+    let resumed = run::resume(
+        &part,
+        &RunOptions {
+            generations: Some(9),
+            ..RunOptions::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(resumed.digest, full.digest);
+    let best: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(part.join("best.json")).unwrap()).unwrap();
+    let model: TskModel = serde_json::from_value(best["individual"].clone()).unwrap();
+    assert_eq!(model.n_rules(), 16);
+}
+
+#[test]
+fn bad_experiment_fields_are_refused() {
+    use animat::experiment::Experiment;
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments");
+    let text = std::fs::read_to_string(root.join("mackey-glass.toml")).unwrap();
+    let parse = |t: &str| {
+        Experiment::parse_in(t, "mg.toml", Some(&root))
+            .unwrap_err()
+            .to_string()
+    };
+    let e = parse(&text.replace("step_size = 0.01", "step_size = -1"));
+    assert!(
+        e.contains("mg.toml") && e.contains("tsk.step_size") && e.contains("-1"),
+        "{e}"
+    );
+    let e = parse(&text.replace("mg_check.csv", "nope.csv"));
+    assert!(e.contains("data.check") && e.contains("nope.csv"), "{e}");
+    let e = parse(&text.replace("\"x_t\"]", "\"x_t0\"]"));
+    assert!(e.contains("x_t0") && e.contains("row 1"), "{e}");
+    let e = parse(&text.replace("mfs = 2", "mfs = 2\nmfss = 3"));
+    assert!(e.contains("mfss"), "{e}");
+}

@@ -22,6 +22,7 @@ pub mod maze;
 pub mod michigan;
 pub mod obstacle;
 pub mod pittsburgh;
+pub mod tsk;
 
 use std::any::Any;
 use std::fmt;
@@ -318,6 +319,7 @@ pub static SYSTEMS: &[Entry] = &[
     entry::<pittsburgh::MazePittsburgh>(),
     entry::<michigan::MazeMichigan>(),
     entry::<obstacle::ObstacleFql>(),
+    entry::<tsk::TskIdentify>(),
 ];
 
 /// The registry entry of `kind`.

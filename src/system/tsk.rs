@@ -1,0 +1,308 @@
+//! TSK identification as a system (`[problem] type = "tsk-identify"`): hybrid learning of a
+//! first-order TSK model on a data set, one epoch per generation, so the log, progress bar,
+//! Ctrl-C, checkpoints and resume work as for any evolver.
+//!
+//! ```toml
+//! name = "mackey-glass"
+//! generations = 9            # generation 0 is the first epoch: ten epochs
+//!
+//! [problem]
+//! type = "tsk-identify"
+//!
+//! [data]
+//! train = "../tests/data/tsk/mg_train.csv"   # relative to the experiment file
+//! check = "../tests/data/tsk/mg_check.csv"   # optional: the score and the best model use it
+//! inputs = ["x_t18", "x_t12", "x_t6", "x_t"] # column names (or 1-based numbers)
+//! outputs = ["y"]
+//! lag = 0                    # outputs of row t + lag against inputs of row t
+//!
+//! [tsk]
+//! init = "grid"              # or "cluster" (subtractive clustering)
+//! mfs = 2                    # grid: membership functions per input
+//! # radius = 0.5, squash = 1.5 (cluster); mf = "bell" | "gauss"; ridge = 1e-6; step_size = 0.01
+//! ```
+//!
+//! The score of a generation is the RMSE on the check data when given, else on the training
+//! data (minimised); the run's best is the model of the best epoch. The experiment's `target`
+//! is the error goal.
+
+use std::path::{Path, PathBuf};
+
+use animat_genomes::{Objective, Stats};
+use serde::{Deserialize, Serialize};
+
+use super::{ProblemType, System};
+use crate::evolve::{Evolver, Report};
+use crate::experiment::Src;
+use crate::rng::MasterRng;
+use crate::tsk::{Dataset, Hybrid, HybridParams, MfShape, TskModel, rmse_all};
+use crate::{Error, Result};
+
+/// How the initial model is built.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Init {
+    /// Subtractive clustering on the joint input-output data (as `genfis2`): one rule per centre.
+    Cluster,
+    /// A grid partition (as `genfis1`): `mfs` membership functions per input, every combination.
+    Grid,
+}
+
+/// The `[data]` table.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DataSpec {
+    /// The training CSV (relative to the experiment file).
+    pub train: String,
+    /// The check CSV (same columns), if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub check: Option<String>,
+    /// The input columns (names, or 1-based numbers).
+    pub inputs: Vec<String>,
+    /// The output columns.
+    pub outputs: Vec<String>,
+    /// Outputs of row `t + lag` against inputs of row `t` (1 = one step ahead).
+    #[serde(default)]
+    pub lag: usize,
+}
+
+impl DataSpec {
+    /// Loads the training and check data.
+    pub fn load(&self) -> Result<(Dataset, Option<Dataset>)> {
+        let load = |p: &str| Dataset::load(Path::new(p), &self.inputs, &self.outputs, self.lag);
+        let train = load(&self.train)?;
+        let check = self.check.as_deref().map(load).transpose()?;
+        Ok((train, check))
+    }
+}
+
+/// The `[tsk]` table.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TskSpec {
+    /// How the initial model is built (default: clustering).
+    #[serde(default = "cluster")]
+    pub init: Init,
+    /// Clustering radius in the unit hypercube.
+    #[serde(default = "half")]
+    pub radius: f64,
+    /// Clustering squash factor (`r_b = squash radius`; the seed's 1.5, MATLAB's 1.25).
+    #[serde(default = "one_and_half")]
+    pub squash: f64,
+    /// Grid: membership functions per input.
+    #[serde(default = "two")]
+    pub mfs: usize,
+    /// Membership function shape (default: Gaussian for clustering, bell for the grid).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mf: Option<MfShape>,
+    /// Ridge of the consequents' least squares.
+    #[serde(default = "ridge")]
+    pub ridge: f64,
+    /// Initial step size of the premise gradient step.
+    #[serde(default = "step")]
+    pub step_size: f64,
+}
+
+fn cluster() -> Init {
+    Init::Cluster
+}
+fn half() -> f64 {
+    0.5
+}
+fn one_and_half() -> f64 {
+    1.5
+}
+fn two() -> usize {
+    2
+}
+fn ridge() -> f64 {
+    1e-6
+}
+fn step() -> f64 {
+    0.01
+}
+
+impl Default for TskSpec {
+    fn default() -> Self {
+        Self {
+            init: Init::Cluster,
+            radius: half(),
+            squash: one_and_half(),
+            mfs: two(),
+            mf: None,
+            ridge: ridge(),
+            step_size: step(),
+        }
+    }
+}
+
+impl TskSpec {
+    /// The hybrid-learning settings.
+    pub fn params(&self) -> HybridParams {
+        HybridParams {
+            ridge: self.ridge,
+            step_size: self.step_size,
+            ..HybridParams::default()
+        }
+    }
+
+    /// The membership function shape.
+    pub fn shape(&self) -> MfShape {
+        self.mf.unwrap_or(match self.init {
+            Init::Cluster => MfShape::Gauss,
+            Init::Grid => MfShape::Bell,
+        })
+    }
+
+    /// The initial model for `train`.
+    pub fn model(&self, train: &Dataset) -> Result<TskModel> {
+        match self.init {
+            Init::Cluster => TskModel::from_clusters(train, self.radius, self.squash, self.shape()),
+            Init::Grid => TskModel::grid(train, self.mfs, self.shape()),
+        }
+    }
+
+    fn check(&self, src: &Src<'_>) -> Result<()> {
+        let pos = |key: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(src.field("tsk", key, v, "a positive number"))
+            }
+        };
+        pos("radius", self.radius)?;
+        pos("squash", self.squash)?;
+        pos("step_size", self.step_size)?;
+        if !(self.ridge.is_finite() && self.ridge >= 0.0) {
+            return Err(src.field("tsk", "ridge", self.ridge, "a number >= 0"));
+        }
+        if self.mfs < 2 {
+            return Err(src.field("tsk", "mfs", self.mfs, "at least 2"));
+        }
+        Ok(())
+    }
+}
+
+/// The tables of an identification experiment.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TskConfig {
+    /// `[problem] type = "tsk-identify"`.
+    pub problem: ProblemType,
+    /// The data.
+    pub data: DataSpec,
+    /// The model and its learning.
+    #[serde(default)]
+    pub tsk: TskSpec,
+}
+
+/// Hybrid learning of a TSK model.
+#[derive(Debug)]
+pub struct TskIdentify;
+
+/// The evolver: the data and the settings; the state is the [`Hybrid`] learning.
+#[derive(Debug)]
+pub struct TskEvolver {
+    /// Training data.
+    pub train: Dataset,
+    /// Check data.
+    pub check: Option<Dataset>,
+    /// The settings.
+    pub spec: TskSpec,
+}
+
+impl TskEvolver {
+    fn report(&self, h: &Hybrid) -> Report<TskModel> {
+        let train = *h.errors.last().expect("an epoch was made");
+        let check = self.check.as_ref().map(|c| rmse_all(&h.model, c));
+        let score = check.unwrap_or(train);
+        let mut extra = vec![
+            ("train_rmse".to_string(), train),
+            ("step_size".to_string(), h.step_size),
+            ("rules".to_string(), h.model.n_rules() as f64),
+        ];
+        if let Some(c) = check {
+            extra.push(("check_rmse".to_string(), c));
+        }
+        Report {
+            stats: Stats::of(&[score], Objective::Minimize),
+            evaluations: self.train.len() as u64,
+            champion: Some((score, h.model.clone())),
+            extra,
+        }
+    }
+}
+
+impl Evolver for TskEvolver {
+    type State = Hybrid;
+    type Best = TskModel;
+
+    fn objective(&self) -> Objective {
+        Objective::Minimize
+    }
+
+    fn init(&self, _rng: &mut MasterRng) -> Result<(Hybrid, Report<TskModel>)> {
+        let model = self.spec.model(&self.train)?;
+        let h = Hybrid::start(model, &self.train, &self.spec.params())?;
+        let r = self.report(&h);
+        Ok((h, r))
+    }
+
+    fn step(
+        &self,
+        state: &mut Hybrid,
+        _generation: u64,
+        _rng: &mut MasterRng,
+    ) -> Result<Report<TskModel>> {
+        state.epoch(&self.train, &self.spec.params())?;
+        Ok(self.report(state))
+    }
+}
+
+impl System for TskIdentify {
+    const KIND: &'static str = "tsk-identify";
+    const ABOUT: &'static str = "TSK neuro-fuzzy identification by hybrid learning (one epoch per generation), [data] and [tsk]";
+    type Config = TskConfig;
+    type Evolver = TskEvolver;
+
+    fn check(c: &TskConfig, src: &Src<'_>) -> Result<()> {
+        if c.data.inputs.is_empty() {
+            return Err(src.field("data", "inputs", "[]", "at least one column"));
+        }
+        if c.data.outputs.is_empty() {
+            return Err(src.field("data", "outputs", "[]", "at least one column"));
+        }
+        c.tsk.check(src)
+    }
+
+    fn resolve(c: &mut TskConfig, base: &Path, src: &Src<'_>) -> Result<()> {
+        c.data.train = src.resolve(base, &c.data.train, "data", "train")?;
+        if let Some(p) = &c.data.check {
+            c.data.check = Some(src.resolve(base, p, "data", "check")?);
+        }
+        c.data.load().map_err(|e| src.msg(format!("[data]: {e}")))?;
+        Ok(())
+    }
+
+    fn files(c: &TskConfig) -> Vec<PathBuf> {
+        let mut v = vec![PathBuf::from(&c.data.train)];
+        v.extend(c.data.check.iter().map(PathBuf::from));
+        v
+    }
+
+    fn evolver(c: &TskConfig) -> Result<TskEvolver> {
+        let (train, check) = c.data.load()?;
+        if let Some(ch) = &check
+            && (ch.inputs != train.inputs || ch.outputs != train.outputs)
+        {
+            return Err(Error::Other(format!(
+                "the check data's columns {:?} -> {:?} differ from the training data's {:?} -> {:?}",
+                ch.inputs, ch.outputs, train.inputs, train.outputs
+            )));
+        }
+        Ok(TskEvolver {
+            train,
+            check,
+            spec: c.tsk.clone(),
+        })
+    }
+}

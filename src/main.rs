@@ -90,6 +90,46 @@ enum Command {
         #[command(subcommand)]
         command: FisCommand,
     },
+    /// Identify a first-order TSK model from data (subtractive clustering or a grid, then
+    /// hybrid learning); prints the rules and the train/check VAF and RMSE, saves DIR/model.fis
+    /// and DIR/model.json (the run folder also holds the log and checkpoints).
+    Identify {
+        /// The training data (CSV with a header).
+        data: PathBuf,
+        /// Input columns (names or 1-based numbers, comma-separated).
+        #[arg(long)]
+        inputs: String,
+        /// Output columns (names or 1-based numbers, comma-separated).
+        #[arg(long)]
+        outputs: String,
+        /// Check data (same columns): the best epoch is chosen on it.
+        #[arg(long)]
+        check: Option<PathBuf>,
+        /// Subtractive clustering radius (unit hypercube).
+        #[arg(long, default_value_t = 0.5)]
+        radius: f64,
+        /// Squash factor (r_b = squash * radius).
+        #[arg(long, default_value_t = 1.5)]
+        squash: f64,
+        /// A grid partition with this many membership functions per input instead of clustering.
+        #[arg(long)]
+        grid: Option<usize>,
+        /// Membership functions: gauss or bell (default: gauss for clustering, bell for a grid).
+        #[arg(long)]
+        mf: Option<String>,
+        /// Ridge of the consequents' least squares.
+        #[arg(long, default_value_t = 1e-6)]
+        ridge: f64,
+        /// Epochs of hybrid learning.
+        #[arg(long, default_value_t = 10)]
+        epochs: u64,
+        /// Outputs of row t+K against inputs of row t (1 = one step ahead).
+        #[arg(long, default_value_t = 0)]
+        lag: usize,
+        /// The run folder (default: runs/identify-<data file name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Measure the shipped benchmark workloads.
     Bench {
         /// One JSON object per line: workload, per_sec, unit (and the runs).
@@ -112,7 +152,8 @@ enum Command {
 
 #[derive(Subcommand, Debug)]
 enum FisCommand {
-    /// Evaluate a .fis or .fll controller on a CSV of inputs (header = input names).
+    /// Evaluate a .fis or .fll controller on a CSV of inputs (header = input names; other
+    /// columns are ignored).
     Eval {
         /// The controller.
         controller: PathBuf,
@@ -368,6 +409,33 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
                 Ok(ExitCode::SUCCESS)
             }
         },
+        Command::Identify {
+            data,
+            inputs,
+            outputs,
+            check,
+            radius,
+            squash,
+            grid,
+            mf,
+            ridge,
+            epochs,
+            lag,
+            out,
+        } => identify(IdentifyArgs {
+            data,
+            inputs,
+            outputs,
+            check,
+            radius,
+            squash,
+            grid,
+            mf,
+            ridge,
+            epochs,
+            lag,
+            out,
+        }),
         Command::Bench {
             json,
             runs,
@@ -412,6 +480,88 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
     }
+}
+
+/// The arguments of `animat identify`.
+struct IdentifyArgs {
+    data: PathBuf,
+    inputs: String,
+    outputs: String,
+    check: Option<PathBuf>,
+    radius: f64,
+    squash: f64,
+    grid: Option<usize>,
+    mf: Option<String>,
+    ridge: f64,
+    epochs: u64,
+    lag: usize,
+    out: Option<PathBuf>,
+}
+
+fn identify(a: IdentifyArgs) -> Result<ExitCode> {
+    use animat::system::tsk::{IdentifyOptions, Init, TskSpec};
+    use animat::tsk::MfShape;
+    let mf = match a.mf.as_deref() {
+        None => None,
+        Some("gauss") => Some(MfShape::Gauss),
+        Some("bell") => Some(MfShape::Bell),
+        Some(o) => return Err(Error::param("--mf", o, "gauss or bell")),
+    };
+    let stem = a
+        .data
+        .file_stem()
+        .map_or("data".into(), |s| s.to_string_lossy().into_owned());
+    let out = a
+        .out
+        .unwrap_or_else(|| PathBuf::from("runs").join(format!("identify-{stem}")));
+    let opts = IdentifyOptions {
+        train: a.data,
+        check: a.check,
+        inputs: animat::tsk::data::columns(&a.inputs),
+        outputs: animat::tsk::data::columns(&a.outputs),
+        lag: a.lag,
+        tsk: TskSpec {
+            init: if a.grid.is_some() {
+                Init::Grid
+            } else {
+                Init::Cluster
+            },
+            radius: a.radius,
+            squash: a.squash,
+            mfs: a.grid.unwrap_or(2),
+            mf,
+            ridge: a.ridge,
+            ..TskSpec::default()
+        },
+        epochs: a.epochs,
+        out,
+        progress: true,
+        stop: Some(stop_flag()),
+    };
+    let r = animat::system::tsk::identify(&opts)?;
+    for line in r.model.rules_text() {
+        println!("{line}");
+    }
+    println!(
+        "rules: {} (best epoch {} of {})",
+        r.model.n_rules(),
+        r.epoch,
+        a.epochs
+    );
+    println!("train: {}", r.train.line());
+    match &r.check {
+        Some(c) => println!("check: {}", c.line()),
+        None => println!("check: no check data (--check)"),
+    }
+    println!("seconds: {:.3}", r.summary.seconds);
+    for f in &r.files {
+        println!("wrote {}", f.display());
+    }
+    Ok(if r.summary.stopped == Stopped::Signal {
+        ExitCode::from(130)
+    } else {
+        ExitCode::SUCCESS
+    })
 }
 
 fn report(m: &bench::Measurement, json: bool) {

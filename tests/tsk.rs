@@ -426,3 +426,144 @@ fn bad_experiment_fields_are_refused() {
     let e = parse(&text.replace("mfs = 2", "mfs = 2\nmfss = 3"));
     assert!(e.contains("mfss"), "{e}");
 }
+
+fn animat(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_animat"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("animat runs")
+}
+
+#[test]
+fn identify_prints_rules_and_measures_and_the_saved_model_evaluates() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("mg");
+    let o = animat(&[
+        "identify",
+        "tests/data/tsk/mg_train.csv",
+        "--inputs",
+        "x_t18,x_t12,x_t6,x_t",
+        "--outputs",
+        "y",
+        "--check",
+        "tests/data/tsk/mg_check.csv",
+        "--grid",
+        "2",
+        "--epochs",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert_eq!(
+        stdout.lines().filter(|l| l.starts_with("if ")).count(),
+        16,
+        "{stdout}"
+    );
+    let train = stdout
+        .lines()
+        .find(|l| l.starts_with("train: VAF ["))
+        .unwrap();
+    let check = stdout
+        .lines()
+        .find(|l| l.starts_with("check: VAF ["))
+        .unwrap();
+    assert!(
+        train.contains("RMSE [0.00") && check.contains("RMSE [0.00"),
+        "{stdout}"
+    );
+    // The saved model on the check CSV (its output column is ignored).
+    let fis = out.join("model.fis");
+    let e = animat(&[
+        "fis",
+        "eval",
+        fis.to_str().unwrap(),
+        "tests/data/tsk/mg_check.csv",
+    ]);
+    assert!(e.status.success(), "{}", String::from_utf8_lossy(&e.stderr));
+    let text = String::from_utf8(e.stdout).unwrap();
+    let got: Vec<f64> = text.lines().skip(1).map(|l| l.parse().unwrap()).collect();
+    let json = std::fs::read_to_string(out.join("model.json")).unwrap();
+    let model: TskModel = serde_json::from_str(&json).unwrap();
+    let data = mackey_glass("mg_check.csv");
+    let want = model.predict(&data.x);
+    assert_eq!(got.len(), want.len());
+    for (g, w) in got.iter().zip(&want) {
+        assert!((g - w).abs() < 1e-12, "{g} vs {w}");
+    }
+    assert_eq!(text.lines().next(), Some("y"));
+    // A second identify into the same folder is refused (it holds a run).
+    let again = animat(&[
+        "identify",
+        "tests/data/tsk/mg_train.csv",
+        "--inputs",
+        "x_t18,x_t12,x_t6,x_t",
+        "--outputs",
+        "y",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!again.status.success());
+}
+
+#[test]
+fn identify_refuses_bad_data_naming_row_and_column() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.csv");
+    std::fs::write(&bad, "a,b,y\n1,2,3\n4,5,6\n7,oops,9\n1,1,1\n").unwrap();
+    let o = animat(&[
+        "identify",
+        bad.to_str().unwrap(),
+        "--inputs",
+        "a,b",
+        "--outputs",
+        "y",
+        "--out",
+        dir.path().join("run").to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("bad.csv")
+            && err.contains("row 4")
+            && err.contains("`b`")
+            && err.contains("oops"),
+        "{err}"
+    );
+    let o = animat(&[
+        "identify",
+        bad.to_str().unwrap(),
+        "--inputs",
+        "a,c",
+        "--outputs",
+        "y",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("`c`"), "{err}");
+}
+
+#[test]
+fn rank_labels_are_the_seeds_and_distinct() {
+    use animat::tsk::rank_labels;
+    assert_eq!(
+        rank_labels(7),
+        names(&["NB", "NM", "NS", "Z", "PS", "PM", "PB"])
+    );
+    assert_eq!(rank_labels(2), names(&["NB", "PB"]));
+    for k in 1..30 {
+        let l = rank_labels(k);
+        assert_eq!(l.len(), k);
+        let mut u = l.clone();
+        u.sort();
+        u.dedup();
+        assert_eq!(u.len(), k, "{l:?}");
+        assert!(l[0].starts_with(if k == 1 { "Z" } else { "NB" }), "{l:?}");
+    }
+    assert_eq!(rank_labels(8)[7], "PB");
+}

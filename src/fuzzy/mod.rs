@@ -920,8 +920,9 @@ pub(crate) fn parse_num(s: &str) -> Option<f64> {
     }
 }
 
-/// Reads a CSV of inputs for `sys`: a header naming the inputs (in any order, each once), then
-/// one row per evaluation. Returns the rows, each in the system's input order.
+/// Reads a CSV of inputs for `sys`: a header naming the inputs (in any order, each once; other
+/// columns, such as the outputs of identification data, are ignored), then one row per
+/// evaluation. Returns the rows, each in the system's input order.
 pub fn read_inputs_csv(
     path: &std::path::Path,
     sys: &FuzzySystem,
@@ -961,12 +962,6 @@ pub fn read_inputs_csv(
                 ));
             }
         }
-    }
-    if let Some(extra) = header.iter().find(|h| sys.input_index(h).is_none()) {
-        return Err(bad(
-            1,
-            format!("column `{extra}` is not an input of `{}`", sys.name),
-        ));
     }
     let mut rows = Vec::new();
     for rec in rdr.records() {

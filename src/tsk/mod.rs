@@ -231,8 +231,10 @@ fn ranges(values: &[f64], width: usize) -> Vec<(f64, f64)> {
 }
 
 /// The linguistic labels of `k` ranked terms, like the seed's (NB, NM, NS, Z, PS, PM, PB);
-/// more than seven are numbered `R1..Rk`.
+/// beyond seven, rank `i` takes the label nearest `6 i / (k - 1)` and labels given to several
+/// ranks are numbered (`NB1`, `NB2`, ...), so they stay distinct and in order.
 pub fn rank_labels(k: usize) -> Vec<String> {
+    const SEVEN: [&str; 7] = ["NB", "NM", "NS", "Z", "PS", "PM", "PB"];
     let l: &[&str] = match k {
         1 => &["Z"],
         2 => &["NB", "PB"],
@@ -241,7 +243,22 @@ pub fn rank_labels(k: usize) -> Vec<String> {
         5 => &["NB", "NS", "Z", "PS", "PB"],
         6 => &["NB", "NM", "NS", "PS", "PM", "PB"],
         7 => &["NB", "NM", "NS", "Z", "PS", "PM", "PB"],
-        _ => return (1..=k).map(|i| format!("R{i}")).collect(),
+        _ => {
+            let base: Vec<usize> = (0..k)
+                .map(|i| ((6 * i) as f64 / (k - 1) as f64).round() as usize)
+                .collect();
+            return (0..k)
+                .map(|i| {
+                    let same = base.iter().filter(|&&b| b == base[i]).count();
+                    if same == 1 {
+                        SEVEN[base[i]].to_string()
+                    } else {
+                        let nth = base[..i].iter().filter(|&&b| b == base[i]).count() + 1;
+                        format!("{}{nth}", SEVEN[base[i]])
+                    }
+                })
+                .collect();
+        }
     };
     l.iter().map(|s| s.to_string()).collect()
 }
@@ -629,22 +646,16 @@ impl TskModel {
                             &self.consequents[(r * self.outputs.len() + o) * (d + 1)..][..d + 1];
                         let mut s = format!("{} =", self.outputs[o]);
                         for (j, c) in p.iter().enumerate() {
-                            let sign = if *c < 0.0 {
-                                "-"
-                            } else if j == 0 {
-                                ""
+                            let value = if j == 0 {
+                                format!(" {c:.4}")
+                            } else if *c < 0.0 {
+                                format!(" - {:.4}", -c)
                             } else {
-                                "+"
+                                format!(" + {c:.4}")
                             };
-                            let term = if j < d {
-                                format!(" {:.4} {}", c.abs(), self.inputs[j])
-                            } else {
-                                format!(" {:.4}", c.abs())
-                            };
-                            if sign.is_empty() {
-                                s.push_str(&term);
-                            } else {
-                                s.push_str(&format!(" {sign}{term}"));
+                            s.push_str(&value);
+                            if j < d {
+                                s.push_str(&format!(" {}", self.inputs[j]));
                             }
                         }
                         s

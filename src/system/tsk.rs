@@ -31,7 +31,7 @@ use std::path::{Path, PathBuf};
 use animat_genomes::{Objective, Stats};
 use serde::{Deserialize, Serialize};
 
-use super::{ProblemType, System};
+use super::{ProblemType, System, Workload};
 use crate::evolve::{Evolver, Report};
 use crate::experiment::Src;
 use crate::rng::MasterRng;
@@ -289,6 +289,26 @@ impl System for TskIdentify {
         v
     }
 
+    fn workloads() -> Vec<Workload> {
+        vec![
+            Workload {
+                name: "tsk-mg-grid",
+                measure: |runs| measure_fit("tsk-mg-grid", MG_GRID, runs),
+                parallel: false,
+            },
+            Workload {
+                name: "tsk-mg-cluster",
+                measure: |runs| measure_fit("tsk-mg-cluster", MG_CLUSTER, runs),
+                parallel: false,
+            },
+            Workload {
+                name: "tsk-subclust-100k",
+                measure: |runs| measure_subclust(100_000, 5, runs),
+                parallel: true,
+            },
+        ]
+    }
+
     fn evolver(c: &TskConfig) -> Result<TskEvolver> {
         let (train, check) = c.data.load()?;
         if let Some(ch) = &check
@@ -423,5 +443,83 @@ pub fn identify(opts: &IdentifyOptions) -> Result<Identified> {
         check: check_fit,
         summary,
         files: vec![fis, json_path],
+    })
+}
+
+/// The shipped Mackey-Glass experiment: 16-rule grid, ten epochs.
+pub const MG_GRID: &str = include_str!("../../experiments/mackey-glass.toml");
+/// The shipped Mackey-Glass experiment: subtractive clustering, ten epochs.
+pub const MG_CLUSTER: &str = include_str!("../../experiments/mackey-glass-cluster.toml");
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// Fits per second of the experiment `text` (paths relative to the crate's `experiments/`) on
+/// one thread: each fit is the whole identification (initial model, every epoch), the data
+/// already read; `runs` timed fits after a warm-up.
+pub fn measure_fit(workload: &str, text: &str, runs: usize) -> Result<crate::bench::Measurement> {
+    let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments");
+    let exp = crate::experiment::Experiment::parse_in(text, workload, Some(&base))?;
+    let gens = exp.generations.unwrap_or(9);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .map_err(|e| Error::Other(e.to_string()))?;
+    pool.install(|| {
+        exp.system.time(0, gens)?;
+        let mut secs = Vec::new();
+        let mut best = f64::NAN;
+        for _ in 0..runs.max(1) {
+            let (s, b) = exp.system.time(0, gens)?;
+            secs.push(s);
+            best = b;
+        }
+        let rates: Vec<f64> = secs.iter().map(|s| 1.0 / s).collect();
+        Ok(crate::bench::Measurement {
+            workload: workload.to_string(),
+            per_sec: median(rates.clone()),
+            unit: "fits",
+            runs: rates,
+            threads: 1,
+            note: format!(
+                "{} epochs, median {:.4} s per fit, check RMSE {best:.6}",
+                gens + 1,
+                median(secs)
+            ),
+        })
+    })
+}
+
+/// Points per second of subtractive clustering on `n` seeded uniform points in `[0, 1]^dims`
+/// (radius 0.5, squash 1.5), on the worker threads.
+pub fn measure_subclust(n: usize, dims: usize, runs: usize) -> Result<crate::bench::Measurement> {
+    use rand::RngExt;
+    let mut rng = crate::rng::master(7);
+    let pts: Vec<f64> = (0..n * dims).map(|_| rng.random::<f64>()).collect();
+    let mut secs = Vec::new();
+    let mut centres = 0;
+    for _ in 0..runs.max(1) {
+        let t0 = std::time::Instant::now();
+        centres = crate::tsk::subclust(&pts, dims, 0.5, 1.5)?.centres.len();
+        secs.push(t0.elapsed().as_secs_f64());
+    }
+    let rates: Vec<f64> = secs.iter().map(|s| n as f64 / s).collect();
+    Ok(crate::bench::Measurement {
+        workload: format!("tsk-subclust-{n}"),
+        per_sec: median(rates.clone()),
+        unit: "points",
+        runs: rates,
+        threads: rayon::current_num_threads(),
+        note: format!(
+            "{n} points x {dims} dims, {centres} centres, median {:.3} s",
+            median(secs)
+        ),
     })
 }

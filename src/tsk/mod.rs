@@ -436,8 +436,8 @@ impl TskModel {
     /// Solves the consequents by least squares on `data` with the premises fixed: minimises
     /// `|A p - y|^2 + ridge |p|^2` by a QR decomposition of `[A; sqrt(ridge) I]` (nalgebra),
     /// falling back to an SVD when the triangular factor is singular (`ridge = 0` on rank-
-    /// deficient data).
-    pub fn fit_consequents(&mut self, data: &Dataset, ridge: f64) -> Result<()> {
+    /// deficient data). Returns the training sum of squared errors of the new consequents.
+    pub fn fit_consequents(&mut self, data: &Dataset, ridge: f64) -> Result<f64> {
         if !(ridge.is_finite() && ridge >= 0.0) {
             return Err(Error::param("ridge", ridge, "a number >= 0"));
         }
@@ -448,6 +448,8 @@ impl TskModel {
         let mut a = nalgebra::DMatrix::<f64>::zeros(n + extra, p);
         let mut b = nalgebra::DMatrix::<f64>::zeros(n + extra, m);
         let mut s = Scratch::default();
+        // Squared errors of the samples no rule fires (their output is the default).
+        let mut unfired = 0.0;
         for k in 0..n {
             let x = data.xs(k);
             let sum = self.fire(x, &mut s);
@@ -463,13 +465,20 @@ impl TskModel {
             for (o, &y) in data.ys(k).iter().enumerate() {
                 // A sample no rule fires gives the default whatever the consequents.
                 b[(k, o)] = if sum > 0.0 { y } else { 0.0 };
+                if sum <= 0.0 {
+                    unfired += (self.default_output(o) - y).powi(2);
+                }
             }
         }
+        let a_data = a.rows(0, n).into_owned();
+        let b_data = b.rows(0, n).into_owned();
         let sq = ridge.sqrt();
         for j in 0..extra {
             a[(n + j, j)] = sq;
         }
         let theta = solve_least_squares(a, b)?;
+        let residual = a_data * &theta - b_data;
+        let sse = residual.iter().map(|v| v * v).sum::<f64>() + unfired;
         for rr in 0..r {
             for o in 0..m {
                 for j in 0..=d {
@@ -477,7 +486,7 @@ impl TskModel {
                 }
             }
         }
-        Ok(())
+        Ok(sse)
     }
 
     /// The premise parameters in order: input by input, membership function by membership
@@ -808,8 +817,8 @@ impl Hybrid {
     /// Solves the consequents of `model` on `train` and records its error (the first epoch).
     pub fn start(mut model: TskModel, train: &Dataset, params: &HybridParams) -> Result<Self> {
         check_params(params)?;
-        model.fit_consequents(train, params.ridge)?;
-        let e = rmse_all(&model, train);
+        let sse = model.fit_consequents(train, params.ridge)?;
+        let e = (sse / train.y.len() as f64).sqrt();
         Ok(Self {
             model,
             step_size: params.step_size,
@@ -837,8 +846,8 @@ impl Hybrid {
                 mfs.iter_mut().for_each(|p| p.repair(floor));
             }
         }
-        self.model.fit_consequents(train, params.ridge)?;
-        let e = rmse_all(&self.model, train);
+        let sse = self.model.fit_consequents(train, params.ridge)?;
+        let e = (sse / train.y.len() as f64).sqrt();
         if !e.is_finite() {
             return Err(Error::Other(format!(
                 "hybrid learning: epoch {} gave training error {e}",

@@ -120,6 +120,9 @@ enum Command {
         /// Ridge of the consequents' least squares.
         #[arg(long, default_value_t = 1e-6)]
         ridge: f64,
+        /// Initial step size of the premise gradient step (MATLAB: 0.01).
+        #[arg(long, default_value_t = 0.01)]
+        step_size: f64,
         /// Epochs of hybrid learning.
         #[arg(long, default_value_t = 10)]
         epochs: u64,
@@ -419,6 +422,7 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
             grid,
             mf,
             ridge,
+            step_size,
             epochs,
             lag,
             out,
@@ -432,6 +436,7 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
             grid,
             mf,
             ridge,
+            step_size,
             epochs,
             lag,
             out,
@@ -493,6 +498,7 @@ struct IdentifyArgs {
     grid: Option<usize>,
     mf: Option<String>,
     ridge: f64,
+    step_size: f64,
     epochs: u64,
     lag: usize,
     out: Option<PathBuf>,
@@ -531,7 +537,7 @@ fn identify(a: IdentifyArgs) -> Result<ExitCode> {
             mfs: a.grid.unwrap_or(2),
             mf,
             ridge: a.ridge,
-            ..TskSpec::default()
+            step_size: a.step_size,
         },
         epochs: a.epochs,
         out,

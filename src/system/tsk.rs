@@ -297,6 +297,22 @@ impl System for TskIdentify {
                 parallel: false,
             },
             Workload {
+                name: "tsk-mg-grid-30",
+                measure: |runs| {
+                    let text = MG_GRID.replace("generations = 9", "generations = 29");
+                    measure_fit("tsk-mg-grid-30", &text, runs)
+                },
+                parallel: false,
+            },
+            Workload {
+                name: "tsk-mg-grid-step05",
+                measure: |runs| {
+                    let text = MG_GRID.replace("step_size = 0.01", "step_size = 0.05");
+                    measure_fit("tsk-mg-grid-step05", &text, runs)
+                },
+                parallel: false,
+            },
+            Workload {
                 name: "tsk-mg-cluster",
                 measure: |runs| measure_fit("tsk-mg-cluster", MG_CLUSTER, runs),
                 parallel: false,
@@ -304,6 +320,36 @@ impl System for TskIdentify {
             Workload {
                 name: "tsk-subclust-100k",
                 measure: |runs| measure_subclust(100_000, 5, runs),
+                parallel: true,
+            },
+            Workload {
+                name: "tsk-identify-1k-4",
+                measure: |runs| measure_identify(1_000, 4, runs),
+                parallel: true,
+            },
+            Workload {
+                name: "tsk-identify-10k-4",
+                measure: |runs| measure_identify(10_000, 4, runs),
+                parallel: true,
+            },
+            Workload {
+                name: "tsk-identify-100k-4",
+                measure: |runs| measure_identify(100_000, 4, runs),
+                parallel: true,
+            },
+            Workload {
+                name: "tsk-identify-1k-12",
+                measure: |runs| measure_identify(1_000, 12, runs),
+                parallel: true,
+            },
+            Workload {
+                name: "tsk-identify-10k-12",
+                measure: |runs| measure_identify(10_000, 12, runs),
+                parallel: true,
+            },
+            Workload {
+                name: "tsk-identify-100k-12",
+                measure: |runs| measure_identify(100_000, 12, runs),
                 parallel: true,
             },
         ]
@@ -521,5 +567,67 @@ pub fn measure_subclust(n: usize, dims: usize, runs: usize) -> Result<crate::ben
             "{n} points x {dims} dims, {centres} centres, median {:.3} s",
             median(secs)
         ),
+    })
+}
+
+/// `n` seeded samples of `dims` inputs lying near a two-dimensional manifold (as the joint
+/// angles of a gait lie near its phase and amplitude), with one smooth output: the data of the
+/// identification-time workloads.
+pub fn manifold_data(n: usize, dims: usize, seed: u64) -> Result<Dataset> {
+    use rand::RngExt;
+    let mut rng = crate::rng::master(seed);
+    let mut x = Vec::with_capacity(n * dims);
+    let mut y = Vec::with_capacity(n);
+    for _ in 0..n {
+        let phase: f64 = rng.random();
+        let amp: f64 = rng.random();
+        let mut acc = 0.0;
+        for i in 0..dims {
+            let noise: f64 = rng.random_range(-0.01..0.01);
+            let v =
+                (std::f64::consts::TAU * phase + 0.7 * i as f64).sin() * (0.5 + 0.5 * amp) + noise;
+            acc += v * v;
+            x.push(v);
+        }
+        y.push(acc / dims as f64 + phase * amp);
+    }
+    let inputs = (1..=dims).map(|i| format!("x{i}")).collect();
+    Dataset::new(inputs, vec!["y".into()], x, y)
+}
+
+/// Samples per second of a whole identification (subtractive clustering with radius 0.5 and
+/// squash 1.5, then ten epochs of hybrid learning) on [`manifold_data`] of `n` samples and
+/// `dims` inputs, on the worker threads.
+pub fn measure_identify(n: usize, dims: usize, runs: usize) -> Result<crate::bench::Measurement> {
+    let data = manifold_data(n, dims, 11)?;
+    let params = HybridParams::default();
+    let mut secs = Vec::new();
+    let mut note = String::new();
+    for _ in 0..runs.max(1) {
+        let t0 = std::time::Instant::now();
+        let model = TskModel::from_clusters(&data, 0.5, 1.5, MfShape::Gauss)?;
+        let t_cluster = t0.elapsed().as_secs_f64();
+        let mut h = Hybrid::start(model, &data, &params)?;
+        for _ in 1..10 {
+            h.epoch(&data, &params)?;
+        }
+        let total = t0.elapsed().as_secs_f64();
+        secs.push(total);
+        let fit = crate::tsk::measure(&h.model, &data)?;
+        note = format!(
+            "{n} samples x {dims} inputs: {} rules, clustering {t_cluster:.3} s, 10 epochs {:.3} s, train VAF {:.2}",
+            h.model.n_rules(),
+            total - t_cluster,
+            fit.vaf[0].unwrap_or(f64::NAN)
+        );
+    }
+    let rates: Vec<f64> = secs.iter().map(|s| n as f64 / s).collect();
+    Ok(crate::bench::Measurement {
+        workload: format!("tsk-identify-{n}-{dims}"),
+        per_sec: median(rates.clone()),
+        unit: "samples",
+        runs: rates,
+        threads: rayon::current_num_threads(),
+        note: format!("{note}; median {:.3} s", median(secs)),
     })
 }

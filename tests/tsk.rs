@@ -567,3 +567,52 @@ fn rank_labels_are_the_seeds_and_distinct() {
     }
     assert_eq!(rank_labels(8)[7], "PB");
 }
+
+/// The seed's relations on the kinematic biped, one step ahead (`lag = 1`): the forward ones,
+/// (a) foot positions and (c) joint angles to force positions, are identified on check data;
+/// the inverse (b) recovers the foot positions' x.
+#[test]
+fn biped_relations_are_identified_one_step_ahead() {
+    use animat::arenas::biped::{biped_csv, biped_data};
+    let dir = tempfile::tempdir().unwrap();
+    let write = |name: &str, n: usize, seed: u64| {
+        let data = biped_data(n, 0.005, &mut Xoshiro256PlusPlus::seed_from_u64(seed));
+        let p = dir.path().join(name);
+        std::fs::write(&p, biped_csv(&data)).unwrap();
+        p
+    };
+    let (train, check) = (write("train.csv", 4000, 1), write("check.csv", 1500, 2));
+    let joints: Vec<String> = (1..=12).map(|i| format!("theta{i}")).collect();
+    let feet = names(&["LF_x", "LF_y", "LF_z", "RF_x", "RF_y", "RF_z"]);
+    let forces = names(&["RFP_x", "RFP_y", "LFP_x", "LFP_y"]);
+    let params = HybridParams::default();
+    let vaf_of = |ins: &[String], outs: &[String]| -> Vec<f64> {
+        let tr = Dataset::load(&train, ins, outs, 1).unwrap();
+        let ck = Dataset::load(&check, ins, outs, 1).unwrap();
+        let model = TskModel::from_clusters(&tr, 0.5, 1.5, MfShape::Gauss).unwrap();
+        let mut h = Hybrid::start(model, &tr, &params).unwrap();
+        h.epoch(&tr, &params).unwrap();
+        measure(&h.model, &ck)
+            .unwrap()
+            .vaf
+            .iter()
+            .map(|v| v.unwrap())
+            .collect()
+    };
+    let a = vaf_of(&feet, &forces);
+    let b = vaf_of(&forces, &feet);
+    let c = vaf_of(&joints, &forces);
+    println!("VAF1 (a) = {a:.2?}\nVAF2 (b) = {b:.2?}\nVAF3 (c) = {c:.2?}");
+    // Fore-aft force positions follow the feet and joints closely, lateral ones less (they
+    // switch with the load between the feet); measured 99.7 78.1 99.6 75.9 and 98.8 74.0 98.8
+    // 91.7.
+    for v in [&a, &c] {
+        assert!(v[0] > 95.0 && v[2] > 95.0, "{v:?}");
+        assert!(v[1] > 60.0 && v[3] > 60.0, "{v:?}");
+    }
+    // The inverse recovers the feet's x well, their y partly, their height (lift) hardly.
+    assert!(
+        b[0] > 95.0 && b[3] > 95.0 && b[1] > 40.0 && b[4] > 40.0,
+        "(b) {b:?}"
+    );
+}

@@ -9,6 +9,7 @@
 //! * Benchmarks: [`OneMax`] and [`Rastrigin`], defined exactly as the peers' workloads.
 //! * [`ObstacleCourse`]: the infrared obstacle course of the fuzzy Q-learning robot.
 //! * [`Maze`]: the sonar robot's maze of the fuzzy classifier systems, layouts in `arenas/layouts/`.
+//! * [`biped`]: a kinematic 12-joint biped with a static force model (identification data).
 //!
 //! ```
 //! use animat_arenas::{Arena, Rastrigin};
@@ -20,6 +21,7 @@
 //! ```
 
 mod benchmarks;
+pub mod biped;
 mod course;
 mod geometry;
 mod maze;

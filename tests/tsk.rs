@@ -316,54 +316,29 @@ fn csv_errors_name_row_and_column() {
     assert_eq!(d.inputs, ins);
 }
 
-/// Prints the Mackey-Glass figures (run with `--nocapture`); asserts only that they are sane.
+/// Subtractive clustering + least squares against the peers' numpy port of MATLAB's `subclust`
+/// (joint input-output data, squash 1.25, Gaussian premises; `results.md`): the same rule counts
+/// and training RMSE.
 #[test]
-fn mackey_glass_figures() {
+fn clustering_matches_the_numpy_subclust_reference() {
     let train = mackey_glass("mg_train.csv");
     let check = mackey_glass("mg_check.csv");
-    let params = HybridParams::default();
-    for (label, model) in [
-        (
-            "grid 2 bell",
-            TskModel::grid(&train, 2, MfShape::Bell).unwrap(),
-        ),
-        (
-            "subclust 0.5",
-            TskModel::from_clusters(&train, 0.5, 1.5, MfShape::Gauss).unwrap(),
-        ),
-        (
-            "subclust 0.5 sq1.25",
-            TskModel::from_clusters(&train, 0.5, 1.25, MfShape::Gauss).unwrap(),
-        ),
-        (
-            "subclust 0.4",
-            TskModel::from_clusters(&train, 0.4, 1.5, MfShape::Gauss).unwrap(),
-        ),
-        (
-            "subclust 0.3",
-            TskModel::from_clusters(&train, 0.3, 1.5, MfShape::Gauss).unwrap(),
-        ),
+    for (radius, rules, train_rmse, check_rmse) in [
+        (0.5, 10, 0.008054, 0.009097),
+        (0.4, 15, 0.005509, 0.006277),
+        (0.3, 28, 0.002532, 0.003693),
     ] {
-        let rules = model.n_rules();
-        let mut h = Hybrid::start(model, &train, &params).unwrap();
-        let lse = (
-            measure(&h.model, &train).unwrap().rmse[0],
-            measure(&h.model, &check).unwrap().rmse[0],
-        );
-        let mut best = (f64::INFINITY, 0.0);
-        for _ in 1..10 {
-            h.epoch(&train, &params).unwrap();
-            let c = measure(&h.model, &check).unwrap().rmse[0];
-            let t = *h.errors.last().unwrap();
-            if t < best.0 {
-                best = (t, c);
-            }
-        }
+        let mut m = TskModel::from_clusters(&train, radius, 1.25, MfShape::Gauss).unwrap();
+        let sse = m.fit_consequents(&train, 0.0).unwrap();
+        let t = (sse / train.len() as f64).sqrt();
+        let c = measure(&m, &check).unwrap().rmse[0];
         println!(
-            "{label}: rules {rules} lse {lse:?} errors {:?} best-train (train, check) {best:?} step {}",
-            h.errors, h.step_size
+            "radius {radius}: {} rules, train {t:.6}, check {c:.6}",
+            m.n_rules()
         );
-        assert!(best.1 < 0.02);
+        assert_eq!(m.n_rules(), rules, "radius {radius}");
+        assert!((t - train_rmse).abs() < 2e-6, "radius {radius}: train {t}");
+        assert!((c - check_rmse).abs() < 2e-5, "radius {radius}: check {c}");
     }
 }
 

@@ -126,6 +126,9 @@ enum Command {
         /// Epochs of hybrid learning.
         #[arg(long, default_value_t = 10)]
         epochs: u64,
+        /// Error goal: stop when the RMSE (on the check data when given) reaches it.
+        #[arg(long)]
+        goal: Option<f64>,
         /// Outputs of row t+K against inputs of row t (1 = one step ahead).
         #[arg(long, default_value_t = 0)]
         lag: usize,
@@ -424,6 +427,7 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
             ridge,
             step_size,
             epochs,
+            goal,
             lag,
             out,
         } => identify(IdentifyArgs {
@@ -438,6 +442,7 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
             ridge,
             step_size,
             epochs,
+            goal,
             lag,
             out,
         }),
@@ -500,6 +505,7 @@ struct IdentifyArgs {
     ridge: f64,
     step_size: f64,
     epochs: u64,
+    goal: Option<f64>,
     lag: usize,
     out: Option<PathBuf>,
 }
@@ -540,6 +546,7 @@ fn identify(a: IdentifyArgs) -> Result<ExitCode> {
             step_size: a.step_size,
         },
         epochs: a.epochs,
+        goal: a.goal,
         out,
         progress: true,
         stop: Some(stop_flag()),
@@ -549,10 +556,15 @@ fn identify(a: IdentifyArgs) -> Result<ExitCode> {
         println!("{line}");
     }
     println!(
-        "rules: {} (best epoch {} of {})",
+        "rules: {} (best epoch {} of {}; {})",
         r.model.n_rules(),
         r.epoch,
-        a.epochs
+        r.summary.generation + 1,
+        match r.summary.stopped {
+            Stopped::Target => "error goal reached",
+            Stopped::Signal => "stopped by signal",
+            _ => "epoch limit",
+        }
     );
     println!("train: {}", r.train.line());
     match &r.check {

@@ -591,3 +591,47 @@ fn biped_relations_are_identified_one_step_ahead() {
         "(b) {b:?}"
     );
 }
+
+#[test]
+fn identify_stops_at_the_error_goal() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = animat(&[
+        "identify",
+        "tests/data/tsk/mg_train.csv",
+        "--inputs",
+        "x_t18,x_t12,x_t6,x_t",
+        "--outputs",
+        "y",
+        "--check",
+        "tests/data/tsk/mg_check.csv",
+        "--grid",
+        "2",
+        "--goal",
+        "0.003",
+        "--out",
+        dir.path().join("g").to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{stdout}");
+    let line = stdout.lines().find(|l| l.starts_with("rules: 16")).unwrap();
+    assert!(line.contains("error goal reached"), "{line}");
+    let epochs: u64 = line
+        .split(" of ")
+        .nth(1)
+        .unwrap()
+        .split(';')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(epochs < 10, "{line}");
+    let check = stdout.lines().find(|l| l.starts_with("check:")).unwrap();
+    let rmse: f64 = check
+        .split("RMSE [")
+        .nth(1)
+        .unwrap()
+        .trim_end_matches(']')
+        .parse()
+        .unwrap();
+    assert!(rmse <= 0.003, "{check}");
+}

@@ -390,6 +390,9 @@ pub struct IdentifyOptions {
     pub tsk: TskSpec,
     /// Epochs (MATLAB's count: at least 1).
     pub epochs: u64,
+    /// The error goal: stop when the score (check RMSE with check data, else training RMSE)
+    /// reaches it.
+    pub goal: Option<f64>,
     /// The run folder; the model is saved there as `model.fis` and `model.json`.
     pub out: PathBuf,
     /// Show a progress bar.
@@ -424,6 +427,11 @@ pub fn identify(opts: &IdentifyOptions) -> Result<Identified> {
     if opts.epochs < 1 {
         return Err(Error::param("epochs", opts.epochs, "at least 1"));
     }
+    if let Some(g) = opts.goal
+        && !(g.is_finite() && g >= 0.0)
+    {
+        return Err(Error::param("goal", g, "an error >= 0"));
+    }
     let cwd = std::env::current_dir().map_err(|e| Error::io(".", e))?;
     let text = |p: &Path| p.display().to_string();
     let mut config = TskConfig {
@@ -448,7 +456,7 @@ pub fn identify(opts: &IdentifyOptions) -> Result<Identified> {
         name: format!("identify-{name}"),
         seed: 0,
         generations: Some(opts.epochs - 1),
-        target: None,
+        target: opts.goal,
         threads: 0,
         checkpoint: Default::default(),
         system: Box::new(Configured::<TskIdentify> {

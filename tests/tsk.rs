@@ -231,14 +231,23 @@ fn mackey_glass_grid_hybrid_improves_on_least_squares_alone() {
     let model = TskModel::grid(&train, 2, MfShape::Bell).unwrap();
     assert_eq!(model.n_rules(), 16);
     let mut h = Hybrid::start(model, &train, &params).unwrap();
-    let first = h.errors[0];
+    let first = h.error();
+    assert_eq!(h.epochs, 1);
     // The peers' reference: genfis1 + least squares with the 1e-6 ridge gives 0.003079.
     assert!((first - 0.003079).abs() < 2e-5, "{first}");
     for _ in 1..10 {
         h.epoch(&train, &params).unwrap();
     }
-    let last = *h.errors.last().unwrap();
-    assert!(last < first * 0.95, "{:?}", h.errors);
+    let last = h.error();
+    assert!(last < first * 0.95, "{first} -> {last}");
+    assert_eq!(h.epochs, 10);
+    assert_eq!(h.recent.len(), 5);
+    // MATLAB's rule grew the step twice in ten steadily decreasing epochs (after epochs 5 and 9).
+    assert!(
+        (h.step_size - 0.01 * 1.1 * 1.1).abs() < 1e-15,
+        "{}",
+        h.step_size
+    );
     let fit = measure(&h.model, &check).unwrap();
     assert!(fit.rmse[0] < 0.0032, "{fit:?}");
     assert!(fit.vaf[0].unwrap() > 99.9);

@@ -212,7 +212,7 @@ pub struct TskEvolver {
 
 impl TskEvolver {
     fn report(&self, h: &Hybrid) -> Report<TskModel> {
-        let train = *h.errors.last().expect("an epoch was made");
+        let train = h.error();
         let check = self.check.as_ref().map(|c| rmse_all(&h.model, c));
         let score = check.unwrap_or(train);
         let mut extra = vec![

@@ -807,8 +807,11 @@ pub struct Hybrid {
     pub model: TskModel,
     /// The current step size.
     pub step_size: f64,
-    /// The training RMSE of each epoch so far.
-    pub errors: Vec<f64>,
+    /// Epochs made (1 after [`Hybrid::start`]).
+    pub epochs: usize,
+    /// The training RMSE of the latest epochs, oldest first: the last five, all the step-size
+    /// rule looks at (so the state, and a checkpoint, does not grow with the epochs).
+    pub recent: Vec<f64>,
     last_increase: usize,
     last_decrease: usize,
 }
@@ -822,7 +825,8 @@ impl Hybrid {
         Ok(Self {
             model,
             step_size: params.step_size,
-            errors: vec![e],
+            epochs: 1,
+            recent: vec![e],
             last_increase: 0,
             last_decrease: 0,
         })
@@ -851,23 +855,33 @@ impl Hybrid {
         if !e.is_finite() {
             return Err(Error::Other(format!(
                 "hybrid learning: epoch {} gave training error {e}",
-                self.errors.len() + 1
+                self.epochs + 1
             )));
         }
-        self.errors.push(e);
+        self.epochs += 1;
+        self.recent.push(e);
+        if self.recent.len() > 5 {
+            self.recent.remove(0);
+        }
         Ok(e)
+    }
+
+    /// The training RMSE of the latest epoch.
+    pub fn error(&self) -> f64 {
+        *self.recent.last().expect("start records an error")
     }
 
     /// MATLAB's rule: x `increase` after four consecutive decreases of the error, x `decrease`
     /// after down-up-down-up, each at most once in four epochs.
     fn update_step_size(&mut self, params: &HybridParams) {
-        let k = self.errors.len() - 1;
-        if k < 4 {
+        let k = self.epochs - 1;
+        if k < 4 || self.recent.len() < 5 {
             return;
         }
-        let e = &self.errors;
-        let down = |i: usize| e[i] < e[i - 1];
-        let up = |i: usize| e[i] > e[i - 1];
+        // recent[j] is the error of epoch k - 4 + j.
+        let e = |i: usize| self.recent[i + 4 - k];
+        let down = |i: usize| e(i) < e(i - 1);
+        let up = |i: usize| e(i) > e(i - 1);
         if k - self.last_decrease >= 4 && down(k - 3) && up(k - 2) && down(k - 1) && up(k) {
             self.step_size *= params.decrease;
             self.last_decrease = k;
@@ -985,5 +999,55 @@ impl Fit {
             .collect();
         let r: Vec<String> = self.rmse.iter().map(|v| format!("{v:.6}")).collect();
         format!("VAF [{}] RMSE [{}]", v.join(" "), r.join(" "))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn hybrid() -> Hybrid {
+        let x: Vec<f64> = (0..20).map(|k| k as f64 / 19.0).collect();
+        let y: Vec<f64> = x.iter().map(|v| v * v).collect();
+        let data = Dataset::new(vec!["x".into()], vec!["y".into()], x, y).unwrap();
+        let model = TskModel::grid(&data, 2, MfShape::Bell).unwrap();
+        Hybrid::start(model, &data, &HybridParams::default()).unwrap()
+    }
+
+    /// Feeds the errors of epochs 1, 2, ... into the step-size rule as `epoch` would.
+    fn step_sizes(errors: &[f64]) -> Vec<f64> {
+        let mut h = hybrid();
+        h.recent = vec![errors[0]];
+        let mut out = vec![h.step_size];
+        for &e in &errors[1..] {
+            h.update_step_size(&HybridParams::default());
+            h.epochs += 1;
+            h.recent.push(e);
+            if h.recent.len() > 5 {
+                h.recent.remove(0);
+            }
+            out.push(h.step_size);
+        }
+        h.update_step_size(&HybridParams::default());
+        out.push(h.step_size);
+        out
+    }
+
+    #[test]
+    fn step_size_grows_after_four_decreases_and_shrinks_after_two_alternations() {
+        // Steady decrease: x1.1 once the fifth error is in, then again four epochs later.
+        let s = step_sizes(&[9.0, 8.0, 7.0, 6.0, 5.0, 4.0, 3.0, 2.0, 1.0]);
+        assert_eq!(s[..5], [0.01; 5]);
+        assert!((s[5] - 0.011).abs() < 1e-15, "{s:?}");
+        assert!(
+            (s[8] - 0.011).abs() < 1e-15 && (s[9] - 0.0121).abs() < 1e-15,
+            "{s:?}"
+        );
+        // Down, up, down, up: x0.9.
+        let s = step_sizes(&[5.0, 4.0, 4.5, 3.0, 3.5]);
+        assert!((s[5] - 0.009).abs() < 1e-15, "{s:?}");
+        // Neither pattern: unchanged.
+        let s = step_sizes(&[5.0, 4.0, 4.0, 3.0, 2.0, 2.5]);
+        assert!(s.iter().all(|v| *v == 0.01), "{s:?}");
     }
 }

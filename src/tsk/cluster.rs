@@ -12,9 +12,10 @@
 //! `d_min / r_a + P_k / P_1 >= 1` (`d_min` its distance to the nearest centre), else its
 //! potential is set to 0 and the next is tried.
 //!
-//! Memory is linear in the number of points (the `n x n` distances are never stored); the
-//! potentials are computed in parallel (rayon), each point's sum in a fixed order, so the result
-//! does not depend on the number of threads.
+//! Memory is linear in the number of points (the `n x n` distances are never stored). The
+//! potentials are computed once per pair (the kernel is symmetric), in tiles of 512 x 512 points
+//! computed in parallel (rayon) and summed in a fixed order, so the result does not depend on the
+//! number of threads.
 
 use rayon::prelude::*;
 
@@ -56,7 +57,6 @@ pub fn subclust(points: &[f64], dims: usize, radius: f64, squash: f64) -> Result
             "subtractive clustering: the value {v} is not a finite number"
         )));
     }
-    let n = points.len() / dims;
     let mut lo = vec![f64::INFINITY; dims];
     let mut hi = vec![f64::NEG_INFINITY; dims];
     for p in points.chunks_exact(dims) {
@@ -82,17 +82,7 @@ pub fn subclust(points: &[f64], dims: usize, radius: f64, squash: f64) -> Result
     let dist2 = |a: &[f64], b: &[f64]| -> f64 {
         a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>()
     };
-    let mut pot: Vec<f64> = (0..n)
-        .into_par_iter()
-        .with_min_len(64)
-        .map(|i| {
-            let xi = &scaled[i * dims..(i + 1) * dims];
-            scaled
-                .chunks_exact(dims)
-                .map(|xj| (-alpha * dist2(xi, xj)).exp())
-                .sum::<f64>()
-        })
-        .collect();
+    let mut pot = potentials(&scaled, dims, alpha);
     let argmax = |pot: &[f64]| -> (usize, f64) {
         let mut best = (0, f64::NEG_INFINITY);
         for (i, &p) in pot.iter().enumerate() {
@@ -141,4 +131,82 @@ pub fn subclust(points: &[f64], dims: usize, radius: f64, squash: f64) -> Result
             .collect(),
         sigmas: span.iter().map(|s| radius * s / 8f64.sqrt()).collect(),
     })
+}
+
+/// Tile side of the potential computation.
+const TILE: usize = 512;
+
+/// `P_i = sum_j exp(-alpha |x_i - x_j|^2)` over the `points` (row-major, `dims` each), each pair
+/// once: the tiles `(I, J)`, `J >= I`, of a tile row in parallel, each giving its rows' and its
+/// columns' sums, added in tile order. Memory: two values per point per tile row.
+pub fn potentials(points: &[f64], dims: usize, alpha: f64) -> Vec<f64> {
+    let n = points.len() / dims;
+    let tiles = n.div_ceil(TILE);
+    let span = |b: usize| (b * TILE, ((b + 1) * TILE).min(n));
+    let mut pot = vec![1.0; n]; // exp(0): each point's own term
+    for bi in 0..tiles {
+        let (i0, i1) = span(bi);
+        let sums: Vec<(Vec<f64>, Vec<f64>)> = (bi..tiles)
+            .into_par_iter()
+            .map(|bj| {
+                let (j0, j1) = span(bj);
+                let mut rows = vec![0.0; i1 - i0];
+                let mut cols = vec![0.0; j1 - j0];
+                for i in i0..i1 {
+                    let xi = &points[i * dims..(i + 1) * dims];
+                    let from = if bi == bj { i + 1 } else { j0 };
+                    let mut acc = 0.0;
+                    for j in from..j1 {
+                        let xj = &points[j * dims..(j + 1) * dims];
+                        let d: f64 = xi.iter().zip(xj).map(|(a, b)| (a - b) * (a - b)).sum();
+                        let e = (-alpha * d).exp();
+                        acc += e;
+                        cols[j - j0] += e;
+                    }
+                    rows[i - i0] = acc;
+                }
+                (rows, cols)
+            })
+            .collect();
+        for (k, (rows, cols)) in sums.into_iter().enumerate() {
+            let (j0, _) = span(bi + k);
+            for (p, r) in pot[i0..].iter_mut().zip(rows) {
+                *p += r;
+            }
+            for (p, c) in pot[j0..].iter_mut().zip(cols) {
+                *p += c;
+            }
+        }
+    }
+    pot
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+
+    #[test]
+    fn tiled_potentials_equal_the_direct_sums() {
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(5);
+        for (n, dims) in [(1, 2), (700, 3), (1300, 2)] {
+            let pts: Vec<f64> = (0..n * dims).map(|_| rng.random::<f64>()).collect();
+            let fast = potentials(&pts, dims, 16.0);
+            for i in 0..n {
+                let xi = &pts[i * dims..(i + 1) * dims];
+                let direct: f64 = pts
+                    .chunks_exact(dims)
+                    .map(|xj| {
+                        let d: f64 = xi.iter().zip(xj).map(|(a, b)| (a - b) * (a - b)).sum();
+                        (-16.0 * d).exp()
+                    })
+                    .sum();
+                assert!(
+                    (fast[i] - direct).abs() < 1e-12 * direct,
+                    "{n} {i}: {} vs {direct}",
+                    fast[i]
+                );
+            }
+        }
+    }
 }

@@ -10,6 +10,7 @@
 //! * [`ObstacleCourse`]: the infrared obstacle course of the fuzzy Q-learning robot.
 //! * [`Maze`]: the sonar robot's maze of the fuzzy classifier systems, layouts in `arenas/layouts/`.
 //! * [`Walker`]: the FSR biped walker of the posture controller, walker files in `arenas/robots/`.
+//! * [`biped`]: a kinematic 12-joint biped with a static force model (identification data).
 //!
 //! ```
 //! use animat_arenas::{Arena, Rastrigin};
@@ -21,6 +22,7 @@
 //! ```
 
 mod benchmarks;
+pub mod biped;
 mod course;
 mod geometry;
 mod maze;

@@ -588,6 +588,20 @@ impl FuzzySystem {
         }
     }
 
+    /// An empty first-order TSK system with MATLAB's sugeno settings: product AND, probabilistic
+    /// OR, product implication, sum aggregation, weighted average (what `.fis` writes as
+    /// `sugeno`/`wtaver`; the identification of [`crate::tsk`] builds its models on it).
+    pub fn tsk(name: impl Into<String>) -> Self {
+        Self {
+            kind: Kind::Tsk,
+            or: SNorm::ProbabilisticSum,
+            implication: TNorm::Product,
+            aggregation: SNorm::Sum,
+            defuzzifier: Defuzzifier::WeightedAverage,
+            ..Self::mamdani(name)
+        }
+    }
+
     /// The aggregation and defuzzifier of output `o` (its own, or the system's).
     pub fn output_method(&self, o: usize) -> OutputMethod {
         self.output_methods
@@ -1023,8 +1037,9 @@ pub(crate) fn parse_num(s: &str) -> Option<f64> {
     }
 }
 
-/// Reads a CSV of inputs for `sys`: a header naming the inputs (in any order, each once), then
-/// one row per evaluation. Returns the rows, each in the system's input order.
+/// Reads a CSV of inputs for `sys`: a header naming the inputs (in any order, each once; other
+/// columns, such as the outputs of identification data, are ignored), then one row per
+/// evaluation. Returns the rows, each in the system's input order.
 pub fn read_inputs_csv(
     path: &std::path::Path,
     sys: &FuzzySystem,
@@ -1064,12 +1079,6 @@ pub fn read_inputs_csv(
                 ));
             }
         }
-    }
-    if let Some(extra) = header.iter().find(|h| sys.input_index(h).is_none()) {
-        return Err(bad(
-            1,
-            format!("column `{extra}` is not an input of `{}`", sys.name),
-        ));
     }
     let mut rows = Vec::new();
     for rec in rdr.records() {

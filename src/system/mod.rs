@@ -24,6 +24,7 @@ pub mod michigan;
 pub mod obstacle;
 pub mod obstacle_ga;
 pub mod pittsburgh;
+pub mod tsk;
 
 use std::any::Any;
 use std::fmt;
@@ -328,6 +329,7 @@ pub static SYSTEMS: &[Entry] = &[
     entry::<obstacle::ObstacleFql>(),
     entry::<hinton_nowlan::HintonNowlanSystem>(),
     entry::<obstacle_ga::EvolvedObstacleFql>(),
+    entry::<tsk::TskIdentify>(),
 ];
 
 /// The registry entry of `kind`.

@@ -8,6 +8,7 @@
 //! * [`Arena`]: an episodic evaluator for evolution (`evaluate(candidate, rng) -> score`).
 //! * Benchmarks: [`OneMax`] and [`Rastrigin`], defined exactly as the peers' workloads.
 //! * [`ObstacleCourse`]: the infrared obstacle course of the fuzzy Q-learning robot.
+//! * [`humanoid`]: a sagittal-plane humanoid walking with given hip parameters (multi-link ZMP).
 //! * [`Maze`]: the sonar robot's maze of the fuzzy classifier systems, layouts in `arenas/layouts/`.
 //!
 //! ```
@@ -22,6 +23,7 @@
 mod benchmarks;
 mod course;
 mod geometry;
+pub mod humanoid;
 mod maze;
 
 pub use benchmarks::{OneMax, Rastrigin, cos_2pi};

@@ -1,0 +1,1171 @@
+//! A sagittal-plane humanoid walking with given hip parameters (seed 000, after Huang et al.
+//! 2001): seven links, foot and hip trajectories by cubic splines, planar inverse kinematics, the
+//! multi-link zero moment point (ZMP), and the hip-parameter task as an [`Environment`].
+//!
+//! Coordinates: `x` forward, `z` up, metres; the `y` axis points to the robot's left, so a
+//! positive pitch `theta` about `y` tilts a link's upper end forward.
+//!
+//! **ZMP** (the multi-link formula, accelerations from the trajectories):
+//!
+//! ```text
+//! x_zmp = [ sum m_i (z''_i + g) x_i - sum m_i x''_i z_i - sum I_i theta''_i ] / sum m_i (z''_i + g)
+//! ```
+//!
+//! with `(x_i, z_i)` the centre of mass of link `i`, `I_i` its inertia about its centre of mass
+//! and `theta_i` its pitch about `y`. The accelerations are central differences of the pose
+//! function (step 1e-4 s), sampled every 10 ms.
+
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::{ArenaError, Environment, Step};
+
+/// Gravity, m/s^2.
+pub const GRAVITY: f64 = 9.81;
+
+/// One link: mass, length, centre of mass and inertia.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Link {
+    /// Mass, kg.
+    pub mass: f64,
+    /// Length, m.
+    pub length: f64,
+    /// Centre of mass as a fraction of the length from the proximal end (0.5 = the middle).
+    #[serde(default = "half")]
+    pub com: f64,
+    /// Inertia about the centre of mass, kg m^2; absent = a uniform rod, `m L^2 / 12`.
+    #[serde(default)]
+    pub inertia: Option<f64>,
+}
+
+fn half() -> f64 {
+    0.5
+}
+
+impl Link {
+    fn rod(mass: f64, length: f64) -> Self {
+        Self {
+            mass,
+            length,
+            com: 0.5,
+            inertia: None,
+        }
+    }
+
+    /// The inertia about the centre of mass.
+    pub fn inertia(&self) -> f64 {
+        self.inertia
+            .unwrap_or(self.mass * self.length * self.length / 12.0)
+    }
+}
+
+/// The robot: torso, two thighs, two shanks, two feet (legs alike).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HumanoidRobot {
+    /// Torso; its centre of mass is `com * length` above the hip.
+    pub torso: Link,
+    /// Thigh (hip to knee).
+    pub thigh: Link,
+    /// Shank (knee to ankle).
+    pub shank: Link,
+    /// Foot; its length is heel + toe, its centre of mass midway between heel and toe at half
+    /// the ankle height.
+    pub foot: Link,
+    /// Height of the ankle joint above the sole, m.
+    pub ankle_height: f64,
+    /// Heel behind the ankle, m.
+    pub heel: f64,
+    /// Toe ahead of the ankle, m.
+    pub toe: f64,
+}
+
+impl Default for HumanoidRobot {
+    /// The issue's defaults: thigh 0.40 m / 3 kg, shank 0.40 m / 2 kg, ankle height 0.10 m,
+    /// foot 1 kg (heel 0.10 m, toe 0.13 m), torso 10 kg with its centre 0.20 m above the hip.
+    fn default() -> Self {
+        Self {
+            torso: Link::rod(10.0, 0.40),
+            thigh: Link::rod(3.0, 0.40),
+            shank: Link::rod(2.0, 0.40),
+            foot: Link::rod(1.0, 0.23),
+            ankle_height: 0.10,
+            heel: 0.10,
+            toe: 0.13,
+        }
+    }
+}
+
+fn layout(file: &str, field: &str, value: f64, reason: &str) -> ArenaError {
+    ArenaError::Layout {
+        file: file.into(),
+        field: field.into(),
+        value: value.to_string(),
+        reason: reason.into(),
+    }
+}
+
+impl HumanoidRobot {
+    /// Reads a robot file (TOML) and checks it against `gait`.
+    pub fn load(path: &std::path::Path, gait: &Gait) -> Result<Self, ArenaError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| ArenaError::Layout {
+            file: file.clone(),
+            field: "-".into(),
+            value: "-".into(),
+            reason: format!("cannot read: {e}"),
+        })?;
+        Self::parse(&text, &file, gait)
+    }
+
+    /// Reads a robot from TOML text; `file` names it in errors.
+    pub fn parse(text: &str, file: &str, gait: &Gait) -> Result<Self, ArenaError> {
+        let r: Self = toml::from_str(text).map_err(|e| ArenaError::Layout {
+            file: file.into(),
+            field: "-".into(),
+            value: "-".into(),
+            reason: e.to_string(),
+        })?;
+        r.check(file, gait)?;
+        Ok(r)
+    }
+
+    /// Refuses non-positive masses and lengths and legs too short for `gait`, naming the field.
+    pub fn check(&self, file: &str, gait: &Gait) -> Result<(), ArenaError> {
+        for (name, l) in [
+            ("torso", &self.torso),
+            ("thigh", &self.thigh),
+            ("shank", &self.shank),
+            ("foot", &self.foot),
+        ] {
+            if !(l.mass > 0.0 && l.mass.is_finite()) {
+                return Err(layout(file, &format!("{name}.mass"), l.mass, "must be > 0"));
+            }
+            if !(l.length > 0.0 && l.length.is_finite()) {
+                return Err(layout(
+                    file,
+                    &format!("{name}.length"),
+                    l.length,
+                    "must be > 0",
+                ));
+            }
+            if !(0.0..=1.0).contains(&l.com) {
+                return Err(layout(
+                    file,
+                    &format!("{name}.com"),
+                    l.com,
+                    "must be in [0, 1]",
+                ));
+            }
+            if let Some(i) = l.inertia
+                && !(i >= 0.0 && i.is_finite())
+            {
+                return Err(layout(file, &format!("{name}.inertia"), i, "must be >= 0"));
+            }
+        }
+        for (name, v) in [
+            ("ankle_height", self.ankle_height),
+            ("heel", self.heel),
+            ("toe", self.toe),
+        ] {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(layout(file, name, v, "must be > 0"));
+            }
+        }
+        // The farthest the hip gets from an ankle: a step length ahead of it at the highest hip.
+        let need = gait.step_length.hypot(gait.h_max - self.ankle_height);
+        let leg = self.thigh.length + self.shank.length;
+        if leg <= need {
+            return Err(layout(
+                file,
+                "thigh.length",
+                self.thigh.length,
+                &format!(
+                    "legs too short for the gait: thigh + shank = {leg} m, but the hip is up to \
+                     {need:.4} m from an ankle (step length {} m, hip height {} m, ankle height {} m)",
+                    gait.step_length, gait.h_max, self.ankle_height
+                ),
+            ));
+        }
+        if self.thigh.length + gait.h_min - self.ankle_height <= self.shank.length
+            || self.shank.length + gait.h_min - self.ankle_height <= self.thigh.length
+        {
+            return Err(layout(
+                file,
+                "shank.length",
+                self.shank.length,
+                "thigh and shank too different: the hip cannot come that close to the ankle",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The walking pattern (Huang et al. 2001) apart from the two hip parameters.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Gait {
+    /// Step length Ds, m.
+    pub step_length: f64,
+    /// Step period Tc, s (one walking cycle).
+    pub period: f64,
+    /// Double support Td, s.
+    pub double_support: f64,
+    /// Highest swing ankle above its rest height, m, at mid swing.
+    pub swing_height: f64,
+    /// Hip height in mid single support, m.
+    pub h_max: f64,
+    /// Hip height in mid double support, m.
+    pub h_min: f64,
+    /// ZMP sampling period, s.
+    pub sample: f64,
+}
+
+impl Default for Gait {
+    fn default() -> Self {
+        Self {
+            step_length: 0.40,
+            period: 0.9,
+            double_support: 0.18,
+            swing_height: 0.08,
+            h_max: 0.70,
+            h_min: 0.68,
+            sample: 0.01,
+        }
+    }
+}
+
+impl Gait {
+    /// Checks the values; `file` names the file in errors.
+    pub fn check(&self, file: &str) -> Result<(), ArenaError> {
+        for (name, v) in [
+            ("gait.step_length", self.step_length),
+            ("gait.period", self.period),
+            ("gait.double_support", self.double_support),
+            ("gait.swing_height", self.swing_height),
+            ("gait.h_max", self.h_max),
+            ("gait.h_min", self.h_min),
+            ("gait.sample", self.sample),
+        ] {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(layout(file, name, v, "must be > 0"));
+            }
+        }
+        if self.double_support >= self.period {
+            return Err(layout(
+                file,
+                "gait.double_support",
+                self.double_support,
+                "must be shorter than the period",
+            ));
+        }
+        if self.h_min > self.h_max {
+            return Err(layout(file, "gait.h_min", self.h_min, "must be <= h_max"));
+        }
+        if self.sample > self.period {
+            return Err(layout(
+                file,
+                "gait.sample",
+                self.sample,
+                "must be <= period",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// A periodic cubic spline through knots `(t_k, y_k)` with period `T`: continuous value, first
+/// and second derivative everywhere, the wrap from the last knot to the first included. The
+/// second derivatives at the knots are solved from the cyclic system
+/// `h_{k-1} M_{k-1} + 2 (h_{k-1} + h_k) M_k + h_k M_{k+1} = 6 (s_k - s_{k-1})`, `s_k` the slope of
+/// interval `k`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PeriodicSpline {
+    t: Vec<f64>,
+    y: Vec<f64>,
+    m: Vec<f64>,
+    period: f64,
+}
+
+impl PeriodicSpline {
+    /// The spline through `knots` (times strictly increasing within `[t_0, t_0 + period)`; at
+    /// least two knots).
+    #[allow(clippy::needless_range_loop)]
+    pub fn new(knots: &[(f64, f64)], period: f64) -> Result<Self, ArenaError> {
+        let n = knots.len();
+        let bad = |m: &str| Err(ArenaError::Candidate(format!("spline: {m}")));
+        if n < 2 {
+            return bad("needs at least two knots");
+        }
+        let t: Vec<f64> = knots.iter().map(|k| k.0).collect();
+        let y: Vec<f64> = knots.iter().map(|k| k.1).collect();
+        if t.windows(2).any(|w| w[1] <= w[0]) || t[n - 1] >= t[0] + period {
+            return bad("knot times must increase within one period");
+        }
+        let h: Vec<f64> = (0..n)
+            .map(|k| {
+                if k + 1 < n {
+                    t[k + 1] - t[k]
+                } else {
+                    t[0] + period - t[k]
+                }
+            })
+            .collect();
+        let s: Vec<f64> = (0..n).map(|k| (y[(k + 1) % n] - y[k]) / h[k]).collect();
+        // Dense cyclic system (a handful of knots): Gaussian elimination with partial pivoting.
+        let mut a = vec![vec![0.0; n + 1]; n];
+        for k in 0..n {
+            let p = (k + n - 1) % n;
+            a[k][p] += h[p];
+            a[k][k] += 2.0 * (h[p] + h[k]);
+            a[k][(k + 1) % n] += h[k];
+            a[k][n] = 6.0 * (s[k] - s[p]);
+        }
+        for c in 0..n {
+            let piv = (c..n)
+                .max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))
+                .unwrap_or(c);
+            a.swap(c, piv);
+            if a[c][c].abs() < 1e-300 {
+                return bad("singular system");
+            }
+            for r in 0..n {
+                if r != c {
+                    let f = a[r][c] / a[c][c];
+                    for k in c..=n {
+                        a[r][k] -= f * a[c][k];
+                    }
+                }
+            }
+        }
+        let m = (0..n).map(|k| a[k][n] / a[k][k]).collect();
+        Ok(Self { t, y, m, period })
+    }
+
+    /// Value, first and second derivative at `time` (any real time; the spline repeats).
+    pub fn eval(&self, time: f64) -> (f64, f64, f64) {
+        let n = self.t.len();
+        let u = self.t[0] + (time - self.t[0]).rem_euclid(self.period);
+        let k = (0..n).rev().find(|&k| self.t[k] <= u).unwrap_or(0);
+        let (t0, t1) = (
+            self.t[k],
+            if k + 1 < n {
+                self.t[k + 1]
+            } else {
+                self.t[0] + self.period
+            },
+        );
+        let (y0, y1) = (self.y[k], self.y[(k + 1) % n]);
+        let (m0, m1) = (self.m[k], self.m[(k + 1) % n]);
+        let h = t1 - t0;
+        let (a, b) = (t1 - u, u - t0);
+        let v = m0 * a * a * a / (6.0 * h)
+            + m1 * b * b * b / (6.0 * h)
+            + (y0 / h - m0 * h / 6.0) * a
+            + (y1 / h - m1 * h / 6.0) * b;
+        let d = -m0 * a * a / (2.0 * h) + m1 * b * b / (2.0 * h) - (y0 / h - m0 * h / 6.0)
+            + (y1 / h - m1 * h / 6.0);
+        let dd = m0 * a / h + m1 * b / h;
+        (v, d, dd)
+    }
+}
+
+/// One body for the ZMP: mass, inertia, centre of mass, its acceleration and pitch acceleration.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Body {
+    /// Mass, kg.
+    pub mass: f64,
+    /// Inertia about the centre of mass, kg m^2.
+    pub inertia: f64,
+    /// Centre of mass `(x, z)`.
+    pub pos: (f64, f64),
+    /// Its acceleration `(x'', z'')`.
+    pub acc: (f64, f64),
+    /// Pitch acceleration `theta''` about `y`.
+    pub alpha: f64,
+}
+
+/// The multi-link ZMP (see the module docs); `None` when the bodies are in free fall or the
+/// result is not finite.
+pub fn zmp(bodies: &[Body]) -> Option<f64> {
+    let (mut num, mut den) = (0.0, 0.0);
+    for b in bodies {
+        let w = b.mass * (b.acc.1 + GRAVITY);
+        num += w * b.pos.0 - b.mass * b.acc.0 * b.pos.1 - b.inertia * b.alpha;
+        den += w;
+    }
+    let x = num / den;
+    (den > 0.0 && x.is_finite()).then_some(x)
+}
+
+/// Planar inverse kinematics of one leg: the absolute angles `(q_thigh, q_shank)` from the
+/// downward vertical (positive = the distal end forward) that put the ankle at `ankle` with the
+/// hip at `hip`, knee bent forward. An error when out of reach.
+pub fn leg_ik(
+    hip: (f64, f64),
+    ankle: (f64, f64),
+    thigh: f64,
+    shank: f64,
+) -> Result<(f64, f64), ArenaError> {
+    let (dx, dz) = (ankle.0 - hip.0, ankle.1 - hip.1);
+    let d = dx.hypot(dz);
+    if !(d < thigh + shank && d > (thigh - shank).abs() && d.is_finite()) {
+        return Err(ArenaError::Candidate(format!(
+            "pose out of reach: hip ({:.4}, {:.4}), ankle ({:.4}, {:.4}) are {d:.4} m apart, \
+             the leg reaches ({:.4}, {:.4})",
+            hip.0,
+            hip.1,
+            ankle.0,
+            ankle.1,
+            (thigh - shank).abs(),
+            thigh + shank
+        )));
+    }
+    let along = dx.atan2(-dz);
+    let beta = ((thigh * thigh + d * d - shank * shank) / (2.0 * thigh * d))
+        .clamp(-1.0, 1.0)
+        .acos();
+    let q1 = along + beta;
+    let knee = (hip.0 + thigh * q1.sin(), hip.1 - thigh * q1.cos());
+    let q2 = (ankle.0 - knee.0).atan2(-(ankle.1 - knee.1));
+    Ok((q1, q2))
+}
+
+/// Forward kinematics of one leg: knee and ankle from the hip and the absolute angles.
+pub fn leg_fk(hip: (f64, f64), q: (f64, f64), thigh: f64, shank: f64) -> ((f64, f64), (f64, f64)) {
+    let knee = (hip.0 + thigh * q.0.sin(), hip.1 - thigh * q.0.cos());
+    let ankle = (knee.0 + shank * q.1.sin(), knee.1 - shank * q.1.cos());
+    (knee, ankle)
+}
+
+/// Where the robot is at one instant: hip, ankles, support.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pose {
+    /// Hip `(x, z)`.
+    pub hip: (f64, f64),
+    /// Ankles of leg 0 and leg 1.
+    pub ankles: [(f64, f64); 2],
+}
+
+/// The walking pattern of one pair of hip parameters: hip x and height splines, the ankles.
+#[derive(Clone, Debug)]
+pub struct Walk {
+    gait: Gait,
+    hip_x: PeriodicSpline,
+    hip_z: PeriodicSpline,
+    ankle_height: f64,
+}
+
+impl Walk {
+    /// The pattern for `Xed` (hip ahead of the rear ankle when double support begins) and `Xsd`
+    /// (hip behind the front ankle when it ends). Hip x is `Ds t / Tc` plus a periodic cubic
+    /// spline through the knots `Xed` at `0`, `Ds - Xsd - Ds Td / Tc` at `Td`: so it passes
+    /// `k Ds + Xed` at `k Tc` and `(k+1) Ds - Xsd` at `k Tc + Td` and is C2 everywhere.
+    pub fn new(gait: &Gait, ankle_height: f64, xed: f64, xsd: f64) -> Result<Self, ArenaError> {
+        let (ds, tc, td) = (gait.step_length, gait.period, gait.double_support);
+        let hip_x = PeriodicSpline::new(&[(0.0, xed), (td, ds - xsd - ds * td / tc)], tc)?;
+        let hip_z = PeriodicSpline::new(
+            &[(0.5 * td, gait.h_min), (td + 0.5 * (tc - td), gait.h_max)],
+            tc,
+        )?;
+        Ok(Self {
+            gait: gait.clone(),
+            hip_x,
+            hip_z,
+            ankle_height,
+        })
+    }
+
+    /// The hip `(x, z)` at time `t`.
+    pub fn hip(&self, t: f64) -> (f64, f64) {
+        let g = &self.gait;
+        (
+            g.step_length * t / g.period + self.hip_x.eval(t).0,
+            self.hip_z.eval(t).0,
+        )
+    }
+
+    /// The step `k` that time `t` is in, and the time into it.
+    fn step_of(&self, t: f64) -> (i64, f64) {
+        let k = (t / self.gait.period).floor();
+        (k as i64, t - k * self.gait.period)
+    }
+
+    /// The pose at time `t`. In step `k` (from `k Tc`), the rear foot (leg `k mod 2`) stands at
+    /// `k Ds` and the front foot at `(k+1) Ds`; after double support the rear foot swings to
+    /// `(k+2) Ds` by a minimum-jerk curve in x and `64 s^3 (1-s)^3` times the swing height in z
+    /// (zero velocity and acceleration at lift-off and touch-down), feet kept flat.
+    pub fn pose(&self, t: f64) -> Pose {
+        let g = &self.gait;
+        let (k, tau) = self.step_of(t);
+        let ds = g.step_length;
+        let rear = k as f64 * ds;
+        let front = rear + ds;
+        let za = self.ankle_height;
+        let swing = if tau <= g.double_support {
+            (rear, za)
+        } else {
+            let s = (tau - g.double_support) / (g.period - g.double_support);
+            let mj = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
+            let lift = 64.0 * (s * (1.0 - s)).powi(3);
+            (rear + 2.0 * ds * mj, za + g.swing_height * lift)
+        };
+        let rear_leg = k.rem_euclid(2) as usize;
+        let mut ankles = [(0.0, 0.0); 2];
+        ankles[rear_leg] = swing;
+        ankles[1 - rear_leg] = (front, za);
+        Pose {
+            hip: self.hip(t),
+            ankles,
+        }
+    }
+}
+
+/// The scores of one walking cycle.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Cycle {
+    /// Sample times, s.
+    pub t: Vec<f64>,
+    /// ZMP x per sample.
+    pub zmp: Vec<f64>,
+    /// Ideal ZMP x per sample.
+    pub ideal: Vec<f64>,
+    /// Rear and front edges of the stable region per sample.
+    pub region: Vec<(f64, f64)>,
+    /// Performance index P: mean |x_zmp - x_ideal|, m.
+    pub p: f64,
+    /// Smallest signed distance of the ZMP to the stable region's edge (negative outside), m.
+    pub margin: f64,
+    /// Fraction of samples outside the stable region.
+    pub outside: f64,
+}
+
+/// The link bodies of the robot at time `t` of `walk` (accelerations by central differences).
+pub fn bodies(robot: &HumanoidRobot, walk: &Walk, t: f64) -> Result<Vec<Body>, ArenaError> {
+    const H: f64 = 1e-4;
+    let mut at = [[(0.0, 0.0, 0.0); 7]; 3];
+    for (slot, dt) in [-H, 0.0, H].iter().enumerate() {
+        at[slot] = links(robot, &walk.pose(t + dt))?;
+    }
+    let specs = [
+        &robot.torso,
+        &robot.thigh,
+        &robot.thigh,
+        &robot.shank,
+        &robot.shank,
+        &robot.foot,
+        &robot.foot,
+    ];
+    Ok((0..7)
+        .map(|i| {
+            let d2 = |f: fn(&(f64, f64, f64)) -> f64| {
+                (f(&at[2][i]) - 2.0 * f(&at[1][i]) + f(&at[0][i])) / (H * H)
+            };
+            Body {
+                mass: specs[i].mass,
+                inertia: specs[i].inertia(),
+                pos: (at[1][i].0, at[1][i].1),
+                acc: (d2(|l| l.0), d2(|l| l.1)),
+                alpha: d2(|l| l.2),
+            }
+        })
+        .collect())
+}
+
+/// The seven links' centres `(x, z)` and pitches: torso, thighs, shanks, feet.
+fn links(robot: &HumanoidRobot, pose: &Pose) -> Result<[(f64, f64, f64); 7], ArenaError> {
+    let (l1, l2) = (robot.thigh.length, robot.shank.length);
+    let mut out = [(0.0, 0.0, 0.0); 7];
+    let h = pose.hip;
+    out[0] = (h.0, h.1 + robot.torso.com * robot.torso.length, 0.0);
+    for leg in 0..2 {
+        let q = leg_ik(h, pose.ankles[leg], l1, l2)?;
+        let (knee, ankle) = leg_fk(h, q, l1, l2);
+        let c1 = robot.thigh.com;
+        let c2 = robot.shank.com;
+        // A leg link pointing down at angle q from the vertical has pitch -q about y.
+        out[1 + leg] = (h.0 + c1 * (knee.0 - h.0), h.1 + c1 * (knee.1 - h.1), -q.0);
+        out[3 + leg] = (
+            knee.0 + c2 * (ankle.0 - knee.0),
+            knee.1 + c2 * (ankle.1 - knee.1),
+            -q.1,
+        );
+        out[5 + leg] = (
+            ankle.0 + 0.5 * (robot.toe - robot.heel),
+            ankle.1 - 0.5 * robot.ankle_height,
+            0.0,
+        );
+    }
+    Ok(out)
+}
+
+/// Evaluates one walking cycle (step 0, `[0, Tc)`, every `gait.sample` s) of hip parameters
+/// `(xed, xsd)`: the ZMP, the ideal ZMP, the stable region and the scores.
+///
+/// Ideal ZMP: in double support it moves linearly from the rear foot's toe to the front foot's
+/// heel; in single support from the support foot's heel to its toe. Stable region: both feet and
+/// the ground between them in double support, the support foot in single support.
+pub fn evaluate_cycle(
+    robot: &HumanoidRobot,
+    gait: &Gait,
+    xed: f64,
+    xsd: f64,
+) -> Result<Cycle, ArenaError> {
+    let walk = Walk::new(gait, robot.ankle_height, xed, xsd)?;
+    let n = (gait.period / gait.sample).round().max(1.0) as usize;
+    let ds = gait.step_length;
+    let mut c = Cycle {
+        margin: f64::INFINITY,
+        ..Cycle::default()
+    };
+    let mut err = 0.0;
+    let mut out = 0usize;
+    for s in 0..n {
+        let t = s as f64 * gait.sample;
+        let x = zmp(&bodies(robot, &walk, t)?).ok_or_else(|| {
+            ArenaError::Diverged(format!("ZMP at t = {t} s of Xed = {xed}, Xsd = {xsd}"))
+        })?;
+        let (ideal, lo, hi) = if t <= gait.double_support {
+            let f = t / gait.double_support;
+            let (a, b) = (robot.toe, ds - robot.heel);
+            (a + f * (b - a), -robot.heel, ds + robot.toe)
+        } else {
+            let f = (t - gait.double_support) / (gait.period - gait.double_support);
+            let (a, b) = (ds - robot.heel, ds + robot.toe);
+            (a + f * (b - a), a, b)
+        };
+        let m = (x - lo).min(hi - x);
+        c.margin = c.margin.min(m);
+        if m < 0.0 {
+            out += 1;
+        }
+        err += (x - ideal).abs();
+        c.t.push(t);
+        c.zmp.push(x);
+        c.ideal.push(ideal);
+        c.region.push((lo, hi));
+    }
+    c.p = err / n as f64;
+    c.outside = out as f64 / n as f64;
+    Ok(c)
+}
+
+/// Triangles on sorted peaks, the first and the last a shoulder: the memberships of `x`.
+fn shouldered<const N: usize>(peaks: &[f64; N], x: f64) -> [f64; N] {
+    let mut mu = [0.0; N];
+    if x <= peaks[0] {
+        mu[0] = 1.0;
+    } else if x >= peaks[N - 1] {
+        mu[N - 1] = 1.0;
+    } else {
+        let k = (0..N - 1).find(|&k| x < peaks[k + 1]).unwrap_or(N - 2);
+        let f = (x - peaks[k]) / (peaks[k + 1] - peaks[k]);
+        mu[k] = 1.0 - f;
+        mu[k + 1] = f;
+    }
+    mu
+}
+
+/// The two fuzzy rewards of seed section 4: small rule bases with triangular terms on the given
+/// peaks (shoulders at the ends), min for AND and the weighted average of the rules' outputs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HipReward {
+    /// Peaks of P's terms S, M, B, m (ours).
+    pub p: [f64; 3],
+    /// Peaks of dP's terms NB, NS, ZE, PS, PB, m (ours).
+    pub dp: [f64; 5],
+    /// Peaks of the stability margin's terms NB, N, Z, P, PB, m (ours).
+    pub margin: [f64; 5],
+}
+
+impl Default for HipReward {
+    fn default() -> Self {
+        Self {
+            p: [0.02, 0.08, 0.16],
+            dp: [-0.02, -0.01, 0.0, 0.01, 0.02],
+            margin: [-0.10, -0.05, 0.0, 0.025, 0.05],
+        }
+    }
+}
+
+/// The coarse stage's rule table (seed Table 1): rows dP = NB, NS, ZE, PS, PB; columns
+/// P = S, M, B; VG = 1, G = 0.5, B = -0.5, VB = -1.
+const COARSE: [[f64; 3]; 5] = [
+    [-0.5, -1.0, -1.0],
+    [-0.5, -0.5, -1.0],
+    [0.5, -0.5, -0.5],
+    [1.0, 0.5, 0.5],
+    [1.0, 1.0, 0.5],
+];
+
+impl HipReward {
+    /// Checks that every list of peaks increases strictly.
+    pub fn check(&self, file: &str) -> Result<(), ArenaError> {
+        for (name, v) in [
+            ("reward.p", &self.p[..]),
+            ("reward.dp", &self.dp[..]),
+            ("reward.margin", &self.margin[..]),
+        ] {
+            if v.iter().any(|x| !x.is_finite()) || v.windows(2).any(|w| w[1] <= w[0]) {
+                return Err(ArenaError::Layout {
+                    file: file.into(),
+                    field: name.into(),
+                    value: format!("{v:?}"),
+                    reason: "peaks must be finite and strictly increasing".into(),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The coarse stage's reward for index `p` and its improvement `dp`, in `[-1, 1]`.
+    pub fn coarse(&self, p: f64, dp: f64) -> f64 {
+        let (mp, md) = (shouldered(&self.p, p), shouldered(&self.dp, dp));
+        let (mut num, mut den) = (0.0, 0.0);
+        for (r, row) in COARSE.iter().enumerate() {
+            for (c, &out) in row.iter().enumerate() {
+                let w = md[r].min(mp[c]);
+                num += w * out;
+                den += w;
+            }
+        }
+        num / den
+    }
+
+    /// The fine stage's reward for the cycle's smallest stability margin, in `[-1, 1]`.
+    pub fn fine(&self, margin: f64) -> f64 {
+        let mu = shouldered(&self.margin, margin);
+        let out = [-1.0, -0.5, 0.0, 0.5, 1.0];
+        mu.iter().zip(out).map(|(m, o)| m * o).sum::<f64>() / mu.iter().sum::<f64>()
+    }
+}
+
+/// The hip-parameter task.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HipTaskConfig {
+    /// The walking pattern.
+    pub gait: Gait,
+    /// Starting `Xed`, m.
+    pub xed: f64,
+    /// Starting `Xsd`, m.
+    pub xsd: f64,
+    /// Walking cycles per trial.
+    pub cycles: usize,
+    /// The first `coarse_cycles` cycles of a trial are the coarse stage, the rest the fine one.
+    pub coarse_cycles: usize,
+    /// Adjustment `d` of a full action in the coarse stage, m.
+    pub coarse_step: f64,
+    /// Adjustment `d` of a full action in the fine stage, m.
+    pub fine_step: f64,
+    /// The fuzzy rewards.
+    pub reward: HipReward,
+}
+
+impl Default for HipTaskConfig {
+    fn default() -> Self {
+        Self {
+            gait: Gait::default(),
+            xed: 0.10,
+            xsd: 0.10,
+            cycles: 40,
+            coarse_cycles: 20,
+            coarse_step: 0.02,
+            fine_step: 0.005,
+            reward: HipReward::default(),
+        }
+    }
+}
+
+/// The hip-parameter task as an [`Environment`]: one step is one walking cycle.
+///
+/// Observation: `[Xed, Xsd, P]`, P the performance index of the last cycle (of the starting
+/// parameters after `reset`). Action: `[a_ed, a_sd]` in units of the stage's `d` (the
+/// controllers' actions are `{-1, -1/2, 0, 1/2, 1}`): the parameters move by `a d` and are
+/// clamped to `[0, Ds/2]`, then a cycle is walked. Reward: the coarse stage's fuzzy reward on
+/// `(P, P_previous - P)`, then the fine stage's on the cycle's smallest stability margin. The
+/// task never terminates; the learner's step limit ends a trial.
+#[derive(Clone, Debug)]
+pub struct HipTask {
+    config: HipTaskConfig,
+    robot: HumanoidRobot,
+    xed: f64,
+    xsd: f64,
+    p: f64,
+    cycle: usize,
+    /// Per cycle: P, margin, outside fraction, Xed, Xsd, reward.
+    log: [Vec<f64>; 6],
+    first: Option<Cycle>,
+    last: Option<Cycle>,
+}
+
+/// Names of the per-cycle series of [`HipTask::series`].
+pub const HIP_SERIES: [&str; 6] = ["p", "margin", "outside", "xed", "xsd", "reward"];
+
+impl HipTask {
+    /// The task for `robot`; checks the configuration (`file` names it in errors).
+    pub fn new(
+        config: HipTaskConfig,
+        robot: HumanoidRobot,
+        file: &str,
+    ) -> Result<Self, ArenaError> {
+        config.gait.check(file)?;
+        robot.check(file, &config.gait)?;
+        config.reward.check(file)?;
+        let half = 0.5 * config.gait.step_length;
+        for (name, v) in [("task.xed", config.xed), ("task.xsd", config.xsd)] {
+            if !(0.0..=half).contains(&v) {
+                return Err(layout(
+                    file,
+                    name,
+                    v,
+                    &format!("must be in [0, Ds/2 = {half}]"),
+                ));
+            }
+        }
+        for (name, v) in [
+            ("task.coarse_step", config.coarse_step),
+            ("task.fine_step", config.fine_step),
+        ] {
+            if !(v > 0.0 && v <= half) {
+                return Err(layout(file, name, v, &format!("must be in (0, {half}]")));
+            }
+        }
+        if config.cycles == 0 {
+            return Err(layout(file, "task.cycles", 0.0, "must be at least 1"));
+        }
+        if config.coarse_cycles > config.cycles {
+            return Err(layout(
+                file,
+                "task.coarse_cycles",
+                config.coarse_cycles as f64,
+                "must be <= cycles",
+            ));
+        }
+        // The corners of the parameter square must be walkable.
+        for (a, b) in [(0.0, 0.0), (0.0, half), (half, 0.0), (half, half)] {
+            evaluate_cycle(&robot, &config.gait, a, b).map_err(|e| {
+                layout(
+                    file,
+                    "robot",
+                    a,
+                    &format!("cannot walk Xed = {a}, Xsd = {b}: {e}"),
+                )
+            })?;
+        }
+        Ok(Self {
+            xed: config.xed,
+            xsd: config.xsd,
+            config,
+            robot,
+            p: 0.0,
+            cycle: 0,
+            log: Default::default(),
+            first: None,
+            last: None,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &HipTaskConfig {
+        &self.config
+    }
+
+    /// The robot.
+    pub fn robot(&self) -> &HumanoidRobot {
+        &self.robot
+    }
+
+    /// The current hip parameters `(Xed, Xsd)`.
+    pub fn params(&self) -> (f64, f64) {
+        (self.xed, self.xsd)
+    }
+
+    /// The per-cycle series of this episode, named by [`HIP_SERIES`].
+    pub fn series(&self) -> &[Vec<f64>; 6] {
+        &self.log
+    }
+
+    /// The cycle of the starting parameters (after `reset`) and the latest cycle.
+    pub fn cycles(&self) -> (Option<&Cycle>, Option<&Cycle>) {
+        (self.first.as_ref(), self.last.as_ref())
+    }
+
+    fn observe(&self, obs: &mut [f64]) {
+        obs[0] = self.xed;
+        obs[1] = self.xsd;
+        obs[2] = self.p;
+    }
+}
+
+impl Environment for HipTask {
+    fn observation_size(&self) -> usize {
+        3
+    }
+
+    fn action_size(&self) -> usize {
+        2
+    }
+
+    fn reset<R: Rng + ?Sized>(&mut self, _rng: &mut R, observation: &mut [f64]) {
+        self.xed = self.config.xed;
+        self.xsd = self.config.xsd;
+        self.cycle = 0;
+        self.log = Default::default();
+        // Checked in `new`: the starting parameters walk.
+        let c = evaluate_cycle(&self.robot, &self.config.gait, self.xed, self.xsd).ok();
+        self.p = c.as_ref().map_or(0.0, |c| c.p);
+        self.first = c;
+        self.last = None;
+        self.observe(observation);
+    }
+
+    fn step<R: Rng + ?Sized>(
+        &mut self,
+        action: &[f64],
+        _rng: &mut R,
+        observation: &mut [f64],
+    ) -> Result<Step, ArenaError> {
+        if action.len() != 2 || action.iter().any(|a| !a.is_finite()) {
+            return Err(ArenaError::Candidate(format!(
+                "hip task: action {action:?}, expected two finite adjustments"
+            )));
+        }
+        let coarse = self.cycle < self.config.coarse_cycles;
+        let d = if coarse {
+            self.config.coarse_step
+        } else {
+            self.config.fine_step
+        };
+        let half = 0.5 * self.config.gait.step_length;
+        self.xed = (self.xed + action[0] * d).clamp(0.0, half);
+        self.xsd = (self.xsd + action[1] * d).clamp(0.0, half);
+        let c = evaluate_cycle(&self.robot, &self.config.gait, self.xed, self.xsd)?;
+        let reward = if coarse {
+            self.config.reward.coarse(c.p, self.p - c.p)
+        } else {
+            self.config.reward.fine(c.margin)
+        };
+        self.p = c.p;
+        self.cycle += 1;
+        for (s, v) in self
+            .log
+            .iter_mut()
+            .zip([c.p, c.margin, c.outside, self.xed, self.xsd, reward])
+        {
+            s.push(v);
+        }
+        self.last = Some(c);
+        self.observe(observation);
+        Ok(Step::running(reward))
+    }
+
+    fn counters(&self) -> Vec<(&'static str, f64)> {
+        let last = |k: usize| self.log[k].last().copied().unwrap_or(f64::NAN);
+        vec![
+            ("cycles", self.cycle as f64),
+            ("p_last", last(0)),
+            ("margin_last", last(1)),
+            ("outside_last", last(2)),
+            ("xed_last", last(3)),
+            ("xsd_last", last(4)),
+        ]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spline_passes_knots_and_is_c2_with_the_wrap() {
+        let s = PeriodicSpline::new(&[(0.0, 0.1), (0.18, 0.22), (0.5, -0.05)], 0.9).unwrap();
+        let e = 1e-7;
+        for &(t, y) in &[(0.0, 0.1), (0.18, 0.22), (0.5, -0.05), (0.9, 0.1)] {
+            let (v, _, _) = s.eval(t);
+            assert!((v - y).abs() < 1e-12, "knot {t}: {v} != {y}");
+            let (l, r) = (s.eval(t - e), s.eval(t + e));
+            assert!((l.0 - r.0).abs() < 1e-6, "value jumps at {t}");
+            assert!(
+                (l.1 - r.1).abs() < 1e-5,
+                "slope jumps at {t}: {} {}",
+                l.1,
+                r.1
+            );
+            assert!(
+                (l.2 - r.2).abs() < 1e-4,
+                "curvature jumps at {t}: {} {}",
+                l.2,
+                r.2
+            );
+        }
+        // The second derivative is not trivially continuous: it is not zero everywhere.
+        assert!(s.eval(0.0).2.abs() > 0.1);
+        // Derivatives agree with differences.
+        let h = 1e-5;
+        for t in [0.05, 0.3, 0.7] {
+            let fd = (s.eval(t + h).0 - s.eval(t - h).0) / (2.0 * h);
+            assert!((fd - s.eval(t).1).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn hip_passes_huang_knots() {
+        let g = Gait::default();
+        let w = Walk::new(&g, 0.1, 0.12, 0.07).unwrap();
+        for k in 0..3 {
+            let k = k as f64;
+            let x0 = w.hip(k * g.period).0;
+            let x1 = w.hip(k * g.period + g.double_support).0;
+            assert!((x0 - (k * 0.4 + 0.12)).abs() < 1e-12);
+            assert!((x1 - ((k + 1.0) * 0.4 - 0.07)).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn ik_round_trip() {
+        for (hip, ankle) in [
+            ((0.1, 0.7), (0.0, 0.1)),
+            ((0.0, 0.68), (0.4, 0.1)),
+            ((0.4, 0.68), (0.0, 0.1)),
+            ((0.2, 0.7), (0.35, 0.16)),
+        ] {
+            let q = leg_ik(hip, ankle, 0.4, 0.4).unwrap();
+            let (knee, a) = leg_fk(hip, q, 0.4, 0.4);
+            assert!((a.0 - ankle.0).abs() < 1e-9 && (a.1 - ankle.1).abs() < 1e-9);
+            // Knee bent forward: ahead of the line from hip to ankle.
+            let cross = (ankle.0 - hip.0) * (knee.1 - hip.1) - (ankle.1 - hip.1) * (knee.0 - hip.0);
+            assert!(cross > 0.0, "knee bent backwards at {hip:?} {ankle:?}");
+        }
+        assert!(leg_ik((0.0, 0.9), (0.0, 0.0), 0.4, 0.4).is_err());
+    }
+
+    #[test]
+    fn zmp_of_static_pose_is_com_projection() {
+        let b = |m: f64, x: f64, z: f64| Body {
+            mass: m,
+            inertia: 0.3,
+            pos: (x, z),
+            acc: (0.0, 0.0),
+            alpha: 0.0,
+        };
+        let bodies = [b(10.0, 0.1, 0.9), b(3.0, -0.05, 0.5), b(2.0, 0.3, 0.2)];
+        let com = (10.0 * 0.1 + 3.0 * -0.05 + 2.0 * 0.3) / 15.0;
+        assert!((zmp(&bodies).unwrap() - com).abs() < 1e-12);
+    }
+
+    #[test]
+    fn zmp_of_point_mass_is_cart_table() {
+        let (x, z, a) = (0.05, 0.8, 1.5);
+        let one = [Body {
+            mass: 4.0,
+            inertia: 0.0,
+            pos: (x, z),
+            acc: (a, 0.0),
+            alpha: 0.0,
+        }];
+        assert!((zmp(&one).unwrap() - (x - z * a / GRAVITY)).abs() < 1e-12);
+        // Pitching forward moves the ZMP back.
+        let spin = [Body {
+            inertia: 0.5,
+            alpha: 2.0,
+            acc: (0.0, 0.0),
+            ..one[0]
+        }];
+        assert!(zmp(&spin).unwrap() < x);
+    }
+
+    #[test]
+    fn robot_files_are_checked() {
+        let g = Gait::default();
+        let text =
+            std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/robots/humanoid.toml"))
+                .unwrap();
+        assert_eq!(
+            HumanoidRobot::parse(&text, "h.toml", &g).unwrap(),
+            HumanoidRobot::default()
+        );
+        let bad = text.replace("mass = 3.0", "mass = -3.0");
+        let e = HumanoidRobot::parse(&bad, "h.toml", &g)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("h.toml") && e.contains("thigh.mass") && e.contains("-3"),
+            "{e}"
+        );
+        let short = text.replace("length = 0.40 # thigh", "length = 0.2 # thigh");
+        let e = HumanoidRobot::parse(&short, "h.toml", &g)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("thigh.length") && e.contains("too short"), "{e}");
+    }
+
+    #[test]
+    fn fuzzy_rewards_follow_the_tables() {
+        let r = HipReward::default();
+        assert_eq!(r.coarse(0.0, 0.05), 1.0);
+        assert_eq!(r.coarse(0.3, -0.05), -1.0);
+        assert_eq!(r.coarse(0.08, 0.0), -0.5);
+        assert!(r.coarse(0.02, 0.0) > r.coarse(0.16, 0.0));
+        assert_eq!(r.fine(-1.0), -1.0);
+        assert_eq!(r.fine(0.0), 0.0);
+        assert_eq!(r.fine(0.1), 1.0);
+        assert!((r.fine(0.0125) - 0.25).abs() < 1e-12);
+    }
+
+    #[test]
+    fn task_walks_cycles_and_moves_parameters() {
+        use rand::SeedableRng;
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(3);
+        let mut t = HipTask::new(HipTaskConfig::default(), HumanoidRobot::default(), "x").unwrap();
+        let mut obs = [0.0; 3];
+        t.reset(&mut rng, &mut obs);
+        assert_eq!(&obs[..2], &[0.10, 0.10]);
+        let p0 = obs[2];
+        // Towards the good diagonal (more Xsd): P falls and the coarse reward is positive.
+        let s = t.step(&[0.0, 1.0], &mut rng, &mut obs).unwrap();
+        assert!(
+            (obs[1] - 0.12).abs() < 1e-12 && obs[2] < p0 && s.reward > 0.0,
+            "{obs:?} {s:?}"
+        );
+        let s = t.step(&[0.0, -1.0], &mut rng, &mut obs).unwrap();
+        assert!(s.reward < 0.0);
+        assert_eq!(t.series()[0].len(), 2);
+        let bad = HipTaskConfig {
+            xed: 0.3,
+            ..HipTaskConfig::default()
+        };
+        let e = HipTask::new(bad, HumanoidRobot::default(), "x.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("task.xed") && e.contains("0.3"), "{e}");
+    }
+
+    #[test]
+    fn a_good_gait_scores_better_than_a_bad_one() {
+        let (r, g) = (HumanoidRobot::default(), Gait::default());
+        let start = evaluate_cycle(&r, &g, 0.10, 0.10).unwrap();
+        let bad = evaluate_cycle(&r, &g, 0.0, 0.20).unwrap();
+        assert_eq!(start.zmp.len(), 90);
+        assert!(start.p.is_finite() && bad.p.is_finite());
+        eprintln!(
+            "start P {} margin {} out {}; bad P {} margin {} out {}",
+            start.p, start.margin, start.outside, bad.p, bad.margin, bad.outside
+        );
+        let mut best = (f64::INFINITY, 0.0, 0.0);
+        for i in 0..=20 {
+            for j in 0..=20 {
+                let (a, b) = (i as f64 * 0.01, j as f64 * 0.01);
+                let c = evaluate_cycle(&r, &g, a, b).unwrap();
+                if c.p < best.0 {
+                    best = (c.p, a, b);
+                }
+            }
+        }
+        eprintln!("best {best:?}");
+        let good = evaluate_cycle(&r, &g, best.1, best.2).unwrap();
+        assert!(good.p < bad.p && good.margin > bad.margin);
+    }
+}

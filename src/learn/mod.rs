@@ -5,9 +5,13 @@
 //! logs, checkpoints and observers work for learners exactly as for evolutionary algorithms,
 //! with `--generations` counting trials.
 
+mod dfql;
 mod fql;
+mod split;
 
+pub use dfql::{Dfql, DfqlParams, DfqlState};
 pub use fql::{Epsilon, Fql, FqlParams, FqlState, Prior, QStore, QTable, course_inputs};
+pub use split::{Part, Split};
 
 use animat_arenas::{Environment, Step};
 use animat_genomes::{Objective, Stats};

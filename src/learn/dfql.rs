@@ -1,0 +1,470 @@
+//! Dynamic fuzzy Q-learning (Er and Deng; seed 000): fuzzy Q-learning whose rules are made
+//! online, by the epsilon-completeness and the TD-error criteria.
+
+use rand::{Rng, RngExt};
+use serde::{Deserialize, Serialize};
+
+use animat_arenas::Step;
+
+use super::Learner;
+use crate::rng::MasterRng;
+use crate::{Error, Result};
+
+/// Parameters of dynamic fuzzy Q-learning (defaults: the issue's).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DfqlParams {
+    /// Learning rate (0.05).
+    pub alpha: f64,
+    /// Discount factor (0.9; the seed gives none).
+    pub gamma: f64,
+    /// Trace decay (0.95).
+    pub lambda: f64,
+    /// Probability of a random action in a rule (0.001).
+    pub explore: f64,
+    /// The discrete actions every rule chooses among.
+    pub actions: Vec<f64>,
+    /// epsilon-completeness: a rule is made when the largest raw firing strength is below it (0.5).
+    pub completeness: f64,
+    /// TD criterion: a rule is made when a rule's `xi` exceeds `k_e` (0.4).
+    pub k_e: f64,
+    /// Forgetting factor `K` of `xi <- K xi + (1 - K) phi delta^2` (0.9, ours).
+    pub k_xi: f64,
+    /// A new rule reuses an input's MF whose centre is within this fraction of the input's range
+    /// (0.1, ours).
+    pub k_mf: f64,
+    /// q-values of a new rule are uniform in `[0, k_q / 2]` (1.0, ours).
+    pub k_q: f64,
+}
+
+impl Default for DfqlParams {
+    fn default() -> Self {
+        Self {
+            alpha: 0.05,
+            gamma: 0.9,
+            lambda: 0.95,
+            explore: 0.001,
+            actions: vec![-1.0, -0.5, 0.0, 0.5, 1.0],
+            completeness: 0.5,
+            k_e: 0.4,
+            k_xi: 0.9,
+            k_mf: 0.1,
+            k_q: 1.0,
+        }
+    }
+}
+
+impl DfqlParams {
+    /// Checks every field; the error names the field and the value.
+    pub fn check(&self) -> Result<()> {
+        let bad = |f: &str, v: f64, e: &str| Err(Error::param(f, v.to_string(), e));
+        if !(self.alpha > 0.0 && self.alpha <= 1.0) {
+            return bad("alpha", self.alpha, "a learning rate in (0, 1]");
+        }
+        if !(0.0..1.0).contains(&self.gamma) {
+            return bad("gamma", self.gamma, "a discount factor in [0, 1)");
+        }
+        if !(0.0..=1.0).contains(&self.lambda) {
+            return bad("lambda", self.lambda, "a trace decay in [0, 1]");
+        }
+        if !(0.0..=1.0).contains(&self.explore) {
+            return bad("explore", self.explore, "a probability in [0, 1]");
+        }
+        if !(self.completeness > 0.0 && self.completeness < 1.0) {
+            return bad(
+                "completeness",
+                self.completeness,
+                "a firing strength in (0, 1)",
+            );
+        }
+        if !(self.k_e > 0.0 && self.k_e.is_finite()) {
+            return bad("k_e", self.k_e, "a positive number");
+        }
+        if !(0.0..1.0).contains(&self.k_xi) {
+            return bad("k_xi", self.k_xi, "a forgetting factor in [0, 1)");
+        }
+        if !(0.0..1.0).contains(&self.k_mf) {
+            return bad("k_mf", self.k_mf, "a fraction of the range in [0, 1)");
+        }
+        if !(self.k_q >= 0.0 && self.k_q.is_finite()) {
+            return bad("k_q", self.k_q, "a number >= 0");
+        }
+        if self.actions.is_empty() || self.actions.iter().any(|a| !a.is_finite()) {
+            return Err(Error::param(
+                "actions",
+                format!("{:?}", self.actions),
+                "at least one finite action",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The state of a [`Dfql`] learner: its rule base and what learning keeps.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct DfqlState {
+    /// Per input, the centres of its Gaussian MFs.
+    pub centres: Vec<Vec<f64>>,
+    /// Per input, the widths of its MFs (`mu = exp(-((x - c) / sigma)^2)`).
+    pub widths: Vec<Vec<f64>>,
+    /// Per rule, the MF of each input.
+    pub rules: Vec<Vec<usize>>,
+    /// q-values, rule-major.
+    pub q: Vec<f64>,
+    /// Eligibility traces, like `q`.
+    pub e: Vec<f64>,
+    /// The TD-error criterion's `xi` per rule.
+    pub xi: Vec<f64>,
+    /// The action each rule chose at the last step.
+    pub chosen: Vec<usize>,
+    /// Normalised firing strengths at the last step.
+    pub phi: Vec<f64>,
+    /// The last input.
+    pub x: Vec<f64>,
+    /// `Q(x, a)` of the last step.
+    pub q_sa: f64,
+    /// The last TD error.
+    pub td: f64,
+}
+
+/// Dynamic fuzzy Q-learning: one output, inputs with known ranges, no rules at the start.
+///
+/// EBF rules (Gaussian MFs per input, product AND, normalised strengths `phi_j`), competing
+/// discrete actions with q-values, the global action and `Q` as in [`Fql`](super::Fql), TD error
+/// and eligibility traces. Exploration: each rule picks a random action with probability
+/// `explore`, else its best (ties at random). Rules are made:
+/// * in [`Learner::act`], before acting, when the largest raw firing strength at the input is
+///   below `completeness` (epsilon-completeness), at the input;
+/// * in [`Learner::learn`], after the update, when a rule's `xi_j` (updated by
+///   `xi_j <- K xi_j + (1 - K) phi_j delta^2`, 0 at birth) exceeds `k_e`, at the input the TD
+///   error was made at; that rule's `xi` starts again from 0 (ours: else it fires every step).
+///
+/// A new rule reuses, per input, the MF whose centre is within `k_mf` of the range of the
+/// input; else a new MF is centred at the input and the widths of all of that input's MFs are
+/// set to `max(|c - c_left|, |c - c_right|) / sqrt(ln(1/epsilon))` (one MF alone: half the range
+/// in place of the distance, ours). When every MF is reused and the rule exists already, none is
+/// made. The new rule's q-values are uniform in `[0, k_q / 2]`, drawn from the generator given.
+#[derive(Clone, Debug)]
+pub struct Dfql {
+    params: DfqlParams,
+    ranges: Vec<(f64, f64)>,
+}
+
+impl Dfql {
+    /// A learner over inputs with the given ranges (`lo < hi`).
+    pub fn new(params: DfqlParams, ranges: Vec<(f64, f64)>) -> Result<Self> {
+        params.check()?;
+        if ranges.is_empty() || ranges.iter().any(|(lo, hi)| !(lo < hi && hi.is_finite())) {
+            return Err(Error::param(
+                "ranges",
+                format!("{ranges:?}"),
+                "at least one input range lo < hi",
+            ));
+        }
+        Ok(Self { params, ranges })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &DfqlParams {
+        &self.params
+    }
+
+    /// Raw firing strengths of every rule at `x`, written into `f`.
+    pub fn firing(&self, s: &DfqlState, x: &[f64], f: &mut Vec<f64>) {
+        f.clear();
+        f.extend(s.rules.iter().map(|r| {
+            r.iter()
+                .enumerate()
+                .map(|(k, &m)| {
+                    let z = (x[k] - s.centres[k][m]) / s.widths[k][m];
+                    (-z * z).exp()
+                })
+                .product::<f64>()
+        }));
+    }
+
+    fn normalise(f: &mut [f64]) {
+        let total: f64 = f.iter().sum();
+        if total > 0.0 {
+            f.iter_mut().for_each(|p| *p /= total);
+        }
+    }
+
+    fn best(&self, s: &DfqlState, j: usize) -> f64 {
+        let na = self.params.actions.len();
+        s.q[j * na..(j + 1) * na]
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// Makes a rule at `x` (see the type's docs); true when one was made.
+    #[allow(clippy::needless_range_loop)]
+    pub fn grow<R: Rng + ?Sized>(&self, s: &mut DfqlState, x: &[f64], rng: &mut R) -> bool {
+        let p = &self.params;
+        let n = self.ranges.len();
+        if s.centres.len() != n {
+            s.centres = vec![Vec::new(); n];
+            s.widths = vec![Vec::new(); n];
+        }
+        let mut rule = Vec::with_capacity(n);
+        let mut fresh = false;
+        for k in 0..n {
+            let (lo, hi) = self.ranges[k];
+            let near = s.centres[k]
+                .iter()
+                .enumerate()
+                .map(|(m, c)| (m, (c - x[k]).abs()))
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            match near {
+                Some((m, d)) if d <= p.k_mf * (hi - lo) => rule.push(m),
+                _ => {
+                    s.centres[k].push(x[k]);
+                    s.widths[k].push(0.0);
+                    rule.push(s.centres[k].len() - 1);
+                    fresh = true;
+                    let scale = (1.0 / p.completeness).ln().sqrt();
+                    let cs = s.centres[k].clone();
+                    for (m, &c) in cs.iter().enumerate() {
+                        let left = cs
+                            .iter()
+                            .filter(|&&o| o < c)
+                            .fold(None, |a: Option<f64>, &o| Some(a.map_or(o, |a| a.max(o))));
+                        let right = cs
+                            .iter()
+                            .filter(|&&o| o > c)
+                            .fold(None, |a: Option<f64>, &o| Some(a.map_or(o, |a| a.min(o))));
+                        let d = match (left, right) {
+                            (None, None) => 0.5 * (hi - lo),
+                            (l, r) => l.map_or(0.0, |l| c - l).max(r.map_or(0.0, |r| r - c)),
+                        };
+                        s.widths[k][m] = d / scale;
+                    }
+                }
+            }
+        }
+        if !fresh && s.rules.contains(&rule) {
+            return false;
+        }
+        s.rules.push(rule);
+        for _ in 0..p.actions.len() {
+            s.q.push(rng.random::<f64>() * 0.5 * p.k_q);
+            s.e.push(0.0);
+        }
+        s.xi.push(0.0);
+        s.chosen.push(0);
+        s.phi.push(0.0);
+        true
+    }
+
+    fn greedy<R: Rng + ?Sized>(&self, s: &DfqlState, j: usize, rng: &mut R) -> usize {
+        let na = self.params.actions.len();
+        let best = self.best(s, j);
+        let ties: Vec<usize> = (0..na).filter(|&a| s.q[j * na + a] == best).collect();
+        if ties.len() == 1 {
+            ties[0]
+        } else {
+            ties[rng.random_range(0..ties.len())]
+        }
+    }
+}
+
+impl Learner for Dfql {
+    type State = DfqlState;
+
+    fn init(&self, _rng: &mut MasterRng) -> Result<DfqlState> {
+        let n = self.ranges.len();
+        Ok(DfqlState {
+            centres: vec![Vec::new(); n],
+            widths: vec![Vec::new(); n],
+            ..DfqlState::default()
+        })
+    }
+
+    fn begin_trial(&self, s: &mut DfqlState, _trial: u64) {
+        s.e.iter_mut().for_each(|e| *e = 0.0);
+    }
+
+    fn act<R: Rng + ?Sized>(
+        &self,
+        s: &mut DfqlState,
+        _trial: u64,
+        x: &[f64],
+        rng: &mut R,
+        action: &mut [f64],
+    ) {
+        let p = &self.params;
+        let mut f = std::mem::take(&mut s.phi);
+        self.firing(s, x, &mut f);
+        if f.iter().copied().fold(0.0, f64::max) < p.completeness && self.grow(s, x, rng) {
+            self.firing(s, x, &mut f);
+        }
+        Self::normalise(&mut f);
+        s.phi = f;
+        let na = p.actions.len();
+        let decay = p.lambda * p.gamma;
+        s.e.iter_mut().for_each(|e| *e *= decay);
+        let (mut a, mut qsa) = (0.0, 0.0);
+        for j in 0..s.rules.len() {
+            let phi = s.phi[j];
+            if phi <= 0.0 {
+                continue;
+            }
+            let c = if p.explore > 0.0 && rng.random::<f64>() < p.explore {
+                rng.random_range(0..na)
+            } else {
+                self.greedy(s, j, rng)
+            };
+            s.chosen[j] = c;
+            a += phi * p.actions[c];
+            qsa += phi * s.q[j * na + c];
+            s.e[j * na + c] += phi;
+        }
+        s.q_sa = qsa;
+        s.x.clear();
+        s.x.extend_from_slice(x);
+        action[0] = a;
+    }
+
+    fn learn<R: Rng + ?Sized>(&self, s: &mut DfqlState, step: &Step, next: &[f64], rng: &mut R) {
+        let p = &self.params;
+        let v = if step.terminated {
+            0.0
+        } else {
+            let mut f = Vec::with_capacity(s.rules.len());
+            self.firing(s, next, &mut f);
+            Self::normalise(&mut f);
+            f.iter()
+                .enumerate()
+                .filter(|(_, w)| **w > 0.0)
+                .map(|(j, w)| w * self.best(s, j))
+                .sum()
+        };
+        let td = step.reward + p.gamma * v - s.q_sa;
+        s.td = td;
+        for (q, e) in s.q.iter_mut().zip(&s.e) {
+            *q += p.alpha * td * e;
+        }
+        if step.terminated {
+            s.e.iter_mut().for_each(|e| *e = 0.0);
+        }
+        let mut over = None;
+        for (j, xi) in s.xi.iter_mut().enumerate() {
+            *xi = p.k_xi * *xi + (1.0 - p.k_xi) * s.phi[j] * td * td;
+            if *xi > p.k_e && over.is_none() {
+                over = Some(j);
+            }
+        }
+        if let Some(j) = over {
+            s.xi[j] = 0.0;
+            let x = s.x.clone();
+            if x.len() == self.ranges.len() {
+                self.grow(s, &x, rng);
+            }
+        }
+    }
+
+    fn metrics(&self, s: &DfqlState) -> Vec<(String, f64)> {
+        vec![("rules".to_string(), s.rules.len() as f64)]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    fn rng() -> rand_xoshiro::Xoshiro256PlusPlus {
+        rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(7)
+    }
+
+    fn learner() -> Dfql {
+        Dfql::new(DfqlParams::default(), vec![(0.0, 1.0), (0.0, 1.0)]).unwrap()
+    }
+
+    fn fresh(d: &Dfql) -> DfqlState {
+        d.init(&mut crate::rng::master(1)).unwrap()
+    }
+
+    #[test]
+    fn far_input_makes_a_rule_near_one_does_not() {
+        let (d, mut r) = (learner(), rng());
+        let mut s = fresh(&d);
+        let mut a = [0.0];
+        d.act(&mut s, 1, &[0.2, 0.2], &mut r, &mut a);
+        assert_eq!(s.rules.len(), 1);
+        assert!(s.q.iter().all(|&q| (0.0..=0.5).contains(&q)));
+        // Inside epsilon-completeness (firing > 0.5): no rule.
+        d.act(&mut s, 1, &[0.3, 0.25], &mut r, &mut a);
+        assert_eq!(s.rules.len(), 1);
+        // Far from every rule: a rule.
+        d.act(&mut s, 1, &[0.95, 0.9], &mut r, &mut a);
+        assert_eq!(s.rules.len(), 2);
+        assert_eq!(s.centres[0], vec![0.2, 0.95]);
+        // Widths from the neighbours: an MF fires epsilon = 0.5 at its farthest neighbour.
+        let w = s.widths[0][0];
+        assert!((w - 0.75 / 2f64.ln().sqrt()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_new_mf_reuses_a_near_centre() {
+        let (d, mut r) = (learner(), rng());
+        let mut s = fresh(&d);
+        let mut a = [0.0];
+        d.act(&mut s, 1, &[0.0, 0.0], &mut r, &mut a);
+        d.act(&mut s, 1, &[0.05, 0.9], &mut r, &mut a);
+        assert_eq!(s.rules.len(), 2);
+        assert_eq!(s.centres[0], vec![0.0]);
+        assert_eq!(s.centres[1], vec![0.0, 0.9]);
+        assert_eq!(s.rules[1], vec![0, 1]);
+    }
+
+    #[test]
+    fn td_criterion_makes_a_rule_once_xi_passes_k_e() {
+        let (d, mut r) = (learner(), rng());
+        let mut s = fresh(&d);
+        let mut a = [0.0];
+        d.act(&mut s, 1, &[0.5, 0.5], &mut r, &mut a);
+        assert_eq!(s.rules.len(), 1);
+        // 0.3 away in both inputs: firing exp(-2 * 0.09 ln2 / 0.25) = 0.61 > 0.5, and beyond k_mf.
+        let x = [0.8, 0.8];
+        let big = Step::running(1.2);
+        let mut steps = 0;
+        loop {
+            d.act(&mut s, 1, &x, &mut r, &mut a);
+            assert_eq!(s.rules.len(), 1, "epsilon-completeness made a rule");
+            let before = s.xi[0];
+            d.learn(&mut s, &big, &x, &mut r);
+            steps += 1;
+            let xi = (0.9 * before + 0.1 * s.td * s.td).max(0.0);
+            if xi > 0.4 {
+                assert_eq!(s.rules.len(), 2, "xi {xi} passed k_e without a rule");
+                assert_eq!(s.xi, vec![0.0, 0.0]);
+                break;
+            }
+            assert_eq!(s.rules.len(), 1, "a rule at xi = {xi} <= k_e");
+            assert!(steps < 100);
+        }
+        assert!(steps > 1, "xi passed k_e at once: the test shows nothing");
+    }
+
+    #[test]
+    fn reproducible_for_a_seed() {
+        let d = learner();
+        let run = || {
+            let mut r = rng();
+            let mut s = fresh(&d);
+            let mut a = [0.0];
+            for k in 0..200 {
+                let x = [(k as f64 * 0.37).fract(), (k as f64 * 0.61).fract()];
+                d.act(&mut s, 1, &x, &mut r, &mut a);
+                let y = [(k as f64 * 0.11).fract(), 0.5];
+                d.learn(&mut s, &Step::running(a[0] - x[0]), &y, &mut r);
+            }
+            s
+        };
+        let (s1, s2) = (run(), run());
+        assert_eq!(s1, s2);
+        assert!(s1.rules.len() > 2);
+    }
+}

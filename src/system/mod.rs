@@ -19,6 +19,7 @@
 pub mod benchmarks;
 pub mod ga;
 pub mod hinton_nowlan;
+pub mod hip;
 pub mod maze;
 pub mod michigan;
 pub mod obstacle;
@@ -328,6 +329,8 @@ pub static SYSTEMS: &[Entry] = &[
     entry::<obstacle::ObstacleFql>(),
     entry::<hinton_nowlan::HintonNowlanSystem>(),
     entry::<obstacle_ga::EvolvedObstacleFql>(),
+    entry::<hip::HipDfql>(),
+    entry::<hip::HipFql>(),
 ];
 
 /// The registry entry of `kind`.

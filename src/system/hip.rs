@@ -1,0 +1,602 @@
+//! The humanoid's hip trajectory tuned by reinforcement learning (seed 000): two controllers, one
+//! for `Xed` and one for `Xsd`, trained together on one fuzzy reward; one learner step is one
+//! walking cycle, one iteration one trial of cycles.
+//!
+//! * `hip-dfql`: dynamic fuzzy Q-learning, no rules at the start.
+//! * `hip-fql`: the FQL baselines, 25 predefined rules (5 x 5 Gaussian MFs) per controller,
+//!   `random` or `expert` MFs.
+//!
+//! Each controller reads its own parameter and the last cycle's performance index P.
+
+use std::path::{Path, PathBuf};
+
+use animat_arenas::humanoid::{HIP_SERIES, HipTask, HipTaskConfig, HumanoidRobot};
+use rand::{RngExt, SeedableRng};
+use serde::{Deserialize, Serialize};
+
+use super::{ProblemType, RunFolder, System, Workload};
+use crate::Result;
+use crate::bench::Measurement;
+use crate::experiment::Src;
+use crate::fuzzy::{Mf, Term, Variable};
+use crate::learn::{
+    Dfql, DfqlParams, Episode, Fql, FqlParams, LearnState, LearnerEvolver, Part, Split, Traced,
+};
+
+impl Traced for HipTask {
+    /// Per cycle: `p`, `margin`, `outside`, `xed`, `xsd`, `reward`; and the ZMP (`zmp`), the
+    /// ideal ZMP (`ideal`) and the stable region's edges (`lo`, `hi`) of the trial's starting
+    /// parameters (suffix `_start`) and of its last cycle (suffix `_end`).
+    fn traces(&self) -> Vec<(String, Vec<f64>)> {
+        let mut out: Vec<(String, Vec<f64>)> = HIP_SERIES
+            .iter()
+            .zip(self.series())
+            .map(|(n, v)| (n.to_string(), v.clone()))
+            .collect();
+        let (first, last) = self.cycles();
+        for (suffix, c) in [("start", first), ("end", last)] {
+            let Some(c) = c else { continue };
+            out.push((format!("zmp_{suffix}"), c.zmp.clone()));
+            out.push((format!("ideal_{suffix}"), c.ideal.clone()));
+            out.push((
+                format!("lo_{suffix}"),
+                c.region.iter().map(|r| r.0).collect(),
+            ));
+            out.push((
+                format!("hi_{suffix}"),
+                c.region.iter().map(|r| r.1).collect(),
+            ));
+        }
+        out
+    }
+}
+
+/// The robot: a robot file, or the default robot.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotRef {
+    /// A robot file (TOML, see `arenas/robots/humanoid.toml`); relative to the experiment file.
+    #[serde(default)]
+    pub file: Option<String>,
+}
+
+/// The controllers' inputs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Inputs {
+    /// The range of P, `[0, p_max]` m (ours: 0.3): for the MF reuse distance of DFQL and the MF
+    /// grid of FQL.
+    pub p_max: f64,
+}
+
+impl Default for Inputs {
+    fn default() -> Self {
+        Self { p_max: 0.3 }
+    }
+}
+
+fn load_robot(r: &RobotRef, task: &HipTaskConfig) -> Result<HumanoidRobot> {
+    match &r.file {
+        Some(f) => Ok(HumanoidRobot::load(Path::new(f), &task.gait)?),
+        None => Ok(HumanoidRobot::default()),
+    }
+}
+
+fn check_task(
+    task: &HipTaskConfig,
+    robot: &RobotRef,
+    inputs: &Inputs,
+    src: &Src<'_>,
+) -> Result<()> {
+    if !(inputs.p_max > 0.0 && inputs.p_max.is_finite()) {
+        return Err(src.field("inputs", "p_max", inputs.p_max, "a positive number"));
+    }
+    // A robot file is read in `resolve` (its path is relative to the experiment file), where
+    // the task is checked against it; here the default robot or the gait and rewards alone.
+    let checked = if robot.file.is_none() {
+        HipTask::new(task.clone(), HumanoidRobot::default(), src.file).map(|_| ())
+    } else {
+        task.gait
+            .check(src.file)
+            .and_then(|_| task.reward.check(src.file))
+    };
+    checked.map_err(|e| arena_error(e, src))
+}
+
+fn arena_error(e: animat_arenas::ArenaError, src: &Src<'_>) -> crate::Error {
+    match e {
+        animat_arenas::ArenaError::Layout {
+            field,
+            value,
+            reason,
+            file,
+        } if file == src.file => {
+            let (table, key) = field.split_once('.').unwrap_or(("task", field.as_str()));
+            let key = key.split('.').next().unwrap_or(key);
+            src.msg(format!(
+                "field `{field}`{} = {value}: {reason}",
+                src.at(table, key)
+            ))
+        }
+        e => e.into(),
+    }
+}
+
+fn resolve_robot(r: &mut RobotRef, task: &HipTaskConfig, base: &Path, src: &Src<'_>) -> Result<()> {
+    if let Some(f) = r.file.as_mut() {
+        *f = src.resolve(base, f, "robot", "file")?;
+        let robot = HumanoidRobot::load(Path::new(f), &task.gait)?;
+        HipTask::new(task.clone(), robot, f)?;
+    }
+    Ok(())
+}
+
+fn ranges(task: &HipTaskConfig, inputs: &Inputs) -> [(f64, f64); 2] {
+    [(0.0, 0.5 * task.gait.step_length), (0.0, inputs.p_max)]
+}
+
+fn parts<L: Clone>(l: [L; 2]) -> Split<L> {
+    let [ed, sd] = l;
+    Split::new(vec![
+        Part {
+            name: "ed".into(),
+            learner: ed,
+            inputs: vec![0, 2],
+        },
+        Part {
+            name: "sd".into(),
+            learner: sd,
+            inputs: vec![1, 2],
+        },
+    ])
+}
+
+/// The tables of a `hip-dfql` experiment.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HipDfqlConfig {
+    /// `[problem] type = "hip-dfql"`.
+    pub problem: ProblemType,
+    /// DFQL, the same parameters for both controllers.
+    #[serde(default)]
+    pub dfql: DfqlParams,
+    /// The task (gait, start, cycles, stages, rewards).
+    #[serde(default)]
+    pub task: HipTaskConfig,
+    /// The robot.
+    #[serde(default)]
+    pub robot: RobotRef,
+    /// The inputs' ranges.
+    #[serde(default)]
+    pub inputs: Inputs,
+}
+
+type DfqlRun = LearnerEvolver<Split<Dfql>, HipTask>;
+
+/// DFQL of the humanoid's two hip parameters.
+#[derive(Debug)]
+pub struct HipDfql;
+
+impl System for HipDfql {
+    const KIND: &'static str = "hip-dfql";
+    const ABOUT: &'static str = "dynamic fuzzy Q-learning of a humanoid's hip trajectory (ZMP), [dfql], [task], [robot], [inputs]";
+    type Config = HipDfqlConfig;
+    type Evolver = DfqlRun;
+
+    fn check(c: &HipDfqlConfig, src: &Src<'_>) -> Result<()> {
+        c.dfql.check().map_err(|e| src.param("dfql", e))?;
+        check_task(&c.task, &c.robot, &c.inputs, src)
+    }
+
+    fn resolve(c: &mut HipDfqlConfig, base: &Path, src: &Src<'_>) -> Result<()> {
+        resolve_robot(&mut c.robot, &c.task, base, src)
+    }
+
+    fn files(c: &HipDfqlConfig) -> Vec<PathBuf> {
+        c.robot.file.iter().map(PathBuf::from).collect()
+    }
+
+    fn evolver(c: &HipDfqlConfig) -> Result<DfqlRun> {
+        let robot = load_robot(&c.robot, &c.task)?;
+        let task = HipTask::new(c.task.clone(), robot, "experiment")?;
+        let r = ranges(&c.task, &c.inputs).to_vec();
+        let d = Dfql::new(c.dfql.clone(), r)?;
+        Ok(LearnerEvolver::new(
+            parts([d.clone(), d]),
+            task,
+            c.task.cycles,
+        ))
+    }
+
+    fn pictures(_c: &HipDfqlConfig, run: &RunFolder<'_, Self>) -> Result<Vec<PathBuf>> {
+        let (_, state) = run.state()?;
+        hip_pictures(run.dir, &state.evolver, &["ed_rules", "sd_rules"])
+    }
+
+    fn workloads() -> Vec<Workload> {
+        vec![
+            Workload {
+                name: "hip-cycles",
+                measure: measure_cycles,
+                parallel: false,
+            },
+            Workload {
+                name: "hip-dfql-steps",
+                measure: measure_dfql,
+                parallel: false,
+            },
+        ]
+    }
+}
+
+/// How the FQL baselines' MFs are made.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Mfs {
+    /// `expert`: 5 evenly spaced centres per input (ends included), neighbours crossing at 0.5,
+    /// `sigma = (d/2) / sqrt(2 ln 2)`; `random`: centres uniform in the range, widths uniform in
+    /// `[range/20, range/4]` (ours), drawn from `seed`.
+    pub kind: MfKind,
+    /// The seed of the random MFs (the same MFs for every run seed, ours).
+    #[serde(default)]
+    pub seed: u64,
+}
+
+/// [`Mfs::kind`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MfKind {
+    /// Evenly spaced, crossing at 0.5.
+    Expert,
+    /// Random centres and widths.
+    Random,
+}
+
+/// The tables of a `hip-fql` experiment.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HipFqlConfig {
+    /// `[problem] type = "hip-fql"`.
+    pub problem: ProblemType,
+    /// FQL, the same parameters for both controllers.
+    pub fql: FqlParams,
+    /// The MFs.
+    pub mfs: Mfs,
+    /// The task.
+    #[serde(default)]
+    pub task: HipTaskConfig,
+    /// The robot.
+    #[serde(default)]
+    pub robot: RobotRef,
+    /// The inputs' ranges.
+    #[serde(default)]
+    pub inputs: Inputs,
+}
+
+type FqlRun = LearnerEvolver<Split<Fql>, HipTask>;
+
+/// The five Gaussian MFs of one input of the FQL baselines.
+pub fn baseline_variable(
+    name: &str,
+    range: (f64, f64),
+    kind: MfKind,
+    rng: &mut crate::rng::MasterRng,
+) -> Variable {
+    let (lo, hi) = range;
+    let w = hi - lo;
+    let d = w / 4.0;
+    let terms = (0..5)
+        .map(|k| {
+            let (mean, sigma) = match kind {
+                MfKind::Expert => (lo + k as f64 * d, 0.5 * d / (2.0 * 2f64.ln()).sqrt()),
+                MfKind::Random => (
+                    lo + w * rng.random::<f64>(),
+                    w * (0.05 + 0.2 * rng.random::<f64>()),
+                ),
+            };
+            Term {
+                name: format!("m{k}"),
+                mf: Mf::Gaussian { mean, sigma },
+            }
+        })
+        .collect();
+    Variable {
+        name: name.into(),
+        range,
+        terms,
+    }
+}
+
+/// FQL baselines of the humanoid's two hip parameters.
+#[derive(Debug)]
+pub struct HipFql;
+
+impl System for HipFql {
+    const KIND: &'static str = "hip-fql";
+    const ABOUT: &'static str = "fuzzy Q-learning baselines (5 x 5 random or expert MFs) of a humanoid's hip trajectory, [fql], [mfs], [task], [robot], [inputs]";
+    type Config = HipFqlConfig;
+    type Evolver = FqlRun;
+
+    fn check(c: &HipFqlConfig, src: &Src<'_>) -> Result<()> {
+        c.fql.check().map_err(|e| src.param("fql", e))?;
+        if c.fql.prior.is_some() {
+            return Err(src.field("fql", "prior", "a prior", "none (not supported here)"));
+        }
+        check_task(&c.task, &c.robot, &c.inputs, src)
+    }
+
+    fn resolve(c: &mut HipFqlConfig, base: &Path, src: &Src<'_>) -> Result<()> {
+        resolve_robot(&mut c.robot, &c.task, base, src)
+    }
+
+    fn files(c: &HipFqlConfig) -> Vec<PathBuf> {
+        c.robot.file.iter().map(PathBuf::from).collect()
+    }
+
+    fn evolver(c: &HipFqlConfig) -> Result<FqlRun> {
+        let robot = load_robot(&c.robot, &c.task)?;
+        let task = HipTask::new(c.task.clone(), robot, "experiment")?;
+        let [rx, rp] = ranges(&c.task, &c.inputs);
+        let mut rng = crate::rng::MasterRng::seed_from_u64(c.mfs.seed);
+        let mut make = |name: &str| -> Result<Fql> {
+            let inputs = vec![
+                baseline_variable(name, rx, c.mfs.kind, &mut rng),
+                baseline_variable("p", rp, c.mfs.kind, &mut rng),
+            ];
+            Fql::new(c.fql.clone(), inputs)
+        };
+        let ed = make("xed")?;
+        let sd = make("xsd")?;
+        Ok(LearnerEvolver::new(parts([ed, sd]), task, c.task.cycles))
+    }
+
+    fn pictures(_c: &HipFqlConfig, run: &RunFolder<'_, Self>) -> Result<Vec<PathBuf>> {
+        let (_, state) = run.state()?;
+        hip_pictures(run.dir, &state.evolver, &[])
+    }
+}
+
+fn hip_pictures<S>(dir: &Path, state: &LearnState<S>, rules: &[&str]) -> Result<Vec<PathBuf>> {
+    use crate::plot::{Series, column, lines, read_log};
+    use plotters::style::RGBColor;
+    let log = read_log(dir)?;
+    let mut out = Vec::new();
+    let p = dir.join("p-per-trial.png");
+    lines(
+        &p,
+        "last cycle of each trial",
+        "trial",
+        "m",
+        &[
+            Series {
+                label: "P (mean |ZMP error|)",
+                points: column(&log, "p_last"),
+                color: RGBColor(0, 90, 200),
+            },
+            Series {
+                label: "stability margin",
+                points: column(&log, "margin_last"),
+                color: RGBColor(200, 40, 40),
+            },
+        ],
+    )?;
+    out.push(p);
+    if !rules.is_empty() {
+        let p = dir.join("rules.png");
+        let colors = [RGBColor(0, 90, 200), RGBColor(200, 40, 40)];
+        let series: Vec<Series> = rules
+            .iter()
+            .zip(colors)
+            .map(|(n, color)| Series {
+                label: n,
+                points: column(&log, n),
+                color,
+            })
+            .collect();
+        lines(&p, "DFQL rules after each trial", "trial", "rules", &series)?;
+        out.push(p);
+    }
+    let series = |ep: &Episode, name: &str| -> Vec<(f64, f64)> {
+        ep.trace(name)
+            .unwrap_or(&[])
+            .iter()
+            .enumerate()
+            .map(|(k, &v)| ((k + 1) as f64, v))
+            .collect()
+    };
+    for (which, ep) in [("first", &state.first), ("last", &state.last)] {
+        let Some(ep) = ep else { continue };
+        let p = dir.join(format!("cycles-{which}.png"));
+        lines(
+            &p,
+            &format!("trial {}: per walking cycle", ep.trial),
+            "cycle",
+            "m",
+            &[
+                Series {
+                    label: "P",
+                    points: series(ep, "p"),
+                    color: RGBColor(0, 90, 200),
+                },
+                Series {
+                    label: "margin",
+                    points: series(ep, "margin"),
+                    color: RGBColor(200, 40, 40),
+                },
+                Series {
+                    label: "Xed",
+                    points: series(ep, "xed"),
+                    color: RGBColor(0, 150, 60),
+                },
+                Series {
+                    label: "Xsd",
+                    points: series(ep, "xsd"),
+                    color: RGBColor(150, 100, 0),
+                },
+            ],
+        )?;
+        out.push(p);
+        let p = dir.join(format!("zmp-{which}.png"));
+        let t = |name: &str| -> Vec<(f64, f64)> {
+            ep.trace(name)
+                .unwrap_or(&[])
+                .iter()
+                .enumerate()
+                .map(|(k, &v)| (k as f64 * 0.01, v))
+                .collect()
+        };
+        lines(
+            &p,
+            &format!(
+                "trial {}: ZMP at the start and after the last cycle",
+                ep.trial
+            ),
+            "time in the cycle (s, 10 ms samples)",
+            "x (m, rear ankle at 0)",
+            &[
+                Series {
+                    label: "ZMP, starting parameters",
+                    points: t("zmp_start"),
+                    color: RGBColor(200, 40, 40),
+                },
+                Series {
+                    label: "ZMP, last cycle",
+                    points: t("zmp_end"),
+                    color: RGBColor(0, 90, 200),
+                },
+                Series {
+                    label: "ideal ZMP",
+                    points: t("ideal_end"),
+                    color: RGBColor(0, 0, 0),
+                },
+                Series {
+                    label: "stable region",
+                    points: t("lo_end"),
+                    color: RGBColor(150, 150, 150),
+                },
+                Series {
+                    label: "",
+                    points: t("hi_end"),
+                    color: RGBColor(150, 150, 150),
+                },
+            ],
+        )?;
+        out.push(p);
+    }
+    Ok(out)
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn measure_cycles(runs: usize) -> Result<Measurement> {
+    use animat_arenas::humanoid::{Gait, evaluate_cycle};
+    let (r, g) = (HumanoidRobot::default(), Gait::default());
+    let pass = || -> Result<f64> {
+        let t0 = std::time::Instant::now();
+        let n = 200;
+        for k in 0..n {
+            let x = 0.2 * (k as f64 / n as f64);
+            std::hint::black_box(evaluate_cycle(&r, &g, x, 0.2 - x)?);
+        }
+        Ok(n as f64 / t0.elapsed().as_secs_f64())
+    };
+    pass()?;
+    let rates = (0..runs.max(1))
+        .map(|_| pass())
+        .collect::<Result<Vec<_>>>()?;
+    Ok(Measurement {
+        workload: "hip-cycles".into(),
+        per_sec: median(rates.clone()),
+        unit: "walking cycles",
+        runs: rates,
+        threads: 1,
+        note: "default robot and gait, 90 ZMP samples a cycle".into(),
+    })
+}
+
+fn measure_dfql(runs: usize) -> Result<Measurement> {
+    let c = HipDfqlConfig {
+        problem: ProblemType::new(HipDfql::KIND),
+        dfql: DfqlParams::default(),
+        task: HipTaskConfig::default(),
+        robot: RobotRef::default(),
+        inputs: Inputs::default(),
+    };
+    let run = HipDfql::build(&c)?;
+    let trials = 5;
+    let pass = |seed0: u64| -> Result<f64> {
+        let mut state = crate::learn::Learner::init(run.learner(), &mut crate::rng::master(1))?;
+        let t0 = std::time::Instant::now();
+        let mut steps = 0;
+        for t in 0..trials {
+            steps += run.trial(&mut state, t + 1, seed0 + t)?.0.rewards.len();
+        }
+        Ok(steps as f64 / t0.elapsed().as_secs_f64())
+    };
+    pass(1_000_000)?;
+    let rates = (0..runs.max(1))
+        .map(|r| pass(r as u64 * trials))
+        .collect::<Result<Vec<_>>>()?;
+    Ok(Measurement {
+        workload: "hip-dfql-steps".into(),
+        per_sec: median(rates.clone()),
+        unit: "steps",
+        runs: rates,
+        threads: 1,
+        note: format!("two DFQL controllers, {trials} trials of 40 walking cycles, arena included"),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::evolve::Evolver;
+
+    fn dfql() -> HipDfqlConfig {
+        HipDfqlConfig {
+            problem: ProblemType::new(HipDfql::KIND),
+            dfql: DfqlParams::default(),
+            task: HipTaskConfig {
+                cycles: 10,
+                coarse_cycles: 5,
+                ..HipTaskConfig::default()
+            },
+            robot: RobotRef::default(),
+            inputs: Inputs::default(),
+        }
+    }
+
+    #[test]
+    fn dfql_trials_are_reproducible_and_grow_rules() {
+        let run = HipDfql::build(&dfql()).unwrap();
+        let go = || {
+            let mut rng = crate::rng::master(5);
+            let (mut s, _) = run.init(&mut rng).unwrap();
+            let mut reports = Vec::new();
+            for g in 1..=3 {
+                reports.push(run.step(&mut s, g, &mut rng).unwrap().extra);
+            }
+            (s, reports)
+        };
+        let (a, ra) = go();
+        let (b, rb) = go();
+        assert_eq!(a, b);
+        assert_eq!(ra, rb);
+        let rules = ra[2].iter().find(|(n, _)| n == "ed_rules").unwrap().1;
+        assert!(rules >= 1.0);
+        let ep = a.last.unwrap();
+        assert_eq!(ep.rewards.len(), 10);
+        assert_eq!(ep.trace("p").unwrap().len(), 10);
+        assert_eq!(ep.trace("zmp_start").unwrap().len(), 90);
+    }
+
+    #[test]
+    fn expert_mfs_cross_at_one_half() {
+        let mut rng = crate::rng::master(1);
+        let v = baseline_variable("x", (0.0, 0.2), MfKind::Expert, &mut rng);
+        let m = |t: usize, x: f64| v.terms[t].mf.membership(x, 0.0);
+        assert!((m(0, 0.025) - 0.5).abs() < 1e-12 && (m(1, 0.025) - 0.5).abs() < 1e-12);
+        assert!((m(4, 0.2) - 1.0).abs() < 1e-12);
+    }
+}

@@ -779,6 +779,46 @@ impl Default for HipTaskConfig {
     }
 }
 
+impl HipTaskConfig {
+    /// Checks the values apart from the robot; `file` names the file in errors.
+    pub fn check(&self, file: &str) -> Result<(), ArenaError> {
+        let config = self;
+        config.gait.check(file)?;
+        config.reward.check(file)?;
+        let half = 0.5 * config.gait.step_length;
+        for (name, v) in [("task.xed", config.xed), ("task.xsd", config.xsd)] {
+            if !(0.0..=half).contains(&v) {
+                return Err(layout(
+                    file,
+                    name,
+                    v,
+                    &format!("must be in [0, Ds/2 = {half}]"),
+                ));
+            }
+        }
+        for (name, v) in [
+            ("task.coarse_step", config.coarse_step),
+            ("task.fine_step", config.fine_step),
+        ] {
+            if !(v > 0.0 && v <= half) {
+                return Err(layout(file, name, v, &format!("must be in (0, {half}]")));
+            }
+        }
+        if config.cycles == 0 {
+            return Err(layout(file, "task.cycles", 0.0, "must be at least 1"));
+        }
+        if config.coarse_cycles > config.cycles {
+            return Err(layout(
+                file,
+                "task.coarse_cycles",
+                config.coarse_cycles as f64,
+                "must be <= cycles",
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// The hip-parameter task as an [`Environment`]: one step is one walking cycle.
 ///
 /// Observation: `[Xed, Xsd, P]`, P the performance index of the last cycle (of the starting
@@ -811,39 +851,9 @@ impl HipTask {
         robot: HumanoidRobot,
         file: &str,
     ) -> Result<Self, ArenaError> {
-        config.gait.check(file)?;
+        config.check(file)?;
         robot.check(file, &config.gait)?;
-        config.reward.check(file)?;
         let half = 0.5 * config.gait.step_length;
-        for (name, v) in [("task.xed", config.xed), ("task.xsd", config.xsd)] {
-            if !(0.0..=half).contains(&v) {
-                return Err(layout(
-                    file,
-                    name,
-                    v,
-                    &format!("must be in [0, Ds/2 = {half}]"),
-                ));
-            }
-        }
-        for (name, v) in [
-            ("task.coarse_step", config.coarse_step),
-            ("task.fine_step", config.fine_step),
-        ] {
-            if !(v > 0.0 && v <= half) {
-                return Err(layout(file, name, v, &format!("must be in (0, {half}]")));
-            }
-        }
-        if config.cycles == 0 {
-            return Err(layout(file, "task.cycles", 0.0, "must be at least 1"));
-        }
-        if config.coarse_cycles > config.cycles {
-            return Err(layout(
-                file,
-                "task.coarse_cycles",
-                config.coarse_cycles as f64,
-                "must be <= cycles",
-            ));
-        }
         // The corners of the parameter square must be walkable.
         for (a, b) in [(0.0, 0.0), (0.0, half), (half, 0.0), (half, half)] {
             evaluate_cycle(&robot, &config.gait, a, b).map_err(|e| {

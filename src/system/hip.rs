@@ -96,9 +96,7 @@ fn check_task(
     let checked = if robot.file.is_none() {
         HipTask::new(task.clone(), HumanoidRobot::default(), src.file).map(|_| ())
     } else {
-        task.gait
-            .check(src.file)
-            .and_then(|_| task.reward.check(src.file))
+        task.check(src.file)
     };
     checked.map_err(|e| arena_error(e, src))
 }

@@ -1,0 +1,103 @@
+//! The humanoid hip systems (issue 9): resume equals an uninterrupted run, the pictures, and bad
+//! robot files refused with the file, the field and the value.
+
+mod common;
+
+use animat::experiment::Experiment;
+use common::*;
+
+fn load(name: &str) -> Experiment {
+    Experiment::load(&root().join("experiments").join(name)).unwrap()
+}
+
+#[test]
+fn hip_runs_resume_exactly_and_draw() {
+    for name in [
+        "hip-dfql.toml",
+        "hip-fql-expert.toml",
+        "hip-fql-random.toml",
+    ] {
+        let mut exp = load(name);
+        exp.checkpoint.every_generations = 1;
+        let whole = tempdir();
+        let reference = run_to(&exp, whole.path(), 8, 1);
+        let part = tempdir();
+        run_to(&exp, part.path(), 3, 1);
+        let rest = resume_to(part.path(), 8, 1);
+        assert_eq!(rest.digest, reference.digest, "{name}");
+        assert_eq!(logged_generations(part.path()), (1..=8).collect::<Vec<_>>());
+        let log = animat::plot::read_log(part.path()).unwrap();
+        assert_eq!(log[0]["cycles"], 40.0, "{name}");
+        assert!(log[0]["p_last"].as_f64().unwrap() > 0.0);
+        if name == "hip-dfql.toml" {
+            assert!(log[7]["ed_rules"].as_f64().unwrap() >= 1.0);
+            assert!(part.path().join("rules.png").exists());
+        }
+        for f in [
+            "zmp-first.png",
+            "zmp-last.png",
+            "cycles-last.png",
+            "p-per-trial.png",
+        ] {
+            assert!(part.path().join(f).exists(), "{name}: {f}");
+        }
+    }
+}
+
+#[test]
+fn bad_robot_files_are_refused_with_the_field() {
+    let d = tempdir();
+    let robot = std::fs::read_to_string(root().join("arenas/robots/humanoid.toml")).unwrap();
+    let exp = std::fs::read_to_string(root().join("experiments/hip-dfql.toml")).unwrap();
+    for (from, to, field) in [
+        ("mass = 2.0", "mass = 0.0", "shank.mass"),
+        (
+            "length = 0.40 # thigh",
+            "length = 0.25 # thigh",
+            "thigh.length",
+        ),
+        ("toe = 0.13", "toe = -0.1", "toe"),
+    ] {
+        let bad = d.path().join("bad-robot.toml");
+        std::fs::write(&bad, robot.replace(from, to)).unwrap();
+        let e = Experiment::parse_in(
+            &exp.replace("../arenas/robots/humanoid.toml", bad.to_str().unwrap()),
+            "hip.toml",
+            Some(&root().join("experiments")),
+        )
+        .unwrap_err()
+        .to_string();
+        let value = to
+            .split('=')
+            .nth(1)
+            .unwrap()
+            .split('#')
+            .next()
+            .unwrap()
+            .trim();
+        let value = value.trim_end_matches(".0");
+        assert!(
+            e.contains("bad-robot.toml") && e.contains(field) && e.contains(value),
+            "{e}"
+        );
+    }
+    let e = Experiment::parse_in(
+        &exp.replace("../arenas/robots/humanoid.toml", "missing.toml"),
+        "hip.toml",
+        Some(&root().join("experiments")),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("missing.toml"), "{e}");
+    let e = Experiment::parse_in(
+        &exp.replace("xed = 0.10", "xed = 0.5"),
+        "hip.toml",
+        Some(&root().join("experiments")),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("hip.toml") && e.contains("xed") && e.contains("0.5"),
+        "{e}"
+    );
+}

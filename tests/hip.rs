@@ -29,7 +29,7 @@ fn hip_runs_resume_exactly_and_draw() {
         let log = animat::plot::read_log(part.path()).unwrap();
         assert_eq!(log[0]["cycles"], 40.0, "{name}");
         assert!(log[0]["p_last"].as_f64().unwrap() > 0.0);
-        if name == "hip-dfql.toml" {
+        if name.starts_with("hip-dfql") {
             assert!(log[7]["ed_rules"].as_f64().unwrap() >= 1.0);
             assert!(part.path().join("rules.png").exists());
         }
@@ -100,4 +100,31 @@ fn bad_robot_files_are_refused_with_the_field() {
         e.contains("hip.toml") && e.contains("xed") && e.contains("0.5"),
         "{e}"
     );
+}
+
+#[test]
+fn bad_terrain_files_are_refused_with_the_field() {
+    let d = tempdir();
+    let exp = std::fs::read_to_string(root().join("experiments/hip-dfql-steps.toml")).unwrap();
+    let bad = d.path().join("bad-terrain.toml");
+    std::fs::write(&bad, "heights = [0.0, 0.02, 0.3]\n").unwrap();
+    let e = Experiment::parse_in(
+        &exp.replace("../arenas/terrains/steps.toml", bad.to_str().unwrap()),
+        "hip.toml",
+        Some(&root().join("experiments")),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("bad-terrain.toml") && e.contains("heights[2]") && e.contains("0.3"),
+        "{e}"
+    );
+    // The terrain changes the run.
+    let (mut flat, mut steps) = (load("hip-dfql.toml"), load("hip-dfql-steps.toml"));
+    flat.checkpoint.every_generations = 0;
+    steps.checkpoint.every_generations = 0;
+    let (a, b) = (tempdir(), tempdir());
+    let ra = run_to(&flat, a.path(), 2, 1);
+    let rb = run_to(&steps, b.path(), 2, 1);
+    assert_ne!(ra.digest, rb.digest);
 }

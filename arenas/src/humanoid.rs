@@ -389,10 +389,15 @@ pub struct Body {
 /// The multi-link ZMP (see the module docs); `None` when the bodies are in free fall or the
 /// result is not finite.
 pub fn zmp(bodies: &[Body]) -> Option<f64> {
+    zmp_on(bodies, 0.0)
+}
+
+/// The ZMP on the horizontal plane at height `ground` (the formula with `z_i - ground`).
+pub fn zmp_on(bodies: &[Body], ground: f64) -> Option<f64> {
     let (mut num, mut den) = (0.0, 0.0);
     for b in bodies {
         let w = b.mass * (b.acc.1 + GRAVITY);
-        num += w * b.pos.0 - b.mass * b.acc.0 * b.pos.1 - b.inertia * b.alpha;
+        num += w * b.pos.0 - b.mass * b.acc.0 * (b.pos.1 - ground) - b.inertia * b.alpha;
         den += w;
     }
     let x = num / den;
@@ -455,6 +460,7 @@ pub struct Walk {
     hip_x: PeriodicSpline,
     hip_z: PeriodicSpline,
     ankle_height: f64,
+    ground: Vec<f64>,
 }
 
 impl Walk {
@@ -474,7 +480,37 @@ impl Walk {
             hip_x,
             hip_z,
             ankle_height,
+            ground: Vec::new(),
         })
+    }
+
+    /// The same walk on uneven ground: footstep `k` (at `k Ds`) stands `heights[k mod n]` m
+    /// high (none = flat).
+    pub fn on_ground(mut self, heights: &[f64]) -> Self {
+        self.ground = heights.to_vec();
+        self
+    }
+
+    /// The height of footstep `k`.
+    pub fn ground(&self, k: i64) -> f64 {
+        if self.ground.is_empty() {
+            0.0
+        } else {
+            self.ground[k.rem_euclid(self.ground.len() as i64) as usize]
+        }
+    }
+
+    /// The hip's ground offset: in step `k` it moves from the mean height of footsteps `k` and
+    /// `k + 1` to that of `k + 1` and `k + 2` by a minimum-jerk curve (C2, ours).
+    fn lift(&self, t: f64) -> f64 {
+        if self.ground.is_empty() {
+            return 0.0;
+        }
+        let (k, tau) = self.step_of(t);
+        let a = 0.5 * (self.ground(k) + self.ground(k + 1));
+        let b = 0.5 * (self.ground(k + 1) + self.ground(k + 2));
+        let s = tau / self.gait.period;
+        a + (b - a) * s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
     }
 
     /// The hip `(x, z)` at time `t`.
@@ -482,7 +518,7 @@ impl Walk {
         let g = &self.gait;
         (
             g.step_length * t / g.period + self.hip_x.eval(t).0,
-            self.hip_z.eval(t).0,
+            self.hip_z.eval(t).0 + self.lift(t),
         )
     }
 
@@ -503,18 +539,22 @@ impl Walk {
         let rear = k as f64 * ds;
         let front = rear + ds;
         let za = self.ankle_height;
+        let (g0, g1, g2) = (self.ground(k), self.ground(k + 1), self.ground(k + 2));
         let swing = if tau <= g.double_support {
-            (rear, za)
+            (rear, za + g0)
         } else {
             let s = (tau - g.double_support) / (g.period - g.double_support);
             let mj = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
             let lift = 64.0 * (s * (1.0 - s)).powi(3);
-            (rear + 2.0 * ds * mj, za + g.swing_height * lift)
+            (
+                rear + 2.0 * ds * mj,
+                za + g0 + (g2 - g0) * mj + g.swing_height * lift,
+            )
         };
         let rear_leg = k.rem_euclid(2) as usize;
         let mut ankles = [(0.0, 0.0); 2];
         ankles[rear_leg] = swing;
-        ankles[1 - rear_leg] = (front, za);
+        ankles[1 - rear_leg] = (front, za + g1);
         Pose {
             hip: self.hip(t),
             ankles,
@@ -612,7 +652,23 @@ pub fn evaluate_cycle(
     xed: f64,
     xsd: f64,
 ) -> Result<Cycle, ArenaError> {
-    let walk = Walk::new(gait, robot.ankle_height, xed, xsd)?;
+    evaluate_step(robot, gait, &[], 0, xed, xsd)
+}
+
+/// Evaluates step `k` of the walk on the ground `heights` (see [`Walk::on_ground`]), times and
+/// positions relative to the step's start (`k Tc`, the rear ankle at `k Ds`). The ZMP is taken
+/// on the plane of the support foot in single support and of the mean of both feet in double
+/// support (ours); on flat ground this is [`evaluate_cycle`].
+pub fn evaluate_step(
+    robot: &HumanoidRobot,
+    gait: &Gait,
+    heights: &[f64],
+    k: i64,
+    xed: f64,
+    xsd: f64,
+) -> Result<Cycle, ArenaError> {
+    let walk = Walk::new(gait, robot.ankle_height, xed, xsd)?.on_ground(heights);
+    let (t0, x0) = (k as f64 * gait.period, k as f64 * gait.step_length);
     let n = (gait.period / gait.sample).round().max(1.0) as usize;
     let ds = gait.step_length;
     let mut c = Cycle {
@@ -623,9 +679,14 @@ pub fn evaluate_cycle(
     let mut out = 0usize;
     for s in 0..n {
         let t = s as f64 * gait.sample;
-        let x = zmp(&bodies(robot, &walk, t)?).ok_or_else(|| {
+        let plane = if t <= gait.double_support {
+            0.5 * (walk.ground(k) + walk.ground(k + 1))
+        } else {
+            walk.ground(k + 1)
+        };
+        let x = zmp_on(&bodies(robot, &walk, t0 + t)?, plane).ok_or_else(|| {
             ArenaError::Diverged(format!("ZMP at t = {t} s of Xed = {xed}, Xsd = {xsd}"))
-        })?;
+        })? - x0;
         let (ideal, lo, hi) = if t <= gait.double_support {
             let f = t / gait.double_support;
             let (a, b) = (robot.toe, ds - robot.heel);
@@ -819,6 +880,56 @@ impl HipTaskConfig {
     }
 }
 
+/// Uneven ground: the height of each footstep, repeating (a terrain file, TOML:
+/// `heights = [...]`, metres).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Terrain {
+    /// Footstep `k` stands `heights[k mod n]` m high; empty = flat.
+    pub heights: Vec<f64>,
+}
+
+impl Terrain {
+    /// Reads and checks a terrain file.
+    pub fn load(path: &std::path::Path) -> Result<Self, ArenaError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| ArenaError::Layout {
+            file: file.clone(),
+            field: "-".into(),
+            value: "-".into(),
+            reason: format!("cannot read: {e}"),
+        })?;
+        Self::parse(&text, &file)
+    }
+
+    /// Reads terrain TOML text; `file` names it in errors.
+    pub fn parse(text: &str, file: &str) -> Result<Self, ArenaError> {
+        let t: Self = toml::from_str(text).map_err(|e| ArenaError::Layout {
+            file: file.into(),
+            field: "-".into(),
+            value: "-".into(),
+            reason: e.to_string(),
+        })?;
+        t.check(file)?;
+        Ok(t)
+    }
+
+    /// Heights must be finite and within 0.1 m of the ground (ours).
+    pub fn check(&self, file: &str) -> Result<(), ArenaError> {
+        for (k, &h) in self.heights.iter().enumerate() {
+            if !(h.is_finite() && h.abs() <= 0.1) {
+                return Err(layout(
+                    file,
+                    &format!("heights[{k}]"),
+                    h,
+                    "a footstep height must be a number within [-0.1, 0.1] m",
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
 /// The hip-parameter task as an [`Environment`]: one step is one walking cycle.
 ///
 /// Observation: `[Xed, Xsd, P]`, P the performance index of the last cycle (of the starting
@@ -839,6 +950,7 @@ pub struct HipTask {
     log: [Vec<f64>; 6],
     first: Option<Cycle>,
     last: Option<Cycle>,
+    terrain: Vec<f64>,
 }
 
 /// Names of the per-cycle series of [`HipTask::series`].
@@ -875,7 +987,43 @@ impl HipTask {
             log: Default::default(),
             first: None,
             last: None,
+            terrain: Vec::new(),
         })
+    }
+
+    /// The task on uneven ground: cycle `c` of a trial walks footsteps `c` to `c + 2` of
+    /// `terrain` (the starting parameters' cycle after `reset` is step 0). Refused when a corner
+    /// of the parameter square cannot walk a step of it.
+    pub fn with_terrain(mut self, terrain: &Terrain, file: &str) -> Result<Self, ArenaError> {
+        terrain.check(file)?;
+        let half = 0.5 * self.config.gait.step_length;
+        for k in 0..terrain.heights.len() as i64 {
+            for (a, b) in [(0.0, 0.0), (0.0, half), (half, 0.0), (half, half)] {
+                evaluate_step(&self.robot, &self.config.gait, &terrain.heights, k, a, b).map_err(
+                    |e| {
+                        layout(
+                            file,
+                            "heights",
+                            k as f64,
+                            &format!("step {k} cannot be walked with Xed = {a}, Xsd = {b}: {e}"),
+                        )
+                    },
+                )?;
+            }
+        }
+        self.terrain = terrain.heights.clone();
+        Ok(self)
+    }
+
+    fn walk_cycle(&self, k: usize) -> Result<Cycle, ArenaError> {
+        evaluate_step(
+            &self.robot,
+            &self.config.gait,
+            &self.terrain,
+            k as i64,
+            self.xed,
+            self.xsd,
+        )
     }
 
     /// The configuration.
@@ -925,7 +1073,7 @@ impl Environment for HipTask {
         self.cycle = 0;
         self.log = Default::default();
         // Checked in `new`: the starting parameters walk.
-        let c = evaluate_cycle(&self.robot, &self.config.gait, self.xed, self.xsd).ok();
+        let c = self.walk_cycle(0).ok();
         self.p = c.as_ref().map_or(0.0, |c| c.p);
         self.first = c;
         self.last = None;
@@ -952,7 +1100,7 @@ impl Environment for HipTask {
         let half = 0.5 * self.config.gait.step_length;
         self.xed = (self.xed + action[0] * d).clamp(0.0, half);
         self.xsd = (self.xsd + action[1] * d).clamp(0.0, half);
-        let c = evaluate_cycle(&self.robot, &self.config.gait, self.xed, self.xsd)?;
+        let c = self.walk_cycle(self.cycle + 1)?;
         let reward = if coarse {
             self.config.reward.coarse(c.p, self.p - c.p)
         } else {
@@ -1151,6 +1299,34 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("task.xed") && e.contains("0.3"), "{e}");
+    }
+
+    #[test]
+    fn terrain_moves_the_feet_and_the_zmp() {
+        let (r, g) = (HumanoidRobot::default(), Gait::default());
+        let flat = evaluate_cycle(&r, &g, 0.1, 0.15).unwrap();
+        let zero = evaluate_step(&r, &g, &[0.0, 0.0], 3, 0.1, 0.15).unwrap();
+        for (a, b) in flat.zmp.iter().zip(&zero.zmp) {
+            assert!((a - b).abs() < 1e-6, "{a} {b}");
+        }
+        let text =
+            std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/terrains/steps.toml"))
+                .unwrap();
+        let t = Terrain::parse(&text, "steps.toml").unwrap();
+        assert!(t.heights.iter().any(|&h| h > 0.0) && t.heights.iter().any(|&h| h < 0.0));
+        let up = evaluate_step(&r, &g, &t.heights, 2, 0.1, 0.15).unwrap();
+        eprintln!("flat P {} uneven P {}", flat.p, up.p);
+        assert!((up.p - flat.p).abs() > 1e-4);
+        let w = Walk::new(&g, 0.1, 0.1, 0.15).unwrap().on_ground(&t.heights);
+        let p = w.pose(g.period * 0.1);
+        assert!((p.ankles[1].1 - 0.1 - t.heights[1]).abs() < 1e-12);
+        let e = Terrain::parse("heights = [0.0, 0.5]", "t.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("t.toml") && e.contains("heights[1]") && e.contains("0.5"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -10,7 +10,7 @@
 
 use std::path::{Path, PathBuf};
 
-use animat_arenas::humanoid::{HIP_SERIES, HipTask, HipTaskConfig, HumanoidRobot};
+use animat_arenas::humanoid::{HIP_SERIES, HipTask, HipTaskConfig, HumanoidRobot, Terrain};
 use rand::{RngExt, SeedableRng};
 use serde::{Deserialize, Serialize};
 
@@ -56,6 +56,16 @@ impl Traced for HipTask {
 #[serde(deny_unknown_fields)]
 pub struct RobotRef {
     /// A robot file (TOML, see `arenas/robots/humanoid.toml`); relative to the experiment file.
+    #[serde(default)]
+    pub file: Option<String>,
+}
+
+/// Uneven ground: a terrain file, or flat ground.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TerrainRef {
+    /// A terrain file (TOML `heights = [...]`, see `arenas/terrains/steps.toml`); relative to
+    /// the experiment file.
     #[serde(default)]
     pub file: Option<String>,
 }
@@ -129,6 +139,23 @@ fn resolve_robot(r: &mut RobotRef, task: &HipTaskConfig, base: &Path, src: &Src<
     Ok(())
 }
 
+fn resolve_terrain(t: &mut TerrainRef, base: &Path, src: &Src<'_>) -> Result<()> {
+    if let Some(f) = t.file.as_mut() {
+        *f = src.resolve(base, f, "terrain", "file")?;
+        Terrain::load(Path::new(f))?;
+    }
+    Ok(())
+}
+
+fn make_task(task: &HipTaskConfig, robot: &RobotRef, terrain: &TerrainRef) -> Result<HipTask> {
+    let r = load_robot(robot, task)?;
+    let mut t = HipTask::new(task.clone(), r, "experiment")?;
+    if let Some(f) = &terrain.file {
+        t = t.with_terrain(&Terrain::load(Path::new(f))?, f)?;
+    }
+    Ok(t)
+}
+
 fn ranges(task: &HipTaskConfig, inputs: &Inputs) -> [(f64, f64); 2] {
     [(0.0, 0.5 * task.gait.step_length), (0.0, inputs.p_max)]
 }
@@ -163,6 +190,9 @@ pub struct HipDfqlConfig {
     /// The robot.
     #[serde(default)]
     pub robot: RobotRef,
+    /// The ground (default flat).
+    #[serde(default)]
+    pub terrain: TerrainRef,
     /// The inputs' ranges.
     #[serde(default)]
     pub inputs: Inputs,
@@ -176,7 +206,7 @@ pub struct HipDfql;
 
 impl System for HipDfql {
     const KIND: &'static str = "hip-dfql";
-    const ABOUT: &'static str = "dynamic fuzzy Q-learning of a humanoid's hip trajectory (ZMP), [dfql], [task], [robot], [inputs]";
+    const ABOUT: &'static str = "dynamic fuzzy Q-learning of a humanoid's hip trajectory (ZMP), [dfql], [task], [robot], [terrain], [inputs]";
     type Config = HipDfqlConfig;
     type Evolver = DfqlRun;
 
@@ -186,16 +216,21 @@ impl System for HipDfql {
     }
 
     fn resolve(c: &mut HipDfqlConfig, base: &Path, src: &Src<'_>) -> Result<()> {
-        resolve_robot(&mut c.robot, &c.task, base, src)
+        resolve_robot(&mut c.robot, &c.task, base, src)?;
+        resolve_terrain(&mut c.terrain, base, src)
     }
 
     fn files(c: &HipDfqlConfig) -> Vec<PathBuf> {
-        c.robot.file.iter().map(PathBuf::from).collect()
+        c.robot
+            .file
+            .iter()
+            .chain(&c.terrain.file)
+            .map(PathBuf::from)
+            .collect()
     }
 
     fn evolver(c: &HipDfqlConfig) -> Result<DfqlRun> {
-        let robot = load_robot(&c.robot, &c.task)?;
-        let task = HipTask::new(c.task.clone(), robot, "experiment")?;
+        let task = make_task(&c.task, &c.robot, &c.terrain)?;
         let r = ranges(&c.task, &c.inputs).to_vec();
         let d = Dfql::new(c.dfql.clone(), r)?;
         Ok(LearnerEvolver::new(
@@ -264,6 +299,9 @@ pub struct HipFqlConfig {
     /// The robot.
     #[serde(default)]
     pub robot: RobotRef,
+    /// The ground (default flat).
+    #[serde(default)]
+    pub terrain: TerrainRef,
     /// The inputs' ranges.
     #[serde(default)]
     pub inputs: Inputs,
@@ -309,7 +347,7 @@ pub struct HipFql;
 
 impl System for HipFql {
     const KIND: &'static str = "hip-fql";
-    const ABOUT: &'static str = "fuzzy Q-learning baselines (5 x 5 random or expert MFs) of a humanoid's hip trajectory, [fql], [mfs], [task], [robot], [inputs]";
+    const ABOUT: &'static str = "fuzzy Q-learning baselines (5 x 5 random or expert MFs) of a humanoid's hip trajectory, [fql], [mfs], [task], [robot], [terrain], [inputs]";
     type Config = HipFqlConfig;
     type Evolver = FqlRun;
 
@@ -322,16 +360,21 @@ impl System for HipFql {
     }
 
     fn resolve(c: &mut HipFqlConfig, base: &Path, src: &Src<'_>) -> Result<()> {
-        resolve_robot(&mut c.robot, &c.task, base, src)
+        resolve_robot(&mut c.robot, &c.task, base, src)?;
+        resolve_terrain(&mut c.terrain, base, src)
     }
 
     fn files(c: &HipFqlConfig) -> Vec<PathBuf> {
-        c.robot.file.iter().map(PathBuf::from).collect()
+        c.robot
+            .file
+            .iter()
+            .chain(&c.terrain.file)
+            .map(PathBuf::from)
+            .collect()
     }
 
     fn evolver(c: &HipFqlConfig) -> Result<FqlRun> {
-        let robot = load_robot(&c.robot, &c.task)?;
-        let task = HipTask::new(c.task.clone(), robot, "experiment")?;
+        let task = make_task(&c.task, &c.robot, &c.terrain)?;
         let [rx, rp] = ranges(&c.task, &c.inputs);
         let mut rng = crate::rng::MasterRng::seed_from_u64(c.mfs.seed);
         let mut make = |name: &str| -> Result<Fql> {
@@ -519,6 +562,7 @@ fn measure_dfql(runs: usize) -> Result<Measurement> {
         dfql: DfqlParams::default(),
         task: HipTaskConfig::default(),
         robot: RobotRef::default(),
+        terrain: TerrainRef::default(),
         inputs: Inputs::default(),
     };
     let run = HipDfql::build(&c)?;
@@ -561,6 +605,7 @@ mod tests {
                 ..HipTaskConfig::default()
             },
             robot: RobotRef::default(),
+            terrain: TerrainRef::default(),
             inputs: Inputs::default(),
         }
     }

@@ -8,6 +8,7 @@
 //! * [`Arena`]: an episodic evaluator for evolution (`evaluate(candidate, rng) -> score`).
 //! * Benchmarks: [`OneMax`] and [`Rastrigin`], defined exactly as the peers' workloads.
 //! * [`ObstacleCourse`]: the infrared obstacle course of the fuzzy Q-learning robot.
+//! * [`humanoid`]: a sagittal-plane humanoid walking with given hip parameters (multi-link ZMP).
 //! * [`Maze`]: the sonar robot's maze of the fuzzy classifier systems, layouts in `arenas/layouts/`.
 //! * [`Walker`]: the FSR biped walker of the posture controller, walker files in `arenas/robots/`.
 //! * [`biped`]: a kinematic 12-joint biped with a static force model (identification data).
@@ -25,6 +26,7 @@ mod benchmarks;
 pub mod biped;
 mod course;
 mod geometry;
+pub mod humanoid;
 mod maze;
 mod walker;
 

@@ -5,13 +5,17 @@
 //! logs, checkpoints and observers work for learners exactly as for evolutionary algorithms,
 //! with `--generations` counting trials.
 
+mod dfql;
 mod fql;
 mod pgrl;
 mod posture;
+mod split;
 
+pub use dfql::{Dfql, DfqlParams, DfqlState};
 pub use fql::{Epsilon, Fql, FqlParams, FqlState, Prior, QStore, QTable, course_inputs};
 pub use pgrl::{Pgrl, PgrlObjective, PgrlParams, PgrlState, pgrl_step};
 pub use posture::{Posture, PostureRanges, order_cores, posture_system, untuned_cores};
+pub use split::{Part, Split};
 
 use animat_arenas::{Environment, Step};
 use animat_genomes::{Objective, Stats};

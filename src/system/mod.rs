@@ -19,6 +19,7 @@
 pub mod benchmarks;
 pub mod ga;
 pub mod hinton_nowlan;
+pub mod hip;
 pub mod maze;
 pub mod michigan;
 pub mod obstacle;
@@ -330,6 +331,8 @@ pub static SYSTEMS: &[Entry] = &[
     entry::<hinton_nowlan::HintonNowlanSystem>(),
     entry::<obstacle_ga::EvolvedObstacleFql>(),
     entry::<tsk::TskIdentify>(),
+    entry::<hip::HipDfql>(),
+    entry::<hip::HipFql>(),
 ];
 
 /// The registry entry of `kind`.

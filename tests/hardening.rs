@@ -345,3 +345,17 @@ fn two_variables_of_one_name_are_refused() {
         .to_string();
     assert!(e.contains("twice.fis") && e.contains("`in1`"), "{e}");
 }
+
+#[test]
+fn names_that_a_format_cannot_carry_are_refused() {
+    // Found by the long fuzzing run: a `.fis` term named `lo w` was read, and its FLL (where a
+    // space ends the name) could not be read back.
+    let fis = std::fs::read_to_string(peer_data().join("fuzzy_controller.fis")).unwrap();
+    let bad = fis.replacen("MF1='low'", "MF1='lo w'", 1);
+    assert_ne!(bad, fis);
+    let e = animat::fuzzy::FuzzySystem::from_fis(&bad, "space.fis")
+        .map(|_| ())
+        .expect_err("refused")
+        .to_string();
+    assert!(e.contains("space.fis") && e.contains("`lo w`"), "{e}");
+}

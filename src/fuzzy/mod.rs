@@ -275,6 +275,14 @@ impl Mf {
     }
 }
 
+/// A name that FLL, `.fis` and FCL all carry unchanged: letters, digits, `_`, `-` and `.`.
+fn valid_name(name: &str) -> bool {
+    !name.is_empty()
+        && name
+            .chars()
+            .all(|c| c.is_alphanumeric() || matches!(c, '_' | '-' | '.'))
+}
+
 /// A t-norm (fuzzy AND, implication).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -754,11 +762,23 @@ impl FuzzySystem {
             if !names.insert(v.name.as_str()) {
                 return inv(format!("two variables are named `{}`", v.name));
             }
+            if !valid_name(&v.name) {
+                return inv(format!(
+                    "variable name `{}`: use letters, digits, `_`, `-` and `.` (every format must carry it)",
+                    v.name
+                ));
+            }
             let mut terms = std::collections::BTreeSet::new();
             if let Some(t) = v.terms.iter().find(|t| !terms.insert(t.name.as_str())) {
                 return inv(format!(
                     "variable `{}` has two terms named `{}`",
                     v.name, t.name
+                ));
+            }
+            if let Some(t) = v.terms.iter().find(|t| !valid_name(&t.name)) {
+                return inv(format!(
+                    "term name `{}` of `{}`: use letters, digits, `_`, `-` and `.` (every format must carry it)",
+                    t.name, v.name
                 ));
             }
         }

@@ -93,49 +93,7 @@ enum Command {
     /// Identify a first-order TSK model from data (subtractive clustering or a grid, then
     /// hybrid learning); prints the rules and the train/check VAF and RMSE, saves DIR/model.fis
     /// and DIR/model.json (the run folder also holds the log and checkpoints).
-    Identify {
-        /// The training data (CSV with a header).
-        data: PathBuf,
-        /// Input columns (names or 1-based numbers, comma-separated).
-        #[arg(long)]
-        inputs: String,
-        /// Output columns (names or 1-based numbers, comma-separated).
-        #[arg(long)]
-        outputs: String,
-        /// Check data (same columns): the best epoch is chosen on it.
-        #[arg(long)]
-        check: Option<PathBuf>,
-        /// Subtractive clustering radius (unit hypercube).
-        #[arg(long, default_value_t = 0.5)]
-        radius: f64,
-        /// Squash factor (r_b = squash * radius).
-        #[arg(long, default_value_t = 1.5)]
-        squash: f64,
-        /// A grid partition with this many membership functions per input instead of clustering.
-        #[arg(long)]
-        grid: Option<usize>,
-        /// Membership functions: gauss or bell (default: gauss for clustering, bell for a grid).
-        #[arg(long)]
-        mf: Option<String>,
-        /// Ridge of the consequents' least squares.
-        #[arg(long, default_value_t = 1e-6)]
-        ridge: f64,
-        /// Initial step size of the premise gradient step (MATLAB: 0.01).
-        #[arg(long, default_value_t = 0.01)]
-        step_size: f64,
-        /// Epochs of hybrid learning.
-        #[arg(long, default_value_t = 10)]
-        epochs: u64,
-        /// Error goal: stop when the RMSE (on the check data when given) reaches it.
-        #[arg(long)]
-        goal: Option<f64>,
-        /// Outputs of row t+K against inputs of row t (1 = one step ahead).
-        #[arg(long, default_value_t = 0)]
-        lag: usize,
-        /// The run folder (default: runs/identify-<data file name>).
-        #[arg(long)]
-        out: Option<PathBuf>,
-    },
+    Identify(IdentifyArgs),
     /// Measure the shipped benchmark workloads.
     Bench {
         /// One JSON object per line: workload, per_sec, unit (and the runs).
@@ -442,37 +400,7 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
                 Ok(ExitCode::SUCCESS)
             }
         },
-        Command::Identify {
-            data,
-            inputs,
-            outputs,
-            check,
-            radius,
-            squash,
-            grid,
-            mf,
-            ridge,
-            step_size,
-            epochs,
-            goal,
-            lag,
-            out,
-        } => identify(IdentifyArgs {
-            data,
-            inputs,
-            outputs,
-            check,
-            radius,
-            squash,
-            grid,
-            mf,
-            ridge,
-            step_size,
-            epochs,
-            goal,
-            lag,
-            out,
-        }),
+        Command::Identify(args) => identify(args),
         Command::Bench {
             json,
             runs,
@@ -520,20 +448,48 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
 }
 
 /// The arguments of `animat identify`.
+#[derive(clap::Args, Debug)]
 struct IdentifyArgs {
+    /// The training data (CSV with a header).
     data: PathBuf,
+    /// Input columns (names or 1-based numbers, comma-separated).
+    #[arg(long)]
     inputs: String,
+    /// Output columns (names or 1-based numbers, comma-separated).
+    #[arg(long)]
     outputs: String,
+    /// Check data (same columns): the best epoch is chosen on it.
+    #[arg(long)]
     check: Option<PathBuf>,
+    /// Subtractive clustering radius (unit hypercube).
+    #[arg(long, default_value_t = 0.5)]
     radius: f64,
+    /// Squash factor (r_b = squash * radius).
+    #[arg(long, default_value_t = 1.5)]
     squash: f64,
+    /// A grid partition with this many membership functions per input instead of clustering.
+    #[arg(long)]
     grid: Option<usize>,
+    /// Membership functions: gauss or bell (default: gauss for clustering, bell for a grid).
+    #[arg(long)]
     mf: Option<String>,
+    /// Ridge of the consequents' least squares.
+    #[arg(long, default_value_t = 1e-6)]
     ridge: f64,
+    /// Initial step size of the premise gradient step (MATLAB: 0.01).
+    #[arg(long, default_value_t = 0.01)]
     step_size: f64,
+    /// Epochs of hybrid learning.
+    #[arg(long, default_value_t = 10)]
     epochs: u64,
+    /// Error goal: stop when the RMSE (on the check data when given) reaches it.
+    #[arg(long)]
     goal: Option<f64>,
+    /// Outputs of row t+K against inputs of row t (1 = one step ahead).
+    #[arg(long, default_value_t = 0)]
     lag: usize,
+    /// The run folder (default: runs/identify-<data file name>).
+    #[arg(long)]
     out: Option<PathBuf>,
 }
 

@@ -203,30 +203,11 @@ fn hinton_nowlan(mode: Option<LifetimeMode>, population: usize) -> Experiment {
     e
 }
 
-fn digest_in_pool<E: Evolver + Send>(
-    evolver: E,
-    generations: u64,
-    threads: usize,
-) -> (String, Executor<E>) {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap();
-    pool.install(|| {
-        let mut exec = Executor::new(evolver).terminate(Termination {
-            generations: Some(generations),
-            target: None,
-        });
-        let state = exec.run(exec.init(11, "lifetime").unwrap()).unwrap();
-        (state.digest(), exec)
-    })
-}
-
 #[test]
 fn learning_gives_one_digest_at_1_2_and_4_threads_with_the_forced_split() {
     for mode in [LifetimeMode::Baldwin, LifetimeMode::Lamarck] {
         let exp = hinton_nowlan(Some(mode), 200);
-        let (auto, _) = digest_in_pool(exp.build::<HintonNowlanSystem>().unwrap(), 12, 2);
+        let (auto, _) = digest_in_pool(exp.build::<HintonNowlanSystem>().unwrap(), 12, 2, 11);
         for threads in [1, 2, 4] {
             let ga = exp.build::<HintonNowlanSystem>().unwrap();
             let forced = Ga::learning(
@@ -240,7 +221,7 @@ fn learning_gives_one_digest_at_1_2_and_4_threads_with_the_forced_split() {
             )
             .unwrap()
             .with_split(Split::Always);
-            let (digest, exec) = digest_in_pool(forced, 12, threads);
+            let (digest, exec) = digest_in_pool(forced, 12, threads, 11);
             assert_eq!(digest, auto, "{mode:?}, forced split, {threads} threads");
             let seen = exec.evolver().learner().threads.lock().unwrap().clone();
             let all: BTreeSet<_> = (0..threads).map(Some).collect();
@@ -279,6 +260,7 @@ fn baldwin_lamarck_and_innate_runs_differ() {
             hinton_nowlan(m, 200).build::<HintonNowlanSystem>().unwrap(),
             8,
             1,
+            11,
         )
         .0
     })
@@ -452,13 +434,13 @@ fn evolved_fql_controllers_are_reproducible_at_1_2_and_4_threads_and_through_res
         "obstacle-evolved.toml",
     ] {
         let exp = small_obstacle(file);
-        let (auto, _) = digest_in_pool(exp.build::<EvolvedObstacleFql>().unwrap(), 3, 1);
+        let (auto, _) = digest_in_pool(exp.build::<EvolvedObstacleFql>().unwrap(), 3, 1, 11);
         for threads in [2, 4] {
             let forced = exp
                 .build::<EvolvedObstacleFql>()
                 .unwrap()
                 .with_split(Split::Always);
-            let (digest, _) = digest_in_pool(forced, 3, threads);
+            let (digest, _) = digest_in_pool(forced, 3, threads, 11);
             assert_eq!(digest, auto, "{file}, forced split, {threads} threads");
         }
         let whole = tempdir();

@@ -84,27 +84,6 @@ impl<C: ?Sized, A: Arena<C>> Arena<C> for Seen<A> {
     }
 }
 
-/// Runs `evolver` for `generations` in a pool of `threads` threads; the final digest and the
-/// executor (for its evolver).
-fn run_in_pool<E: Evolver + Send>(
-    evolver: E,
-    generations: u64,
-    threads: usize,
-) -> (String, Executor<E>) {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap();
-    pool.install(|| {
-        let mut exec = Executor::new(evolver).terminate(Termination {
-            generations: Some(generations),
-            target: None,
-        });
-        let state = exec.run(exec.init(5, "forced split").unwrap()).unwrap();
-        (state.digest(), exec)
-    })
-}
-
 /// The pool's threads, as `rayon::current_thread_index` names them.
 fn all_threads(threads: usize) -> BTreeSet<Option<usize>> {
     (0..threads).map(Some).collect()
@@ -117,7 +96,7 @@ fn forced_split_gives_one_digest_at_1_2_and_4_threads_for_the_ga() {
     let Ok(ga) = shipped("onemax.toml").build::<OneMaxGa>() else {
         panic!("onemax")
     };
-    let (auto, _) = run_in_pool(ga, 15, 2);
+    let (auto, _) = digest_in_pool(ga, 15, 2, 5);
     for threads in [1, 2, 4] {
         let Ok(ga) = shipped("onemax.toml").build::<OneMaxGa>() else {
             panic!("onemax")
@@ -130,7 +109,7 @@ fn forced_split_gives_one_digest_at_1_2_and_4_threads_for_the_ga() {
         .unwrap()
         .with_split(Split::Always);
         assert_eq!(forced.params().split, Split::Always);
-        let (digest, exec) = run_in_pool(forced, 15, threads);
+        let (digest, exec) = digest_in_pool(forced, 15, threads, 5);
         assert_eq!(digest, auto, "OneMax, forced split, {threads} threads");
         let seen = exec.evolver().arena().threads.lock().unwrap().clone();
         assert_eq!(seen, all_threads(threads), "{threads} threads took part");
@@ -147,7 +126,7 @@ fn forced_split_gives_one_digest_at_1_2_and_4_threads_for_pittsburgh() {
         e
     }
     let ga = small().build::<MazePittsburgh>().unwrap();
-    let (auto, _) = run_in_pool(ga, 3, 1);
+    let (auto, _) = digest_in_pool(ga, 3, 1, 5);
     for threads in [1, 2, 4] {
         let ga = small().build::<MazePittsburgh>().unwrap();
         let forced = Ga::new(
@@ -157,7 +136,7 @@ fn forced_split_gives_one_digest_at_1_2_and_4_threads_for_pittsburgh() {
         )
         .unwrap()
         .with_split(Split::Always);
-        let (digest, exec) = run_in_pool(forced, 3, threads);
+        let (digest, exec) = digest_in_pool(forced, 3, threads, 5);
         assert_eq!(digest, auto, "Pittsburgh, forced split, {threads} threads");
         let seen = exec.evolver().arena().threads.lock().unwrap().clone();
         assert_eq!(seen, all_threads(threads), "{threads} threads took part");

@@ -130,6 +130,11 @@ fn arena_error(e: animat_arenas::ArenaError, src: &Src<'_>) -> crate::Error {
     }
 }
 
+/// The robot and terrain files an experiment of the hip task reads.
+fn world_files(robot: &Option<String>, terrain: &Option<String>) -> Vec<PathBuf> {
+    robot.iter().chain(terrain).map(PathBuf::from).collect()
+}
+
 fn resolve_robot(r: &mut RobotRef, task: &HipTaskConfig, base: &Path, src: &Src<'_>) -> Result<()> {
     if let Some(f) = r.file.as_mut() {
         *f = src.resolve(base, f, "robot", "file")?;
@@ -221,12 +226,7 @@ impl System for HipDfql {
     }
 
     fn files(c: &HipDfqlConfig) -> Vec<PathBuf> {
-        c.robot
-            .file
-            .iter()
-            .chain(&c.terrain.file)
-            .map(PathBuf::from)
-            .collect()
+        world_files(&c.robot.file, &c.terrain.file)
     }
 
     fn evolver(c: &HipDfqlConfig) -> Result<DfqlRun> {
@@ -365,12 +365,7 @@ impl System for HipFql {
     }
 
     fn files(c: &HipFqlConfig) -> Vec<PathBuf> {
-        c.robot
-            .file
-            .iter()
-            .chain(&c.terrain.file)
-            .map(PathBuf::from)
-            .collect()
+        world_files(&c.robot.file, &c.terrain.file)
     }
 
     fn evolver(c: &HipFqlConfig) -> Result<FqlRun> {

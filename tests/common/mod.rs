@@ -106,3 +106,25 @@ pub fn logged_generations(dir: &std::path::Path) -> Vec<u64> {
         })
         .collect()
 }
+
+/// Runs `evolver` from `seed` for `generations` in a pool of `threads` threads: the final
+/// digest and the executor (for its evolver).
+pub fn digest_in_pool<E: animat::Evolver + Send>(
+    evolver: E,
+    generations: u64,
+    threads: usize,
+    seed: u64,
+) -> (String, animat::Executor<E>) {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let mut exec = animat::Executor::new(evolver).terminate(animat::Termination {
+            generations: Some(generations),
+            target: None,
+        });
+        let state = exec.run(exec.init(seed, "in a pool").unwrap()).unwrap();
+        (state.digest(), exec)
+    })
+}

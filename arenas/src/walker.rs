@@ -5,9 +5,8 @@
 //! axis (x forward, y to the left) the body's centre of mass is a cart on a table of height
 //! `com_height` (Kajita's cart-table, the 3-D linear inverted pendulum taken per axis):
 //!
-//! * body COM `c = c_plan + s + w`: the planned COM, the posture servos' shift `s` (a first-order
-//!   lag of time constant `servo_lag` behind the commanded shift) and the trunk's compliant sway
-//!   `w` (`w'' = -omega^2 w - 2 zeta omega w' + a_swing`, natural frequency `sway_hz`, damping
+//! * body COM `c = c_plan + w`: the planned COM and the trunk's compliant sway `w`
+//!   (`w'' = -omega^2 w - 2 zeta omega w' + a_swing`, natural frequency `sway_hz`, damping
 //!   `sway_damping`);
 //! * the swinging leg (mass `leg_mass`) follows a cubic spline through start, vertex and goal;
 //!   its hip acceleration `a_swing = -sway_gain * q''` excites the sway, so the disturbance grows
@@ -15,7 +14,16 @@
 //! * the ZMP is `p = ((M - m) (c - h c'' / g) + m q) / M` with `M` the walker's mass, `m` the
 //!   leg's, `h` the COM height and `q` the swing foot's position. The plan is static: it puts
 //!   the body over the stance foot as if the swinging leg stayed where it started, so the leg's
-//!   travel `L` shifts the ZMP by about `m L / M`, which the posture controller must take back.
+//!   travel `L` shifts the ZMP by about `m L / M`, which the posture controller must take back;
+//! * **the coupling (ours)**: the posture controller's output drives the stance ankle's servos,
+//!   whose torque moves the centre of pressure directly: `p_total = p + a`, the ankle shift `a` a
+//!   first-order lag (`servo_lag`) behind the commanded shift, which integrates the controller's
+//!   increments (`cmd -= u` per sample). The body's reaction to the ankle torque over the short
+//!   single-leg stance is neglected (the plan's COM is held by the hip servos). This replaces an
+//!   earlier coupling in which the output moved the COM through two servo lags: there the
+//!   cart-table's non-minimum-phase zero (at `sqrt(g/h)`) made every gain worsen the ZMP
+//!   error. Here a small gain is an integral controller on the ZMP error that takes back the
+//!   leg's offset; too large a gain (with the servo lag and the one-sample delay) oscillates.
 //!
 //! The FSRs read each corner's force (bilinear share of the weight at the true ZMP), add
 //! Gaussian noise (`fsr_noise_kg`), saturate at `fsr_max_kg` and quantise to `fsr_step_kg`; the
@@ -377,7 +385,8 @@ impl Walker {
     }
 
     /// Runs one stride of step length `step` (m) with the posture `controller` acting in pose 2
-    /// (it returns the servo displacement per sample per axis, m; the servos move against it).
+    /// (it returns the ankle servos' displacement increment per sample per axis, m; the centre of
+    /// pressure moves against it).
     /// Coordinates: the stance foot's centre is the origin, the swing foot starts at
     /// `(0, -leg_spacing)`; a right stride is simulated mirrored, so it differs from a left one
     /// only in what its generator draws.
@@ -405,10 +414,9 @@ impl Walker {
         let mid_y = -s.leg_spacing / 2.0;
         let (half_x, half_y) = (s.foot_length / 2.0, s.foot_width / 2.0);
         let normal = Normal::new(0.0, s.start_noise.max(0.0)).expect("checked");
-        // Per axis: servo shift, commanded shift, sway and its velocity.
-        let mut servo = [0.0f64; 2];
+        // Per axis: ankle's centre-of-pressure shift, commanded shift, sway and its velocity.
+        let mut ankle = [0.0f64; 2];
         let mut cmd = [0.0f64; 2];
-        let mut joint = [0.0f64; 2];
         let mut sway = [0.0f64; 2];
         let mut sway_v = [
             if s.start_noise > 0.0 {
@@ -473,9 +481,8 @@ impl Walker {
             // leg) is dynamically consistent; what moves the ZMP off it is the deviation of the
             // body from the plan (servo shift and sway) and the leg's travel while lifted.
             for a in 0..2 {
-                // Servo lag, then the trunk following the servo through the same lag.
-                joint[a] += (cmd[a] - joint[a]) * (dt / s.servo_lag).min(1.0);
-                servo[a] += (joint[a] - servo[a]) * (dt / s.servo_lag).min(1.0);
+                // The ankle servo's lag behind its command.
+                ankle[a] += (cmd[a] - ankle[a]) * (dt / s.servo_lag).min(1.0);
                 let acc_in = if a == 0 { foot_acc.0 } else { foot_acc.1 };
                 let acc = -omega * omega * sway[a]
                     - 2.0 * s.sway_damping * omega * sway_v[a]
@@ -483,7 +490,7 @@ impl Walker {
                 sway_v[a] += acc * dt;
                 sway[a] += sway_v[a] * dt;
             }
-            let c = [servo[0] + sway[0], servo[1] + sway[1]];
+            let c = sway;
             let (v, a) = match prev_c {
                 None => ([0.0; 2], [0.0; 2]),
                 Some(p) => {
@@ -499,8 +506,8 @@ impl Walker {
                 (0.0, 0.0)
             };
             let zmp = (
-                des.0 + (m_body * (c[0] - h * a[0] / G) + m_leg * leg.0) / m_all,
-                des.1 + (m_body * (c[1] - h * a[1] / G) + m_leg * leg.1) / m_all,
+                des.0 + (m_body * (c[0] - h * a[0] / G) + m_leg * leg.0) / m_all + ankle[0],
+                des.1 + (m_body * (c[1] - h * a[1] / G) + m_leg * leg.1) / m_all + ankle[1],
             );
             if !(zmp.0.is_finite() && zmp.1.is_finite()) {
                 return Err(ArenaError::Diverged(format!(
@@ -649,6 +656,30 @@ mod tests {
         };
         let (short, long) = (falls(0.01), falls(0.09));
         assert!(long > short, "falls at 1 cm {short}, at 9 cm {long}");
+    }
+
+    #[test]
+    fn a_small_gain_on_the_ankle_beats_the_zero_controller_at_9_cm() {
+        let w = walker();
+        let run = |k: f64| {
+            let mut r = X::seed_from_u64(21);
+            let (mut err, mut falls) = (0.0, 0);
+            for _ in 0..50 {
+                let s = w
+                    .stride(0.09, |(_, de)| [k * de[0], k * de[1]], &mut r, false)
+                    .unwrap();
+                err += s.error;
+                falls += usize::from(s.fell);
+            }
+            (err / 50.0, falls)
+        };
+        let (zero, small, big) = (run(0.0), run(1.0), run(-1.0));
+        assert!(
+            small.0 < 0.9 * zero.0 && small.1 <= zero.1,
+            "{small:?} {zero:?}"
+        );
+        // The sign matters: the same gain the wrong way round is worse than nothing.
+        assert!(big.0 > zero.0, "{big:?} {zero:?}");
     }
 
     #[test]

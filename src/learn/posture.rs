@@ -21,7 +21,8 @@ pub struct PostureRanges {
     pub error: f64,
     /// Error change per sample range `[-de, de]`, m.
     pub change: f64,
-    /// Servo displacement per sample range `[-u, u]`, m.
+    /// Servo displacement per sample range `[-u, u]`, m (ours: 4 mm, where the untuned table
+    /// makes the walker wobble and fall at 9 cm steps).
     pub output: f64,
 }
 
@@ -30,7 +31,7 @@ impl Default for PostureRanges {
         Self {
             error: 0.03,
             change: 0.005,
-            output: 0.002,
+            output: 0.004,
         }
     }
 }
@@ -178,5 +179,43 @@ mod tests {
             assert!(axis.windows(2).all(|w| w[0] <= w[1]), "{c:?}");
             assert!(axis.iter().all(|x| x.abs() <= r.output));
         }
+    }
+}
+
+#[cfg(test)]
+mod walker_tests {
+    use super::*;
+    use animat_arenas::{Walker, WalkerSpec};
+    use rand::SeedableRng;
+    use rand_xoshiro::Xoshiro256PlusPlus as X;
+
+    /// Mean error and falls of 50 strides of 9 cm.
+    fn strides(f: &mut dyn FnMut([f64; 2], [f64; 2]) -> [f64; 2]) -> (f64, usize) {
+        let w = Walker::new(WalkerSpec::default(), "t").unwrap();
+        let mut r = X::seed_from_u64(9);
+        let (mut total, mut falls) = (0.0, 0);
+        for _ in 0..50 {
+            let s = w.stride(0.09, |(e, de)| f(e, de), &mut r, false).unwrap();
+            total += s.error;
+            falls += usize::from(s.fell);
+        }
+        (total / 50.0, falls)
+    }
+
+    #[test]
+    fn the_untuned_controller_wobbles_at_9_cm_where_a_small_hand_set_one_beats_zero() {
+        let zero = strides(&mut |_, _| [0.0; 2]);
+        let r = PostureRanges::default();
+        let mut p = Posture::new(&untuned_cores(&r), r).unwrap();
+        let untuned = strides(&mut |e, de| p.act(e, de).unwrap());
+        // A hand-set damping on the error's change, as the tuned table would give.
+        let hand = strides(&mut |_, de| [de[0], de[1]]);
+        assert!(untuned.1 >= 40, "untuned falls {untuned:?}, zero {zero:?}");
+        assert!(
+            untuned.0 > 1.5 * zero.0,
+            "untuned {untuned:?}, zero {zero:?}"
+        );
+        assert!(hand.1 == 0 && zero.1 > 0, "hand {hand:?}, zero {zero:?}");
+        assert!(hand.0 < 0.9 * zero.0, "hand {hand:?}, zero {zero:?}");
     }
 }

@@ -26,6 +26,7 @@ pub mod obstacle;
 pub mod obstacle_ga;
 pub mod pittsburgh;
 pub mod tsk;
+pub mod walker;
 
 use std::any::Any;
 use std::fmt;
@@ -333,6 +334,7 @@ pub static SYSTEMS: &[Entry] = &[
     entry::<tsk::TskIdentify>(),
     entry::<hip::HipDfql>(),
     entry::<hip::HipFql>(),
+    entry::<walker::WalkerPgrl>(),
 ];
 
 /// The registry entry of `kind`.

@@ -92,7 +92,7 @@ fn load_robot(r: &RobotRef, task: &HipTaskConfig) -> Result<HumanoidRobot> {
     }
 }
 
-fn check_task(
+pub(super) fn check_task(
     task: &HipTaskConfig,
     robot: &RobotRef,
     inputs: &Inputs,
@@ -131,11 +131,16 @@ fn arena_error(e: animat_arenas::ArenaError, src: &Src<'_>) -> crate::Error {
 }
 
 /// The robot and terrain files an experiment of the hip task reads.
-fn world_files(robot: &Option<String>, terrain: &Option<String>) -> Vec<PathBuf> {
+pub(super) fn world_files(robot: &Option<String>, terrain: &Option<String>) -> Vec<PathBuf> {
     robot.iter().chain(terrain).map(PathBuf::from).collect()
 }
 
-fn resolve_robot(r: &mut RobotRef, task: &HipTaskConfig, base: &Path, src: &Src<'_>) -> Result<()> {
+pub(super) fn resolve_robot(
+    r: &mut RobotRef,
+    task: &HipTaskConfig,
+    base: &Path,
+    src: &Src<'_>,
+) -> Result<()> {
     if let Some(f) = r.file.as_mut() {
         *f = src.resolve(base, f, "robot", "file")?;
         let robot = HumanoidRobot::load(Path::new(f), &task.gait)?;
@@ -144,7 +149,7 @@ fn resolve_robot(r: &mut RobotRef, task: &HipTaskConfig, base: &Path, src: &Src<
     Ok(())
 }
 
-fn resolve_terrain(t: &mut TerrainRef, base: &Path, src: &Src<'_>) -> Result<()> {
+pub(super) fn resolve_terrain(t: &mut TerrainRef, base: &Path, src: &Src<'_>) -> Result<()> {
     if let Some(f) = t.file.as_mut() {
         *f = src.resolve(base, f, "terrain", "file")?;
         Terrain::load(Path::new(f))?;
@@ -152,7 +157,11 @@ fn resolve_terrain(t: &mut TerrainRef, base: &Path, src: &Src<'_>) -> Result<()>
     Ok(())
 }
 
-fn make_task(task: &HipTaskConfig, robot: &RobotRef, terrain: &TerrainRef) -> Result<HipTask> {
+pub(super) fn make_task(
+    task: &HipTaskConfig,
+    robot: &RobotRef,
+    terrain: &TerrainRef,
+) -> Result<HipTask> {
     let r = load_robot(robot, task)?;
     let mut t = HipTask::new(task.clone(), r, "experiment")?;
     if let Some(f) = &terrain.file {
@@ -161,11 +170,11 @@ fn make_task(task: &HipTaskConfig, robot: &RobotRef, terrain: &TerrainRef) -> Re
     Ok(t)
 }
 
-fn ranges(task: &HipTaskConfig, inputs: &Inputs) -> [(f64, f64); 2] {
+pub(super) fn ranges(task: &HipTaskConfig, inputs: &Inputs) -> [(f64, f64); 2] {
     [(0.0, 0.5 * task.gait.step_length), (0.0, inputs.p_max)]
 }
 
-fn parts<L: Clone>(l: [L; 2]) -> Split<L> {
+pub(super) fn parts<L: Clone>(l: [L; 2]) -> Split<L> {
     let [ed, sd] = l;
     Split::new(vec![
         Part {

@@ -20,6 +20,7 @@ pub mod benchmarks;
 pub mod ga;
 pub mod hinton_nowlan;
 pub mod hip;
+pub mod hip_ga;
 pub mod maze;
 pub mod michigan;
 pub mod obstacle;
@@ -333,6 +334,7 @@ pub static SYSTEMS: &[Entry] = &[
     entry::<tsk::TskIdentify>(),
     entry::<hip::HipDfql>(),
     entry::<hip::HipFql>(),
+    entry::<hip_ga::HipGaDfql>(),
 ];
 
 /// The registry entry of `kind`.

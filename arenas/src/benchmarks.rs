@@ -1,4 +1,4 @@
-//! The peers' GA benchmark functions (`../shared/peers/README.md`, section 1).
+//! The peers' GA benchmark functions (the workloads the README's "Performance" section compares).
 
 use rand::Rng;
 use serde::{Deserialize, Serialize};

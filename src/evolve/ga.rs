@@ -347,7 +347,8 @@ pub struct GaState<G> {
 /// master generator; draw one seed per pair of parents; then, in parallel over pairs, each pair
 /// with its own generator is crossed with probability `crossover_rate`, each child is mutated with
 /// probability `mutation_rate` and evaluated. With the defaults and N - 1 offspring this is the
-/// peers' workload (`../shared/peers/README.md`); the result does not depend on the thread count.
+/// peers' workload (the README's "Performance" section); the result does not depend on the
+/// thread count.
 /// The parallel loops are [`Batch`]es split as `params.split` says.
 ///
 /// With [`GaParams::lifetime`] set, new individuals are not scored by the arena but live one

@@ -30,7 +30,7 @@
 //! fields, wrong types and out-of-range values are refused with a message that names the file,
 //! the field, its line and the value.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde::Deserialize;
 
@@ -404,8 +404,11 @@ impl Experiment {
     fn header_table(&self, run_control: bool) -> toml::Table {
         let mut t = toml::Table::new();
         t.insert("name".into(), self.name.clone().into());
-        // TOML integers are i64; seeds above i64::MAX keep their bits.
-        t.insert("seed".into(), toml::Value::Integer(self.seed as i64));
+        // TOML integers are i64: `run::start` refuses larger seeds; here they saturate.
+        t.insert(
+            "seed".into(),
+            toml::Value::Integer(i64::try_from(self.seed).unwrap_or(i64::MAX)),
+        );
         if run_control {
             if let Some(g) = self.generations {
                 t.insert("generations".into(), toml::Value::Integer(g as i64));
@@ -489,7 +492,7 @@ impl Experiment {
 }
 
 /// The hex BLAKE3 hash of a file's contents.
-fn hash_file(path: &PathBuf) -> Result<String> {
+fn hash_file(path: &Path) -> Result<String> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
     Ok(blake3::hash(&bytes).to_hex().to_string())
 }

@@ -76,6 +76,14 @@ fn checkpoint_dir(dir: &Path) -> PathBuf {
 /// Starts a new run of `exp` in `dir` (which must not hold a run already).
 pub fn start(exp: &Experiment, dir: &Path, opts: &RunOptions) -> Result<Summary> {
     check_threads(opts.threads.unwrap_or(exp.threads))?;
+    // The run folder's experiment.toml must hold the seed, and TOML integers are i64.
+    if i64::try_from(exp.seed).is_err() {
+        return Err(Error::Other(format!(
+            "seed {}: at most {} (the run folder's experiment.toml stores it as a TOML integer)",
+            exp.seed,
+            i64::MAX
+        )));
+    }
     prepare_folder(dir)?;
     if !checkpoint::list(&checkpoint_dir(dir))?.is_empty() {
         return Err(Error::Other(format!(

@@ -359,3 +359,19 @@ fn names_that_a_format_cannot_carry_are_refused() {
         .to_string();
     assert!(e.contains("space.fis") && e.contains("`lo w`"), "{e}");
 }
+
+#[test]
+fn a_seed_the_run_folder_cannot_store_is_refused_before_the_run() {
+    let mut exp = shipped("onemax.toml");
+    exp.seed = u64::MAX;
+    let d = tempdir();
+    let e = animat::run::start(&exp, d.path(), &Default::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("18446744073709551615"), "{e}");
+    assert!(!d.path().join("experiment.toml").exists());
+    // The largest storable seed runs and resumes.
+    exp.seed = i64::MAX as u64;
+    run_to(&exp, d.path(), 2, 1);
+    assert_eq!(resume_to(d.path(), 3, 1).generation, 3);
+}

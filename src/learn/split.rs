@@ -13,11 +13,11 @@ use crate::rng::MasterRng;
 /// `parts[k].inputs` and writes action value `k`. Its state is the parts' states in order; its
 /// metrics are the parts' metrics, each name prefixed by the part's name and `_`.
 #[derive(Clone, Debug)]
-pub struct Split<L> {
+pub struct Team<L> {
     parts: Vec<Part<L>>,
 }
 
-/// One learner of a [`Split`].
+/// One learner of a [`Team`].
 #[derive(Clone, Debug)]
 pub struct Part<L> {
     /// Its name (a prefix of its metrics).
@@ -28,7 +28,7 @@ pub struct Part<L> {
     pub inputs: Vec<usize>,
 }
 
-impl<L> Split<L> {
+impl<L> Team<L> {
     /// The learners side by side.
     pub fn new(parts: Vec<Part<L>>) -> Self {
         Self { parts }
@@ -45,7 +45,7 @@ fn gather(x: &[f64], idx: &[usize], out: &mut Vec<f64>) {
     out.extend(idx.iter().map(|&i| x[i]));
 }
 
-impl<L: Learner> Learner for Split<L> {
+impl<L: Learner> Learner for Team<L> {
     type State = Vec<L::State>;
 
     fn init(&self, rng: &mut MasterRng) -> Result<Self::State> {

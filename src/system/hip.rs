@@ -20,7 +20,7 @@ use crate::bench::Measurement;
 use crate::experiment::Src;
 use crate::fuzzy::{Mf, Term, Variable};
 use crate::learn::{
-    Dfql, DfqlParams, Episode, Fql, FqlParams, LearnState, LearnerEvolver, Part, Split, Traced,
+    Dfql, DfqlParams, Episode, Fql, FqlParams, LearnState, LearnerEvolver, Part, Team, Traced,
 };
 
 impl Traced for HipTask {
@@ -174,9 +174,9 @@ pub(super) fn ranges(task: &HipTaskConfig, inputs: &Inputs) -> [(f64, f64); 2] {
     [(0.0, 0.5 * task.gait.step_length), (0.0, inputs.p_max)]
 }
 
-pub(super) fn parts<L: Clone>(l: [L; 2]) -> Split<L> {
+pub(super) fn parts<L: Clone>(l: [L; 2]) -> Team<L> {
     let [ed, sd] = l;
-    Split::new(vec![
+    Team::new(vec![
         Part {
             name: "ed".into(),
             learner: ed,
@@ -212,7 +212,7 @@ pub struct HipDfqlConfig {
     pub inputs: Inputs,
 }
 
-type DfqlRun = LearnerEvolver<Split<Dfql>, HipTask>;
+type DfqlRun = LearnerEvolver<Team<Dfql>, HipTask>;
 
 /// DFQL of the humanoid's two hip parameters.
 #[derive(Debug)]
@@ -316,7 +316,7 @@ pub struct HipFqlConfig {
     pub inputs: Inputs,
 }
 
-type FqlRun = LearnerEvolver<Split<Fql>, HipTask>;
+type FqlRun = LearnerEvolver<Team<Fql>, HipTask>;
 
 /// The five Gaussian MFs of one input of the FQL baselines.
 pub fn baseline_variable(

@@ -37,7 +37,7 @@ use super::hip::{
 };
 use crate::evolve::{Ga, Learns, Life};
 use crate::experiment::Src;
-use crate::learn::{Dfql, DfqlParams, Learner, LearnerEvolver, Split};
+use crate::learn::{Dfql, DfqlParams, Learner, LearnerEvolver, Team};
 use crate::{Error, Result, rng};
 
 /// `[problem]` of `hip-ga-dfql`.
@@ -138,7 +138,7 @@ impl HipLives {
     /// last cycle and the P of every trial's last cycle.
     pub fn learn<R: Rng + ?Sized>(&self, genes: &[f64], rng: &mut R) -> Result<(f64, Vec<f64>)> {
         let d = Dfql::new(self.decode(genes)?, self.ranges.clone())?;
-        let run: LearnerEvolver<Split<Dfql>, HipTask> =
+        let run: LearnerEvolver<Team<Dfql>, HipTask> =
             LearnerEvolver::new(parts([d.clone(), d]), self.task.clone(), self.cycles);
         let mut state = run.learner().init(&mut rng::master(rng.next_u64()))?;
         let mut ps = Vec::with_capacity(self.trials as usize);

@@ -232,6 +232,19 @@ impl<E: Evolver> Executor<E> {
     pub fn init(&self, seed: u64, config: &str) -> Result<State<E>> {
         let mut rng = rng::master(seed);
         let (evolver, report) = self.evolver.init(&mut rng)?;
+        Ok(self.initial(seed, rng, evolver, report, config))
+    }
+
+    /// The initial state from the evolver's generation 0 (`evolver`, `report`) made with the
+    /// master generator `rng` (an island's, say); `seed` is the run's seed as the state records.
+    pub(crate) fn initial(
+        &self,
+        seed: u64,
+        rng: MasterRng,
+        evolver: E::State,
+        report: Report<E::Best>,
+        config: &str,
+    ) -> State<E> {
         let mut state = State {
             config: config.to_owned(),
             seed,
@@ -248,11 +261,11 @@ impl<E: Evolver> Executor<E> {
             // no record; every later generation makes one.
             self.absorb(&mut state, report);
         }
-        Ok(state)
+        state
     }
 
     /// Takes in an iteration's report, making the record of `state.generation`.
-    fn absorb(&self, state: &mut State<E>, report: Report<E::Best>) {
+    pub(crate) fn absorb(&self, state: &mut State<E>, report: Report<E::Best>) {
         let objective = self.evolver.objective();
         state.evaluations += report.evaluations;
         if let Some((score, individual)) = report.champion {
@@ -281,7 +294,7 @@ impl<E: Evolver> Executor<E> {
         });
     }
 
-    fn reached_target(&self, state: &State<E>) -> bool {
+    pub(crate) fn reached_target(&self, state: &State<E>) -> bool {
         match (self.termination.target, &state.best) {
             (Some(t), Some(b)) => match self.evolver.objective() {
                 Objective::Maximize => b.score >= t,
@@ -384,7 +397,7 @@ impl<E: Evolver> Executor<E> {
 }
 
 /// Writes one checkpoint of `state` by `c` and prunes old ones.
-fn write_checkpoint<E: Evolver>(c: &Checkpointing, state: &State<E>) -> Result<PathBuf> {
+pub(crate) fn write_checkpoint<E: Evolver>(c: &Checkpointing, state: &State<E>) -> Result<PathBuf> {
     std::fs::create_dir_all(&c.dir).map_err(|e| Error::io(&c.dir, e))?;
     let payload = checkpoint::encode(state);
     let header = Header {

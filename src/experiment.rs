@@ -35,6 +35,7 @@ use std::path::Path;
 use serde::Deserialize;
 
 use crate::checkpoint::CheckpointPolicy;
+use crate::islands::IslandSpec;
 use crate::system::{Chosen, Configured, System};
 use crate::{Error, Result};
 
@@ -46,6 +47,7 @@ pub const COMMON: &[&str] = &[
     "target",
     "threads",
     "checkpoint",
+    "islands",
 ];
 
 /// A whole experiment: the common header and the chosen system's configuration.
@@ -63,6 +65,8 @@ pub struct Experiment {
     pub threads: usize,
     /// Checkpoint policy.
     pub checkpoint: CheckpointPolicy,
+    /// The island model (`[islands]`): `None` runs one population.
+    pub islands: Option<IslandSpec>,
     /// The system and its configuration (`[problem] type` and the system's tables).
     pub system: Box<dyn Chosen>,
 }
@@ -75,6 +79,7 @@ impl PartialEq for Experiment {
             && self.target == o.target
             && self.threads == o.threads
             && self.checkpoint == o.checkpoint
+            && self.islands == o.islands
             && self.system.same(o.system.as_ref())
     }
 }
@@ -93,6 +98,8 @@ struct Header {
     threads: usize,
     #[serde(default)]
     checkpoint: CheckpointPolicy,
+    #[serde(default)]
+    islands: Option<IslandSpec>,
     problem: HeaderProblem,
 }
 
@@ -285,6 +292,19 @@ impl Experiment {
             ));
         };
         let system = entry.parse(text, &src, base)?;
+        if header.islands.is_some() && !entry.islands {
+            return Err(src.msg(format!(
+                "`[islands]`{}: `{}` cannot run as islands (the systems that can: {})",
+                locate_key(text, "islands").map_or(String::new(), |l| format!(" (line {l})")),
+                entry.kind,
+                crate::system::SYSTEMS
+                    .iter()
+                    .filter(|e| e.islands)
+                    .map(|e| e.kind)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )));
+        }
         Ok(Self::assemble(header, system))
     }
 
@@ -302,6 +322,9 @@ impl Experiment {
             ));
         }
         let system = crate::system::parse_config::<S>(text, &src, base)?;
+        if header.islands.is_some() && S::ISLANDS.is_none() {
+            return Err(src.msg(format!("`[islands]`: `{}` cannot run as islands", S::KIND)));
+        }
         Ok(Self::assemble(header, system))
     }
 
@@ -337,6 +360,9 @@ impl Experiment {
         {
             return Err(src.field("", "target", t, "a finite number"));
         }
+        if let Some(i) = &h.islands {
+            i.check(src)?;
+        }
         Ok(h)
     }
 
@@ -348,6 +374,7 @@ impl Experiment {
             target: h.target,
             threads: h.threads,
             checkpoint: h.checkpoint,
+            islands: h.islands,
             system,
         }
     }
@@ -409,6 +436,13 @@ impl Experiment {
             "seed".into(),
             toml::Value::Integer(i64::try_from(self.seed).unwrap_or(i64::MAX)),
         );
+        // The islands decide the result: part of the model.
+        if let Some(i) = &self.islands {
+            t.insert(
+                "islands".into(),
+                toml::Table::try_from(i).expect("islands serialize").into(),
+            );
+        }
         if run_control {
             if let Some(g) = self.generations {
                 t.insert("generations".into(), toml::Value::Integer(g as i64));

@@ -43,6 +43,7 @@ pub mod executor;
 pub mod experiment;
 pub mod fcs;
 pub mod fuzzy;
+pub mod islands;
 pub mod learn;
 pub mod limits;
 pub mod observe;

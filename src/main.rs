@@ -137,6 +137,10 @@ enum FisCommand {
 }
 
 fn print_summary(s: &Summary) {
+    if s.secondary {
+        // An MPI rank other than 0: rank 0 prints the run's summary.
+        return;
+    }
     for w in &s.warnings {
         eprintln!("warning: {w}");
     }
@@ -156,11 +160,29 @@ fn print_summary(s: &Summary) {
     println!("best: {}", s.best);
     println!("evaluations: {}", s.evaluations);
     println!("seconds: {:.3}", s.seconds);
-    println!("digest: {}", s.digest);
-    println!(
-        "results: {0}/log.jsonl, {0}/best.json, {0}/checkpoints/",
-        s.dir.display()
-    );
+    if s.islands.is_empty() {
+        println!("digest: {}", s.digest);
+        println!(
+            "results: {0}/log.jsonl, {0}/best.json, {0}/checkpoints/",
+            s.dir.display()
+        );
+    } else {
+        // One line per island, in island order.
+        for i in &s.islands {
+            println!(
+                "island {}: best {}, evaluations {}; median µs per generation: step {:.0}, \
+                 sync {:.0}; per migration round {:.0}",
+                i.island, i.best, i.evaluations, i.step_us, i.sync_us, i.migration_us
+            );
+        }
+        for i in &s.islands {
+            println!("digest: {}", i.digest);
+        }
+        println!(
+            "results: {0}/log.jsonl, {0}/best.json, {0}/islands/<i>/",
+            s.dir.display()
+        );
+    }
     for p in &s.pictures {
         println!("picture: {}", p.display());
     }
@@ -331,11 +353,29 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
             for k in &i.skipped {
                 eprintln!("warning: skipped damaged checkpoint: {k}");
             }
-            println!("checkpoint: {}", i.path.display());
-            println!("kind: {}", i.header.kind);
-            println!("generation: {}", i.header.generation);
-            println!("best: {}", i.header.best);
-            println!("digest: {}", i.digest);
+            if i.islands.is_empty() {
+                println!("checkpoint: {}", i.path.display());
+                println!("kind: {}", i.header.kind);
+                println!("generation: {}", i.header.generation);
+                println!("best: {}", i.header.best);
+                println!("digest: {}", i.digest);
+            } else {
+                println!("kind: {}", i.header.kind);
+                println!("generation: {}", i.header.generation);
+                println!("islands: {}", i.islands.len());
+                for c in &i.islands {
+                    println!(
+                        "island {}: {} (best {})",
+                        c.island,
+                        c.path.display(),
+                        c.header.best
+                    );
+                }
+                // One digest line per island, in island order.
+                for c in &i.islands {
+                    println!("digest: {}", c.digest);
+                }
+            }
             if let Some(p) = &i.problem {
                 eprintln!("error: a resume could not continue from it: {p}");
                 return Ok(ExitCode::FAILURE);
@@ -587,6 +627,9 @@ fn report(m: &bench::Measurement, json: bool) {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // Under mpirun, MPI runs until the end of main (islands, one per rank).
+    #[cfg(feature = "mpi")]
+    let _mpi = animat::islands::mpi::start();
     match main_inner(cli) {
         Ok(code) => code,
         Err(e) => {

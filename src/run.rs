@@ -56,6 +56,12 @@ pub struct Summary {
     pub pictures: Vec<PathBuf>,
     /// What went wrong without stopping the run (a picture that could not be drawn).
     pub warnings: Vec<String>,
+    /// For an island run, each island's end in island order (empty for one population; then
+    /// `best`, `evaluations` and `digest` are the whole run's).
+    pub islands: Vec<crate::islands::IslandEnd>,
+    /// Whether this process ran only its share of an island run (an MPI rank other than 0):
+    /// the summary is rank 0's to print.
+    pub secondary: bool,
 }
 
 /// Draws the pictures of the run in `dir`, as `animat plot` does: the curves of its log
@@ -65,6 +71,13 @@ pub struct Summary {
 pub fn pictures(dir: &Path) -> Result<Vec<PathBuf>> {
     let mut out = vec![crate::plot::fitness(dir)?];
     let exp = Experiment::load(&dir.join("experiment.toml"))?;
+    if let Some(spec) = &exp.islands {
+        // The whole run's curves, then each island's.
+        for i in 0..spec.count {
+            out.push(crate::plot::fitness(&crate::islands::island_dir(dir, i))?);
+        }
+        return Ok(out);
+    }
     out.extend(exp.system.pictures(dir)?);
     Ok(out)
 }
@@ -85,7 +98,7 @@ pub fn start(exp: &Experiment, dir: &Path, opts: &RunOptions) -> Result<Summary>
         )));
     }
     prepare_folder(dir)?;
-    if !checkpoint::list(&checkpoint_dir(dir))?.is_empty() {
+    if !checkpoint::list(&checkpoint_dir(dir))?.is_empty() || crate::islands::run_in(dir)? {
         return Err(Error::Other(format!(
             "{} already holds a run; continue it with `animat resume {}` or choose another --out",
             dir.display(),
@@ -97,7 +110,10 @@ pub fn start(exp: &Experiment, dir: &Path, opts: &RunOptions) -> Result<Summary>
         exp.generations = Some(g);
     }
     let path = dir.join("experiment.toml");
-    checkpoint::write_atomic(&path, exp.to_toml().as_bytes())?;
+    // Of an island run over MPI, rank 0 writes it.
+    if crate::islands::leader() {
+        checkpoint::write_atomic(&path, exp.to_toml().as_bytes())?;
+    }
     exp.system.run(&exp, dir, None, opts)
 }
 
@@ -109,9 +125,24 @@ pub fn resume(dir: &Path, opts: &RunOptions) -> Result<Summary> {
         && exp.generations != Some(g)
     {
         exp.generations = Some(g);
-        checkpoint::write_atomic(&path, exp.to_toml().as_bytes())?;
+        // Of an island run over MPI, rank 0 writes it.
+        if crate::islands::leader() {
+            checkpoint::write_atomic(&path, exp.to_toml().as_bytes())?;
+        }
     }
     prepare_folder(dir)?;
+    if exp.islands.is_some() {
+        // The islands agree on the generation to continue from (see `islands::drive`).
+        return exp.system.run(
+            &exp,
+            dir,
+            Some(Resume {
+                checkpoint: crate::islands::islands_root(dir),
+                skipped: Vec::new(),
+            }),
+            opts,
+        );
+    }
     let (ckpt, _, skipped) = newest_usable(&exp, dir)?;
     // Damaged newer files are kept, but moved out of the way of the checkpoints to come.
     for (_, p) in checkpoint::list(&checkpoint_dir(dir))? {
@@ -135,7 +166,13 @@ pub fn resume(dir: &Path, opts: &RunOptions) -> Result<Summary> {
 /// checksum verifies and its state decodes as the experiment's (kind, layout and payload);
 /// newer ones that do not are skipped with the reason. Nothing is renamed here.
 pub fn newest_usable(exp: &Experiment, dir: &Path) -> Result<(PathBuf, String, Vec<String>)> {
-    let ckpts = checkpoint_dir(dir);
+    usable_in(exp, &checkpoint_dir(dir))
+}
+
+/// The newest checkpoint in the folder `ckpts` that a resume of `exp` can continue from, as
+/// [`newest_usable`] says.
+pub(crate) fn usable_in(exp: &Experiment, ckpts: &Path) -> Result<(PathBuf, String, Vec<String>)> {
+    let ckpts = ckpts.to_path_buf();
     let mut skipped = Vec::new();
     for (_, p) in checkpoint::list(&ckpts)? {
         match exp.system.probe(&p) {
@@ -296,6 +333,8 @@ where
             seconds: t0.elapsed().as_secs_f64(),
             skipped,
             resumed_from,
+            islands: Vec::new(),
+            secondary: false,
         })
     })
 }
@@ -316,6 +355,9 @@ pub struct Inspection {
     pub problem: Option<String>,
     /// Newer checkpoints skipped because a resume could not continue from them.
     pub skipped: Vec<String>,
+    /// For an island run folder: each island's checkpoint at the generation a resume would
+    /// continue from, in island order (`path`, `header` and `digest` above are island 0's).
+    pub islands: Vec<crate::islands::IslandCheckpoint>,
 }
 
 /// Reads a run folder's newest checkpoint that a resume could continue from, or one checkpoint
@@ -341,6 +383,19 @@ pub fn inspect(path: &Path) -> Result<Inspection> {
             )
         };
         if let Some(exp) = experiment_of(&run)? {
+            if let Some(spec) = &exp.islands {
+                let all = crate::islands::newest_common(&exp, &run, 0..spec.count)?;
+                let first = &all[0];
+                return Ok(Inspection {
+                    path: first.path.clone(),
+                    header: first.header.clone(),
+                    digest: first.digest.clone(),
+                    decoded: true,
+                    problem: None,
+                    skipped: Vec::new(),
+                    islands: all,
+                });
+            }
             let (p, digest, skipped) = newest_usable(&exp, &run)?;
             let v = checkpoint::read(&p)?;
             return Ok(Inspection {
@@ -350,6 +405,7 @@ pub fn inspect(path: &Path) -> Result<Inspection> {
                 decoded: true,
                 problem: None,
                 skipped,
+                islands: Vec::new(),
             });
         }
         let (p, v, skipped) = checkpoint::newest_good(&dir)?;
@@ -360,6 +416,7 @@ pub fn inspect(path: &Path) -> Result<Inspection> {
             decoded: false,
             problem: None,
             skipped,
+            islands: Vec::new(),
         })
     } else {
         let v = checkpoint::read(path)?;
@@ -382,6 +439,7 @@ pub fn inspect(path: &Path) -> Result<Inspection> {
             decoded,
             problem,
             skipped: Vec::new(),
+            islands: Vec::new(),
         })
     }
 }

@@ -68,6 +68,9 @@ impl System for OneMaxGa {
         Ok(())
     }
 
+    const ISLANDS: Option<super::IslandsFn<Self::Config>> =
+        Some(crate::islands::run_system::<Self>);
+
     fn evolver(c: &OneMaxConfig) -> Result<Self::Evolver> {
         let breeder = BitBreeder::new(c.problem.bits, &c.ga)?;
         Ga::new(c.ga.params(), OneMax::new(c.problem.bits), breeder)
@@ -149,6 +152,9 @@ impl System for RastriginGa {
         }
         Ok(())
     }
+
+    const ISLANDS: Option<super::IslandsFn<Self::Config>> =
+        Some(crate::islands::run_system::<Self>);
 
     fn evolver(c: &RastriginConfig) -> Result<Self::Evolver> {
         let bounds = Bounds::new(Rastrigin::BOX.0, Rastrigin::BOX.1)?;

@@ -100,7 +100,16 @@ pub trait System: Send + Sync + 'static {
     fn workloads() -> Vec<Workload> {
         Vec::new()
     }
+
+    /// How the system runs as an island model (`[islands]`), if it can: a system whose evolver
+    /// exchanges individuals ([`Migrate`](crate::islands::Migrate)) sets
+    /// `Some(crate::islands::run_system::<Self>)`. `None` (the default) refuses `[islands]`.
+    const ISLANDS: Option<IslandsFn<Self::Config>> = None;
 }
+
+/// How a system runs as islands ([`System::ISLANDS`]): from its configuration, the experiment,
+/// the run folder and where to resume from, as [`Chosen::run`].
+pub type IslandsFn<C> = fn(&C, &Experiment, &Path, Option<Resume>, &RunOptions) -> Result<Summary>;
 
 /// One `animat bench` workload: its name and how to measure it `runs` times.
 #[derive(Clone, Copy, Debug)]
@@ -233,6 +242,15 @@ impl<S: System> Chosen for Configured<S> {
         from: Option<Resume>,
         opts: &RunOptions,
     ) -> Result<Summary> {
+        if exp.islands.is_some() {
+            let Some(islands) = S::ISLANDS else {
+                return Err(crate::Error::Other(format!(
+                    "`{}` cannot run as islands",
+                    S::KIND
+                )));
+            };
+            return islands(&self.config, exp, dir, from, opts);
+        }
         crate::run::drive(S::build(&self.config)?, exp, dir, from, opts)
     }
     fn pictures(&self, dir: &Path) -> Result<Vec<PathBuf>> {
@@ -295,6 +313,8 @@ pub struct Entry {
     pub workloads: fn() -> Vec<Workload>,
     /// The names of its top-level tables.
     pub tables: fn() -> &'static [&'static str],
+    /// Whether it runs as islands ([`System::ISLANDS`] is set).
+    pub islands: bool,
     parse: ParseFn,
 }
 
@@ -319,6 +339,7 @@ pub const fn entry<S: System>() -> Entry {
         about: S::ABOUT,
         workloads: S::workloads,
         tables: field_names::<S::Config>,
+        islands: S::ISLANDS.is_some(),
         parse: parse_config::<S>,
     }
 }

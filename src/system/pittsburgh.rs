@@ -85,6 +85,9 @@ impl System for MazePittsburgh {
         Ga::new(c.ga.params(), task, breeder)
     }
 
+    const ISLANDS: Option<super::IslandsFn<Self::Config>> =
+        Some(crate::islands::run_system::<Self>);
+
     fn pictures(_: &PittsburghConfig, run: &RunFolder<'_, Self>) -> Result<Vec<PathBuf>> {
         let (path, state) = run.state()?;
         Ok(vec![super::maze::maze_picture(

@@ -459,6 +459,7 @@ pub fn identify(opts: &IdentifyOptions) -> Result<Identified> {
         target: opts.goal,
         threads: 0,
         checkpoint: Default::default(),
+        islands: None,
         system: Box::new(Configured::<TskIdentify> {
             config: config.clone(),
         }),

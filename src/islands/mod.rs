@@ -1,0 +1,958 @@
+//! The island model: K populations of one GA-based system, exchanging their best individuals.
+//!
+//! An experiment with an `[islands]` table runs K islands of its system (the GA benchmarks and
+//! Pittsburgh), each a population of `[ga] population` individuals:
+//!
+//! ```toml
+//! [islands]
+//! count = 4          # K islands
+//! every = 10         # a migration round every 10 generations
+//! migrants = 2       # M individuals sent by each island per round
+//! topology = "ring"  # island i sends to i + 1 (mod K); "full": to every other island
+//! ```
+//!
+//! **Migration** is synchronous: after generation g (g a multiple of `every`) every island sends
+//! copies of its best M to its neighbours, and each island replaces its worst M by the best M it
+//! received (on the ring, exactly its predecessor's M; fully connected, the best M of all the
+//! others' migrants, ties to the lower island). Migrants keep the scores they earned on their
+//! own island; they are not evaluated again (the arena is the same on every island). The log
+//! line of generation g is made before its migration; the checkpoint of g after it.
+//!
+//! **Seeds**: island i's master generator is the run's (from `seed`) advanced by i Xoshiro256++
+//! jumps (2^128 draws each), so the islands' streams never overlap and the result depends only
+//! on the seed and K, never on the transport or the thread count.
+//!
+//! **Transports** ([`Transport`]): threads (every island in one process) or MPI (one island per
+//! rank; cargo feature `mpi`). Both give the same per-island states, bit for bit.
+//!
+//! **Run folder**: `DIR/experiment.toml`, `DIR/log.jsonl` (the archipelago per generation: best
+//! and worst over the islands, mean of the means, pooled standard deviation, evaluations of all
+//! islands), `DIR/best.json` (the best island's best) and, per island,
+//! `DIR/islands/<i>/{log.jsonl, best.json, checkpoints/}`. Every island writes its checkpoint at
+//! the same generations: a checkpoint is written when any process's policy says it is due (a
+//! reduction), and the stop signal and the target are agreed the same way, so Ctrl-C on one
+//! rank ends every rank at the same generation with its checkpoint. A resume continues from
+//! the newest generation every island has a good checkpoint of.
+
+pub mod transport;
+
+#[cfg(feature = "mpi")]
+pub mod mpi;
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::Ordering;
+use std::time::Instant;
+
+use animat_genomes::{Genome, Objective};
+use rayon::prelude::*;
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+pub use transport::{Threads, Transport};
+
+use crate::arenas::Arena;
+use crate::checkpoint::{self, Header};
+use crate::evolve::{Breeder, Evolver, Ga, Learns};
+use crate::executor::{Best, Checkpointing, Executor, Record, State, Stopped, Termination};
+use crate::experiment::{Experiment, Src};
+use crate::observe::{JsonlLog, Observer, Progress};
+use crate::run::{Resume, RunOptions, Summary};
+use crate::{Error, Result, rng};
+
+/// The most islands a run may have.
+pub const MAX_ISLANDS: usize = 4096;
+
+/// Who sends migrants to whom.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Topology {
+    /// Island i sends to island i + 1 (mod K).
+    Ring,
+    /// Every island sends to every other.
+    Full,
+}
+
+fn ring() -> Topology {
+    Topology::Ring
+}
+
+/// The `[islands]` table.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IslandSpec {
+    /// K, the number of islands.
+    pub count: usize,
+    /// Generations between migration rounds.
+    pub every: u64,
+    /// M, the individuals each island sends per round (and each island replaces).
+    pub migrants: usize,
+    /// Who sends to whom (`"ring"`, the default, or `"full"`).
+    #[serde(default = "ring")]
+    pub topology: Topology,
+}
+
+impl IslandSpec {
+    /// Checks the values, naming the field.
+    pub fn check(&self, src: &Src<'_>) -> Result<()> {
+        if !(1..=MAX_ISLANDS).contains(&self.count) {
+            return Err(src.field(
+                "islands",
+                "count",
+                self.count,
+                &format!("from 1 to {MAX_ISLANDS}"),
+            ));
+        }
+        if self.every == 0 {
+            return Err(src.field("islands", "every", 0, "at least 1 generation"));
+        }
+        if self.migrants == 0 {
+            return Err(src.field("islands", "migrants", 0, "at least 1"));
+        }
+        Ok(())
+    }
+
+    /// The islands that send to island `i`, in island order.
+    pub fn senders(&self, i: usize) -> Vec<usize> {
+        let k = self.count;
+        match self.topology {
+            _ if k < 2 => Vec::new(),
+            Topology::Ring => vec![(i + k - 1) % k],
+            Topology::Full => (0..k).filter(|&j| j != i).collect(),
+        }
+    }
+
+    /// Whether generation `g` ends with a migration round.
+    pub fn migrates_after(&self, g: u64) -> bool {
+        self.count > 1 && g > 0 && g.is_multiple_of(self.every)
+    }
+}
+
+/// An evolver whose populations can exchange individuals: the island model's one need.
+pub trait Migrate: Evolver {
+    /// The population size (migrants must be fewer).
+    fn population(&self) -> usize;
+    /// Copies of the best `m` individuals of `state` with their scores, best first (ties to the
+    /// lower index).
+    fn emigrants(&self, state: &Self::State, m: usize) -> Vec<(f64, Self::Best)>;
+    /// Replaces the worst `migrants.len()` individuals of `state` (ties: the higher index
+    /// first) by `migrants`, which keep their scores.
+    fn immigrate(&self, state: &mut Self::State, migrants: Vec<(f64, Self::Best)>);
+}
+
+/// Indices of `scores` from best to worst by `objective`, ties to the lower index.
+fn best_first(scores: &[f64], objective: Objective) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..scores.len()).collect();
+    order.sort_by(|&a, &b| {
+        objective
+            .fitness(scores[b])
+            .total_cmp(&objective.fitness(scores[a]))
+    });
+    order
+}
+
+impl<A, B, L> Migrate for Ga<A, B, L>
+where
+    B: Breeder,
+    A: Arena<<B::Genome as Genome>::Phenotype>,
+    L: Learns<B::Genome>,
+{
+    fn population(&self) -> usize {
+        self.params().population
+    }
+
+    fn emigrants(&self, state: &Self::State, m: usize) -> Vec<(f64, B::Genome)> {
+        let pop = &state.population;
+        best_first(&pop.scores, self.objective())
+            .into_iter()
+            .take(m)
+            .map(|i| (pop.scores[i], pop.genomes[i].clone()))
+            .collect()
+    }
+
+    fn immigrate(&self, state: &mut Self::State, migrants: Vec<(f64, B::Genome)>) {
+        let pop = &mut state.population;
+        let worst = best_first(&pop.scores, self.objective()).into_iter().rev();
+        for (i, (score, genome)) in worst.zip(migrants) {
+            pop.scores[i] = score;
+            pop.genomes[i] = genome;
+        }
+    }
+}
+
+/// One migration round over the states of all K islands in one place (what the threads
+/// transport does, for tests and library users): returns what each island received.
+pub fn migrate_all<E: Migrate>(
+    evolver: &E,
+    spec: &IslandSpec,
+    states: &mut [E::State],
+) -> Vec<Vec<(f64, E::Best)>> {
+    let out: Vec<Vec<(f64, E::Best)>> = states
+        .iter()
+        .map(|s| evolver.emigrants(s, spec.migrants))
+        .collect();
+    let mut received = Vec::with_capacity(states.len());
+    for (i, s) in states.iter_mut().enumerate() {
+        let incoming = choose_migrants(evolver.objective(), spec, i, |j| out[j].clone());
+        evolver.immigrate(s, incoming.clone());
+        received.push(incoming);
+    }
+    received
+}
+
+/// The migrants island `i` takes: its senders' emigrants in sender order, the best M of them.
+fn choose_migrants<B>(
+    objective: Objective,
+    spec: &IslandSpec,
+    i: usize,
+    mut from: impl FnMut(usize) -> Vec<(f64, B)>,
+) -> Vec<(f64, B)> {
+    let pool: Vec<(f64, B)> = spec.senders(i).into_iter().flat_map(&mut from).collect();
+    if pool.len() <= spec.migrants {
+        return pool;
+    }
+    let scores: Vec<f64> = pool.iter().map(|p| p.0).collect();
+    let keep = best_first(&scores, objective);
+    let mut slots: Vec<Option<(f64, B)>> = pool.into_iter().map(Some).collect();
+    keep.into_iter()
+        .take(spec.migrants)
+        .filter_map(|k| slots[k].take())
+        .collect()
+}
+
+/// The folder of all islands of the run folder `dir`.
+pub fn islands_root(dir: &Path) -> PathBuf {
+    dir.join("islands")
+}
+
+/// The folder of island `i` of the run folder `dir`.
+pub fn island_dir(dir: &Path, i: usize) -> PathBuf {
+    islands_root(dir).join(i.to_string())
+}
+
+fn checkpoints_of(dir: &Path, i: usize) -> PathBuf {
+    island_dir(dir, i).join("checkpoints")
+}
+
+/// How an island ended: what the summary shows of it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct IslandEnd {
+    /// The island.
+    pub island: usize,
+    /// Its best score so far.
+    pub best: f64,
+    /// Its evaluations so far.
+    pub evaluations: u64,
+    /// The digest of its state.
+    pub digest: String,
+    /// Wall times of this session on the island's process (with threads, of all islands
+    /// together), in microseconds: the median generation's step (evaluations included).
+    pub step_us: f64,
+    /// The median all-gather of a generation's reports (the synchronisation every generation).
+    pub sync_us: f64,
+    /// The median migration round (choosing, encoding, the all-gather, decoding, replacing);
+    /// NaN without one.
+    pub migration_us: f64,
+}
+
+impl IslandEnd {
+    /// Whether two ends are of the same state (everything but the wall times).
+    pub fn same(&self, o: &Self) -> bool {
+        (
+            self.island,
+            self.best.to_bits(),
+            self.evaluations,
+            &self.digest,
+        ) == (o.island, o.best.to_bits(), o.evaluations, &o.digest)
+    }
+}
+
+fn median_us(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2] * 1e6
+}
+
+/// One island's checkpoint, as `animat inspect` shows it.
+#[derive(Clone, Debug)]
+pub struct IslandCheckpoint {
+    /// The island.
+    pub island: usize,
+    /// The checkpoint file.
+    pub path: PathBuf,
+    /// Its header.
+    pub header: Header,
+    /// The digest of its state.
+    pub digest: String,
+}
+
+fn encode<T: Serialize>(v: &T) -> Vec<u8> {
+    checkpoint::encode(v)
+}
+
+fn decode<T: DeserializeOwned>(bytes: &[u8], what: &str) -> Result<T> {
+    bincode::serde::decode_from_slice(bytes, bincode::config::standard())
+        .map(|(v, _)| v)
+        .map_err(|e| Error::Other(format!("islands: {what} received do not decode: {e}")))
+}
+
+/// The number of island folders with checkpoints in the run folder `dir`.
+fn islands_on_disk(dir: &Path) -> Result<usize> {
+    let root = islands_root(dir);
+    let rd = match std::fs::read_dir(&root) {
+        Ok(rd) => rd,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(0),
+        Err(e) => return Err(Error::io(&root, e)),
+    };
+    let mut n = 0;
+    for e in rd {
+        let e = e.map_err(|e| Error::io(&root, e))?;
+        if e.file_name()
+            .to_str()
+            .is_some_and(|s| s.parse::<usize>().is_ok())
+            && !checkpoint::list(&e.path().join("checkpoints"))?.is_empty()
+        {
+            n += 1;
+        }
+    }
+    Ok(n)
+}
+
+/// Whether the run folder `dir` holds island checkpoints already.
+pub fn run_in(dir: &Path) -> Result<bool> {
+    Ok(islands_on_disk(dir)? > 0)
+}
+
+/// Whether this process writes the run folder's shared files: always, except on MPI ranks
+/// other than 0.
+pub fn leader() -> bool {
+    #[cfg(feature = "mpi")]
+    if let Some(m) = mpi::Mpi::world() {
+        return m.local().start == 0;
+    }
+    true
+}
+
+/// Refuses a run folder whose islands are not `count` (naming both counts).
+fn check_on_disk(dir: &Path, count: usize) -> Result<()> {
+    let found = islands_on_disk(dir)?;
+    if found != count {
+        return Err(Error::Other(format!(
+            "{}: the run has checkpoints of {found} islands, but {count} islands were asked \
+             for; a run resumes only with its own number of islands",
+            islands_root(dir).display()
+        )));
+    }
+    Ok(())
+}
+
+/// The generations of island `i`'s checkpoints that a resume of `exp` can continue from,
+/// newest first, with the reasons others were skipped.
+fn usable_generations(exp: &Experiment, dir: &Path, i: usize) -> Result<Vec<u64>> {
+    let mut out = Vec::new();
+    for (g, p) in checkpoint::list(&checkpoints_of(dir, i))? {
+        if exp.system.probe(&p).is_ok() {
+            out.push(g);
+        }
+    }
+    Ok(out)
+}
+
+/// The newest generation in every list (each newest first), if any.
+fn common_newest(lists: &[Vec<u64>]) -> Option<u64> {
+    let first = lists.first()?;
+    first
+        .iter()
+        .copied()
+        .find(|g| lists.iter().all(|l| l.contains(g)))
+}
+
+/// Each of `islands`' checkpoints at the newest generation all of them have a usable
+/// checkpoint of: what a resume continues from (all islands on this machine's disk).
+pub fn newest_common(
+    exp: &Experiment,
+    dir: &Path,
+    islands: std::ops::Range<usize>,
+) -> Result<Vec<IslandCheckpoint>> {
+    check_on_disk(dir, islands.len())?;
+    let lists: Vec<Vec<u64>> = islands
+        .clone()
+        .map(|i| usable_generations(exp, dir, i))
+        .collect::<Result<_>>()?;
+    let g = common_newest(&lists).ok_or_else(|| no_common(dir, &lists))?;
+    islands
+        .map(|i| {
+            let path = checkpoints_of(dir, i).join(checkpoint::file_name(g));
+            let v = checkpoint::read(&path)?;
+            Ok(IslandCheckpoint {
+                island: i,
+                digest: v.digest(),
+                header: v.header,
+                path,
+            })
+        })
+        .collect()
+}
+
+fn no_common(dir: &Path, lists: &[Vec<u64>]) -> Error {
+    let each: Vec<String> = lists
+        .iter()
+        .enumerate()
+        .map(|(i, l)| format!("island {i}: {l:?}"))
+        .collect();
+    Error::Other(format!(
+        "{}: no generation has a usable checkpoint of every island ({})",
+        islands_root(dir).display(),
+        each.join("; ")
+    ))
+}
+
+/// What each process tells the others after every generation.
+#[derive(Serialize, Deserialize)]
+struct Tick {
+    /// Why this island would stop (0 = it would not; 1 generations, 2 target, 3 signal).
+    vote: u8,
+    /// Whether this process's checkpoint policy says a checkpoint is due.
+    due: bool,
+    /// The island's newest record.
+    record: Option<Record>,
+}
+
+/// One island this process runs.
+struct Island<E: Evolver> {
+    index: usize,
+    state: State<E>,
+    log: JsonlLog,
+    ckpt: Checkpointing,
+}
+
+/// The archipelago's record: best and worst over the islands, the mean of their means, the
+/// pooled standard deviation, all evaluations.
+fn combine(records: &[Record], objective: Objective) -> Record {
+    let pick = |f: fn(&Record) -> f64, best: bool| {
+        records
+            .iter()
+            .map(f)
+            .reduce(|a, b| if objective.better(b, a) == best { b } else { a })
+    };
+    let n = records.len().max(1) as f64;
+    let mean = records.iter().map(|r| r.mean).sum::<f64>() / n;
+    let var = records
+        .iter()
+        .map(|r| r.std * r.std + (r.mean - mean) * (r.mean - mean))
+        .sum::<f64>()
+        / n;
+    Record {
+        generation: records.first().map_or(0, |r| r.generation),
+        best: pick(|r| r.best, true).unwrap_or(f64::NAN),
+        mean,
+        worst: pick(|r| r.worst, false).unwrap_or(f64::NAN),
+        std: var.sqrt(),
+        evaluations: records.iter().map(|r| r.evaluations).sum(),
+        best_so_far: pick(|r| r.best_so_far, true).unwrap_or(f64::NAN),
+        extra: Vec::new(),
+    }
+}
+
+/// Runs the system `S` of `exp` (which has `[islands]`) as islands: what a system whose evolver
+/// migrates sets as its [`System::ISLANDS`](crate::system::System::ISLANDS).
+pub fn run_system<S>(
+    config: &S::Config,
+    exp: &Experiment,
+    dir: &Path,
+    from: Option<Resume>,
+    opts: &RunOptions,
+) -> Result<Summary>
+where
+    S: crate::system::System,
+    S::Evolver: Migrate,
+{
+    drive(S::build(config)?, exp, dir, from, opts)
+}
+
+/// Runs `evolver` (built from `exp`, which has `[islands]`) as islands in the run folder `dir`,
+/// on the transport the process was started for ([`transport::choose`]).
+pub fn drive<E>(
+    evolver: E,
+    exp: &Experiment,
+    dir: &Path,
+    from: Option<Resume>,
+    opts: &RunOptions,
+) -> Result<Summary>
+where
+    E: Migrate + Send,
+{
+    let spec = exp
+        .islands
+        .as_ref()
+        .ok_or_else(|| Error::Other("the experiment has no [islands] table".into()))?;
+    let transport = transport::choose(spec.count)?;
+    drive_on(evolver, exp, dir, from.is_some(), opts, transport.as_ref())
+}
+
+/// Runs `evolver` as islands on `transport`: from the start, or (`resume`) from the newest
+/// generation every island has a usable checkpoint of.
+pub fn drive_on<E, T>(
+    evolver: E,
+    exp: &Experiment,
+    dir: &Path,
+    resume: bool,
+    opts: &RunOptions,
+    transport: &T,
+) -> Result<Summary>
+where
+    E: Migrate + Send,
+    T: Transport + Sync + ?Sized,
+{
+    let spec = exp
+        .islands
+        .clone()
+        .ok_or_else(|| Error::Other("the experiment has no [islands] table".into()))?;
+    let file = dir.join("experiment.toml");
+    if transport.count() != spec.count {
+        return Err(Error::Other(format!(
+            "{}: [islands] count = {}, but {}; run it with as many islands as the run has",
+            file.display(),
+            spec.count,
+            transport.describe()
+        )));
+    }
+    if spec.migrants >= evolver.population() {
+        return Err(Error::Other(format!(
+            "{}: field `islands.migrants` = {}: fewer than the population ({})",
+            file.display(),
+            spec.migrants,
+            evolver.population()
+        )));
+    }
+    let threads = crate::run::check_threads(opts.threads.unwrap_or(exp.threads))?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::Other(format!("cannot start {threads} threads: {e}")))?;
+    pool.install(|| archipelago(evolver, exp, &spec, dir, resume, opts, transport))
+}
+
+#[allow(clippy::too_many_lines)]
+fn archipelago<E, T>(
+    evolver: E,
+    exp: &Experiment,
+    spec: &IslandSpec,
+    dir: &Path,
+    resume: bool,
+    opts: &RunOptions,
+    transport: &T,
+) -> Result<Summary>
+where
+    E: Migrate + Send,
+    T: Transport + Sync + ?Sized,
+{
+    let t0 = Instant::now();
+    let kind = exp.kind();
+    let local = transport.local();
+    let first = local.start == 0;
+    let model = exp.model_toml()?;
+    let exec = Executor::new(evolver).terminate(Termination {
+        generations: exp.generations,
+        target: exp.target,
+    });
+    let objective = exec.evolver().objective();
+    let ckpt_of = |i: usize| Checkpointing {
+        dir: checkpoints_of(dir, i),
+        kind: kind.to_string(),
+        policy: exp.checkpoint.clone(),
+    };
+    for i in local.clone() {
+        crate::run::prepare_folder(&island_dir(dir, i))?;
+    }
+
+    // The initial states: fresh, or at the newest generation all islands can continue from.
+    let states: Vec<State<E>> = if resume {
+        check_on_disk(dir, spec.count)?;
+        let mine: Vec<Vec<u8>> = local
+            .clone()
+            .map(|i| usable_generations(exp, dir, i).map(|l| encode(&l)))
+            .collect::<Result<_>>()?;
+        let lists: Vec<Vec<u64>> = transport
+            .all_gather(mine)?
+            .iter()
+            .map(|b| decode(b, "checkpoint lists"))
+            .collect::<Result<_>>()?;
+        let g = common_newest(&lists).ok_or_else(|| no_common(dir, &lists))?;
+        local
+            .clone()
+            .map(|i| {
+                let ckpts = checkpoints_of(dir, i);
+                let path = ckpts.join(checkpoint::file_name(g));
+                let state: State<E> = crate::executor::load_state(&path, kind)?;
+                if let Some(why) = exp.model_difference(&state.config)? {
+                    return Err(Error::Other(format!(
+                        "{}: cannot resume from {}: {why}; a run resumes only with its own \
+                         experiment and files",
+                        dir.join("experiment.toml").display(),
+                        path.display()
+                    )));
+                }
+                // Checkpoints ahead of the common generation (an island that wrote one more
+                // before a crash) are kept, out of the way of the checkpoints to come.
+                for (h, p) in checkpoint::list(&ckpts)? {
+                    if h > g {
+                        let to = p.with_extension("bin.ahead");
+                        std::fs::rename(&p, &to).map_err(|e| Error::io(&p, e))?;
+                    }
+                }
+                Ok(state)
+            })
+            .collect::<Result<_>>()?
+    } else {
+        let rngs: Vec<(usize, rng::MasterRng)> = local
+            .clone()
+            .map(|i| {
+                let mut r = rng::master(exp.seed);
+                for _ in 0..i {
+                    r.jump();
+                }
+                (i, r)
+            })
+            .collect();
+        let ev = exec.evolver();
+        let made: Vec<_> = rngs
+            .into_par_iter()
+            .map(|(_, mut r)| ev.init(&mut r).map(|(s, rep)| (r, s, rep)))
+            .collect::<Result<_>>()?;
+        made.into_iter()
+            .map(|(r, s, rep)| exec.initial(exp.seed, r, s, rep, &model))
+            .collect()
+    };
+    let resumed_from = resume.then(|| states[0].generation);
+    let mut islands: Vec<Island<E>> = local
+        .clone()
+        .zip(states)
+        .map(|(i, state)| Island {
+            index: i,
+            state,
+            log: JsonlLog::new(island_dir(dir, i).join("log.jsonl")),
+            ckpt: ckpt_of(i),
+        })
+        .collect();
+    for isl in &mut islands {
+        Observer::<E>::start(&mut isl.log, &isl.state)?;
+    }
+    // The archipelago's log and progress bar, on the process of island 0: they see a state
+    // whose record is the archipelago's (island 0's state otherwise).
+    let mut view: Option<State<E>> = first.then(|| {
+        let s = &islands[0].state;
+        State {
+            config: String::new(),
+            seed: s.seed,
+            generation: s.generation,
+            evaluations: s.evaluations,
+            rng: s.rng.clone(),
+            evolver: s.evolver.clone(),
+            records: s.records,
+            record: s.record.clone(),
+            best: s.best.clone(),
+        }
+    });
+    let mut whole: Vec<Box<dyn Observer<E>>> = Vec::new();
+    if let Some(v) = view.as_mut() {
+        whole.push(Box::new(JsonlLog::new(dir.join("log.jsonl"))));
+        if opts.progress {
+            whole.push(Box::new(Progress::new(exp.generations)));
+        }
+        for o in &mut whole {
+            o.start(v)?;
+        }
+    }
+    let stop = opts.stop.clone();
+    let vote = |s: &State<E>| -> u8 {
+        if exec.reached_target(s) {
+            2
+        } else if exp.generations.is_some_and(|g| s.generation >= g) {
+            1
+        } else if stop.as_ref().is_some_and(|f| f.load(Ordering::SeqCst)) {
+            3
+        } else {
+            0
+        }
+    };
+    let wrote_initial = islands[0].state.generation == 0 && islands[0].state.record.is_some();
+    let started = Instant::now();
+    let mut last_ckpt = Instant::now();
+    let mut last_cost: Option<f64> = None;
+    let mut since_ckpt = 0u64;
+
+    // One all-gather per generation: votes, checkpoint wishes and records.
+    let gather = |islands: &[Island<E>], due: bool| -> Result<Vec<Tick>> {
+        let mine = islands
+            .iter()
+            .map(|isl| {
+                encode(&Tick {
+                    vote: vote(&isl.state),
+                    due,
+                    record: isl.state.record.clone(),
+                })
+            })
+            .collect();
+        transport
+            .all_gather(mine)?
+            .iter()
+            .map(|b| decode(b, "generation reports"))
+            .collect()
+    };
+    let show = |view: &mut Option<State<E>>,
+                whole: &mut Vec<Box<dyn Observer<E>>>,
+                ticks: &[Tick],
+                islands: &[Island<E>]|
+     -> Result<()> {
+        let Some(v) = view.as_mut() else {
+            return Ok(());
+        };
+        let records: Vec<Record> = ticks.iter().filter_map(|t| t.record.clone()).collect();
+        if records.len() != ticks.len() {
+            return Ok(());
+        }
+        let r = combine(&records, objective);
+        let s = &islands[0].state;
+        v.generation = s.generation;
+        v.records = s.records;
+        v.evaluations = r.evaluations;
+        v.best = s.best.as_ref().map(|b| Best {
+            score: r.best_so_far,
+            generation: b.generation,
+            individual: b.individual.clone(),
+        });
+        v.record = Some(r);
+        for o in whole.iter_mut() {
+            o.observe(v, started.elapsed().as_secs_f64())?;
+        }
+        Ok(())
+    };
+    let (mut step_t, mut sync_t, mut mig_t) = (Vec::new(), Vec::new(), Vec::new());
+    let mut ticks = gather(&islands, false)?;
+    if wrote_initial {
+        for isl in &mut islands {
+            isl.log.observe(&isl.state, 0.0)?;
+        }
+        show(&mut view, &mut whole, &ticks, &islands)?;
+    }
+    let stopped = loop {
+        let votes = |v: u8| ticks.iter().any(|t| t.vote == v);
+        if votes(2) {
+            break Stopped::Target;
+        } else if votes(1) {
+            break Stopped::Generations;
+        } else if votes(3) {
+            break Stopped::Signal;
+        }
+        let generation = islands[0].state.generation + 1;
+        let t = Instant::now();
+        let ev = exec.evolver();
+        let reports: Vec<_> = islands
+            .par_iter_mut()
+            .map(|isl| {
+                let s = &mut isl.state;
+                ev.step(&mut s.evolver, generation, &mut s.rng)
+            })
+            .collect::<Result<_>>()?;
+        for (isl, report) in islands.iter_mut().zip(reports) {
+            isl.state.generation = generation;
+            exec.absorb(&mut isl.state, report);
+        }
+        step_t.push(t.elapsed().as_secs_f64());
+        if spec.migrates_after(generation) {
+            let t = Instant::now();
+            let mine = islands
+                .iter()
+                .map(|isl| encode(&exec.evolver().emigrants(&isl.state.evolver, spec.migrants)))
+                .collect();
+            let all: Vec<Vec<(f64, E::Best)>> = transport
+                .all_gather(mine)?
+                .iter()
+                .map(|b| decode(b, "migrants"))
+                .collect::<Result<_>>()?;
+            for isl in &mut islands {
+                let incoming = choose_migrants(objective, spec, isl.index, |j| all[j].clone());
+                exec.evolver().immigrate(&mut isl.state.evolver, incoming);
+            }
+            mig_t.push(t.elapsed().as_secs_f64());
+        }
+        since_ckpt += 1;
+        for isl in &mut islands {
+            isl.log
+                .observe(&isl.state, started.elapsed().as_secs_f64())?;
+        }
+        let due = exp
+            .checkpoint
+            .due(since_ckpt, last_ckpt.elapsed().as_secs_f64(), last_cost);
+        let t = Instant::now();
+        ticks = gather(&islands, due)?;
+        sync_t.push(t.elapsed().as_secs_f64());
+        show(&mut view, &mut whole, &ticks, &islands)?;
+        if ticks.iter().any(|t| t.due) {
+            let t = Instant::now();
+            write_all(&mut islands, &mut whole)?;
+            last_cost = Some(t.elapsed().as_secs_f64());
+            since_ckpt = 0;
+            last_ckpt = Instant::now();
+        }
+    };
+    if since_ckpt > 0 || wrote_initial {
+        write_all(&mut islands, &mut whole)?;
+    }
+    for isl in &mut islands {
+        Observer::<E>::finish(&mut isl.log, &isl.state)?;
+        if let Some(b) = &isl.state.best {
+            write_json(&island_dir(dir, isl.index).join("best.json"), b)?;
+        }
+    }
+    if let Some(v) = view.as_ref() {
+        for o in &mut whole {
+            o.finish(v)?;
+        }
+    }
+
+    // The end of every island, to the process of island 0.
+    let (step_us, sync_us, migration_us) = (median_us(step_t), median_us(sync_t), median_us(mig_t));
+    let mine = islands
+        .iter()
+        .map(|isl| {
+            let end = IslandEnd {
+                island: isl.index,
+                best: isl.state.best_score(),
+                evaluations: isl.state.evaluations,
+                digest: isl.state.digest(),
+                step_us,
+                sync_us,
+                migration_us,
+            };
+            let best = isl
+                .state
+                .best
+                .as_ref()
+                .map(serde_json::to_string_pretty)
+                .transpose()
+                .map_err(|e| Error::Other(e.to_string()));
+            best.map(|b| encode(&(end, b)))
+        })
+        .collect::<Result<_>>()?;
+    let ends: Vec<(IslandEnd, Option<String>)> = transport
+        .all_gather(mine)?
+        .iter()
+        .map(|b| decode(b, "island summaries"))
+        .collect::<Result<_>>()?;
+    let generation = islands[0].state.generation;
+    let mut summary = Summary {
+        dir: dir.to_owned(),
+        generation,
+        best: f64::NAN,
+        evaluations: ends.iter().map(|e| e.0.evaluations).sum(),
+        digest: String::new(),
+        stopped,
+        seconds: t0.elapsed().as_secs_f64(),
+        skipped: Vec::new(),
+        resumed_from,
+        pictures: Vec::new(),
+        warnings: Vec::new(),
+        islands: Vec::new(),
+        secondary: !first,
+    };
+    if !first {
+        return Ok(summary);
+    }
+    // The best island (ties to the lower one) gives the run's best.json.
+    let mut champion: Option<usize> = None;
+    for (i, (e, _)) in ends.iter().enumerate() {
+        if !e.best.is_nan() && champion.is_none_or(|c| objective.better(e.best, ends[c].0.best)) {
+            champion = Some(i);
+        }
+    }
+    if let Some(c) = champion {
+        summary.best = ends[c].0.best;
+        if let Some(json) = &ends[c].1 {
+            checkpoint::write_atomic(&dir.join("best.json"), json.as_bytes())?;
+        }
+    }
+    let digests: Vec<&str> = ends.iter().map(|e| e.0.digest.as_str()).collect();
+    summary.digest = blake3::hash(digests.join("\n").as_bytes())
+        .to_hex()
+        .to_string();
+    summary.islands = ends.into_iter().map(|e| e.0).collect();
+    match crate::run::pictures(dir) {
+        Ok(p) => summary.pictures = p,
+        Err(e) => summary.warnings.push(format!("pictures not drawn: {e}")),
+    }
+    Ok(summary)
+}
+
+/// Flushes the logs and writes every local island's checkpoint.
+fn write_all<E: Evolver>(
+    islands: &mut [Island<E>],
+    whole: &mut [Box<dyn Observer<E>>],
+) -> Result<()> {
+    for o in whole.iter_mut() {
+        o.flush()?;
+    }
+    for isl in islands.iter_mut() {
+        Observer::<E>::flush(&mut isl.log)?;
+        crate::executor::write_checkpoint(&isl.ckpt, &isl.state)?;
+    }
+    Ok(())
+}
+
+fn write_json<T: Serialize>(path: &Path, v: &T) -> Result<()> {
+    let json = serde_json::to_string_pretty(v).map_err(|e| Error::Other(e.to_string()))?;
+    checkpoint::write_atomic(path, json.as_bytes()).map_err(Error::from)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec(count: usize, topology: Topology) -> IslandSpec {
+        IslandSpec {
+            count,
+            every: 1,
+            migrants: 2,
+            topology,
+        }
+    }
+
+    #[test]
+    fn senders_of_ring_and_full() {
+        let r = spec(4, Topology::Ring);
+        assert_eq!(r.senders(0), vec![3]);
+        assert_eq!(r.senders(2), vec![1]);
+        let f = spec(3, Topology::Full);
+        assert_eq!(f.senders(1), vec![0, 2]);
+        assert!(spec(1, Topology::Ring).senders(0).is_empty());
+    }
+
+    #[test]
+    fn full_topology_takes_the_best_m_of_the_pool() {
+        let f = spec(3, Topology::Full);
+        let got = choose_migrants(Objective::Minimize, &f, 1, |j| {
+            vec![(j as f64 + 0.5, j), (j as f64 * 10.0, j)]
+        });
+        // From island 0: 0.5, 0.0; from island 2: 2.5, 20.0 -> the two smallest.
+        assert_eq!(got, vec![(0.0, 0), (0.5, 0)]);
+    }
+
+    #[test]
+    fn combined_record_pools_the_islands() {
+        let r = |best: f64, mean: f64, std: f64| Record {
+            generation: 3,
+            best,
+            mean,
+            worst: mean + 1.0,
+            std,
+            evaluations: 10,
+            best_so_far: best,
+            extra: Vec::new(),
+        };
+        let c = combine(&[r(1.0, 2.0, 0.0), r(3.0, 4.0, 0.0)], Objective::Minimize);
+        assert_eq!((c.best, c.worst, c.mean, c.std), (1.0, 5.0, 3.0, 1.0));
+        assert_eq!(c.evaluations, 20);
+    }
+}

@@ -1,0 +1,85 @@
+//! How islands talk: one collective operation, the all-gather, behind [`Transport`].
+//!
+//! Everything the islands agree on (migrants, the stop decision, when to checkpoint, where a
+//! resume continues, the final summary) is one [`Transport::all_gather`] of bytes: every island's
+//! bytes, in island order, to everyone. The threads transport runs every island in one process,
+//! so its all-gather is the identity; the MPI transport ([`super::mpi`]) runs one island per rank
+//! and gathers with `MPI_Allgatherv`. Since the bytes are the same, so are the results.
+
+use std::ops::Range;
+
+use crate::Result;
+
+/// The islands of a run and how their bytes reach each other.
+pub trait Transport {
+    /// Islands in the archipelago.
+    fn count(&self) -> usize;
+    /// The islands this process runs (ascending).
+    fn local(&self) -> Range<usize>;
+    /// Every island's bytes, in island order: `local` holds the bytes of this process's islands
+    /// (in the order of [`Transport::local`]). A collective: every process calls it at the same
+    /// point of the run.
+    fn all_gather(&self, local: Vec<Vec<u8>>) -> Result<Vec<Vec<u8>>>;
+    /// How the islands were started, for messages (`"the threads transport runs 4 islands"`).
+    fn describe(&self) -> String;
+}
+
+/// Every island in this process, stepped on the rayon pool.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Threads {
+    count: usize,
+}
+
+impl Threads {
+    /// `count` islands in this process.
+    pub fn new(count: usize) -> Self {
+        Self { count }
+    }
+}
+
+impl Transport for Threads {
+    fn count(&self) -> usize {
+        self.count
+    }
+    fn local(&self) -> Range<usize> {
+        0..self.count
+    }
+    fn all_gather(&self, local: Vec<Vec<u8>>) -> Result<Vec<Vec<u8>>> {
+        Ok(local)
+    }
+    fn describe(&self) -> String {
+        format!("the threads transport runs {} islands", self.count)
+    }
+}
+
+/// The transport of a run of `count` islands: MPI when the process was started by `mpirun`
+/// with more than one rank (in a build with the `mpi` feature), else threads.
+pub fn choose(count: usize) -> Result<Box<dyn Transport + Sync>> {
+    #[cfg(feature = "mpi")]
+    if let Some(t) = super::mpi::Mpi::world() {
+        return Ok(Box::new(t));
+    }
+    let ranks = launched_ranks();
+    if ranks > 1 {
+        return Err(crate::Error::Other(format!(
+            "started by mpirun with {ranks} ranks, but {}: build with `cargo build --release \
+             --features mpi` (or run without mpirun: the threads transport runs all {count} \
+             islands in one process)",
+            if cfg!(feature = "mpi") {
+                "MPI was not initialised"
+            } else {
+                "this animat was built without the `mpi` feature"
+            }
+        )));
+    }
+    Ok(Box::new(Threads::new(count)))
+}
+
+/// The number of ranks `mpirun` (OpenMPI, or a PMI launcher) started, from the environment;
+/// 1 when not started by a launcher.
+pub fn launched_ranks() -> usize {
+    ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE"]
+        .iter()
+        .find_map(|v| std::env::var(v).ok()?.parse().ok())
+        .unwrap_or(1)
+}

@@ -257,6 +257,31 @@ fn value_stability_onemax_50_generations() {
     );
 }
 
+/// Value stability of Rastrigin-30 (the SBX, Gaussian and cosine kernels): the final best
+/// scores of the benchmark's 200-generation runs from seeds 0 and 3, at 1 and 2 threads, pinned
+/// to the last bit. They are the figures the unoptimised kernels gave before the performance
+/// pass (issue 15), which changed how the kernels compute but not what.
+#[test]
+fn value_stability_rastrigin_200_generations() {
+    let exp = shipped("rastrigin.toml");
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        for (seed, pinned) in PINNED_RASTRIGIN_BEST {
+            let (_, best) = pool.install(|| exp.system.time(seed, 200)).unwrap();
+            assert_eq!(
+                best.to_bits(),
+                pinned.to_bits(),
+                "seed {seed}, {threads} threads: {best}"
+            );
+        }
+    }
+}
+
+const PINNED_RASTRIGIN_BEST: [(u64, f64); 2] = [(0, 18.962160307666068), (3, 15.98680834968303)];
+
 const PINNED_ONEMAX_GEN0: f64 = 65.0;
 const PINNED_ONEMAX_GEN50: f64 = 100.0;
 const PINNED_ONEMAX_AT_100: usize = 12;

@@ -64,13 +64,59 @@ impl Arena<[f64]> for Rastrigin {
                 self.dims
             )));
         }
-        Ok(10.0 * self.dims as f64 + x.iter().map(|&v| v * v - 10.0 * cos_2pi(v)).sum::<f64>())
+        Ok(10.0 * self.dims as f64 + rastrigin_sum(x))
     }
 
     fn lower_is_better(&self) -> bool {
         true
     }
 }
+
+/// `sum(x_i^2 - 10 cos(2 pi x_i))`, added from the first term to the last (the order of the plain
+/// loop, so the same bits): the terms are computed [`LANES`] at a time by a branch-free kernel the
+/// compiler vectorises, and only the additions run one by one.
+#[inline]
+pub fn rastrigin_sum(x: &[f64]) -> f64 {
+    // -0.0, as `Iterator::sum` starts (the sum of nothing is -0.0 there too).
+    let mut sum = -0.0;
+    let mut chunks = x.chunks_exact(LANES);
+    for c in &mut chunks {
+        let c: &[f64; LANES] = c.try_into().expect("chunks_exact");
+        for t in rastrigin_terms(c) {
+            sum += t;
+        }
+    }
+    let rest = chunks.remainder();
+    let mut pad = [0.0; LANES];
+    pad[..rest.len()].copy_from_slice(rest);
+    for &t in &rastrigin_terms(&pad)[..rest.len()] {
+        sum += t;
+    }
+    sum
+}
+
+/// Terms per call of the vectorised Rastrigin kernel.
+pub const LANES: usize = 8;
+
+/// `x_i^2 - 10 cos(2 pi x_i)` for `LANES` values; the chunk of huge values (never in the box)
+/// goes through the scalar [`cos_2pi`].
+#[inline]
+fn rastrigin_terms(x: &[f64; LANES]) -> [f64; LANES] {
+    let mut t = [0.0; LANES];
+    if x.iter().all(|v| v.abs() < ROUND_TRICK_LIMIT) {
+        for i in 0..LANES {
+            t[i] = x[i] * x[i] - 10.0 * cos_2pi_reduced(x[i]);
+        }
+    } else {
+        for i in 0..LANES {
+            t[i] = x[i] * x[i] - 10.0 * cos_2pi(x[i]);
+        }
+    }
+    t
+}
+
+/// Below this magnitude the 1.5 * 2^52 trick rounds exactly to the nearest integer.
+const ROUND_TRICK_LIMIT: f64 = 4.0e15;
 
 /// `cos(2 pi x)`, as accurate as libm's cosine of an exactly reduced argument (within 1e-15,
 /// pinned by a test) and several times faster on the hot path of Rastrigin.
@@ -80,16 +126,27 @@ impl Arena<[f64]> for Rastrigin {
 /// it; its truncation error there is below 1e-19.
 #[inline]
 pub fn cos_2pi(x: f64) -> f64 {
-    use std::f64::consts::TAU;
-    // Round to nearest by the 1.5 * 2^52 trick (exact for |x| < 2^51; other x are huge periods
-    // of a function that is only ever used in [-5.12, 5.12]).
-    const SHIFT: f64 = 6_755_399_441_055_744.0;
-    let nearest = if x.abs() < 4.0e15 {
-        (x + SHIFT) - SHIFT
+    if x.abs() < ROUND_TRICK_LIMIT {
+        cos_2pi_reduced(x)
     } else {
-        x.round()
-    };
-    let s = (x - nearest).abs(); // [0, 1/2], exact
+        // Huge periods of a function that is only ever used in [-5.12, 5.12].
+        cos_2pi_of_offset((x - x.round()).abs())
+    }
+}
+
+/// [`cos_2pi`] for `|x| < 4e15`, without a branch (so that loops over it vectorise).
+#[inline(always)]
+fn cos_2pi_reduced(x: f64) -> f64 {
+    // Round to nearest by the 1.5 * 2^52 trick (exact for |x| < 2^51).
+    const SHIFT: f64 = 6_755_399_441_055_744.0;
+    let nearest = (x + SHIFT) - SHIFT;
+    cos_2pi_of_offset((x - nearest).abs()) // [0, 1/2], exact
+}
+
+/// `cos(2 pi s)` for `s` in `[0, 1/2]`.
+#[inline(always)]
+fn cos_2pi_of_offset(s: f64) -> f64 {
+    use std::f64::consts::TAU;
     // cos(2 pi s) = -cos(2 pi (1/2 - s)): fold into t in [0, 1/4].
     let flip = s > 0.25;
     let t = if flip { 0.5 - s } else { s };
@@ -139,6 +196,22 @@ mod tests {
 
     use super::*;
     use rand::SeedableRng;
+
+    #[test]
+    fn vectorised_sum_is_the_plain_loop_to_the_bit() {
+        use rand::RngExt;
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(4);
+        for n in [0, 1, 7, 8, 9, 30, 100] {
+            for _ in 0..50 {
+                let mut x: Vec<f64> = (0..n).map(|_| rng.random_range(-5.12..5.12)).collect();
+                if n == 9 {
+                    x[3] = 1e16 + 0.5; // a huge value takes the scalar path
+                }
+                let plain = x.iter().map(|&v| v * v - 10.0 * cos_2pi(v)).sum::<f64>();
+                assert_eq!(rastrigin_sum(&x).to_bits(), plain.to_bits(), "n = {n}");
+            }
+        }
+    }
 
     #[test]
     fn definitions() {

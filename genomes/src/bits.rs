@@ -7,10 +7,25 @@ use crate::Genome;
 ///
 /// Bits beyond [`BitString::len`] in the last word are always zero, so counting ones over the
 /// words counts exactly the string's ones.
-#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct BitString {
     len: usize,
     words: Vec<u64>,
+}
+
+/// `clone_from` reuses the target's buffer (the GA copies parents into last generation's
+/// genomes this way, allocating nothing).
+impl Clone for BitString {
+    fn clone(&self) -> Self {
+        Self {
+            len: self.len,
+            words: self.words.clone(),
+        }
+    }
+    fn clone_from(&mut self, source: &Self) {
+        self.len = source.len;
+        self.words.clone_from(&source.words);
+    }
 }
 
 impl BitString {

@@ -158,14 +158,14 @@ impl SbxBounded {
     }
 
     /// The spread factor `beta_q` of Deb's bounded SBX for a uniform `rand`, the bound-side
-    /// `beta` and `e1 = eta + 1` (`inv_e1 = 1 / e1`).
-    #[inline]
-    fn beta_q(rand: f64, beta: f64, e1: f64, inv_e1: f64) -> f64 {
+    /// `beta` and `e1 = eta + 1` (`inv_e1 = 1 / e1`; `int_e1`: `e1` as an integer power, when it
+    /// is one of at most 64).
+    #[inline(always)]
+    fn beta_q(rand: f64, beta: f64, e1: f64, inv_e1: f64, int_e1: Option<u32>) -> f64 {
         // beta^-(eta + 1): an integer power for the usual integral eta (much cheaper than powf).
-        let p = if e1.fract() == 0.0 && e1 <= 64.0 {
-            1.0 / beta.powi(e1 as i32)
-        } else {
-            beta.powf(-e1)
+        let p = match int_e1 {
+            Some(n) => 1.0 / powi_builtin(beta, n),
+            None => beta.powf(-e1),
         };
         let alpha = 2.0 - p;
         // x^(1/(eta+1)) as exp(ln x / (eta+1)): within a few ulps of powf, at half its cost.
@@ -180,11 +180,32 @@ impl SbxBounded {
     }
 }
 
+/// `a^n` by the square-and-multiply loop of compiler-builtins' `__powidf2` (what `f64::powi`
+/// calls for an exponent known only at run time), multiplication for multiplication, so the same
+/// bits, but inlined: no call, and the exponent's bits are known once per crossover.
+#[inline(always)]
+fn powi_builtin(mut a: f64, n: u32) -> f64 {
+    let mut pow = n;
+    let mut mul = 1.0;
+    loop {
+        if pow & 1 != 0 {
+            mul *= a;
+        }
+        pow >>= 1;
+        if pow == 0 {
+            break;
+        }
+        a *= a;
+    }
+    mul
+}
+
 impl Crossover<RealVector> for SbxBounded {
     fn crossover<R: Rng + ?Sized>(&self, a: &mut RealVector, b: &mut RealVector, rng: &mut R) {
         let (xl, xu) = (self.bounds.low, self.bounds.high);
         let e1 = self.eta + 1.0;
         let inv_e1 = 1.0 / e1;
+        let int_e1 = (e1.fract() == 0.0 && e1 <= 64.0).then_some(e1 as u32);
         for (g1, g2) in a.values.iter_mut().zip(b.values.iter_mut()) {
             if rng.random::<f64>() > self.gene_rate {
                 continue;
@@ -196,9 +217,9 @@ impl Crossover<RealVector> for SbxBounded {
             let rand = rng.random::<f64>();
             let d = x2 - x1;
             let two_over_d = 2.0 / d;
-            let bq1 = Self::beta_q(rand, 1.0 + (x1 - xl) * two_over_d, e1, inv_e1);
+            let bq1 = Self::beta_q(rand, 1.0 + (x1 - xl) * two_over_d, e1, inv_e1, int_e1);
             let c1 = (0.5 * (x1 + x2 - bq1 * d)).clamp(xl, xu);
-            let bq2 = Self::beta_q(rand, 1.0 + (xu - x2) * two_over_d, e1, inv_e1);
+            let bq2 = Self::beta_q(rand, 1.0 + (xu - x2) * two_over_d, e1, inv_e1, int_e1);
             let c2 = (0.5 * (x1 + x2 + bq2 * d)).clamp(xl, xu);
             if rng.random::<f64>() <= 0.5 {
                 *g1 = c2;
@@ -248,6 +269,21 @@ mod tests {
                 let (x, y) = (a.values[i], b.values[i]);
                 assert!(
                     x == i as f64 && y == (i + 10) as f64 || x == (i + 10) as f64 && y == i as f64
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn inlined_power_is_powi_to_the_bit() {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(11);
+        for n in 1..=64u32 {
+            for _ in 0..200 {
+                let a = 1.0 + 3.0 * rng.random::<f64>();
+                assert_eq!(
+                    powi_builtin(a, n).to_bits(),
+                    a.powi(std::hint::black_box(n as i32)).to_bits(),
+                    "{a}^{n}"
                 );
             }
         }

@@ -35,7 +35,7 @@ mod selection;
 
 pub use bits::BitString;
 pub use crossover::{Crossover, OnePoint, SbxBounded, TwoPoint, Uniform};
-pub use mutation::{BitFlip, Gaussian, Mutation};
+pub use mutation::{BernoulliSkip, BitFlip, Gaussian, Mutation};
 pub use population::{Objective, Population, Stats};
 pub use real::{Bounds, RealVector};
 pub use rules::{FuzzyRule, RuleCrossover, RuleMutation, RuleSet, RuleSetShape, RuleShape};

@@ -10,41 +10,58 @@ pub trait Mutation<G> {
     fn mutate<R: Rng + ?Sized>(&self, g: &mut G, rng: &mut R);
 }
 
-/// Visits each index of `0..n` independently with probability `p`, calling `f` on the chosen ones.
-///
-/// The gaps between chosen indices are drawn from the geometric distribution, so the cost is
-/// proportional to the number of chosen indices rather than to `n`; the distribution is exactly
-/// that of `n` independent Bernoulli(`p`) trials.
-#[inline]
-fn for_each_bernoulli<R: Rng + ?Sized>(
-    n: usize,
+/// Independent Bernoulli(`p`) trials over `0..n` by geometric skipping, with `ln(1 - p)`
+/// computed once: what [`BitFlip`] and [`Gaussian`] draw per genome, prepared once per operator
+/// so that a mutation costs one logarithm per chosen gene (and one more to end).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BernoulliSkip {
     p: f64,
-    rng: &mut R,
-    mut f: impl FnMut(usize, &mut R),
-) {
-    if p <= 0.0 || n == 0 {
-        return;
+    ln_q: f64,
+}
+
+impl BernoulliSkip {
+    /// Trials of probability `p` (at most 0: none chosen; at least 1: all chosen).
+    pub fn new(p: f64) -> Self {
+        Self {
+            p,
+            ln_q: (-p).ln_1p(),
+        }
     }
-    if p >= 1.0 {
-        for i in 0..n {
+
+    /// Calls `f(i, rng)` for each index of `0..n` chosen independently with probability `p`.
+    #[inline]
+    pub fn for_each<R: Rng + ?Sized>(
+        &self,
+        n: usize,
+        rng: &mut R,
+        mut f: impl FnMut(usize, &mut R),
+    ) {
+        let p = self.p;
+        if p <= 0.0 || n == 0 {
+            return;
+        }
+        if p >= 1.0 {
+            for i in 0..n {
+                f(i, rng);
+            }
+            return;
+        }
+        let mut i = 0usize;
+        loop {
+            // U in (0, 1]; gap = floor(ln U / ln(1-p)) ~ Geometric(p) (failures before a success).
+            // The ratio is >= 0 (or -0), so floor(x) >= m <=> x >= m for the integer m, and
+            // floor is the truncation of `as`: no call to floor.
+            let u = 1.0 - rng.random::<f64>();
+            let gap = u.ln() / self.ln_q;
+            if gap >= (n - i) as f64 {
+                return;
+            }
+            i += gap as usize;
             f(i, rng);
-        }
-        return;
-    }
-    let ln_q = (-p).ln_1p();
-    let mut i = 0usize;
-    loop {
-        // U in (0, 1]; gap = floor(ln U / ln(1-p)) ~ Geometric(p) (failures before a success).
-        let u = 1.0 - rng.random::<f64>();
-        let gap = (u.ln() / ln_q).floor();
-        if gap >= (n - i) as f64 {
-            return;
-        }
-        i += gap as usize;
-        f(i, rng);
-        i += 1;
-        if i >= n {
-            return;
+            i += 1;
+            if i >= n {
+                return;
+            }
         }
     }
 }
@@ -72,9 +89,23 @@ impl BitFlip {
     }
 }
 
+impl BitFlip {
+    /// [`Mutation::mutate`] with the trials prepared once (`skip` must be
+    /// `BernoulliSkip::new(self.rate)`; the result is the same).
+    #[inline]
+    pub fn mutate_with<R: Rng + ?Sized>(
+        &self,
+        skip: &BernoulliSkip,
+        g: &mut BitString,
+        rng: &mut R,
+    ) {
+        skip.for_each(g.len(), rng, |i, _| g.flip(i));
+    }
+}
+
 impl Mutation<BitString> for BitFlip {
     fn mutate<R: Rng + ?Sized>(&self, g: &mut BitString, rng: &mut R) {
-        for_each_bernoulli(g.len(), self.rate, rng, |i, _| g.flip(i));
+        self.mutate_with(&BernoulliSkip::new(self.rate), g, rng);
     }
 }
 
@@ -110,10 +141,18 @@ impl Gaussian {
     }
 }
 
-impl Mutation<RealVector> for Gaussian {
-    fn mutate<R: Rng + ?Sized>(&self, g: &mut RealVector, rng: &mut R) {
+impl Gaussian {
+    /// [`Mutation::mutate`] with the trials prepared once (`skip` must be
+    /// `BernoulliSkip::new(self.rate)`; the result is the same).
+    #[inline]
+    pub fn mutate_with<R: Rng + ?Sized>(
+        &self,
+        skip: &BernoulliSkip,
+        g: &mut RealVector,
+        rng: &mut R,
+    ) {
         let values = &mut g.values;
-        for_each_bernoulli(values.len(), self.rate, rng, |i, rng| {
+        skip.for_each(values.len(), rng, |i, rng| {
             let z: f64 = StandardNormal.sample(rng);
             let x = values[i] + self.sigma * z;
             values[i] = match self.bounds {
@@ -121,6 +160,12 @@ impl Mutation<RealVector> for Gaussian {
                 None => x,
             };
         });
+    }
+}
+
+impl Mutation<RealVector> for Gaussian {
+    fn mutate<R: Rng + ?Sized>(&self, g: &mut RealVector, rng: &mut R) {
+        self.mutate_with(&BernoulliSkip::new(self.rate), g, rng);
     }
 }
 
@@ -137,7 +182,7 @@ mod tests {
         let trials = 40_000;
         let mut hits = vec![0u32; n];
         for _ in 0..trials {
-            for_each_bernoulli(n, 0.1, &mut rng, |i, _| hits[i] += 1);
+            BernoulliSkip::new(0.1).for_each(n, &mut rng, |i, _| hits[i] += 1);
         }
         for (i, &h) in hits.iter().enumerate() {
             let f = h as f64 / trials as f64;

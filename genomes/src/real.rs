@@ -33,10 +33,23 @@ impl Bounds {
 }
 
 /// A vector of real genes.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, PartialEq, Serialize, Deserialize)]
 pub struct RealVector {
     /// The genes.
     pub values: Vec<f64>,
+}
+
+/// `clone_from` reuses the target's buffer (the GA copies parents into last generation's
+/// genomes this way, allocating nothing).
+impl Clone for RealVector {
+    fn clone(&self) -> Self {
+        Self {
+            values: self.values.clone(),
+        }
+    }
+    fn clone_from(&mut self, source: &Self) {
+        self.values.clone_from(&source.values);
+    }
 }
 
 impl RealVector {

@@ -108,43 +108,71 @@ impl Batch {
         seeds: &[u64],
         f: impl Fn(usize, &mut P, u64) -> Result<()> + Sync,
     ) -> Result<()> {
-        if parts.len() != seeds.len() {
+        // `()` outputs take no memory: this allocates nothing.
+        let mut none = vec![(); parts.len()];
+        self.for_each_chunks(parts, &mut none, 1, seeds, |k, p, _, s| f(k, &mut p[0], s))
+    }
+
+    /// Runs `f(k, items_k, outs_k, seeds[k])` for every chunk `k` of `size` items (the last one
+    /// may be shorter) and the matching chunk of `outs`, in parallel or not as the split says,
+    /// like [`Batch::for_each`] but without building a list of parts: the GA's pairs of children
+    /// and their scores, with no allocation per generation. `items` and `outs` have equal
+    /// lengths and there is one seed per chunk. The error of the first failing chunk (by index)
+    /// is returned.
+    pub fn for_each_chunks<T: Send, U: Send>(
+        &self,
+        items: &mut [T],
+        outs: &mut [U],
+        size: usize,
+        seeds: &[u64],
+        f: impl Fn(usize, &mut [T], &mut [U], u64) -> Result<()> + Sync,
+    ) -> Result<()> {
+        let size = size.max(1);
+        let chunks = items.len().div_ceil(size);
+        if items.len() != outs.len() || chunks != seeds.len() {
             return Err(Error::Other(format!(
                 "batch evaluation: {} parts but {} seeds",
-                parts.len(),
+                chunks,
                 seeds.len()
             )));
         }
-        if parts.is_empty() {
+        if chunks == 0 {
             return Ok(());
         }
         let threads = rayon::current_num_threads().max(1);
         let t0 = Instant::now();
         let (first_error, used) = match self.split {
-            Split::Always => (broadcast(parts, seeds, threads, &f), threads),
+            Split::Always => {
+                let mut parts: Vec<(&mut [T], &mut [U])> =
+                    items.chunks_mut(size).zip(outs.chunks_mut(size)).collect();
+                let e = broadcast(&mut parts, seeds, threads, &|k, (t, u), s| f(k, t, u, s));
+                (e, threads)
+            }
             Split::Auto => {
                 let min_len = self.min_len();
-                if threads <= 1 || min_len >= parts.len() {
-                    let e = parts
-                        .iter_mut()
+                if threads <= 1 || min_len >= chunks {
+                    let e = items
+                        .chunks_mut(size)
+                        .zip(outs.chunks_mut(size))
                         .zip(seeds)
                         .enumerate()
-                        .find_map(|(k, (p, &s))| f(k, p, s).err().map(|e| (k, e)));
+                        .find_map(|(k, ((t, u), &s))| f(k, t, u, s).err().map(|e| (k, e)));
                     (e, 1)
                 } else {
-                    let e = parts
-                        .par_iter_mut()
+                    let e = items
+                        .par_chunks_mut(size)
+                        .zip(outs.par_chunks_mut(size))
                         .zip(seeds.par_iter())
                         .with_min_len(min_len)
                         .enumerate()
-                        .filter_map(|(k, (p, &s))| f(k, p, s).err().map(|e| (k, e)))
+                        .filter_map(|(k, ((t, u), &s))| f(k, t, u, s).err().map(|e| (k, e)))
                         .min_by_key(|(k, _)| *k);
                     (e, threads)
                 }
             }
         };
         // Wall time times the threads used approximates the work.
-        self.record_cost(parts.len(), t0.elapsed() * used.min(parts.len()) as u32);
+        self.record_cost(chunks, t0.elapsed() * used.min(chunks) as u32);
         first_error.map_or(Ok(()), |(_, e)| Err(e))
     }
 

@@ -5,6 +5,8 @@ use animat_genomes::{
     Crossover, Genome, Mutation, Objective, Population, Proportional, Rank, Roulette, Selection,
     Tournament,
 };
+use std::sync::Mutex;
+
 use rand::{Rng, RngExt};
 use serde::{Deserialize, Serialize};
 
@@ -354,7 +356,7 @@ pub struct GaState<G> {
 /// With [`GaParams::lifetime`] set, new individuals are not scored by the arena but live one
 /// life through the learner `L` ([`Learns`]; see [`Lifetime`] for the modes and for why elites
 /// do not learn again). Without it the learner is [`Innate`] and never called.
-pub struct Ga<A, B, L = Innate> {
+pub struct Ga<A, B: Breeder, L = Innate> {
     params: GaParams,
     arena: A,
     breeder: B,
@@ -362,6 +364,33 @@ pub struct Ga<A, B, L = Innate> {
     objective: Objective,
     /// Evaluates the initial population and the offspring (pairs), measuring their cost.
     batch: Batch,
+    /// Buffers reused from generation to generation (no allocation per generation once warm).
+    scratch: Mutex<Scratch<B::Genome>>,
+}
+
+/// What a [`Ga`] generation needs besides the population, kept between generations so that a
+/// generation allocates nothing: the previous population's genomes (overwritten in place by
+/// `clone_from`, which keeps their buffers) and scores, the parents, the elites and the seeds.
+/// None of it is state: a resumed run starts with empty buffers and gives the same results.
+#[derive(Debug)]
+struct Scratch<G> {
+    genomes: Vec<G>,
+    scores: Vec<f64>,
+    parents: Vec<usize>,
+    elites: Vec<usize>,
+    seeds: Vec<u64>,
+}
+
+impl<G> Default for Scratch<G> {
+    fn default() -> Self {
+        Self {
+            genomes: Vec::new(),
+            scores: Vec::new(),
+            parents: Vec::new(),
+            elites: Vec::new(),
+            seeds: Vec::new(),
+        }
+    }
 }
 
 impl<A, B> Ga<A, B, Innate>
@@ -415,6 +444,7 @@ where
             learner,
             objective,
             batch: Batch::new(params.split),
+            scratch: Mutex::new(Scratch::default()),
             params,
         })
     }
@@ -446,10 +476,10 @@ where
         self
     }
 
-    fn evaluate(
+    fn evaluate<R: Rng + ?Sized>(
         &self,
         g: &B::Genome,
-        rng: &mut WorkerRng,
+        rng: &mut R,
         generation: u64,
         index: usize,
     ) -> Result<f64> {
@@ -508,16 +538,17 @@ where
         }
     }
 
-    /// Indices of the `k` best individuals (ties by index).
-    fn elites(&self, scores: &[f64], k: usize) -> Vec<usize> {
+    /// Indices of the `k` best individuals (ties by index), into `order` (cleared first).
+    fn elites(&self, scores: &[f64], k: usize, order: &mut Vec<usize>) {
+        order.clear();
         if k == 1 {
-            return self.objective.best_index(scores).into_iter().collect();
+            order.extend(self.objective.best_index(scores));
+            return;
         }
-        let mut order: Vec<usize> = (0..scores.len()).collect();
+        order.extend(0..scores.len());
         let obj = self.objective;
         order.sort_by(|&a, &b| obj.fitness(scores[b]).total_cmp(&obj.fitness(scores[a])));
         order.truncate(k);
-        order
     }
 }
 
@@ -568,24 +599,47 @@ where
         rng: &mut MasterRng,
     ) -> Result<Report<B::Genome>> {
         let p = &self.params;
+        let mut scratch = self.scratch.lock().unwrap_or_else(|e| e.into_inner());
+        let Scratch {
+            genomes,
+            scores,
+            parents,
+            elites,
+            seeds,
+        } = &mut *scratch;
         let pop = &state.population;
         let n = pop.len();
-        let elites = self.elites(&pop.scores, p.elitism);
-        let n_off = n - elites.len();
-        let mut parents = Vec::with_capacity(n_off);
+        self.elites(&pop.scores, p.elitism, elites);
+        let e = elites.len();
+        let n_off = n - e;
+        parents.clear();
         p.selection
-            .run(&pop.scores, self.objective, n_off, rng, &mut parents);
-        let mut seeds = Vec::new();
-        rng::seeds(rng, n_off.div_ceil(2), &mut seeds);
+            .run(&pop.scores, self.objective, n_off, rng, parents);
+        rng::seeds(rng, n_off.div_ceil(2), seeds);
 
-        let mut children: Vec<B::Genome> =
-            parents.iter().map(|&i| pop.genomes[i].clone()).collect();
-        let mut scores = vec![0.0; n_off];
-        // One part per pair of children (with its two scores) and one seed per pair.
-        let mut pairs: Vec<(&mut [B::Genome], &mut [f64])> =
-            children.chunks_mut(2).zip(scores.chunks_mut(2)).collect();
-        self.batch
-            .for_each(&mut pairs, &seeds, |k, (pair, sc), seed| {
+        // The next population in the previous one's buffers: elites first, then the children,
+        // each child copied from its parent inside its pair's (parallel) task.
+        genomes.truncate(n);
+        while genomes.len() < n {
+            genomes.push(pop.genomes[0].clone());
+        }
+        scores.clear();
+        scores.resize(n, 0.0);
+        for (k, &i) in elites.iter().enumerate() {
+            genomes[k].clone_from(&pop.genomes[i]);
+            scores[k] = pop.scores[i];
+        }
+        let parents = &parents[..];
+        let elites_len = e;
+        self.batch.for_each_chunks(
+            &mut genomes[e..],
+            &mut scores[e..],
+            2,
+            seeds,
+            |k, pair, sc, seed| {
+                for (j, child) in pair.iter_mut().enumerate() {
+                    child.clone_from(&pop.genomes[parents[2 * k + j]]);
+                }
                 let mut r = rng::worker(seed);
                 if let [a, b] = pair
                     && r.random_bool(p.crossover_rate)
@@ -596,26 +650,28 @@ where
                     if r.random_bool(p.mutation_rate) {
                         self.breeder.mutate(child, &mut r);
                     }
-                    let mut er = rng::worker(r.next_u64());
-                    let index = elites.len() + 2 * k + j;
+                    let seed = r.next_u64();
+                    let index = elites_len + 2 * k + j;
                     *s = match p.lifetime {
-                        None => self.evaluate(child, &mut er, generation, index)?,
-                        Some(life) => self.live(child, life.mode, &mut er, generation, index)?,
+                        // Seeded only if the arena draws (a pure function draws nothing).
+                        None => self.evaluate(
+                            child,
+                            &mut rng::LazyWorker::new(seed),
+                            generation,
+                            index,
+                        )?,
+                        Some(life) => {
+                            self.live(child, life.mode, &mut rng::worker(seed), generation, index)?
+                        }
                     };
                 }
                 Ok(())
-            })?;
-        drop(pairs);
+            },
+        )?;
 
-        let mut genomes = Vec::with_capacity(n);
-        let mut all_scores = Vec::with_capacity(n);
-        for &e in &elites {
-            genomes.push(pop.genomes[e].clone());
-            all_scores.push(pop.scores[e]);
-        }
-        genomes.append(&mut children);
-        all_scores.append(&mut scores);
-        state.population = Population::new(genomes, all_scores);
+        // The new population takes the buffers; the old one's become the next scratch.
+        std::mem::swap(&mut state.population.genomes, genomes);
+        std::mem::swap(&mut state.population.scores, scores);
         Ok(self.report(&state.population, n_off as u64))
     }
 }

@@ -2,7 +2,7 @@
 //! that evolves with [`Ga`](crate::evolve::Ga) (the benchmarks, Pittsburgh).
 
 use animat_genomes::{
-    BitFlip, BitString, Bounds, Crossover as _, Gaussian, Mutation as _, OnePoint, RealVector,
+    BernoulliSkip, BitFlip, BitString, Bounds, Crossover as _, Gaussian, OnePoint, RealVector,
     SbxBounded, TwoPoint, Uniform,
 };
 use rand::Rng;
@@ -388,6 +388,7 @@ pub struct BitBreeder {
     bits: usize,
     crossover: CutCrossover,
     mutation: BitFlip,
+    skip: BernoulliSkip,
 }
 
 impl BitBreeder {
@@ -415,6 +416,7 @@ impl BitBreeder {
             bits,
             crossover,
             mutation: BitFlip::checked(rate)?,
+            skip: BernoulliSkip::new(rate),
         })
     }
 }
@@ -428,7 +430,7 @@ impl Breeder for BitBreeder {
         self.crossover.apply(a, b, rng);
     }
     fn mutate<R: Rng + ?Sized>(&self, g: &mut BitString, rng: &mut R) {
-        self.mutation.mutate(g, rng);
+        self.mutation.mutate_with(&self.skip, g, rng);
     }
 }
 
@@ -446,6 +448,7 @@ pub struct RealBreeder {
     bounds: Bounds,
     crossover: RealCrossover,
     mutation: Gaussian,
+    skip: BernoulliSkip,
 }
 
 impl RealBreeder {
@@ -480,6 +483,7 @@ impl RealBreeder {
             dims,
             bounds,
             crossover,
+            skip: BernoulliSkip::new(mutation.rate),
             mutation,
         })
     }
@@ -497,6 +501,6 @@ impl Breeder for RealBreeder {
         }
     }
     fn mutate<R: Rng + ?Sized>(&self, g: &mut RealVector, rng: &mut R) {
-        self.mutation.mutate(g, rng);
+        self.mutation.mutate_with(&self.skip, g, rng);
     }
 }

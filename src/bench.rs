@@ -123,6 +123,23 @@ pub fn fuzzy_inputs(sys: &FuzzySystem, path: Option<&Path>) -> Result<(Vec<Vec<f
     ))
 }
 
+/// Seconds `engine` takes to evaluate every row of `rows` in turn, one `eval` call a row (`out`:
+/// the outputs' buffer).
+pub fn time_rows(
+    engine: &mut crate::fuzzy::Engine,
+    rows: &[Vec<f64>],
+    out: &mut [f64],
+) -> Result<f64> {
+    let t0 = Instant::now();
+    let mut acc = 0.0;
+    for r in rows {
+        engine.eval(r, out)?;
+        acc += out[0];
+    }
+    std::hint::black_box(acc);
+    Ok(t0.elapsed().as_secs_f64())
+}
+
 /// Measures evaluations per second of `sys` over `rows`, single-threaded.
 pub fn measure_fuzzy(
     sys: &FuzzySystem,
@@ -132,15 +149,8 @@ pub fn measure_fuzzy(
 ) -> Result<Measurement> {
     let mut engine = sys.engine()?;
     let mut out = vec![0.0; sys.outputs.len()];
-    let mut pass = |engine: &mut crate::fuzzy::Engine| -> Result<f64> {
-        let t0 = Instant::now();
-        let mut acc = 0.0;
-        for r in rows {
-            engine.eval(r, &mut out)?;
-            acc += out[0];
-        }
-        std::hint::black_box(acc);
-        Ok(rows.len() as f64 / t0.elapsed().as_secs_f64())
+    let mut pass = |engine: &mut crate::fuzzy::Engine| {
+        Ok(rows.len() as f64 / time_rows(engine, rows, &mut out)?)
     };
     pass(&mut engine)?;
     let rates = (0..runs)

@@ -49,6 +49,7 @@ pub mod observe;
 pub mod plot;
 pub mod rng;
 pub mod run;
+pub mod sweep;
 pub mod system;
 pub mod tsk;
 

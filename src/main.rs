@@ -111,6 +111,19 @@ enum Command {
         /// Only these workloads (comma-separated).
         #[arg(long, value_delimiter = ',')]
         only: Vec<String>,
+        /// Instead of the workloads: how the cost grows with the work (OneMax over length and
+        /// population, Rastrigin over dimension, the controller over rules): a table, the fitted
+        /// exponents and a log-log picture. Quick (under a minute) unless --full; --threads 1
+        /// measures the cost without the parallel split.
+        #[arg(long)]
+        sweep: bool,
+        /// With --sweep: the whole range (OneMax to 100 000 bits and 10 000 individuals,
+        /// Rastrigin to 1 000 dimensions, the controller to 400 rules; a few minutes).
+        #[arg(long, requires = "sweep")]
+        full: bool,
+        /// With --sweep: where the log-log picture goes.
+        #[arg(long, default_value = "bench-sweep.png", requires = "sweep")]
+        picture: PathBuf,
     },
 }
 
@@ -407,11 +420,30 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
             threads,
             fuzzy_inputs,
             only,
+            sweep,
+            full,
+            picture,
         } => {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(run::check_threads(threads)?)
                 .build()
                 .map_err(|e| Error::Other(e.to_string()))?;
+            if sweep {
+                let sweeps = pool.install(|| animat::sweep::run(full, runs))?;
+                if json {
+                    for w in &sweeps {
+                        println!(
+                            "{}",
+                            serde_json::to_string(w).map_err(|e| Error::Other(e.to_string()))?
+                        );
+                    }
+                } else {
+                    print!("{}", animat::sweep::table(&sweeps));
+                }
+                animat::sweep::picture(&sweeps, &picture)?;
+                eprintln!("picture: {}", picture.display());
+                return Ok(ExitCode::SUCCESS);
+            }
             let want = |w: &str| only.is_empty() || only.iter().any(|o| o == w);
             let runs = runs.max(1);
             let mut results = Vec::new();

@@ -69,7 +69,7 @@ impl rand::TryRng for LazyWorker {
 
 #[cfg(test)]
 mod tests {
-    use rand::RngExt;
+    use rand::{Rng, RngExt};
 
     #[test]
     fn lazy_worker_draws_what_worker_draws() {

@@ -1,0 +1,276 @@
+//! `animat bench --sweep`: how the cost of a generation (or an evaluation) grows with the work.
+//!
+//! Four sweeps, each over one size with everything else held at the benchmark's values: OneMax
+//! over the string length (population 100) and over the population (100 bits), Rastrigin over the
+//! dimension (population 200), and the peer fuzzy controller over its rule count (its 50 rules
+//! cycled or cut to the count wanted). Each point is the median of a few timed runs after a
+//! warm-up, in seconds per generation (per evaluation for the controller); the fitted exponent
+//! is the least-squares slope of `log cost` against `log size`, so 1 means linear.
+
+use std::path::Path;
+
+use plotters::style::RGBColor;
+use serde::Serialize;
+
+use crate::Result;
+use crate::experiment::Experiment;
+
+/// One measured point of a sweep.
+#[derive(Clone, Debug, Serialize)]
+pub struct Point {
+    /// The size swept (bits, individuals, dimensions, rules).
+    pub size: f64,
+    /// Median seconds per generation (per evaluation for the controller).
+    pub seconds: f64,
+}
+
+/// One sweep: its name, what is swept, the points and the fitted exponent.
+#[derive(Clone, Debug, Serialize)]
+pub struct Sweep {
+    /// `onemax-bits`, `onemax-population`, `rastrigin-dims` or `fuzzy-rules`.
+    pub name: &'static str,
+    /// What the size counts.
+    pub size: &'static str,
+    /// What a cost is the cost of.
+    pub per: &'static str,
+    /// The points, smallest size first.
+    pub points: Vec<Point>,
+    /// Least-squares slope of `ln seconds` against `ln size`.
+    pub exponent: f64,
+}
+
+/// The sizes of each sweep: the quick default (seconds) or the full range of issue 15.
+pub fn sizes(full: bool) -> [(&'static str, Vec<usize>); 4] {
+    if full {
+        [
+            (
+                "onemax-bits",
+                vec![100, 300, 1_000, 3_000, 10_000, 30_000, 100_000],
+            ),
+            ("onemax-population", vec![100, 300, 1_000, 3_000, 10_000]),
+            ("rastrigin-dims", vec![10, 30, 100, 300, 1_000]),
+            ("fuzzy-rules", vec![5, 10, 25, 50, 100, 200, 400]),
+        ]
+    } else {
+        [
+            ("onemax-bits", vec![100, 1_000, 10_000]),
+            ("onemax-population", vec![100, 1_000, 10_000]),
+            ("rastrigin-dims", vec![10, 100, 1_000]),
+            ("fuzzy-rules", vec![10, 50, 200]),
+        ]
+    }
+}
+
+/// The slope of the least-squares line through `(ln size, ln seconds)`; NaN for fewer than two
+/// distinct sizes.
+pub fn exponent(points: &[Point]) -> f64 {
+    let xy: Vec<(f64, f64)> = points
+        .iter()
+        .filter(|p| p.size > 0.0 && p.seconds > 0.0)
+        .map(|p| (p.size.ln(), p.seconds.ln()))
+        .collect();
+    let n = xy.len() as f64;
+    let mx = xy.iter().map(|p| p.0).sum::<f64>() / n;
+    let my = xy.iter().map(|p| p.1).sum::<f64>() / n;
+    let sxx: f64 = xy.iter().map(|p| (p.0 - mx) * (p.0 - mx)).sum();
+    let sxy: f64 = xy.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    if xy.len() < 2 || sxx == 0.0 {
+        f64::NAN
+    } else {
+        sxy / sxx
+    }
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Generations per timed run: about the same work (genes times generations) at every size, at
+/// least 3 and at most 200.
+fn generations(genes_per_generation: usize, budget: usize) -> u64 {
+    (budget / genes_per_generation.max(1)).clamp(3, 200) as u64
+}
+
+/// Median seconds per generation of the GA experiment `text`: `runs` runs after a warm-up. Each
+/// run's figure is its time less the time of the same seed's initial population alone (made and
+/// evaluated, no generation), divided by the generations, so that the few generations of the
+/// largest sizes are not inflated by the initialisation.
+fn ga_point(text: &str, size: usize, genes: usize, budget: usize, runs: usize) -> Result<Point> {
+    let exp = Experiment::parse_in(text, "sweep", None)?;
+    let gens = generations(genes, budget);
+    exp.system.time(12345, gens)?;
+    let mut secs = Vec::new();
+    for r in 0..runs {
+        let (init, _) = exp.system.time(r as u64, 0)?;
+        let (s, _) = exp.system.time(r as u64, gens)?;
+        // A run never takes less than its initialisation but for timer noise.
+        secs.push((s - init).max(s * 1e-3) / gens as f64);
+    }
+    Ok(Point {
+        size: size as f64,
+        seconds: median(secs),
+    })
+}
+
+fn onemax(bits: usize, population: usize) -> String {
+    format!(
+        "name = \"sweep\"\nseed = 1\n[problem]\ntype = \"onemax\"\nbits = {bits}\n[ga]\n\
+         population = {population}\nselection = {{ type = \"tournament\", size = 3 }}\n\
+         crossover = {{ type = \"one-point\" }}\nmutation = {{ type = \"bit-flip\" }}\n"
+    )
+}
+
+fn rastrigin(dims: usize) -> String {
+    format!(
+        "name = \"sweep\"\nseed = 1\n[problem]\ntype = \"rastrigin\"\ndims = {dims}\n[ga]\n\
+         population = 200\nselection = {{ type = \"tournament\", size = 3 }}\n\
+         crossover = {{ type = \"sbx\", eta = 20.0, gene_rate = 0.5 }}\n\
+         mutation = {{ type = \"gaussian\", sigma = 0.1 }}\n"
+    )
+}
+
+/// Median seconds per evaluation of the peer controller with `rules` rules (its 50 rules cycled
+/// or cut), over 2 000 generated rows.
+fn fuzzy_point(rules: usize, runs: usize) -> Result<Point> {
+    let mut sys = crate::bench::peer_controller()?;
+    let base = sys.rules.clone();
+    sys.rules = base.iter().cycle().take(rules).cloned().collect();
+    let (rows, _) = crate::bench::fuzzy_inputs(&sys, None)?;
+    let rows = &rows[..2_000];
+    let mut engine = sys.engine()?;
+    let mut out = vec![0.0; sys.outputs.len()];
+    let mut pass = || {
+        Ok::<_, crate::Error>(
+            crate::bench::time_rows(&mut engine, rows, &mut out)? / rows.len() as f64,
+        )
+    };
+    pass()?;
+    let secs = (0..runs.max(3))
+        .map(|_| pass())
+        .collect::<Result<Vec<_>>>()?;
+    Ok(Point {
+        size: rules as f64,
+        seconds: median(secs),
+    })
+}
+
+/// Runs the four sweeps (`full`: the whole range; else the quick one), `runs` timed runs a point.
+pub fn run(full: bool, runs: usize) -> Result<Vec<Sweep>> {
+    let runs = runs.max(1);
+    // Genes (bits, numbers) handled per timed run: the quick sweep's budget is a fifth.
+    let budget = if full { 50_000_000 } else { 10_000_000 };
+    let mut out = Vec::new();
+    for (name, sizes) in sizes(full) {
+        let mut points = Vec::new();
+        let (size, per) = match name {
+            "onemax-bits" => ("bits", "generation"),
+            "onemax-population" => ("individuals", "generation"),
+            "rastrigin-dims" => ("dimensions", "generation"),
+            _ => ("rules", "evaluation"),
+        };
+        for &n in &sizes {
+            let p = match name {
+                "onemax-bits" => ga_point(&onemax(n, 100), n, n * 100, budget, runs)?,
+                "onemax-population" => ga_point(&onemax(100, n), n, 100 * n, budget, runs)?,
+                "rastrigin-dims" => ga_point(&rastrigin(n), n, 200 * n, budget, runs)?,
+                _ => fuzzy_point(n, runs)?,
+            };
+            // Progress: a point takes up to a few seconds.
+            eprintln!(
+                "sweep {name}: {n} {size}: {:.3} us per {per}",
+                p.seconds * 1e6
+            );
+            points.push(p);
+        }
+        out.push(Sweep {
+            name,
+            size,
+            per,
+            exponent: exponent(&points),
+            points,
+        });
+    }
+    Ok(out)
+}
+
+/// The sweeps as a Markdown table: one row per point, the exponent on each sweep's first row.
+pub fn table(sweeps: &[Sweep]) -> String {
+    let mut s = String::from("| sweep | size | cost | fitted exponent |\n|---|---|---|---|\n");
+    for w in sweeps {
+        for (i, p) in w.points.iter().enumerate() {
+            let exp = if i == 0 {
+                format!("{:.2}", w.exponent)
+            } else {
+                String::new()
+            };
+            s += &format!(
+                "| {} | {} {} | {:.3} us per {} | {} |\n",
+                w.name,
+                p.size,
+                w.size,
+                p.seconds * 1e6,
+                w.per,
+                exp
+            );
+        }
+    }
+    s
+}
+
+/// Draws the sweeps on log-log axes (base 10, each cost relative to the sweep's smallest size,
+/// so that all four share the axes) into a PNG at `path`, the fitted exponent in each label.
+pub fn picture(sweeps: &[Sweep], path: &Path) -> Result<()> {
+    const COLORS: [RGBColor; 4] = [
+        RGBColor(31, 119, 180),
+        RGBColor(255, 127, 14),
+        RGBColor(44, 160, 44),
+        RGBColor(214, 39, 40),
+    ];
+    let labels: Vec<String> = sweeps
+        .iter()
+        .map(|w| format!("{} (exponent {:.2})", w.name, w.exponent))
+        .collect();
+    let series: Vec<crate::plot::Series<'_>> = sweeps
+        .iter()
+        .zip(&labels)
+        .enumerate()
+        .map(|(i, (w, label))| {
+            let (s0, c0) = w.points.first().map_or((1.0, 1.0), |p| (p.size, p.seconds));
+            crate::plot::Series {
+                label,
+                points: w
+                    .points
+                    .iter()
+                    .map(|p| ((p.size / s0).log10(), (p.seconds / c0).log10()))
+                    .collect(),
+                color: COLORS[i % COLORS.len()],
+            }
+        })
+        .collect();
+    crate::plot::lines(
+        path,
+        "Cost against size (log-log; slope = exponent)",
+        "log10(size / smallest size)",
+        "log10(cost / cost at the smallest size)",
+        &series,
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn exponent_of_a_power_law() {
+        let pts: Vec<Point> = [10.0, 100.0, 1000.0]
+            .iter()
+            .map(|&s: &f64| Point {
+                size: s,
+                seconds: 3e-6 * s.powf(1.5),
+            })
+            .collect();
+        assert!((exponent(&pts) - 1.5).abs() < 1e-12);
+        assert!(exponent(&pts[..1]).is_nan());
+    }
+}

@@ -30,7 +30,7 @@ pub mod humanoid;
 mod maze;
 mod walker;
 
-pub use benchmarks::{OneMax, Rastrigin, cos_2pi};
+pub use benchmarks::{OneMax, Rastrigin, cos_2pi, rastrigin_sum};
 pub use course::{COURSE_ACTIONS, CourseLayout, CourseRobot, ObstacleCourse, Trace};
 pub use maze::{
     DistanceField, Ending, FIELD_CELL, Maze, MazeLayout, Proximity, SONAR_ANGLES, SonarRobot,

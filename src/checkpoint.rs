@@ -43,8 +43,9 @@ pub const FORMAT_VERSION: u32 = 2;
 /// encoding of a state changes (a field of `State`, or of an evolver's state).
 ///
 /// Layout 1 held the whole statistics history; layout 2 holds only the newest generation's
-/// record, so a checkpoint's size does not depend on the generation.
-pub const STATE_VERSION: u32 = 3;
+/// record, so a checkpoint's size does not depend on the generation. Layout 4: PGRL's state holds
+/// its curriculum stage and the iterations done in it.
+pub const STATE_VERSION: u32 = 4;
 
 /// The oldest format version this build reads.
 const OLDEST_FORMAT: u32 = 1;

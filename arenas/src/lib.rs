@@ -36,7 +36,7 @@ pub use maze::{
     DistanceField, Ending, FIELD_CELL, Maze, MazeLayout, Proximity, SONAR_ANGLES, SonarRobot,
 };
 
-pub use walker::{G, Sense, Side, Stride, Walker, WalkerSpec, fsr_read, fsr_zmp};
+pub use walker::{Carry, G, Sense, Side, Stride, Walker, WalkerSpec, fsr_read, fsr_zmp};
 
 use rand::Rng;
 

@@ -29,7 +29,9 @@
 //! Gaussian noise (`fsr_noise_kg`), saturate at `fsr_max_kg` and quantise to `fsr_step_kg`; the
 //! ZMP the controller sees is `(sum F_i a_i / sum F_i, sum F_i b_i / sum F_i)`.
 //!
-//! **Stride** (poses 1 to 4 of the seed's gait cycle; 5 to 8 mirror them in y): 1 incline the
+//! **Stride** (poses 1 to 4 of the seed's gait cycle; a right stride, poses 5 to 8, mirrors them
+//! in y: it is simulated in its stance foot's frame mirrored, and its trace is given back in the
+//! walk's frame, see [`Stride::walk_frame`]): 1 incline the
 //! trunk over the stance foot (desired ZMP moves linearly from between the feet to the stance
 //! foot's centre); 2 lift the swing leg and carry it along the first half of the arc, start to
 //! vertex (desired ZMP at the stance foot's centre; the posture controller acts here, every
@@ -38,6 +40,11 @@
 //! ZMP outside the support polygon (the stance foot in poses 2 and 3, both feet's hull
 //! otherwise) for longer than `fall_time`: the stride ends and every remaining sample counts as
 //! an error of `fall_error`.
+//!
+//! **A walk** (consecutive strides, [`Walker::walk_stride`]): a stride may start from the state
+//! the previous one ended in, [`Carry`]: the trunk's sway and its velocity carry over (y
+//! mirrored, as the stance changes side); the new stance ankle starts from its neutral command.
+//! After a fall the walker is set up again: the next stride starts from rest.
 
 use rand::Rng;
 use rand_distr::{Distribution, Normal};
@@ -294,6 +301,27 @@ pub enum Side {
 /// for a left stance; the walker mirrors it so that both strides look alike).
 pub type Sense = ([f64; 2], [f64; 2]);
 
+impl Side {
+    /// The other leg.
+    pub fn other(self) -> Side {
+        match self {
+            Side::Left => Side::Right,
+            Side::Right => Side::Left,
+        }
+    }
+}
+
+/// What a stride hands on to the next one of a walk: the trunk's sway and its velocity per axis,
+/// in the frame of the stride that ended (y mirrored into the next one's by
+/// [`Walker::walk_stride`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Carry {
+    /// Sway per axis `[x, y]`, m.
+    pub sway: [f64; 2],
+    /// Sway velocity per axis, m/s.
+    pub sway_v: [f64; 2],
+}
+
 /// One stride's outcome.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Stride {
@@ -305,6 +333,23 @@ pub struct Stride {
     pub zmp: Vec<(f64, f64)>,
     /// Desired ZMP per sample.
     pub desired: Vec<(f64, f64)>,
+    /// The stance leg (a right stride's trace is mirrored: see [`Stride::walk_frame`]).
+    pub side: Option<Side>,
+    /// The state the next stride of a walk starts from (`None` after a fall).
+    pub end: Option<Carry>,
+}
+
+impl Stride {
+    /// A traced point `(x, y)` of this stride in the walk's frame: x from the stance foot's
+    /// centre, y from the midline between the feet (the left foot at `+spacing / 2`, the right
+    /// at `-spacing / 2`), where a right stride's mirrored y is turned back.
+    pub fn walk_frame(&self, p: (f64, f64), spacing: f64) -> (f64, f64) {
+        let y = p.1 + spacing / 2.0;
+        match self.side {
+            Some(Side::Right) => (p.0, -y),
+            _ => (p.0, y),
+        }
+    }
 }
 
 /// The walker arena: a checked [`WalkerSpec`].
@@ -393,6 +438,22 @@ impl Walker {
     pub fn stride<R: Rng + ?Sized>(
         &self,
         step: f64,
+        controller: impl FnMut(Sense) -> [f64; 2],
+        rng: &mut R,
+        keep_trace: bool,
+    ) -> Result<Stride, ArenaError> {
+        self.walk_stride(step, Side::Left, None, controller, rng, keep_trace)
+    }
+
+    /// One stride of a walk: standing on `side`, from the state `from` the previous stride ended
+    /// in (its sway, mirrored in y into this stride's frame) or from rest (`None`: the sway
+    /// velocity drawn with `start_noise`, as [`Walker::stride`]). The result's `end` is what the
+    /// next stride starts from.
+    pub fn walk_stride<R: Rng + ?Sized>(
+        &self,
+        step: f64,
+        side: Side,
+        from: Option<Carry>,
         mut controller: impl FnMut(Sense) -> [f64; 2],
         rng: &mut R,
         keep_trace: bool,
@@ -417,24 +478,30 @@ impl Walker {
         // Per axis: ankle's centre-of-pressure shift, commanded shift, sway and its velocity.
         let mut ankle = [0.0f64; 2];
         let mut cmd = [0.0f64; 2];
-        let mut sway = [0.0f64; 2];
-        let mut sway_v = [
-            if s.start_noise > 0.0 {
-                normal.sample(rng)
-            } else {
-                0.0
-            },
-            if s.start_noise > 0.0 {
-                normal.sample(rng)
-            } else {
-                0.0
-            },
-        ];
+        let (mut sway, mut sway_v) = match from {
+            // The stance changes side: y is mirrored.
+            Some(c) => ([c.sway[0], -c.sway[1]], [c.sway_v[0], -c.sway_v[1]]),
+            None => {
+                let mut draw = || {
+                    if s.start_noise > 0.0 {
+                        normal.sample(rng)
+                    } else {
+                        0.0
+                    }
+                };
+                ([0.0f64; 2], [draw(), draw()])
+            }
+        };
         // The previous body COM and its velocity (for c'').
-        let mut prev_c: Option<[f64; 2]> = None;
-        let mut prev_v = [0.0f64; 2];
+        // A walk's stride continues the previous one's motion (no jump in c''); from rest, the
+        // first sample has no previous one.
+        let mut prev_c: Option<[f64; 2]> = from.map(|_| sway);
+        let mut prev_v = if from.is_some() { sway_v } else { [0.0f64; 2] };
         let mut prev_err = [0.0f64; 2];
-        let mut out = Stride::default();
+        let mut out = Stride {
+            side: Some(side),
+            ..Stride::default()
+        };
         let mut outside = 0.0;
         let swing_t = (n[1] + n[2]) as f64 * dt;
         for k in 0..total {
@@ -570,6 +637,9 @@ impl Walker {
             }
             prev_err = err;
         }
+        if !out.fell {
+            out.end = Some(Carry { sway, sway_v });
+        }
         Ok(out)
     }
 }
@@ -693,6 +763,62 @@ mod tests {
         assert_ne!(a.error, c.error);
         assert!(!a.fell);
         assert_eq!(a.zmp.len(), w.stride_samples());
+    }
+
+    #[test]
+    fn a_walk_alternates_sides_carries_the_sway_and_mirrors_the_right_strides_trace() {
+        let w = walker();
+        let spacing = w.spec().leg_spacing;
+        let mut r = X::seed_from_u64(8);
+        let left = w
+            .walk_stride(0.03, Side::Left, None, |_| [0.0; 2], &mut r, true)
+            .unwrap();
+        let end = left.end.expect("no fall at 3 cm");
+        assert!(end.sway_v.iter().any(|v| *v != 0.0));
+        let mut r2 = X::seed_from_u64(9);
+        let right = w
+            .walk_stride(0.03, Side::Right, Some(end), |_| [0.0; 2], &mut r2, true)
+            .unwrap();
+        // The same generator from rest gives another stride: the carried sway acts.
+        let fresh = w
+            .walk_stride(
+                0.03,
+                Side::Right,
+                None,
+                |_| [0.0; 2],
+                &mut X::seed_from_u64(9),
+                true,
+            )
+            .unwrap();
+        assert_ne!(right.zmp, fresh.zmp);
+        // In the walk's frame the left stride's desired ZMP ends between the feet and moves to
+        // the left foot (+spacing/2) in its pose 2; the right one's to the right foot.
+        let n = w.spec().pose_samples();
+        let at = |st: &Stride, k: usize| st.walk_frame(st.desired[k], spacing);
+        assert!((at(&left, n[0]).1 - spacing / 2.0).abs() < 1e-12);
+        assert!((at(&right, n[0]).1 + spacing / 2.0).abs() < 1e-12);
+        let last = w.stride_samples() - 1;
+        assert!(at(&left, last).1.abs() < 1e-12 && at(&right, last).1.abs() < 1e-12);
+        // A fall hands nothing on.
+        let mut fell = None;
+        let mut r = X::seed_from_u64(1);
+        for _ in 0..50 {
+            let s = w
+                .walk_stride(
+                    0.09,
+                    Side::Left,
+                    None,
+                    |(_, de)| [-2.0 * de[0], -2.0 * de[1]],
+                    &mut r,
+                    false,
+                )
+                .unwrap();
+            if s.fell {
+                fell = Some(s);
+                break;
+            }
+        }
+        assert_eq!(fell.expect("a wrong-signed gain falls").end, None);
     }
 }
 

@@ -9,6 +9,15 @@
 //! unmoved group is best or a group is empty, else `A_i = avg(+eps) - avg(-eps)`; theta moves by
 //! `-eta * A / |A|` (per dimension scaled by `eps_i / max eps`, so that `eta` is in the units of
 //! the largest perturbation) and is then projected by the objective (clamps, order).
+//!
+//! **Curriculum**: the objective may have stages ([`PgrlObjective::stages`], the walker's step
+//! lengths): the state holds the stage and the iterations done in it; when a stage's iterations
+//! are done, theta is carried to the next one (its cost there is logged once as `carried_cost`),
+//! and the last stage goes on for as long as the run does.
+//!
+//! **Consecutive episodes**: an objective may score an iteration's policies one after the other
+//! on one episode ([`PgrlObjective::cost_in_sequence`], the walker's consecutive strides of one
+//! walk) instead of in parallel from the same kind of start.
 
 use animat_genomes::{Objective, Stats};
 use rand::{Rng, RngExt};
@@ -20,11 +29,33 @@ use crate::{Error, Result};
 
 /// What PGRL minimises: a stochastic cost of a parameter vector.
 pub trait PgrlObjective: Sync {
-    /// The cost of `theta`, drawing only from `rng`.
-    fn cost(&self, theta: &[f64], rng: &mut WorkerRng) -> Result<f64>;
+    /// The cost of `theta` in curriculum stage `stage`, drawing only from `rng`.
+    fn cost(&self, theta: &[f64], stage: usize, rng: &mut WorkerRng) -> Result<f64>;
     /// Makes `theta` admissible after a move (clamps, ordering); nothing by default.
     fn project(&self, theta: &mut [f64]) {
         let _ = theta;
+    }
+    /// The curriculum: iterations per stage, in order (at least one stage; the last goes on past
+    /// its count). By default one stage.
+    fn stages(&self) -> Vec<u64> {
+        vec![u64::MAX]
+    }
+    /// Scores an iteration's `policies` in order on one episode, drawing only from `rng`; `None`
+    /// (the default) scores them in parallel, one generator each, with [`PgrlObjective::cost`].
+    fn cost_in_sequence(
+        &self,
+        policies: &[Vec<f64>],
+        stage: usize,
+        rng: &mut WorkerRng,
+    ) -> Option<Result<Vec<f64>>> {
+        let _ = (policies, stage, rng);
+        None
+    }
+    /// Numbers for the log after `iterations` iterations of stage `stage` (a step length, the
+    /// episodes done, ...); none by default.
+    fn columns(&self, stage: usize, iterations: u64) -> Vec<(String, f64)> {
+        let _ = (stage, iterations);
+        Vec::new()
     }
 }
 
@@ -115,13 +146,18 @@ pub fn pgrl_step(signs: &[Vec<i8>], scores: &[f64], eps: &[f64], eta: f64) -> Ve
     scaled.iter().map(|x| -eta * x / norm).collect()
 }
 
-/// PGRL's state: the parameter vector and the cost of its last re-evaluation.
+/// PGRL's state: the parameter vector, the cost of its last re-evaluation and where the
+/// curriculum is.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PgrlState {
     /// The parameter vector.
     pub theta: Vec<f64>,
-    /// The cost of theta, re-evaluated once per iteration (NaN before the first).
+    /// The cost of theta, re-evaluated once per iteration.
     pub theta_cost: f64,
+    /// The curriculum stage (index into [`PgrlObjective::stages`]).
+    pub stage: usize,
+    /// Iterations done in this stage.
+    pub stage_iterations: u64,
 }
 
 /// PGRL over an objective, as an [`Evolver`].
@@ -148,6 +184,20 @@ impl<O: PgrlObjective> Pgrl<O> {
     /// The objective.
     pub fn objective_fn(&self) -> &O {
         &self.objective
+    }
+
+    /// The log's numbers of a state: the stage, the objective's columns and theta.
+    fn columns(&self, state: &PgrlState) -> Vec<(String, f64)> {
+        let mut out = vec![("stage".to_string(), state.stage as f64)];
+        out.extend(self.objective.columns(state.stage, state.stage_iterations));
+        out.extend(
+            state
+                .theta
+                .iter()
+                .enumerate()
+                .map(|(i, t)| (format!("theta{i}"), *t)),
+        );
+        out
     }
 
     fn eps(&self) -> Vec<f64> {
@@ -178,22 +228,27 @@ impl<O: PgrlObjective> Evolver for Pgrl<O> {
     }
 
     fn init(&self, rng: &mut MasterRng) -> Result<(PgrlState, Report<Vec<f64>>)> {
+        if self.objective.stages().is_empty() {
+            return Err(Error::Other("pgrl: the curriculum has no stage".into()));
+        }
         let cost = self
             .objective
-            .cost(&self.start, &mut rng::worker(rng.next_u64()))?;
+            .cost(&self.start, 0, &mut rng::worker(rng.next_u64()))?;
+        let state = PgrlState {
+            theta: self.start.clone(),
+            theta_cost: cost,
+            stage: 0,
+            stage_iterations: 0,
+        };
+        let mut extra = vec![("theta_cost".to_string(), cost)];
+        extra.extend(self.columns(&state));
         let report = Report {
             stats: stats(&[cost]),
             evaluations: 1,
             champion: Some((cost, self.start.clone())),
-            extra: vec![("theta_cost".into(), cost)],
+            extra,
         };
-        Ok((
-            PgrlState {
-                theta: self.start.clone(),
-                theta_cost: cost,
-            },
-            report,
-        ))
+        Ok((state, report))
     }
 
     fn step(
@@ -204,6 +259,19 @@ impl<O: PgrlObjective> Evolver for Pgrl<O> {
     ) -> Result<Report<Vec<f64>>> {
         let eps = self.eps();
         let dims = eps.len();
+        // The curriculum: a finished stage hands theta on to the next.
+        let stages = self.objective.stages();
+        let mut carried = None;
+        if state.stage + 1 < stages.len() && state.stage_iterations >= stages[state.stage] {
+            state.stage += 1;
+            state.stage_iterations = 0;
+            carried = Some(self.objective.cost(
+                &state.theta,
+                state.stage,
+                &mut rng::worker(rng.next_u64()),
+            )?);
+        }
+        let stage = state.stage;
         let signs: Vec<Vec<i8>> = (0..self.params.policies)
             .map(|_| (0..dims).map(|_| rng.random_range(-1i8..=1)).collect())
             .collect();
@@ -221,32 +289,56 @@ impl<O: PgrlObjective> Evolver for Pgrl<O> {
                 p
             })
             .collect();
-        let mut seeds = Vec::new();
-        rng::seeds(rng, policies.len(), &mut seeds);
-        let scores = self.batch.evaluate(&policies, &seeds, |_, p, r| {
-            let c = self.objective.cost(p, r)?;
+        let finite = |c: f64| {
             if c.is_finite() {
                 Ok(c)
             } else {
                 Err(Error::Other(format!("pgrl: a policy's cost is {c}")))
             }
-        })?;
+        };
+        let mut walk = rng::worker(rng.next_u64());
+        let scores = match self.objective.cost_in_sequence(&policies, stage, &mut walk) {
+            Some(scores) => {
+                let scores = scores?;
+                if scores.len() != policies.len() {
+                    return Err(Error::Other(format!(
+                        "pgrl: {} costs for {} policies",
+                        scores.len(),
+                        policies.len()
+                    )));
+                }
+                scores.into_iter().map(finite).collect::<Result<Vec<_>>>()?
+            }
+            None => {
+                let mut seeds = Vec::new();
+                rng::seeds(rng, policies.len(), &mut seeds);
+                self.batch.evaluate(&policies, &seeds, |_, p, r| {
+                    finite(self.objective.cost(p, stage, r)?)
+                })?
+            }
+        };
         let delta = pgrl_step(&signs, &scores, &eps, self.params.eta);
         for (t, d) in state.theta.iter_mut().zip(&delta) {
             *t += d;
         }
         self.objective.project(&mut state.theta);
-        state.theta_cost = self
-            .objective
-            .cost(&state.theta, &mut rng::worker(rng.next_u64()))?;
+        state.theta_cost =
+            self.objective
+                .cost(&state.theta, stage, &mut rng::worker(rng.next_u64()))?;
+        state.stage_iterations += 1;
         let st = stats(&scores);
+        let mut extra = vec![
+            ("policies_mean".to_string(), st.mean),
+            ("theta_cost".to_string(), state.theta_cost),
+        ];
+        if let Some(c) = carried {
+            extra.push(("carried_cost".to_string(), c));
+        }
+        extra.extend(self.columns(state));
         Ok(Report {
-            extra: vec![
-                ("policies_mean".into(), st.mean),
-                ("theta_cost".into(), state.theta_cost),
-            ],
+            extra,
             stats: st,
-            evaluations: policies.len() as u64 + 1,
+            evaluations: policies.len() as u64 + 1 + u64::from(carried.is_some()),
             champion: Some((state.theta_cost, state.theta.clone())),
         })
     }
@@ -281,7 +373,7 @@ mod tests {
 
     struct Quadratic;
     impl PgrlObjective for Quadratic {
-        fn cost(&self, t: &[f64], r: &mut WorkerRng) -> Result<f64> {
+        fn cost(&self, t: &[f64], _stage: usize, r: &mut WorkerRng) -> Result<f64> {
             let noise: f64 = r.random_range(-0.01..0.01);
             Ok(t.iter()
                 .enumerate()
@@ -324,6 +416,87 @@ mod tests {
             "start {start}, after 60 iterations {}",
             one.evolver.theta_cost
         );
+    }
+
+    /// Two stages (a quadratic around 0, then around 1), scored in sequence when `sequence`.
+    struct Staged {
+        sequence: bool,
+        sequenced: std::sync::atomic::AtomicUsize,
+    }
+    impl PgrlObjective for Staged {
+        fn cost(&self, t: &[f64], stage: usize, _r: &mut WorkerRng) -> Result<f64> {
+            Ok(t.iter().map(|x| (x - stage as f64).powi(2)).sum())
+        }
+        fn stages(&self) -> Vec<u64> {
+            vec![3, 5]
+        }
+        fn cost_in_sequence(
+            &self,
+            policies: &[Vec<f64>],
+            stage: usize,
+            r: &mut WorkerRng,
+        ) -> Option<Result<Vec<f64>>> {
+            if !self.sequence {
+                return None;
+            }
+            self.sequenced
+                .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            Some(policies.iter().map(|p| self.cost(p, stage, r)).collect())
+        }
+        fn columns(&self, stage: usize, iterations: u64) -> Vec<(String, f64)> {
+            vec![("episodes".into(), (stage as u64 * 100 + iterations) as f64)]
+        }
+    }
+
+    #[test]
+    fn the_curriculum_carries_theta_to_the_next_stage_and_the_last_goes_on() {
+        for sequence in [false, true] {
+            let o = Staged {
+                sequence,
+                sequenced: Default::default(),
+            };
+            let params = PgrlParams {
+                policies: 16,
+                eps: vec![0.05],
+                eta: 0.1,
+                split: Split::Auto,
+            };
+            let pgrl = Pgrl::new(params, o, vec![0.5; 2]).unwrap();
+            let mut rng = rng::master(3);
+            let (mut s, r0) = pgrl.init(&mut rng).unwrap();
+            assert!(r0.extra.contains(&("episodes".into(), 0.0)));
+            let mut reports = Vec::new();
+            for g in 1..=10 {
+                reports.push(pgrl.step(&mut s, g, &mut rng).unwrap());
+            }
+            let has =
+                |r: &Report<Vec<f64>>, k: &str| r.extra.iter().find(|(n, _)| n == k).map(|x| x.1);
+            // Stage 0 for 3 iterations, then stage 1 for the rest (past its 5).
+            let stages: Vec<f64> = reports.iter().map(|r| has(r, "stage").unwrap()).collect();
+            assert_eq!(stages, [0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]);
+            assert_eq!(has(&reports[3], "episodes"), Some(101.0));
+            assert_eq!(has(&reports[9], "episodes"), Some(107.0));
+            // The carried cost is theta's after stage 0 at stage 1, logged once.
+            let carried = has(&reports[3], "carried_cost").unwrap();
+            let t2 = [
+                has(&reports[2], "theta0").unwrap(),
+                has(&reports[2], "theta1").unwrap(),
+            ];
+            assert!((carried - t2.iter().map(|x| (x - 1.0).powi(2)).sum::<f64>()).abs() < 1e-12);
+            assert!(
+                reports
+                    .iter()
+                    .enumerate()
+                    .all(|(k, r)| (k == 3) == has(r, "carried_cost").is_some())
+            );
+            // Stage 1 pulls theta towards 1.
+            assert!(s.theta.iter().all(|x| *x > 0.6), "{:?}", s.theta);
+            let calls = pgrl
+                .objective_fn()
+                .sequenced
+                .load(std::sync::atomic::Ordering::Relaxed);
+            assert_eq!(calls, if sequence { 10 } else { 0 });
+        }
     }
 
     #[test]

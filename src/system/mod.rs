@@ -28,6 +28,7 @@ pub mod obstacle_ga;
 pub mod pittsburgh;
 pub mod tsk;
 pub mod walker;
+pub mod walker_ga;
 
 use std::any::Any;
 use std::fmt;
@@ -337,6 +338,7 @@ pub static SYSTEMS: &[Entry] = &[
     entry::<hip::HipFql>(),
     entry::<walker::WalkerPgrl>(),
     entry::<hip_ga::HipGaDfql>(),
+    entry::<walker_ga::WalkerGa>(),
 ];
 
 /// The registry entry of `kind`.

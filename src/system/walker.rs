@@ -2,17 +2,28 @@
 //!
 //! Theta is the Mamdani posture controller's ten output cores (x's five, then y's five), from the
 //! untuned `[-u, -u/2, 0, u/2, u]` per axis. A policy's cost is the mean over `strides` strides of
-//! step length `step_length` of the stride's cumulative ZMP error (m, summed over its samples);
-//! one generation is one PGRL iteration (`policies` policies, each from the same kind of start
-//! state, one seed each). The log's `theta_cost` is theta re-evaluated once per iteration (the
-//! learning curve), `policies_mean` the mean cost of the iteration's policies.
+//! the current step length of the stride's cumulative ZMP error (m, summed over its samples);
+//! one generation is one PGRL iteration (`policies` policies, each in a stride from rest with one
+//! seed each, or with `consecutive` on consecutive strides of one walk from rest, left, right,
+//! left, ...). The curriculum `step_lengths` is PGRL's stages: `gait_cycles` gait cycles (two
+//! strides each) per step length, the cores carried from one to the next.
+//!
+//! The log has `step_length`, `gait_cycle` (gait cycles learnt at that step length after the
+//! iteration: `policies x strides / 2` per iteration), `theta_cost` (theta re-evaluated once per
+//! iteration on one stride from rest: the learning curve the pictures draw), `policies_mean`
+//! (the mean cost of the iteration's policies), `carried_cost` (on a step length's first
+//! iteration: the carried cores at the new length, its gait cycle 0) and `theta0 .. theta9`.
 
 use std::path::{Path, PathBuf};
 
-use animat_arenas::{Walker, WalkerSpec};
+use animat_arenas::{Carry, Side, Stride, Walker, WalkerSpec};
+use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use super::System;
+use super::{RunFolder, System};
+
+#[path = "walker_plot.rs"]
+mod walker_plot;
 use crate::experiment::Src;
 use crate::learn::untuned_cores;
 use crate::learn::{Pgrl, PgrlObjective, PgrlParams, Posture, PostureRanges, order_cores};
@@ -28,14 +39,30 @@ pub struct WalkerProblem {
     pub kind: String,
 }
 
-/// `[walk]`: what one policy's cost is.
+/// `[walk]`: what one policy's cost is, and the curriculum of step lengths.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WalkSpec {
-    /// Step length, m (the seed: 0.01 to 0.09).
-    pub step_length: f64,
+    /// The curriculum's step lengths in order, m (the seed: 0.01, 0.02, ..., 0.09); the cores
+    /// learnt at one are carried to the next, and the last goes on past its gait cycles.
+    pub step_lengths: Vec<f64>,
+    /// Gait cycles (two strides each) of learning per step length (the seed: 80); a whole number
+    /// of iterations (`policies x strides / 2` gait cycles each).
+    pub gait_cycles: u64,
     /// Strides per policy (the seed: 1).
     pub strides: usize,
+    /// Score an iteration's policies on consecutive strides of one walk (left, right, left, ...;
+    /// the sway carries over, as on the hardware) instead of in parallel strides from rest
+    /// (the default).
+    #[serde(default)]
+    pub consecutive: bool,
+}
+
+impl WalkSpec {
+    /// Gait cycles per PGRL iteration of `policies` policies.
+    pub fn cycles_per_iteration(&self, policies: usize) -> f64 {
+        (policies * self.strides) as f64 / 2.0
+    }
 }
 
 /// `[posture]`: the controller's ranges (ours; see [`PostureRanges`]).
@@ -62,7 +89,8 @@ impl Default for PostureSpec {
 }
 
 impl PostureSpec {
-    fn ranges(&self) -> PostureRanges {
+    /// The controller's ranges.
+    pub fn ranges(&self) -> PostureRanges {
         PostureRanges {
             error: self.error,
             change: self.change,
@@ -78,6 +106,23 @@ pub struct WalkerRef {
     /// A walker file (TOML, see `arenas/robots/walker.toml`); relative to the experiment file.
     #[serde(default)]
     pub file: Option<String>,
+}
+
+impl WalkerRef {
+    /// Makes the walker file's path absolute (relative to `base`) and loads it, so that a bad
+    /// file is refused now.
+    pub fn resolve(&mut self, base: &Path, src: &Src<'_>) -> Result<()> {
+        if let Some(f) = self.file.as_mut() {
+            *f = src.resolve(base, f, "robot", "file")?;
+            load_walker(self)?;
+        }
+        Ok(())
+    }
+
+    /// The walker file, if any (hashed into the run's model).
+    pub fn files(&self) -> Vec<PathBuf> {
+        self.file.iter().map(PathBuf::from).collect()
+    }
 }
 
 /// The tables of a `walker-pgrl` experiment.
@@ -97,46 +142,192 @@ pub struct WalkerPgrlConfig {
     pub robot: WalkerRef,
 }
 
-/// A policy's cost: the mean cumulative ZMP error of `strides` strides of `step` m.
+/// A policy's cost: the mean cumulative ZMP error of `strides` strides of the stage's step length.
 pub struct WalkerObjective {
     walker: Walker,
     ranges: PostureRanges,
-    step: f64,
+    steps: Vec<f64>,
+    /// PGRL iterations per step length.
+    iterations: u64,
     strides: usize,
+    consecutive: bool,
+    cycles_per_iteration: f64,
 }
 
-impl PgrlObjective for WalkerObjective {
-    fn cost(&self, theta: &[f64], rng: &mut WorkerRng) -> Result<f64> {
+/// One stride of a walk with the posture controller `p`: standing on `side`, from `from`.
+pub fn posture_stride<R: Rng + ?Sized>(
+    walker: &Walker,
+    p: &mut Posture,
+    step: f64,
+    side: Side,
+    from: Option<Carry>,
+    rng: &mut R,
+    keep_trace: bool,
+) -> Result<Stride> {
+    let mut failed = None;
+    let s = walker.walk_stride(
+        step,
+        side,
+        from,
+        |(e, de)| match p.act(e, de) {
+            Ok(u) => u,
+            Err(err) => {
+                failed.get_or_insert(err);
+                [0.0; 2]
+            }
+        },
+        rng,
+        keep_trace,
+    )?;
+    match failed {
+        Some(err) => Err(err),
+        None => Ok(s),
+    }
+}
+
+impl WalkerObjective {
+    /// The objective of one step length (no curriculum), each policy scored on `strides`
+    /// strides from rest: what the GA comparison scores.
+    pub fn single(walker: Walker, ranges: PostureRanges, step: f64, strides: usize) -> Self {
+        Self {
+            walker,
+            ranges,
+            steps: vec![step],
+            iterations: u64::MAX,
+            strides,
+            consecutive: false,
+            cycles_per_iteration: 0.0,
+        }
+    }
+
+    /// The mean cumulative ZMP error of `strides` strides from rest of the cores `theta` at
+    /// stage `stage`'s step length (the cores as given: not ordered).
+    pub fn stride_cost<R: Rng + ?Sized>(
+        &self,
+        theta: &[f64],
+        stage: usize,
+        rng: &mut R,
+    ) -> Result<f64> {
+        self.policy_cost(theta, stage, None, rng)
+    }
+
+    /// The walker.
+    pub fn walker(&self) -> &Walker {
+        &self.walker
+    }
+
+    /// The controller's ranges.
+    pub fn ranges(&self) -> PostureRanges {
+        self.ranges
+    }
+
+    /// The curriculum's step lengths, m.
+    pub fn steps(&self) -> &[f64] {
+        &self.steps
+    }
+
+    /// Walks `strides` consecutive strides of `step` m with `cores` from rest (left first);
+    /// the strides, traced if `keep_trace`.
+    pub fn walk<R: Rng + ?Sized>(
+        &self,
+        cores: &[f64],
+        step: f64,
+        strides: usize,
+        rng: &mut R,
+        keep_trace: bool,
+    ) -> Result<Vec<Stride>> {
+        let mut p = Posture::new(cores, self.ranges)?;
+        let (mut side, mut from) = (Side::Left, None);
+        let mut out = Vec::with_capacity(strides);
+        for _ in 0..strides {
+            let s = posture_stride(&self.walker, &mut p, step, side, from, rng, keep_trace)?;
+            from = s.end;
+            side = side.other();
+            out.push(s);
+        }
+        Ok(out)
+    }
+}
+
+impl WalkerObjective {
+    /// The mean error of `strides` strides of `theta` at stage `stage`: each from rest on the
+    /// left foot, or with `walk` (the next stride's side and start) continuing a walk.
+    fn policy_cost<R: Rng + ?Sized>(
+        &self,
+        theta: &[f64],
+        stage: usize,
+        mut walk: Option<&mut (Side, Option<Carry>)>,
+        rng: &mut R,
+    ) -> Result<f64> {
         let mut p = Posture::new(theta, self.ranges)?;
         let mut total = 0.0;
         for _ in 0..self.strides {
-            let mut failed = None;
-            let s = self.walker.stride(
-                self.step,
-                |(e, de)| match p.act(e, de) {
-                    Ok(u) => u,
-                    Err(err) => {
-                        failed.get_or_insert(err);
-                        [0.0; 2]
-                    }
-                },
+            let (side, from) = walk.as_deref().copied().unwrap_or((Side::Left, None));
+            let s = posture_stride(
+                &self.walker,
+                &mut p,
+                self.steps[stage],
+                side,
+                from,
                 rng,
                 false,
             )?;
-            if let Some(err) = failed {
-                return Err(err);
-            }
             total += s.error;
+            if let Some(w) = walk.as_deref_mut() {
+                *w = (side.other(), s.end);
+            }
         }
         Ok(total / self.strides as f64)
+    }
+}
+
+impl PgrlObjective for WalkerObjective {
+    fn cost(&self, theta: &[f64], stage: usize, rng: &mut WorkerRng) -> Result<f64> {
+        self.policy_cost(theta, stage, None, rng)
     }
 
     fn project(&self, theta: &mut [f64]) {
         order_cores(theta, &self.ranges);
     }
+
+    fn stages(&self) -> Vec<u64> {
+        vec![self.iterations; self.steps.len()]
+    }
+
+    /// The consecutive strides of one walk from rest: policy `j` walks strides
+    /// `j * strides ..`, the sides alternating from the left and the sway carried over.
+    fn cost_in_sequence(
+        &self,
+        policies: &[Vec<f64>],
+        stage: usize,
+        rng: &mut WorkerRng,
+    ) -> Option<Result<Vec<f64>>> {
+        if !self.consecutive {
+            return None;
+        }
+        let mut walk = (Side::Left, None);
+        Some(
+            policies
+                .iter()
+                .map(|theta| self.policy_cost(theta, stage, Some(&mut walk), rng))
+                .collect(),
+        )
+    }
+
+    /// `step_length` (m) and `gait_cycle` (gait cycles learnt at this step length).
+    fn columns(&self, stage: usize, iterations: u64) -> Vec<(String, f64)> {
+        vec![
+            ("step_length".into(), self.steps[stage]),
+            (
+                "gait_cycle".into(),
+                iterations as f64 * self.cycles_per_iteration,
+            ),
+        ]
+    }
 }
 
-fn load_walker(r: &WalkerRef) -> Result<Walker> {
+/// The walker a `[robot]` table names.
+pub fn load_walker(r: &WalkerRef) -> Result<Walker> {
     match &r.file {
         None => Ok(Walker::new(WalkerSpec::default(), "default walker")?),
         Some(f) => {
@@ -160,22 +351,22 @@ impl System for WalkerPgrl {
     type Evolver = Pgrl<WalkerObjective>;
 
     fn check(c: &WalkerPgrlConfig, src: &Src<'_>) -> Result<()> {
-        let l = c.walk.step_length;
-        if !(l.is_finite() && (0.0..=0.2).contains(&l)) {
-            return Err(src.field("walk", "step_length", l, "a length from 0 to 0.2 m"));
+        check_walk(&c.walk, src)?;
+        let per = c.walk.cycles_per_iteration(c.pgrl.policies);
+        let whole = c.walk.gait_cycles as f64 / per;
+        if c.walk.gait_cycles == 0 || whole.fract() != 0.0 {
+            return Err(src.field(
+                "walk",
+                "gait_cycles",
+                c.walk.gait_cycles,
+                &format!(
+                    "a positive multiple of the {per} gait cycles of one iteration \
+                     ({} policies x {} strides / 2)",
+                    c.pgrl.policies, c.walk.strides
+                ),
+            ));
         }
-        if !(1..=1000).contains(&c.walk.strides) {
-            return Err(src.field("walk", "strides", c.walk.strides, "from 1 to 1000"));
-        }
-        for (key, v) in [
-            ("error", c.posture.error),
-            ("change", c.posture.change),
-            ("output", c.posture.output),
-        ] {
-            if !(v.is_finite() && v > 0.0 && v <= 1.0) {
-                return Err(src.field("posture", key, v, "a positive number of m, at most 1"));
-            }
-        }
+        check_posture(&c.posture, src)?;
         if c.pgrl.policies > 10_000 {
             return Err(src.field("pgrl", "policies", c.pgrl.policies, "at most 10000"));
         }
@@ -185,25 +376,64 @@ impl System for WalkerPgrl {
     }
 
     fn resolve(c: &mut WalkerPgrlConfig, base: &Path, src: &Src<'_>) -> Result<()> {
-        if let Some(f) = c.robot.file.as_mut() {
-            *f = src.resolve(base, f, "robot", "file")?;
-            load_walker(&c.robot)?;
-        }
-        Ok(())
+        c.robot.resolve(base, src)
     }
 
     fn files(c: &WalkerPgrlConfig) -> Vec<PathBuf> {
-        c.robot.file.iter().map(PathBuf::from).collect()
+        c.robot.files()
     }
 
     fn evolver(c: &WalkerPgrlConfig) -> Result<Self::Evolver> {
         let ranges = c.posture.ranges();
+        let per = c.walk.cycles_per_iteration(c.pgrl.policies);
         let objective = WalkerObjective {
             walker: load_walker(&c.robot)?,
             ranges,
-            step: c.walk.step_length,
+            steps: c.walk.step_lengths.clone(),
+            iterations: (c.walk.gait_cycles as f64 / per).round().max(1.0) as u64,
             strides: c.walk.strides,
+            consecutive: c.walk.consecutive,
+            cycles_per_iteration: per,
         };
         Pgrl::new(c.pgrl.clone(), objective, untuned_cores(&ranges).to_vec())
     }
+
+    fn pictures(_c: &WalkerPgrlConfig, run: &RunFolder<'_, Self>) -> Result<Vec<PathBuf>> {
+        walker_plot::pgrl_pictures(run.dir, run.evolver.objective_fn())
+    }
+}
+
+/// Checks `[walk]`: the step lengths and strides.
+pub fn check_walk(w: &WalkSpec, src: &Src<'_>) -> Result<()> {
+    if w.step_lengths.is_empty() || w.step_lengths.len() > 100 {
+        return Err(src.field(
+            "walk",
+            "step_lengths",
+            format!("{:?}", w.step_lengths),
+            "from 1 to 100 step lengths",
+        ));
+    }
+    for &l in &w.step_lengths {
+        if !(l.is_finite() && (0.0..=0.2).contains(&l)) {
+            return Err(src.field("walk", "step_lengths", l, "a length from 0 to 0.2 m"));
+        }
+    }
+    if !(1..=1000).contains(&w.strides) {
+        return Err(src.field("walk", "strides", w.strides, "from 1 to 1000"));
+    }
+    Ok(())
+}
+
+/// Checks `[posture]`: every range a positive number of m, at most 1.
+pub fn check_posture(p: &PostureSpec, src: &Src<'_>) -> Result<()> {
+    for (key, v) in [
+        ("error", p.error),
+        ("change", p.change),
+        ("output", p.output),
+    ] {
+        if !(v.is_finite() && v > 0.0 && v <= 1.0) {
+            return Err(src.field("posture", key, v, "a positive number of m, at most 1"));
+        }
+    }
+    Ok(())
 }

@@ -220,6 +220,12 @@ pub struct Gait {
     pub h_min: f64,
     /// ZMP sampling period, s.
     pub sample: f64,
+    /// Toe-off angle `q_b`, rad (0 = the foot flat, the default): in double support the rear
+    /// foot rotates about its toe from flat to `q_b` (heel up), after Huang et al. 2001.
+    pub toe_off: f64,
+    /// Heel-strike angle `q_f`, rad (0 = flat, the default): the swing foot lands on its heel
+    /// with the toe `q_f` up and rotates about the heel to flat in the next double support.
+    pub heel_strike: f64,
 }
 
 impl Default for Gait {
@@ -232,6 +238,8 @@ impl Default for Gait {
             h_max: 0.70,
             h_min: 0.68,
             sample: 0.01,
+            toe_off: 0.0,
+            heel_strike: 0.0,
         }
     }
 }
@@ -262,6 +270,14 @@ impl Gait {
         }
         if self.h_min > self.h_max {
             return Err(layout(file, "gait.h_min", self.h_min, "must be <= h_max"));
+        }
+        for (name, v) in [
+            ("gait.toe_off", self.toe_off),
+            ("gait.heel_strike", self.heel_strike),
+        ] {
+            if !(0.0..1.0).contains(&v) {
+                return Err(layout(file, name, v, "must be in [0, 1) rad"));
+            }
         }
         if self.sample > self.period {
             return Err(layout(
@@ -451,6 +467,18 @@ pub struct Pose {
     pub hip: (f64, f64),
     /// Ankles of leg 0 and leg 1.
     pub ankles: [(f64, f64); 2],
+    /// Pitches of the feet of leg 0 and leg 1 about `y`, rad (positive = toe down; 0 = flat).
+    pub feet: [f64; 2],
+}
+
+/// The point of a foot at `(along, down)` in the foot's frame (`along` forward from the ankle,
+/// `down` below it) when the ankle is at `ankle` and the foot pitched by `pitch`.
+pub fn foot_point(ankle: (f64, f64), pitch: f64, along: f64, down: f64) -> (f64, f64) {
+    let (s, c) = pitch.sin_cos();
+    (
+        ankle.0 + along * c - down * s,
+        ankle.1 - along * s - down * c,
+    )
 }
 
 /// The walking pattern of one pair of hip parameters: hip x and height splines, the ankles.
@@ -460,6 +488,8 @@ pub struct Walk {
     hip_x: PeriodicSpline,
     hip_z: PeriodicSpline,
     ankle_height: f64,
+    heel: f64,
+    toe: f64,
     ground: Vec<f64>,
 }
 
@@ -480,8 +510,19 @@ impl Walk {
             hip_x,
             hip_z,
             ankle_height,
+            heel: 0.0,
+            toe: 0.0,
             ground: Vec::new(),
         })
+    }
+
+    /// The same walk with feet reaching `heel` behind and `toe` ahead of the ankle: the points a
+    /// foot rotates about at toe-off and heel-strike (see [`Gait::toe_off`]). Without it they
+    /// are the point below the ankle.
+    pub fn with_feet(mut self, heel: f64, toe: f64) -> Self {
+        self.heel = heel;
+        self.toe = toe;
+        self
     }
 
     /// The same walk on uneven ground: footstep `k` (at `k Ds`) stands `heights[k mod n]` m
@@ -509,8 +550,7 @@ impl Walk {
         let (k, tau) = self.step_of(t);
         let a = 0.5 * (self.ground(k) + self.ground(k + 1));
         let b = 0.5 * (self.ground(k + 1) + self.ground(k + 2));
-        let s = tau / self.gait.period;
-        a + (b - a) * s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
+        a + (b - a) * min_jerk(tau / self.gait.period)
     }
 
     /// The hip `(x, z)` at time `t`.
@@ -528,38 +568,75 @@ impl Walk {
         (k as i64, t - k * self.gait.period)
     }
 
+    /// The rear foot of step `k` at `s` in `[0, 1]` of double support: it rotates about its
+    /// toe (on footstep `k`) from flat to the toe-off angle. Ankle and pitch.
+    fn toe_off(&self, k: i64, s: f64) -> ((f64, f64), f64) {
+        let q = self.gait.toe_off * min_jerk(s);
+        let toe = (k as f64 * self.gait.step_length + self.toe, self.ground(k));
+        let a = foot_point((0.0, 0.0), q, self.toe, self.ankle_height);
+        ((toe.0 - a.0, toe.1 - a.1), q)
+    }
+
+    /// The front foot of step `k` at `s` in `[0, 1]` of double support: it rotates about its
+    /// heel (on footstep `k + 1`) from the heel-strike angle (toe up) to flat.
+    fn heel_strike(&self, k: i64, s: f64) -> ((f64, f64), f64) {
+        let q = -self.gait.heel_strike * (1.0 - min_jerk(s));
+        let heel = (
+            (k + 1) as f64 * self.gait.step_length - self.heel,
+            self.ground(k + 1),
+        );
+        let a = foot_point((0.0, 0.0), q, -self.heel, self.ankle_height);
+        ((heel.0 - a.0, heel.1 - a.1), q)
+    }
+
     /// The pose at time `t`. In step `k` (from `k Tc`), the rear foot (leg `k mod 2`) stands at
-    /// `k Ds` and the front foot at `(k+1) Ds`; after double support the rear foot swings to
-    /// `(k+2) Ds` by a minimum-jerk curve in x and `64 s^3 (1-s)^3` times the swing height in z
-    /// (zero velocity and acceleration at lift-off and touch-down), feet kept flat.
+    /// `k Ds` and the front foot at `(k+1) Ds`. In double support the rear foot rotates about
+    /// its toe to the toe-off angle and the front foot about its heel from the heel-strike angle
+    /// to flat (both by a minimum-jerk curve in the angle; flat when the angles are 0, the
+    /// default). After double support the rear foot swings from its toe-off pose to its
+    /// heel-strike pose at `(k+2) Ds`: ankle x, z and the pitch by a minimum-jerk curve, plus
+    /// `64 s^3 (1-s)^3` times the swing height in z (zero velocity and acceleration at lift-off
+    /// and touch-down).
     pub fn pose(&self, t: f64) -> Pose {
         let g = &self.gait;
         let (k, tau) = self.step_of(t);
-        let ds = g.step_length;
-        let rear = k as f64 * ds;
-        let front = rear + ds;
-        let za = self.ankle_height;
-        let (g0, g1, g2) = (self.ground(k), self.ground(k + 1), self.ground(k + 2));
-        let swing = if tau <= g.double_support {
-            (rear, za + g0)
+        let td = g.double_support;
+        let (swing, swing_pitch) = if tau <= td {
+            self.toe_off(k, tau / td)
         } else {
-            let s = (tau - g.double_support) / (g.period - g.double_support);
-            let mj = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
+            let s = (tau - td) / (g.period - td);
+            let mj = min_jerk(s);
             let lift = 64.0 * (s * (1.0 - s)).powi(3);
+            let (a, qa) = self.toe_off(k, 1.0);
+            let (b, qb) = self.heel_strike(k + 1, 0.0);
             (
-                rear + 2.0 * ds * mj,
-                za + g0 + (g2 - g0) * mj + g.swing_height * lift,
+                (
+                    a.0 + (b.0 - a.0) * mj,
+                    a.1 + (b.1 - a.1) * mj + g.swing_height * lift,
+                ),
+                qa + (qb - qa) * mj,
             )
         };
+        let (stance, stance_pitch) = self.heel_strike(k, (tau / td).min(1.0));
         let rear_leg = k.rem_euclid(2) as usize;
         let mut ankles = [(0.0, 0.0); 2];
+        let mut feet = [0.0; 2];
         ankles[rear_leg] = swing;
-        ankles[1 - rear_leg] = (front, za + g1);
+        feet[rear_leg] = swing_pitch;
+        ankles[1 - rear_leg] = stance;
+        feet[1 - rear_leg] = stance_pitch;
         Pose {
             hip: self.hip(t),
             ankles,
+            feet,
         }
     }
+}
+
+/// The minimum-jerk curve `10 s^3 - 15 s^4 + 6 s^5` from 0 to 1 (zero velocity and acceleration
+/// at both ends).
+fn min_jerk(s: f64) -> f64 {
+    s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
 }
 
 /// The scores of one walking cycle.
@@ -631,11 +708,14 @@ fn links(robot: &HumanoidRobot, pose: &Pose) -> Result<[(f64, f64, f64); 7], Are
             knee.1 + c2 * (ankle.1 - knee.1),
             -q.1,
         );
-        out[5 + leg] = (
-            ankle.0 + 0.5 * (robot.toe - robot.heel),
-            ankle.1 - 0.5 * robot.ankle_height,
-            0.0,
+        let q = pose.feet[leg];
+        let c = foot_point(
+            ankle,
+            q,
+            0.5 * (robot.toe - robot.heel),
+            0.5 * robot.ankle_height,
         );
+        out[5 + leg] = (c.0, c.1, q);
     }
     Ok(out)
 }
@@ -645,7 +725,8 @@ fn links(robot: &HumanoidRobot, pose: &Pose) -> Result<[(f64, f64, f64); 7], Are
 ///
 /// Ideal ZMP: in double support it moves linearly from the rear foot's toe to the front foot's
 /// heel; in single support from the support foot's heel to its toe. Stable region: both feet and
-/// the ground between them in double support, the support foot in single support.
+/// the ground between them in double support, the support foot in single support; a foot
+/// rotating about its toe (toe-off) or heel (heel-strike) supports only at that point.
 pub fn evaluate_cycle(
     robot: &HumanoidRobot,
     gait: &Gait,
@@ -667,7 +748,9 @@ pub fn evaluate_step(
     xed: f64,
     xsd: f64,
 ) -> Result<Cycle, ArenaError> {
-    let walk = Walk::new(gait, robot.ankle_height, xed, xsd)?.on_ground(heights);
+    let walk = Walk::new(gait, robot.ankle_height, xed, xsd)?
+        .with_feet(robot.heel, robot.toe)
+        .on_ground(heights);
     let (t0, x0) = (k as f64 * gait.period, k as f64 * gait.step_length);
     let n = (gait.period / gait.sample).round().max(1.0) as usize;
     let ds = gait.step_length;
@@ -690,7 +773,16 @@ pub fn evaluate_step(
         let (ideal, lo, hi) = if t <= gait.double_support {
             let f = t / gait.double_support;
             let (a, b) = (robot.toe, ds - robot.heel);
-            (a + f * (b - a), -robot.heel, ds + robot.toe)
+            // A foot rotating about its toe or heel touches the ground at that point only.
+            let feet = walk.pose(t0 + t).feet;
+            let rear = k.rem_euclid(2) as usize;
+            let lo = if feet[rear] == 0.0 { -robot.heel } else { a };
+            let hi = if feet[1 - rear] == 0.0 {
+                ds + robot.toe
+            } else {
+                b
+            };
+            (a + f * (b - a), lo, hi)
         } else {
             let f = (t - gait.double_support) / (gait.period - gait.double_support);
             let (a, b) = (ds - robot.heel, ds + robot.toe);
@@ -1198,6 +1290,112 @@ mod tests {
             assert!(cross > 0.0, "knee bent backwards at {hip:?} {ankle:?}");
         }
         assert!(leg_ik((0.0, 0.9), (0.0, 0.0), 0.4, 0.4).is_err());
+    }
+
+    #[test]
+    fn foot_angles_rotate_the_feet_about_toe_and_heel() {
+        let g = Gait {
+            toe_off: 0.3,
+            heel_strike: 0.2,
+            ..Gait::default()
+        };
+        let r = HumanoidRobot::default();
+        let heights = [0.0, 0.02, 0.0, -0.02];
+        let w = Walk::new(&g, r.ankle_height, 0.1, 0.15)
+            .unwrap()
+            .with_feet(r.heel, r.toe)
+            .on_ground(&heights);
+        let (ds, tc, td) = (g.step_length, g.period, g.double_support);
+        let (l1, l2) = (r.thigh.length, r.shank.length);
+        let mut tilted = 0;
+        for k in 0..4i64 {
+            let rear = k.rem_euclid(2) as usize;
+            for i in 0..90 {
+                let t = k as f64 * tc + (i as f64 + 0.5) * tc / 90.0;
+                let p = w.pose(t);
+                let tau = t - k as f64 * tc;
+                // FK of the IK's angles gives back hip and ankle to 1e-9, for both legs.
+                for leg in 0..2 {
+                    let q = leg_ik(p.hip, p.ankles[leg], l1, l2).unwrap();
+                    let (_, a) = leg_fk(p.hip, q, l1, l2);
+                    assert!((a.0 - p.ankles[leg].0).abs() < 1e-9);
+                    assert!((a.1 - p.ankles[leg].1).abs() < 1e-9);
+                }
+                if tau <= td {
+                    // The rear toe and the front heel stay on their footsteps.
+                    let toe = foot_point(p.ankles[rear], p.feet[rear], r.toe, r.ankle_height);
+                    assert!((toe.0 - (k as f64 * ds + r.toe)).abs() < 1e-12, "{k} {tau}");
+                    assert!((toe.1 - w.ground(k)).abs() < 1e-12);
+                    let f = 1 - rear;
+                    let heel = foot_point(p.ankles[f], p.feet[f], -r.heel, r.ankle_height);
+                    assert!((heel.0 - ((k + 1) as f64 * ds - r.heel)).abs() < 1e-12);
+                    assert!((heel.1 - w.ground(k + 1)).abs() < 1e-12);
+                    // The rear foot tilts toe down, the front one toe up.
+                    assert!(p.feet[rear] >= 0.0 && p.feet[f] <= 0.0);
+                    if p.feet[rear] > 0.01 {
+                        tilted += 1;
+                    }
+                } else {
+                    // Single support: the stance foot is flat; the swing foot's toe stays
+                    // above the ground.
+                    assert_eq!(p.feet[1 - rear], 0.0);
+                    let toe = foot_point(p.ankles[rear], p.feet[rear], r.toe, r.ankle_height);
+                    let heel = foot_point(p.ankles[rear], p.feet[rear], -r.heel, r.ankle_height);
+                    assert!(toe.1 > -0.02 - 1e-9 && heel.1 > -0.02 - 1e-9, "{k} {tau}");
+                }
+            }
+            // Touch-down: the swing foot lands at its heel-strike angle on footstep k + 2.
+            let end = w.pose((k + 1) as f64 * tc - 1e-12);
+            assert!((end.feet[rear] + 0.2).abs() < 1e-9);
+            let heel = foot_point(end.ankles[rear], end.feet[rear], -r.heel, r.ankle_height);
+            assert!((heel.0 - ((k + 2) as f64 * ds - r.heel)).abs() < 1e-9);
+            assert!((heel.1 - w.ground(k + 2)).abs() < 1e-9);
+            // Lift-off: at the end of double support the rear foot is at the toe-off angle.
+            assert!((w.pose(k as f64 * tc + td).feet[rear] - 0.3).abs() < 1e-12);
+        }
+        assert!(tilted > 10);
+        // The ankles move smoothly (C1) across the phase boundaries, the wrap included.
+        let h = 1e-6;
+        for t in [td, tc, tc + td, 2.0 * tc] {
+            let (a, b, c) = (w.pose(t - h), w.pose(t), w.pose(t + h));
+            for leg in 0..2 {
+                let v0 = (b.ankles[leg].1 - a.ankles[leg].1) / h;
+                let v1 = (c.ankles[leg].1 - b.ankles[leg].1) / h;
+                assert!((v0 - v1).abs() < 1e-3, "ankle z kinks at {t}: {v0} {v1}");
+                let w0 = (b.feet[leg] - a.feet[leg]) / h;
+                let w1 = (c.feet[leg] - b.feet[leg]) / h;
+                assert!((w0 - w1).abs() < 1e-3, "foot pitch kinks at {t}");
+            }
+        }
+        // Flat by default: the old walk.
+        let flat = Walk::new(&Gait::default(), r.ankle_height, 0.1, 0.15)
+            .unwrap()
+            .with_feet(r.heel, r.toe);
+        assert_eq!(flat.pose(0.1).feet, [0.0, 0.0]);
+        assert_eq!(flat.pose(0.5).ankles[1], (0.4, r.ankle_height));
+        // The cycle's scores change with the angles and stay finite; a bad angle is refused.
+        let c0 = evaluate_cycle(&r, &Gait::default(), 0.1, 0.15).unwrap();
+        let c1 = evaluate_cycle(&r, &g, 0.1, 0.15).unwrap();
+        assert!(
+            c1.p.is_finite() && (c1.p - c0.p).abs() > 1e-4,
+            "{} {}",
+            c0.p,
+            c1.p
+        );
+        // In double support the region is between the rear toe and the front heel.
+        assert!((c1.region[5].0 - r.toe).abs() < 1e-12);
+        assert!((c1.region[5].1 - (ds - r.heel)).abs() < 1e-12);
+        let e = Gait {
+            toe_off: -0.1,
+            ..Gait::default()
+        }
+        .check("g.toml")
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("g.toml") && e.contains("gait.toe_off") && e.contains("-0.1"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -14,6 +14,7 @@ fn load(name: &str) -> Experiment {
 fn hip_runs_resume_exactly_and_draw() {
     for name in [
         "hip-dfql.toml",
+        "hip-dfql-prior.toml",
         "hip-fql-expert.toml",
         "hip-fql-random.toml",
     ] {
@@ -38,6 +39,8 @@ fn hip_runs_resume_exactly_and_draw() {
             "zmp-last.png",
             "cycles-last.png",
             "p-per-trial.png",
+            "hip-x.png",
+            "hip-z.png",
         ] {
             assert!(part.path().join(f).exists(), "{name}: {f}");
         }

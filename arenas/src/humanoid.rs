@@ -550,7 +550,8 @@ impl Walk {
         let (k, tau) = self.step_of(t);
         let a = 0.5 * (self.ground(k) + self.ground(k + 1));
         let b = 0.5 * (self.ground(k + 1) + self.ground(k + 2));
-        a + (b - a) * min_jerk(tau / self.gait.period)
+        let s = tau / self.gait.period;
+        a + (b - a) * s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
     }
 
     /// The hip `(x, z)` at time `t`.
@@ -572,6 +573,11 @@ impl Walk {
     /// toe (on footstep `k`) from flat to the toe-off angle. Ankle and pitch.
     fn toe_off(&self, k: i64, s: f64) -> ((f64, f64), f64) {
         let q = self.gait.toe_off * min_jerk(s);
+        if q == 0.0 {
+            // Flat: exactly above the footstep (no rounding through the toe).
+            let x = k as f64 * self.gait.step_length;
+            return ((x, self.ankle_height + self.ground(k)), 0.0);
+        }
         let toe = (k as f64 * self.gait.step_length + self.toe, self.ground(k));
         let a = foot_point((0.0, 0.0), q, self.toe, self.ankle_height);
         ((toe.0 - a.0, toe.1 - a.1), q)
@@ -581,6 +587,10 @@ impl Walk {
     /// heel (on footstep `k + 1`) from the heel-strike angle (toe up) to flat.
     fn heel_strike(&self, k: i64, s: f64) -> ((f64, f64), f64) {
         let q = -self.gait.heel_strike * (1.0 - min_jerk(s));
+        if q == 0.0 {
+            let x = k as f64 * self.gait.step_length + self.gait.step_length;
+            return ((x, self.ankle_height + self.ground(k + 1)), 0.0);
+        }
         let heel = (
             (k + 1) as f64 * self.gait.step_length - self.heel,
             self.ground(k + 1),
@@ -609,13 +619,26 @@ impl Walk {
             let lift = 64.0 * (s * (1.0 - s)).powi(3);
             let (a, qa) = self.toe_off(k, 1.0);
             let (b, qb) = self.heel_strike(k + 1, 0.0);
-            (
+            if qa == 0.0 && qb == 0.0 {
+                // Flat feet: the same numbers as before the foot angles existed.
+                let (g0, g2) = (self.ground(k), self.ground(k + 2));
+                let (rear, za) = (k as f64 * g.step_length, self.ankle_height);
                 (
-                    a.0 + (b.0 - a.0) * mj,
-                    a.1 + (b.1 - a.1) * mj + g.swing_height * lift,
-                ),
-                qa + (qb - qa) * mj,
-            )
+                    (
+                        rear + 2.0 * g.step_length * mj,
+                        za + g0 + (g2 - g0) * mj + g.swing_height * lift,
+                    ),
+                    0.0,
+                )
+            } else {
+                (
+                    (
+                        a.0 + (b.0 - a.0) * mj,
+                        a.1 + (b.1 - a.1) * mj + g.swing_height * lift,
+                    ),
+                    qa + (qb - qa) * mj,
+                )
+            }
         };
         let (stance, stance_pitch) = self.heel_strike(k, (tau / td).min(1.0));
         let rear_leg = k.rem_euclid(2) as usize;

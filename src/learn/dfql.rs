@@ -144,10 +144,21 @@ pub struct DfqlState {
 /// set to `max(|c - c_left|, |c - c_right|) / sqrt(ln(1/epsilon))` (one MF alone: half the range
 /// in place of the distance, ours). When every MF is reused and the rule exists already, none is
 /// made. The new rule's q-values are uniform in `[0, k_q / 2]`, drawn from the generator given.
+///
+/// With a prior rule base ([`Dfql::with_prior`], seed section H) the learner starts from its
+/// rules in place of none.
 #[derive(Clone, Debug)]
 pub struct Dfql {
     params: DfqlParams,
     ranges: Vec<(f64, f64)>,
+    prior: Option<PriorBase>,
+}
+
+/// A prior rule base as DFQL's initial state: the EBF units and each rule's recommended action.
+#[derive(Clone, Debug, PartialEq)]
+struct PriorBase {
+    units: DfqlState,
+    actions: Vec<usize>,
 }
 
 impl Dfql {
@@ -161,7 +172,105 @@ impl Dfql {
                 "at least one input range lo < hi",
             ));
         }
-        Ok(Self { params, ranges })
+        Ok(Self {
+            params,
+            ranges,
+            prior: None,
+        })
+    }
+
+    /// Starts from a prior rule base (seed section H): a Mamdani controller with one output whose
+    /// inputs are this learner's inputs in order, every term of them Gaussian and every rule
+    /// naming every input (AND). Its premises become the initial EBF units (the Gaussian
+    /// `exp(-(x-c)^2 / (2 s^2))` is DFQL's `exp(-((x-c)/sigma)^2)` with `sigma = sqrt(2) s`;
+    /// a term used by several rules is one MF); in each rule the action nearest to the peak of
+    /// the rule's output term starts with q-value `k_q`, the others uniform in `[0, k_q / 2]`
+    /// (drawn in [`Learner::init`]). Rules are still made online as without a prior. `file`
+    /// names the prior in errors.
+    pub fn with_prior(mut self, prior: &crate::fuzzy::FuzzySystem, file: &str) -> Result<Self> {
+        use crate::fuzzy::{Connective, Mf};
+        let bad = |what: String, expected: &str| Err(Error::param(file, what, expected));
+        let n = self.ranges.len();
+        if prior.inputs.len() != n || prior.outputs.len() != 1 {
+            return bad(
+                format!(
+                    "{} inputs and {} outputs",
+                    prior.inputs.len(),
+                    prior.outputs.len()
+                ),
+                &format!("a prior rule base with {n} inputs and one output"),
+            );
+        }
+        if prior.rules.is_empty() {
+            return bad("no rules".into(), "at least one rule");
+        }
+        let mut units = DfqlState {
+            centres: vec![Vec::new(); n],
+            widths: vec![Vec::new(); n],
+            ..DfqlState::default()
+        };
+        let mut index: Vec<Vec<Option<usize>>> = prior
+            .inputs
+            .iter()
+            .map(|v| vec![None; v.terms.len()])
+            .collect();
+        let mut actions = Vec::with_capacity(prior.rules.len());
+        let out = &prior.outputs[0].var;
+        for (r, rule) in prior.rules.iter().enumerate() {
+            if rule.connective != Connective::And && rule.antecedent.len() > 1 {
+                return bad(
+                    format!("rule {} joins its clauses by OR", r + 1),
+                    "AND rules",
+                );
+            }
+            let mut unit = Vec::with_capacity(n);
+            for (k, t) in rule.antecedent.iter().enumerate() {
+                let var = &prior.inputs[k];
+                let Some(t) = *t else {
+                    return bad(
+                        format!("rule {} does not name input `{}`", r + 1, var.name),
+                        "every rule naming every input",
+                    );
+                };
+                let m = match index[k][t] {
+                    Some(m) => m,
+                    None => {
+                        let term = &var.terms[t];
+                        let Mf::Gaussian { mean, sigma } = term.mf else {
+                            return bad(
+                                format!("term `{}` of input `{}`", term.name, var.name),
+                                "Gaussian terms (DFQL's rules are EBF units)",
+                            );
+                        };
+                        units.centres[k].push(mean);
+                        units.widths[k].push(sigma * std::f64::consts::SQRT_2);
+                        index[k][t] = Some(units.centres[k].len() - 1);
+                        units.centres[k].len() - 1
+                    }
+                };
+                unit.push(m);
+            }
+            let Some(Some(c)) = rule.consequent.first() else {
+                return bad(
+                    format!("rule {} names no output term", r + 1),
+                    "an output term per rule",
+                );
+            };
+            let y = super::fql::peak(&out.terms[*c].mf);
+            let acts = &self.params.actions;
+            let a = (0..acts.len())
+                .min_by(|&a, &b| (acts[a] - y).abs().total_cmp(&(acts[b] - y).abs()))
+                .expect("at least one action");
+            units.rules.push(unit);
+            actions.push(a);
+        }
+        self.prior = Some(PriorBase { units, actions });
+        Ok(self)
+    }
+
+    /// The rules of the prior rule base, 0 without one.
+    pub fn prior_rules(&self) -> usize {
+        self.prior.as_ref().map_or(0, |p| p.actions.len())
     }
 
     /// The parameters.
@@ -272,8 +381,25 @@ impl Dfql {
 impl Learner for Dfql {
     type State = DfqlState;
 
-    fn init(&self, _rng: &mut MasterRng) -> Result<DfqlState> {
+    fn init(&self, rng: &mut MasterRng) -> Result<DfqlState> {
         let n = self.ranges.len();
+        if let Some(prior) = &self.prior {
+            let p = &self.params;
+            let na = p.actions.len();
+            let mut s = prior.units.clone();
+            let j = s.rules.len();
+            for &best in &prior.actions {
+                for a in 0..na {
+                    let u = rng.random::<f64>() * 0.5 * p.k_q;
+                    s.q.push(if a == best { p.k_q } else { u });
+                }
+            }
+            s.e = vec![0.0; j * na];
+            s.xi = vec![0.0; j];
+            s.chosen = vec![0; j];
+            s.phi = vec![0.0; j];
+            return Ok(s);
+        }
         Ok(DfqlState {
             centres: vec![Vec::new(); n],
             widths: vec![Vec::new(); n],
@@ -404,6 +530,85 @@ mod tests {
         // Widths from the neighbours: an MF fires epsilon = 0.5 at its farthest neighbour.
         let w = s.widths[0][0];
         assert!((w - 0.75 / 2f64.ln().sqrt()).abs() < 1e-12);
+    }
+
+    const PRIOR: &str = "Engine: prior
+InputVariable: a
+  range: 0 1
+  term: lo Gaussian 0.2 0.1
+  term: hi Gaussian 0.8 0.1
+InputVariable: b
+  range: 0 1
+  term: mid Gaussian 0.5 0.2
+OutputVariable: y
+  range: -1 1
+  term: down Triangle -1.5 -1 -0.5
+  term: hold Triangle -0.5 0 0.5
+  term: up Triangle 0.5 1 1.5
+RuleBlock: rules
+  conjunction: AlgebraicProduct
+  rule: if a is lo and b is mid then y is up
+  rule: if a is hi and b is mid then y is down
+";
+
+    #[test]
+    fn a_prior_rule_base_is_the_initial_state() {
+        let sys = crate::fuzzy::FuzzySystem::from_fll(PRIOR, "p.fll").unwrap();
+        let d = learner().with_prior(&sys, "p.fll").unwrap();
+        assert_eq!(d.prior_rules(), 2);
+        let s = fresh(&d);
+        assert_eq!(s.rules, vec![vec![0, 0], vec![1, 0]]);
+        assert_eq!(s.centres, vec![vec![0.2, 0.8], vec![0.5]]);
+        assert!((s.widths[0][0] - 0.1 * 2f64.sqrt()).abs() < 1e-15);
+        // The same membership as the prior's Gaussian.
+        let mut f = Vec::new();
+        d.firing(&s, &[0.25, 0.5], &mut f);
+        assert!((f[0] - (-0.5f64 * 0.25).exp()).abs() < 1e-12, "{f:?}");
+        // Rule 1 recommends up (action 4), rule 2 down (action 0): q = k_q; others in [0, k_q/2].
+        let na = 5;
+        for (j, best) in [(0, 4), (1, 0)] {
+            for a in 0..na {
+                let q = s.q[j * na + a];
+                if a == best {
+                    assert_eq!(q, 1.0);
+                } else {
+                    assert!((0.0..=0.5).contains(&q), "{q}");
+                }
+            }
+        }
+        assert!(s.q.iter().filter(|&&q| q != 1.0).any(|&q| q > 0.0));
+        // Greedy at rule 1's centre: the prior's action (+1).
+        let (mut r, mut a) = (rng(), [0.0]);
+        let mut s2 = s.clone();
+        d.act(&mut s2, 1, &[0.2, 0.5], &mut r, &mut a);
+        assert_eq!(s2.rules.len(), 2, "inside the prior's rules: no new rule");
+        assert!(a[0] > 0.9, "{a:?}");
+        // Far from the prior's rules, rules are still made.
+        d.act(&mut s2, 1, &[0.5, 0.0], &mut r, &mut a);
+        assert_eq!(s2.rules.len(), 3);
+        // Reproducible by seed.
+        assert_eq!(fresh(&d), s);
+    }
+
+    #[test]
+    fn a_prior_that_does_not_fit_is_refused() {
+        let e = |text: &str| {
+            let sys = crate::fuzzy::FuzzySystem::from_fll(text, "p.fll").unwrap();
+            learner().with_prior(&sys, "p.fll").unwrap_err().to_string()
+        };
+        let tri = PRIOR.replace("lo Gaussian 0.2 0.1", "lo Triangle 0 0.2 0.4");
+        let m = e(&tri);
+        assert!(
+            m.contains("p.fll") && m.contains("`lo`") && m.contains("Gaussian"),
+            "{m}"
+        );
+        let partial = PRIOR.replace("if a is lo and b is mid", "if a is lo");
+        let m = e(&partial);
+        assert!(m.contains("rule 1") && m.contains("`b`"), "{m}");
+        let one = Dfql::new(DfqlParams::default(), vec![(0.0, 1.0)]).unwrap();
+        let sys = crate::fuzzy::FuzzySystem::from_fll(PRIOR, "p.fll").unwrap();
+        let m = one.with_prior(&sys, "p.fll").unwrap_err().to_string();
+        assert!(m.contains("2 inputs"), "{m}");
     }
 
     #[test]

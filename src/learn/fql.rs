@@ -342,7 +342,8 @@ pub fn course_inputs() -> Vec<Variable> {
         .collect()
 }
 
-fn peak(mf: &Mf) -> f64 {
+/// Where a membership function peaks (its centre).
+pub(super) fn peak(mf: &Mf) -> f64 {
     match *mf {
         Mf::Triangle { b, .. } => b,
         Mf::Trapezoid { b, c, .. } => 0.5 * (b + c),

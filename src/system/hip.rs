@@ -210,6 +210,32 @@ pub struct HipDfqlConfig {
     /// The inputs' ranges.
     #[serde(default)]
     pub inputs: Inputs,
+    /// Prior rule bases (seed section H; default none: DFQL starts with no rules).
+    #[serde(default)]
+    pub prior: HipPrior,
+}
+
+/// Prior rule bases of the two DFQL controllers: `.fll` or `.fis` Mamdani controllers with
+/// Gaussian terms on (own parameter, P) and one output in units of `d` (see
+/// [`Dfql::with_prior`]); paths relative to the experiment file.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HipPrior {
+    /// The Xed controller's prior.
+    #[serde(default)]
+    pub ed: Option<String>,
+    /// The Xsd controller's prior.
+    #[serde(default)]
+    pub sd: Option<String>,
+}
+
+fn with_prior(d: &Dfql, file: &Option<String>) -> Result<Dfql> {
+    match file {
+        Some(f) => d
+            .clone()
+            .with_prior(&crate::fuzzy::FuzzySystem::load(Path::new(f))?, f),
+        None => Ok(d.clone()),
+    }
 }
 
 type DfqlRun = LearnerEvolver<Team<Dfql>, HipTask>;
@@ -231,11 +257,24 @@ impl System for HipDfql {
 
     fn resolve(c: &mut HipDfqlConfig, base: &Path, src: &Src<'_>) -> Result<()> {
         resolve_robot(&mut c.robot, &c.task, base, src)?;
-        resolve_terrain(&mut c.terrain, base, src)
+        resolve_terrain(&mut c.terrain, base, src)?;
+        for (key, f) in [("ed", &mut c.prior.ed), ("sd", &mut c.prior.sd)] {
+            if let Some(f) = f.as_mut() {
+                *f = src.resolve(base, f, "prior", key)?;
+            }
+        }
+        // A prior that does not fit is refused before the run.
+        let r = ranges(&c.task, &c.inputs).to_vec();
+        let d = Dfql::new(c.dfql.clone(), r).map_err(|e| src.param("dfql", e))?;
+        with_prior(&d, &c.prior.ed)?;
+        with_prior(&d, &c.prior.sd)?;
+        Ok(())
     }
 
     fn files(c: &HipDfqlConfig) -> Vec<PathBuf> {
-        world_files(&c.robot.file, &c.terrain.file)
+        let mut f = world_files(&c.robot.file, &c.terrain.file);
+        f.extend(c.prior.ed.iter().chain(&c.prior.sd).map(PathBuf::from));
+        f
     }
 
     fn evolver(c: &HipDfqlConfig) -> Result<DfqlRun> {
@@ -243,15 +282,17 @@ impl System for HipDfql {
         let r = ranges(&c.task, &c.inputs).to_vec();
         let d = Dfql::new(c.dfql.clone(), r)?;
         Ok(LearnerEvolver::new(
-            parts([d.clone(), d]),
+            parts([with_prior(&d, &c.prior.ed)?, with_prior(&d, &c.prior.sd)?]),
             task,
             c.task.cycles,
         ))
     }
 
-    fn pictures(_c: &HipDfqlConfig, run: &RunFolder<'_, Self>) -> Result<Vec<PathBuf>> {
+    fn pictures(c: &HipDfqlConfig, run: &RunFolder<'_, Self>) -> Result<Vec<PathBuf>> {
         let (_, state) = run.state()?;
-        hip_pictures(run.dir, &state.evolver, &["ed_rules", "sd_rules"])
+        let mut out = hip_pictures(run.dir, &state.evolver, &["ed_rules", "sd_rules"])?;
+        out.extend(trajectory_pictures(run.dir, &c.task, &c.robot)?);
+        Ok(out)
     }
 
     fn workloads() -> Vec<Workload> {
@@ -393,10 +434,97 @@ impl System for HipFql {
         Ok(LearnerEvolver::new(parts([ed, sd]), task, c.task.cycles))
     }
 
-    fn pictures(_c: &HipFqlConfig, run: &RunFolder<'_, Self>) -> Result<Vec<PathBuf>> {
+    fn pictures(c: &HipFqlConfig, run: &RunFolder<'_, Self>) -> Result<Vec<PathBuf>> {
         let (_, state) = run.state()?;
-        hip_pictures(run.dir, &state.evolver, &[])
+        let mut out = hip_pictures(run.dir, &state.evolver, &[])?;
+        out.extend(trajectory_pictures(run.dir, &c.task, &c.robot)?);
+        Ok(out)
     }
+}
+
+/// The hip trajectory over one walking cycle (step 0, the rear ankle at x = 0) for the starting
+/// parameters and those of the last trial's end (from the log): `hip-x.png` and `hip-z.png`,
+/// the spline knots marked by crosses.
+pub fn trajectory_pictures(
+    dir: &Path,
+    task: &HipTaskConfig,
+    robot: &RobotRef,
+) -> Result<Vec<PathBuf>> {
+    use crate::plot::{Series, lines, read_log};
+    use animat_arenas::humanoid::Walk;
+    use plotters::style::RGBColor;
+    let log = read_log(dir)?;
+    let last = log.last();
+    let get = |k: &str, d: f64| last.and_then(|v| v[k].as_f64()).unwrap_or(d);
+    let end = (get("xed_last", task.xed), get("xsd_last", task.xsd));
+    let r = load_robot(robot, task)?;
+    let g = &task.gait;
+    let (ds, tc, td) = (g.step_length, g.period, g.double_support);
+    let n = 180;
+    let times: Vec<f64> = (0..=n).map(|i| i as f64 * tc / n as f64).collect();
+    let mut curves = Vec::new();
+    for (xed, xsd) in [(task.xed, task.xsd), end] {
+        let w = Walk::new(g, r.ankle_height, xed, xsd)?;
+        let hip: Vec<(f64, f64)> = times.iter().map(|&t| w.hip(t)).collect();
+        curves.push((xed, xsd, hip));
+    }
+    let cross = |t: f64, y: f64, dt: f64, dy: f64| {
+        [
+            vec![(t - dt, y - dy), (t + dt, y + dy)],
+            vec![(t - dt, y + dy), (t + dt, y - dy)],
+        ]
+    };
+    let colors = [RGBColor(200, 40, 40), RGBColor(0, 90, 200)];
+    let mut out = Vec::new();
+    for (axis, file) in [(0usize, "hip-x.png"), (1, "hip-z.png")] {
+        let labels: Vec<String> = curves
+            .iter()
+            .zip(["start", "end of the last trial"])
+            .map(|((xed, xsd, _), which)| format!("{which}: Xed = {xed:.3}, Xsd = {xsd:.3} m"))
+            .collect();
+        let mut series = Vec::new();
+        for (k, (xed, xsd, hip)) in curves.iter().enumerate() {
+            series.push(Series {
+                label: &labels[k],
+                points: times
+                    .iter()
+                    .zip(hip)
+                    .map(|(&t, h)| (t, if axis == 0 { h.0 } else { h.1 }))
+                    .collect(),
+                color: colors[k],
+            });
+            let knots: Vec<(f64, f64)> = if axis == 0 {
+                vec![(0.0, *xed), (td, ds - xsd), (tc, ds + xed)]
+            } else {
+                vec![(0.5 * td, g.h_min), (td + 0.5 * (tc - td), g.h_max)]
+            };
+            let dy = if axis == 0 { 0.006 } else { 0.0006 };
+            for (t, y) in knots {
+                for c in cross(t, y, 0.01, dy) {
+                    series.push(Series {
+                        label: "",
+                        points: c,
+                        color: RGBColor(0, 0, 0),
+                    });
+                }
+            }
+        }
+        let p = dir.join(file);
+        let (title, y) = if axis == 0 {
+            (
+                "hip x over one walking cycle (x: spline knots)",
+                "hip x (m, rear ankle at 0)",
+            )
+        } else {
+            (
+                "hip height over one walking cycle (the same for every Xed, Xsd; x: knots)",
+                "hip z (m)",
+            )
+        };
+        lines(&p, title, "time in the cycle (s)", y, &series)?;
+        out.push(p);
+    }
+    Ok(out)
 }
 
 fn hip_pictures<S>(dir: &Path, state: &LearnState<S>, rules: &[&str]) -> Result<Vec<PathBuf>> {
@@ -568,6 +696,7 @@ fn measure_dfql(runs: usize) -> Result<Measurement> {
         robot: RobotRef::default(),
         terrain: TerrainRef::default(),
         inputs: Inputs::default(),
+        prior: HipPrior::default(),
     };
     let run = HipDfql::build(&c)?;
     let trials = 5;
@@ -611,6 +740,7 @@ mod tests {
             robot: RobotRef::default(),
             terrain: TerrainRef::default(),
             inputs: Inputs::default(),
+            prior: HipPrior::default(),
         }
     }
 

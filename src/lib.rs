@@ -37,6 +37,7 @@
 
 pub mod bench;
 pub mod checkpoint;
+pub mod compare;
 pub mod error;
 pub mod evolve;
 pub mod executor;

@@ -64,6 +64,40 @@ enum Command {
         #[arg(long)]
         threshold: Option<f64>,
     },
+    /// Compare methods over seeds: per logged number one picture of every method's median and
+    /// quartiles (OUT/compare-<metric>.png) and OUT/compare.csv. A method is a seeds folder or
+    /// an experiment file, run first once per seed into OUT/<label>/.
+    Compare {
+        /// The methods, each `[LABEL=]PATH`: a seeds folder or an experiment (TOML).
+        methods: Vec<String>,
+        /// A logged number (a column of summary.csv without its _median suffix); repeatable.
+        #[arg(long, required = true)]
+        metric: Vec<String>,
+        /// The folder of the pictures (and of the runs of experiment files).
+        #[arg(long)]
+        out: PathBuf,
+        /// How many seeds for experiment files.
+        #[arg(long, default_value_t = 10)]
+        seeds: u64,
+        /// The first seed (the seeds are FIRST, FIRST+1, ...).
+        #[arg(long, default_value_t = 1)]
+        first: u64,
+        /// Total generations of each run of an experiment file (overrides the file's).
+        #[arg(long)]
+        generations: Option<u64>,
+        /// Runs at the same time (0 = one per core).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// Draw generation g at g * X_SCALE (e.g. 40 walking cycles per hip trial).
+        #[arg(long, default_value_t = 1.0)]
+        x_scale: f64,
+        /// The x axis's label.
+        #[arg(long, default_value = "generation")]
+        x_label: String,
+        /// The title (default: the metric).
+        #[arg(long)]
+        title: Option<String>,
+    },
     /// Continue a run from its newest good checkpoint.
     Resume {
         /// The run folder.
@@ -344,6 +378,55 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
                 println!(
                     "payload: not decoded (no experiment.toml beside it); only the checksum was verified"
                 );
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Compare {
+            methods,
+            metric,
+            out,
+            seeds,
+            first,
+            generations,
+            threads,
+            x_scale,
+            x_label,
+            title,
+        } => {
+            let methods = methods
+                .iter()
+                .map(|m| animat::compare::Method::parse(m))
+                .collect::<Result<Vec<_>>>()?;
+            let opts = animat::compare::CompareOptions {
+                metrics: metric,
+                x_scale,
+                x_label,
+                title,
+                runs: run::ManyOptions {
+                    seeds: (first..first + seeds).collect(),
+                    generations,
+                    threads,
+                    threshold: None,
+                },
+            };
+            let c = animat::compare::compare(&methods, &opts, &out, |m| eprintln!("{m}"))?;
+            println!("median [first quartile, third quartile] across seeds:");
+            for (label, metric, rows) in &c.rows {
+                if let (Some(a), Some(z)) = (rows.first(), rows.last()) {
+                    let f = |r: &(f64, [f64; 3])| {
+                        format!("{:.4} [{:.4}, {:.4}]", r.1[1], r.1[0], r.1[2])
+                    };
+                    println!(
+                        "  {label:<24} {metric:<14} generation {}: {}   generation {}: {}",
+                        a.0,
+                        f(a),
+                        z.0,
+                        f(z)
+                    );
+                }
+            }
+            for p in &c.files {
+                println!("wrote {}", p.display());
             }
             Ok(ExitCode::SUCCESS)
         }

@@ -1,0 +1,364 @@
+//! `animat compare`: logged numbers of several methods over seeds in one picture per number (the
+//! hip seed's figure 9: performance per trial of DFQL and the FQL baselines), the median over
+//! seeds of each method with its first and third quartiles.
+//!
+//! A method is an `animat seeds` folder (its `summary.csv` is read) or an experiment file, which
+//! is first run once per seed into `OUT/<label>/` (as `animat seeds` does). The pictures are
+//! `OUT/compare-<metric>.png`; `OUT/compare.csv` holds every row drawn.
+
+use std::path::{Path, PathBuf};
+
+use plotters::style::RGBColor;
+
+use crate::experiment::Experiment;
+use crate::plot::{Series, lines};
+use crate::run::{ManyOptions, many};
+use crate::{Error, Result};
+
+/// Per generation of a seeds folder: `(generation, [q1, median, q3])` of one logged number.
+pub type Quartiles = Vec<(f64, [f64; 3])>;
+
+/// Median and quartiles of `metric` per generation in a seeds folder's `summary.csv`.
+pub fn read_summary(dir: &Path, metric: &str) -> Result<Quartiles> {
+    let path = dir.join("summary.csv");
+    let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
+    let mut rows = text.lines();
+    let header: Vec<&str> = rows.next().unwrap_or("").split(',').collect();
+    let col = |suffix: &str| -> Result<usize> {
+        let name = format!("{metric}_{suffix}");
+        header.iter().position(|h| *h == name).ok_or_else(|| {
+            Error::Other(format!(
+                "{}: no column `{name}` (the logged numbers are: {})",
+                path.display(),
+                header
+                    .iter()
+                    .filter_map(|h| h.strip_suffix("_median"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ))
+        })
+    };
+    let (a, b, c) = (col("q1")?, col("median")?, col("q3")?);
+    rows.enumerate()
+        .filter(|(_, l)| !l.trim().is_empty())
+        .map(|(i, l)| {
+            let cells: Vec<&str> = l.split(',').collect();
+            let num = |k: usize| -> Result<f64> {
+                cells
+                    .get(k)
+                    .and_then(|v| v.parse::<f64>().ok())
+                    .ok_or_else(|| {
+                        Error::Other(format!(
+                            "{}: line {}: column `{}` is not a number",
+                            path.display(),
+                            i + 2,
+                            header.get(k).unwrap_or(&"?")
+                        ))
+                    })
+            };
+            Ok((num(0)?, [num(a)?, num(b)?, num(c)?]))
+        })
+        .collect()
+}
+
+/// One method of a comparison: where its runs are, and its label in the pictures.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Method {
+    /// The label (default: the experiment's name, or the folder's name).
+    pub label: String,
+    /// A seeds folder, or an experiment file to run first.
+    pub source: Source,
+}
+
+/// Where a [`Method`]'s runs come from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Source {
+    /// An `animat seeds` folder holding `summary.csv`.
+    Folder(PathBuf),
+    /// An experiment file, run once per seed into `OUT/<label>/`.
+    Experiment(PathBuf),
+}
+
+impl Method {
+    /// Reads `[LABEL=]PATH`: a `.toml` file is an experiment, a folder a seeds folder; anything
+    /// else is refused naming the path.
+    pub fn parse(arg: &str) -> Result<Self> {
+        let (label, path) = match arg.split_once('=') {
+            Some((l, p)) if !l.is_empty() => (Some(l.to_string()), PathBuf::from(p)),
+            _ => (None, PathBuf::from(arg)),
+        };
+        let source = if path.is_dir() {
+            Source::Folder(path.clone())
+        } else if path.is_file() && path.extension().is_some_and(|e| e == "toml") {
+            Source::Experiment(path.clone())
+        } else {
+            return Err(Error::Other(format!(
+                "{}: neither a seeds folder nor an experiment file (.toml)",
+                path.display()
+            )));
+        };
+        let label = match (label, &source) {
+            (Some(l), _) => l,
+            (None, Source::Experiment(p)) => Experiment::load(p)?.name,
+            (None, Source::Folder(p)) => p
+                .file_name()
+                .map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into()),
+        };
+        Ok(Self { label, source })
+    }
+}
+
+/// The options of [`compare`].
+#[derive(Clone, Debug)]
+pub struct CompareOptions {
+    /// The logged numbers, one picture each.
+    pub metrics: Vec<String>,
+    /// Each generation is drawn at `generation * x_scale` (say 40 for the walking cycles of a
+    /// hip trial).
+    pub x_scale: f64,
+    /// The x axis's label.
+    pub x_label: String,
+    /// The pictures' title (default: the metric); the seed count is added.
+    pub title: Option<String>,
+    /// The seeds and budget of the methods given as experiment files.
+    pub runs: ManyOptions,
+}
+
+/// What [`compare`] wrote.
+#[derive(Clone, Debug)]
+pub struct Compared {
+    /// Per method: the label and its seeds folder.
+    pub folders: Vec<(String, PathBuf)>,
+    /// Per method and metric: `(label, metric, rows)`, rows as [`read_summary`].
+    pub rows: Vec<(String, String, Quartiles)>,
+    /// The pictures and `compare.csv`.
+    pub files: Vec<PathBuf>,
+}
+
+const COLORS: [RGBColor; 6] = [
+    RGBColor(0, 90, 200),
+    RGBColor(200, 40, 40),
+    RGBColor(0, 150, 60),
+    RGBColor(150, 100, 0),
+    RGBColor(120, 0, 160),
+    RGBColor(0, 0, 0),
+];
+
+/// Lighter, for the quartiles.
+fn light(c: RGBColor) -> RGBColor {
+    let l = |v: u8| (v as f64 + 0.6 * (255.0 - v as f64)) as u8;
+    RGBColor(l(c.0), l(c.1), l(c.2))
+}
+
+/// Checks the options and the methods before any run: at least one method and one metric,
+/// distinct labels, a positive scale.
+fn check(methods: &[Method], opts: &CompareOptions) -> Result<()> {
+    if methods.is_empty() {
+        return Err(Error::Other("compare: no method given".into()));
+    }
+    if opts.metrics.is_empty() {
+        return Err(Error::Other("compare: no --metric given".into()));
+    }
+    if !(opts.x_scale > 0.0 && opts.x_scale.is_finite()) {
+        return Err(Error::param("x-scale", opts.x_scale, "a positive number"));
+    }
+    for (i, m) in methods.iter().enumerate() {
+        if methods[..i].iter().any(|o| o.label == m.label) {
+            return Err(Error::Other(format!(
+                "compare: two methods are labelled `{}` (give LABEL=PATH)",
+                m.label
+            )));
+        }
+        if m.label.contains(['/', '\\']) || m.label == "." || m.label == ".." {
+            return Err(Error::Other(format!(
+                "compare: label `{}` cannot name a folder",
+                m.label
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Runs the methods given as experiment files (each once per seed into `out/<label>/`, telling
+/// `progress` first), then draws every metric of every method into `out/compare-<metric>.png`:
+/// per method a median line and thin lighter lines for the first and third quartiles, and writes
+/// `out/compare.csv` (label, metric, generation, q1, median, q3).
+pub fn compare(
+    methods: &[Method],
+    opts: &CompareOptions,
+    out: &Path,
+    mut progress: impl FnMut(&str),
+) -> Result<Compared> {
+    check(methods, opts)?;
+    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
+    let mut folders = Vec::with_capacity(methods.len());
+    for m in methods {
+        let dir = match &m.source {
+            Source::Folder(d) => d.clone(),
+            Source::Experiment(f) => {
+                let exp = Experiment::load(f)?;
+                let dir = out.join(&m.label);
+                progress(&format!(
+                    "{}: {} seeds of {} into {}",
+                    m.label,
+                    opts.runs.seeds.len(),
+                    f.display(),
+                    dir.display()
+                ));
+                many(&exp, &dir, &opts.runs)?;
+                dir
+            }
+        };
+        folders.push((m.label.clone(), dir));
+    }
+    let seeds: Vec<usize> = folders
+        .iter()
+        .map(|(_, d)| seed_count(d))
+        .collect::<Result<_>>()?;
+    let mut rows = Vec::new();
+    let mut files = Vec::new();
+    let mut csv = String::from("label,metric,generation,q1,median,q3\n");
+    for metric in &opts.metrics {
+        let data: Vec<Quartiles> = folders
+            .iter()
+            .map(|(_, d)| read_summary(d, metric))
+            .collect::<Result<_>>()?;
+        let labels: Vec<String> = folders
+            .iter()
+            .zip(&seeds)
+            .map(|((l, _), n)| format!("{l} ({n} seeds)"))
+            .collect();
+        let mut series = Vec::new();
+        for (k, d) in data.iter().enumerate() {
+            let color = COLORS[k % COLORS.len()];
+            let curve = |q: usize| -> Vec<(f64, f64)> {
+                d.iter().map(|(g, v)| (g * opts.x_scale, v[q])).collect()
+            };
+            series.push(Series {
+                label: &labels[k],
+                points: curve(1),
+                color,
+            });
+            for q in [0, 2] {
+                series.push(Series {
+                    label: "",
+                    points: curve(q),
+                    color: light(color),
+                });
+            }
+        }
+        let title = format!(
+            "{}: median (thick) and quartiles (light) over seeds",
+            opts.title
+                .clone()
+                .unwrap_or_else(|| metric.replace('_', " "))
+        );
+        let p = out.join(format!("compare-{metric}.png"));
+        lines(&p, &title, &opts.x_label, metric, &series)?;
+        files.push(p);
+        for ((label, _), d) in folders.iter().zip(data) {
+            for (g, [a, b, c]) in &d {
+                csv.push_str(&format!("{label},{metric},{g},{a:?},{b:?},{c:?}\n"));
+            }
+            rows.push((label.clone(), metric.clone(), d));
+        }
+    }
+    let p = out.join("compare.csv");
+    crate::checkpoint::write_atomic(&p, csv.as_bytes())?;
+    files.push(p);
+    Ok(Compared {
+        folders,
+        rows,
+        files,
+    })
+}
+
+/// The runs of a seeds folder (the rows of its `seeds.csv`; 0 when it has none).
+fn seed_count(dir: &Path) -> Result<usize> {
+    let p = dir.join("seeds.csv");
+    match std::fs::read_to_string(&p) {
+        Ok(t) => Ok(t.lines().skip(1).filter(|l| !l.trim().is_empty()).count()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(0),
+        Err(e) => Err(Error::io(&p, e)),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn folder(dir: &Path, name: &str, rows: &str) -> PathBuf {
+        let a = dir.join(name);
+        std::fs::create_dir_all(&a).unwrap();
+        std::fs::write(
+            a.join("summary.csv"),
+            format!("generation,p_q1,p_median,p_q3\n{rows}"),
+        )
+        .unwrap();
+        a
+    }
+
+    fn opts(metric: &str) -> CompareOptions {
+        CompareOptions {
+            metrics: vec![metric.into()],
+            x_scale: 40.0,
+            x_label: "cycles".into(),
+            title: None,
+            runs: ManyOptions::default(),
+        }
+    }
+
+    #[test]
+    fn reads_summaries_and_draws_them() {
+        let dir = tempfile::tempdir().unwrap();
+        let a = folder(dir.path(), "a", "1,0.1,0.2,0.3\n2,0.05,0.1,0.2\n");
+        let b = folder(dir.path(), "b", "1,0.2,0.3,0.4\n2,0.15,0.2,0.25\n");
+        assert_eq!(
+            read_summary(&a, "p").unwrap(),
+            vec![(1.0, [0.1, 0.2, 0.3]), (2.0, [0.05, 0.1, 0.2])]
+        );
+        let e = read_summary(&a, "q").unwrap_err().to_string();
+        assert!(
+            e.contains("summary.csv") && e.contains("q_q1") && e.contains("p"),
+            "{e}"
+        );
+        let methods = [
+            Method::parse(&a.display().to_string()).unwrap(),
+            Method::parse(&format!("B={}", b.display())).unwrap(),
+        ];
+        assert_eq!(methods[0].label, "a");
+        assert_eq!(methods[1].label, "B");
+        let out = dir.path().join("out");
+        let c = compare(&methods, &opts("p"), &out, |_| {}).unwrap();
+        let png = std::fs::read(out.join("compare-p.png")).unwrap();
+        assert_eq!(&png[1..4], b"PNG");
+        let csv = std::fs::read_to_string(out.join("compare.csv")).unwrap();
+        assert_eq!(csv.lines().count(), 5, "{csv}");
+        assert!(csv.contains("B,p,2,0.15,0.2,0.25"), "{csv}");
+        assert_eq!(c.rows.len(), 2);
+        // A missing metric names the folder's file and what it holds.
+        let e = compare(&methods, &opts("q"), &out, |_| {})
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("a/summary.csv") && e.contains("p"), "{e}");
+    }
+
+    #[test]
+    fn bad_methods_are_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let a = folder(dir.path(), "a", "1,0.1,0.2,0.3\n");
+        let e = Method::parse("nowhere/at-all").unwrap_err().to_string();
+        assert!(e.contains("nowhere/at-all"), "{e}");
+        let m = Method::parse(&a.display().to_string()).unwrap();
+        let e = compare(&[m.clone(), m.clone()], &opts("p"), dir.path(), |_| {})
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("two methods are labelled `a`"), "{e}");
+        let mut o = opts("p");
+        o.x_scale = 0.0;
+        let e = compare(&[m], &o, dir.path(), |_| {})
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("x-scale"), "{e}");
+    }
+}

@@ -1,0 +1,188 @@
+//! The hip pictures of issue 9 beyond one run's curves: the comparison of methods over seeds
+//! (the seed's figure 9, `animat compare`) and the hip trajectory of a run.
+
+mod common;
+
+use animat::compare::{CompareOptions, Method, compare};
+use animat::plot::{Series, lines};
+use animat::run::ManyOptions;
+use common::*;
+
+/// The size of a PNG with the same frame as a picture but no data: a picture must be clearly
+/// bigger than that to hold its curves.
+fn empty_size(dir: &std::path::Path, title: &str, x: &str, y: &str) -> usize {
+    let p = dir.join("empty.png");
+    let none: [Series<'_>; 0] = [];
+    lines(&p, title, x, y, &none).unwrap();
+    std::fs::read(&p).unwrap().len()
+}
+
+fn png(path: &std::path::Path) -> Vec<u8> {
+    let b = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert_eq!(&b[..8], b"\x89PNG\r\n\x1a\n", "{}", path.display());
+    b
+}
+
+#[test]
+fn compare_runs_the_methods_over_seeds_and_draws_their_medians() {
+    let out = tempdir();
+    let methods = [
+        "hip-dfql.toml",
+        "DFQL-prior=hip-dfql-prior.toml",
+        "hip-fql-random.toml",
+    ]
+    .map(|m| {
+        let (label, file) = m.split_once('=').map_or(("", m), |(l, f)| (l, f));
+        let path = root().join("experiments").join(file);
+        let arg = if label.is_empty() {
+            path.display().to_string()
+        } else {
+            format!("{label}={}", path.display())
+        };
+        Method::parse(&arg).unwrap()
+    });
+    assert_eq!(methods[0].label, "hip-dfql");
+    assert_eq!(methods[1].label, "DFQL-prior");
+    let opts = CompareOptions {
+        metrics: vec!["p_last".into(), "margin_last".into()],
+        x_scale: 40.0,
+        x_label: "walking cycles".into(),
+        title: None,
+        runs: ManyOptions {
+            seeds: vec![1, 2, 3],
+            generations: Some(3),
+            threads: 2,
+            threshold: None,
+        },
+    };
+    let mut said = Vec::new();
+    let c = compare(&methods, &opts, out.path(), |m| said.push(m.to_string())).unwrap();
+    assert_eq!(said.len(), 3, "progress per method: {said:?}");
+    // Each method ran over the seeds in its own folder.
+    for label in ["hip-dfql", "DFQL-prior", "hip-fql-random"] {
+        for s in 1..=3 {
+            let d = out.path().join(label).join(format!("seed-{s}"));
+            assert_eq!(logged_generations(&d), vec![1, 2, 3], "{label}");
+        }
+    }
+    // The medians drawn are the medians of the seeds' logs.
+    for (label, metric, rows) in &c.rows {
+        assert_eq!(rows.len(), 3);
+        for (g, q) in rows {
+            let mut v: Vec<f64> = (1..=3)
+                .map(|s| {
+                    let d = out.path().join(label).join(format!("seed-{s}"));
+                    animat::plot::read_log(&d).unwrap()[*g as usize - 1][metric]
+                        .as_f64()
+                        .unwrap()
+                })
+                .collect();
+            v.sort_by(f64::total_cmp);
+            assert_eq!(q[1], v[1], "{label} {metric} {g}");
+            assert!(q[0] <= q[1] && q[1] <= q[2]);
+        }
+    }
+    let csv = std::fs::read_to_string(out.path().join("compare.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 3 * 2 * 3, "{csv}");
+    let empty = empty_size(
+        out.path(),
+        "p last: median (thick) and quartiles (light) over seeds",
+        "walking cycles",
+        "p_last",
+    );
+    for metric in ["p_last", "margin_last"] {
+        let b = png(&out.path().join(format!("compare-{metric}.png")));
+        assert!(
+            b.len() > empty + 5_000,
+            "{metric}: {} bytes, an empty frame {empty}",
+            b.len()
+        );
+    }
+    // A second comparison reads the seeds folders without running anything again.
+    let folders: Vec<Method> = ["hip-dfql", "DFQL-prior"]
+        .iter()
+        .map(|l| Method::parse(&out.path().join(l).display().to_string()).unwrap())
+        .collect();
+    let again = tempdir();
+    let mut said = Vec::new();
+    let d = compare(&folders, &opts, again.path(), |m| said.push(m.to_string())).unwrap();
+    assert!(said.is_empty(), "{said:?}");
+    assert_eq!(d.rows[..2], c.rows[..2]);
+}
+
+#[test]
+fn a_run_draws_its_hip_trajectory() {
+    for name in ["hip-dfql-prior.toml", "hip-fql-expert.toml"] {
+        let mut exp = shipped(name);
+        exp.checkpoint.every_generations = 1;
+        let d = tempdir();
+        run_to(&exp, d.path(), 3, 1);
+        let log = animat::plot::read_log(d.path()).unwrap();
+        let end = (
+            log[2]["xed_last"].as_f64().unwrap(),
+            log[2]["xsd_last"].as_f64().unwrap(),
+        );
+        assert_ne!(end, (0.10, 0.10), "{name}: the parameters were tuned");
+        let empty = empty_size(d.path(), "hip x", "time in the cycle (s)", "hip x (m)");
+        for f in ["hip-x.png", "hip-z.png"] {
+            let b = png(&d.path().join(f));
+            assert!(
+                b.len() > empty + 5_000,
+                "{name} {f}: {} bytes, an empty frame {empty}",
+                b.len()
+            );
+        }
+    }
+}
+
+#[test]
+fn compare_from_the_command_line_writes_into_the_out_folder() {
+    let out = tempdir();
+    let exe = env!("CARGO_BIN_EXE_animat");
+    let o = std::process::Command::new(exe)
+        .args([
+            "compare",
+            root()
+                .join("experiments/hip-fql-expert.toml")
+                .to_str()
+                .unwrap(),
+            "--metric",
+            "p_last",
+            "--seeds",
+            "2",
+            "--generations",
+            "2",
+            "--x-scale",
+            "40",
+            "--out",
+            out.path().to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        text.contains("hip-fql-expert") && text.contains("compare-p_last.png"),
+        "{text}"
+    );
+    png(&out.path().join("compare-p_last.png"));
+    // A metric no run logged is refused naming the summary and what it holds.
+    let o = std::process::Command::new(exe)
+        .args([
+            "compare",
+            out.path().join("hip-fql-expert").to_str().unwrap(),
+            "--metric",
+            "q_last",
+            "--out",
+            out.path().to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(e.contains("summary.csv") && e.contains("p_last"), "{e}");
+}

@@ -507,6 +507,53 @@ pub fn quartiles(
     root.present().map_err(|e| err(path, e))
 }
 
+/// One setting of a [`bands`] picture: its label, colour and `(x, [first quartile, median, third
+/// quartile])` rows.
+pub struct Band<'a> {
+    /// Legend label.
+    pub label: &'a str,
+    /// Line colour.
+    pub color: RGBColor,
+    /// `(x, [q1, median, q3])`.
+    pub rows: Vec<(f64, [f64; 3])>,
+}
+
+/// Draws several settings' medians (thick lines) and first and third quartiles (thin lines of
+/// the same colour) into a PNG at `path`: many runs of several settings on one axis, where
+/// filled bands would hide each other.
+pub fn bands(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    bands: &[Band<'_>],
+) -> Result<()> {
+    let curves: Vec<[Vec<(f64, f64)>; 3]> = bands
+        .iter()
+        .map(|b| std::array::from_fn(|k| b.rows.iter().map(|(x, q)| (*x, q[k])).collect()))
+        .collect();
+    let mut styled = Vec::new();
+    for (b, [q1, median, q3]) in bands.iter().zip(&curves) {
+        styled.push(Styled {
+            label: b.label.to_string(),
+            points: median,
+            color: b.color,
+            width: 3,
+            band: false,
+        });
+        for q in [q1, q3] {
+            styled.push(Styled {
+                label: String::new(),
+                points: q,
+                color: b.color,
+                width: 1,
+                band: false,
+            });
+        }
+    }
+    write_lines(path, title, x_label, y_label, &styled)
+}
+
 /// A shape in a 2-D world, for [`world`].
 pub enum Shape {
     /// Axis-aligned rectangle `(x0, y0, x1, y1)`.

@@ -477,4 +477,14 @@ fn evolved_fql_refuses_a_prior_and_an_initial_q_value() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("problem.trials") && e.contains('0'), "{e}");
+    assert!(text.contains("fresh_lives = 10"));
+    let e = Experiment::parse(
+        &text.replace("fresh_lives = 10", "fresh_lives = 1000000"),
+        "bad.toml",
+    )
+    .unwrap_err()
+    .to_string();
+    for w in ["bad.toml", "problem.fresh_lives", "1000000", "at most"] {
+        assert!(e.contains(w), "{e}");
+    }
 }

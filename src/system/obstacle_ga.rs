@@ -13,6 +13,17 @@
 //!   (no exploration, no update), so every setting simulates the same steps per individual.
 //!
 //! Either way the score is the total reward of its last trial.
+//!
+//! With `[problem] fresh_lives = M`, every generation's champion (the best-scoring individual
+//! of the population) lives `M` more lives of the same kind on fresh seeds, and the log gets the
+//! median and mean of their last-trial rewards and collisions (`fresh_reward`,
+//! `fresh_reward_mean`, `fresh_collisions`, `fresh_collisions_mean`): an unbiased score of the
+//! controller the run would hand over at that point, where the population's best is the largest
+//! of many noisy single lives. The seeds come from a copy of the run's generator (see
+//! [`fresh_seeds`]), so re-scoring changes nothing of the evolution; those lives are not counted
+//! as evaluations.
+
+use std::path::PathBuf;
 
 use animat_arenas::{Arena, ArenaError, CourseLayout, CourseRobot, Environment, ObstacleCourse};
 use animat_genomes::{Bounds, RealVector};
@@ -21,10 +32,12 @@ use serde::{Deserialize, Serialize};
 
 use super::ga::{Family, GaSpec, RealBreeder};
 use super::obstacle::{ObstacleConfig, ObstacleFql};
-use super::{ProblemType, System};
-use crate::evolve::{Ga, Learns, Life};
+use super::{ProblemType, RunFolder, System, Workload};
+use crate::evolve::batch::Split;
+use crate::evolve::{Evolver, Ga, GaState, Learns, Life, Report};
 use crate::experiment::Src;
 use crate::learn::{Epsilon, Fql, FqlParams, FqlState, Learner, LearnerEvolver};
+use crate::rng::MasterRng;
 use crate::{Error, Result, rng};
 
 /// `[problem]` of the evolved FQL controllers.
@@ -43,6 +56,16 @@ pub struct EvolvedFqlProblem {
     /// Largest initial q-value (10).
     #[serde(default = "q_high")]
     pub q_high: f64,
+    /// Fresh lives of every generation's champion, for the log (0, the default: none).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub fresh_lives: usize,
+}
+
+/// Most fresh lives a champion may live per generation.
+pub const FRESH_LIVES: usize = 100_000;
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 fn q_low() -> f64 {
@@ -129,25 +152,28 @@ impl EvolvedFql {
         Ok(state)
     }
 
-    /// Runs `trials` learning trials from `genes`: the last trial's total reward and the final
-    /// state.
-    pub fn learn<R: Rng + ?Sized>(&self, genes: &[f64], rng: &mut R) -> Result<(f64, FqlState)> {
+    /// Runs `trials` learning trials from `genes`: the last trial's outcome and the final state.
+    pub fn learn<R: Rng + ?Sized>(
+        &self,
+        genes: &[f64],
+        rng: &mut R,
+    ) -> Result<(Outcome, FqlState)> {
         let mut state = self.born(self.learning.learner(), genes, rng.next_u64())?;
-        let mut last = 0.0;
+        let mut last = Outcome::default();
         for t in 1..=self.trials {
-            let (episode, _) = self.learning.trial(&mut state, t, rng.next_u64())?;
-            last = episode.rewards.iter().sum();
+            let (episode, counters) = self.learning.trial(&mut state, t, rng.next_u64())?;
+            last = Outcome::of(&episode, &counters);
         }
         Ok((last, state))
     }
 
-    /// Runs `trials` greedy trials from `genes` without learning: the last one's total reward.
-    pub fn act<R: Rng + ?Sized>(&self, genes: &[f64], rng: &mut R) -> Result<f64> {
+    /// Runs `trials` greedy trials from `genes` without learning: the last one's outcome.
+    pub fn act<R: Rng + ?Sized>(&self, genes: &[f64], rng: &mut R) -> Result<Outcome> {
         let fql = &self.greedy;
         let mut state = self.born(fql, genes, rng.next_u64())?;
         let template = self.learning.environment();
         let steps = template.robot().steps;
-        let mut last = 0.0;
+        let mut last = Outcome::default();
         for t in 1..=self.trials {
             let mut r = rng::worker(rng.next_u64());
             let mut env = template.clone();
@@ -156,24 +182,112 @@ impl EvolvedFql {
             env.reset(&mut r, &mut obs);
             fql.begin_trial(&mut state, t);
             let mut total = 0.0;
+            let mut done = 0;
             for _ in 0..steps {
                 fql.act(&mut state, t, &obs, &mut r, &mut action);
                 let s = env.step(&action, &mut r, &mut obs)?;
                 total += s.reward;
+                done += 1;
                 if s.done() {
                     break;
                 }
             }
-            last = total;
+            last = Outcome {
+                reward: total,
+                collisions: env.collisions() as f64,
+                steps: done,
+            };
         }
         Ok(last)
     }
+
+    /// One life of `genes` as the GA lives it: learning (`learns`) or greedy; its last trial.
+    pub fn life<R: Rng + ?Sized>(
+        &self,
+        genes: &[f64],
+        learns: bool,
+        rng: &mut R,
+    ) -> Result<Outcome> {
+        if learns {
+            Ok(self.learn(genes, rng)?.0)
+        } else {
+            self.act(genes, rng)
+        }
+    }
+
+    /// Lives one life of `genes` per seed (in parallel as `split` says; the outcomes do not
+    /// depend on the thread count): the last trial of each.
+    pub fn lives(
+        &self,
+        genes: &[f64],
+        learns: bool,
+        seeds: &[u64],
+        split: Split,
+    ) -> Result<Vec<Outcome>> {
+        crate::evolve::batch::evaluate(seeds, seeds, split, |_, _, r| self.life(genes, learns, r))
+    }
+}
+
+/// The last trial of a life: its total reward, its collisions and its steps.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Outcome {
+    /// Total reward of the trial (at most its steps).
+    pub reward: f64,
+    /// Collisions in the trial.
+    pub collisions: f64,
+    /// Steps simulated.
+    pub steps: usize,
+}
+
+impl Outcome {
+    /// The outcome of a learning trial: its episode and the course's counters.
+    pub fn of(episode: &crate::learn::Episode, counters: &[(&'static str, f64)]) -> Self {
+        let collisions = counters
+            .iter()
+            .find(|(k, _)| *k == "collisions")
+            .map_or(0.0, |c| c.1);
+        Outcome {
+            reward: episode.rewards.iter().sum(),
+            collisions,
+            steps: episode.rewards.len(),
+        }
+    }
+}
+
+/// `lives` seeds for fresh lives, drawn from a copy of the run's generator `rng` (as it stands
+/// after a generation) mixed with a constant, so the run's own generator is not advanced and the
+/// evolution is the same with or without re-scoring; a resumed run draws the same ones.
+pub fn fresh_seeds(rng: &MasterRng, lives: usize) -> Vec<u64> {
+    /// Separates the fresh lives' stream from the run's.
+    const FRESH: u64 = 0xF2E5_11FE_5EED_0012;
+    let mut r = rng::master(rng.clone().next_u64() ^ FRESH);
+    let mut seeds = Vec::new();
+    rng::seeds(&mut r, lives, &mut seeds);
+    seeds
+}
+
+/// The log's numbers of fresh lives: median and mean of the rewards and of the collisions.
+pub fn fresh_summary(outcomes: &[Outcome]) -> Vec<(String, f64)> {
+    let stat = |f: fn(&Outcome) -> f64| {
+        let mut v: Vec<f64> = outcomes.iter().map(f).collect();
+        v.sort_by(f64::total_cmp);
+        let mean = v.iter().sum::<f64>() / v.len().max(1) as f64;
+        (crate::run::quantile(&v, 0.5), mean)
+    };
+    let (reward, reward_mean) = stat(|o| o.reward);
+    let (collisions, collisions_mean) = stat(|o| o.collisions);
+    vec![
+        ("fresh_reward".into(), reward),
+        ("fresh_reward_mean".into(), reward_mean),
+        ("fresh_collisions".into(), collisions),
+        ("fresh_collisions_mean".into(), collisions_mean),
+    ]
 }
 
 impl Arena<[f64]> for EvolvedFql {
     /// Evolution alone: `trials` greedy trials, the last one's total reward.
     fn evaluate<R: Rng + ?Sized>(&self, genes: &[f64], rng: &mut R) -> Result<f64, ArenaError> {
-        self.act(genes, rng).map_err(|e| match e {
+        self.act(genes, rng).map(|o| o.reward).map_err(|e| match e {
             Error::Arena(a) => a,
             e => ArenaError::Diverged(e.to_string()),
         })
@@ -183,14 +297,95 @@ impl Arena<[f64]> for EvolvedFql {
 impl Learns<RealVector> for EvolvedFql {
     /// `trials` trials of fuzzy Q-learning; learned: the final q-table, clipped to the bounds.
     fn live<R: Rng + ?Sized>(&self, g: &RealVector, rng: &mut R) -> Result<Life<RealVector>> {
-        let (score, state) = self.learn(&g.values, rng)?;
+        let (last, state) = self.learn(&g.values, rng)?;
         let values = (0..state.q.len())
             .map(|k| self.bounds.clip(state.q.get(k)))
             .collect();
         Ok(Life {
-            score,
+            score: last.reward,
             learned: Some(RealVector { values }),
         })
+    }
+}
+
+/// The GA of evolved FQL controllers, whose champion of every generation lives `fresh_lives`
+/// fresh lives for the log (see the module's documentation).
+pub struct EvolvedFqlGa {
+    ga: Ga<EvolvedFql, RealBreeder, EvolvedFql>,
+    fresh_lives: usize,
+}
+
+impl EvolvedFqlGa {
+    /// The GA.
+    pub fn ga(&self) -> &Ga<EvolvedFql, RealBreeder, EvolvedFql> {
+        &self.ga
+    }
+
+    /// The lifetime learner (also the arena: the same lives, learning or not).
+    pub fn learner(&self) -> &EvolvedFql {
+        self.ga.learner()
+    }
+
+    /// Fresh lives of every generation's champion.
+    pub fn fresh_lives(&self) -> usize {
+        self.fresh_lives
+    }
+
+    /// The same GA with the evaluations (and fresh lives) split as `split` says (results are
+    /// unchanged).
+    pub fn with_split(self, split: Split) -> Self {
+        Self {
+            ga: self.ga.with_split(split),
+            ..self
+        }
+    }
+
+    /// The champion `genes` living `fresh_lives` lives on the seeds [`fresh_seeds`] draws from
+    /// `rng`: learning if the GA's individuals learn, else greedy, as they were scored.
+    pub fn rescore(&self, genes: &[f64], rng: &MasterRng) -> Result<Vec<Outcome>> {
+        let seeds = fresh_seeds(rng, self.fresh_lives);
+        let learns = self.ga.params().lifetime.is_some();
+        self.ga
+            .learner()
+            .lives(genes, learns, &seeds, self.ga.params().split)
+    }
+
+    fn with_fresh(
+        &self,
+        mut report: Report<RealVector>,
+        rng: &MasterRng,
+    ) -> Result<Report<RealVector>> {
+        if self.fresh_lives > 0
+            && let Some((_, champion)) = &report.champion
+        {
+            let outcomes = self.rescore(&champion.values, rng)?;
+            report.extra.extend(fresh_summary(&outcomes));
+        }
+        Ok(report)
+    }
+}
+
+impl Evolver for EvolvedFqlGa {
+    type State = GaState<RealVector>;
+    type Best = RealVector;
+
+    fn objective(&self) -> animat_genomes::Objective {
+        self.ga.objective()
+    }
+
+    fn init(&self, rng: &mut MasterRng) -> Result<(Self::State, Report<RealVector>)> {
+        let (state, report) = self.ga.init(rng)?;
+        Ok((state, self.with_fresh(report, rng)?))
+    }
+
+    fn step(
+        &self,
+        state: &mut Self::State,
+        generation: u64,
+        rng: &mut MasterRng,
+    ) -> Result<Report<RealVector>> {
+        let report = self.ga.step(state, generation, rng)?;
+        self.with_fresh(report, rng)
     }
 }
 
@@ -202,7 +397,7 @@ impl System for EvolvedObstacleFql {
     const KIND: &'static str = "obstacle-ga-fql";
     const ABOUT: &'static str = "the GA evolving FQL's initial q-table in the obstacle course, learning ([ga] lifetime) or not";
     type Config = EvolvedFqlConfig;
-    type Evolver = Ga<EvolvedFql, RealBreeder, EvolvedFql>;
+    type Evolver = EvolvedFqlGa;
 
     fn check(c: &EvolvedFqlConfig, src: &Src<'_>) -> Result<()> {
         let p = &c.problem;
@@ -233,6 +428,14 @@ impl System for EvolvedObstacleFql {
                 "no q_init: the genome is the initial q-table",
             ));
         }
+        if p.fresh_lives > FRESH_LIVES {
+            return Err(src.field(
+                "problem",
+                "fresh_lives",
+                p.fresh_lives,
+                &format!("at most {FRESH_LIVES}"),
+            ));
+        }
         ObstacleFql::check(&c.obstacle(c.fql.clone()), src)?;
         c.ga.check_learning(Family::Reals, src)
     }
@@ -258,8 +461,122 @@ impl System for EvolvedObstacleFql {
         };
         let breeder = RealBreeder::new(world.genes(), bounds, &c.ga)?;
         let learner = world.twin();
-        Ga::learning(c.ga.params(), world, breeder, learner)
+        Ok(EvolvedFqlGa {
+            ga: Ga::learning(c.ga.params(), world, breeder, learner)?,
+            fresh_lives: c.problem.fresh_lives,
+        })
     }
+
+    /// `fresh.png`: the champion's fresh lives (median reward, collisions x 10) against the
+    /// population's best and mean, per generation (when `fresh_lives` is set).
+    fn pictures(c: &EvolvedFqlConfig, run: &RunFolder<'_, Self>) -> Result<Vec<PathBuf>> {
+        use crate::plot::{Series, column, lines, read_log};
+        use plotters::style::RGBColor;
+        if c.problem.fresh_lives == 0 {
+            return Ok(Vec::new());
+        }
+        let log = read_log(run.dir)?;
+        let p = run.dir.join("fresh.png");
+        let collisions = column(&log, "fresh_collisions");
+        lines(
+            &p,
+            &format!(
+                "champion on {} fresh lives (medians) and the population",
+                c.problem.fresh_lives
+            ),
+            "generation",
+            "last-trial reward",
+            &[
+                Series {
+                    label: "champion, fresh lives",
+                    points: column(&log, "fresh_reward"),
+                    color: RGBColor(0, 90, 200),
+                },
+                Series {
+                    label: "champion, fresh collisions x 10",
+                    points: collisions.into_iter().map(|(x, y)| (x, 10.0 * y)).collect(),
+                    color: RGBColor(200, 40, 40),
+                },
+                Series {
+                    label: "population best (one life each)",
+                    points: column(&log, "best"),
+                    color: RGBColor(120, 120, 120),
+                },
+                Series {
+                    label: "population mean",
+                    points: column(&log, "mean"),
+                    color: RGBColor(0, 150, 70),
+                },
+            ],
+        )?;
+        Ok(vec![p])
+    }
+
+    fn workloads() -> Vec<Workload> {
+        vec![
+            Workload {
+                name: "obstacle-life-learning",
+                measure: |runs| measure_lives(runs, true),
+                parallel: false,
+            },
+            Workload {
+                name: "obstacle-life-greedy",
+                measure: |runs| measure_lives(runs, false),
+                parallel: false,
+            },
+        ]
+    }
+}
+
+/// Simulated steps per second of lives of the shipped evolved-FQL experiment (5 trials of 600
+/// steps from a random genome), learning or greedy, on one thread: `runs` timed passes of 10
+/// lives after a warm-up pass.
+fn measure_lives(runs: usize, learns: bool) -> Result<crate::bench::Measurement> {
+    let text = include_str!("../../experiments/obstacle-baldwin.toml");
+    let exp = crate::experiment::Experiment::parse_in(text, "obstacle-baldwin", None)?;
+    let ga = exp.build::<EvolvedObstacleFql>()?;
+    let world = ga.learner();
+    let breeder = ga.ga().breeder();
+    let pass = |seed: u64| -> Result<f64> {
+        let mut r = rng::master(seed);
+        let genomes: Vec<RealVector> = (0..10)
+            .map(|_| crate::evolve::Breeder::random(breeder, &mut r))
+            .collect();
+        let t0 = std::time::Instant::now();
+        let mut steps = 0;
+        for g in &genomes {
+            steps += world
+                .life(&g.values, learns, &mut rng::worker(r.next_u64()))?
+                .steps;
+        }
+        Ok(steps as f64 / t0.elapsed().as_secs_f64())
+    };
+    pass(1_000_000)?;
+    let rates = (0..runs)
+        .map(|k| pass(k as u64))
+        .collect::<Result<Vec<_>>>()?;
+    let mut sorted = rates.clone();
+    sorted.sort_by(f64::total_cmp);
+    Ok(crate::bench::Measurement {
+        workload: if learns {
+            "obstacle-life-learning"
+        } else {
+            "obstacle-life-greedy"
+        }
+        .into(),
+        per_sec: crate::run::quantile(&sorted, 0.5),
+        unit: "steps",
+        runs: rates,
+        threads: 1,
+        note: format!(
+            "lives of 5 trials of 600 steps from random genomes, {}",
+            if learns {
+                "learning (FQL updates, path recorded)"
+            } else {
+                "greedy (no update)"
+            }
+        ),
+    })
 }
 
 #[cfg(test)]
@@ -292,8 +609,8 @@ mod tests {
             "a life is a function of the genome and the generator"
         );
         // Replayed by hand: the same generator, the same trials, the same final q-table.
-        let (score, state) = w.learn(&g.values, &mut rng::worker(9)).unwrap();
-        assert_eq!(life.score, score);
+        let (last, state) = w.learn(&g.values, &mut rng::worker(9)).unwrap();
+        assert_eq!(life.score, last.reward);
         let learned = life.learned.unwrap();
         let q: Vec<f64> = (0..state.q.len())
             .map(|k| state.q.get(k).clamp(-10.0, 10.0))
@@ -316,5 +633,122 @@ mod tests {
             )
             .is_err()
         );
+    }
+
+    #[test]
+    fn fresh_lives_are_reproducible_by_seed_and_are_the_lives_the_ga_scores() {
+        let w = world();
+        let g = RealVector::random(w.genes(), w.bounds, &mut rng::master(3));
+        for learns in [true, false] {
+            let seeds = fresh_seeds(&rng::master(5), 6);
+            assert_eq!(
+                seeds,
+                fresh_seeds(&rng::master(5), 6),
+                "a function of the generator"
+            );
+            assert_ne!(seeds, fresh_seeds(&rng::master(6), 6));
+            let a = w.lives(&g.values, learns, &seeds, Split::Auto).unwrap();
+            let b = w.lives(&g.values, learns, &seeds, Split::Always).unwrap();
+            assert_eq!(a, b, "the split changes nothing");
+            assert_eq!(a.len(), 6);
+            // Each is the life the GA would live on that seed: the score it would get.
+            for (o, &s) in a.iter().zip(&seeds) {
+                let score = if learns {
+                    w.live(&g, &mut rng::worker(s)).unwrap().score
+                } else {
+                    w.evaluate(&g.values[..], &mut rng::worker(s)).unwrap()
+                };
+                assert_eq!(o.reward, score, "learns = {learns}");
+                assert_eq!(o.steps, 600);
+                assert!(o.reward <= 600.0 && o.collisions >= 0.0 && o.collisions.fract() == 0.0);
+            }
+            let other = w
+                .lives(
+                    &g.values,
+                    learns,
+                    &fresh_seeds(&rng::master(6), 6),
+                    Split::Auto,
+                )
+                .unwrap();
+            assert_ne!(a, other, "other seeds, other lives");
+        }
+        let summary = fresh_summary(&[
+            Outcome {
+                reward: 10.0,
+                collisions: 1.0,
+                steps: 600,
+            },
+            Outcome {
+                reward: 40.0,
+                collisions: 0.0,
+                steps: 600,
+            },
+            Outcome {
+                reward: 20.0,
+                collisions: 5.0,
+                steps: 600,
+            },
+        ]);
+        let get = |k: &str| summary.iter().find(|(n, _)| n == k).unwrap().1;
+        assert_eq!(get("fresh_reward"), 20.0);
+        assert_eq!(get("fresh_reward_mean"), 70.0 / 3.0);
+        assert_eq!(get("fresh_collisions"), 1.0);
+        assert_eq!(get("fresh_collisions_mean"), 2.0);
+    }
+
+    #[test]
+    fn re_scoring_the_champion_logs_its_fresh_lives_and_changes_nothing_of_the_evolution() {
+        for file in ["obstacle-baldwin.toml", "obstacle-evolved.toml"] {
+            let mut exp = Experiment::load(
+                &Path::new(env!("CARGO_MANIFEST_DIR"))
+                    .join("experiments")
+                    .join(file),
+            )
+            .unwrap();
+            let c = exp.config_mut::<EvolvedObstacleFql>().unwrap();
+            c.ga.population = 6;
+            c.problem.trials = 2;
+            c.robot.steps = 100;
+            c.problem.fresh_lives = 4;
+            let with = exp.build::<EvolvedObstacleFql>().unwrap();
+            exp.config_mut::<EvolvedObstacleFql>()
+                .unwrap()
+                .problem
+                .fresh_lives = 0;
+            let without = exp.build::<EvolvedObstacleFql>().unwrap();
+            let (mut r1, mut r2) = (rng::master(21), rng::master(21));
+            let (mut s1, rep1) = with.init(&mut r1).unwrap();
+            let (mut s2, rep2) = without.init(&mut r2).unwrap();
+            let mut reports = vec![(rep1, rep2, r1.clone())];
+            for generation in 1..=2 {
+                let a = with.step(&mut s1, generation, &mut r1).unwrap();
+                let b = without.step(&mut s2, generation, &mut r2).unwrap();
+                reports.push((a, b, r1.clone()));
+            }
+            assert_eq!(
+                s1, s2,
+                "{file}: the same population with and without re-scoring"
+            );
+            assert_eq!(r1, r2, "{file}: the run's generator was not advanced");
+            for (a, b, r) in reports {
+                assert!(b.extra.iter().all(|(k, _)| !k.starts_with("fresh")));
+                let (_, champion) = a.champion.clone().unwrap();
+                // The logged numbers are the champion's lives on the seeds of the generator
+                // as it stood after the generation.
+                let learns = file.contains("baldwin");
+                let by_hand = with
+                    .learner()
+                    .lives(&champion.values, learns, &fresh_seeds(&r, 4), Split::Auto)
+                    .unwrap();
+                let fresh: Vec<_> = a
+                    .extra
+                    .iter()
+                    .filter(|(k, _)| k.starts_with("fresh"))
+                    .cloned()
+                    .collect();
+                assert_eq!(fresh, fresh_summary(&by_hand), "{file}");
+                assert_eq!(a.stats, b.stats);
+            }
+        }
     }
 }

@@ -37,6 +37,7 @@
 
 pub mod bench;
 pub mod checkpoint;
+pub mod compare;
 pub mod error;
 pub mod evolve;
 pub mod executor;
@@ -50,6 +51,7 @@ pub mod observe;
 pub mod plot;
 pub mod rng;
 pub mod run;
+pub mod sweep;
 pub mod system;
 pub mod tsk;
 

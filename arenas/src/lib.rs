@@ -30,13 +30,13 @@ pub mod humanoid;
 mod maze;
 mod walker;
 
-pub use benchmarks::{OneMax, Rastrigin, cos_2pi};
+pub use benchmarks::{OneMax, Rastrigin, cos_2pi, rastrigin_sum};
 pub use course::{COURSE_ACTIONS, CourseLayout, CourseRobot, ObstacleCourse, Trace};
 pub use maze::{
     DistanceField, Ending, FIELD_CELL, Maze, MazeLayout, Proximity, SONAR_ANGLES, SonarRobot,
 };
 
-pub use walker::{G, Sense, Side, Stride, Walker, WalkerSpec, fsr_read, fsr_zmp};
+pub use walker::{Carry, G, Sense, Side, Stride, Walker, WalkerSpec, fsr_read, fsr_zmp};
 
 use rand::Rng;
 

@@ -13,9 +13,10 @@
 
 use std::path::Path;
 
-use animat::arenas::{Walker, WalkerSpec};
+use animat::arenas::{Side, Stride, Walker, WalkerSpec};
 use animat::learn::{Posture, PostureRanges, order_cores, untuned_cores};
 use animat::rng;
+use animat::system::walker::posture_stride;
 
 fn cores_of(dir: &Path) -> Result<Vec<f64>, String> {
     let log = animat::plot::read_log(dir).map_err(|e| e.to_string())?;
@@ -44,38 +45,53 @@ fn cores_of(dir: &Path) -> Result<Vec<f64>, String> {
     Ok(c)
 }
 
-/// Mean error per stride and falls per 100 strides of `n` strides from rest.
+/// Mean error per stride and falls per 100 strides of `n` strides from rest, each stride walked
+/// by `stride` with the shared generator.
 fn score(
-    w: &Walker,
-    step: f64,
     n: usize,
-    mut ctl: impl FnMut([f64; 2], [f64; 2]) -> [f64; 2],
-) -> (f64, f64) {
+    mut stride: impl FnMut(&mut rng::WorkerRng) -> animat::Result<Stride>,
+) -> Result<(f64, f64), String> {
     let mut r = rng::worker(7);
     let (mut err, mut falls) = (0.0, 0usize);
     for _ in 0..n {
-        let s = w.stride(step, |(e, de)| ctl(e, de), &mut r, false).unwrap();
+        let s = stride(&mut r).map_err(|e| e.to_string())?;
         err += s.error;
         falls += usize::from(s.fell);
     }
-    (err / n as f64, 100.0 * falls as f64 / n as f64)
+    Ok((err / n as f64, 100.0 * falls as f64 / n as f64))
 }
 
 fn main() {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    if args.len() < 3 {
-        eprintln!("usage: walker_eval STEP STRIDES DIR... (or `gains`)");
+    if let Err(e) = run() {
+        eprintln!("walker_eval: {e}");
         std::process::exit(2);
     }
-    let step: f64 = args[0].parse().expect("STEP in m");
-    let n: usize = args[1].parse().expect("STRIDES");
-    let w = Walker::new(WalkerSpec::default(), "default walker").unwrap();
+}
+
+fn run() -> Result<(), String> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.len() < 3 {
+        return Err("usage: walker_eval STEP STRIDES DIR... (or `gains`)".into());
+    }
+    let step: f64 = args[0]
+        .parse()
+        .ok()
+        .filter(|l: &f64| (0.0..=0.2).contains(l))
+        .ok_or_else(|| format!("STEP `{}`: a step length from 0 to 0.2 m", args[0]))?;
+    let n: usize = args[1]
+        .parse()
+        .ok()
+        .filter(|n| *n > 0)
+        .ok_or_else(|| format!("STRIDES `{}`: a positive whole number", args[1]))?;
+    let w = Walker::new(WalkerSpec::default(), "default walker").map_err(|e| e.to_string())?;
     let r = PostureRanges::default();
-    let fuzzy = |cores: &[f64]| {
-        let mut p = Posture::new(cores, r).unwrap();
-        score(&w, step, n, move |e, de| p.act(e, de).unwrap())
+    let fuzzy = |cores: &[f64]| -> Result<(f64, f64), String> {
+        let mut p = Posture::new(cores, r).map_err(|e| e.to_string())?;
+        score(n, |rng| {
+            posture_stride(&w, &mut p, step, Side::Left, None, rng, false)
+        })
     };
-    let (e, f) = fuzzy(&untuned_cores(&r));
+    let (e, f) = fuzzy(&untuned_cores(&r))?;
     println!("untuned\terror {e:.3}\tfalls/100 {f:.1}");
     for dir in &args[2..] {
         if dir == "gains" {
@@ -91,19 +107,20 @@ fn main() {
                 (1.0, -0.01),
                 (0.8, 0.13),
             ] {
-                let (e, f) = score(&w, step, n, |e, de| {
-                    [a * de[0] + b * e[0], a * de[1] + b * e[1]]
-                });
+                let (e, f) = score(n, |rng| {
+                    let ctl = |(e, de): ([f64; 2], [f64; 2])| {
+                        [a * de[0] + b * e[0], a * de[1] + b * e[1]]
+                    };
+                    Ok(w.stride(step, ctl, rng, false)?)
+                })?;
                 println!("u = {a} de + {b} e\terror {e:.3}\tfalls/100 {f:.1}");
             }
             continue;
         }
-        match cores_of(Path::new(dir)) {
-            Ok(c) => {
-                let (e, f) = fuzzy(&c);
-                println!("{dir}\terror {e:.3}\tfalls/100 {f:.1}");
-            }
+        match cores_of(Path::new(dir)).and_then(|c| fuzzy(&c)) {
+            Ok((e, f)) => println!("{dir}\terror {e:.3}\tfalls/100 {f:.1}"),
             Err(e) => println!("{dir}\t{e}"),
         }
     }
+    Ok(())
 }

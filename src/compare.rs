@@ -131,6 +131,8 @@ pub struct Compared {
     pub folders: Vec<(String, PathBuf)>,
     /// Per method and metric: `(label, metric, rows)`, rows as [`read_summary`].
     pub rows: Vec<(String, String, Quartiles)>,
+    /// `(label, metric, why)` of each method a metric was not drawn for (it does not log it).
+    pub skipped: Vec<(String, String, String)>,
     /// The pictures and `compare.csv`.
     pub files: Vec<PathBuf>,
 }
@@ -180,9 +182,10 @@ fn check(methods: &[Method], opts: &CompareOptions) -> Result<()> {
 }
 
 /// Runs the methods given as experiment files (each once per seed into `out/<label>/`, telling
-/// `progress` first), then draws every metric of every method into `out/compare-<metric>.png`:
-/// per method a median line and thin lighter lines for the first and third quartiles, and writes
-/// `out/compare.csv` (label, metric, generation, q1, median, q3).
+/// `progress` first), then draws every metric of every method that logs it into
+/// `out/compare-<metric>.png`: per method a median line and thin lighter lines for the first and
+/// third quartiles, and writes `out/compare.csv` (label, metric, generation, q1, median, q3). A
+/// metric no method logs is an error naming a summary and what it holds.
 pub fn compare(
     methods: &[Method],
     opts: &CompareOptions,
@@ -218,24 +221,38 @@ pub fn compare(
     let mut rows = Vec::new();
     let mut files = Vec::new();
     let mut csv = String::from("label,metric,generation,q1,median,q3\n");
+    let mut skipped = Vec::new();
     for metric in &opts.metrics {
-        let data: Vec<Quartiles> = folders
+        let read: Vec<Result<Quartiles>> = folders
             .iter()
             .map(|(_, d)| read_summary(d, metric))
-            .collect::<Result<_>>()?;
+            .collect();
+        // A number only some methods log (DFQL's rule counts) is drawn for those; one that no
+        // method logs is an error.
+        if read.iter().all(|r| r.is_err()) {
+            return Err(read.into_iter().find_map(|r| r.err()).expect("a method"));
+        }
+        let mut data: Vec<(usize, Quartiles)> = Vec::new();
+        for (k, r) in read.into_iter().enumerate() {
+            match r {
+                Ok(d) => data.push((k, d)),
+                Err(e) => skipped.push((folders[k].0.clone(), metric.clone(), e.to_string())),
+            }
+        }
         let labels: Vec<String> = folders
             .iter()
             .zip(&seeds)
             .map(|((l, _), n)| format!("{l} ({n} seeds)"))
             .collect();
         let mut series = Vec::new();
-        for (k, d) in data.iter().enumerate() {
+        for (k, d) in &data {
+            // Colours by method, the same in every picture.
             let color = COLORS[k % COLORS.len()];
             let curve = |q: usize| -> Vec<(f64, f64)> {
                 d.iter().map(|(g, v)| (g * opts.x_scale, v[q])).collect()
             };
             series.push(Series {
-                label: &labels[k],
+                label: &labels[*k],
                 points: curve(1),
                 color,
             });
@@ -256,7 +273,8 @@ pub fn compare(
         let p = out.join(format!("compare-{metric}.png"));
         lines(&p, &title, &opts.x_label, metric, &series)?;
         files.push(p);
-        for ((label, _), d) in folders.iter().zip(data) {
+        for (k, d) in data {
+            let label = &folders[k].0;
             for (g, [a, b, c]) in &d {
                 csv.push_str(&format!("{label},{metric},{g},{a:?},{b:?},{c:?}\n"));
             }
@@ -269,6 +287,7 @@ pub fn compare(
     Ok(Compared {
         folders,
         rows,
+        skipped,
         files,
     })
 }
@@ -341,6 +360,26 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("a/summary.csv") && e.contains("p"), "{e}");
+        // A number only one method logs is drawn for it; the other is said to be left out.
+        let r = dir.path().join("r");
+        std::fs::create_dir_all(&r).unwrap();
+        std::fs::write(
+            r.join("summary.csv"),
+            "generation,p_q1,p_median,p_q3,r_q1,r_median,r_q3\n1,0,0,0,1,2,3\n",
+        )
+        .unwrap();
+        let two = [
+            methods[0].clone(),
+            Method::parse(&r.display().to_string()).unwrap(),
+        ];
+        let c = compare(&two, &opts("r"), &out, |_| {}).unwrap();
+        assert_eq!(
+            c.rows,
+            vec![("r".into(), "r".into(), vec![(1.0, [1.0, 2.0, 3.0])])]
+        );
+        assert_eq!(c.skipped.len(), 1);
+        assert_eq!((&c.skipped[0].0[..], &c.skipped[0].1[..]), ("a", "r"));
+        assert!(out.join("compare-r.png").exists());
     }
 
     #[test]

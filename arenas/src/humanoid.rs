@@ -1052,7 +1052,9 @@ impl Terrain {
 /// controllers' actions are `{-1, -1/2, 0, 1/2, 1}`): the parameters move by `a d` and are
 /// clamped to `[0, Ds/2]`, then a cycle is walked. Reward: the coarse stage's fuzzy reward on
 /// `(P, P_previous - P)`, then the fine stage's on the cycle's smallest stability margin. The
-/// task never terminates; the learner's step limit ends a trial.
+/// task never terminates; the learner's step limit ends a trial. Counters (the log's numbers of
+/// a trial): `cycles`, `p_last`, `p_mean` (the mean P of the trial's cycles), `margin_last`,
+/// `outside_last`, `xed_last`, `xsd_last`.
 #[derive(Clone, Debug)]
 pub struct HipTask {
     config: HipTaskConfig,
@@ -1237,9 +1239,16 @@ impl Environment for HipTask {
 
     fn counters(&self) -> Vec<(&'static str, f64)> {
         let last = |k: usize| self.log[k].last().copied().unwrap_or(f64::NAN);
+        let p = &self.log[0];
+        let p_mean = if p.is_empty() {
+            f64::NAN
+        } else {
+            p.iter().sum::<f64>() / p.len() as f64
+        };
         vec![
             ("cycles", self.cycle as f64),
             ("p_last", last(0)),
+            ("p_mean", p_mean),
             ("margin_last", last(1)),
             ("outside_last", last(2)),
             ("xed_last", last(3)),

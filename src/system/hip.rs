@@ -764,7 +764,12 @@ mod tests {
         assert!(rules >= 1.0);
         let ep = a.last.unwrap();
         assert_eq!(ep.rewards.len(), 10);
-        assert_eq!(ep.trace("p").unwrap().len(), 10);
+        let p = ep.trace("p").unwrap();
+        assert_eq!(p.len(), 10);
+        // The log's p_mean is the mean P of the trial's cycles, p_last its last.
+        let get = |k: &str| ra[2].iter().find(|(n, _)| n == k).unwrap().1;
+        assert_eq!(get("p_mean"), p.iter().sum::<f64>() / 10.0);
+        assert_eq!(get("p_last"), p[9]);
         assert_eq!(ep.trace("zmp_start").unwrap().len(), 90);
     }
 

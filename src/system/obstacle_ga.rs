@@ -159,12 +159,13 @@ impl EvolvedFql {
         rng: &mut R,
     ) -> Result<(Outcome, FqlState)> {
         let mut state = self.born(self.learning.learner(), genes, rng.next_u64())?;
-        let mut last = Outcome::default();
+        let (mut last, mut steps) = (Outcome::default(), 0);
         for t in 1..=self.trials {
             let (episode, counters) = self.learning.trial(&mut state, t, rng.next_u64())?;
             last = Outcome::of(&episode, &counters);
+            steps += last.steps;
         }
-        Ok((last, state))
+        Ok((Outcome { steps, ..last }, state))
     }
 
     /// Runs `trials` greedy trials from `genes` without learning: the last one's outcome.
@@ -173,7 +174,7 @@ impl EvolvedFql {
         let mut state = self.born(fql, genes, rng.next_u64())?;
         let template = self.learning.environment();
         let steps = template.robot().steps;
-        let mut last = Outcome::default();
+        let (mut last, mut life_steps) = (Outcome::default(), 0);
         for t in 1..=self.trials {
             let mut r = rng::worker(rng.next_u64());
             let mut env = template.clone();
@@ -192,10 +193,11 @@ impl EvolvedFql {
                     break;
                 }
             }
+            life_steps += done;
             last = Outcome {
                 reward: total,
                 collisions: env.collisions() as f64,
-                steps: done,
+                steps: life_steps,
             };
         }
         Ok(last)
@@ -228,19 +230,20 @@ impl EvolvedFql {
     }
 }
 
-/// The last trial of a life: its total reward, its collisions and its steps.
+/// What a life ends with: its last trial's total reward and collisions, and the steps it
+/// simulated (all its trials).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Outcome {
-    /// Total reward of the trial (at most its steps).
+    /// Total reward of the last trial (at most its steps).
     pub reward: f64,
-    /// Collisions in the trial.
+    /// Collisions in the last trial.
     pub collisions: f64,
-    /// Steps simulated.
+    /// Steps simulated in the whole life.
     pub steps: usize,
 }
 
 impl Outcome {
-    /// The outcome of a learning trial: its episode and the course's counters.
+    /// The outcome of a life of one learning trial: its episode and the course's counters.
     pub fn of(episode: &crate::learn::Episode, counters: &[(&'static str, f64)]) -> Self {
         let collisions = counters
             .iter()
@@ -571,9 +574,9 @@ fn measure_lives(runs: usize, learns: bool) -> Result<crate::bench::Measurement>
         note: format!(
             "lives of 5 trials of 600 steps from random genomes, {}",
             if learns {
-                "learning (FQL updates, path recorded)"
+                "learning (exploration and an FQL update every step)"
             } else {
-                "greedy (no update)"
+                "greedy (no exploration, no update)"
             }
         ),
     })
@@ -659,7 +662,7 @@ mod tests {
                     w.evaluate(&g.values[..], &mut rng::worker(s)).unwrap()
                 };
                 assert_eq!(o.reward, score, "learns = {learns}");
-                assert_eq!(o.steps, 600);
+                assert_eq!(o.steps, 2 * 600, "two trials of 600 steps");
                 assert!(o.reward <= 600.0 && o.collisions >= 0.0 && o.collisions.fract() == 0.0);
             }
             let other = w

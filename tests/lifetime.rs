@@ -445,6 +445,18 @@ fn evolved_fql_controllers_are_reproducible_at_1_2_and_4_threads_and_through_res
         }
         let whole = tempdir();
         let reference = run_to(&exp, whole.path(), 4, 2);
+        // Every generation's champion is re-scored on fresh lives: in the log and a picture.
+        let log = std::fs::read_to_string(whole.path().join("log.jsonl")).unwrap();
+        assert_eq!(log.lines().count(), 5, "{file}");
+        for line in log.lines() {
+            let v: serde_json::Value = serde_json::from_str(line).unwrap();
+            let (r, c) = (v["fresh_reward"].as_f64(), v["fresh_collisions"].as_f64());
+            assert!(
+                r.is_some_and(|r| r <= 100.0) && c.is_some_and(|c| c >= 0.0),
+                "{line}"
+            );
+        }
+        assert!(whole.path().join("fresh.png").is_file(), "{file}");
         let part = tempdir();
         run_to(&exp, part.path(), 2, 1);
         let rest = resume_to(part.path(), 4, 2);

@@ -95,8 +95,10 @@ pub fn rastrigin_sum(x: &[f64]) -> f64 {
     sum
 }
 
-/// Terms per call of the vectorised Rastrigin kernel.
-pub const LANES: usize = 8;
+/// Terms per call of the vectorised Rastrigin kernel: 16, so that the Horner chains of the
+/// cosine's polynomial are eight SSE2 pairs in flight (with 8 the chains' latency, not the
+/// arithmetic, bounded the kernel).
+pub const LANES: usize = 16;
 
 /// `x_i^2 - 10 cos(2 pi x_i)` for `LANES` values; the chunk of huge values (never in the box)
 /// goes through the scalar [`cos_2pi`].
@@ -104,8 +106,9 @@ pub const LANES: usize = 8;
 fn rastrigin_terms(x: &[f64; LANES]) -> [f64; LANES] {
     let mut t = [0.0; LANES];
     if x.iter().all(|v| v.abs() < ROUND_TRICK_LIMIT) {
+        let c = cos_2pi_lanes(x);
         for i in 0..LANES {
-            t[i] = x[i] * x[i] - 10.0 * cos_2pi_reduced(x[i]);
+            t[i] = x[i] * x[i] - 10.0 * c[i];
         }
     } else {
         for i in 0..LANES {
@@ -115,8 +118,42 @@ fn rastrigin_terms(x: &[f64; LANES]) -> [f64; LANES] {
     t
 }
 
+/// [`cos_2pi_reduced`] of `LANES` values, the same operations on each, but with the polynomial's
+/// Horner steps taken across the lanes (coefficient by coefficient), so that `LANES` independent
+/// chains are in flight: one value's chain is a latency-bound sequence of 22 dependent
+/// operations, and the lanes of one step are independent.
+#[inline(always)]
+fn cos_2pi_lanes(x: &[f64; LANES]) -> [f64; LANES] {
+    let mut z = [0.0; LANES];
+    let mut flip = [false; LANES];
+    for i in 0..LANES {
+        let nearest = (x[i] + SHIFT) - SHIFT;
+        let s = (x[i] - nearest).abs();
+        flip[i] = s > 0.25;
+        let t = if flip[i] { 0.5 - s } else { s };
+        let y = std::f64::consts::TAU * t;
+        z[i] = y * y;
+    }
+    let mut p = [COS_TAYLOR[11]; LANES];
+    for &c in COS_TAYLOR[..11].iter().rev() {
+        for i in 0..LANES {
+            p[i] = p[i] * z[i] + c;
+        }
+    }
+    for i in 0..LANES {
+        if flip[i] {
+            p[i] = -p[i];
+        }
+    }
+    p
+}
+
 /// Below this magnitude the 1.5 * 2^52 trick rounds exactly to the nearest integer.
 const ROUND_TRICK_LIMIT: f64 = 4.0e15;
+
+/// 1.5 * 2^52: `(x + SHIFT) - SHIFT` is `x` rounded to the nearest integer (exact for
+/// `|x| < 2^51`).
+const SHIFT: f64 = 6_755_399_441_055_744.0;
 
 /// `cos(2 pi x)`, as accurate as libm's cosine of an exactly reduced argument (within 1e-15,
 /// pinned by a test) and several times faster on the hot path of Rastrigin.
@@ -137,8 +174,6 @@ pub fn cos_2pi(x: f64) -> f64 {
 /// [`cos_2pi`] for `|x| < 4e15`, without a branch (so that loops over it vectorise).
 #[inline(always)]
 fn cos_2pi_reduced(x: f64) -> f64 {
-    // Round to nearest by the 1.5 * 2^52 trick (exact for |x| < 2^51).
-    const SHIFT: f64 = 6_755_399_441_055_744.0;
     let nearest = (x + SHIFT) - SHIFT;
     cos_2pi_of_offset((x - nearest).abs()) // [0, 1/2], exact
 }
@@ -152,26 +187,28 @@ fn cos_2pi_of_offset(s: f64) -> f64 {
     let t = if flip { 0.5 - s } else { s };
     let y = TAU * t;
     let z = y * y;
-    const C: [f64; 12] = [
-        1.0,
-        -1.0 / 2.0,
-        1.0 / 24.0,
-        -1.0 / 720.0,
-        1.0 / 40_320.0,
-        -1.0 / 3_628_800.0,
-        1.0 / 479_001_600.0,
-        -1.0 / 87_178_291_200.0,
-        1.0 / 20_922_789_888_000.0,
-        -1.0 / 6_402_373_705_728_000.0,
-        1.0 / 2_432_902_008_176_640_000.0,
-        -1.0 / 1_124_000_727_777_607_680_000.0,
-    ];
-    let mut p = C[11];
-    for &c in C[..11].iter().rev() {
+    let mut p = COS_TAYLOR[11];
+    for &c in COS_TAYLOR[..11].iter().rev() {
         p = p * z + c;
     }
     if flip { -p } else { p }
 }
+
+/// The even Taylor coefficients of the cosine, `(-1)^k / (2k)!` for `k` in `0..12`.
+const COS_TAYLOR: [f64; 12] = [
+    1.0,
+    -1.0 / 2.0,
+    1.0 / 24.0,
+    -1.0 / 720.0,
+    1.0 / 40_320.0,
+    -1.0 / 3_628_800.0,
+    1.0 / 479_001_600.0,
+    -1.0 / 87_178_291_200.0,
+    1.0 / 20_922_789_888_000.0,
+    -1.0 / 6_402_373_705_728_000.0,
+    1.0 / 2_432_902_008_176_640_000.0,
+    -1.0 / 1_124_000_727_777_607_680_000.0,
+];
 
 #[cfg(test)]
 mod tests {
@@ -201,7 +238,7 @@ mod tests {
     fn vectorised_sum_is_the_plain_loop_to_the_bit() {
         use rand::RngExt;
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(4);
-        for n in [0, 1, 7, 8, 9, 30, 100] {
+        for n in [0, 1, 7, 8, 9, 15, 16, 17, 30, 100] {
             for _ in 0..50 {
                 let mut x: Vec<f64> = (0..n).map(|_| rng.random_range(-5.12..5.12)).collect();
                 if n == 9 {

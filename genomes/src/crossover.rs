@@ -171,12 +171,11 @@ impl SbxBounded {
         // x^(1/(eta+1)) as exp(ln x / (eta+1)): within a few ulps of powf, at half its cost.
         let root = |x: f64| (x.ln() * inv_e1).exp();
         let ra = rand * alpha;
-        // rand <= 1/alpha, with alpha in [1, 2)
-        if ra <= 1.0 {
-            root(ra)
-        } else {
-            root(1.0 / (2.0 - ra))
-        }
+        // rand <= 1/alpha, with alpha in [1, 2): the root of `ra`, else of `1 / (2 - ra)`. The
+        // argument is chosen without a branch (the division is cheap beside a mispredicted
+        // jump, and half the genes take either side at random), so one root serves both.
+        let inv = 1.0 / (2.0 - ra);
+        root(if ra <= 1.0 { ra } else { inv })
     }
 }
 
@@ -221,13 +220,10 @@ impl Crossover<RealVector> for SbxBounded {
             let c1 = (0.5 * (x1 + x2 - bq1 * d)).clamp(xl, xu);
             let bq2 = Self::beta_q(rand, 1.0 + (xu - x2) * two_over_d, e1, inv_e1, int_e1);
             let c2 = (0.5 * (x1 + x2 + bq2 * d)).clamp(xl, xu);
-            if rng.random::<f64>() <= 0.5 {
-                *g1 = c2;
-                *g2 = c1;
-            } else {
-                *g1 = c1;
-                *g2 = c2;
-            }
+            // The children in random order, chosen by selects rather than a (random) jump.
+            let swap = rng.random::<f64>() <= 0.5;
+            *g1 = if swap { c2 } else { c1 };
+            *g2 = if swap { c1 } else { c2 };
         }
     }
 }

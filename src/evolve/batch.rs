@@ -159,15 +159,34 @@ impl Batch {
                         .find_map(|(k, ((t, u), &s))| f(k, t, u, s).err().map(|e| (k, e)));
                     (e, 1)
                 } else {
+                    // Tasks of `min_len` parts, each timed while it runs: the sum is the work,
+                    // without the time a thread waited to be scheduled (on a loaded machine
+                    // the wall time times the threads counted that waiting as work, so cheap
+                    // batches looked expensive and stayed split, ten times slower).
+                    let work = AtomicU64::new(0);
                     let e = items
-                        .par_chunks_mut(size)
-                        .zip(outs.par_chunks_mut(size))
-                        .zip(seeds.par_iter())
-                        .with_min_len(min_len)
+                        .par_chunks_mut(size * min_len)
+                        .zip(outs.par_chunks_mut(size * min_len))
+                        .zip(seeds.par_chunks(min_len))
                         .enumerate()
-                        .filter_map(|(k, ((t, u), &s))| f(k, t, u, s).err().map(|e| (k, e)))
+                        .filter_map(|(task, ((ts, us), ss))| {
+                            let t = Instant::now();
+                            let e = ts
+                                .chunks_mut(size)
+                                .zip(us.chunks_mut(size))
+                                .zip(ss)
+                                .enumerate()
+                                .find_map(|(j, ((t, u), &s))| {
+                                    let k = task * min_len + j;
+                                    f(k, t, u, s).err().map(|e| (k, e))
+                                });
+                            work.fetch_add(t.elapsed().as_nanos() as u64, Ordering::Relaxed);
+                            e
+                        })
                         .min_by_key(|(k, _)| *k);
-                    (e, threads)
+                    let ns = work.load(Ordering::Relaxed);
+                    self.record_cost(chunks, std::time::Duration::from_nanos(ns));
+                    return e.map_or(Ok(()), |(_, e)| Err(e));
                 }
             }
         };

@@ -113,8 +113,8 @@ enum Command {
         only: Vec<String>,
         /// Instead of the workloads: how the cost grows with the work (OneMax over length and
         /// population, Rastrigin over dimension, the controller over rules): a table, the fitted
-        /// exponents and a log-log picture. Quick (under a minute) unless --full; --threads 1
-        /// measures the cost without the parallel split.
+        /// exponents and a log-log picture. Quick (under a minute) unless --full. Always on one
+        /// thread.
         #[arg(long)]
         sweep: bool,
         /// With --sweep: the whole range (OneMax to 100 000 bits and 10 000 individuals,

@@ -15,6 +15,15 @@ use serde::Serialize;
 use crate::Result;
 use crate::experiment::Experiment;
 
+/// Seconds `f` takes (wall time), and its result. (The thread's CPU time would be immune to the
+/// other tenants of a shared machine, but Linux's `/proc/thread-self/schedstat`, read by the
+/// thread itself, is brought up to date only at scheduler ticks here: whole 4 ms steps.)
+fn timed<T>(f: impl FnOnce() -> Result<T>) -> Result<(f64, T)> {
+    let t0 = std::time::Instant::now();
+    let out = f()?;
+    Ok((t0.elapsed().as_secs_f64(), out))
+}
+
 /// One measured point of a sweep.
 #[derive(Clone, Debug, Serialize)]
 pub struct Point {
@@ -96,14 +105,19 @@ fn generations(genes_per_generation: usize, budget: usize) -> u64 {
 /// run's figure is its time less the time of the same seed's initial population alone (made and
 /// evaluated, no generation), divided by the generations, so that the few generations of the
 /// largest sizes are not inflated by the initialisation.
-fn ga_point(text: &str, size: usize, genes: usize, budget: usize, runs: usize) -> Result<Point> {
+fn ga_point(
+    text: &str,
+    (size, genes): (usize, usize),
+    budget: usize,
+    runs: usize,
+) -> Result<Point> {
     let exp = Experiment::parse_in(text, "sweep", None)?;
     let gens = generations(genes, budget);
     exp.system.time(12345, gens)?;
     let mut secs = Vec::new();
     for r in 0..runs {
-        let (init, _) = exp.system.time(r as u64, 0)?;
-        let (s, _) = exp.system.time(r as u64, gens)?;
+        let (init, _) = timed(|| exp.system.time(r as u64, 0))?;
+        let (s, _) = timed(|| exp.system.time(r as u64, gens))?;
         // A run never takes less than its initialisation but for timer noise.
         secs.push((s - init).max(s * 1e-3) / gens as f64);
     }
@@ -141,9 +155,8 @@ fn fuzzy_point(rules: usize, runs: usize) -> Result<Point> {
     let mut engine = sys.engine()?;
     let mut out = vec![0.0; sys.outputs.len()];
     let mut pass = || {
-        Ok::<_, crate::Error>(
-            crate::bench::time_rows(&mut engine, rows, &mut out)? / rows.len() as f64,
-        )
+        let (secs, _) = timed(|| crate::bench::time_rows(&mut engine, rows, &mut out))?;
+        Ok::<_, crate::Error>(secs / rows.len() as f64)
     };
     pass()?;
     let secs = (0..runs.max(3))
@@ -155,8 +168,17 @@ fn fuzzy_point(rules: usize, runs: usize) -> Result<Point> {
     })
 }
 
-/// Runs the four sweeps (`full`: the whole range; else the quick one), `runs` timed runs a point.
+/// Runs the four sweeps (`full`: the whole range; else the quick one), `runs` timed runs a point,
+/// on one worker thread of its own (the parallel split does not enter the cost).
 pub fn run(full: bool, runs: usize) -> Result<Vec<Sweep>> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .map_err(|e| crate::Error::Other(e.to_string()))?
+        .install(|| run_here(full, runs))
+}
+
+fn run_here(full: bool, runs: usize) -> Result<Vec<Sweep>> {
     let runs = runs.max(1);
     // Genes (bits, numbers) handled per timed run: the quick sweep's budget is a fifth.
     let budget = if full { 50_000_000 } else { 10_000_000 };
@@ -171,9 +193,9 @@ pub fn run(full: bool, runs: usize) -> Result<Vec<Sweep>> {
         };
         for &n in &sizes {
             let p = match name {
-                "onemax-bits" => ga_point(&onemax(n, 100), n, n * 100, budget, runs)?,
-                "onemax-population" => ga_point(&onemax(100, n), n, 100 * n, budget, runs)?,
-                "rastrigin-dims" => ga_point(&rastrigin(n), n, 200 * n, budget, runs)?,
+                "onemax-bits" => ga_point(&onemax(n, 100), (n, n * 100), budget, runs)?,
+                "onemax-population" => ga_point(&onemax(100, n), (n, 100 * n), budget, runs)?,
+                "rastrigin-dims" => ga_point(&rastrigin(n), (n, 200 * n), budget, runs)?,
                 _ => fuzzy_point(n, runs)?,
             };
             // Progress: a point takes up to a few seconds.
@@ -196,7 +218,8 @@ pub fn run(full: bool, runs: usize) -> Result<Vec<Sweep>> {
 
 /// The sweeps as a Markdown table: one row per point, the exponent on each sweep's first row.
 pub fn table(sweeps: &[Sweep]) -> String {
-    let mut s = String::from("| sweep | size | cost | fitted exponent |\n|---|---|---|---|\n");
+    let mut s =
+        String::from("| sweep | size | cost (one thread) | fitted exponent |\n|---|---|---|---|\n");
     for w in sweeps {
         for (i, p) in w.points.iter().enumerate() {
             let exp = if i == 0 {

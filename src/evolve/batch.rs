@@ -150,7 +150,10 @@ impl Batch {
             }
             Split::Auto => {
                 let min_len = self.min_len();
-                if threads <= 1 || min_len >= chunks {
+                // Split only into at least two full tasks: a batch of one task and a remnant
+                // (OneMax N = 100 at about 0.4 us a pair: 50 pairs, tasks of 50) gains less
+                // than waking the other thread costs.
+                if threads <= 1 || 2 * min_len > chunks {
                     let e = items
                         .chunks_mut(size)
                         .zip(outs.chunks_mut(size))

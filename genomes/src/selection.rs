@@ -16,6 +16,26 @@ pub trait Selection {
     );
 }
 
+/// `rng.random_range(0..n)` for `n >= 1`, the same number from the same draws (rand 0.10's
+/// single-sample `UniformUsize` path: for `n <= u32::MAX`, one `u32` times `n`, widened, and a
+/// second `u32` only when the low half shows a possible bias), but inlined: the tournaments'
+/// draws were a fifth of a OneMax-100 generation through the library's out-of-line call.
+/// Pinned against `random_range` by a test.
+#[inline(always)]
+pub fn index_below<R: Rng + ?Sized>(rng: &mut R, n: usize) -> usize {
+    if n == 0 || n > u32::MAX as usize {
+        return rng.random_range(0..n);
+    }
+    let range = n as u32;
+    let m = u64::from(rng.next_u32()) * u64::from(range);
+    let (mut hi, lo) = ((m >> 32) as u32, m as u32);
+    if lo > range.wrapping_neg() {
+        let m2 = u64::from(rng.next_u32()) * u64::from(range);
+        hi += lo.checked_add((m2 >> 32) as u32).is_none() as u32;
+    }
+    hi as usize
+}
+
 /// Tournament selection: `size` aspirants drawn uniformly with replacement; the best wins (the
 /// first drawn among equals, as in DEAP's `selTournament`).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -52,9 +72,9 @@ impl Selection for Tournament {
         assert!(n > 0, "selection from an empty population");
         out.reserve(count);
         for _ in 0..count {
-            let mut best = rng.random_range(0..n);
+            let mut best = index_below(rng, n);
             for _ in 1..self.size {
-                let c = rng.random_range(0..n);
+                let c = index_below(rng, n);
                 if objective.better(scores[c], scores[best]) {
                     best = c;
                 }
@@ -202,6 +222,39 @@ fn sample_weighted<R: Rng + ?Sized>(
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn index_below_is_random_range_to_the_draw() {
+        use rand::{Rng, RngExt, SeedableRng};
+        for n in [
+            1usize,
+            2,
+            3,
+            7,
+            100,
+            200,
+            1_000,
+            (1 << 31) + 1,
+            u32::MAX as usize - 2,
+            u32::MAX as usize,
+            u32::MAX as usize + 5,
+        ] {
+            let mut a = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(n as u64);
+            let mut b = a.clone();
+            for _ in 0..20_000 {
+                assert_eq!(
+                    super::index_below(&mut a, n),
+                    b.random_range(0..n),
+                    "n = {n}"
+                );
+            }
+            assert_eq!(
+                a.next_u64(),
+                b.next_u64(),
+                "n = {n}: the same draws consumed"
+            );
+        }
+    }
+
     use super::*;
     use rand::SeedableRng;
     use rand_xoshiro::Xoshiro256PlusPlus;

@@ -146,6 +146,21 @@ fn same_states_at_any_thread_count_and_seeds_differ_per_island() {
     );
 }
 
+/// Islands stepped on rayon through one GA whose evaluation is itself split over the pool (a
+/// broadcast to every thread): no island waits for another's buffers (that deadlocked), and the
+/// states are those of one thread.
+#[test]
+fn islands_with_parallel_evaluation_run_and_equal_one_thread() {
+    let t = tempdir();
+    let text = text(3, "ring").replace("[ga]\n", "[ga]\nsplit = \"always\"\n");
+    assert!(text.contains("split = \"always\""));
+    let e = parse(&text);
+    let a = run_to(&e, &t.path().join("a"), 12, 1);
+    let b = run_to(&e, &t.path().join("b"), 12, 2);
+    assert_eq!(a.islands.len(), 3);
+    assert!(same(&a.islands, &b.islands));
+}
+
 #[test]
 fn one_island_is_the_plain_ga() {
     let t = tempdir();

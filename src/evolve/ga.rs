@@ -5,7 +5,7 @@ use animat_genomes::{
     Crossover, Genome, Mutation, Objective, Population, Proportional, Rank, Roulette, Selection,
     Tournament,
 };
-use std::sync::Mutex;
+use std::sync::{Mutex, TryLockError};
 
 use rand::{Rng, RngExt};
 use serde::{Deserialize, Serialize};
@@ -599,14 +599,28 @@ where
         rng: &mut MasterRng,
     ) -> Result<Report<B::Genome>> {
         let p = &self.params;
-        let mut scratch = self.scratch.lock().unwrap_or_else(|e| e.into_inner());
+        // One set of buffers per GA. When several threads step populations through one GA at
+        // once (islands on the threads transport), a step that finds them taken uses its own
+        // for this generation: waiting for the lock would serialise the islands, and a rayon
+        // worker blocked on it cannot run its share of the evaluation below (a deadlock). The
+        // buffers' contents never reach the result (a resumed run starts with empty ones).
+        let mut guard = match self.scratch.try_lock() {
+            Ok(g) => Some(g),
+            Err(TryLockError::Poisoned(e)) => Some(e.into_inner()),
+            Err(TryLockError::WouldBlock) => None,
+        };
+        let mut own = None;
+        let scratch: &mut Scratch<B::Genome> = match guard.as_mut() {
+            Some(g) => g,
+            None => own.insert(Scratch::default()),
+        };
         let Scratch {
             genomes,
             scores,
             parents,
             elites,
             seeds,
-        } = &mut *scratch;
+        } = scratch;
         let pop = &state.population;
         let n = pop.len();
         self.elites(&pop.scores, p.elitism, elites);

@@ -1,15 +1,17 @@
 //! Scores the FSR walker's posture controllers on many strides (issue 10's measurements).
 //!
 //! ```text
-//! cargo run --release --example walker_eval -- STEP STRIDES DIR...
+//! cargo run --release --example walker_eval -- [--walker FILE] [--ranges E,DE,U] STEP STRIDES DIR...
 //! ```
 //!
 //! For each run folder DIR (of `walker-pgrl`: the log's last `theta0 .. theta9`; of `walker-ga`:
 //! `best.json`'s individual, its cores ordered as the GA decodes them) and for the untuned cores,
 //! walks STRIDES strides of STEP m, each from rest (generator seed 7, the same strides for every
-//! controller), with the default walker and posture ranges, and prints the mean cumulative ZMP
-//! error per stride and the falls per 100 strides. `gains` as DIR scores the linear controllers
-//! `u = a de + b e` of a few hand-set gains instead.
+//! controller), with the default walker and posture ranges (or the walker file and ranges
+//! given), and prints the mean cumulative ZMP error per stride, the falls per 100 strides and the
+//! median wobble (`Stride::wobble`: the RMS spread of the ZMP error over pose 2's second half,
+//! over the strides that did not fall before its end). `gains` as DIR scores the linear
+//! controllers `u = a de + b e` (the ankle's displacement, unclipped) of a few hand-set gains.
 
 use std::path::Path;
 
@@ -45,20 +47,50 @@ fn cores_of(dir: &Path) -> Result<Vec<f64>, String> {
     Ok(c)
 }
 
-/// Mean error per stride and falls per 100 strides of `n` strides from rest, each stride walked
-/// by `stride` with the shared generator.
+/// Mean error per stride, falls per 100 strides and the median wobble (mm, over the strides
+/// that did not fall in the wobble window; NaN if all did) of `n` strides from rest, each stride
+/// walked by `stride` with the shared generator.
 fn score(
     n: usize,
     mut stride: impl FnMut(&mut rng::WorkerRng) -> animat::Result<Stride>,
-) -> Result<(f64, f64), String> {
+) -> Result<Score, String> {
     let mut r = rng::worker(7);
     let (mut err, mut falls) = (0.0, 0usize);
+    let mut wobble = Vec::new();
     for _ in 0..n {
         let s = stride(&mut r).map_err(|e| e.to_string())?;
         err += s.error;
         falls += usize::from(s.fell);
+        wobble.extend(s.wobble);
     }
-    Ok((err / n as f64, 100.0 * falls as f64 / n as f64))
+    wobble.sort_by(f64::total_cmp);
+    let median = match wobble.len() {
+        0 => f64::NAN,
+        k if k % 2 == 1 => wobble[k / 2],
+        k => (wobble[k / 2 - 1] + wobble[k / 2]) / 2.0,
+    };
+    Ok(Score {
+        error: err / n as f64,
+        falls: 100.0 * falls as f64 / n as f64,
+        wobble_mm: 1000.0 * median,
+    })
+}
+
+/// What [`score`] measures.
+struct Score {
+    error: f64,
+    falls: f64,
+    wobble_mm: f64,
+}
+
+impl std::fmt::Display for Score {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "error {:.3}\tfalls/100 {:.1}\twobble {:.1} mm",
+            self.error, self.falls, self.wobble_mm
+        )
+    }
 }
 
 fn main() {
@@ -69,9 +101,45 @@ fn main() {
 }
 
 fn run() -> Result<(), String> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let mut spec = WalkerSpec::default();
+    let mut r = PostureRanges::default();
+    // Leading options: another walker file, other posture ranges.
+    while args.len() >= 2 && args[0].starts_with("--") {
+        let (flag, value) = (args.remove(0), args.remove(0));
+        match flag.as_str() {
+            "--walker" => {
+                let text = std::fs::read_to_string(&value).map_err(|e| format!("{value}: {e}"))?;
+                spec = WalkerSpec::from_toml(&text, &value).map_err(|e| e.to_string())?;
+            }
+            "--ranges" => {
+                let v: Vec<f64> = value
+                    .split(',')
+                    .map(|x| x.trim().parse::<f64>())
+                    .collect::<Result<_, _>>()
+                    .ok()
+                    .filter(|v: &Vec<f64>| v.len() == 3 && v.iter().all(|x| *x > 0.0))
+                    .ok_or_else(|| {
+                        format!("--ranges `{value}`: three positive numbers E,DE,U (m)")
+                    })?;
+                r = PostureRanges {
+                    error: v[0],
+                    change: v[1],
+                    output: v[2],
+                };
+            }
+            _ => {
+                return Err(format!(
+                    "unknown option `{flag}` (--walker FILE, --ranges E,DE,U)"
+                ));
+            }
+        }
+    }
     if args.len() < 3 {
-        return Err("usage: walker_eval STEP STRIDES DIR... (or `gains`)".into());
+        return Err(
+            "usage: walker_eval [--walker FILE] [--ranges E,DE,U] STEP STRIDES DIR... (or `gains`)"
+                .into(),
+        );
     }
     let step: f64 = args[0]
         .parse()
@@ -83,42 +151,38 @@ fn run() -> Result<(), String> {
         .ok()
         .filter(|n| *n > 0)
         .ok_or_else(|| format!("STRIDES `{}`: a positive whole number", args[1]))?;
-    let w = Walker::new(WalkerSpec::default(), "default walker").map_err(|e| e.to_string())?;
-    let r = PostureRanges::default();
-    let fuzzy = |cores: &[f64]| -> Result<(f64, f64), String> {
+    let w = Walker::new(spec, "walker").map_err(|e| e.to_string())?;
+    let fuzzy = |cores: &[f64]| -> Result<Score, String> {
         let mut p = Posture::new(cores, r).map_err(|e| e.to_string())?;
         score(n, |rng| {
             posture_stride(&w, &mut p, step, Side::Left, None, rng, false)
         })
     };
-    let (e, f) = fuzzy(&untuned_cores(&r))?;
-    println!("untuned\terror {e:.3}\tfalls/100 {f:.1}");
+    println!("untuned\t{}", fuzzy(&untuned_cores(&r))?);
     for dir in &args[2..] {
         if dir == "gains" {
             for (a, b) in [
                 (0.0, 0.0),
-                (1.0, 0.0),
-                (0.5, 0.0),
-                (2.0, 0.0),
-                (1.0, 0.005),
-                (1.0, 0.01),
-                (1.0, 0.02),
-                (1.0, 0.05),
-                (1.0, -0.01),
-                (0.8, 0.13),
+                (0.0, 1.0),
+                (0.0, 2.0),
+                (0.0, 3.0),
+                (0.0, 4.0),
+                (1.0, 3.0),
+                (2.0, 3.0),
+                (-1.0, 3.0),
             ] {
-                let (e, f) = score(n, |rng| {
+                let sc = score(n, |rng| {
                     let ctl = |(e, de): ([f64; 2], [f64; 2])| {
                         [a * de[0] + b * e[0], a * de[1] + b * e[1]]
                     };
                     Ok(w.stride(step, ctl, rng, false)?)
                 })?;
-                println!("u = {a} de + {b} e\terror {e:.3}\tfalls/100 {f:.1}");
+                println!("u = {a} de + {b} e\t{sc}");
             }
             continue;
         }
         match cores_of(Path::new(dir)).and_then(|c| fuzzy(&c)) {
-            Ok((e, f)) => println!("{dir}\terror {e:.3}\tfalls/100 {f:.1}"),
+            Ok(sc) => println!("{dir}\t{sc}"),
             Err(e) => println!("{dir}\t{e}"),
         }
     }

@@ -7,9 +7,9 @@ mod common;
 
 use animat::arenas::{Arena, Sense, Side, Walker, WalkerSpec};
 use animat::experiment::Experiment;
-use animat::learn::{PostureRanges, order_cores, untuned_cores};
+use animat::learn::{Posture, PostureRanges, order_cores, untuned_cores};
 use animat::rng;
-use animat::system::walker::WalkerObjective;
+use animat::system::walker::{WalkerObjective, posture_stride};
 use animat::system::walker_ga::WalkerCores;
 use common::*;
 
@@ -79,7 +79,7 @@ fn walker_pgrl_resumes_exactly_at_one_and_two_threads_through_the_curriculum() {
             assert!(col(g, "theta_cost") > 0.0 && col(g, "theta9").is_finite());
         }
         // The cores carried to 5 cm are the ones learnt at 1 cm.
-        assert!((col(3, "theta0") - col(2, "theta0")).abs() <= 0.0008 + 1e-12);
+        assert!((col(3, "theta0") - col(2, "theta0")).abs() <= 0.012 + 1e-12);
     }
     // Consecutive strides are another experiment: other costs.
     let (a, b) = (tempdir(), tempdir());
@@ -90,10 +90,10 @@ fn walker_pgrl_resumes_exactly_at_one_and_two_threads_through_the_curriculum() {
 }
 
 #[test]
-fn pgrl_lowers_the_walkers_zmp_error_at_9_cm() {
+fn pgrl_lowers_the_walkers_zmp_error_and_its_wobble_at_9_cm() {
     let exp = Experiment::load(&root().join("experiments").join("walker-pgrl-9cm.toml")).unwrap();
     let dir = tempdir();
-    run_to(&exp, dir.path(), 30, 2);
+    run_to(&exp, dir.path(), 90, 2);
     let log = animat::plot::read_log(dir.path()).unwrap();
     let cost = |range: std::ops::Range<usize>| {
         let n = range.len() as f64;
@@ -103,8 +103,31 @@ fn pgrl_lowers_the_walkers_zmp_error_at_9_cm() {
             / n
     };
     let (first, last) = (cost(0..3), cost(log.len() - 5..log.len()));
-    assert!(last < 0.9 * first, "theta_cost first {first}, last {last}");
+    assert!(last < 0.95 * first, "theta_cost first {first}, last {last}");
     assert_eq!(log[30]["gait_cycle"].as_f64(), Some(240.0));
+    // The final cores wobble less than the untuned ones on the same 40 strides.
+    let cores: Vec<f64> = (0..10)
+        .map(|i| log[90][format!("theta{i}")].as_f64().unwrap())
+        .collect();
+    let w = Walker::new(WalkerSpec::default(), "default walker").unwrap();
+    let r = PostureRanges::default();
+    let wobble = |c: &[f64]| {
+        let mut p = Posture::new(c, r).unwrap();
+        let mut g = rng::worker(3);
+        let v: Vec<f64> = (0..40)
+            .filter_map(|_| {
+                posture_stride(&w, &mut p, 0.09, Side::Left, None, &mut g, false)
+                    .unwrap()
+                    .wobble
+            })
+            .collect();
+        animat::bench::median(v)
+    };
+    let (untuned, tuned) = (wobble(&untuned_cores(&r)), wobble(&cores));
+    assert!(
+        untuned > 0.008 && tuned < 0.6 * untuned,
+        "wobble untuned {untuned}, tuned {tuned}"
+    );
 }
 
 #[test]
@@ -122,7 +145,7 @@ fn bad_walker_values_are_refused_naming_the_field() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("walk.gait_cycles") && e.contains("81"), "{e}");
-    let e = Experiment::parse(&t.replace("eps = [0.0004]", "eps = [-0.0004]"), "w.toml")
+    let e = Experiment::parse(&t.replace("eps = [0.006]", "eps = [-0.006]"), "w.toml")
         .unwrap_err()
         .to_string();
     assert!(e.contains("eps") && e.contains("positive"), "{e}");
@@ -275,7 +298,7 @@ fn bad_walker_ga_values_are_refused_naming_the_field() {
         "{e}"
     );
     let e = Experiment::parse(
-        &ga_text().replace("output = 0.004", "output = 0.0"),
+        &ga_text().replace("output = 0.06", "output = 0.0"),
         "g.toml",
     )
     .unwrap_err()

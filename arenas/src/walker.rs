@@ -17,13 +17,19 @@
 //!   travel `L` shifts the ZMP by about `m L / M`, which the posture controller must take back;
 //! * **the coupling (ours)**: the posture controller's output drives the stance ankle's servos,
 //!   whose torque moves the centre of pressure directly: `p_total = p + a`, the ankle shift `a` a
-//!   first-order lag (`servo_lag`) behind the commanded shift, which integrates the controller's
-//!   increments (`cmd -= u` per sample). The body's reaction to the ankle torque over the short
-//!   single-leg stance is neglected (the plan's COM is held by the hip servos). This replaces an
-//!   earlier coupling in which the output moved the COM through two servo lags: there the
-//!   cart-table's non-minimum-phase zero (at `sqrt(g/h)`) made every gain worsen the ZMP
-//!   error. Here a small gain is an integral controller on the ZMP error that takes back the
-//!   leg's offset; too large a gain (with the servo lag and the one-sample delay) oscillates.
+//!   first-order lag (`servo_lag`) behind the commanded shift `cmd = -u`: the controller's
+//!   output `u` is the ankle servos' displacement (the "servo displacement per axis"),
+//!   held from its last sample of pose 2 through poses 3 and 4. The body's reaction to the
+//!   ankle torque over the short single-leg stance is neglected (the plan's COM is held by the
+//!   hip servos). This replaces two earlier couplings: the output moving the COM through two
+//!   servo lags (the cart-table's non-minimum-phase zero at `sqrt(g/h)` made every gain worsen
+//!   the ZMP error), and the output as an increment of the ankle's command (`cmd -= u`): there a
+//!   gain on `de` is a proportional gain on the error and one on `e` an integral gain, the
+//!   Mamdani table weighs the two alike (one core per row and column), so no table reached the
+//!   proportional gain that cancels the trunk's sway without an integral gain that oscillates,
+//!   and the tuned controller still wobbled. Here the ankle follows the error proportionally
+//!   (a gain on `de` adds phase lead); the trunk's sway itself is not damped, the ankle cancels
+//!   it in the ZMP while it acts.
 //!
 //! The FSRs read each corner's force (bilinear share of the weight at the true ZMP), add
 //! Gaussian noise (`fsr_noise_kg`), saturate at `fsr_max_kg` and quantise to `fsr_step_kg`; the
@@ -337,6 +343,11 @@ pub struct Stride {
     pub side: Option<Side>,
     /// The state the next stride of a walk starts from (`None` after a fall).
     pub end: Option<Carry>,
+    /// The wobble: the RMS deviation of the sensed ZMP error (sensed minus desired, both axes)
+    /// from its mean over the second half of pose 2, where the posture controller acts, m
+    /// (`sqrt(var_x + var_y)`; the leg's steady offset is not wobble). `None` when the stride
+    /// fell before that window ended.
+    pub wobble: Option<f64>,
 }
 
 impl Stride {
@@ -356,6 +367,36 @@ impl Stride {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Walker {
     spec: WalkerSpec,
+}
+
+/// Running sums of the ZMP error over the wobble window (see [`Stride::wobble`]).
+#[derive(Default)]
+struct Wobble {
+    n: usize,
+    sum: [f64; 2],
+    sq: [f64; 2],
+}
+
+impl Wobble {
+    fn add(&mut self, err: [f64; 2]) {
+        self.n += 1;
+        for (a, e) in err.into_iter().enumerate() {
+            self.sum[a] += e;
+            self.sq[a] += e * e;
+        }
+    }
+
+    /// `sqrt(var_x + var_y)` of the added errors (0 for none).
+    fn rms(&self) -> f64 {
+        if self.n == 0 {
+            return 0.0;
+        }
+        let n = self.n as f64;
+        (0..2)
+            .map(|a| (self.sq[a] / n - (self.sum[a] / n).powi(2)).max(0.0))
+            .sum::<f64>()
+            .sqrt()
+    }
 }
 
 /// Cubic Hermite through start 0, vertex `v` at t = 1/2 and goal `g` at t = 1 with zero end
@@ -430,8 +471,8 @@ impl Walker {
     }
 
     /// Runs one stride of step length `step` (m) with the posture `controller` acting in pose 2
-    /// (it returns the ankle servos' displacement increment per sample per axis, m; the centre of
-    /// pressure moves against it).
+    /// (it returns the ankle servos' displacement per axis, m; the centre of pressure moves
+    /// against it, one servo lag later, and stays where pose 2 left it until the stride ends).
     /// Coordinates: the stance foot's centre is the origin, the swing foot starts at
     /// `(0, -leg_spacing)`; a right stride is simulated mirrored, so it differs from a left one
     /// only in what its generator draws.
@@ -503,6 +544,7 @@ impl Walker {
             ..Stride::default()
         };
         let mut outside = 0.0;
+        let mut window = Wobble::default();
         let swing_t = (n[1] + n[2]) as f64 * dt;
         for k in 0..total {
             let (pose, i) = if k < n[0] {
@@ -613,6 +655,9 @@ impl Walker {
             let sensed = sensed.unwrap_or((0.0, 0.0));
             let err = [sensed.0 - des.0, sensed.1 - des.1];
             out.error += err[0].hypot(err[1]);
+            if pose == 2 && 2 * i >= n[1] {
+                window.add(err);
+            }
             if keep_trace {
                 out.zmp.push(sensed);
                 out.desired.push(des);
@@ -632,7 +677,7 @@ impl Walker {
                             u[a]
                         )));
                     }
-                    cmd[a] -= u[a];
+                    cmd[a] = -u[a];
                 }
             }
             prev_err = err;
@@ -640,6 +685,7 @@ impl Walker {
         if !out.fell {
             out.end = Some(Carry { sway, sway_v });
         }
+        out.wobble = (window.n == n[1] - n[1].div_ceil(2)).then(|| window.rms());
         Ok(out)
     }
 }
@@ -729,27 +775,54 @@ mod tests {
     }
 
     #[test]
-    fn a_small_gain_on_the_ankle_beats_the_zero_controller_at_9_cm() {
+    fn a_proportional_ankle_gain_beats_the_zero_controller_and_cuts_the_wobble_at_9_cm() {
         let w = walker();
         let run = |k: f64| {
             let mut r = X::seed_from_u64(21);
-            let (mut err, mut falls) = (0.0, 0);
+            let (mut err, mut falls, mut wobble) = (0.0, 0, Vec::new());
             for _ in 0..50 {
                 let s = w
-                    .stride(0.09, |(_, de)| [k * de[0], k * de[1]], &mut r, false)
+                    .stride(0.09, |(e, _)| [k * e[0], k * e[1]], &mut r, false)
                     .unwrap();
                 err += s.error;
                 falls += usize::from(s.fell);
+                wobble.extend(s.wobble);
             }
-            (err / 50.0, falls)
+            wobble.sort_by(f64::total_cmp);
+            let median = wobble.get(wobble.len() / 2).copied().unwrap_or(f64::NAN);
+            (err / 50.0, falls, median)
         };
-        let (zero, small, big) = (run(0.0), run(1.0), run(-1.0));
+        let (zero, gain, wrong) = (run(0.0), run(3.0), run(-1.0));
         assert!(
-            small.0 < 0.9 * zero.0 && small.1 <= zero.1,
-            "{small:?} {zero:?}"
+            gain.0 < 0.9 * zero.0 && gain.1 <= zero.1,
+            "{gain:?} {zero:?}"
         );
+        // The ankle cancels the trunk's sway in the ZMP while it acts.
+        assert!(gain.2 < 0.3 * zero.2, "{gain:?} {zero:?}");
         // The sign matters: the same gain the wrong way round is worse than nothing.
-        assert!(big.0 > zero.0, "{big:?} {zero:?}");
+        assert!(wrong.0 > zero.0, "{wrong:?} {zero:?}");
+    }
+
+    #[test]
+    fn the_wobble_is_the_spread_of_the_error_about_its_mean_and_none_after_an_early_fall() {
+        let mut steady = Wobble::default();
+        let mut swing = Wobble::default();
+        for k in 0..10 {
+            steady.add([0.02, -0.01]);
+            let s = if k % 2 == 0 { 0.01 } else { -0.01 };
+            swing.add([0.03 + s, 0.0]);
+        }
+        assert!(steady.rms() < 1e-8, "{}", steady.rms());
+        assert!((swing.rms() - 0.01).abs() < 1e-9, "{}", swing.rms());
+        let w = walker();
+        let mut r = X::seed_from_u64(2);
+        // A wrong-signed gain throws the walker over in pose 2: no wobble to measure.
+        let fell = w
+            .stride(0.09, |(e, _)| [-3.0 * e[0], -3.0 * e[1]], &mut r, false)
+            .unwrap();
+        assert!(fell.fell && fell.wobble.is_none(), "{fell:?}");
+        let stood = w.stride(0.03, |_| [0.0; 2], &mut r, false).unwrap();
+        assert!(!stood.fell && stood.wobble.is_some_and(|x| x > 0.0));
     }
 
     #[test]
@@ -808,7 +881,7 @@ mod tests {
                     0.09,
                     Side::Left,
                     None,
-                    |(_, de)| [-2.0 * de[0], -2.0 * de[1]],
+                    |(e, _)| [-2.0 * e[0], -2.0 * e[1]],
                     &mut r,
                     false,
                 )

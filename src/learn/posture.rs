@@ -21,17 +21,18 @@ pub struct PostureRanges {
     pub error: f64,
     /// Error change per sample range `[-de, de]`, m.
     pub change: f64,
-    /// Servo displacement per sample range `[-u, u]`, m (ours: 4 mm, where the untuned table
-    /// makes the walker wobble and fall at 9 cm steps).
+    /// Servo displacement range `[-u, u]`, m: the ankle's shift of the centre of pressure (ours:
+    /// 6 cm, half the sole's width; the untuned table's `u / 2` cores then leave the walker
+    /// wobbling at 9 cm steps).
     pub output: f64,
 }
 
 impl Default for PostureRanges {
     fn default() -> Self {
         Self {
-            error: 0.03,
-            change: 0.005,
-            output: 0.004,
+            error: 0.02,
+            change: 0.02,
+            output: 0.06,
         }
     }
 }
@@ -158,7 +159,8 @@ mod tests {
         let mut p = Posture::new(&untuned_cores(&r), r).unwrap();
         let u = p.act([0.0; 2], [0.0; 2]).unwrap();
         assert!(u[0].abs() < 1e-12 && u[1].abs() < 1e-12, "{u:?}");
-        let big = p.act([0.03, -0.03], [0.005, -0.005]).unwrap();
+        let (e, de) = ([r.error, -r.error], [r.change, -r.change]);
+        let big = p.act(e, de).unwrap();
         assert!(
             big[0] > 0.5 * r.output && big[1] < -0.5 * r.output,
             "{big:?}"
@@ -166,7 +168,7 @@ mod tests {
         let mut cores = untuned_cores(&r);
         cores[4] = 0.5 * r.output;
         let mut q = Posture::new(&cores, r).unwrap();
-        let less = q.act([0.03, -0.03], [0.005, -0.005]).unwrap();
+        let less = q.act(e, de).unwrap();
         assert!(less[0] < big[0] - 1e-4 && (less[1] - big[1]).abs() < 1e-12);
     }
 
@@ -189,33 +191,37 @@ mod walker_tests {
     use rand::SeedableRng;
     use rand_xoshiro::Xoshiro256PlusPlus as X;
 
-    /// Mean error and falls of 50 strides of 9 cm.
-    fn strides(f: &mut dyn FnMut([f64; 2], [f64; 2]) -> [f64; 2]) -> (f64, usize) {
+    /// Mean error, falls and median wobble (m, over the strides with one) of 50 strides of 9 cm.
+    fn strides(f: &mut dyn FnMut([f64; 2], [f64; 2]) -> [f64; 2]) -> (f64, usize, f64) {
         let w = Walker::new(WalkerSpec::default(), "t").unwrap();
         let mut r = X::seed_from_u64(9);
-        let (mut total, mut falls) = (0.0, 0);
+        let (mut total, mut falls, mut wobble) = (0.0, 0, Vec::new());
         for _ in 0..50 {
             let s = w.stride(0.09, |(e, de)| f(e, de), &mut r, false).unwrap();
             total += s.error;
             falls += usize::from(s.fell);
+            wobble.extend(s.wobble);
         }
-        (total / 50.0, falls)
+        (total / 50.0, falls, crate::bench::median(wobble))
     }
 
     #[test]
-    fn the_untuned_controller_wobbles_at_9_cm_where_a_small_hand_set_one_beats_zero() {
+    fn the_untuned_controller_wobbles_at_9_cm_where_a_hand_set_gain_does_not() {
         let zero = strides(&mut |_, _| [0.0; 2]);
         let r = PostureRanges::default();
         let mut p = Posture::new(&untuned_cores(&r), r).unwrap();
         let untuned = strides(&mut |e, de| p.act(e, de).unwrap());
-        // A hand-set damping on the error's change, as the tuned table would give.
-        let hand = strides(&mut |_, de| [de[0], de[1]]);
-        assert!(untuned.1 >= 40, "untuned falls {untuned:?}, zero {zero:?}");
+        // A hand-set proportional gain on the error, near what the tuned table gives.
+        let hand = strides(&mut |e, _| [3.0 * e[0], 3.0 * e[1]]);
         assert!(
-            untuned.0 > 1.5 * zero.0,
+            untuned.2 > 0.008 && untuned.2 < zero.2,
             "untuned {untuned:?}, zero {zero:?}"
         );
+        assert!(
+            hand.2 < 0.005 && hand.2 < 0.6 * untuned.2,
+            "hand {hand:?}, untuned {untuned:?}"
+        );
         assert!(hand.1 == 0 && zero.1 > 0, "hand {hand:?}, zero {zero:?}");
-        assert!(hand.0 < 0.9 * zero.0, "hand {hand:?}, zero {zero:?}");
+        assert!(hand.0 < 0.9 * untuned.0 && untuned.0 < zero.0);
     }
 }

@@ -73,7 +73,7 @@ pub struct PostureSpec {
     pub error: f64,
     /// Error change per sample range `[-de, de]`, m.
     pub change: f64,
-    /// Output (ankle increment per sample) range `[-u, u]`, m.
+    /// Output (the ankle's displacement, its shift of the centre of pressure) range `[-u, u]`, m.
     pub output: f64,
 }
 

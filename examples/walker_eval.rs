@@ -41,8 +41,16 @@ fn cores_of(dir: &Path) -> Result<Vec<f64>, String> {
         .or_else(|| best["individual"].as_array())
         .ok_or("best.json: no individual")?
         .iter()
-        .map(|v| v.as_f64().unwrap_or(f64::NAN))
-        .collect();
+        .enumerate()
+        .map(|(i, v)| {
+            v.as_f64().filter(|x| x.is_finite()).ok_or_else(|| {
+                format!(
+                    "{}: gene {i} = {v}: not a finite number",
+                    dir.join("best.json").display()
+                )
+            })
+        })
+        .collect::<Result<_, String>>()?;
     order_cores(&mut c, &PostureRanges::default());
     Ok(c)
 }

@@ -433,7 +433,12 @@ pub fn lines(
     y_label: &str,
     series: &[Series<'_>],
 ) -> Result<()> {
-    let styled: Vec<Styled<'_>> = series
+    write_lines(path, title, x_label, y_label, &two_wide(series))
+}
+
+/// `series` as lines two pixels wide.
+fn two_wide<'a>(series: &'a [Series<'_>]) -> Vec<Styled<'a>> {
+    series
         .iter()
         .map(|s| Styled {
             label: s.label.to_string(),
@@ -442,8 +447,7 @@ pub fn lines(
             width: 2,
             band: false,
         })
-        .collect();
-    write_lines(path, title, x_label, y_label, &styled)
+        .collect()
 }
 
 /// Draws the median of many runs over a shaded band from the first to the third quartile into a
@@ -505,6 +509,62 @@ pub fn quartiles(
     })
     .map_err(|e| err(path, e))?;
     root.present().map_err(|e| err(path, e))
+}
+
+/// A filled region between two curves, for [`lines_over_bands`].
+pub struct Band<'a> {
+    /// Legend label (an empty label has no legend entry).
+    pub label: &'a str,
+    /// The lower edge `(x, y)`.
+    pub lower: Vec<(f64, f64)>,
+    /// The upper edge, at the same x values as `lower`.
+    pub upper: Vec<(f64, f64)>,
+    /// Fill colour (a light one, so the lines drawn over it stay readable).
+    pub color: RGBColor,
+}
+
+/// Draws `bands` filled (each from its lower to its upper edge, the later ones over the earlier)
+/// and `series` as lines over them into a PNG at `path`, the legend above the plot (lines
+/// first, then the bands as wide strokes). The axes cover every line and band.
+pub fn lines_over_bands(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    bands: &[Band<'_>],
+    series: &[Series<'_>],
+) -> Result<()> {
+    let root = BitMapBackend::new(path, (900, 540)).into_drawing_area();
+    draw_bands(&root, title, x_label, y_label, bands, series).map_err(|e| err(path, e))?;
+    root.present().map_err(|e| err(path, e))
+}
+
+/// [`lines_over_bands`] onto `root`; returns the plot area as [`draw_lines`].
+fn draw_bands(
+    root: &Area<'_>,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    bands: &[Band<'_>],
+    series: &[Series<'_>],
+) -> Result<PixelRect, String> {
+    let mut styled = two_wide(series);
+    for b in bands {
+        for (points, label) in [(&b.lower, b.label), (&b.upper, "")] {
+            styled.push(Styled {
+                label: label.to_string(),
+                points,
+                color: b.color,
+                width: 1,
+                band: !label.is_empty(),
+            });
+        }
+    }
+    draw_chart(root, title, x_label, y_label, &styled, |root, chart| {
+        bands
+            .iter()
+            .try_for_each(|b| fill_between(root, chart, &b.lower, &b.upper, b.color))
+    })
 }
 
 /// A shape in a 2-D world, for [`world`].
@@ -934,6 +994,65 @@ mod tests {
         // Most of the area under 1.0 is filled.
         let plot_px = (xs.end - xs.start) * (ys.end - ys.start);
         assert!(pen.len() as i32 > plot_px / 4, "{} of {plot_px}", pen.len());
+    }
+
+    #[test]
+    fn bands_are_filled_under_their_lines() {
+        const FILL: RGBColor = RGBColor(1, 200, 3);
+        const LINE: RGBColor = RGBColor(250, 1, 2);
+        let (w, h) = (900u32, 540u32);
+        let mut buf = vec![0u8; (w * h * 3) as usize];
+        let lower: Vec<(f64, f64)> = (0..=20).map(|i| (i as f64, -1.0)).collect();
+        let upper: Vec<(f64, f64)> = (0..=20).map(|i| (i as f64, 1.0)).collect();
+        let line: Vec<(f64, f64)> = (0..=20).map(|i| (i as f64, 0.0)).collect();
+        let (xs, ys) = {
+            let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+            let area = draw_bands(
+                &root,
+                "test",
+                "x",
+                "y",
+                &[Band {
+                    label: "region",
+                    lower,
+                    upper,
+                    color: FILL,
+                }],
+                &[Series {
+                    label: "line",
+                    points: line,
+                    color: LINE,
+                }],
+            )
+            .unwrap();
+            root.present().unwrap();
+            area
+        };
+        let at = |x: i32, y: i32| {
+            let i = 3 * (y as usize * w as usize + x as usize);
+            RGBColor(buf[i], buf[i + 1], buf[i + 2])
+        };
+        let count = |c: RGBColor| {
+            (ys.start..ys.end)
+                .flat_map(|y| (xs.start..xs.end).map(move |x| (x, y)))
+                .filter(|&(x, y)| at(x, y) == c)
+                .count() as i32
+        };
+        // The band spans the whole y range but its 5 % pads: most of the plot is filled.
+        let plot_px = (xs.end - xs.start) * (ys.end - ys.start);
+        assert!(
+            count(FILL) > plot_px * 3 / 4,
+            "{} of {plot_px}",
+            count(FILL)
+        );
+        // The line is drawn over the band, across the plot's middle.
+        let mid = (ys.start + ys.end) / 2;
+        let cx = (xs.start + xs.end) / 2;
+        assert!((mid - 2..=mid + 2).any(|y| at(cx, y) == LINE));
+        assert!(count(LINE) > xs.end - xs.start);
+        // Above and below the band the plot is not filled.
+        assert_ne!(at(cx, ys.start + 2), FILL);
+        assert_ne!(at(cx, ys.end - 2), FILL);
     }
 
     #[test]

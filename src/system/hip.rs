@@ -616,7 +616,7 @@ fn hip_pictures<S>(dir: &Path, state: &LearnState<S>, rules: &[&str]) -> Result<
                 .map(|(k, &v)| (k as f64 * 0.01, v))
                 .collect()
         };
-        lines(
+        crate::plot::lines_over_bands(
             &p,
             &format!(
                 "trial {}: ZMP at the start and after the last cycle",
@@ -624,6 +624,12 @@ fn hip_pictures<S>(dir: &Path, state: &LearnState<S>, rules: &[&str]) -> Result<
             ),
             "time in the cycle (s, 10 ms samples)",
             "x (m, rear ankle at 0)",
+            &[crate::plot::Band {
+                label: "stable region (support polygon)",
+                lower: t("lo_end"),
+                upper: t("hi_end"),
+                color: RGBColor(205, 235, 205),
+            }],
             &[
                 Series {
                     label: "ZMP, starting parameters",
@@ -639,16 +645,6 @@ fn hip_pictures<S>(dir: &Path, state: &LearnState<S>, rules: &[&str]) -> Result<
                     label: "ideal ZMP",
                     points: t("ideal_end"),
                     color: RGBColor(0, 0, 0),
-                },
-                Series {
-                    label: "stable region",
-                    points: t("lo_end"),
-                    color: RGBColor(150, 150, 150),
-                },
-                Series {
-                    label: "",
-                    points: t("hi_end"),
-                    color: RGBColor(150, 150, 150),
                 },
             ],
         )?;

@@ -61,6 +61,28 @@ pub fn read_summary(dir: &Path, metric: &str) -> Result<Quartiles> {
         .collect()
 }
 
+/// Median and quartiles of the per-step series `metric.1`, `metric.2`, ... (`metric.K`, the last
+/// column in a row) of a seeds folder's `summary.csv`, joined across the generations: step `k`
+/// of generation `g` is drawn at `(g - 1) K + k` (the hip trials' walking cycles, 1 to 40 in
+/// trial 1, 41 to 80 in trial 2, ...). A folder without `metric.1` is an error naming the file.
+pub fn read_steps(dir: &Path, metric: &str) -> Result<Quartiles> {
+    let mut per_step = vec![read_summary(dir, &format!("{metric}.1"))?];
+    while let Ok(q) = read_summary(dir, &format!("{metric}.{}", per_step.len() + 1)) {
+        per_step.push(q);
+    }
+    let k_max = per_step.len() as f64;
+    let mut rows: Quartiles = per_step
+        .iter()
+        .enumerate()
+        .flat_map(|(k, q)| {
+            q.iter()
+                .map(move |(g, v)| ((g - 1.0) * k_max + (k + 1) as f64, *v))
+        })
+        .collect();
+    rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok(rows)
+}
+
 /// One method of a comparison: where its runs are, and its label in the pictures.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Method {
@@ -120,6 +142,10 @@ pub struct CompareOptions {
     pub x_label: String,
     /// The pictures' title (default: the metric); the seed count is added.
     pub title: Option<String>,
+    /// Draw the per-step series of each metric ([`read_steps`]: every walking cycle of every
+    /// trial) instead of its number per generation; `x_scale` is then unused and the pictures
+    /// are `OUT/compare-<metric>-per-step.png`.
+    pub per_step: bool,
     /// The seeds and budget of the methods given as experiment files.
     pub runs: ManyOptions,
 }
@@ -183,8 +209,9 @@ fn check(methods: &[Method], opts: &CompareOptions) -> Result<()> {
 
 /// Runs the methods given as experiment files (each once per seed into `out/<label>/`, telling
 /// `progress` first), then draws every metric of every method that logs it into
-/// `out/compare-<metric>.png`: per method a median line and thin lighter lines for the first and
-/// third quartiles, and writes `out/compare.csv` (label, metric, generation, q1, median, q3). A
+/// `out/compare-<metric>.png` (`-per-step.png` with [`CompareOptions::per_step`]): per method a
+/// median line and thin lighter lines for the first and third quartiles, and writes
+/// `out/compare.csv` (label, metric, generation or step, q1, median, q3). A
 /// metric no method logs is an error naming a summary and what it holds.
 pub fn compare(
     methods: &[Method],
@@ -220,12 +247,19 @@ pub fn compare(
         .collect::<Result<_>>()?;
     let mut rows = Vec::new();
     let mut files = Vec::new();
-    let mut csv = String::from("label,metric,generation,q1,median,q3\n");
+    let x = if opts.per_step { "step" } else { "generation" };
+    let mut csv = format!("label,metric,{x},q1,median,q3\n");
     let mut skipped = Vec::new();
     for metric in &opts.metrics {
         let read: Vec<Result<Quartiles>> = folders
             .iter()
-            .map(|(_, d)| read_summary(d, metric))
+            .map(|(_, d)| {
+                if opts.per_step {
+                    read_steps(d, metric)
+                } else {
+                    read_summary(d, metric)
+                }
+            })
             .collect();
         // A number only some methods log (DFQL's rule counts) is drawn for those; one that no
         // method logs is an error.
@@ -248,8 +282,9 @@ pub fn compare(
         for (k, d) in &data {
             // Colours by method, the same in every picture.
             let color = COLORS[k % COLORS.len()];
+            let scale = if opts.per_step { 1.0 } else { opts.x_scale };
             let curve = |q: usize| -> Vec<(f64, f64)> {
-                d.iter().map(|(g, v)| (g * opts.x_scale, v[q])).collect()
+                d.iter().map(|(g, v)| (g * scale, v[q])).collect()
             };
             series.push(Series {
                 label: &labels[*k],
@@ -270,7 +305,11 @@ pub fn compare(
                 .clone()
                 .unwrap_or_else(|| metric.replace('_', " "))
         );
-        let p = out.join(format!("compare-{metric}.png"));
+        let p = if opts.per_step {
+            out.join(format!("compare-{metric}-per-step.png"))
+        } else {
+            out.join(format!("compare-{metric}.png"))
+        };
         lines(&p, &title, &opts.x_label, metric, &series)?;
         files.push(p);
         for (k, d) in data {
@@ -323,6 +362,7 @@ mod tests {
             x_scale: 40.0,
             x_label: "cycles".into(),
             title: None,
+            per_step: false,
             runs: ManyOptions::default(),
         }
     }
@@ -380,6 +420,43 @@ mod tests {
         assert_eq!(c.skipped.len(), 1);
         assert_eq!((&c.skipped[0].0[..], &c.skipped[0].1[..]), ("a", "r"));
         assert!(out.join("compare-r.png").exists());
+    }
+
+    #[test]
+    fn per_step_columns_are_joined_across_generations() {
+        let dir = tempfile::tempdir().unwrap();
+        let a = dir.path().join("a");
+        std::fs::create_dir_all(&a).unwrap();
+        std::fs::write(
+            a.join("summary.csv"),
+            "generation,p_q1,p_median,p_q3,p.1_q1,p.1_median,p.1_q3,p.2_q1,p.2_median,p.2_q3\n\
+             1,0,0,0,1,2,3,4,5,6\n2,0,0,0,7,8,9,10,11,12\n",
+        )
+        .unwrap();
+        let rows = read_steps(&a, "p").unwrap();
+        assert_eq!(
+            rows,
+            vec![
+                (1.0, [1.0, 2.0, 3.0]),
+                (2.0, [4.0, 5.0, 6.0]),
+                (3.0, [7.0, 8.0, 9.0]),
+                (4.0, [10.0, 11.0, 12.0]),
+            ]
+        );
+        let e = read_steps(&a, "q").unwrap_err().to_string();
+        assert!(e.contains("summary.csv") && e.contains("q.1_q1"), "{e}");
+        let mut o = opts("p");
+        o.per_step = true;
+        let out = dir.path().join("out");
+        let m = Method::parse(&a.display().to_string()).unwrap();
+        let c = compare(&[m], &o, &out, |_| {}).unwrap();
+        assert_eq!(c.rows[0].2, rows);
+        assert!(out.join("compare-p-per-step.png").exists());
+        let csv = std::fs::read_to_string(out.join("compare.csv")).unwrap();
+        assert!(
+            csv.starts_with("label,metric,step,") && csv.contains("a,p,3,7.0,8.0,9.0"),
+            "{csv}"
+        );
     }
 
     #[test]

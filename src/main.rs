@@ -97,6 +97,10 @@ enum Command {
         /// The title (default: the metric).
         #[arg(long)]
         title: Option<String>,
+        /// Draw each metric's per-step columns (METRIC.1, METRIC.2, ...: the hip trials' walking
+        /// cycles) joined over the generations, into OUT/compare-<metric>-per-step.png.
+        #[arg(long)]
+        per_step: bool,
     },
     /// Continue a run from its newest good checkpoint.
     Resume {
@@ -392,6 +396,7 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
             x_scale,
             x_label,
             title,
+            per_step,
         } => {
             let methods = methods
                 .iter()
@@ -402,6 +407,7 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
                 x_scale,
                 x_label,
                 title,
+                per_step,
                 runs: run::ManyOptions {
                     seeds: (first..first + seeds).collect(),
                     generations,
@@ -417,9 +423,11 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
                         format!("{:.4} [{:.4}, {:.4}]", r.1[1], r.1[0], r.1[2])
                     };
                     println!(
-                        "  {label:<24} {metric:<14} generation {}: {}   generation {}: {}",
+                        "  {label:<24} {metric:<14} {} {}: {}   {} {}: {}",
+                        if per_step { "step" } else { "generation" },
                         a.0,
                         f(a),
+                        if per_step { "step" } else { "generation" },
                         z.0,
                         f(z)
                     );

@@ -773,6 +773,23 @@ pub fn read_log(dir: &Path) -> Result<Vec<serde_json::Value>> {
         .collect()
 }
 
+/// The per-step series `field.1`, `field.2`, ... of every log line (see
+/// `LearnerEvolver::with_step_log`), joined in order: `(step, value)` with the steps counted
+/// from 1 across the lines (a learner's trials). A null value (not finite) keeps its step and
+/// breaks the line.
+pub fn step_column(log: &[serde_json::Value], field: &str) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    for v in log {
+        for k in 1.. {
+            match v.get(format!("{field}.{k}")) {
+                Some(x) => out.push(((out.len() + 1) as f64, x.as_f64().unwrap_or(f64::NAN))),
+                None => break,
+            }
+        }
+    }
+    out
+}
+
 /// The `(generation, field)` points of a log.
 pub fn column(log: &[serde_json::Value], field: &str) -> Vec<(f64, f64)> {
     log.iter()

@@ -30,15 +30,36 @@ fn hip_runs_resume_exactly_and_draw() {
         let log = animat::plot::read_log(part.path()).unwrap();
         assert_eq!(log[0]["cycles"], 40.0, "{name}");
         assert!(log[0]["p_last"].as_f64().unwrap() > 0.0);
+        // Every cycle is in the log: the last is the trial's p_last, their mean its p_mean.
+        for line in &log {
+            let p: Vec<f64> = (1..=40)
+                .map(|k| line[format!("p.{k}")].as_f64().unwrap())
+                .collect();
+            assert!(line.get("p.41").is_none());
+            assert_eq!(p[39], line["p_last"].as_f64().unwrap(), "{name}");
+            let mean = p.iter().sum::<f64>() / 40.0;
+            assert!(
+                (mean - line["p_mean"].as_f64().unwrap()).abs() < 1e-12,
+                "{name}"
+            );
+            assert_eq!(line["margin.40"], line["margin_last"], "{name}");
+        }
+        let per_cycle = animat::plot::step_column(&log, "p");
+        assert_eq!(per_cycle.len(), 8 * 40);
+        assert_eq!(per_cycle[40], (41.0, log[1]["p.1"].as_f64().unwrap()));
         if name.starts_with("hip-dfql") {
             assert!(log[7]["ed_rules"].as_f64().unwrap() >= 1.0);
+            assert_eq!(log[7]["ed_rules.40"], log[7]["ed_rules"]);
             assert!(part.path().join("rules.png").exists());
+        } else {
+            assert!(log[0].get("ed_rules_learnt.1").is_none(), "{name}");
         }
         for f in [
             "zmp-first.png",
             "zmp-last.png",
             "cycles-last.png",
             "p-per-trial.png",
+            "p-per-cycle.png",
             "hip-x.png",
             "hip-z.png",
         ] {

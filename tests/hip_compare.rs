@@ -48,6 +48,7 @@ fn compare_runs_the_methods_over_seeds_and_draws_their_medians() {
         x_scale: 40.0,
         x_label: "walking cycles".into(),
         title: None,
+        per_step: false,
         runs: ManyOptions {
             seeds: vec![1, 2, 3],
             generations: Some(3),
@@ -97,6 +98,51 @@ fn compare_runs_the_methods_over_seeds_and_draws_their_medians() {
             "{metric}: {} bytes, an empty frame {empty}",
             b.len()
         );
+    }
+    // Per walking cycle (the seed's figure 9): every cycle of every trial, medians of the logs.
+    let steps = CompareOptions {
+        metrics: vec!["p".into(), "ed_rules".into()],
+        per_step: true,
+        ..opts.clone()
+    };
+    let folders: Vec<Method> = ["hip-dfql", "DFQL-prior", "hip-fql-random"]
+        .iter()
+        .map(|l| Method::parse(&out.path().join(l).display().to_string()).unwrap())
+        .collect();
+    let per = tempdir();
+    let s = compare(&folders, &steps, per.path(), |_| {}).unwrap();
+    // FQL makes no rules: its rule count is left out, the others drawn.
+    assert_eq!(s.rows.len(), 3 + 2);
+    assert_eq!(s.skipped.len(), 1);
+    for (label, metric, rows) in &s.rows {
+        assert_eq!(rows.len(), 3 * 40, "{label} {metric}");
+        for (x, q) in rows {
+            let (g, k) = ((*x as usize - 1) / 40, (*x as usize - 1) % 40 + 1);
+            let mut v: Vec<f64> = (1..=3)
+                .map(|seed| {
+                    let d = out.path().join(label).join(format!("seed-{seed}"));
+                    animat::plot::read_log(&d).unwrap()[g][format!("{metric}.{k}")]
+                        .as_f64()
+                        .unwrap()
+                })
+                .collect();
+            v.sort_by(f64::total_cmp);
+            assert_eq!(q[1], v[1], "{label} {metric} cycle {x}");
+        }
+    }
+    let p_rows = &s
+        .rows
+        .iter()
+        .find(|r| r.0 == "hip-dfql" && r.1 == "p")
+        .unwrap()
+        .2;
+    assert!(
+        p_rows.iter().any(|r| r.1[1] != p_rows[0].1[1]),
+        "P changes over the cycles"
+    );
+    for metric in ["p", "ed_rules"] {
+        let b = png(&per.path().join(format!("compare-{metric}-per-step.png")));
+        assert!(b.len() > empty + 5_000, "{metric}: {} bytes", b.len());
     }
     // A second comparison reads the seeds folders without running anything again.
     let folders: Vec<Method> = ["hip-dfql", "DFQL-prior"]
@@ -170,6 +216,26 @@ fn compare_from_the_command_line_writes_into_the_out_folder() {
         "{text}"
     );
     png(&out.path().join("compare-p_last.png"));
+    // Per walking cycle from the seeds folder just written.
+    let o = std::process::Command::new(exe)
+        .args([
+            "compare",
+            out.path().join("hip-fql-expert").to_str().unwrap(),
+            "--metric",
+            "p",
+            "--per-step",
+            "--out",
+            out.path().to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{text}");
+    assert!(
+        text.contains("step 1:") && text.contains("step 80:"),
+        "{text}"
+    );
+    png(&out.path().join("compare-p-per-step.png"));
     // A metric no run logged is refused naming the summary and what it holds.
     let o = std::process::Command::new(exe)
         .args([

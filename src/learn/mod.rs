@@ -148,11 +148,13 @@ pub struct LearnState<S> {
 /// learner as truncated. Terminal steps within the episode (the course's collisions) reach the
 /// learner as such and the trial goes on from the environment's new observation. The report's
 /// scores are the trial's total reward; its extra numbers are `trial`, `reward`, `steps`, the
-/// environment's counters (collisions, ...) and the learner's [`Learner::metrics`].
+/// environment's counters (collisions, ...) and the learner's [`Learner::metrics`], and per
+/// step the series named by [`LearnerEvolver::with_step_log`].
 pub struct LearnerEvolver<L, E> {
     learner: L,
     env: E,
     max_steps: usize,
+    step_log: Vec<String>,
 }
 
 impl<L: Learner, E: Environment + Clone + Sync + Traced> LearnerEvolver<L, E> {
@@ -163,7 +165,18 @@ impl<L: Learner, E: Environment + Clone + Sync + Traced> LearnerEvolver<L, E> {
             learner,
             env,
             max_steps,
+            step_log: Vec::new(),
         }
+    }
+
+    /// Also logs every step of a trial: for each of `names`, a per-step series of the episode
+    /// (an environment trace, or one of the learner's [`Learner::metrics`], which is then
+    /// recorded after every step into the episode's traces under its name) goes into the
+    /// trial's log line as `<name>.1`, `<name>.2`, ... (step 1, 2, ...). A name that neither
+    /// the environment nor the learner has is not logged.
+    pub fn with_step_log(mut self, names: &[&str]) -> Self {
+        self.step_log = names.iter().map(|n| n.to_string()).collect();
+        self
     }
 
     /// The learner.
@@ -191,6 +204,7 @@ impl<L: Learner, E: Environment + Clone + Sync + Traced> LearnerEvolver<L, E> {
         env.reset(&mut r, &mut obs);
         self.learner.begin_trial(state, trial);
         let mut rewards = Vec::with_capacity(self.max_steps);
+        let mut metrics: Vec<(String, Vec<f64>)> = Vec::new();
         for k in 0..self.max_steps {
             self.learner.act(state, trial, &obs, &mut r, &mut action);
             let mut s = env.step(&action, &mut r, &mut next)?;
@@ -211,6 +225,17 @@ impl<L: Learner, E: Environment + Clone + Sync + Traced> LearnerEvolver<L, E> {
                 s.truncated = true;
             }
             self.learner.learn(state, &s, &next, &mut r);
+            if !self.step_log.is_empty() {
+                for (name, v) in self.learner.metrics(state) {
+                    if !self.step_log.contains(&name) {
+                        continue;
+                    }
+                    match metrics.iter_mut().find(|(n, _)| *n == name) {
+                        Some((_, series)) => series.push(v),
+                        None => metrics.push((name, vec![v])),
+                    }
+                }
+            }
             rewards.push(s.reward);
             std::mem::swap(&mut obs, &mut next);
             if s.done() {
@@ -222,7 +247,7 @@ impl<L: Learner, E: Environment + Clone + Sync + Traced> LearnerEvolver<L, E> {
             rewards,
             positions: env.positions(),
             collisions: env.collision_points(),
-            traces: env.traces(),
+            traces: env.traces().into_iter().chain(metrics).collect(),
         };
         Ok((episode, env.counters()))
     }
@@ -278,6 +303,15 @@ impl<L: Learner, E: Environment + Clone + Sync + Traced> Evolver for LearnerEvol
         ];
         extra.extend(counters.into_iter().map(|(k, v)| (k.to_string(), v)));
         extra.extend(self.learner.metrics(&state.learner));
+        for name in &self.step_log {
+            let series = episode.trace(name).unwrap_or(&[]);
+            extra.extend(
+                series
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &v)| (format!("{name}.{}", k + 1), v)),
+            );
+        }
         if state.first.is_none() {
             state.first = Some(episode.clone());
         }

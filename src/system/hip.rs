@@ -240,6 +240,13 @@ fn with_prior(d: &Dfql, file: &Option<String>) -> Result<Dfql> {
 
 type DfqlRun = LearnerEvolver<Team<Dfql>, HipTask>;
 
+/// The per-cycle numbers in each trial's log line (`p.1` ... `p.40`, ...; see
+/// [`LearnerEvolver::with_step_log`]): P and the margin of every cycle.
+pub const STEP_LOG: [&str; 2] = ["p", "margin"];
+
+/// [`STEP_LOG`] and DFQL's rule counts after every cycle.
+pub const DFQL_STEP_LOG: [&str; 4] = ["p", "margin", "ed_rules", "sd_rules"];
+
 /// DFQL of the humanoid's two hip parameters.
 #[derive(Debug)]
 pub struct HipDfql;
@@ -285,7 +292,8 @@ impl System for HipDfql {
             parts([with_prior(&d, &c.prior.ed)?, with_prior(&d, &c.prior.sd)?]),
             task,
             c.task.cycles,
-        ))
+        )
+        .with_step_log(&DFQL_STEP_LOG))
     }
 
     fn pictures(c: &HipDfqlConfig, run: &RunFolder<'_, Self>) -> Result<Vec<PathBuf>> {
@@ -431,7 +439,7 @@ impl System for HipFql {
         };
         let ed = make("xed")?;
         let sd = make("xsd")?;
-        Ok(LearnerEvolver::new(parts([ed, sd]), task, c.task.cycles))
+        Ok(LearnerEvolver::new(parts([ed, sd]), task, c.task.cycles).with_step_log(&STEP_LOG))
     }
 
     fn pictures(c: &HipFqlConfig, run: &RunFolder<'_, Self>) -> Result<Vec<PathBuf>> {
@@ -528,30 +536,42 @@ pub fn trajectory_pictures(
 }
 
 fn hip_pictures<S>(dir: &Path, state: &LearnState<S>, rules: &[&str]) -> Result<Vec<PathBuf>> {
-    use crate::plot::{Series, column, lines, read_log};
+    use crate::plot::{Series, column, lines, read_log, step_column};
     use plotters::style::RGBColor;
     let log = read_log(dir)?;
     let mut out = Vec::new();
-    let p = dir.join("p-per-trial.png");
-    lines(
-        &p,
-        "last cycle of each trial",
-        "trial",
-        "m",
-        &[
-            Series {
-                label: "P (mean |ZMP error|)",
-                points: column(&log, "p_last"),
-                color: RGBColor(0, 90, 200),
-            },
-            Series {
-                label: "stability margin",
-                points: column(&log, "margin_last"),
-                color: RGBColor(200, 40, 40),
-            },
-        ],
-    )?;
-    out.push(p);
+    // The last cycle of each trial, and every walking cycle of every trial (the log's
+    // per-cycle columns).
+    for (file, title, x, p, margin) in [
+        (
+            "p-per-trial.png",
+            "last cycle of each trial",
+            "trial",
+            column(&log, "p_last"),
+            column(&log, "margin_last"),
+        ),
+        (
+            "p-per-cycle.png",
+            "every walking cycle of every trial (each trial starts from the starting parameters)",
+            "walking cycle",
+            step_column(&log, "p"),
+            step_column(&log, "margin"),
+        ),
+    ] {
+        let path = dir.join(file);
+        let p_line = Series {
+            label: "P (mean |ZMP error|)",
+            points: p,
+            color: RGBColor(0, 90, 200),
+        };
+        let margin_line = Series {
+            label: "stability margin",
+            points: margin,
+            color: RGBColor(200, 40, 40),
+        };
+        lines(&path, title, x, "m", &[p_line, margin_line])?;
+        out.push(path);
+    }
     if !rules.is_empty() {
         let p = dir.join("rules.png");
         let colors = [RGBColor(0, 90, 200), RGBColor(200, 40, 40)];
@@ -560,11 +580,17 @@ fn hip_pictures<S>(dir: &Path, state: &LearnState<S>, rules: &[&str]) -> Result<
             .zip(colors)
             .map(|(n, color)| Series {
                 label: n,
-                points: column(&log, n),
+                points: step_column(&log, n),
                 color,
             })
             .collect();
-        lines(&p, "DFQL rules after each trial", "trial", "rules", &series)?;
+        lines(
+            &p,
+            "DFQL rules after each walking cycle (all trials)",
+            "walking cycle",
+            "rules",
+            &series,
+        )?;
         out.push(p);
     }
     let series = |ep: &Episode, name: &str| -> Vec<(f64, f64)> {
@@ -767,6 +793,19 @@ mod tests {
         assert_eq!(get("p_mean"), p.iter().sum::<f64>() / 10.0);
         assert_eq!(get("p_last"), p[9]);
         assert_eq!(ep.trace("zmp_start").unwrap().len(), 90);
+        // Every cycle's P and rule counts are in the log line too (`p.1` ... `p.10`).
+        for (k, &v) in p.iter().enumerate() {
+            assert_eq!(get(&format!("p.{}", k + 1)), v);
+        }
+        assert!(ra[2].iter().all(|(n, _)| n != "p.11"));
+        let rules = ep.trace("ed_rules").unwrap();
+        assert_eq!(rules.len(), 10);
+        assert!(rules.windows(2).all(|w| w[0] <= w[1]), "{rules:?}");
+        assert_eq!(get("ed_rules.10"), get("ed_rules"));
+        assert_eq!(get("sd_rules.10"), get("sd_rules"));
+        // The first cycle of the first trial already has the rule made at its input.
+        let first = ra[0].iter().find(|(n, _)| n == "ed_rules.1").unwrap().1;
+        assert!(first >= 1.0 && first <= get("ed_rules.1"));
     }
 
     #[test]

@@ -24,7 +24,7 @@ use std::time::Instant;
 use animat::arenas::ObstacleCourse;
 use animat::experiment::Experiment;
 use animat::learn::{Fql, LearnerEvolver};
-use animat::plot::{Band, bands, read_log};
+use animat::plot::{MedianBand, bands, read_log};
 use animat::run::{ManyOptions, many, quantile};
 use animat::system::System;
 use animat::system::obstacle::ObstacleFql;
@@ -195,10 +195,10 @@ fn run() -> animat::Result<()> {
     std::fs::write(&csv_path, csv).map_err(|e| animat::Error::io(csv_path.clone(), e))?;
 
     let picture = |name: &str, what: &str, pick: fn(&Row) -> [f64; 3]| {
-        let series: Vec<Band<'_>> = SETTINGS
+        let series: Vec<MedianBand<'_>> = SETTINGS
             .iter()
             .zip(&table)
-            .map(|((label, _, color), rows)| Band {
+            .map(|((label, _, color), rows)| MedianBand {
                 label,
                 color: *color,
                 rows: rows.iter().map(|r| (r.0, pick(r))).collect(),

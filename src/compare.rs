@@ -20,25 +20,41 @@ pub type Quartiles = Vec<(f64, [f64; 3])>;
 
 /// Median and quartiles of `metric` per generation in a seeds folder's `summary.csv`.
 pub fn read_summary(dir: &Path, metric: &str) -> Result<Quartiles> {
+    summary(dir, metric)?.ok_or_else(|| no_column(dir, metric))
+}
+
+/// The message for a metric `dir`'s `summary.csv` has no columns of (listing the ones it has).
+fn no_column(dir: &Path, metric: &str) -> Error {
+    let path = dir.join("summary.csv");
+    let logged = std::fs::read_to_string(&path)
+        .ok()
+        .and_then(|t| t.lines().next().map(str::to_string))
+        .unwrap_or_default();
+    Error::Other(format!(
+        "{}: no column `{metric}_q1` (the logged numbers are: {})",
+        path.display(),
+        logged
+            .split(',')
+            .filter_map(|h| h.strip_suffix("_median"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    ))
+}
+
+/// [`read_summary`], with `None` when the file has no columns of `metric` (any other problem
+/// of the file is an error).
+fn summary(dir: &Path, metric: &str) -> Result<Option<Quartiles>> {
     let path = dir.join("summary.csv");
     let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
     let mut rows = text.lines();
     let header: Vec<&str> = rows.next().unwrap_or("").split(',').collect();
-    let col = |suffix: &str| -> Result<usize> {
+    let col = |suffix: &str| {
         let name = format!("{metric}_{suffix}");
-        header.iter().position(|h| *h == name).ok_or_else(|| {
-            Error::Other(format!(
-                "{}: no column `{name}` (the logged numbers are: {})",
-                path.display(),
-                header
-                    .iter()
-                    .filter_map(|h| h.strip_suffix("_median"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ))
-        })
+        header.iter().position(|h| *h == name)
     };
-    let (a, b, c) = (col("q1")?, col("median")?, col("q3")?);
+    let (Some(a), Some(b), Some(c)) = (col("q1"), col("median"), col("q3")) else {
+        return Ok(None);
+    };
     rows.enumerate()
         .filter(|(_, l)| !l.trim().is_empty())
         .map(|(i, l)| {
@@ -58,7 +74,8 @@ pub fn read_summary(dir: &Path, metric: &str) -> Result<Quartiles> {
             };
             Ok((num(0)?, [num(a)?, num(b)?, num(c)?]))
         })
-        .collect()
+        .collect::<Result<_>>()
+        .map(Some)
 }
 
 /// Median and quartiles of the per-step series `metric.1`, `metric.2`, ... (`metric.K`, the last
@@ -66,8 +83,16 @@ pub fn read_summary(dir: &Path, metric: &str) -> Result<Quartiles> {
 /// of generation `g` is drawn at `(g - 1) K + k` (the hip trials' walking cycles, 1 to 40 in
 /// trial 1, 41 to 80 in trial 2, ...). A folder without `metric.1` is an error naming the file.
 pub fn read_steps(dir: &Path, metric: &str) -> Result<Quartiles> {
-    let mut per_step = vec![read_summary(dir, &format!("{metric}.1"))?];
-    while let Ok(q) = read_summary(dir, &format!("{metric}.{}", per_step.len() + 1)) {
+    steps(dir, metric)?.ok_or_else(|| no_column(dir, &format!("{metric}.1")))
+}
+
+/// [`read_steps`], with `None` when the file has no per-step columns of `metric`.
+fn steps(dir: &Path, metric: &str) -> Result<Option<Quartiles>> {
+    let Some(first) = summary(dir, &format!("{metric}.1"))? else {
+        return Ok(None);
+    };
+    let mut per_step = vec![first];
+    while let Some(q) = summary(dir, &format!("{metric}.{}", per_step.len() + 1))? {
         per_step.push(q);
     }
     let k_max = per_step.len() as f64;
@@ -80,7 +105,7 @@ pub fn read_steps(dir: &Path, metric: &str) -> Result<Quartiles> {
         })
         .collect();
     rows.sort_by(|a, b| a.0.total_cmp(&b.0));
-    Ok(rows)
+    Ok(Some(rows))
 }
 
 /// One method of a comparison: where its runs are, and its label in the pictures.
@@ -251,26 +276,37 @@ pub fn compare(
     let mut csv = format!("label,metric,{x},q1,median,q3\n");
     let mut skipped = Vec::new();
     for metric in &opts.metrics {
-        let read: Vec<Result<Quartiles>> = folders
+        // A number only some methods log (DFQL's rule counts) is drawn for those; one that no
+        // method logs is an error, and so is any other problem of a method's summary.
+        let read: Vec<Option<Quartiles>> = folders
             .iter()
             .map(|(_, d)| {
                 if opts.per_step {
-                    read_steps(d, metric)
+                    steps(d, metric)
                 } else {
-                    read_summary(d, metric)
+                    summary(d, metric)
                 }
             })
-            .collect();
-        // A number only some methods log (DFQL's rule counts) is drawn for those; one that no
-        // method logs is an error.
-        if read.iter().all(|r| r.is_err()) {
-            return Err(read.into_iter().find_map(|r| r.err()).expect("a method"));
+            .collect::<Result<_>>()?;
+        if read.iter().all(Option::is_none) {
+            let Some((_, first)) = folders.first() else {
+                return Err(Error::Other("compare: no methods given".into()));
+            };
+            return Err(if opts.per_step {
+                no_column(first, &format!("{metric}.1"))
+            } else {
+                no_column(first, metric)
+            });
         }
         let mut data: Vec<(usize, Quartiles)> = Vec::new();
         for (k, r) in read.into_iter().enumerate() {
             match r {
-                Ok(d) => data.push((k, d)),
-                Err(e) => skipped.push((folders[k].0.clone(), metric.clone(), e.to_string())),
+                Some(d) => data.push((k, d)),
+                None => skipped.push((
+                    folders[k].0.clone(),
+                    metric.clone(),
+                    format!("{}: not logged", folders[k].1.join("summary.csv").display()),
+                )),
             }
         }
         let labels: Vec<String> = folders
@@ -420,6 +456,27 @@ mod tests {
         assert_eq!(c.skipped.len(), 1);
         assert_eq!((&c.skipped[0].0[..], &c.skipped[0].1[..]), ("a", "r"));
         assert!(out.join("compare-r.png").exists());
+        // Any other problem of a method's summary is an error, not a method left out: a row
+        // that is not a number, a folder without a summary.
+        let bad = folder(dir.path(), "bad", "1,0,0,0\n2,0,x,0\n");
+        let with_bad = [
+            two[1].clone(),
+            Method::parse(&bad.display().to_string()).unwrap(),
+        ];
+        let e = compare(&with_bad, &opts("p"), &out, |_| {})
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("bad/summary.csv") && e.contains("line 3"), "{e}");
+        let empty = dir.path().join("empty");
+        std::fs::create_dir_all(&empty).unwrap();
+        let with_empty = [
+            two[1].clone(),
+            Method::parse(&empty.display().to_string()).unwrap(),
+        ];
+        let e = compare(&with_empty, &opts("p"), &out, |_| {})
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("empty/summary.csv"), "{e}");
     }
 
     #[test]

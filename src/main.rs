@@ -486,8 +486,8 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
                     );
                 }
             }
-            for (label, metric, _) in &c.skipped {
-                println!("  {label:<24} {metric:<14} not logged: left out of its picture");
+            for (label, metric, why) in &c.skipped {
+                println!("  {label:<24} {metric:<14} left out of its picture ({why})");
             }
             for p in &c.files {
                 println!("wrote {}", p.display());

@@ -178,6 +178,30 @@ fn a_prior_that_does_not_fit_is_refused_naming_its_file() {
         e.contains("bad-prior.fll") && e.contains("`good`") && e.contains("Gaussian"),
         "{e}"
     );
+    // What DFQL would read otherwise: a minimum AND, a weighted rule.
+    for (from, to, says) in [
+        (
+            "conjunction: AlgebraicProduct",
+            "conjunction: Minimum",
+            "AlgebraicProduct",
+        ),
+        (
+            "then adjust is hold\n",
+            "then adjust is hold with 0.5\n",
+            "weight",
+        ),
+    ] {
+        assert!(good.contains(from), "{from}");
+        std::fs::write(&bad, good.replacen(from, to, 1)).unwrap();
+        let e = Experiment::parse_in(
+            &exp.replace("fuzzy/hip_prior_ed.fll", bad.to_str().unwrap()),
+            "hip.toml",
+            Some(&root().join("experiments")),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("bad-prior.fll") && e.contains(says), "{e}");
+    }
     let e = Experiment::parse_in(
         &exp.replace("fuzzy/hip_prior_sd.fll", "fuzzy/missing.fll"),
         "hip.toml",

@@ -204,6 +204,26 @@ impl Dfql {
         if prior.rules.is_empty() {
             return bad("no rules".into(), "at least one rule");
         }
+        // What DFQL cannot honour is refused rather than silently read otherwise: its units are
+        // products of memberships, unweighted, with one recommended action each.
+        if prior.kind != crate::fuzzy::Kind::Mamdani {
+            return bad(
+                "a TSK rule base".into(),
+                "a Mamdani rule base (its output terms give the recommended actions)",
+            );
+        }
+        if prior.and != crate::fuzzy::TNorm::Product {
+            return bad(
+                format!("conjunction {:?}", prior.and),
+                "AlgebraicProduct (DFQL's firing strength is the product)",
+            );
+        }
+        if let Some(r) = prior.rules.iter().position(|r| r.weight != 1.0) {
+            return bad(
+                format!("rule {} has weight {}", r + 1, prior.rules[r].weight),
+                "weight 1 (DFQL does not weight its rules)",
+            );
+        }
         let mut units = DfqlState {
             centres: vec![Vec::new(); n],
             widths: vec![Vec::new(); n],

@@ -398,6 +398,17 @@ impl<E: Evolver> Executor<E> {
 
 /// Writes one checkpoint of `state` by `c` and prunes old ones.
 pub(crate) fn write_checkpoint<E: Evolver>(c: &Checkpointing, state: &State<E>) -> Result<PathBuf> {
+    let path = write_checkpoint_unpruned(c, state)?;
+    checkpoint::prune(&c.dir, c.policy.keep)?;
+    Ok(path)
+}
+
+/// Writes the checkpoint of `state` as [`write_checkpoint`] does, but keeps every older one
+/// (the islands prune once every island has written its round).
+pub(crate) fn write_checkpoint_unpruned<E: Evolver>(
+    c: &Checkpointing,
+    state: &State<E>,
+) -> Result<PathBuf> {
     std::fs::create_dir_all(&c.dir).map_err(|e| Error::io(&c.dir, e))?;
     let payload = checkpoint::encode(state);
     let header = Header {
@@ -409,7 +420,6 @@ pub(crate) fn write_checkpoint<E: Evolver>(c: &Checkpointing, state: &State<E>) 
     };
     let path = c.dir.join(checkpoint::file_name(state.generation));
     checkpoint::write_atomic(&path, &checkpoint::to_bytes(&header, &payload))?;
-    checkpoint::prune(&c.dir, c.policy.keep)?;
     Ok(path)
 }
 

@@ -334,6 +334,9 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
             generations,
         } => {
             let mut exp = Experiment::load(&file)?;
+            if exp.islands.is_none() {
+                animat::islands::refuse_ranks(&file.display().to_string())?;
+            }
             if let Some(s) = seed {
                 exp.seed = s;
             }
@@ -363,11 +366,12 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
             threads,
             threshold,
         } => {
+            animat::islands::refuse_ranks(&format!("animat seeds {}", file.display()))?;
             let exp = Experiment::load(&file)?;
             let dir =
                 out.unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-seeds", exp.name)));
             let opts = run::ManyOptions {
-                seeds: (first..first + seeds).collect(),
+                seeds: seed_range(first, seeds)?,
                 generations,
                 threads,
                 threshold,
@@ -446,6 +450,7 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
             x_label,
             title,
         } => {
+            animat::islands::refuse_ranks("animat compare")?;
             let methods = methods
                 .iter()
                 .map(|m| animat::compare::Method::parse(m))
@@ -456,7 +461,7 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
                 x_label,
                 title,
                 runs: run::ManyOptions {
-                    seeds: (first..first + seeds).collect(),
+                    seeds: seed_range(first, seeds)?,
                     generations,
                     threads,
                     threshold: None,
@@ -743,21 +748,49 @@ fn report(m: &bench::Measurement, json: bool) {
     }
 }
 
+/// The seeds `first`, `first + 1`, ... (`seeds` of them), or an error naming both options when
+/// the last one would pass `u64::MAX`.
+fn seed_range(first: u64, seeds: u64) -> Result<Vec<u64>> {
+    if seeds == 0 {
+        return Ok(Vec::new());
+    }
+    let last = first.checked_add(seeds - 1).ok_or_else(|| {
+        Error::Other(format!(
+            "--first {first} --seeds {seeds}: the seeds would pass {} (the largest seed)",
+            u64::MAX
+        ))
+    })?;
+    Ok((first..=last).collect())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     // Under mpirun, MPI runs until the end of main (islands, one per rank).
     #[cfg(feature = "mpi")]
-    let _mpi = animat::islands::mpi::start();
+    let _mpi = match animat::islands::mpi::start() {
+        Ok(m) => m,
+        Err(e) => {
+            print_error(&e);
+            return ExitCode::FAILURE;
+        }
+    };
     match main_inner(cli) {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e}");
-            let mut src = std::error::Error::source(&e);
-            while let Some(s) = src {
-                eprintln!("  caused by: {s}");
-                src = s.source();
-            }
+            print_error(&e);
+            // Other ranks may wait for this one in a collective: end them all.
+            #[cfg(feature = "mpi")]
+            animat::islands::mpi::abort_others(1);
             ExitCode::FAILURE
         }
+    }
+}
+
+fn print_error(e: &Error) {
+    eprintln!("error: {e}");
+    let mut src = std::error::Error::source(e);
+    while let Some(s) = src {
+        eprintln!("  caused by: {s}");
+        src = s.source();
     }
 }

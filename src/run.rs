@@ -121,6 +121,9 @@ pub fn start(exp: &Experiment, dir: &Path, opts: &RunOptions) -> Result<Summary>
 pub fn resume(dir: &Path, opts: &RunOptions) -> Result<Summary> {
     let path = dir.join("experiment.toml");
     let mut exp = Experiment::load(&path)?;
+    if exp.islands.is_none() {
+        crate::islands::refuse_ranks(&path.display().to_string())?;
+    }
     if let Some(g) = opts.generations
         && exp.generations != Some(g)
     {

@@ -12,6 +12,27 @@ use animat::prelude::*;
 use animat::run::{self, RunOptions};
 use common::*;
 
+/// A OneMax GA of `bits` bits and `population` individuals, one-point crossover and bit flips
+/// at `rate` (a macro: the GA's type names its closure).
+macro_rules! onemax_ga {
+    ($bits:expr, $population:expr, $rate:expr) => {{
+        let bits: usize = $bits;
+        Ga::new(
+            GaParams {
+                population: $population,
+                ..GaParams::default()
+            },
+            OneMax::new(bits),
+            Operators {
+                init: move |r: &mut MasterRng| BitString::random(bits, r),
+                crossover: OnePoint,
+                mutation: BitFlip::new($rate),
+            },
+        )
+        .unwrap()
+    }};
+}
+
 /// A small Rastrigin experiment on `count` islands.
 fn text(count: usize, topology: &str) -> String {
     format!(
@@ -51,6 +72,23 @@ fn parse(text: &str) -> Experiment {
     Experiment::parse(text, "islands.toml").expect("experiment")
 }
 
+/// Why a resume of the run in `dir` fails.
+fn resume_error(dir: &Path) -> String {
+    run::resume(dir, &RunOptions::default())
+        .unwrap_err()
+        .to_string()
+}
+
+/// Asserts that a resume of the run in `dir` (2 islands on disk, 3 asked for, or the other
+/// way round) is refused naming both counts.
+fn refused_naming_2_and_3_islands(dir: &Path) {
+    let err = resume_error(dir);
+    assert!(
+        err.contains("2 islands") && err.contains("3 islands"),
+        "{err}"
+    );
+}
+
 fn write_exp(dir: &Path, text: &str) -> std::path::PathBuf {
     let f = dir.join("islands.toml");
     std::fs::write(&f, text).unwrap();
@@ -59,20 +97,7 @@ fn write_exp(dir: &Path, text: &str) -> std::path::PathBuf {
 
 #[test]
 fn migration_moves_exactly_m_individuals_along_the_ring() {
-    let bits = 64;
-    let ga = Ga::new(
-        GaParams {
-            population: 6,
-            ..GaParams::default()
-        },
-        OneMax::new(bits),
-        Operators {
-            init: move |r: &mut MasterRng| BitString::random(bits, r),
-            crossover: OnePoint,
-            mutation: BitFlip::new(1.0 / bits as f64),
-        },
-    )
-    .unwrap();
+    let ga = onemax_ga!(64, 6, 1.0 / 64.0);
     let spec = IslandSpec {
         count: 3,
         every: 1,
@@ -156,6 +181,31 @@ fn one_island_is_the_plain_ga() {
     let b = run_to(&plain, &t.path().join("b"), 15, 1);
     assert_eq!(a.best.to_bits(), b.best.to_bits());
     assert_eq!(a.evaluations, b.evaluations);
+    // Bit for bit: the final states are the same bytes but for the stored model (the island
+    // run's names its [islands] table), their digests those of the same state.
+    let state = |p: std::path::PathBuf| -> (String, Vec<u8>) {
+        let v = animat::checkpoint::read(&p).unwrap();
+        let (config, used): (String, usize) =
+            bincode::serde::decode_from_slice(&v.payload, bincode::config::standard()).unwrap();
+        (config, v.payload[used..].to_vec())
+    };
+    let name = animat::checkpoint::file_name(15);
+    let (ca, sa) = state(t.path().join("a/islands/0/checkpoints").join(&name));
+    let (cb, sb) = state(t.path().join("b/checkpoints").join(&name));
+    assert_eq!(ca, one.model_toml().unwrap());
+    assert_eq!(cb, plain.model_toml().unwrap());
+    assert!(sa == sb, "the island's state differs from the plain GA's");
+    // Both digests are of the island's state bytes, each with its own run's model.
+    let mut bytes = animat::checkpoint::encode(&cb);
+    bytes.extend_from_slice(&sa);
+    assert_eq!(blake3::hash(&bytes).to_hex().to_string(), b.digest);
+    assert_eq!(a.islands.len(), 1);
+    let mut bytes = animat::checkpoint::encode(&ca);
+    bytes.extend_from_slice(&sa);
+    assert_eq!(
+        blake3::hash(&bytes).to_hex().to_string(),
+        a.islands[0].digest
+    );
 }
 
 #[test]
@@ -216,13 +266,7 @@ fn another_island_count_is_refused_naming_both() {
         .unwrap()
         .replace("count = 2", "count = 3");
     std::fs::write(&f, edited).unwrap();
-    let err = run::resume(&dir, &RunOptions::default())
-        .unwrap_err()
-        .to_string();
-    assert!(
-        err.contains("2 islands") && err.contains("3 islands"),
-        "{err}"
-    );
+    refused_naming_2_and_3_islands(&dir);
 }
 
 #[test]
@@ -366,4 +410,265 @@ fn mpi_ranks_equal_threads() {
         err.contains("count = 2") && err.contains("3 ranks"),
         "names both counts: {err}"
     );
+}
+
+#[test]
+fn a_failed_checkpoint_round_leaves_the_previous_round_on_every_island() {
+    let t = tempdir();
+    let e = parse(&text(2, "ring").replace("keep = 2", "keep = 1"));
+    let whole = run_to(&e, &t.path().join("whole"), 15, 1);
+    let part = t.path().join("part");
+    run_to(&e, &part, 5, 1);
+    // Island 1 cannot write its checkpoint of generation 10 (its temporary file's name is a
+    // folder): the round fails after island 0 wrote its own, as if the run crashed there.
+    let block = part.join("islands/1/checkpoints/.ckpt-0000000010.bin.tmp");
+    std::fs::create_dir(&block).unwrap();
+    let opts = RunOptions {
+        generations: Some(15),
+        threads: Some(1),
+        ..RunOptions::default()
+    };
+    run::resume(&part, &opts).unwrap_err();
+    let ckpt = |i: usize, g: u64| {
+        part.join(format!("islands/{i}/checkpoints"))
+            .join(animat::checkpoint::file_name(g))
+    };
+    assert!(ckpt(0, 10).exists());
+    assert!(
+        ckpt(0, 5).exists() && ckpt(1, 5).exists(),
+        "generation 5 is kept until every island has written 10"
+    );
+    std::fs::remove_dir(&block).unwrap();
+    let r = resume_to(&part, 15, 1);
+    assert_eq!(r.resumed_from, Some(5));
+    assert!(same(&r.islands, &whole.islands));
+    // After complete rounds, keep = 1 holds on every island.
+    for i in 0..2 {
+        let list =
+            animat::checkpoint::list(&part.join(format!("islands/{i}/checkpoints"))).unwrap();
+        assert_eq!(
+            list.iter().map(|c| c.0).collect::<Vec<_>>(),
+            vec![15],
+            "island {i}"
+        );
+    }
+}
+
+#[test]
+fn an_island_without_a_checkpoint_is_named_not_a_count_mismatch() {
+    let t = tempdir();
+    let dir = t.path().join("r");
+    run_to(&parse(&text(3, "ring")), &dir, 5, 1);
+    // A crash in the first round: island 2 never wrote a checkpoint.
+    let ckpts = dir.join("islands/2/checkpoints");
+    for (_, p) in animat::checkpoint::list(&ckpts).unwrap() {
+        std::fs::remove_file(p).unwrap();
+    }
+    let err = resume_error(&dir);
+    assert!(
+        err.contains("island [2] has no checkpoint") && !err.contains("were asked for"),
+        "{err}"
+    );
+    // A missing island folder is a count mismatch, naming both counts.
+    std::fs::remove_dir_all(dir.join("islands/2")).unwrap();
+    refused_naming_2_and_3_islands(&dir);
+}
+
+#[test]
+fn the_threads_transport_refuses_more_islands_than_it_can_hold() {
+    let t = tempdir();
+    let n = animat::islands::MAX_THREAD_ISLANDS + 1;
+    let e = run::start(
+        &parse(&text(n, "ring")),
+        &t.path().join("r"),
+        &RunOptions::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("experiment.toml")
+            && e.contains(&format!("islands.count` = {n}"))
+            && e.contains("mpirun"),
+        "{e}"
+    );
+}
+
+#[test]
+fn seeds_past_the_largest_are_refused_naming_the_options() {
+    let t = tempdir();
+    let f = root().join("experiments/onemax.toml");
+    let o = animat(&[
+        "seeds",
+        f.to_str().unwrap(),
+        "--first",
+        &u64::MAX.to_string(),
+        "--seeds",
+        "2",
+        "--out",
+        t.path().join("s").to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains(&format!("--first {} --seeds 2", u64::MAX)),
+        "{err}"
+    );
+}
+
+/// A run that is not islands, started as several ranks: refused before any work, naming the
+/// file and the rank count (without the `mpi` feature the launcher's environment is enough).
+#[test]
+fn a_plain_run_under_several_ranks_is_refused() {
+    let t = tempdir();
+    let f = root().join("experiments/onemax.toml");
+    let f = f.to_str().unwrap();
+    let out = t.path().join("r");
+    let args = [
+        "run",
+        f,
+        "--out",
+        out.to_str().unwrap(),
+        "--generations",
+        "3",
+    ];
+    #[cfg(feature = "mpi")]
+    let o = mpirun(2, &args);
+    #[cfg(not(feature = "mpi"))]
+    let o = Command::new(env!("CARGO_BIN_EXE_animat"))
+        .env("OMPI_COMM_WORLD_SIZE", "2")
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("onemax.toml") && err.contains("2 ranks"),
+        "{err}"
+    );
+    assert!(
+        !out.join("checkpoints").exists()
+            || animat::checkpoint::list(&out.join("checkpoints"))
+                .unwrap()
+                .is_empty()
+    );
+}
+
+/// Ranks in one process, for tests: each a thread running its own island, the all-gather
+/// through shared slots and a barrier (what `MPI_Allgatherv` does between processes).
+struct Ranks {
+    rank: usize,
+    shared: std::sync::Arc<(std::sync::Mutex<Vec<Vec<u8>>>, std::sync::Barrier)>,
+}
+
+impl animat::islands::Transport for Ranks {
+    fn count(&self) -> usize {
+        self.shared.0.lock().unwrap().len()
+    }
+    fn local(&self) -> std::ops::Range<usize> {
+        self.rank..self.rank + 1
+    }
+    fn all_gather(&self, local: Vec<Vec<u8>>) -> animat::Result<Vec<Vec<u8>>> {
+        let (slots, barrier) = &*self.shared;
+        slots.lock().unwrap()[self.rank] = local.concat();
+        barrier.wait();
+        let all = slots.lock().unwrap().clone();
+        barrier.wait();
+        Ok(all)
+    }
+    fn describe(&self) -> String {
+        format!("{} test ranks", self.count())
+    }
+}
+
+/// Runs a two-island OneMax run in `dir` as two ranks; each rank's result (or `None` for a
+/// rank still waiting after two minutes: a hang).
+fn two_ranks(dir: &Path) -> Vec<Option<animat::Result<run::Summary>>> {
+    let text = r#"
+name = "ranks-test"
+seed = 3
+generations = 12
+
+[problem]
+type = "onemax"
+bits = 32
+
+[ga]
+population = 10
+crossover = { type = "one-point" }
+mutation = { type = "bit-flip", rate = 0.03 }
+
+[islands]
+count = 2
+every = 2
+migrants = 1
+
+[checkpoint]
+every_generations = 5
+keep = 1
+"#;
+    let exp = parse(text);
+    let shared = std::sync::Arc::new((
+        std::sync::Mutex::new(vec![Vec::new(); 2]),
+        std::sync::Barrier::new(2),
+    ));
+    let mut rx = Vec::new();
+    for rank in 0..2 {
+        let (tx, r) = std::sync::mpsc::channel();
+        let (exp, dir, shared) = (exp.clone(), dir.to_owned(), shared.clone());
+        std::thread::spawn(move || {
+            let ga = onemax_ga!(32, 10, 0.03);
+            let t = Ranks { rank, shared };
+            let opts = RunOptions {
+                threads: Some(1),
+                ..RunOptions::default()
+            };
+            let _ = tx.send(animat::islands::drive_on(ga, &exp, &dir, false, &opts, &t));
+        });
+        rx.push(r);
+    }
+    rx.iter()
+        .map(|r| r.recv_timeout(std::time::Duration::from_secs(120)).ok())
+        .collect()
+}
+
+/// Asserts that rank 0 returned (did not wait for rank 1 forever) with rank 1's failure.
+fn rank_0_names_rank_1(r: &[Option<animat::Result<run::Summary>>]) {
+    let e0 = r[0]
+        .as_ref()
+        .expect("rank 0 returned")
+        .as_ref()
+        .unwrap_err();
+    assert!(
+        e0.to_string().contains("island 1 (MPI rank 1) failed"),
+        "{e0}"
+    );
+}
+
+#[test]
+fn an_error_on_one_rank_stops_every_rank_naming_it() {
+    let t = tempdir();
+    // Both ranks run when nothing fails.
+    let ok = two_ranks(&t.path().join("ok"));
+    assert!(ok.iter().all(|r| matches!(r, Some(Ok(_)))), "{ok:?}");
+
+    // Rank 1 cannot prepare its island folder (a file is in its place).
+    let dir = t.path().join("folder");
+    std::fs::create_dir_all(dir.join("islands")).unwrap();
+    std::fs::write(dir.join("islands/1"), b"").unwrap();
+    let r = two_ranks(&dir);
+    rank_0_names_rank_1(&r);
+    let e1 = r[1]
+        .as_ref()
+        .expect("rank 1 returned")
+        .as_ref()
+        .unwrap_err();
+    assert!(e1.to_string().contains("islands/1"), "{e1}");
+
+    // Rank 1 cannot write its checkpoint of generation 5, in the middle of the run.
+    let dir = t.path().join("ckpt");
+    let ckpts = dir.join("islands/1/checkpoints");
+    std::fs::create_dir_all(ckpts.join(".ckpt-0000000005.bin.tmp")).unwrap();
+    let r = two_ranks(&dir);
+    rank_0_names_rank_1(&r);
+    assert!(r[1].as_ref().expect("rank 1 returned").is_err());
 }

@@ -48,7 +48,7 @@ use rayon::prelude::*;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
-pub use transport::{Threads, Transport};
+pub use transport::{MAX_THREAD_ISLANDS, Threads, Transport, refuse_ranks};
 
 use crate::arenas::Arena;
 use crate::checkpoint::{self, Header};
@@ -334,14 +334,53 @@ pub fn leader() -> bool {
     true
 }
 
-/// Refuses a run folder whose islands are not `count` (naming both counts).
+/// The island folders (`islands/<i>/`, with or without checkpoints) of the run folder `dir`.
+fn island_folders(dir: &Path) -> Result<Vec<usize>> {
+    let root = islands_root(dir);
+    let rd = match std::fs::read_dir(&root) {
+        Ok(rd) => rd,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(Error::io(&root, e)),
+    };
+    let mut out = Vec::new();
+    for e in rd {
+        let e = e.map_err(|e| Error::io(&root, e))?;
+        if let Some(i) = e.file_name().to_str().and_then(|s| s.parse::<usize>().ok())
+            && e.path().is_dir()
+        {
+            out.push(i);
+        }
+    }
+    out.sort_unstable();
+    Ok(out)
+}
+
+/// Refuses a run folder whose island folders are not `0..count` (naming both counts), and one
+/// where an island has no checkpoint yet (a run stopped before its first checkpoint round was
+/// complete), naming the island.
 fn check_on_disk(dir: &Path, count: usize) -> Result<()> {
-    let found = islands_on_disk(dir)?;
-    if found != count {
+    let found = island_folders(dir)?;
+    if found.len() != count || found.iter().enumerate().any(|(k, &i)| k != i) {
         return Err(Error::Other(format!(
-            "{}: the run has checkpoints of {found} islands, but {count} islands were asked \
+            "{}: the run has {} islands (folders {found:?}), but {count} islands were asked \
              for; a run resumes only with its own number of islands",
-            islands_root(dir).display()
+            islands_root(dir).display(),
+            found.len()
+        )));
+    }
+    let missing: Vec<usize> = found
+        .into_iter()
+        .filter(|&i| checkpoint::list(&checkpoints_of(dir, i)).map_or(true, |l| l.is_empty()))
+        .collect();
+    if !missing.is_empty() {
+        return Err(Error::Other(format!(
+            "{}: island{} {missing:?} {} no checkpoint (the run stopped before its first \
+             checkpoint round was complete); start the run again: `animat run` with another \
+             --out, or after removing {}",
+            islands_root(dir).display(),
+            if missing.len() == 1 { "" } else { "s" },
+            if missing.len() == 1 { "has" } else { "have" },
+            islands_root(dir).display(),
         )));
     }
     Ok(())
@@ -487,7 +526,8 @@ where
         .islands
         .as_ref()
         .ok_or_else(|| Error::Other("the experiment has no [islands] table".into()))?;
-    let transport = transport::choose(spec.count)?;
+    let transport = transport::choose(spec.count)
+        .map_err(|e| Error::Other(format!("{}: {e}", dir.join("experiment.toml").display())))?;
     drive_on(evolver, exp, dir, from.is_some(), opts, transport.as_ref())
 }
 
@@ -563,22 +603,25 @@ where
         kind: kind.to_string(),
         policy: exp.checkpoint.clone(),
     };
+    // An error of this process between two collectives is told to the others at the next one
+    // (`told`), so that every process returns there instead of waiting for this one.
+    let told = |e: Error| tell(transport, e);
+    // Before the island folders are made, so that it sees the run's own.
+    if resume {
+        check_on_disk(dir, spec.count).map_err(told)?;
+    }
     for i in local.clone() {
-        crate::run::prepare_folder(&island_dir(dir, i))?;
+        crate::run::prepare_folder(&island_dir(dir, i)).map_err(told)?;
     }
 
     // The initial states: fresh, or at the newest generation all islands can continue from.
     let states: Vec<State<E>> = if resume {
-        check_on_disk(dir, spec.count)?;
-        let mine: Vec<Vec<u8>> = local
+        let mine: Vec<Vec<u64>> = local
             .clone()
-            .map(|i| usable_generations(exp, dir, i).map(|l| encode(&l)))
-            .collect::<Result<_>>()?;
-        let lists: Vec<Vec<u64>> = transport
-            .all_gather(mine)?
-            .iter()
-            .map(|b| decode(b, "checkpoint lists"))
-            .collect::<Result<_>>()?;
+            .map(|i| usable_generations(exp, dir, i))
+            .collect::<Result<_>>()
+            .map_err(told)?;
+        let lists = agree(transport, mine, "checkpoint lists")?;
         let g = common_newest(&lists).ok_or_else(|| no_common(dir, &lists))?;
         local
             .clone()
@@ -604,23 +647,16 @@ where
                 }
                 Ok(state)
             })
-            .collect::<Result<_>>()?
+            .collect::<Result<_>>()
+            .map_err(told)?
     } else {
-        let rngs: Vec<(usize, rng::MasterRng)> = local
-            .clone()
-            .map(|i| {
-                let mut r = rng::master(exp.seed);
-                for _ in 0..i {
-                    r.jump();
-                }
-                (i, r)
-            })
-            .collect();
+        let rngs = island_rngs(exp.seed, local.clone());
         let ev = exec.evolver();
         let made: Vec<_> = rngs
             .into_par_iter()
-            .map(|(_, mut r)| ev.init(&mut r).map(|(s, rep)| (r, s, rep)))
-            .collect::<Result<_>>()?;
+            .map(|mut r| ev.init(&mut r).map(|(s, rep)| (r, s, rep)))
+            .collect::<Result<_>>()
+            .map_err(told)?;
         made.into_iter()
             .map(|(r, s, rep)| exec.initial(exp.seed, r, s, rep, &model))
             .collect()
@@ -637,7 +673,7 @@ where
         })
         .collect();
     for isl in &mut islands {
-        Observer::<E>::start(&mut isl.log, &isl.state)?;
+        Observer::<E>::start(&mut isl.log, &isl.state).map_err(told)?;
     }
     // The archipelago's log and progress bar, on the process of island 0: they see a state
     // whose record is the archipelago's (island 0's state otherwise).
@@ -662,7 +698,7 @@ where
             whole.push(Box::new(Progress::new(exp.generations)));
         }
         for o in &mut whole {
-            o.start(v)?;
+            o.start(v).map_err(told)?;
         }
     }
     let stop = opts.stop.clone();
@@ -687,19 +723,13 @@ where
     let gather = |islands: &[Island<E>], due: bool| -> Result<Vec<Tick>> {
         let mine = islands
             .iter()
-            .map(|isl| {
-                encode(&Tick {
-                    vote: vote(&isl.state),
-                    due,
-                    record: isl.state.record.clone(),
-                })
+            .map(|isl| Tick {
+                vote: vote(&isl.state),
+                due,
+                record: isl.state.record.clone(),
             })
             .collect();
-        transport
-            .all_gather(mine)?
-            .iter()
-            .map(|b| decode(b, "generation reports"))
-            .collect()
+        agree(transport, mine, "generation reports")
     };
     let show = |view: &mut Option<State<E>>,
                 whole: &mut Vec<Box<dyn Observer<E>>>,
@@ -733,9 +763,9 @@ where
     let mut ticks = gather(&islands, false)?;
     if wrote_initial {
         for isl in &mut islands {
-            isl.log.observe(&isl.state, 0.0)?;
+            isl.log.observe(&isl.state, 0.0).map_err(told)?;
         }
-        show(&mut view, &mut whole, &ticks, &islands)?;
+        show(&mut view, &mut whole, &ticks, &islands).map_err(told)?;
     }
     let stopped = loop {
         let votes = |v: u8| ticks.iter().any(|t| t.vote == v);
@@ -755,7 +785,8 @@ where
                 let s = &mut isl.state;
                 ev.step(&mut s.evolver, generation, &mut s.rng)
             })
-            .collect::<Result<_>>()?;
+            .collect::<Result<_>>()
+            .map_err(told)?;
         for (isl, report) in islands.iter_mut().zip(reports) {
             isl.state.generation = generation;
             exec.absorb(&mut isl.state, report);
@@ -765,13 +796,9 @@ where
             let t = Instant::now();
             let mine = islands
                 .iter()
-                .map(|isl| encode(&exec.evolver().emigrants(&isl.state.evolver, spec.migrants)))
+                .map(|isl| exec.evolver().emigrants(&isl.state.evolver, spec.migrants))
                 .collect();
-            let all: Vec<Vec<(f64, E::Best)>> = transport
-                .all_gather(mine)?
-                .iter()
-                .map(|b| decode(b, "migrants"))
-                .collect::<Result<_>>()?;
+            let all: Vec<Vec<(f64, E::Best)>> = agree(transport, mine, "migrants")?;
             for isl in &mut islands {
                 let incoming = choose_migrants(objective, spec, isl.index, |j| all[j].clone());
                 exec.evolver().immigrate(&mut isl.state.evolver, incoming);
@@ -781,7 +808,8 @@ where
         since_ckpt += 1;
         for isl in &mut islands {
             isl.log
-                .observe(&isl.state, started.elapsed().as_secs_f64())?;
+                .observe(&isl.state, started.elapsed().as_secs_f64())
+                .map_err(told)?;
         }
         let due = exp
             .checkpoint
@@ -789,27 +817,27 @@ where
         let t = Instant::now();
         ticks = gather(&islands, due)?;
         sync_t.push(t.elapsed().as_secs_f64());
-        show(&mut view, &mut whole, &ticks, &islands)?;
+        show(&mut view, &mut whole, &ticks, &islands).map_err(told)?;
         if ticks.iter().any(|t| t.due) {
             let t = Instant::now();
-            write_all(&mut islands, &mut whole)?;
+            write_all(&mut islands, &mut whole, transport)?;
             last_cost = Some(t.elapsed().as_secs_f64());
             since_ckpt = 0;
             last_ckpt = Instant::now();
         }
     };
     if since_ckpt > 0 || wrote_initial {
-        write_all(&mut islands, &mut whole)?;
+        write_all(&mut islands, &mut whole, transport)?;
     }
     for isl in &mut islands {
-        Observer::<E>::finish(&mut isl.log, &isl.state)?;
+        Observer::<E>::finish(&mut isl.log, &isl.state).map_err(told)?;
         if let Some(b) = &isl.state.best {
-            write_json(&island_dir(dir, isl.index).join("best.json"), b)?;
+            write_json(&island_dir(dir, isl.index).join("best.json"), b).map_err(told)?;
         }
     }
     if let Some(v) = view.as_ref() {
         for o in &mut whole {
-            o.finish(v)?;
+            o.finish(v).map_err(told)?;
         }
     }
 
@@ -834,14 +862,13 @@ where
                 .map(serde_json::to_string_pretty)
                 .transpose()
                 .map_err(|e| Error::Other(e.to_string()));
-            best.map(|b| encode(&(end, b)))
+            best.map(|b| (end, b))
         })
-        .collect::<Result<_>>()?;
-    let ends: Vec<(IslandEnd, Option<String>)> = transport
-        .all_gather(mine)?
-        .iter()
-        .map(|b| decode(b, "island summaries"))
-        .collect::<Result<_>>()?;
+        .collect::<Result<_>>()
+        .map_err(told)?;
+    // The last collective: an error after it is this process's alone (`main` then ends every
+    // rank with MPI_Abort).
+    let ends: Vec<(IslandEnd, Option<String>)> = agree(transport, mine, "island summaries")?;
     let generation = islands[0].state.generation;
     let mut summary = Summary {
         dir: dir.to_owned(),
@@ -886,19 +913,85 @@ where
     Ok(summary)
 }
 
-/// Flushes the logs and writes every local island's checkpoint.
-fn write_all<E: Evolver>(
+/// A checkpoint round: flushes the logs, writes every local island's checkpoint, waits until
+/// every island has written its own (a collective), and only then prunes the older ones, so
+/// that a crash in the middle of a round leaves the previous round on every island (even with
+/// `[checkpoint] keep = 1`).
+fn write_all<E: Evolver, T: Transport + ?Sized>(
     islands: &mut [Island<E>],
     whole: &mut [Box<dyn Observer<E>>],
+    transport: &T,
 ) -> Result<()> {
-    for o in whole.iter_mut() {
-        o.flush()?;
-    }
-    for isl in islands.iter_mut() {
-        Observer::<E>::flush(&mut isl.log)?;
-        crate::executor::write_checkpoint(&isl.ckpt, &isl.state)?;
+    let written = (|| -> Result<Vec<()>> {
+        for o in whole.iter_mut() {
+            o.flush()?;
+        }
+        for isl in islands.iter_mut() {
+            Observer::<E>::flush(&mut isl.log)?;
+            crate::executor::write_checkpoint_unpruned(&isl.ckpt, &isl.state)?;
+        }
+        Ok(vec![(); islands.len()])
+    })()
+    .map_err(|e| tell(transport, e))?;
+    agree(transport, written, "checkpoint round")?;
+    for isl in islands.iter() {
+        checkpoint::prune(&isl.ckpt.dir, isl.ckpt.policy.keep)
+            .map_err(|e| tell(transport, e.into()))?;
     }
     Ok(())
+}
+
+/// The all-gather of every island's value (`local`: this process's islands, in order), with
+/// an error vote: when another process told a failure instead ([`tell`]), every process
+/// returns the error naming the rank that failed.
+fn agree<T, Tr>(transport: &Tr, local: Vec<T>, what: &str) -> Result<Vec<T>>
+where
+    T: Serialize + DeserializeOwned,
+    Tr: Transport + ?Sized,
+{
+    let mine = local.iter().map(|v| encode(&Ok::<&T, &str>(v))).collect();
+    let all = transport.all_gather(mine)?;
+    let mut out = Vec::with_capacity(all.len());
+    for (i, b) in all.iter().enumerate() {
+        match decode::<std::result::Result<T, String>>(b, what)? {
+            Ok(v) => out.push(v),
+            Err(msg) => {
+                return Err(Error::Other(format!(
+                    "island {i} (MPI rank {i}) failed: {msg}\nevery island stopped with it"
+                )));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Tells the other processes of the run that this one failed with `e`, in the collective they
+/// wait in ([`agree`] there returns the failure), and gives `e` back to return.
+fn tell<Tr: Transport + ?Sized>(transport: &Tr, e: Error) -> Error {
+    let msg = e.to_string();
+    let mine = transport
+        .local()
+        .map(|_| encode(&Err::<(), &str>(&msg)))
+        .collect();
+    // Whatever the others answer, this process stops with its own error.
+    let _ = transport.all_gather(mine);
+    e
+}
+
+/// The master generators of the islands `local`: island i's is the run's advanced by i
+/// Xoshiro256++ jumps, made by jumping one generator along (not from the start per island).
+fn island_rngs(seed: u64, local: std::ops::Range<usize>) -> Vec<rng::MasterRng> {
+    let mut r = rng::master(seed);
+    for _ in 0..local.start {
+        r.jump();
+    }
+    local
+        .map(|_| {
+            let mine = r.clone();
+            r.jump();
+            mine
+        })
+        .collect()
 }
 
 fn write_json<T: Serialize>(path: &Path, v: &T) -> Result<()> {

@@ -52,8 +52,13 @@ impl Transport for Threads {
     }
 }
 
+/// The most islands the threads transport runs in one process: each island keeps its log file
+/// open and is stepped on the same cores (more run under `mpirun`, one island per rank).
+pub const MAX_THREAD_ISLANDS: usize = 256;
+
 /// The transport of a run of `count` islands: MPI when the process was started by `mpirun`
-/// with more than one rank (in a build with the `mpi` feature), else threads.
+/// with more than one rank (in a build with the `mpi` feature), else threads (at most
+/// [`MAX_THREAD_ISLANDS`]).
 pub fn choose(count: usize) -> Result<Box<dyn Transport + Sync>> {
     #[cfg(feature = "mpi")]
     if let Some(t) = super::mpi::Mpi::world() {
@@ -72,7 +77,29 @@ pub fn choose(count: usize) -> Result<Box<dyn Transport + Sync>> {
             }
         )));
     }
+    if count > MAX_THREAD_ISLANDS {
+        return Err(crate::Error::Other(format!(
+            "field `islands.count` = {count}: the threads transport runs at most \
+             {MAX_THREAD_ISLANDS} islands in one process (each keeps its log file open); run \
+             more under `mpirun -np {count}` (built with `--features mpi`), one island per rank"
+        )));
+    }
     Ok(Box::new(Threads::new(count)))
+}
+
+/// Refuses work that is not an island run (`what` names it: the experiment file, or the
+/// command) when a launcher started more than one rank: every rank would run the same full
+/// copy into the same folder, racing each other's writes.
+pub fn refuse_ranks(what: &str) -> Result<()> {
+    let ranks = launched_ranks();
+    if ranks > 1 {
+        return Err(crate::Error::Other(format!(
+            "{what}: mpirun started {ranks} ranks, but this runs no islands (only an experiment \
+             with an [islands] table runs one island per rank); every rank would run the same \
+             copy into the same folder: run it without mpirun (or with -np 1)"
+        )));
+    }
+    Ok(())
 }
 
 /// The number of ranks `mpirun` (OpenMPI, or a PMI launcher) started, from the environment;

@@ -32,7 +32,12 @@
 //! the same generations: a checkpoint is written when any process's policy says it is due (a
 //! reduction), and the stop signal and the target are agreed the same way, so Ctrl-C on one
 //! rank ends every rank at the same generation with its checkpoint. A resume continues from
-//! the newest generation every island has a good checkpoint of.
+//! the newest generation every island has a good checkpoint of; a checkpoint round prunes
+//! older checkpoints only once every island has written its own.
+//!
+//! **Failures**: every all-gather carries each island's value or its error, so an error of one
+//! process between two collectives is told to the others at the next one and every process
+//! stops there, naming the island (rank) that failed.
 
 pub mod transport;
 

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use plotters::style::RGBColor;
 
 use crate::experiment::Experiment;
-use crate::plot::{Series, lines};
+use crate::plot::{PALETTE, Series, lines};
 use crate::run::{ManyOptions, many};
 use crate::{Error, Result};
 
@@ -188,15 +188,6 @@ pub struct Compared {
     pub files: Vec<PathBuf>,
 }
 
-const COLORS: [RGBColor; 6] = [
-    RGBColor(0, 90, 200),
-    RGBColor(200, 40, 40),
-    RGBColor(0, 150, 60),
-    RGBColor(150, 100, 0),
-    RGBColor(120, 0, 160),
-    RGBColor(0, 0, 0),
-];
-
 /// Lighter, for the quartiles.
 fn light(c: RGBColor) -> RGBColor {
     let l = |v: u8| (v as f64 + 0.6 * (255.0 - v as f64)) as u8;
@@ -317,7 +308,7 @@ pub fn compare(
         let mut series = Vec::new();
         for (k, d) in &data {
             // Colours by method, the same in every picture.
-            let color = COLORS[k % COLORS.len()];
+            let color = PALETTE[k % PALETTE.len()];
             let scale = if opts.per_step { 1.0 } else { opts.x_scale };
             let curve = |q: usize| -> Vec<(f64, f64)> {
                 d.iter().map(|(g, v)| (g * scale, v[q])).collect()

@@ -567,6 +567,17 @@ fn draw_bands(
     })
 }
 
+/// The colours of several series on one chart, in order (methods, settings, sweeps, walks):
+/// take `PALETTE[k % PALETTE.len()]` for the k-th.
+pub const PALETTE: [RGBColor; 6] = [
+    RGBColor(0, 90, 200),
+    RGBColor(200, 40, 40),
+    RGBColor(0, 150, 60),
+    RGBColor(150, 100, 0),
+    RGBColor(120, 0, 160),
+    RGBColor(0, 0, 0),
+];
+
 /// One setting of a [`bands`] picture: its label, colour and `(x, [first quartile, median, third
 /// quartile])` rows.
 pub struct MedianBand<'a> {

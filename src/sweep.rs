@@ -9,7 +9,6 @@
 
 use std::path::Path;
 
-use plotters::style::RGBColor;
 use serde::Serialize;
 
 use crate::Result;
@@ -244,12 +243,6 @@ pub fn table(sweeps: &[Sweep]) -> String {
 /// Draws the sweeps on log-log axes (base 10, each cost relative to the sweep's smallest size,
 /// so that all four share the axes) into a PNG at `path`, the fitted exponent in each label.
 pub fn picture(sweeps: &[Sweep], path: &Path) -> Result<()> {
-    const COLORS: [RGBColor; 4] = [
-        RGBColor(31, 119, 180),
-        RGBColor(255, 127, 14),
-        RGBColor(44, 160, 44),
-        RGBColor(214, 39, 40),
-    ];
     let labels: Vec<String> = sweeps
         .iter()
         .map(|w| format!("{} (exponent {:.2})", w.name, w.exponent))
@@ -267,7 +260,7 @@ pub fn picture(sweeps: &[Sweep], path: &Path) -> Result<()> {
                     .iter()
                     .map(|p| ((p.size / s0).log10(), (p.seconds / c0).log10()))
                     .collect(),
-                color: COLORS[i % COLORS.len()],
+                color: crate::plot::PALETTE[i % crate::plot::PALETTE.len()],
             }
         })
         .collect();

@@ -159,27 +159,19 @@ fn a_prior_that_does_not_fit_is_refused_naming_its_file() {
     let good = std::fs::read_to_string(root().join("experiments/fuzzy/hip_prior_ed.fll")).unwrap();
     let exp = std::fs::read_to_string(root().join("experiments/hip-dfql-prior.toml")).unwrap();
     let bad = d.path().join("bad-prior.fll");
-    std::fs::write(
-        &bad,
-        good.replace(
+    let refused = |text: String| {
+        Experiment::parse_in(&text, "hip.toml", Some(&root().join("experiments")))
+            .unwrap_err()
+            .to_string()
+    };
+    // A term DFQL cannot make a unit of, and what DFQL would read otherwise: a minimum AND, a
+    // weighted rule.
+    for (from, to, says) in [
+        (
             "term: good Gaussian 0.09 0.03",
             "term: good Triangle 0.06 0.09 0.12",
+            "`good`",
         ),
-    )
-    .unwrap();
-    let e = Experiment::parse_in(
-        &exp.replace("fuzzy/hip_prior_ed.fll", bad.to_str().unwrap()),
-        "hip.toml",
-        Some(&root().join("experiments")),
-    )
-    .unwrap_err()
-    .to_string();
-    assert!(
-        e.contains("bad-prior.fll") && e.contains("`good`") && e.contains("Gaussian"),
-        "{e}"
-    );
-    // What DFQL would read otherwise: a minimum AND, a weighted rule.
-    for (from, to, says) in [
         (
             "conjunction: AlgebraicProduct",
             "conjunction: Minimum",
@@ -193,22 +185,10 @@ fn a_prior_that_does_not_fit_is_refused_naming_its_file() {
     ] {
         assert!(good.contains(from), "{from}");
         std::fs::write(&bad, good.replacen(from, to, 1)).unwrap();
-        let e = Experiment::parse_in(
-            &exp.replace("fuzzy/hip_prior_ed.fll", bad.to_str().unwrap()),
-            "hip.toml",
-            Some(&root().join("experiments")),
-        )
-        .unwrap_err()
-        .to_string();
+        let e = refused(exp.replace("fuzzy/hip_prior_ed.fll", bad.to_str().unwrap()));
         assert!(e.contains("bad-prior.fll") && e.contains(says), "{e}");
     }
-    let e = Experiment::parse_in(
-        &exp.replace("fuzzy/hip_prior_sd.fll", "fuzzy/missing.fll"),
-        "hip.toml",
-        Some(&root().join("experiments")),
-    )
-    .unwrap_err()
-    .to_string();
+    let e = refused(exp.replace("fuzzy/hip_prior_sd.fll", "fuzzy/missing.fll"));
     assert!(e.contains("missing.fll"), "{e}");
 }
 

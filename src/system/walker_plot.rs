@@ -20,16 +20,9 @@ use plotters::style::RGBColor;
 
 use super::WalkerObjective;
 use crate::learn::untuned_cores;
-use crate::plot::{Series, lines, read_log};
+use crate::plot::{PALETTE, Series, lines, read_log};
 use crate::{Error, Result, rng};
 
-const COLORS: [RGBColor; 5] = [
-    RGBColor(0, 90, 200),
-    RGBColor(0, 150, 70),
-    RGBColor(230, 140, 0),
-    RGBColor(200, 0, 120),
-    RGBColor(200, 30, 30),
-];
 const DESIRED: RGBColor = RGBColor(20, 20, 20);
 
 fn num(line: &serde_json::Value, key: &str) -> Option<f64> {
@@ -147,9 +140,9 @@ pub fn pgrl_pictures(dir: &Path, o: &WalkerObjective) -> Result<Vec<PathBuf>> {
         series.push(mean_pts);
     }
     let colors = [
-        COLORS[0],
+        PALETTE[0],
         RGBColor(150, 180, 230),
-        COLORS[4],
+        PALETTE[1],
         RGBColor(235, 160, 160),
     ];
     let drawn: Vec<Series<'_>> = series
@@ -222,7 +215,7 @@ pub fn pgrl_pictures(dir: &Path, o: &WalkerObjective) -> Result<Vec<PathBuf>> {
             });
         }
         for (k, (label, w)) in walks.iter().enumerate() {
-            s.extend(strides_series(w, axis, label, COLORS[k % 5]));
+            s.extend(strides_series(w, axis, label, PALETTE[k % PALETTE.len()]));
         }
         let p = dir.join(format!("zmp-{name}-gait-cycles.png"));
         lines(
@@ -261,13 +254,13 @@ pub fn pgrl_pictures(dir: &Path, o: &WalkerObjective) -> Result<Vec<PathBuf>> {
             &tuned_walk,
             axis,
             "tuned (the run's last cores)",
-            COLORS[0],
+            PALETTE[0],
         ));
         s.extend(strides_series(
             &untuned_walk,
             axis,
             "untuned (a fall ends a stride)",
-            COLORS[4],
+            PALETTE[1],
         ));
         let p = dir.join(format!("wobble-{name}.png"));
         lines(

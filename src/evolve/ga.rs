@@ -5,7 +5,7 @@ use animat_genomes::{
     Crossover, Genome, Mutation, Objective, Population, Proportional, Rank, Roulette, Selection,
     Tournament,
 };
-use std::sync::{Mutex, TryLockError};
+use std::sync::Mutex;
 
 use rand::{Rng, RngExt};
 use serde::{Deserialize, Serialize};
@@ -364,8 +364,9 @@ pub struct Ga<A, B: Breeder, L = Innate> {
     objective: Objective,
     /// Evaluates the initial population and the offspring (pairs), measuring their cost.
     batch: Batch,
-    /// Buffers reused from generation to generation (no allocation per generation once warm).
-    scratch: Mutex<Scratch<B::Genome>>,
+    /// Buffers reused from generation to generation (no allocation per generation once warm):
+    /// a pool, one set per population stepped at once (islands step several through one GA).
+    scratch: Mutex<Vec<Scratch<B::Genome>>>,
 }
 
 /// What a [`Ga`] generation needs besides the population, kept between generations so that a
@@ -444,7 +445,7 @@ where
             learner,
             objective,
             batch: Batch::new(params.split),
-            scratch: Mutex::new(Scratch::default()),
+            scratch: Mutex::new(Vec::new()),
             params,
         })
     }
@@ -599,28 +600,23 @@ where
         rng: &mut MasterRng,
     ) -> Result<Report<B::Genome>> {
         let p = &self.params;
-        // One set of buffers per GA. When several threads step populations through one GA at
-        // once (islands on the threads transport), a step that finds them taken uses its own
-        // for this generation: waiting for the lock would serialise the islands, and a rayon
-        // worker blocked on it cannot run its share of the evaluation below (a deadlock). The
-        // buffers' contents never reach the result (a resumed run starts with empty ones).
-        let mut guard = match self.scratch.try_lock() {
-            Ok(g) => Some(g),
-            Err(TryLockError::Poisoned(e)) => Some(e.into_inner()),
-            Err(TryLockError::WouldBlock) => None,
+        // A set of buffers from the pool, held only to take it: a lock held across the
+        // evaluation below would serialise islands stepped through one GA, and a rayon worker
+        // blocked on it could not run its share of a broadcast (a deadlock). The buffers'
+        // contents never reach the result (a resumed run starts with empty ones).
+        let pool = || {
+            self.scratch
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner)
         };
-        let mut own = None;
-        let scratch: &mut Scratch<B::Genome> = match guard.as_mut() {
-            Some(g) => g,
-            None => own.insert(Scratch::default()),
-        };
+        let mut scratch = pool().pop().unwrap_or_default();
         let Scratch {
             genomes,
             scores,
             parents,
             elites,
             seeds,
-        } = scratch;
+        } = &mut scratch;
         let pop = &state.population;
         let n = pop.len();
         self.elites(&pop.scores, p.elitism, elites);
@@ -686,6 +682,7 @@ where
         // The new population takes the buffers; the old one's become the next scratch.
         std::mem::swap(&mut state.population.genomes, genomes);
         std::mem::swap(&mut state.population.scores, scores);
+        pool().push(scratch);
         Ok(self.report(&state.population, n_off as u64))
     }
 }

@@ -22,6 +22,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use animat::arenas::ObstacleCourse;
+use animat::bench::median;
 use animat::experiment::Experiment;
 use animat::learn::{Fql, LearnerEvolver};
 use animat::plot::{MedianBand, bands, read_log};
@@ -62,11 +63,6 @@ fn main() {
         eprintln!("error: {e}");
         std::process::exit(1);
     }
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    quantile(&v, 0.5)
 }
 
 fn quartiles(mut v: Vec<f64>) -> [f64; 3] {

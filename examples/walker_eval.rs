@@ -20,7 +20,7 @@ use animat::learn::{Posture, PostureRanges, order_cores, untuned_cores};
 use animat::rng;
 use animat::system::walker::posture_stride;
 
-fn cores_of(dir: &Path) -> Result<Vec<f64>, String> {
+fn cores_of(dir: &Path, ranges: &PostureRanges) -> Result<Vec<f64>, String> {
     let log = animat::plot::read_log(dir).map_err(|e| e.to_string())?;
     let last = log.last().ok_or("empty log")?;
     if last.get("theta0").is_some() {
@@ -51,7 +51,7 @@ fn cores_of(dir: &Path) -> Result<Vec<f64>, String> {
             })
         })
         .collect::<Result<_, String>>()?;
-    order_cores(&mut c, &PostureRanges::default());
+    order_cores(&mut c, ranges);
     Ok(c)
 }
 
@@ -71,12 +71,7 @@ fn score(
         falls += usize::from(s.fell);
         wobble.extend(s.wobble);
     }
-    wobble.sort_by(f64::total_cmp);
-    let median = match wobble.len() {
-        0 => f64::NAN,
-        k if k % 2 == 1 => wobble[k / 2],
-        k => (wobble[k / 2 - 1] + wobble[k / 2]) / 2.0,
-    };
+    let median = animat::bench::median(wobble);
     Ok(Score {
         error: err / n as f64,
         falls: 100.0 * falls as f64 / n as f64,
@@ -189,7 +184,7 @@ fn run() -> Result<(), String> {
             }
             continue;
         }
-        match cores_of(Path::new(dir)).and_then(|c| fuzzy(&c)) {
+        match cores_of(Path::new(dir), &r).and_then(|c| fuzzy(&c)) {
             Ok(sc) => println!("{dir}\t{sc}"),
             Err(e) => println!("{dir}\t{e}"),
         }

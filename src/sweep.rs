@@ -89,11 +89,6 @@ pub fn exponent(points: &[Point]) -> f64 {
     }
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
 /// Generations per timed run: about the same work (genes times generations) at every size, at
 /// least 3 and at most 200.
 fn generations(genes_per_generation: usize, budget: usize) -> u64 {
@@ -122,7 +117,7 @@ fn ga_point(
     }
     Ok(Point {
         size: size as f64,
-        seconds: median(secs),
+        seconds: crate::bench::median(secs),
     })
 }
 
@@ -163,7 +158,7 @@ fn fuzzy_point(rules: usize, runs: usize) -> Result<Point> {
         .collect::<Result<Vec<_>>>()?;
     Ok(Point {
         size: rules as f64,
-        seconds: median(secs),
+        seconds: crate::bench::median(secs),
     })
 }
 

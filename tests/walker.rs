@@ -78,8 +78,9 @@ fn walker_pgrl_resumes_exactly_at_one_and_two_threads_through_the_curriculum() {
             assert_eq!(carried, g == 3 || g == 5, "generation {g}: {line:?}");
             assert!(col(g, "theta_cost") > 0.0 && col(g, "theta9").is_finite());
         }
-        // The cores carried to 5 cm are the ones learnt at 1 cm.
-        assert!((col(3, "theta0") - col(2, "theta0")).abs() <= 0.012 + 1e-12);
+        // That the cores carried to 5 cm are the ones learnt at 1 cm is checked exactly by
+        // learn::pgrl's `the_curriculum_carries_theta_to_the_next_stage_and_the_last_goes_on`
+        // (two iterations here move a core at most 2 eta: too few to tell a carry from a reset).
     }
     // Consecutive strides are another experiment: other costs.
     let (a, b) = (tempdir(), tempdir());

@@ -852,18 +852,19 @@ mod tests {
         let right = w
             .walk_stride(0.03, Side::Right, Some(end), |_| [0.0; 2], &mut r2, true)
             .unwrap();
-        // The same generator from rest gives another stride: the carried sway acts.
-        let fresh = w
+        // The same generator and a still trunk give another stride: the carried sway acts
+        // (a still carry draws no start noise, so only the sway differs).
+        let still = w
             .walk_stride(
                 0.03,
                 Side::Right,
-                None,
+                Some(Carry::default()),
                 |_| [0.0; 2],
                 &mut X::seed_from_u64(9),
                 true,
             )
             .unwrap();
-        assert_ne!(right.zmp, fresh.zmp);
+        assert_ne!(right.zmp, still.zmp);
         // In the walk's frame the left stride's desired ZMP ends between the feet and moves to
         // the left foot (+spacing/2) in its pose 2; the right one's to the right foot.
         let n = w.spec().pose_samples();

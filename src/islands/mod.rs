@@ -271,12 +271,8 @@ impl IslandEnd {
     }
 }
 
-fn median_us(mut v: Vec<f64>) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2] * 1e6
+fn median_us(v: Vec<f64>) -> f64 {
+    crate::bench::median(v) * 1e6
 }
 
 /// One island's checkpoint, as `animat inspect` shows it.

@@ -205,6 +205,14 @@ impl<L: Learner, E: Environment + Clone + Sync + Traced> LearnerEvolver<L, E> {
         self.learner.begin_trial(state, trial);
         let mut rewards = Vec::with_capacity(self.max_steps);
         let mut metrics: Vec<(String, Vec<f64>)> = Vec::new();
+        // Whether the step log names any of the learner's metrics (their names are fixed): if
+        // not (it names only the environment's traces), they are not computed every step.
+        let log_metrics = !self.step_log.is_empty()
+            && self
+                .learner
+                .metrics(state)
+                .iter()
+                .any(|(name, _)| self.step_log.contains(name));
         for k in 0..self.max_steps {
             self.learner.act(state, trial, &obs, &mut r, &mut action);
             let mut s = env.step(&action, &mut r, &mut next)?;
@@ -225,7 +233,7 @@ impl<L: Learner, E: Environment + Clone + Sync + Traced> LearnerEvolver<L, E> {
                 s.truncated = true;
             }
             self.learner.learn(state, &s, &next, &mut r);
-            if !self.step_log.is_empty() {
+            if log_metrics {
                 for (name, v) in self.learner.metrics(state) {
                     if !self.step_log.contains(&name) {
                         continue;

@@ -558,8 +558,6 @@ fn measure_lives(runs: usize, learns: bool) -> Result<crate::bench::Measurement>
     let rates = (0..runs)
         .map(|k| pass(k as u64))
         .collect::<Result<Vec<_>>>()?;
-    let mut sorted = rates.clone();
-    sorted.sort_by(f64::total_cmp);
     Ok(crate::bench::Measurement {
         workload: if learns {
             "obstacle-life-learning"
@@ -567,7 +565,7 @@ fn measure_lives(runs: usize, learns: bool) -> Result<crate::bench::Measurement>
             "obstacle-life-greedy"
         }
         .into(),
-        per_sec: crate::run::quantile(&sorted, 0.5),
+        per_sec: crate::bench::median(rates.clone()),
         unit: "steps",
         runs: rates,
         threads: 1,

@@ -8,10 +8,8 @@
 
 use std::path::{Path, PathBuf};
 
-use plotters::style::RGBColor;
-
 use crate::experiment::Experiment;
-use crate::plot::{PALETTE, Series, lines};
+use crate::plot::{MedianBand, PALETTE, bands};
 use crate::run::{ManyOptions, many};
 use crate::{Error, Result};
 
@@ -188,12 +186,6 @@ pub struct Compared {
     pub files: Vec<PathBuf>,
 }
 
-/// Lighter, for the quartiles.
-fn light(c: RGBColor) -> RGBColor {
-    let l = |v: u8| (v as f64 + 0.6 * (255.0 - v as f64)) as u8;
-    RGBColor(l(c.0), l(c.1), l(c.2))
-}
-
 /// Checks the options and the methods before any run: at least one method and one metric,
 /// distinct labels, a positive scale.
 fn check(methods: &[Method], opts: &CompareOptions) -> Result<()> {
@@ -305,29 +297,18 @@ pub fn compare(
             .zip(&seeds)
             .map(|((l, _), n)| format!("{l} ({n} seeds)"))
             .collect();
-        let mut series = Vec::new();
-        for (k, d) in &data {
-            // Colours by method, the same in every picture.
-            let color = PALETTE[k % PALETTE.len()];
-            let scale = if opts.per_step { 1.0 } else { opts.x_scale };
-            let curve = |q: usize| -> Vec<(f64, f64)> {
-                d.iter().map(|(g, v)| (g * scale, v[q])).collect()
-            };
-            series.push(Series {
+        // Colours by method, the same in every picture.
+        let scale = if opts.per_step { 1.0 } else { opts.x_scale };
+        let series: Vec<MedianBand<'_>> = data
+            .iter()
+            .map(|(k, d)| MedianBand {
                 label: &labels[*k],
-                points: curve(1),
-                color,
-            });
-            for q in [0, 2] {
-                series.push(Series {
-                    label: "",
-                    points: curve(q),
-                    color: light(color),
-                });
-            }
-        }
+                color: PALETTE[k % PALETTE.len()],
+                rows: d.iter().map(|(g, q)| (g * scale, *q)).collect(),
+            })
+            .collect();
         let title = format!(
-            "{}: median (thick) and quartiles (light) over seeds",
+            "{}: median (thick) and quartiles (thin) over seeds",
             opts.title
                 .clone()
                 .unwrap_or_else(|| metric.replace('_', " "))
@@ -337,7 +318,7 @@ pub fn compare(
         } else {
             out.join(format!("compare-{metric}.png"))
         };
-        lines(&p, &title, &opts.x_label, metric, &series)?;
+        bands(&p, &title, &opts.x_label, metric, &series)?;
         files.push(p);
         for (k, d) in data {
             let label = &folders[k].0;

@@ -106,12 +106,15 @@ pub struct Termination {
 }
 
 /// Why a run stopped.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+///
+/// Ordered by precedence, the order [`Executor`] asks in: when several reasons hold (for
+/// several islands, say), the least one is the run's.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
 pub enum Stopped {
-    /// The generation limit was reached.
-    Generations,
     /// The target score was reached.
     Target,
+    /// The generation limit was reached.
+    Generations,
     /// The stop signal was raised (Ctrl-C); the generation in progress was finished.
     Signal,
     /// No limit was set and nothing stopped the run: never returned.
@@ -294,7 +297,7 @@ impl<E: Evolver> Executor<E> {
         });
     }
 
-    pub(crate) fn reached_target(&self, state: &State<E>) -> bool {
+    fn reached_target(&self, state: &State<E>) -> bool {
         match (self.termination.target, &state.best) {
             (Some(t), Some(b)) => match self.evolver.objective() {
                 Objective::Maximize => b.score >= t,
@@ -304,7 +307,9 @@ impl<E: Evolver> Executor<E> {
         }
     }
 
-    fn why_stop(&self, state: &State<E>) -> Option<Stopped> {
+    /// Why a run at `state` stops now, if it does: the target, then the generation limit,
+    /// then the stop signal (the one decision, for one population and for islands).
+    pub(crate) fn why_stop(&self, state: &State<E>) -> Option<Stopped> {
         if self.reached_target(state) {
             Some(Stopped::Target)
         } else if self

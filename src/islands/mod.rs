@@ -45,7 +45,6 @@ pub mod transport;
 pub mod mpi;
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::Ordering;
 use std::time::Instant;
 
 use animat_genomes::{Genome, Objective};
@@ -451,12 +450,19 @@ fn no_common(dir: &Path, lists: &[Vec<u64>]) -> Error {
 /// What each process tells the others after every generation.
 #[derive(Serialize, Deserialize)]
 struct Tick {
-    /// Why this island would stop (0 = it would not; 1 generations, 2 target, 3 signal).
-    vote: u8,
+    /// Why this island would stop now ([`Executor::why_stop`]), if it would.
+    stop: Option<Stopped>,
     /// Whether this process's checkpoint policy says a checkpoint is due.
     due: bool,
     /// The island's newest record.
     record: Option<Record>,
+}
+
+/// Why the archipelago stops, from its islands' reasons ([`Executor::why_stop`]): the first
+/// by precedence, so any island's target, then the generation limit, then any process's
+/// signal.
+fn agreed(reasons: impl IntoIterator<Item = Option<Stopped>>) -> Option<Stopped> {
+    reasons.into_iter().flatten().min()
 }
 
 /// One island this process runs.
@@ -594,10 +600,13 @@ where
     let local = transport.local();
     let first = local.start == 0;
     let model = exp.model_toml()?;
-    let exec = Executor::new(evolver).terminate(Termination {
+    let mut exec = Executor::new(evolver).terminate(Termination {
         generations: exp.generations,
         target: exp.target,
     });
+    if let Some(stop) = &opts.stop {
+        exec = exec.stop_signal(stop.clone());
+    }
     let objective = exec.evolver().objective();
     let ckpt_of = |i: usize| Checkpointing {
         dir: checkpoints_of(dir, i),
@@ -702,18 +711,6 @@ where
             o.start(v).map_err(told)?;
         }
     }
-    let stop = opts.stop.clone();
-    let vote = |s: &State<E>| -> u8 {
-        if exec.reached_target(s) {
-            2
-        } else if exp.generations.is_some_and(|g| s.generation >= g) {
-            1
-        } else if stop.as_ref().is_some_and(|f| f.load(Ordering::SeqCst)) {
-            3
-        } else {
-            0
-        }
-    };
     let wrote_initial = islands[0].state.generation == 0 && islands[0].state.record.is_some();
     let started = Instant::now();
     let mut last_ckpt = Instant::now();
@@ -725,7 +722,7 @@ where
         let mine = islands
             .iter()
             .map(|isl| Tick {
-                vote: vote(&isl.state),
+                stop: exec.why_stop(&isl.state),
                 due,
                 record: isl.state.record.clone(),
             })
@@ -769,13 +766,8 @@ where
         show(&mut view, &mut whole, &ticks, &islands).map_err(told)?;
     }
     let stopped = loop {
-        let votes = |v: u8| ticks.iter().any(|t| t.vote == v);
-        if votes(2) {
-            break Stopped::Target;
-        } else if votes(1) {
-            break Stopped::Generations;
-        } else if votes(3) {
-            break Stopped::Signal;
+        if let Some(why) = agreed(ticks.iter().map(|t| t.stop)) {
+            break why;
         }
         let generation = islands[0].state.generation + 1;
         let t = Instant::now();
@@ -1031,6 +1023,18 @@ mod tests {
         });
         // From island 0: 0.5, 0.0; from island 2: 2.5, 20.0 -> the two smallest.
         assert_eq!(got, vec![(0.0, 0), (0.5, 0)]);
+    }
+
+    #[test]
+    fn the_islands_stop_for_the_first_reason_by_precedence() {
+        use Stopped::{Generations, Signal, Target};
+        assert_eq!(agreed([None, None]), None);
+        assert_eq!(agreed([Some(Signal), None]), Some(Signal));
+        assert_eq!(agreed([Some(Signal), Some(Generations)]), Some(Generations));
+        assert_eq!(
+            agreed([Some(Generations), Some(Signal), Some(Target)]),
+            Some(Target)
+        );
     }
 
     #[test]

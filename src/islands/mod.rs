@@ -287,10 +287,6 @@ pub struct IslandCheckpoint {
     pub digest: String,
 }
 
-fn encode<T: Serialize>(v: &T) -> Vec<u8> {
-    checkpoint::encode(v)
-}
-
 fn decode<T: DeserializeOwned>(bytes: &[u8], what: &str) -> Result<T> {
     bincode::serde::decode_from_slice(bytes, bincode::config::standard())
         .map(|(v, _)| v)
@@ -942,7 +938,10 @@ where
     T: Serialize + DeserializeOwned,
     Tr: Transport + ?Sized,
 {
-    let mine = local.iter().map(|v| encode(&Ok::<&T, &str>(v))).collect();
+    let mine = local
+        .iter()
+        .map(|v| checkpoint::encode(&Ok::<&T, &str>(v)))
+        .collect();
     let all = transport.all_gather(mine)?;
     let mut out = Vec::with_capacity(all.len());
     for (i, b) in all.iter().enumerate() {
@@ -964,7 +963,7 @@ fn tell<Tr: Transport + ?Sized>(transport: &Tr, e: Error) -> Error {
     let msg = e.to_string();
     let mine = transport
         .local()
-        .map(|_| encode(&Err::<(), &str>(&msg)))
+        .map(|_| checkpoint::encode(&Err::<(), &str>(&msg)))
         .collect();
     // Whatever the others answer, this process stops with its own error.
     let _ = transport.all_gather(mine);

@@ -12,7 +12,7 @@ use mpi::environment::Universe;
 use mpi::topology::SimpleCommunicator;
 use mpi::traits::*;
 
-use super::transport::{Transport, launched_ranks};
+use super::transport::Transport;
 use crate::{Error, Result};
 
 /// MPI, started for this process; finalised when dropped (keep it until the end of `main`).
@@ -135,11 +135,6 @@ fn displacements(counts: &[i32]) -> Result<Vec<i32>> {
         )));
     }
     Ok(displs.into_iter().map(|d| d as i32).collect())
-}
-
-/// The ranks the launcher says it started (1 without one).
-pub fn ranks() -> usize {
-    launched_ranks()
 }
 
 #[cfg(test)]

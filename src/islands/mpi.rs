@@ -25,10 +25,7 @@ pub struct Started {
 /// MPI was already started; an error when the MPI library provides less than
 /// `MPI_THREAD_SERIALIZED` (calls from a thread other than the main one would be unsafe).
 pub fn start() -> Result<Option<Started>> {
-    if std::env::var_os("OMPI_COMM_WORLD_SIZE").is_none()
-        && std::env::var_os("PMI_SIZE").is_none()
-        && std::env::var_os("PMIX_RANK").is_none()
-    {
+    if !super::transport::launched() {
         return Ok(None);
     }
     let Some((universe, provided)) = mpi::initialize_with_threading(mpi::Threading::Serialized)

@@ -102,11 +102,62 @@ pub fn refuse_ranks(what: &str) -> Result<()> {
     Ok(())
 }
 
-/// The number of ranks `mpirun` (OpenMPI, or a PMI launcher) started, from the environment;
-/// 1 when not started by a launcher.
+/// The environment variables by which a launcher says it started this process: OpenMPI's
+/// and PMI's world size, and PMIx's rank (PMIx keeps the size out of the environment).
+const LAUNCHER: [&str; 3] = ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK"];
+
+/// Whether a launcher (`mpirun`, `mpiexec`, `srun`) started this process, by its environment
+/// (whatever the number of ranks): the one detector of launchers.
+pub fn launched() -> bool {
+    launched_in(|v| std::env::var(v).ok())
+}
+
+/// The number of ranks the launcher started: MPI's world size when MPI runs (built with the
+/// `mpi` feature), else what the environment says ([`launched`]'s variables); 1 when not
+/// started by a launcher.
 pub fn launched_ranks() -> usize {
-    ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE"]
-        .iter()
-        .find_map(|v| std::env::var(v).ok()?.parse().ok())
+    #[cfg(feature = "mpi")]
+    if let Some(m) = super::mpi::Mpi::world() {
+        return m.count();
+    }
+    ranks_in(|v| std::env::var(v).ok())
+}
+
+fn launched_in(env: impl Fn(&str) -> Option<String>) -> bool {
+    LAUNCHER.iter().any(|v| env(v).is_some())
+}
+
+/// The ranks by the environment `env`: the world size OpenMPI or PMI gives; under a
+/// launcher that only tells the rank (PMIx), at least that rank + 1 (so a rank above 0 knows
+/// that there are several, and rank 0 counts itself alone); 1 without a launcher.
+fn ranks_in(env: impl Fn(&str) -> Option<String>) -> usize {
+    let number = |v: &str| env(v)?.parse::<usize>().ok();
+    let [ompi, pmi, pmix] = LAUNCHER;
+    number(ompi)
+        .or_else(|| number(pmi))
+        .or_else(|| number(pmix).map(|r| r + 1))
         .unwrap_or(1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn env<'a>(vars: &'a [(&str, &str)]) -> impl Fn(&str) -> Option<String> + 'a {
+        move |v| vars.iter().find(|p| p.0 == v).map(|p| p.1.to_string())
+    }
+
+    #[test]
+    fn every_launcher_is_detected_and_its_ranks_counted() {
+        assert!(!launched_in(env(&[])));
+        assert_eq!(ranks_in(env(&[])), 1);
+        assert!(launched_in(env(&[("OMPI_COMM_WORLD_SIZE", "4")])));
+        let ompi = [("OMPI_COMM_WORLD_SIZE", "4"), ("PMIX_RANK", "0")];
+        assert_eq!(ranks_in(env(&ompi)), 4);
+        assert_eq!(ranks_in(env(&[("PMI_SIZE", "3")])), 3);
+        // A PMIx-only launcher: detected, and a rank above 0 sees several ranks.
+        assert!(launched_in(env(&[("PMIX_RANK", "0")])));
+        assert_eq!(ranks_in(env(&[("PMIX_RANK", "0")])), 1);
+        assert_eq!(ranks_in(env(&[("PMIX_RANK", "2")])), 3);
+    }
 }

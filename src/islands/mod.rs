@@ -293,31 +293,14 @@ fn decode<T: DeserializeOwned>(bytes: &[u8], what: &str) -> Result<T> {
         .map_err(|e| Error::Other(format!("islands: {what} received do not decode: {e}")))
 }
 
-/// The number of island folders with checkpoints in the run folder `dir`.
-fn islands_on_disk(dir: &Path) -> Result<usize> {
-    let root = islands_root(dir);
-    let rd = match std::fs::read_dir(&root) {
-        Ok(rd) => rd,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(0),
-        Err(e) => return Err(Error::io(&root, e)),
-    };
-    let mut n = 0;
-    for e in rd {
-        let e = e.map_err(|e| Error::io(&root, e))?;
-        if e.file_name()
-            .to_str()
-            .is_some_and(|s| s.parse::<usize>().is_ok())
-            && !checkpoint::list(&e.path().join("checkpoints"))?.is_empty()
-        {
-            n += 1;
-        }
-    }
-    Ok(n)
-}
-
 /// Whether the run folder `dir` holds island checkpoints already.
 pub fn run_in(dir: &Path) -> Result<bool> {
-    Ok(islands_on_disk(dir)? > 0)
+    for i in island_folders(dir)? {
+        if !checkpoint::list(&checkpoints_of(dir, i))?.is_empty() {
+            return Ok(true);
+        }
+    }
+    Ok(false)
 }
 
 /// Whether this process writes the run folder's shared files: always, except on MPI ranks

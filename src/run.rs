@@ -175,19 +175,32 @@ pub fn newest_usable(exp: &Experiment, dir: &Path) -> Result<(PathBuf, String, V
 /// The newest checkpoint in the folder `ckpts` that a resume of `exp` can continue from, as
 /// [`newest_usable`] says.
 pub(crate) fn usable_in(exp: &Experiment, ckpts: &Path) -> Result<(PathBuf, String, Vec<String>)> {
-    let ckpts = ckpts.to_path_buf();
     let mut skipped = Vec::new();
-    for (_, p) in checkpoint::list(&ckpts)? {
-        match exp.system.probe(&p) {
+    for (_, p, found) in probed(exp, ckpts)? {
+        match found {
             Ok(digest) => return Ok((p, digest, skipped)),
             Err(e) => skipped.push(e.to_string()),
         }
     }
     Err(checkpoint::CheckpointError::NoneUsable {
-        dir: ckpts,
+        dir: ckpts.to_path_buf(),
         skipped,
     }
     .into())
+}
+
+/// The checkpoints in the folder `ckpts`, newest first, each (generation, file) with what a
+/// resume of `exp` finds of it: the digest of its state when it can continue from it (the
+/// checksum verifies and the state decodes as the experiment's: kind, layout and payload),
+/// else why not. Each file is read only when the iterator reaches it.
+pub(crate) fn probed<'a>(
+    exp: &'a Experiment,
+    ckpts: &Path,
+) -> Result<impl Iterator<Item = (u64, PathBuf, Result<String>)> + 'a> {
+    Ok(checkpoint::list(ckpts)?.into_iter().map(move |(g, p)| {
+        let found = exp.system.probe(&p);
+        (g, p, found)
+    }))
 }
 
 /// Makes sure the run folder `dir` and its `checkpoints/` can be written before any work is

@@ -366,15 +366,11 @@ fn check_on_disk(dir: &Path, count: usize) -> Result<()> {
 }
 
 /// The generations of island `i`'s checkpoints that a resume of `exp` can continue from,
-/// newest first, with the reasons others were skipped.
+/// newest first.
 fn usable_generations(exp: &Experiment, dir: &Path, i: usize) -> Result<Vec<u64>> {
-    let mut out = Vec::new();
-    for (g, p) in checkpoint::list(&checkpoints_of(dir, i))? {
-        if exp.system.probe(&p).is_ok() {
-            out.push(g);
-        }
-    }
-    Ok(out)
+    Ok(crate::run::probed(exp, &checkpoints_of(dir, i))?
+        .filter_map(|(g, _, found)| found.is_ok().then_some(g))
+        .collect())
 }
 
 /// The newest generation in every list (each newest first), if any.

@@ -541,16 +541,27 @@ where
 
     /// Indices of the `k` best individuals (ties by index), into `order` (cleared first).
     fn elites(&self, scores: &[f64], k: usize, order: &mut Vec<usize>) {
-        order.clear();
         if k == 1 {
+            order.clear();
             order.extend(self.objective.best_index(scores));
             return;
         }
-        order.extend(0..scores.len());
-        let obj = self.objective;
-        order.sort_by(|&a, &b| obj.fitness(scores[b]).total_cmp(&obj.fitness(scores[a])));
+        best_first(self.objective, scores, order);
         order.truncate(k);
     }
+}
+
+/// Indices of `scores` from best to worst by `objective`, into `order` (cleared first), ties
+/// to the lower index: the GA's elites are its head; the islands send its head and replace its
+/// tail.
+pub(crate) fn best_first(objective: Objective, scores: &[f64], order: &mut Vec<usize>) {
+    order.clear();
+    order.extend(0..scores.len());
+    order.sort_by(|&a, &b| {
+        objective
+            .fitness(scores[b])
+            .total_cmp(&objective.fitness(scores[a]))
+    });
 }
 
 impl<A, B, L> Evolver for Ga<A, B, L>

@@ -56,6 +56,7 @@ pub use transport::{MAX_THREAD_ISLANDS, Threads, Transport, refuse_ranks};
 
 use crate::arenas::Arena;
 use crate::checkpoint::{self, Header};
+use crate::evolve::ga::best_first;
 use crate::evolve::{Breeder, Evolver, Ga, Learns};
 use crate::executor::{Best, Checkpointing, Executor, Record, State, Stopped, Termination};
 use crate::experiment::{Experiment, Src};
@@ -135,23 +136,16 @@ impl IslandSpec {
 pub trait Migrate: Evolver {
     /// The population size (migrants must be fewer).
     fn population(&self) -> usize;
-    /// Copies of the best `m` individuals of `state` with their scores, best first (ties to the
-    /// lower index).
-    fn emigrants(&self, state: &Self::State, m: usize) -> Vec<(f64, Self::Best)>;
-    /// Replaces the worst `migrants.len()` individuals of `state` (ties: the higher index
-    /// first) by `migrants`, which keep their scores.
-    fn immigrate(&self, state: &mut Self::State, migrants: Vec<(f64, Self::Best)>);
-}
-
-/// Indices of `scores` from best to worst by `objective`, ties to the lower index.
-fn best_first(scores: &[f64], objective: Objective) -> Vec<usize> {
-    let mut order: Vec<usize> = (0..scores.len()).collect();
-    order.sort_by(|&a, &b| {
-        objective
-            .fitness(scores[b])
-            .total_cmp(&objective.fitness(scores[a]))
-    });
-    order
+    /// The individuals of `state` from best to worst (their indices, ties to the lower index):
+    /// the order [`Migrate::emigrants`] and [`Migrate::immigrate`] take, ranked once per round.
+    fn ranking(&self, state: &Self::State) -> Vec<usize>;
+    /// Copies of the best `m` individuals of `state` by its `ranking`, with their scores, best
+    /// first.
+    fn emigrants(&self, state: &Self::State, ranking: &[usize], m: usize)
+    -> Vec<(f64, Self::Best)>;
+    /// Replaces the worst `migrants.len()` individuals of `state` by its `ranking` (ties: the
+    /// higher index first) by copies of `migrants`, which keep their scores.
+    fn immigrate(&self, state: &mut Self::State, ranking: &[usize], migrants: &[(f64, Self::Best)]);
 }
 
 impl<A, B, L> Migrate for Ga<A, B, L>
@@ -164,21 +158,26 @@ where
         self.params().population
     }
 
-    fn emigrants(&self, state: &Self::State, m: usize) -> Vec<(f64, B::Genome)> {
+    fn ranking(&self, state: &Self::State) -> Vec<usize> {
+        let mut order = Vec::new();
+        best_first(self.objective(), &state.population.scores, &mut order);
+        order
+    }
+
+    fn emigrants(&self, state: &Self::State, ranking: &[usize], m: usize) -> Vec<(f64, B::Genome)> {
         let pop = &state.population;
-        best_first(&pop.scores, self.objective())
-            .into_iter()
+        ranking
+            .iter()
             .take(m)
-            .map(|i| (pop.scores[i], pop.genomes[i].clone()))
+            .map(|&i| (pop.scores[i], pop.genomes[i].clone()))
             .collect()
     }
 
-    fn immigrate(&self, state: &mut Self::State, migrants: Vec<(f64, B::Genome)>) {
+    fn immigrate(&self, state: &mut Self::State, ranking: &[usize], migrants: &[(f64, B::Genome)]) {
         let pop = &mut state.population;
-        let worst = best_first(&pop.scores, self.objective()).into_iter().rev();
-        for (i, (score, genome)) in worst.zip(migrants) {
-            pop.scores[i] = score;
-            pop.genomes[i] = genome;
+        for (&i, (score, genome)) in ranking.iter().rev().zip(migrants) {
+            pop.scores[i] = *score;
+            pop.genomes[i].clone_from(genome);
         }
     }
 }
@@ -190,36 +189,40 @@ pub fn migrate_all<E: Migrate>(
     spec: &IslandSpec,
     states: &mut [E::State],
 ) -> Vec<Vec<(f64, E::Best)>> {
+    let rankings: Vec<Vec<usize>> = states.iter().map(|s| evolver.ranking(s)).collect();
     let out: Vec<Vec<(f64, E::Best)>> = states
         .iter()
-        .map(|s| evolver.emigrants(s, spec.migrants))
+        .zip(&rankings)
+        .map(|(s, r)| evolver.emigrants(s, r, spec.migrants))
         .collect();
     let mut received = Vec::with_capacity(states.len());
-    for (i, s) in states.iter_mut().enumerate() {
-        let incoming = choose_migrants(evolver.objective(), spec, i, |j| out[j].clone());
-        evolver.immigrate(s, incoming.clone());
+    for (i, (s, r)) in states.iter_mut().zip(&rankings).enumerate() {
+        let incoming = choose_migrants(evolver.objective(), spec, i, &out);
+        evolver.immigrate(s, r, &incoming);
         received.push(incoming);
     }
     received
 }
 
-/// The migrants island `i` takes: its senders' emigrants in sender order, the best M of them.
-fn choose_migrants<B>(
+/// The migrants island `i` takes of what every island `sent` (in island order): its senders'
+/// emigrants in sender order, the best M of them.
+fn choose_migrants<B: Clone>(
     objective: Objective,
     spec: &IslandSpec,
     i: usize,
-    mut from: impl FnMut(usize) -> Vec<(f64, B)>,
+    sent: &[Vec<(f64, B)>],
 ) -> Vec<(f64, B)> {
-    let pool: Vec<(f64, B)> = spec.senders(i).into_iter().flat_map(&mut from).collect();
+    let pool: Vec<&(f64, B)> = spec.senders(i).into_iter().flat_map(|j| &sent[j]).collect();
     if pool.len() <= spec.migrants {
-        return pool;
+        return pool.into_iter().cloned().collect();
     }
     let scores: Vec<f64> = pool.iter().map(|p| p.0).collect();
-    let keep = best_first(&scores, objective);
-    let mut slots: Vec<Option<(f64, B)>> = pool.into_iter().map(Some).collect();
-    keep.into_iter()
+    let mut order = Vec::new();
+    best_first(objective, &scores, &mut order);
+    order
+        .into_iter()
         .take(spec.migrants)
-        .filter_map(|k| slots[k].take())
+        .map(|k| pool[k].clone())
         .collect()
 }
 
@@ -762,14 +765,20 @@ where
         step_t.push(t.elapsed().as_secs_f64());
         if spec.migrates_after(generation) {
             let t = Instant::now();
+            let ev = exec.evolver();
+            let rankings: Vec<Vec<usize>> = islands
+                .iter()
+                .map(|isl| ev.ranking(&isl.state.evolver))
+                .collect();
             let mine = islands
                 .iter()
-                .map(|isl| exec.evolver().emigrants(&isl.state.evolver, spec.migrants))
+                .zip(&rankings)
+                .map(|(isl, r)| ev.emigrants(&isl.state.evolver, r, spec.migrants))
                 .collect();
             let all: Vec<Vec<(f64, E::Best)>> = agree(transport, mine, "migrants")?;
-            for isl in &mut islands {
-                let incoming = choose_migrants(objective, spec, isl.index, |j| all[j].clone());
-                exec.evolver().immigrate(&mut isl.state.evolver, incoming);
+            for (isl, r) in islands.iter_mut().zip(&rankings) {
+                let incoming = choose_migrants(objective, spec, isl.index, &all);
+                ev.immigrate(&mut isl.state.evolver, r, &incoming);
             }
             mig_t.push(t.elapsed().as_secs_f64());
         }
@@ -996,9 +1005,10 @@ mod tests {
     #[test]
     fn full_topology_takes_the_best_m_of_the_pool() {
         let f = spec(3, Topology::Full);
-        let got = choose_migrants(Objective::Minimize, &f, 1, |j| {
-            vec![(j as f64 + 0.5, j), (j as f64 * 10.0, j)]
-        });
+        let sent: Vec<Vec<(f64, usize)>> = (0..3)
+            .map(|j| vec![(j as f64 + 0.5, j), (j as f64 * 10.0, j)])
+            .collect();
+        let got = choose_migrants(Objective::Minimize, &f, 1, &sent);
         // From island 0: 0.5, 0.0; from island 2: 2.5, 20.0 -> the two smallest.
         assert_eq!(got, vec![(0.0, 0), (0.5, 0)]);
     }

@@ -108,7 +108,7 @@ fn migration_moves_exactly_m_individuals_along_the_ring() {
         .map(|i| ga.init(&mut animat::rng::master(100 + i)).unwrap().0)
         .collect();
     let before = states.clone();
-    let received = migrate_all(&ga, &spec, &mut states);
+    let received = migrate_all(&ga, &spec, &mut states).unwrap();
     let rank = |scores: &[f64]| {
         let mut o: Vec<usize> = (0..scores.len()).collect();
         o.sort_by(|&a, &b| scores[b].total_cmp(&scores[a]));
@@ -148,6 +148,9 @@ fn migration_moves_exactly_m_individuals_along_the_ring() {
             );
         }
     }
+    // The states of another number of islands are refused.
+    let e = migrate_all(&ga, &spec, &mut states[..2]).unwrap_err();
+    assert!(e.to_string().contains("count = 3"), "{e}");
 }
 
 #[test]

@@ -182,26 +182,66 @@ where
     }
 }
 
-/// One migration round over the states of all K islands in one place (what the threads
-/// transport does, for tests and library users): returns what each island received.
+/// Individuals with their scores, per island (in island order): what islands send, and what
+/// they receive, in a migration round.
+pub type PerIsland<B> = Vec<Vec<(f64, B)>>;
+
+/// One migration round over the states of all K islands in one place, the archipelago's
+/// own round with the identity for its all-gather (what the threads transport has): returns
+/// what each island received. An error when `states` are not `spec.count`.
 pub fn migrate_all<E: Migrate>(
     evolver: &E,
     spec: &IslandSpec,
     states: &mut [E::State],
-) -> Vec<Vec<(f64, E::Best)>> {
+) -> Result<PerIsland<E::Best>> {
+    if states.len() != spec.count {
+        return Err(Error::Other(format!(
+            "islands: {} states to migrate between, but [islands] count = {}",
+            states.len(),
+            spec.count
+        )));
+    }
+    let mut all: Vec<&mut E::State> = states.iter_mut().collect();
+    migrate(evolver, spec, 0, &mut all, Ok)
+}
+
+/// A migration round of the islands `first..first + states.len()` (this process's, `states`
+/// their evolver states in island order): each island is ranked once, sends copies of its
+/// best M, `gather` brings every island's emigrants (the all-gather, in island order), and
+/// each replaces its worst M by the migrants it takes ([`choose_migrants`]). Returns what each
+/// of them received.
+fn migrate<E: Migrate>(
+    evolver: &E,
+    spec: &IslandSpec,
+    first: usize,
+    states: &mut [&mut E::State],
+    gather: impl FnOnce(PerIsland<E::Best>) -> Result<PerIsland<E::Best>>,
+) -> Result<PerIsland<E::Best>> {
     let rankings: Vec<Vec<usize>> = states.iter().map(|s| evolver.ranking(s)).collect();
-    let out: Vec<Vec<(f64, E::Best)>> = states
+    let mine = states
         .iter()
         .zip(&rankings)
         .map(|(s, r)| evolver.emigrants(s, r, spec.migrants))
         .collect();
-    let mut received = Vec::with_capacity(states.len());
-    for (i, (s, r)) in states.iter_mut().zip(&rankings).enumerate() {
-        let incoming = choose_migrants(evolver.objective(), spec, i, &out);
-        evolver.immigrate(s, r, &incoming);
-        received.push(incoming);
+    let sent = gather(mine)?;
+    if sent.len() != spec.count {
+        return Err(Error::Other(format!(
+            "islands: migrants of {} islands received, but [islands] count = {}",
+            sent.len(),
+            spec.count
+        )));
     }
-    received
+    let objective = evolver.objective();
+    Ok(states
+        .iter_mut()
+        .zip(&rankings)
+        .enumerate()
+        .map(|(k, (s, r))| {
+            let incoming = choose_migrants(objective, spec, first + k, &sent);
+            evolver.immigrate(s, r, &incoming);
+            incoming
+        })
+        .collect())
 }
 
 /// The migrants island `i` takes of what every island `sent` (in island order): its senders'
@@ -765,21 +805,13 @@ where
         step_t.push(t.elapsed().as_secs_f64());
         if spec.migrates_after(generation) {
             let t = Instant::now();
-            let ev = exec.evolver();
-            let rankings: Vec<Vec<usize>> = islands
-                .iter()
-                .map(|isl| ev.ranking(&isl.state.evolver))
+            let mut states: Vec<&mut E::State> = islands
+                .iter_mut()
+                .map(|isl| &mut isl.state.evolver)
                 .collect();
-            let mine = islands
-                .iter()
-                .zip(&rankings)
-                .map(|(isl, r)| ev.emigrants(&isl.state.evolver, r, spec.migrants))
-                .collect();
-            let all: Vec<Vec<(f64, E::Best)>> = agree(transport, mine, "migrants")?;
-            for (isl, r) in islands.iter_mut().zip(&rankings) {
-                let incoming = choose_migrants(objective, spec, isl.index, &all);
-                ev.immigrate(&mut isl.state.evolver, r, &incoming);
-            }
+            migrate(exec.evolver(), spec, local.start, &mut states, |mine| {
+                agree(transport, mine, "migrants")
+            })?;
             mig_t.push(t.elapsed().as_secs_f64());
         }
         since_ckpt += 1;

@@ -465,15 +465,60 @@ fn no_common(dir: &Path, lists: &[Vec<u64>]) -> Error {
     ))
 }
 
-/// What each process tells the others after every generation.
+/// What each process tells the others of each of its islands after every generation.
 #[derive(Serialize, Deserialize)]
-struct Tick {
+struct Tick<B> {
     /// Why this island would stop now ([`Executor::why_stop`]), if it would.
     stop: Option<Stopped>,
     /// Whether this process's checkpoint policy says a checkpoint is due.
     due: bool,
     /// The island's newest record.
     record: Option<Record>,
+    /// The island's best, only when it may lead the archipelago now ([`may_lead`]): so the
+    /// process of island 0 shows the leading island's best, and a best travels only when it
+    /// may be shown.
+    best: Option<Best<B>>,
+}
+
+/// Whether an island's `best` (its state at `generation`) may be the archipelago's best now,
+/// so that it is sent: nothing was shown yet (`shown`: the archipelago's best score before
+/// this generation), or it was found in this generation and is at least as good as `shown`.
+/// Since a best so far only improves, an island that does not send leads only if it led
+/// before, and then its best was sent already.
+fn may_lead<B>(best: &Best<B>, generation: u64, shown: Option<f64>, objective: Objective) -> bool {
+    shown.is_none_or(|s| best.generation == generation && !objective.better(s, best.score))
+}
+
+/// The island whose best so far leads the archipelago by the ticks' records (ties to the
+/// lower island: the one [`combine`] takes its best so far from).
+fn leading<B>(ticks: &[Tick<B>], objective: Objective) -> Option<usize> {
+    let mut lead: Option<(usize, f64)> = None;
+    for (i, t) in ticks.iter().enumerate() {
+        if let Some(r) = &t.record
+            && lead.is_none_or(|(_, b)| objective.better(r.best_so_far, b))
+        {
+            lead = Some((i, r.best_so_far));
+        }
+    }
+    lead.map(|(i, _)| i)
+}
+
+/// Takes in a generation's ticks on every process: the archipelago's best score into `shown`,
+/// and on the process that shows the archipelago the leading island's best into `best` when
+/// it was sent (else the leader led before and `best` holds its best already).
+fn follow<B>(
+    ticks: &mut [Tick<B>],
+    objective: Objective,
+    shown: &mut Option<f64>,
+    best: Option<&mut Option<Best<B>>>,
+) {
+    let Some(l) = leading(ticks, objective) else {
+        return;
+    };
+    *shown = ticks[l].record.as_ref().map(|r| r.best_so_far);
+    if let (Some(view), Some(b)) = (best, ticks[l].best.take()) {
+        *view = Some(b);
+    }
 }
 
 /// Why the archipelago stops, from its islands' reasons ([`Executor::why_stop`]): the first
@@ -704,7 +749,7 @@ where
         Observer::<E>::start(&mut isl.log, &isl.state).map_err(told)?;
     }
     // The archipelago's log and progress bar, on the process of island 0: they see a state
-    // whose record is the archipelago's (island 0's state otherwise).
+    // whose record and best are the archipelago's (island 0's state otherwise).
     let mut view: Option<State<E>> = first.then(|| {
         let s = &islands[0].state;
         State {
@@ -716,7 +761,7 @@ where
             evolver: s.evolver.clone(),
             records: s.records,
             record: s.record.clone(),
-            best: s.best.clone(),
+            best: None,
         }
     });
     let mut whole: Vec<Box<dyn Observer<E>>> = Vec::new();
@@ -735,21 +780,42 @@ where
     let mut last_cost: Option<f64> = None;
     let mut since_ckpt = 0u64;
 
-    // One all-gather per generation: votes, checkpoint wishes and records.
-    let gather = |islands: &[Island<E>], due: bool| -> Result<Vec<Tick>> {
+    // One all-gather per generation: stop reasons, checkpoint wishes, records and the bests
+    // that may lead; then every process follows the leader (`shown`, the view's best).
+    let mut shown: Option<f64> = None;
+    let gather = |islands: &[Island<E>],
+                  due: bool,
+                  shown: &mut Option<f64>,
+                  view: &mut Option<State<E>>|
+     -> Result<Vec<Tick<E::Best>>> {
         let mine = islands
             .iter()
-            .map(|isl| Tick {
-                stop: exec.why_stop(&isl.state),
-                due,
-                record: isl.state.record.clone(),
+            .map(|isl| {
+                let s = &isl.state;
+                Tick {
+                    stop: exec.why_stop(s),
+                    due,
+                    record: s.record.clone(),
+                    best: s
+                        .best
+                        .as_ref()
+                        .filter(|b| may_lead(b, s.generation, *shown, objective))
+                        .cloned(),
+                }
             })
             .collect();
-        agree(transport, mine, "generation reports")
+        let mut ticks = agree(transport, mine, "generation reports")?;
+        follow(
+            &mut ticks,
+            objective,
+            shown,
+            view.as_mut().map(|v| &mut v.best),
+        );
+        Ok(ticks)
     };
     let show = |view: &mut Option<State<E>>,
                 whole: &mut Vec<Box<dyn Observer<E>>>,
-                ticks: &[Tick],
+                ticks: &[Tick<E::Best>],
                 islands: &[Island<E>]|
      -> Result<()> {
         let Some(v) = view.as_mut() else {
@@ -764,11 +830,6 @@ where
         v.generation = s.generation;
         v.records = s.records;
         v.evaluations = r.evaluations;
-        v.best = s.best.as_ref().map(|b| Best {
-            score: r.best_so_far,
-            generation: b.generation,
-            individual: b.individual.clone(),
-        });
         v.record = Some(r);
         for o in whole.iter_mut() {
             o.observe(v, started.elapsed().as_secs_f64())?;
@@ -776,7 +837,7 @@ where
         Ok(())
     };
     let (mut step_t, mut sync_t, mut mig_t) = (Vec::new(), Vec::new(), Vec::new());
-    let mut ticks = gather(&islands, false)?;
+    let mut ticks = gather(&islands, false, &mut shown, &mut view)?;
     if wrote_initial {
         for isl in &mut islands {
             isl.log.observe(&isl.state, 0.0).map_err(told)?;
@@ -824,7 +885,7 @@ where
             .checkpoint
             .due(since_ckpt, last_ckpt.elapsed().as_secs_f64(), last_cost);
         let t = Instant::now();
-        ticks = gather(&islands, due)?;
+        ticks = gather(&islands, due, &mut shown, &mut view)?;
         sync_t.push(t.elapsed().as_secs_f64());
         show(&mut view, &mut whole, &ticks, &islands).map_err(told)?;
         if ticks.iter().any(|t| t.due) {
@@ -1043,6 +1104,74 @@ mod tests {
         let got = choose_migrants(Objective::Minimize, &f, 1, &sent);
         // From island 0: 0.5, 0.0; from island 2: 2.5, 20.0 -> the two smallest.
         assert_eq!(got, vec![(0.0, 0), (0.5, 0)]);
+    }
+
+    fn tick(best_so_far: f64, best: Option<(u64, &'static str)>) -> Tick<&'static str> {
+        Tick {
+            stop: None,
+            due: false,
+            record: Some(Record {
+                generation: 7,
+                best: best_so_far,
+                mean: best_so_far,
+                worst: best_so_far,
+                std: 0.0,
+                evaluations: 10,
+                best_so_far,
+                extra: Vec::new(),
+            }),
+            best: best.map(|(generation, individual)| Best {
+                score: best_so_far,
+                generation,
+                individual,
+            }),
+        }
+    }
+
+    #[test]
+    fn the_view_shows_the_leading_islands_best() {
+        let min = Objective::Minimize;
+        // Island 1 leads (ties to the lower island: island 2's equal best is not shown).
+        let mut ticks = vec![
+            tick(5.0, Some((0, "zero"))),
+            tick(2.0, Some((3, "one"))),
+            tick(2.0, Some((7, "two"))),
+        ];
+        let (mut shown, mut view) = (None, None);
+        follow(&mut ticks, min, &mut shown, Some(&mut view));
+        assert_eq!(shown, Some(2.0));
+        let b = view.clone().expect("a best shown");
+        assert_eq!((b.individual, b.generation, b.score), ("one", 3, 2.0));
+        // Next generation island 0 improves but not past island 1: it does not send, and
+        // the view keeps island 1's best.
+        let zero = Best {
+            score: 3.0,
+            generation: 8,
+            individual: "zero",
+        };
+        assert!(!may_lead(&zero, 8, shown, min));
+        let mut ticks = vec![tick(3.0, None), tick(2.0, None), tick(2.0, None)];
+        follow(&mut ticks, min, &mut shown, Some(&mut view));
+        assert_eq!(view.as_ref().map(|b| b.individual), Some("one"));
+        // Then island 0 reaches island 1's best: it sends, and leads (the lower island).
+        let zero = Best { score: 2.0, ..zero };
+        assert!(may_lead(&zero, 8, shown, min));
+        assert!(
+            !may_lead(&zero, 9, shown, min),
+            "found before this generation"
+        );
+        let mut ticks = vec![
+            tick(2.0, Some((8, "zero"))),
+            tick(2.0, None),
+            tick(2.0, None),
+        ];
+        follow(&mut ticks, min, &mut shown, Some(&mut view));
+        assert_eq!(
+            view.map(|b| (b.individual, b.generation)),
+            Some(("zero", 8))
+        );
+        // Before anything was shown every island sends.
+        assert!(may_lead(&zero, 9, None, min));
     }
 
     #[test]

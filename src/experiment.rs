@@ -291,20 +291,8 @@ impl Experiment {
                 ),
             ));
         };
+        // The system refuses `[islands]` if it cannot run as islands.
         let system = entry.parse(text, &src, base)?;
-        if header.islands.is_some() && !entry.islands {
-            return Err(src.msg(format!(
-                "`[islands]`{}: `{}` cannot run as islands (the systems that can: {})",
-                locate_key(text, "islands").map_or(String::new(), |l| format!(" (line {l})")),
-                entry.kind,
-                crate::system::SYSTEMS
-                    .iter()
-                    .filter(|e| e.islands)
-                    .map(|e| e.kind)
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )));
-        }
         Ok(Self::assemble(header, system))
     }
 
@@ -322,9 +310,6 @@ impl Experiment {
             ));
         }
         let system = crate::system::parse_config::<S>(text, &src, base)?;
-        if header.islands.is_some() && S::ISLANDS.is_none() {
-            return Err(src.msg(format!("`[islands]`: `{}` cannot run as islands", S::KIND)));
-        }
         Ok(Self::assemble(header, system))
     }
 

@@ -337,10 +337,7 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
             threads,
             generations,
         } => {
-            let mut exp = Experiment::load(&file)?;
-            if exp.islands.is_none() {
-                animat::islands::refuse_ranks(&file.display().to_string())?;
-            }
+            let mut exp = run::load_to_run(&file)?;
             if let Some(s) = seed {
                 exp.seed = s;
             }

@@ -117,13 +117,21 @@ pub fn start(exp: &Experiment, dir: &Path, opts: &RunOptions) -> Result<Summary>
     exp.system.run(&exp, dir, None, opts)
 }
 
+/// Loads the experiment `file` to run or resume it: refused, naming the file, when it runs no
+/// islands and a launcher started several ranks (each rank would run the same copy into the
+/// same folder; an island run takes one island per rank).
+pub fn load_to_run(file: &Path) -> Result<Experiment> {
+    let exp = Experiment::load(file)?;
+    if exp.islands.is_none() {
+        crate::islands::refuse_ranks(&file.display().to_string())?;
+    }
+    Ok(exp)
+}
+
 /// Continues the run in `dir` from its newest good checkpoint.
 pub fn resume(dir: &Path, opts: &RunOptions) -> Result<Summary> {
     let path = dir.join("experiment.toml");
-    let mut exp = Experiment::load(&path)?;
-    if exp.islands.is_none() {
-        crate::islands::refuse_ranks(&path.display().to_string())?;
-    }
+    let mut exp = load_to_run(&path)?;
     if let Some(g) = opts.generations
         && exp.generations != Some(g)
     {

@@ -327,6 +327,18 @@ fn bad_island_tables_are_refused() {
         e.contains("cannot run as islands") && e.contains("rastrigin"),
         "{e}"
     );
+    // A system read as itself (outside the registry) is refused the same way.
+    let e = Experiment::parse_as::<animat::system::michigan::MazeMichigan>(
+        &michigan,
+        "m.toml",
+        Some(&root().join("experiments")),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("m.toml") && e.contains("line") && e.contains("rastrigin"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -568,6 +580,44 @@ fn a_plain_run_under_several_ranks_is_refused() {
             || animat::checkpoint::list(&out.join("checkpoints"))
                 .unwrap()
                 .is_empty()
+    );
+}
+
+/// A resume of a run that is not islands, started as several ranks: refused as a run is,
+/// naming the run's experiment file and the rank count, before any generation.
+#[test]
+fn a_plain_resume_under_several_ranks_is_refused() {
+    let t = tempdir();
+    let f = root().join("experiments/onemax.toml");
+    let out = t.path().join("r");
+    let out = out.to_str().unwrap();
+    let o = animat(&[
+        "run",
+        f.to_str().unwrap(),
+        "--out",
+        out,
+        "--generations",
+        "3",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let args = ["resume", out, "--generations", "6"];
+    #[cfg(feature = "mpi")]
+    let o = mpirun(2, &args);
+    #[cfg(not(feature = "mpi"))]
+    let o = Command::new(env!("CARGO_BIN_EXE_animat"))
+        .env("OMPI_COMM_WORLD_SIZE", "2")
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("r/experiment.toml") && err.contains("2 ranks"),
+        "{err}"
+    );
+    assert_eq!(
+        logged_generations(Path::new(out)),
+        (0..=3).collect::<Vec<_>>()
     );
 }
 

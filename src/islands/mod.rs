@@ -580,6 +580,12 @@ where
     drive(S::build(config)?, exp, dir, from, opts)
 }
 
+fn spec_of(exp: &Experiment) -> Result<&IslandSpec> {
+    exp.islands
+        .as_ref()
+        .ok_or_else(|| Error::Other("the experiment has no [islands] table".into()))
+}
+
 /// Runs `evolver` (built from `exp`, which has `[islands]`) as islands in the run folder `dir`,
 /// on the transport the process was started for ([`transport::choose`]).
 pub fn drive<E>(
@@ -592,10 +598,7 @@ pub fn drive<E>(
 where
     E: Migrate + Send,
 {
-    let spec = exp
-        .islands
-        .as_ref()
-        .ok_or_else(|| Error::Other("the experiment has no [islands] table".into()))?;
+    let spec = spec_of(exp)?;
     let transport = transport::choose(spec.count)
         .map_err(|e| Error::Other(format!("{}: {e}", dir.join("experiment.toml").display())))?;
     drive_on(evolver, exp, dir, from.is_some(), opts, transport.as_ref())
@@ -615,10 +618,7 @@ where
     E: Migrate + Send,
     T: Transport + Sync + ?Sized,
 {
-    let spec = exp
-        .islands
-        .clone()
-        .ok_or_else(|| Error::Other("the experiment has no [islands] table".into()))?;
+    let spec = spec_of(exp)?.clone();
     let file = dir.join("experiment.toml");
     if transport.count() != spec.count {
         return Err(Error::Other(format!(

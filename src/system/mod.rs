@@ -244,12 +244,9 @@ impl<S: System> Chosen for Configured<S> {
         opts: &RunOptions,
     ) -> Result<Summary> {
         if exp.islands.is_some() {
-            let Some(islands) = S::ISLANDS else {
-                return Err(crate::Error::Other(format!(
-                    "`{}` cannot run as islands",
-                    S::KIND
-                )));
-            };
+            let islands = islands_of::<S>().map_err(|why| {
+                crate::Error::Other(format!("{}: {why}", dir.join("experiment.toml").display()))
+            })?;
             return islands(&self.config, exp, dir, from, opts);
         }
         crate::run::drive(S::build(&self.config)?, exp, dir, from, opts)
@@ -377,8 +374,26 @@ pub fn parse_config<S: System>(
     Ok(Box::new(Configured::<S> { config }))
 }
 
+/// How system `S` runs as islands, or why it cannot (naming the systems that can): the one
+/// check that a system runs as islands, for experiment files and for experiments made in code.
+fn islands_of<S: System>() -> std::result::Result<IslandsFn<S::Config>, String> {
+    S::ISLANDS.ok_or_else(|| {
+        let can: Vec<&str> = SYSTEMS
+            .iter()
+            .filter(|e| e.islands)
+            .map(|e| e.kind)
+            .collect();
+        format!(
+            "`{}` cannot run as islands (the systems that can: {})",
+            S::KIND,
+            can.join(", ")
+        )
+    })
+}
+
 /// Reads system `S`'s configuration: refuses top-level keys that are neither the common header's
-/// nor the system's, then reads the tables, resolves their paths and checks them.
+/// nor the system's, and `[islands]` if `S` cannot run as islands, then reads the tables,
+/// resolves their paths and checks them.
 pub(crate) fn read_config<S: System>(
     text: &str,
     src: &Src<'_>,
@@ -398,6 +413,13 @@ pub(crate) fn read_config<S: System>(
                 known.join(", ")
             )));
         }
+    }
+    if top.contains_key("islands") {
+        islands_of::<S>().map_err(|why| {
+            let line = crate::experiment::locate_key(text, "islands")
+                .map_or(String::new(), |l| format!(" (line {l})"));
+            src.msg(format!("`[islands]`{line}: {why}"))
+        })?;
     }
     let mut config: S::Config = toml::from_str(text).map_err(|e| src.toml(e))?;
     // Values first (so an error in the experiment file is reported against it), then the files

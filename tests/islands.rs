@@ -545,6 +545,21 @@ fn seeds_past_the_largest_are_refused_naming_the_options() {
     );
 }
 
+/// What `animat ARGS` says on stderr started as two ranks (under `mpirun -np 2`; without the
+/// `mpi` feature the launcher's environment is enough), asserting that it fails.
+fn refused_under_two_ranks(args: &[&str]) -> String {
+    #[cfg(feature = "mpi")]
+    let o = mpirun(2, args);
+    #[cfg(not(feature = "mpi"))]
+    let o = Command::new(env!("CARGO_BIN_EXE_animat"))
+        .env("OMPI_COMM_WORLD_SIZE", "2")
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
 /// A run that is not islands, started as several ranks: refused before any work, naming the
 /// file and the rank count (without the `mpi` feature the launcher's environment is enough).
 #[test]
@@ -561,16 +576,7 @@ fn a_plain_run_under_several_ranks_is_refused() {
         "--generations",
         "3",
     ];
-    #[cfg(feature = "mpi")]
-    let o = mpirun(2, &args);
-    #[cfg(not(feature = "mpi"))]
-    let o = Command::new(env!("CARGO_BIN_EXE_animat"))
-        .env("OMPI_COMM_WORLD_SIZE", "2")
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(!o.status.success());
-    let err = String::from_utf8_lossy(&o.stderr);
+    let err = refused_under_two_ranks(&args);
     assert!(
         err.contains("onemax.toml") && err.contains("2 ranks"),
         "{err}"
@@ -601,16 +607,7 @@ fn a_plain_resume_under_several_ranks_is_refused() {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let args = ["resume", out, "--generations", "6"];
-    #[cfg(feature = "mpi")]
-    let o = mpirun(2, &args);
-    #[cfg(not(feature = "mpi"))]
-    let o = Command::new(env!("CARGO_BIN_EXE_animat"))
-        .env("OMPI_COMM_WORLD_SIZE", "2")
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(!o.status.success());
-    let err = String::from_utf8_lossy(&o.stderr);
+    let err = refused_under_two_ranks(&args);
     assert!(
         err.contains("r/experiment.toml") && err.contains("2 ranks"),
         "{err}"

@@ -75,8 +75,19 @@ impl Arena<[f64]> for Rastrigin {
 /// `sum(x_i^2 - 10 cos(2 pi x_i))`, added from the first term to the last (the order of the plain
 /// loop, so the same bits): the terms are computed [`LANES`] at a time by a branch-free kernel the
 /// compiler vectorises, and only the additions run one by one.
-#[inline]
+///
+/// Compiled twice: for the baseline x86-64 (SSE2 pairs) and for AVX2 (fours), chosen once at run
+/// time by the CPU (the `multiversion` crate). Both run the same IEEE operations in the same order
+/// (no fused multiply-add: Rust never contracts), so the bits are the same on every machine;
+/// a test compares them.
+#[multiversion::multiversion(targets("x86_64+avx2"))]
 pub fn rastrigin_sum(x: &[f64]) -> f64 {
+    rastrigin_sum_lanes(x)
+}
+
+/// [`rastrigin_sum`] for whatever target features the caller was compiled with.
+#[inline(always)]
+fn rastrigin_sum_lanes(x: &[f64]) -> f64 {
     // -0.0, as `Iterator::sum` starts (the sum of nothing is -0.0 there too).
     let mut sum = -0.0;
     let mut chunks = x.chunks_exact(LANES);
@@ -102,7 +113,7 @@ pub const LANES: usize = 16;
 
 /// `x_i^2 - 10 cos(2 pi x_i)` for `LANES` values; the chunk of huge values (never in the box)
 /// goes through the scalar [`cos_2pi`].
-#[inline]
+#[inline(always)]
 fn rastrigin_terms(x: &[f64; LANES]) -> [f64; LANES] {
     let mut t = [0.0; LANES];
     if x.iter().all(|v| v.abs() < ROUND_TRICK_LIMIT) {
@@ -234,6 +245,8 @@ mod tests {
     use super::*;
     use rand::SeedableRng;
 
+    /// On a machine with AVX2 this compares the AVX2 build of the kernel with the baseline
+    /// build's scalar loop.
     #[test]
     fn vectorised_sum_is_the_plain_loop_to_the_bit() {
         use rand::RngExt;

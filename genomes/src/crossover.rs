@@ -156,74 +156,151 @@ impl SbxBounded {
         self.gene_rate = check_probability("gene_rate", rate)?;
         Ok(self)
     }
+}
 
-    /// The spread factor `beta_q` of Deb's bounded SBX for a uniform `rand`, the bound-side
-    /// `beta` and `e1 = eta + 1` (`inv_e1 = 1 / e1`; `int_e1`: `e1` as an integer power, when it
-    /// is one of at most 64).
-    #[inline(always)]
-    fn beta_q(rand: f64, beta: f64, e1: f64, inv_e1: f64, int_e1: Option<u32>) -> f64 {
-        // beta^-(eta + 1): an integer power for the usual integral eta (much cheaper than powf).
-        let p = match int_e1 {
-            Some(n) => 1.0 / powi_builtin(beta, n),
-            None => beta.powf(-e1),
-        };
-        let alpha = 2.0 - p;
-        // x^(1/(eta+1)) as exp(ln x / (eta+1)): within a few ulps of powf, at half its cost.
-        let root = |x: f64| (x.ln() * inv_e1).exp();
-        let ra = rand * alpha;
-        // rand <= 1/alpha, with alpha in [1, 2): the root of `ra`, else of `1 / (2 - ra)`. The
-        // argument is chosen without a branch (the division is cheap beside a mispredicted
-        // jump, and half the genes take either side at random), so one root serves both.
-        let inv = 1.0 / (2.0 - ra);
-        root(if ra <= 1.0 { ra } else { inv })
+/// Genes per block of [`SbxBounded`]'s arithmetic: the random draws of a block's genes are
+/// taken first, one gene after another (the same draws in the same order as a gene-by-gene
+/// loop), then the crossed genes' spread factors are computed together in loops the compiler
+/// vectorises (powers, logarithms, exponentials: the bulk of the work).
+const SBX_BLOCK: usize = 32;
+
+/// The crossed genes of one block: the sorted parents' values and the gene's uniform draw, with
+/// both spread factors' lanes side by side (lane `2j` for the lower child of gene `j`, `2j + 1`
+/// for the upper).
+struct SbxLanes {
+    index: [usize; SBX_BLOCK],
+    x1: [f64; SBX_BLOCK],
+    x2: [f64; SBX_BLOCK],
+    swap: [bool; SBX_BLOCK],
+    beta: [f64; 2 * SBX_BLOCK],
+    rand: [f64; 2 * SBX_BLOCK],
+    /// Room for `beta^-(eta + 1)`.
+    p: [f64; 2 * SBX_BLOCK],
+}
+
+/// The children of lanes `0..m` (crossed genes) of `l`, into `l.x1` and `l.x2`: bounded SBX
+/// with `e1 = eta + 1` in `[xl, xu]`.
+///
+/// Compiled twice: for the baseline x86-64 and for AVX2, chosen once at run time by the CPU (the
+/// `multiversion` crate). Both run the same IEEE operations in the same order (Rust never fuses a
+/// multiply and an add), so the children are the same bits on every machine; the logarithms and
+/// exponentials are the C library's in both.
+#[multiversion::multiversion(targets("x86_64+avx2"))]
+fn sbx_children(l: &mut SbxLanes, m: usize, e1: f64, int_e1: Option<u32>, xl: f64, xu: f64) {
+    for j in 0..m {
+        let (x1, x2) = (l.x1[j], l.x2[j]);
+        let two_over_d = 2.0 / (x2 - x1);
+        l.beta[2 * j] = 1.0 + (x1 - xl) * two_over_d;
+        l.beta[2 * j + 1] = 1.0 + (xu - x2) * two_over_d;
+    }
+    beta_q_lanes(l, 2 * m, e1, int_e1);
+    for j in 0..m {
+        let (x1, x2) = (l.x1[j], l.x2[j]);
+        let d = x2 - x1;
+        l.x1[j] = (0.5 * (x1 + x2 - l.beta[2 * j] * d)).clamp(xl, xu);
+        l.x2[j] = (0.5 * (x1 + x2 + l.beta[2 * j + 1] * d)).clamp(xl, xu);
     }
 }
 
-/// `a^n` by the square-and-multiply loop of compiler-builtins' `__powidf2` (what `f64::powi`
-/// calls for an exponent known only at run time), multiplication for multiplication, so the same
-/// bits, but inlined: no call, and the exponent's bits are known once per crossover.
+/// The spread factors `beta_q` of Deb's bounded SBX for lanes `0..m` of `l.beta` (the
+/// bound-side `beta`s, replaced by `beta_q`), with `e1 = eta + 1` (`int_e1`: `e1` as an
+/// integer power, when it is one of at most 64).
 #[inline(always)]
-fn powi_builtin(mut a: f64, n: u32) -> f64 {
+fn beta_q_lanes(l: &mut SbxLanes, m: usize, e1: f64, int_e1: Option<u32>) {
+    let inv_e1 = 1.0 / e1;
+    let beta = &mut l.beta[..m];
+    let rand = &l.rand[..m];
+    let p = &mut l.p[..m];
+    // p = beta^-(eta + 1): an integer power for the usual integral eta (much cheaper than
+    // powf).
+    match int_e1 {
+        Some(n) => {
+            powi_lanes(beta, n, p);
+            p.iter_mut().for_each(|p| *p = 1.0 / *p);
+        }
+        None => p
+            .iter_mut()
+            .zip(beta.iter())
+            .for_each(|(p, b)| *p = b.powf(-e1)),
+    }
+    for ((b, &p), &rand) in beta.iter_mut().zip(p.iter()).zip(rand) {
+        let alpha = 2.0 - p;
+        let ra = rand * alpha;
+        // rand <= 1/alpha, with alpha in [1, 2): the root of `ra`, else of `1 / (2 - ra)`,
+        // chosen without a branch (half the genes take either side at random).
+        let inv = 1.0 / (2.0 - ra);
+        let x = if ra <= 1.0 { ra } else { inv };
+        // x^(1/(eta+1)) as exp(ln x / (eta+1)): within a few ulps of powf, at half its cost.
+        *b = (x.ln() * inv_e1).exp();
+    }
+}
+
+/// `out[i] = base[i]^n` by the square-and-multiply loop of compiler-builtins' `__powidf2` (what
+/// `f64::powi` calls for an exponent known only at run time), multiplication for multiplication,
+/// so the same bits, but with each step taken across the lanes (loops the compiler vectorises).
+/// `base` is used up (squared in place).
+#[inline(always)]
+fn powi_lanes(a: &mut [f64], n: u32, out: &mut [f64]) {
+    out.fill(1.0);
     let mut pow = n;
-    let mut mul = 1.0;
     loop {
         if pow & 1 != 0 {
-            mul *= a;
+            out.iter_mut().zip(a.iter()).for_each(|(p, a)| *p *= a);
         }
         pow >>= 1;
         if pow == 0 {
             break;
         }
-        a *= a;
+        a.iter_mut().for_each(|a| *a *= *a);
     }
-    mul
 }
 
 impl Crossover<RealVector> for SbxBounded {
     fn crossover<R: Rng + ?Sized>(&self, a: &mut RealVector, b: &mut RealVector, rng: &mut R) {
         let (xl, xu) = (self.bounds.low, self.bounds.high);
         let e1 = self.eta + 1.0;
-        let inv_e1 = 1.0 / e1;
         let int_e1 = (e1.fract() == 0.0 && e1 <= 64.0).then_some(e1 as u32);
-        for (g1, g2) in a.values.iter_mut().zip(b.values.iter_mut()) {
-            if rng.random::<f64>() > self.gene_rate {
-                continue;
+        let n = a.len().min(b.len());
+        let (a, b) = (&mut a.values[..n], &mut b.values[..n]);
+        let mut l = SbxLanes {
+            index: [0; SBX_BLOCK],
+            x1: [0.0; SBX_BLOCK],
+            x2: [0.0; SBX_BLOCK],
+            swap: [false; SBX_BLOCK],
+            beta: [0.0; 2 * SBX_BLOCK],
+            rand: [0.0; 2 * SBX_BLOCK],
+            p: [0.0; 2 * SBX_BLOCK],
+        };
+        for start in (0..n).step_by(SBX_BLOCK) {
+            // The draws, gene by gene: whether it is crossed, its uniform, the children's order.
+            let mut m = 0;
+            for i in start..(start + SBX_BLOCK).min(n) {
+                if rng.random::<f64>() > self.gene_rate {
+                    continue;
+                }
+                let (g1, g2) = (a[i], b[i]);
+                if (g1 - g2).abs() <= 1e-14 {
+                    continue;
+                }
+                let (x1, x2) = if g1 < g2 { (g1, g2) } else { (g2, g1) };
+                let rand = rng.random::<f64>();
+                l.index[m] = i;
+                l.x1[m] = x1;
+                l.x2[m] = x2;
+                l.rand[2 * m] = rand;
+                l.rand[2 * m + 1] = rand;
+                l.swap[m] = rng.random::<f64>() <= 0.5;
+                m += 1;
             }
-            if (*g1 - *g2).abs() <= 1e-14 {
-                continue;
+            // The arithmetic, across the crossed genes: the children replace x1 and x2.
+            sbx_children(&mut l, m, e1, int_e1, xl, xu);
+            for j in 0..m {
+                let (c1, c2) = (l.x1[j], l.x2[j]);
+                // The children in random order, chosen by selects rather than a (random) jump.
+                let (i, swap) = (l.index[j], l.swap[j]);
+                a[i] = if swap { c2 } else { c1 };
+                b[i] = if swap { c1 } else { c2 };
             }
-            let (x1, x2) = if *g1 < *g2 { (*g1, *g2) } else { (*g2, *g1) };
-            let rand = rng.random::<f64>();
-            let d = x2 - x1;
-            let two_over_d = 2.0 / d;
-            let bq1 = Self::beta_q(rand, 1.0 + (x1 - xl) * two_over_d, e1, inv_e1, int_e1);
-            let c1 = (0.5 * (x1 + x2 - bq1 * d)).clamp(xl, xu);
-            let bq2 = Self::beta_q(rand, 1.0 + (xu - x2) * two_over_d, e1, inv_e1, int_e1);
-            let c2 = (0.5 * (x1 + x2 + bq2 * d)).clamp(xl, xu);
-            // The children in random order, chosen by selects rather than a (random) jump.
-            let swap = rng.random::<f64>() <= 0.5;
-            *g1 = if swap { c2 } else { c1 };
-            *g2 = if swap { c1 } else { c2 };
         }
     }
 }
@@ -271,16 +348,89 @@ mod tests {
     }
 
     #[test]
-    fn inlined_power_is_powi_to_the_bit() {
+    fn power_lanes_are_powi_to_the_bit() {
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(11);
         for n in 1..=64u32 {
-            for _ in 0..200 {
-                let a = 1.0 + 3.0 * rng.random::<f64>();
-                assert_eq!(
-                    powi_builtin(a, n).to_bits(),
-                    a.powi(std::hint::black_box(n as i32)).to_bits(),
-                    "{a}^{n}"
-                );
+            let base: Vec<f64> = (0..2 * SBX_BLOCK)
+                .map(|_| 1.0 + 3.0 * rng.random::<f64>())
+                .collect();
+            for m in [1, 7, 2 * SBX_BLOCK] {
+                let mut out = vec![0.0; m];
+                powi_lanes(&mut base[..m].to_vec(), n, &mut out);
+                for (a, p) in base.iter().zip(&out) {
+                    assert_eq!(
+                        p.to_bits(),
+                        a.powi(std::hint::black_box(n as i32)).to_bits(),
+                        "{a}^{n}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// Deb's bounded SBX gene by gene (DEAP's `cxSimulatedBinaryBounded`), with the arithmetic
+    /// of the blocks: they must give the same children, bit for bit.
+    fn sbx_gene_by_gene<R: Rng>(sbx: &SbxBounded, a: &mut [f64], b: &mut [f64], rng: &mut R) {
+        let (xl, xu) = (sbx.bounds.low, sbx.bounds.high);
+        let e1 = sbx.eta + 1.0;
+        let inv_e1 = 1.0 / e1;
+        let beta_q = |rand: f64, beta: f64| {
+            let p = if e1.fract() == 0.0 && e1 <= 64.0 {
+                1.0 / beta.powi(std::hint::black_box(e1 as i32))
+            } else {
+                beta.powf(-e1)
+            };
+            let ra = rand * (2.0 - p);
+            let x = if ra <= 1.0 { ra } else { 1.0 / (2.0 - ra) };
+            (x.ln() * inv_e1).exp()
+        };
+        for (g1, g2) in a.iter_mut().zip(b.iter_mut()) {
+            if rng.random::<f64>() > sbx.gene_rate || (*g1 - *g2).abs() <= 1e-14 {
+                continue;
+            }
+            let (x1, x2) = if *g1 < *g2 { (*g1, *g2) } else { (*g2, *g1) };
+            let rand = rng.random::<f64>();
+            let (d, t) = (x2 - x1, 2.0 / (x2 - x1));
+            let c1 = (0.5 * (x1 + x2 - beta_q(rand, 1.0 + (x1 - xl) * t) * d)).clamp(xl, xu);
+            let c2 = (0.5 * (x1 + x2 + beta_q(rand, 1.0 + (xu - x2) * t) * d)).clamp(xl, xu);
+            let swap = rng.random::<f64>() <= 0.5;
+            (*g1, *g2) = if swap { (c2, c1) } else { (c1, c2) };
+        }
+    }
+
+    #[test]
+    fn sbx_blocks_are_the_gene_by_gene_loop() {
+        let bounds = Bounds::new(-5.12, 5.12).unwrap();
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(12);
+        for (eta, rate) in [(20.0, 0.5), (20.0, 1.0), (2.5, 0.9), (70.0, 0.5)] {
+            let sbx = SbxBounded::new(eta, bounds)
+                .unwrap()
+                .with_gene_rate(rate)
+                .unwrap();
+            for n in [
+                1,
+                2,
+                30,
+                SBX_BLOCK - 1,
+                SBX_BLOCK,
+                SBX_BLOCK + 1,
+                3 * SBX_BLOCK + 5,
+            ] {
+                for _ in 0..20 {
+                    let mut a = RealVector::random(n, bounds, &mut rng);
+                    let mut b = RealVector::random(n, bounds, &mut rng);
+                    // An equal gene (not crossed) and one near a bound.
+                    a.values[n / 2] = b.values[n / 2];
+                    a.values[0] = 5.12 - 1e-9;
+                    let (mut ra, mut rb) = (a.values.clone(), b.values.clone());
+                    let seed = rng.random::<u64>();
+                    sbx.crossover(&mut a, &mut b, &mut Xoshiro256PlusPlus::seed_from_u64(seed));
+                    let mut r = Xoshiro256PlusPlus::seed_from_u64(seed);
+                    sbx_gene_by_gene(&sbx, &mut ra, &mut rb, &mut r);
+                    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&a.values), bits(&ra), "eta {eta}, n {n}");
+                    assert_eq!(bits(&b.values), bits(&rb), "eta {eta}, n {n}");
+                }
             }
         }
     }

@@ -68,7 +68,7 @@ fn real_operators(c: &mut Criterion) {
         })
     });
     let gauss = Gaussian::new(0.1, 1.0 / 30.0, Some(bounds)).unwrap();
-    let skip = BernoulliSkip::new(gauss.rate);
+    let skip = BernoulliSkip::tabled(gauss.rate);
     let mut r = rng(7);
     g.bench_function("gaussian 30", |bn| {
         bn.iter(|| {
@@ -96,7 +96,7 @@ fn bit_operators(c: &mut Criterion) {
         })
     });
     let flip = BitFlip::new(0.01);
-    let skip = BernoulliSkip::new(flip.rate);
+    let skip = BernoulliSkip::tabled(flip.rate);
     let mut r = rng(11);
     g.bench_function("bit-flip 100", |bn| {
         bn.iter(|| {

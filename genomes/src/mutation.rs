@@ -1,6 +1,7 @@
 use rand::{Rng, RngExt};
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 use crate::{BitString, Bounds, GenomeError, RealVector, check_probability};
 
@@ -12,11 +13,86 @@ pub trait Mutation<G> {
 
 /// Independent Bernoulli(`p`) trials over `0..n` by geometric skipping, with `ln(1 - p)`
 /// computed once: what [`BitFlip`] and [`Gaussian`] draw per genome, prepared once per operator
-/// so that a mutation costs one logarithm per chosen gene (and one more to end).
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// so that a mutation costs one logarithm per chosen gene (and one more to end), or, prepared
+/// with [`BernoulliSkip::tabled`], mostly a table look-up instead of the logarithm.
+#[derive(Clone, Debug, PartialEq)]
 pub struct BernoulliSkip {
     p: f64,
     ln_q: f64,
+    table: Option<Arc<SkipTable>>,
+}
+
+/// The gaps' thresholds for [`BernoulliSkip::tabled`]: the gap before the next success is
+/// `g = floor(ln U / ln(1 - p))` for a uniform `U` in `(0, 1]`, so `g >= m` exactly when
+/// `U <= t[m] = (1 - p)^m` (up to the rounding of the logarithm and the division). A look-up
+/// by the top bits of the draw gives a first `m`, a few comparisons the gap; a `U` within a
+/// relative [`SKIP_GUARD`] of a threshold (where the rounding could decide) takes the
+/// logarithm, as does one beyond the table. So the gaps are the logarithm's, draw for draw.
+#[derive(Debug, PartialEq)]
+struct SkipTable {
+    /// `t[m] = exp(m ln(1 - p))`, decreasing, `t[0] = 1`.
+    t: Vec<f64>,
+    /// For the draws `V = 1 - U` in `[j / BINS, (j + 1) / BINS)`: the largest `m` with
+    /// `t[m] >= 1 - j / BINS` (so `t[m] >= U` for every `U` of the bin).
+    start: Vec<u32>,
+}
+
+/// Bins of [`SkipTable::start`] (a power of two, so that `V * BINS` is exact).
+const SKIP_BINS: usize = 1024;
+/// Thresholds kept at most.
+const SKIP_LEN: usize = 2048;
+/// Comparisons after the look-up before giving up for the logarithm.
+const SKIP_SCAN: usize = 8;
+/// Relative distance from a threshold below which the logarithm decides. The computed ratio
+/// `ln U / ln(1 - p)` is off the exact one by a few ulps of `m` and of `ln U / ln(1 - p)`, and the
+/// thresholds by an ulp: for `|ln U| <= 745` that is below 1e-12 relative in `U`, so 1e-9
+/// leaves a margin of a thousand.
+const SKIP_GUARD: f64 = 1e-9;
+
+impl SkipTable {
+    /// The thresholds for `ln_q = ln(1 - p)`, or `None` when a table would not help: for small
+    /// `p`, whose thresholds do not reach down to U = 0.01 (most draws would take the logarithm
+    /// after the look-up).
+    fn new(ln_q: f64) -> Option<Self> {
+        if !(ln_q.is_finite() && -ln_q * (SKIP_LEN - 1) as f64 >= 4.61) {
+            return None;
+        }
+        let mut t = vec![1.0];
+        while t.len() < SKIP_LEN {
+            let next = (t.len() as f64 * ln_q).exp();
+            if next < 1e-300 {
+                break;
+            }
+            t.push(next);
+        }
+        let mut start = Vec::with_capacity(SKIP_BINS);
+        let mut m = 0;
+        for j in 0..SKIP_BINS {
+            let top = 1.0 - j as f64 / SKIP_BINS as f64;
+            while m + 1 < t.len() && t[m + 1] >= top {
+                m += 1;
+            }
+            start.push(m as u32);
+        }
+        Some(Self { t, start })
+    }
+
+    /// The gap `floor(ln U / ln q)` for `U = 1 - v`, or `None` when the logarithm must decide.
+    #[inline(always)]
+    fn gap(&self, v: f64, u: f64) -> Option<usize> {
+        let t = &self.t[..];
+        let mut m = self.start[(v * SKIP_BINS as f64) as usize] as usize;
+        // Mostly no step or one (a branch that is well predicted: a counting loop without
+        // branches over SKIP_SCAN thresholds measured slower).
+        let end = (m + SKIP_SCAN).min(t.len() - 1);
+        while m < end && t[m + 1] >= u {
+            m += 1;
+        }
+        // Now t[m] >= u; the gap is m if u is clearly inside (t[m + 1], t[m]].
+        let below = m + 1 < t.len() && u > t[m + 1] * (1.0 + SKIP_GUARD);
+        let above = m == 0 || u < t[m] * (1.0 - SKIP_GUARD);
+        (below && above).then_some(m)
+    }
 }
 
 impl BernoulliSkip {
@@ -25,7 +101,20 @@ impl BernoulliSkip {
         Self {
             p,
             ln_q: (-p).ln_1p(),
+            table: None,
         }
+    }
+
+    /// The same trials (the same indices for the same draws) with a table of the gaps'
+    /// thresholds (up to 2048 of them, 16 KiB, made here once): most gaps then cost a look-up
+    /// and a few comparisons instead of a logarithm and a division. For an operator applied many
+    /// times; rates below about 1/450 get no table (it would not help).
+    pub fn tabled(p: f64) -> Self {
+        let mut s = Self::new(p);
+        if p > 0.0 && p < 1.0 {
+            s.table = SkipTable::new(s.ln_q).map(Arc::new);
+        }
+        s
     }
 
     /// Calls `f(i, rng)` for each index of `0..n` chosen independently with probability `p`.
@@ -51,12 +140,22 @@ impl BernoulliSkip {
             // U in (0, 1]; gap = floor(ln U / ln(1-p)) ~ Geometric(p) (failures before a success).
             // The ratio is >= 0 (or -0), so floor(x) >= m <=> x >= m for the integer m, and
             // floor is the truncation of `as`: no call to floor.
-            let u = 1.0 - rng.random::<f64>();
-            let gap = u.ln() / self.ln_q;
-            if gap >= (n - i) as f64 {
+            let v = rng.random::<f64>();
+            let u = 1.0 - v;
+            let gap = match self.table.as_deref().and_then(|t| t.gap(v, u)) {
+                Some(g) => g,
+                None => {
+                    let gap = u.ln() / self.ln_q;
+                    if gap >= (n - i) as f64 {
+                        return;
+                    }
+                    gap as usize
+                }
+            };
+            if gap >= n - i {
                 return;
             }
-            i += gap as usize;
+            i += gap;
             f(i, rng);
             i += 1;
             if i >= n {
@@ -187,6 +286,62 @@ mod tests {
         for (i, &h) in hits.iter().enumerate() {
             let f = h as f64 / trials as f64;
             assert!((f - 0.1).abs() < 0.006, "position {i}: rate {f}");
+        }
+    }
+
+    #[test]
+    fn the_table_gives_the_logarithms_gaps() {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(3);
+        for p in [0.0023, 0.005, 1.0 / 30.0, 0.01, 0.1, 0.5, 0.9, 0.999] {
+            let skip = BernoulliSkip::tabled(p);
+            let table = skip.table.as_deref().expect("a table for these rates");
+            let formula = |u: f64| (u.ln() / skip.ln_q) as usize;
+            let (mut looked_up, mut n) = (0, 0);
+            let mut check = |v: f64| {
+                let u = 1.0 - v;
+                n += 1;
+                if let Some(g) = table.gap(v, u) {
+                    looked_up += 1;
+                    assert_eq!(g, formula(u), "p {p}, u {u:e}");
+                }
+            };
+            for _ in 0..200_000 {
+                check(rng.random::<f64>());
+            }
+            // Draws at, next to and near the thresholds themselves.
+            for &t in table.t.iter().take(300) {
+                for d in [0.0, 1e-16, -1e-16, 1e-10, -1e-10, 2e-9, -2e-9, 1e-6, -1e-6] {
+                    let v = ((1.0 - t * (1.0 + d)) * 2f64.powi(53)).round() / 2f64.powi(53);
+                    if (0.0..1.0).contains(&v) {
+                        check(v);
+                    }
+                }
+            }
+            assert!(
+                looked_up * 10 > n * 9,
+                "p {p}: {looked_up} of {n} looked up"
+            );
+        }
+        assert!(BernoulliSkip::tabled(0.002).table.is_none());
+        assert!(BernoulliSkip::tabled(0.0).table.is_none());
+    }
+
+    #[test]
+    fn tabled_trials_are_the_plain_ones_draw_for_draw() {
+        for p in [0.001, 0.01, 1.0 / 30.0, 0.3, 1e-5] {
+            let (plain, tabled) = (BernoulliSkip::new(p), BernoulliSkip::tabled(p));
+            for seed in 0..200 {
+                for n in [1, 30, 100, 1000] {
+                    let mut a = Vec::new();
+                    let mut b = Vec::new();
+                    let mut ra = Xoshiro256PlusPlus::seed_from_u64(seed);
+                    let mut rb = Xoshiro256PlusPlus::seed_from_u64(seed);
+                    plain.for_each(n, &mut ra, |i, r| a.push((i, r.random::<u32>())));
+                    tabled.for_each(n, &mut rb, |i, r| b.push((i, r.random::<u32>())));
+                    assert_eq!(a, b, "p {p}, n {n}, seed {seed}");
+                    assert_eq!(ra.random::<u64>(), rb.random::<u64>());
+                }
+            }
         }
     }
 

@@ -416,7 +416,7 @@ impl BitBreeder {
             bits,
             crossover,
             mutation: BitFlip::checked(rate)?,
-            skip: BernoulliSkip::new(rate),
+            skip: BernoulliSkip::tabled(rate),
         })
     }
 }
@@ -483,7 +483,7 @@ impl RealBreeder {
             dims,
             bounds,
             crossover,
-            skip: BernoulliSkip::new(mutation.rate),
+            skip: BernoulliSkip::tabled(mutation.rate),
             mutation,
         })
     }

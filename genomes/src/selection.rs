@@ -71,13 +71,35 @@ impl Selection for Tournament {
         let n = scores.len();
         assert!(n > 0, "selection from an empty population");
         out.reserve(count);
+        // One loop per objective, the winner kept by a select: which aspirant wins is a coin
+        // flip to the branch predictor.
+        match objective {
+            Objective::Maximize => self.run(scores, count, rng, out, |a, b| a > b),
+            Objective::Minimize => self.run(scores, count, rng, out, |a, b| a < b),
+        }
+    }
+}
+
+impl Tournament {
+    #[inline(always)]
+    fn run<R: Rng + ?Sized>(
+        &self,
+        scores: &[f64],
+        count: usize,
+        rng: &mut R,
+        out: &mut Vec<usize>,
+        better: impl Fn(f64, f64) -> bool,
+    ) {
+        let n = scores.len();
         for _ in 0..count {
             let mut best = index_below(rng, n);
+            let mut best_score = scores[best];
             for _ in 1..self.size {
                 let c = index_below(rng, n);
-                if objective.better(scores[c], scores[best]) {
-                    best = c;
-                }
+                let sc = scores[c];
+                let win = better(sc, best_score);
+                best = if win { c } else { best };
+                best_score = if win { sc } else { best_score };
             }
             out.push(best);
         }

@@ -178,6 +178,23 @@ struct SbxLanes {
     p: [f64; 2 * SBX_BLOCK],
 }
 
+impl SbxLanes {
+    const EMPTY: Self = Self {
+        index: [0; SBX_BLOCK],
+        x1: [0.0; SBX_BLOCK],
+        x2: [0.0; SBX_BLOCK],
+        swap: [false; SBX_BLOCK],
+        beta: [0.0; 2 * SBX_BLOCK],
+        rand: [0.0; 2 * SBX_BLOCK],
+        p: [0.0; 2 * SBX_BLOCK],
+    };
+}
+
+thread_local! {
+    static SBX_LANES: std::cell::RefCell<SbxLanes> =
+        const { std::cell::RefCell::new(SbxLanes::EMPTY) };
+}
+
 /// The children of lanes `0..m` (crossed genes) of `l`, into `l.x1` and `l.x2`: bounded SBX
 /// with `e1 = eta + 1` in `[xl, xu]`.
 ///
@@ -257,20 +274,30 @@ fn powi_lanes(a: &mut [f64], n: u32, out: &mut [f64]) {
 
 impl Crossover<RealVector> for SbxBounded {
     fn crossover<R: Rng + ?Sized>(&self, a: &mut RealVector, b: &mut RealVector, rng: &mut R) {
-        let (xl, xu) = (self.bounds.low, self.bounds.high);
         let e1 = self.eta + 1.0;
         let int_e1 = (e1.fract() == 0.0 && e1 <= 64.0).then_some(e1 as u32);
         let n = a.len().min(b.len());
         let (a, b) = (&mut a.values[..n], &mut b.values[..n]);
-        let mut l = SbxLanes {
-            index: [0; SBX_BLOCK],
-            x1: [0.0; SBX_BLOCK],
-            x2: [0.0; SBX_BLOCK],
-            swap: [false; SBX_BLOCK],
-            beta: [0.0; 2 * SBX_BLOCK],
-            rand: [0.0; 2 * SBX_BLOCK],
-            p: [0.0; 2 * SBX_BLOCK],
-        };
+        // The thread's lanes: a fresh set would be 2 KiB to clear per pair (a twentieth of a
+        // Rastrigin-30 generation). What a previous crossover left there is never read.
+        SBX_LANES.with_borrow_mut(|l| self.blocks(a, b, rng, l, int_e1));
+    }
+}
+
+impl SbxBounded {
+    /// [`Crossover::crossover`] over the genes of `a` and `b` (of one length) with lanes `l`.
+    #[inline(always)]
+    fn blocks<R: Rng + ?Sized>(
+        &self,
+        a: &mut [f64],
+        b: &mut [f64],
+        rng: &mut R,
+        l: &mut SbxLanes,
+        int_e1: Option<u32>,
+    ) {
+        let (xl, xu) = (self.bounds.low, self.bounds.high);
+        let e1 = self.eta + 1.0;
+        let n = a.len();
         for start in (0..n).step_by(SBX_BLOCK) {
             // The draws, gene by gene: whether it is crossed, its uniform, the children's order.
             let mut m = 0;
@@ -293,7 +320,7 @@ impl Crossover<RealVector> for SbxBounded {
                 m += 1;
             }
             // The arithmetic, across the crossed genes: the children replace x1 and x2.
-            sbx_children(&mut l, m, e1, int_e1, xl, xu);
+            sbx_children(l, m, e1, int_e1, xl, xu);
             for j in 0..m {
                 let (c1, c2) = (l.x1[j], l.x2[j]);
                 // The children in random order, chosen by selects rather than a (random) jump.

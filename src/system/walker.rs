@@ -63,6 +63,13 @@ impl WalkSpec {
     pub fn cycles_per_iteration(&self, policies: usize) -> f64 {
         (policies * self.strides) as f64 / 2.0
     }
+
+    /// PGRL iterations of `policies` policies per step length: `gait_cycles` over the gait
+    /// cycles of one iteration; `None` unless that is a positive whole number.
+    pub fn iterations(&self, policies: usize) -> Option<u64> {
+        let whole = self.gait_cycles as f64 / self.cycles_per_iteration(policies);
+        (self.gait_cycles > 0 && whole.fract() == 0.0).then_some(whole as u64)
+    }
 }
 
 /// `[posture]`: the controller's ranges (ours; see [`PostureRanges`]).
@@ -352,9 +359,8 @@ impl System for WalkerPgrl {
 
     fn check(c: &WalkerPgrlConfig, src: &Src<'_>) -> Result<()> {
         check_walk(&c.walk, src)?;
-        let per = c.walk.cycles_per_iteration(c.pgrl.policies);
-        let whole = c.walk.gait_cycles as f64 / per;
-        if c.walk.gait_cycles == 0 || whole.fract() != 0.0 {
+        if c.walk.iterations(c.pgrl.policies).is_none() {
+            let per = c.walk.cycles_per_iteration(c.pgrl.policies);
             return Err(src.field(
                 "walk",
                 "gait_cycles",
@@ -385,15 +391,20 @@ impl System for WalkerPgrl {
 
     fn evolver(c: &WalkerPgrlConfig) -> Result<Self::Evolver> {
         let ranges = c.posture.ranges();
-        let per = c.walk.cycles_per_iteration(c.pgrl.policies);
+        let iterations = c.walk.iterations(c.pgrl.policies).ok_or_else(|| {
+            Error::Other(format!(
+                "walker-pgrl: `[walk] gait_cycles` = {}: not a whole number of iterations",
+                c.walk.gait_cycles
+            ))
+        })?;
         let objective = WalkerObjective {
             walker: load_walker(&c.robot)?,
             ranges,
             steps: c.walk.step_lengths.clone(),
-            iterations: (c.walk.gait_cycles as f64 / per).round().max(1.0) as u64,
+            iterations,
             strides: c.walk.strides,
             consecutive: c.walk.consecutive,
-            cycles_per_iteration: per,
+            cycles_per_iteration: c.walk.cycles_per_iteration(c.pgrl.policies),
         };
         Pgrl::new(c.pgrl.clone(), objective, untuned_cores(&ranges).to_vec())
     }

@@ -244,47 +244,47 @@ impl WalkerObjective {
         keep_trace: bool,
     ) -> Result<Vec<Stride>> {
         let mut p = Posture::new(cores, self.ranges)?;
-        let (mut side, mut from) = (Side::Left, None);
-        let mut out = Vec::with_capacity(strides);
-        for _ in 0..strides {
-            let s = posture_stride(&self.walker, &mut p, step, side, from, rng, keep_trace)?;
-            from = s.end;
-            side = side.other();
-            out.push(s);
-        }
-        Ok(out)
+        let mut walk = (Side::Left, None);
+        self.strides(&mut p, step, strides, Some(&mut walk), rng, keep_trace)
     }
-}
 
-impl WalkerObjective {
     /// The mean error of `strides` strides of `theta` at stage `stage`: each from rest on the
     /// left foot, or with `walk` (the next stride's side and start) continuing a walk.
     fn policy_cost<R: Rng + ?Sized>(
         &self,
         theta: &[f64],
         stage: usize,
-        mut walk: Option<&mut (Side, Option<Carry>)>,
+        walk: Option<&mut (Side, Option<Carry>)>,
         rng: &mut R,
     ) -> Result<f64> {
         let mut p = Posture::new(theta, self.ranges)?;
-        let mut total = 0.0;
-        for _ in 0..self.strides {
+        let strides = self.strides(&mut p, self.steps[stage], self.strides, walk, rng, false)?;
+        let total = strides.iter().fold(0.0, |t, s| t + s.error);
+        Ok(total / self.strides as f64)
+    }
+
+    /// Walks `n` strides of `step` m with the controller `p`: with `walk` (the next stride's
+    /// side and start, updated after every stride) the strides of one walk, else each from rest
+    /// on the left foot; traced if `keep_trace`.
+    fn strides<R: Rng + ?Sized>(
+        &self,
+        p: &mut Posture,
+        step: f64,
+        n: usize,
+        mut walk: Option<&mut (Side, Option<Carry>)>,
+        rng: &mut R,
+        keep_trace: bool,
+    ) -> Result<Vec<Stride>> {
+        let mut out = Vec::with_capacity(n);
+        for _ in 0..n {
             let (side, from) = walk.as_deref().copied().unwrap_or((Side::Left, None));
-            let s = posture_stride(
-                &self.walker,
-                &mut p,
-                self.steps[stage],
-                side,
-                from,
-                rng,
-                false,
-            )?;
-            total += s.error;
+            let s = posture_stride(&self.walker, p, step, side, from, rng, keep_trace)?;
             if let Some(w) = walk.as_deref_mut() {
                 *w = (side.other(), s.end);
             }
+            out.push(s);
         }
-        Ok(total / self.strides as f64)
+        Ok(out)
     }
 }
 

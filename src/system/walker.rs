@@ -478,13 +478,19 @@ pub fn check_walk(w: &WalkSpec, src: &Src<'_>) -> Result<()> {
             "from 1 to 100 step lengths",
         ));
     }
-    for &l in &w.step_lengths {
+    check_strides("step_lengths", &w.step_lengths, w.strides, src)
+}
+
+/// Checks `[walk]`'s step lengths (field `key`: every one from 0 to 0.2 m) and `strides`
+/// (from 1 to 1000): what PGRL's and the GA's walks share.
+pub fn check_strides(key: &str, steps: &[f64], strides: usize, src: &Src<'_>) -> Result<()> {
+    for &l in steps {
         if !(l.is_finite() && (0.0..=0.2).contains(&l)) {
-            return Err(src.field("walk", "step_lengths", l, "a length from 0 to 0.2 m"));
+            return Err(src.field("walk", key, l, "a length from 0 to 0.2 m"));
         }
     }
-    if !(1..=1000).contains(&w.strides) {
-        return Err(src.field("walk", "strides", w.strides, "from 1 to 1000"));
+    if !(1..=1000).contains(&strides) {
+        return Err(src.field("walk", "strides", strides, "from 1 to 1000"));
     }
     Ok(())
 }

@@ -15,9 +15,12 @@ use animat_genomes::Bounds;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
+use super::System;
 use super::ga::{Family, GaSpec, RealBreeder};
-use super::walker::{PostureSpec, WalkerObjective, WalkerProblem, WalkerRef, load_walker};
-use super::{System, walker::check_posture};
+use super::walker::{
+    PostureSpec, WalkerObjective, WalkerProblem, WalkerRef, check_posture, check_strides,
+    load_walker,
+};
 use crate::evolve::Ga;
 use crate::experiment::Src;
 use crate::learn::order_cores;
@@ -96,13 +99,7 @@ impl System for WalkerGa {
     type Evolver = Ga<WalkerCores, RealBreeder>;
 
     fn check(c: &WalkerGaConfig, src: &Src<'_>) -> Result<()> {
-        let l = c.walk.step_length;
-        if !(l.is_finite() && (0.0..=0.2).contains(&l)) {
-            return Err(src.field("walk", "step_length", l, "a length from 0 to 0.2 m"));
-        }
-        if !(1..=1000).contains(&c.walk.strides) {
-            return Err(src.field("walk", "strides", c.walk.strides, "from 1 to 1000"));
-        }
+        check_strides("step_length", &[c.walk.step_length], c.walk.strides, src)?;
         check_posture(&c.posture, src)?;
         if c.ga.population > 100_000 {
             return Err(src.field("ga", "population", c.ga.population, "at most 100000"));

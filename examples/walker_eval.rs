@@ -16,9 +16,10 @@
 use std::path::Path;
 
 use animat::arenas::{Side, Stride, Walker, WalkerSpec};
-use animat::learn::{Posture, PostureRanges, order_cores, untuned_cores};
+use animat::learn::{Posture, PostureRanges, untuned_cores};
 use animat::rng;
 use animat::system::walker::posture_stride;
+use animat::system::walker_ga::WalkerCores;
 
 fn cores_of(dir: &Path, ranges: &PostureRanges) -> Result<Vec<f64>, String> {
     let log = animat::plot::read_log(dir).map_err(|e| e.to_string())?;
@@ -36,7 +37,7 @@ fn cores_of(dir: &Path, ranges: &PostureRanges) -> Result<Vec<f64>, String> {
         &std::fs::read_to_string(dir.join("best.json")).map_err(|e| e.to_string())?,
     )
     .map_err(|e| e.to_string())?;
-    let mut c: Vec<f64> = best["individual"]["values"]
+    let genes: Vec<f64> = best["individual"]["values"]
         .as_array()
         .or_else(|| best["individual"].as_array())
         .ok_or("best.json: no individual")?
@@ -51,8 +52,7 @@ fn cores_of(dir: &Path, ranges: &PostureRanges) -> Result<Vec<f64>, String> {
             })
         })
         .collect::<Result<_, String>>()?;
-    order_cores(&mut c, ranges);
-    Ok(c)
+    Ok(WalkerCores::cores(&genes, ranges))
 }
 
 /// Mean error per stride, falls per 100 strides and the median wobble (mm, over the strides

@@ -274,8 +274,10 @@ fn walker_ga_resumes_exactly_at_one_and_two_threads_and_scores_ordered_cores() {
     let messy = [
         0.003, -0.001, 0.0, 0.002, -0.004, -0.002, 0.001, 0.0, 0.003, 0.001,
     ];
-    let mut ordered = messy.to_vec();
-    order_cores(&mut ordered, &r);
+    let ordered = WalkerCores::cores(&messy, &r);
+    let mut by_hand = messy.to_vec();
+    order_cores(&mut by_hand, &r);
+    assert_eq!(ordered, by_hand);
     let a = arena.evaluate(&messy[..], &mut rng::worker(5)).unwrap();
     let b = arena
         .objective()

@@ -23,7 +23,7 @@ use super::walker::{
 };
 use crate::evolve::Ga;
 use crate::experiment::Src;
-use crate::learn::order_cores;
+use crate::learn::{PostureRanges, order_cores};
 use crate::{Error, Result};
 
 /// `[walk]` of the GA: the stride an individual is scored on.
@@ -68,12 +68,20 @@ impl WalkerCores {
     pub fn objective(&self) -> &WalkerObjective {
         &self.objective
     }
+
+    /// The posture cores an individual's `genes` stand for with the controller's `ranges`:
+    /// ordered per axis as PGRL projects its theta ([`order_cores`]). Every reader of a GA
+    /// run's genes (the arena, `examples/walker_eval`) decodes them here.
+    pub fn cores(genes: &[f64], ranges: &PostureRanges) -> Vec<f64> {
+        let mut cores = genes.to_vec();
+        order_cores(&mut cores, ranges);
+        cores
+    }
 }
 
 impl Arena<[f64]> for WalkerCores {
     fn evaluate<R: Rng + ?Sized>(&self, genes: &[f64], rng: &mut R) -> Result<f64, ArenaError> {
-        let mut cores = genes.to_vec();
-        order_cores(&mut cores, &self.objective.ranges());
+        let cores = Self::cores(genes, &self.objective.ranges());
         self.objective
             .stride_cost(&cores, 0, rng)
             .map_err(|e| match e {

@@ -174,10 +174,7 @@ fn a_right_stride_poses_5_to_8_is_the_mirror_image_of_a_left_one() {
     let right = w
         .walk_stride(0.05, Side::Right, None, lopsided, &mut rng::worker(4), true)
         .unwrap();
-    assert_eq!(
-        (left.side, right.side),
-        (Some(Side::Left), Some(Side::Right))
-    );
+    assert_eq!((left.side, right.side), (Side::Left, Side::Right));
     assert_eq!(left.error, right.error);
     assert_eq!(left.zmp.len(), w.stride_samples());
     // In the walk's frame: the same x, y mirrored about the midline, sensed and desired.
@@ -213,7 +210,7 @@ fn a_walk_alternates_left_and_right_strides_each_starting_where_the_last_ended()
     let walk = o
         .walk(&untuned_cores(&r), 0.03, 4, &mut rng::worker(2), true)
         .unwrap();
-    let sides: Vec<_> = walk.iter().map(|s| s.side.unwrap()).collect();
+    let sides: Vec<_> = walk.iter().map(|s| s.side).collect();
     assert_eq!(sides, [Side::Left, Side::Right, Side::Left, Side::Right]);
     for pair in walk.windows(2) {
         let (a, b) = (&pair[0], &pair[1]);
@@ -228,11 +225,7 @@ fn a_walk_alternates_left_and_right_strides_each_starting_where_the_last_ended()
             "{end:?}"
         );
         let one_sample = spacing / 2.0 / n0 as f64;
-        let toward = if b.side == Some(Side::Left) {
-            1.0
-        } else {
-            -1.0
-        };
+        let toward = if b.side == Side::Left { 1.0 } else { -1.0 };
         assert!((start.1 - toward * one_sample).abs() < 1e-12, "{start:?}");
         assert_eq!(start.0, 0.0);
     }

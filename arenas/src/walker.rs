@@ -329,7 +329,7 @@ pub struct Carry {
 }
 
 /// One stride's outcome.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Stride {
     /// Sum over the stride's samples of `|ZMP_sensed - desired|` (Euclidean), m.
     pub error: f64,
@@ -340,7 +340,7 @@ pub struct Stride {
     /// Desired ZMP per sample.
     pub desired: Vec<(f64, f64)>,
     /// The stance leg (a right stride's trace is mirrored: see [`Stride::walk_frame`]).
-    pub side: Option<Side>,
+    pub side: Side,
     /// The state the next stride of a walk starts from (`None` after a fall).
     pub end: Option<Carry>,
     /// The wobble: the RMS deviation of the sensed ZMP error (sensed minus desired, both axes)
@@ -357,8 +357,8 @@ impl Stride {
     pub fn walk_frame(&self, p: (f64, f64), spacing: f64) -> (f64, f64) {
         let y = p.1 + spacing / 2.0;
         match self.side {
-            Some(Side::Right) => (p.0, -y),
-            _ => (p.0, y),
+            Side::Right => (p.0, -y),
+            Side::Left => (p.0, y),
         }
     }
 }
@@ -540,8 +540,13 @@ impl Walker {
         let mut prev_v = if from.is_some() { sway_v } else { [0.0f64; 2] };
         let mut prev_err = [0.0f64; 2];
         let mut out = Stride {
-            side: Some(side),
-            ..Stride::default()
+            error: 0.0,
+            fell: false,
+            zmp: Vec::new(),
+            desired: Vec::new(),
+            side,
+            end: None,
+            wobble: None,
         };
         let mut outside = 0.0;
         let mut window = Wobble::default();

@@ -683,11 +683,23 @@ pub struct Cycle {
 
 /// The link bodies of the robot at time `t` of `walk` (accelerations by central differences).
 pub fn bodies(robot: &HumanoidRobot, walk: &Walk, t: f64) -> Result<Vec<Body>, ArenaError> {
+    Ok(bodies_and_pose(robot, walk, t)?.0)
+}
+
+/// [`bodies`] and the pose at `t` they were taken from (the middle one of the three poses
+/// the differences need).
+pub fn bodies_and_pose(
+    robot: &HumanoidRobot,
+    walk: &Walk,
+    t: f64,
+) -> Result<(Vec<Body>, Pose), ArenaError> {
     const H: f64 = 1e-4;
-    let mut at = [[(0.0, 0.0, 0.0); 7]; 3];
-    for (slot, dt) in [-H, 0.0, H].iter().enumerate() {
-        at[slot] = links(robot, &walk.pose(t + dt))?;
-    }
+    let now = walk.pose(t);
+    let at = [
+        links(robot, &walk.pose(t - H))?,
+        links(robot, &now)?,
+        links(robot, &walk.pose(t + H))?,
+    ];
     let specs = [
         &robot.torso,
         &robot.thigh,
@@ -697,7 +709,7 @@ pub fn bodies(robot: &HumanoidRobot, walk: &Walk, t: f64) -> Result<Vec<Body>, A
         &robot.foot,
         &robot.foot,
     ];
-    Ok((0..7)
+    let bodies = (0..7)
         .map(|i| {
             let d2 = |f: fn(&(f64, f64, f64)) -> f64| {
                 (f(&at[2][i]) - 2.0 * f(&at[1][i]) + f(&at[0][i])) / (H * H)
@@ -710,7 +722,8 @@ pub fn bodies(robot: &HumanoidRobot, walk: &Walk, t: f64) -> Result<Vec<Body>, A
                 alpha: d2(|l| l.2),
             }
         })
-        .collect())
+        .collect();
+    Ok((bodies, now))
 }
 
 /// The seven links' centres `(x, z)` and pitches: torso, thighs, shanks, feet.
@@ -790,14 +803,15 @@ pub fn evaluate_step(
         } else {
             walk.ground(k + 1)
         };
-        let x = zmp_on(&bodies(robot, &walk, t0 + t)?, plane).ok_or_else(|| {
+        let (b, pose) = bodies_and_pose(robot, &walk, t0 + t)?;
+        let x = zmp_on(&b, plane).ok_or_else(|| {
             ArenaError::Diverged(format!("ZMP at t = {t} s of Xed = {xed}, Xsd = {xsd}"))
         })? - x0;
         let (ideal, lo, hi) = if t <= gait.double_support {
             let f = t / gait.double_support;
             let (a, b) = (robot.toe, ds - robot.heel);
             // A foot rotating about its toe or heel touches the ground at that point only.
-            let feet = walk.pose(t0 + t).feet;
+            let feet = pose.feet;
             let rear = k.rem_euclid(2) as usize;
             let lo = if feet[rear] == 0.0 { -robot.heel } else { a };
             let hi = if feet[1 - rear] == 0.0 {

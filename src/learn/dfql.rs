@@ -277,10 +277,7 @@ impl Dfql {
                 );
             };
             let y = super::fql::peak(&out.terms[*c].mf);
-            let acts = &self.params.actions;
-            let a = (0..acts.len())
-                .min_by(|&a, &b| (acts[a] - y).abs().total_cmp(&(acts[b] - y).abs()))
-                .expect("at least one action");
+            let a = super::fql::nearest_action(&self.params.actions, y);
             units.rules.push(unit);
             actions.push(a);
         }

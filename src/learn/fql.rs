@@ -355,6 +355,14 @@ pub(super) fn peak(mf: &Mf) -> f64 {
     }
 }
 
+/// The index of the action nearest to `y` (the first of equally near ones): the action a
+/// prior rule recommends. `actions` is not empty (checked with the parameters).
+pub(super) fn nearest_action(actions: &[f64], y: f64) -> usize {
+    (0..actions.len())
+        .min_by(|&a, &b| (actions[a] - y).abs().total_cmp(&(actions[b] - y).abs()))
+        .expect("at least one action")
+}
+
 impl Fql {
     /// A learner over `inputs` (all combinations of their terms are the rules).
     pub fn new(params: FqlParams, inputs: Vec<Variable>) -> Result<Self> {
@@ -413,13 +421,7 @@ impl Fql {
                 .map(|(&t, v)| peak(&v.terms[t].mf))
                 .collect();
             let y = engine.eval1(&centre)?;
-            let j = (0..na)
-                .min_by(|&a, &b| {
-                    (self.params.actions[a] - y)
-                        .abs()
-                        .total_cmp(&(self.params.actions[b] - y).abs())
-                })
-                .expect("at least one action");
+            let j = nearest_action(&self.params.actions, y);
             self.initial[i * na + j] = value;
         }
         Ok(self)

@@ -23,6 +23,23 @@ fn png(path: &std::path::Path) -> Vec<u8> {
     b
 }
 
+/// How many pixels of two PNGs of one size differ.
+fn pixels_apart(a: &[u8], b: &[u8]) -> usize {
+    let decode = |bytes: &[u8]| {
+        let mut reader = png::Decoder::new(bytes).read_info().unwrap();
+        let mut buf = vec![0; reader.output_buffer_size()];
+        let info = reader.next_frame(&mut buf).unwrap();
+        buf.truncate(info.buffer_size());
+        (info.width, info.height, info.color_type.samples(), buf)
+    };
+    let (a, b) = (decode(a), decode(b));
+    assert_eq!((a.0, a.1, a.2), (b.0, b.1, b.2), "pictures of one size");
+    a.3.chunks(a.2)
+        .zip(b.3.chunks(b.2))
+        .filter(|(p, q)| p != q)
+        .count()
+}
+
 #[test]
 fn compare_runs_the_methods_over_seeds_and_draws_their_medians() {
     let out = tempdir();
@@ -158,6 +175,19 @@ fn compare_runs_the_methods_over_seeds_and_draws_their_medians() {
 
 #[test]
 fn a_run_draws_its_hip_trajectory() {
+    use animat::system::hip::{HipDfql, HipFql, trajectory_pictures};
+    // The trajectory pictures of the run folder `dir`, drawn from its log's last line.
+    let draw = |exp: &animat::experiment::Experiment, dir: &std::path::Path| {
+        let (task, robot) = match exp.config::<HipDfql>() {
+            Some(c) => (&c.task, &c.robot),
+            None => {
+                let c = exp.config::<HipFql>().unwrap();
+                (&c.task, &c.robot)
+            }
+        };
+        trajectory_pictures(dir, task, robot).unwrap();
+        ["hip-x.png", "hip-z.png"].map(|f| png(&dir.join(f)))
+    };
     for name in ["hip-dfql-prior.toml", "hip-fql-expert.toml"] {
         let mut exp = shipped(name);
         exp.checkpoint.every_generations = 1;
@@ -170,14 +200,36 @@ fn a_run_draws_its_hip_trajectory() {
         );
         assert_ne!(end, (0.10, 0.10), "{name}: the parameters were tuned");
         let empty = empty_size(d.path(), "hip x", "time in the cycle (s)", "hip x (m)");
-        for f in ["hip-x.png", "hip-z.png"] {
-            let b = png(&d.path().join(f));
+        let drawn = ["hip-x.png", "hip-z.png"].map(|f| png(&d.path().join(f)));
+        for (f, b) in ["hip-x.png", "hip-z.png"].iter().zip(&drawn) {
             assert!(
                 b.len() > empty + 5_000,
                 "{name} {f}: {} bytes, an empty frame {empty}",
                 b.len()
             );
         }
+        // The pictures are drawn from the log's hips: the same log draws the same bytes, a
+        // last trial that ended at the starting hips (0.10, 0.10) draws another hip x.
+        let same = tempdir();
+        std::fs::copy(d.path().join("log.jsonl"), same.path().join("log.jsonl")).unwrap();
+        assert_eq!(draw(&exp, same.path()), drawn, "{name}");
+        let mut last = log[2].clone();
+        last["xed_last"] = serde_json::json!(0.10);
+        last["xsd_last"] = serde_json::json!(0.10);
+        let other = tempdir();
+        std::fs::write(other.path().join("log.jsonl"), format!("{last}\n")).unwrap();
+        let redrawn = draw(&exp, other.path());
+        // The legends say other hips in both pictures; hip height does not depend on them, hip
+        // x does: its curve and knots move, so many more of its pixels change.
+        let (x, z) = (
+            pixels_apart(&drawn[0], &redrawn[0]),
+            pixels_apart(&drawn[1], &redrawn[1]),
+        );
+        eprintln!("{name}: pixels changed: hip x {x}, hip z {z}");
+        assert!(
+            x > 2 * z + 500,
+            "{name}: hip x {x} pixels changed, hip z {z}"
+        );
     }
 }
 

@@ -176,8 +176,6 @@ pub struct CompareOptions {
 /// What [`compare`] wrote.
 #[derive(Clone, Debug)]
 pub struct Compared {
-    /// Per method: the label and its seeds folder.
-    pub folders: Vec<(String, PathBuf)>,
     /// Per method and metric: `(label, metric, rows)`, rows as [`read_summary`].
     pub rows: Vec<(String, String, Quartiles)>,
     /// `(label, metric, why)` of each method a metric was not drawn for (it does not log it).
@@ -332,7 +330,6 @@ pub fn compare(
     crate::checkpoint::write_atomic(&p, csv.as_bytes())?;
     files.push(p);
     Ok(Compared {
-        folders,
         rows,
         skipped,
         files,

@@ -329,11 +329,6 @@ impl EvolvedFqlGa {
         self.ga.learner()
     }
 
-    /// Fresh lives of every generation's champion.
-    pub fn fresh_lives(&self) -> usize {
-        self.fresh_lives
-    }
-
     /// The same GA with the evaluations (and fresh lives) split as `split` says (results are
     /// unchanged).
     pub fn with_split(self, split: Split) -> Self {

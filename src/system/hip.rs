@@ -92,24 +92,96 @@ fn load_robot(r: &RobotRef, task: &HipTaskConfig) -> Result<HumanoidRobot> {
     }
 }
 
-pub(super) fn check_task(
-    task: &HipTaskConfig,
-    robot: &RobotRef,
-    inputs: &Inputs,
-    src: &Src<'_>,
-) -> Result<()> {
-    if !(inputs.p_max > 0.0 && inputs.p_max.is_finite()) {
-        return Err(src.field("inputs", "p_max", inputs.p_max, "a positive number"));
+/// The tables every hip system reads alike: `[task]`, `[robot]`, `[terrain]` and `[inputs]`.
+/// A system's configuration lends them ([`HipWorld::world`], [`HipWorld::world_mut`]); checking
+/// them, resolving their files, listing the files read, building the task and the controllers'
+/// input ranges are written here once.
+pub(super) trait HipWorld {
+    /// The task, the robot, the ground and the inputs' ranges.
+    fn world(&self) -> (&HipTaskConfig, &RobotRef, &TerrainRef, &Inputs);
+
+    /// The task, and the robot and the ground to resolve.
+    fn world_mut(&mut self) -> (&HipTaskConfig, &mut RobotRef, &mut TerrainRef);
+
+    /// Checks the inputs' ranges and the task: against the default robot, or without a robot
+    /// when a robot file is named (it is read in [`HipWorld::resolve_world`], its path being
+    /// relative to the experiment file, and the task is checked against it there).
+    fn check_world(&self, src: &Src<'_>) -> Result<()> {
+        let (task, robot, _, inputs) = self.world();
+        if !(inputs.p_max > 0.0 && inputs.p_max.is_finite()) {
+            return Err(src.field("inputs", "p_max", inputs.p_max, "a positive number"));
+        }
+        let checked = if robot.file.is_none() {
+            HipTask::new(task.clone(), HumanoidRobot::default(), src.file).map(|_| ())
+        } else {
+            task.check(src.file)
+        };
+        checked.map_err(|e| arena_error(e, src))
     }
-    // A robot file is read in `resolve` (its path is relative to the experiment file), where
-    // the task is checked against it; here the default robot or the gait and rewards alone.
-    let checked = if robot.file.is_none() {
-        HipTask::new(task.clone(), HumanoidRobot::default(), src.file).map(|_| ())
-    } else {
-        task.check(src.file)
-    };
-    checked.map_err(|e| arena_error(e, src))
+
+    /// Makes the robot and terrain paths absolute (relative to `base`) and loads both files,
+    /// checking the task against the robot.
+    fn resolve_world(&mut self, base: &Path, src: &Src<'_>) -> Result<()> {
+        let (task, robot, terrain) = self.world_mut();
+        if let Some(f) = robot.file.as_mut() {
+            *f = src.resolve(base, f, "robot", "file")?;
+            let robot = HumanoidRobot::load(Path::new(f), &task.gait)?;
+            HipTask::new(task.clone(), robot, f)?;
+        }
+        if let Some(f) = terrain.file.as_mut() {
+            *f = src.resolve(base, f, "terrain", "file")?;
+            Terrain::load(Path::new(f))?;
+        }
+        Ok(())
+    }
+
+    /// The robot and terrain files the experiment reads.
+    fn world_files(&self) -> Vec<PathBuf> {
+        let (_, robot, terrain, _) = self.world();
+        robot
+            .file
+            .iter()
+            .chain(&terrain.file)
+            .map(PathBuf::from)
+            .collect()
+    }
+
+    /// The task on the robot and the ground.
+    fn make_task(&self) -> Result<HipTask> {
+        let (task, robot, terrain, _) = self.world();
+        let r = load_robot(robot, task)?;
+        let mut t = HipTask::new(task.clone(), r, "experiment")?;
+        if let Some(f) = &terrain.file {
+            t = t.with_terrain(&Terrain::load(Path::new(f))?, f)?;
+        }
+        Ok(t)
+    }
+
+    /// The controllers' input ranges: the own parameter's `[0, Ds / 2]` and P's `[0, p_max]`.
+    fn input_ranges(&self) -> [(f64, f64); 2] {
+        let (task, _, _, inputs) = self.world();
+        [(0.0, 0.5 * task.gait.step_length), (0.0, inputs.p_max)]
+    }
 }
+
+/// The hip world's tables of a configuration with the fields `task`, `robot`, `terrain` and
+/// `inputs`.
+macro_rules! hip_world {
+    ($config:ty) => {
+        impl HipWorld for $config {
+            fn world(&self) -> (&HipTaskConfig, &RobotRef, &TerrainRef, &Inputs) {
+                (&self.task, &self.robot, &self.terrain, &self.inputs)
+            }
+            fn world_mut(&mut self) -> (&HipTaskConfig, &mut RobotRef, &mut TerrainRef) {
+                (&self.task, &mut self.robot, &mut self.terrain)
+            }
+        }
+    };
+}
+pub(super) use hip_world;
+
+hip_world!(HipDfqlConfig);
+hip_world!(HipFqlConfig);
 
 fn arena_error(e: animat_arenas::ArenaError, src: &Src<'_>) -> crate::Error {
     match e {
@@ -128,50 +200,6 @@ fn arena_error(e: animat_arenas::ArenaError, src: &Src<'_>) -> crate::Error {
         }
         e => e.into(),
     }
-}
-
-/// The robot and terrain files an experiment of the hip task reads.
-pub(super) fn world_files(robot: &Option<String>, terrain: &Option<String>) -> Vec<PathBuf> {
-    robot.iter().chain(terrain).map(PathBuf::from).collect()
-}
-
-pub(super) fn resolve_robot(
-    r: &mut RobotRef,
-    task: &HipTaskConfig,
-    base: &Path,
-    src: &Src<'_>,
-) -> Result<()> {
-    if let Some(f) = r.file.as_mut() {
-        *f = src.resolve(base, f, "robot", "file")?;
-        let robot = HumanoidRobot::load(Path::new(f), &task.gait)?;
-        HipTask::new(task.clone(), robot, f)?;
-    }
-    Ok(())
-}
-
-pub(super) fn resolve_terrain(t: &mut TerrainRef, base: &Path, src: &Src<'_>) -> Result<()> {
-    if let Some(f) = t.file.as_mut() {
-        *f = src.resolve(base, f, "terrain", "file")?;
-        Terrain::load(Path::new(f))?;
-    }
-    Ok(())
-}
-
-pub(super) fn make_task(
-    task: &HipTaskConfig,
-    robot: &RobotRef,
-    terrain: &TerrainRef,
-) -> Result<HipTask> {
-    let r = load_robot(robot, task)?;
-    let mut t = HipTask::new(task.clone(), r, "experiment")?;
-    if let Some(f) = &terrain.file {
-        t = t.with_terrain(&Terrain::load(Path::new(f))?, f)?;
-    }
-    Ok(t)
-}
-
-pub(super) fn ranges(task: &HipTaskConfig, inputs: &Inputs) -> [(f64, f64); 2] {
-    [(0.0, 0.5 * task.gait.step_length), (0.0, inputs.p_max)]
 }
 
 pub(super) fn parts<L: Clone>(l: [L; 2]) -> Team<L> {
@@ -259,19 +287,18 @@ impl System for HipDfql {
 
     fn check(c: &HipDfqlConfig, src: &Src<'_>) -> Result<()> {
         c.dfql.check().map_err(|e| src.param("dfql", e))?;
-        check_task(&c.task, &c.robot, &c.inputs, src)
+        c.check_world(src)
     }
 
     fn resolve(c: &mut HipDfqlConfig, base: &Path, src: &Src<'_>) -> Result<()> {
-        resolve_robot(&mut c.robot, &c.task, base, src)?;
-        resolve_terrain(&mut c.terrain, base, src)?;
+        c.resolve_world(base, src)?;
         for (key, f) in [("ed", &mut c.prior.ed), ("sd", &mut c.prior.sd)] {
             if let Some(f) = f.as_mut() {
                 *f = src.resolve(base, f, "prior", key)?;
             }
         }
         // A prior that does not fit is refused before the run.
-        let r = ranges(&c.task, &c.inputs).to_vec();
+        let r = c.input_ranges().to_vec();
         let d = Dfql::new(c.dfql.clone(), r).map_err(|e| src.param("dfql", e))?;
         with_prior(&d, &c.prior.ed)?;
         with_prior(&d, &c.prior.sd)?;
@@ -279,14 +306,14 @@ impl System for HipDfql {
     }
 
     fn files(c: &HipDfqlConfig) -> Vec<PathBuf> {
-        let mut f = world_files(&c.robot.file, &c.terrain.file);
+        let mut f = c.world_files();
         f.extend(c.prior.ed.iter().chain(&c.prior.sd).map(PathBuf::from));
         f
     }
 
     fn evolver(c: &HipDfqlConfig) -> Result<DfqlRun> {
-        let task = make_task(&c.task, &c.robot, &c.terrain)?;
-        let r = ranges(&c.task, &c.inputs).to_vec();
+        let task = c.make_task()?;
+        let r = c.input_ranges().to_vec();
         let d = Dfql::new(c.dfql.clone(), r)?;
         Ok(LearnerEvolver::new(
             parts([with_prior(&d, &c.prior.ed)?, with_prior(&d, &c.prior.sd)?]),
@@ -414,21 +441,20 @@ impl System for HipFql {
         if c.fql.prior.is_some() {
             return Err(src.field("fql", "prior", "a prior", "none (not supported here)"));
         }
-        check_task(&c.task, &c.robot, &c.inputs, src)
+        c.check_world(src)
     }
 
     fn resolve(c: &mut HipFqlConfig, base: &Path, src: &Src<'_>) -> Result<()> {
-        resolve_robot(&mut c.robot, &c.task, base, src)?;
-        resolve_terrain(&mut c.terrain, base, src)
+        c.resolve_world(base, src)
     }
 
     fn files(c: &HipFqlConfig) -> Vec<PathBuf> {
-        world_files(&c.robot.file, &c.terrain.file)
+        c.world_files()
     }
 
     fn evolver(c: &HipFqlConfig) -> Result<FqlRun> {
-        let task = make_task(&c.task, &c.robot, &c.terrain)?;
-        let [rx, rp] = ranges(&c.task, &c.inputs);
+        let task = c.make_task()?;
+        let [rx, rp] = c.input_ranges();
         let mut rng = crate::rng::MasterRng::seed_from_u64(c.mfs.seed);
         let mut make = |name: &str| -> Result<Fql> {
             let inputs = vec![

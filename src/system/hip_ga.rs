@@ -31,10 +31,7 @@ use serde::{Deserialize, Serialize};
 
 use super::System;
 use super::ga::{Family, GaSpec, RealBreeder};
-use super::hip::{
-    Inputs, RobotRef, TerrainRef, check_task, make_task, parts, ranges, resolve_robot,
-    resolve_terrain, world_files,
-};
+use super::hip::{HipWorld, Inputs, RobotRef, TerrainRef, hip_world, parts};
 use crate::evolve::{Ga, Learns, Life};
 use crate::experiment::Src;
 use crate::learn::{Dfql, DfqlParams, Learner, LearnerEvolver, Team};
@@ -93,6 +90,8 @@ pub struct HipGaDfqlConfig {
     /// The GA over real vectors in `[0, 1]` (`lifetime` to learn).
     pub ga: GaSpec,
 }
+
+hip_world!(HipGaDfqlConfig);
 
 /// The hip task and the DFQL template: lives of `trials` trials.
 #[derive(Clone)]
@@ -231,24 +230,23 @@ impl System for HipGaDfql {
             }
         }
         c.dfql.check().map_err(|e| src.param("dfql", e))?;
-        check_task(&c.task, &c.robot, &c.inputs, src)?;
+        c.check_world(src)?;
         c.ga.check_learning(Family::Reals, src)
     }
 
     fn resolve(c: &mut HipGaDfqlConfig, base: &Path, src: &Src<'_>) -> Result<()> {
-        resolve_robot(&mut c.robot, &c.task, base, src)?;
-        resolve_terrain(&mut c.terrain, base, src)
+        c.resolve_world(base, src)
     }
 
     fn files(c: &HipGaDfqlConfig) -> Vec<PathBuf> {
-        world_files(&c.robot.file, &c.terrain.file)
+        c.world_files()
     }
 
     fn evolver(c: &HipGaDfqlConfig) -> Result<Self::Evolver> {
         let world = HipLives {
-            task: make_task(&c.task, &c.robot, &c.terrain)?,
+            task: c.make_task()?,
             base: c.dfql.clone(),
-            ranges: ranges(&c.task, &c.inputs).to_vec(),
+            ranges: c.input_ranges().to_vec(),
             genes: [c.problem.completeness, c.problem.k_e, c.problem.alpha],
             cycles: c.task.cycles,
             trials: c.problem.trials,

@@ -705,11 +705,6 @@ fn hip_pictures<S>(dir: &Path, state: &LearnState<S>, rules: &[&str]) -> Result<
     Ok(out)
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
 fn measure_cycles(runs: usize) -> Result<Measurement> {
     use animat_arenas::humanoid::{Gait, evaluate_cycle};
     let (r, g) = (HumanoidRobot::default(), Gait::default());
@@ -728,7 +723,7 @@ fn measure_cycles(runs: usize) -> Result<Measurement> {
         .collect::<Result<Vec<_>>>()?;
     Ok(Measurement {
         workload: "hip-cycles".into(),
-        per_sec: median(rates.clone()),
+        per_sec: crate::bench::median(rates.clone()),
         unit: "walking cycles",
         runs: rates,
         threads: 1,
@@ -763,7 +758,7 @@ fn measure_dfql(runs: usize) -> Result<Measurement> {
         .collect::<Result<Vec<_>>>()?;
     Ok(Measurement {
         workload: "hip-dfql-steps".into(),
-        per_sec: median(rates.clone()),
+        per_sec: crate::bench::median(rates.clone()),
         unit: "steps",
         runs: rates,
         threads: 1,

@@ -257,13 +257,18 @@ pub struct HipPrior {
     pub sd: Option<String>,
 }
 
-fn with_prior(d: &Dfql, file: &Option<String>) -> Result<Dfql> {
-    match file {
+/// The two controllers' DFQL learners (`Xed`'s, `Xsd`'s), each from its prior rule base when
+/// `[prior]` names one: what the run starts with, and what `resolve` builds to refuse a prior
+/// that does not fit before the run.
+fn controllers(c: &HipDfqlConfig) -> Result<[Dfql; 2]> {
+    let d = Dfql::new(c.dfql.clone(), c.input_ranges().to_vec())?;
+    let with_prior = |file: &Option<String>| match file {
         Some(f) => d
             .clone()
             .with_prior(&crate::fuzzy::FuzzySystem::load(Path::new(f))?, f),
         None => Ok(d.clone()),
-    }
+    };
+    Ok([with_prior(&c.prior.ed)?, with_prior(&c.prior.sd)?])
 }
 
 type DfqlRun = LearnerEvolver<Team<Dfql>, HipTask>;
@@ -297,12 +302,9 @@ impl System for HipDfql {
                 *f = src.resolve(base, f, "prior", key)?;
             }
         }
-        // A prior that does not fit is refused before the run.
-        let r = c.input_ranges().to_vec();
-        let d = Dfql::new(c.dfql.clone(), r).map_err(|e| src.param("dfql", e))?;
-        with_prior(&d, &c.prior.ed)?;
-        with_prior(&d, &c.prior.sd)?;
-        Ok(())
+        // A prior that does not fit is refused before the run (`[dfql]` and the inputs'
+        // ranges were checked before).
+        controllers(c).map(|_| ())
     }
 
     fn files(c: &HipDfqlConfig) -> Vec<PathBuf> {
@@ -312,15 +314,10 @@ impl System for HipDfql {
     }
 
     fn evolver(c: &HipDfqlConfig) -> Result<DfqlRun> {
-        let task = c.make_task()?;
-        let r = c.input_ranges().to_vec();
-        let d = Dfql::new(c.dfql.clone(), r)?;
-        Ok(LearnerEvolver::new(
-            parts([with_prior(&d, &c.prior.ed)?, with_prior(&d, &c.prior.sd)?]),
-            task,
-            c.task.cycles,
+        Ok(
+            LearnerEvolver::new(parts(controllers(c)?), c.make_task()?, c.task.cycles)
+                .with_step_log(&DFQL_STEP_LOG),
         )
-        .with_step_log(&DFQL_STEP_LOG))
     }
 
     fn pictures(c: &HipDfqlConfig, run: &RunFolder<'_, Self>) -> Result<Vec<PathBuf>> {

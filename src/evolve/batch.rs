@@ -22,7 +22,7 @@
 
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -140,61 +140,59 @@ impl Batch {
             return Ok(());
         }
         let threads = rayon::current_num_threads().max(1);
-        let t0 = Instant::now();
-        let (first_error, used) = match self.split {
+        let (first_error, work) = match self.split {
             Split::Always => {
+                let t0 = Instant::now();
                 let mut parts: Vec<(&mut [T], &mut [U])> =
                     items.chunks_mut(size).zip(outs.chunks_mut(size)).collect();
                 let e = broadcast(&mut parts, seeds, threads, &|k, (t, u), s| f(k, t, u, s));
-                (e, threads)
+                // Wall time times the threads used approximates the work.
+                (e, t0.elapsed() * threads.min(chunks) as u32)
             }
             Split::Auto => {
                 let min_len = self.min_len();
+                // One task of `min_len` parts (task `i` holds parts `i * min_len ..`), timed
+                // while it runs: its own time is its work, without the time its thread waited
+                // to be scheduled (on a loaded machine the wall time times the threads counted
+                // that waiting as work, so cheap batches looked expensive and stayed split, ten
+                // times slower).
+                let task = |i: usize, ts: &mut [T], us: &mut [U], ss: &[u64]| {
+                    let t = Instant::now();
+                    let e = ts
+                        .chunks_mut(size)
+                        .zip(us.chunks_mut(size))
+                        .zip(ss)
+                        .enumerate()
+                        .find_map(|(j, ((t, u), &s))| {
+                            let k = i * min_len + j;
+                            f(k, t, u, s).err().map(|e| (k, e))
+                        });
+                    (e, t.elapsed())
+                };
                 // Split only into at least two full tasks: a batch of one task and a remnant
                 // (OneMax N = 100 at about 0.4 us a pair: 50 pairs, tasks of 50) gains less
-                // than waking the other thread costs.
+                // than waking the other thread costs. Unsplit, the batch is task 0 on the
+                // calling thread.
                 if threads <= 1 || 2 * min_len > chunks {
-                    let e = items
-                        .chunks_mut(size)
-                        .zip(outs.chunks_mut(size))
-                        .zip(seeds)
-                        .enumerate()
-                        .find_map(|(k, ((t, u), &s))| f(k, t, u, s).err().map(|e| (k, e)));
-                    (e, 1)
+                    task(0, items, outs, seeds)
                 } else {
-                    // Tasks of `min_len` parts, each timed while it runs: the sum is the work,
-                    // without the time a thread waited to be scheduled (on a loaded machine
-                    // the wall time times the threads counted that waiting as work, so cheap
-                    // batches looked expensive and stayed split, ten times slower).
                     let work = AtomicU64::new(0);
                     let e = items
                         .par_chunks_mut(size * min_len)
                         .zip(outs.par_chunks_mut(size * min_len))
                         .zip(seeds.par_chunks(min_len))
                         .enumerate()
-                        .filter_map(|(task, ((ts, us), ss))| {
-                            let t = Instant::now();
-                            let e = ts
-                                .chunks_mut(size)
-                                .zip(us.chunks_mut(size))
-                                .zip(ss)
-                                .enumerate()
-                                .find_map(|(j, ((t, u), &s))| {
-                                    let k = task * min_len + j;
-                                    f(k, t, u, s).err().map(|e| (k, e))
-                                });
-                            work.fetch_add(t.elapsed().as_nanos() as u64, Ordering::Relaxed);
+                        .filter_map(|(i, ((ts, us), ss))| {
+                            let (e, spent) = task(i, ts, us, ss);
+                            work.fetch_add(spent.as_nanos() as u64, Ordering::Relaxed);
                             e
                         })
                         .min_by_key(|(k, _)| *k);
-                    let ns = work.load(Ordering::Relaxed);
-                    self.record_cost(chunks, std::time::Duration::from_nanos(ns));
-                    return e.map_or(Ok(()), |(_, e)| Err(e));
+                    (e, Duration::from_nanos(work.into_inner()))
                 }
             }
         };
-        // Wall time times the threads used approximates the work.
-        self.record_cost(chunks, t0.elapsed() * used.min(chunks) as u32);
+        self.record_cost(chunks, work);
         first_error.map_or(Ok(()), |(_, e)| Err(e))
     }
 
@@ -207,7 +205,7 @@ impl Batch {
     }
 
     /// Updates the measured cost per part from `parts` done in `work`.
-    fn record_cost(&self, parts: usize, work: std::time::Duration) {
+    fn record_cost(&self, parts: usize, work: Duration) {
         let ns = (work.as_nanos() as u64 / parts.max(1) as u64).max(1);
         let old = self.part_ns.load(Ordering::Relaxed);
         let new = if old == 0 { ns } else { (3 * old + ns) / 4 };
@@ -300,7 +298,7 @@ mod tests {
         let items: Vec<u64> = (0..8).collect();
         let seeds: Vec<u64> = (0..8).collect();
         let b = Batch::new(Split::Auto);
-        b.record_cost(1, std::time::Duration::from_nanos(10));
+        b.record_cost(1, Duration::from_nanos(10));
         let seen = Mutex::new(BTreeSet::new());
         pool(2).install(|| {
             let here = rayon::current_thread_index();
@@ -311,6 +309,26 @@ mod tests {
             .unwrap();
             assert_eq!(seen.into_inner().unwrap(), BTreeSet::from([here]));
         });
+    }
+
+    #[test]
+    fn a_split_batch_records_the_cost_of_its_tasks() {
+        // Measured as costing a second a part: tasks of one part, so 16 parts on 2 threads
+        // take the split path.
+        let old = 1_000_000_000;
+        let b = Batch::new(Split::Auto);
+        b.record_cost(1, Duration::from_nanos(old));
+        assert_eq!(b.min_len(), 1);
+        let items: Vec<u64> = (0..16).collect();
+        let seeds: Vec<u64> = (0..16).collect();
+        let out = pool(2)
+            .install(|| b.evaluate(&items, &seeds, |_, &x, r| Ok(x + r.random_range(0..9u64))))
+            .unwrap();
+        assert_eq!(out.len(), 16);
+        // The trivial parts' own time (far below a second each) moved the measured cost down,
+        // by the running average's quarter weight: (3 old + measured) / 4.
+        let now = b.part_ns.load(Ordering::Relaxed);
+        assert!(now < old && now >= 3 * old / 4, "{now}");
     }
 
     #[test]

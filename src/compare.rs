@@ -18,62 +18,8 @@ pub type Quartiles = Vec<(f64, [f64; 3])>;
 
 /// Median and quartiles of `metric` per generation in a seeds folder's `summary.csv`.
 pub fn read_summary(dir: &Path, metric: &str) -> Result<Quartiles> {
-    summary(dir, metric)?.ok_or_else(|| no_column(dir, metric))
-}
-
-/// The message for a metric `dir`'s `summary.csv` has no columns of (listing the ones it has).
-fn no_column(dir: &Path, metric: &str) -> Error {
-    let path = dir.join("summary.csv");
-    let logged = std::fs::read_to_string(&path)
-        .ok()
-        .and_then(|t| t.lines().next().map(str::to_string))
-        .unwrap_or_default();
-    Error::Other(format!(
-        "{}: no column `{metric}_q1` (the logged numbers are: {})",
-        path.display(),
-        logged
-            .split(',')
-            .filter_map(|h| h.strip_suffix("_median"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    ))
-}
-
-/// [`read_summary`], with `None` when the file has no columns of `metric` (any other problem
-/// of the file is an error).
-fn summary(dir: &Path, metric: &str) -> Result<Option<Quartiles>> {
-    let path = dir.join("summary.csv");
-    let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
-    let mut rows = text.lines();
-    let header: Vec<&str> = rows.next().unwrap_or("").split(',').collect();
-    let col = |suffix: &str| {
-        let name = format!("{metric}_{suffix}");
-        header.iter().position(|h| *h == name)
-    };
-    let (Some(a), Some(b), Some(c)) = (col("q1"), col("median"), col("q3")) else {
-        return Ok(None);
-    };
-    rows.enumerate()
-        .filter(|(_, l)| !l.trim().is_empty())
-        .map(|(i, l)| {
-            let cells: Vec<&str> = l.split(',').collect();
-            let num = |k: usize| -> Result<f64> {
-                cells
-                    .get(k)
-                    .and_then(|v| v.parse::<f64>().ok())
-                    .ok_or_else(|| {
-                        Error::Other(format!(
-                            "{}: line {}: column `{}` is not a number",
-                            path.display(),
-                            i + 2,
-                            header.get(k).unwrap_or(&"?")
-                        ))
-                    })
-            };
-            Ok((num(0)?, [num(a)?, num(b)?, num(c)?]))
-        })
-        .collect::<Result<_>>()
-        .map(Some)
+    let csv = SummaryCsv::read(dir)?;
+    csv.quartiles(metric)?.ok_or_else(|| csv.no_column(metric))
 }
 
 /// Median and quartiles of the per-step series `metric.1`, `metric.2`, ... (`metric.K`, the last
@@ -81,29 +27,102 @@ fn summary(dir: &Path, metric: &str) -> Result<Option<Quartiles>> {
 /// of generation `g` is drawn at `(g - 1) K + k` (the hip trials' walking cycles, 1 to 40 in
 /// trial 1, 41 to 80 in trial 2, ...). A folder without `metric.1` is an error naming the file.
 pub fn read_steps(dir: &Path, metric: &str) -> Result<Quartiles> {
-    steps(dir, metric)?.ok_or_else(|| no_column(dir, &format!("{metric}.1")))
+    let csv = SummaryCsv::read(dir)?;
+    csv.steps(metric)?
+        .ok_or_else(|| csv.no_column(&format!("{metric}.1")))
 }
 
-/// [`read_steps`], with `None` when the file has no per-step columns of `metric`.
-fn steps(dir: &Path, metric: &str) -> Result<Option<Quartiles>> {
-    let Some(first) = summary(dir, &format!("{metric}.1"))? else {
-        return Ok(None);
-    };
-    let mut per_step = vec![first];
-    while let Some(q) = summary(dir, &format!("{metric}.{}", per_step.len() + 1))? {
-        per_step.push(q);
+/// A seeds folder's `summary.csv`, read once: its header and its rows split into cells (every
+/// number and every per-step column is then looked up in memory).
+struct SummaryCsv {
+    path: PathBuf,
+    header: Vec<String>,
+    /// `(line number, cells)` of each non-empty row.
+    rows: Vec<(usize, Vec<String>)>,
+}
+
+impl SummaryCsv {
+    /// Reads `dir/summary.csv`.
+    fn read(dir: &Path) -> Result<Self> {
+        let path = dir.join("summary.csv");
+        let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
+        let mut lines = text.lines();
+        let cells = |l: &str| l.split(',').map(str::to_string).collect::<Vec<_>>();
+        let header = cells(lines.next().unwrap_or(""));
+        let rows = lines
+            .enumerate()
+            .filter(|(_, l)| !l.trim().is_empty())
+            .map(|(i, l)| (i + 2, cells(l)))
+            .collect();
+        Ok(Self { path, header, rows })
     }
-    let k_max = per_step.len() as f64;
-    let mut rows: Quartiles = per_step
-        .iter()
-        .enumerate()
-        .flat_map(|(k, q)| {
-            q.iter()
-                .map(move |(g, v)| ((g - 1.0) * k_max + (k + 1) as f64, *v))
-        })
-        .collect();
-    rows.sort_by(|a, b| a.0.total_cmp(&b.0));
-    Ok(Some(rows))
+
+    /// The message for a metric the file has no columns of (listing the ones it has).
+    fn no_column(&self, metric: &str) -> Error {
+        Error::Other(format!(
+            "{}: no column `{metric}_q1` (the logged numbers are: {})",
+            self.path.display(),
+            self.header
+                .iter()
+                .filter_map(|h| h.strip_suffix("_median"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ))
+    }
+
+    /// Median and quartiles of `metric` per generation, `None` when the file has no columns of
+    /// it (a cell that is not a number is an error naming the file, line and column).
+    fn quartiles(&self, metric: &str) -> Result<Option<Quartiles>> {
+        let col = |suffix: &str| {
+            let name = format!("{metric}_{suffix}");
+            self.header.iter().position(|h| *h == name)
+        };
+        let (Some(a), Some(b), Some(c)) = (col("q1"), col("median"), col("q3")) else {
+            return Ok(None);
+        };
+        self.rows
+            .iter()
+            .map(|(line, cells)| {
+                let num = |k: usize| -> Result<f64> {
+                    cells
+                        .get(k)
+                        .and_then(|v| v.parse::<f64>().ok())
+                        .ok_or_else(|| {
+                            Error::Other(format!(
+                                "{}: line {line}: column `{}` is not a number",
+                                self.path.display(),
+                                self.header.get(k).map_or("?", String::as_str)
+                            ))
+                        })
+                };
+                Ok((num(0)?, [num(a)?, num(b)?, num(c)?]))
+            })
+            .collect::<Result<_>>()
+            .map(Some)
+    }
+
+    /// The per-step series of `metric` joined across the generations (see [`read_steps`]),
+    /// `None` when the file has no `metric.1`.
+    fn steps(&self, metric: &str) -> Result<Option<Quartiles>> {
+        let Some(first) = self.quartiles(&format!("{metric}.1"))? else {
+            return Ok(None);
+        };
+        let mut per_step = vec![first];
+        while let Some(q) = self.quartiles(&format!("{metric}.{}", per_step.len() + 1))? {
+            per_step.push(q);
+        }
+        let k_max = per_step.len() as f64;
+        let mut rows: Quartiles = per_step
+            .iter()
+            .enumerate()
+            .flat_map(|(k, q)| {
+                q.iter()
+                    .map(move |(g, v)| ((g - 1.0) * k_max + (k + 1) as f64, *v))
+            })
+            .collect();
+        rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+        Ok(Some(rows))
+    }
 }
 
 /// One method of a comparison: where its runs are, and its label in the pictures.
@@ -253,6 +272,11 @@ pub fn compare(
         .iter()
         .map(|(_, d)| seed_count(d))
         .collect::<Result<_>>()?;
+    // Each summary is read once, for every metric.
+    let summaries: Vec<SummaryCsv> = folders
+        .iter()
+        .map(|(_, d)| SummaryCsv::read(d))
+        .collect::<Result<_>>()?;
     let mut rows = Vec::new();
     let mut files = Vec::new();
     let x = if opts.per_step { "step" } else { "generation" };
@@ -261,24 +285,24 @@ pub fn compare(
     for metric in &opts.metrics {
         // A number only some methods log (DFQL's rule counts) is drawn for those; one that no
         // method logs is an error, and so is any other problem of a method's summary.
-        let read: Vec<Option<Quartiles>> = folders
+        let read: Vec<Option<Quartiles>> = summaries
             .iter()
-            .map(|(_, d)| {
+            .map(|csv| {
                 if opts.per_step {
-                    steps(d, metric)
+                    csv.steps(metric)
                 } else {
-                    summary(d, metric)
+                    csv.quartiles(metric)
                 }
             })
             .collect::<Result<_>>()?;
         if read.iter().all(Option::is_none) {
-            let Some((_, first)) = folders.first() else {
+            let Some(first) = summaries.first() else {
                 return Err(Error::Other("compare: no methods given".into()));
             };
             return Err(if opts.per_step {
-                no_column(first, &format!("{metric}.1"))
+                first.no_column(&format!("{metric}.1"))
             } else {
-                no_column(first, metric)
+                first.no_column(metric)
             });
         }
         let mut data: Vec<(usize, Quartiles)> = Vec::new();

@@ -352,9 +352,18 @@ pub fn list(dir: &Path) -> Result<Vec<(u64, PathBuf)>, CheckpointError> {
 ///
 /// Damaged files are reported, never deleted.
 pub fn newest_good(dir: &Path) -> Result<(PathBuf, Verified, Vec<String>), CheckpointError> {
+    newest_with(dir, read)
+}
+
+/// The newest checkpoint in `dir` that `open` accepts, with what `open` made of it (a verified
+/// file, a decoded state) and the reason `open` gave for each newer one skipped.
+pub fn newest_with<T, E: std::fmt::Display>(
+    dir: &Path,
+    mut open: impl FnMut(&Path) -> Result<T, E>,
+) -> Result<(PathBuf, T, Vec<String>), CheckpointError> {
     let mut skipped = Vec::new();
     for (_, path) in list(dir)? {
-        match read(&path) {
+        match open(&path) {
             Ok(v) => return Ok((path, v, skipped)),
             Err(e) => skipped.push(e.to_string()),
         }

@@ -13,7 +13,7 @@ use serde::Serialize;
 
 use crate::checkpoint;
 use crate::evolve::Evolver;
-use crate::executor::{Checkpointing, Executor, State, Stopped, Termination, load_state};
+use crate::executor::{Checkpointing, Executor, Stopped, Termination, load_state};
 use crate::experiment::Experiment;
 use crate::observe::{JsonlLog, Progress};
 use crate::{Error, Result};
@@ -69,8 +69,13 @@ pub struct Summary {
 /// in the obstacle course the reward and collisions per trial, the reward per step and the
 /// paths of the first and latest trial).
 pub fn pictures(dir: &Path) -> Result<Vec<PathBuf>> {
+    pictures_of(&Experiment::load(&dir.join("experiment.toml"))?, dir)
+}
+
+/// [`pictures`] of the run of `exp` in `dir`, with the experiment at hand (not read again, so
+/// what its system built at parse, such as the maze's distance field, is reused).
+pub(crate) fn pictures_of(exp: &Experiment, dir: &Path) -> Result<Vec<PathBuf>> {
     let mut out = vec![crate::plot::fitness(dir)?];
-    let exp = Experiment::load(&dir.join("experiment.toml"))?;
     if let Some(spec) = &exp.islands {
         // The whole run's curves, then each island's.
         for i in 0..spec.count {
@@ -134,35 +139,15 @@ pub fn resume(dir: &Path, opts: &RunOptions) -> Result<Summary> {
         }
     }
     prepare_folder(dir)?;
-    if exp.islands.is_some() {
+    let checkpoints = if exp.islands.is_some() {
         // The islands agree on the generation to continue from (see `islands::drive`).
-        return exp.system.run(
-            &exp,
-            dir,
-            Some(Resume {
-                checkpoint: crate::islands::islands_root(dir),
-                skipped: Vec::new(),
-            }),
-            opts,
-        );
-    }
-    let (ckpt, _, skipped) = newest_usable(&exp, dir)?;
-    // Damaged newer files are kept, but moved out of the way of the checkpoints to come.
-    for (_, p) in checkpoint::list(&checkpoint_dir(dir))? {
-        if p > ckpt {
-            let to = p.with_extension("bin.damaged");
-            std::fs::rename(&p, &to).map_err(|e| Error::io(&p, e))?;
-        }
-    }
-    exp.system.run(
-        &exp,
-        dir,
-        Some(Resume {
-            checkpoint: ckpt,
-            skipped,
-        }),
-        opts,
-    )
+        crate::islands::islands_root(dir)
+    } else {
+        // `drive` picks the newest checkpoint whose state decodes, as it decodes it (once).
+        checkpoint_dir(dir)
+    };
+    exp.system
+        .run(&exp, dir, Some(Resume { checkpoints }), opts)
 }
 
 /// The newest checkpoint of the run folder `dir` that a resume of `exp` can continue from: its
@@ -175,19 +160,7 @@ pub fn newest_usable(exp: &Experiment, dir: &Path) -> Result<(PathBuf, String, V
 /// The newest checkpoint in the folder `ckpts` that a resume of `exp` can continue from, as
 /// [`newest_usable`] says.
 pub(crate) fn usable_in(exp: &Experiment, ckpts: &Path) -> Result<(PathBuf, String, Vec<String>)> {
-    let ckpts = ckpts.to_path_buf();
-    let mut skipped = Vec::new();
-    for (_, p) in checkpoint::list(&ckpts)? {
-        match exp.system.probe(&p) {
-            Ok(digest) => return Ok((p, digest, skipped)),
-            Err(e) => skipped.push(e.to_string()),
-        }
-    }
-    Err(checkpoint::CheckpointError::NoneUsable {
-        dir: ckpts,
-        skipped,
-    }
-    .into())
+    Ok(checkpoint::newest_with(ckpts, |p| exp.system.probe(p))?)
 }
 
 /// Makes sure the run folder `dir` and its `checkpoints/` can be written before any work is
@@ -238,10 +211,10 @@ pub fn check_threads(threads: usize) -> Result<usize> {
 /// Where a resumed run continues from.
 #[derive(Clone, Debug)]
 pub struct Resume {
-    /// The newest good checkpoint.
-    pub checkpoint: PathBuf,
-    /// Newer checkpoints skipped because they are damaged.
-    pub skipped: Vec<String>,
+    /// Where its checkpoints are: the run's `checkpoints/` (the newest one whose state decodes
+    /// as the run's is continued from, newer damaged ones are kept but renamed `*.damaged`),
+    /// or the islands' root of an island run.
+    pub checkpoints: PathBuf,
 }
 
 /// Runs `evolver` (built from `exp`) in the run folder `dir`, from its start or from a checkpoint.
@@ -283,11 +256,17 @@ where
         }
         let (state, skipped, resumed_from) = match from {
             None => (exec.init(exp.seed, &exp.model_toml()?)?, Vec::new(), None),
-            Some(Resume {
-                checkpoint: path,
-                skipped,
-            }) => {
-                let state: State<E> = load_state(&path, kind)?;
+            Some(Resume { checkpoints }) => {
+                let (path, state, skipped) =
+                    checkpoint::newest_with(&checkpoints, |p| load_state::<E>(p, kind))?;
+                // Damaged newer files are kept, but moved out of the way of the checkpoints to
+                // come.
+                for (_, p) in checkpoint::list(&checkpoints)? {
+                    if p > path {
+                        let to = p.with_extension("bin.damaged");
+                        std::fs::rename(&p, &to).map_err(|e| Error::io(&p, e))?;
+                    }
+                }
                 if let Some(why) = exp.model_difference(&state.config)? {
                     return Err(Error::Other(format!(
                         "{}: cannot resume from {}: {why}; a run resumes only with its own \
@@ -317,7 +296,7 @@ where
         }
         // A picture that cannot be drawn is a warning: the run and its summary stand.
         let mut warnings = Vec::new();
-        let pictures = match pictures(dir) {
+        let pictures = match pictures_of(exp, dir) {
             Ok(p) => p,
             Err(e) => {
                 warnings.push(format!("pictures not drawn: {e}"));

@@ -907,7 +907,7 @@ where
         .to_hex()
         .to_string();
     summary.islands = ends.into_iter().map(|e| e.0).collect();
-    match crate::run::pictures(dir) {
+    match crate::run::pictures_of(exp, dir) {
         Ok(p) => summary.pictures = p,
         Err(e) => summary.warnings.push(format!("pictures not drawn: {e}")),
     }

@@ -2,6 +2,9 @@
 //! Michigan, the task it builds and the picture of the best controller's path.
 
 use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use animat_arenas::{Maze, Proximity, SonarRobot};
 
 use animat_genomes::{RuleSetShape, RuleShape};
 use serde::{Deserialize, Serialize};
@@ -54,6 +57,35 @@ pub struct MazeSpec {
     /// `"fired"` (`1 - rules that fired / rules`, the earlier form, which rewards bloat).
     #[serde(default)]
     pub generality: Generality,
+    /// The maze built from this table (its distance field included), shared by the table's
+    /// copies: not part of the configuration.
+    #[serde(skip)]
+    pub built: BuiltMaze,
+}
+
+/// The [`animat_arenas::Maze`] a [`MazeSpec`] built, with the layout file, robot and proximity
+/// it was built from. Set the first time [`MazeSpec::task`] runs (at parse, when the layout is
+/// resolved) and shared by every copy of the table after, so that a run's tasks (the evolver's,
+/// the pictures') share one geodesic distance field instead of each computing it again. A
+/// table changed after (its fields are public) builds afresh. Equal to any other: a cache, not
+/// configuration.
+#[derive(Clone, Default)]
+pub struct BuiltMaze(OnceLock<(String, SonarRobot, Proximity, Maze)>);
+
+impl PartialEq for BuiltMaze {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl std::fmt::Debug for BuiltMaze {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(if self.0.get().is_some() {
+            "BuiltMaze(built)"
+        } else {
+            "BuiltMaze(not yet)"
+        })
+    }
 }
 
 fn yes() -> bool {
@@ -177,15 +209,33 @@ impl MazeSpec {
 
     /// The task: the maze with its robot, the controller template and the fitness weights.
     pub fn task(&self) -> Result<MazeTask> {
-        let layout = animat_arenas::MazeLayout::load(Path::new(&self.layout))?;
-        let maze = animat_arenas::Maze::new(layout, self.robot.clone(), &self.layout)?
-            .with_proximity(self.proximity, &self.layout)?;
         Ok(MazeTask::new(
-            maze,
+            self.maze()?,
             crate::fcs::maze_controller(self.robot.range, self.min_firing),
             self.weights,
         )
         .with_generality(self.generality, self.max_rules))
+    }
+
+    /// The maze with its robot and proximity: the one built before (see [`BuiltMaze`]) when
+    /// the layout file, robot and proximity are those it was built from, else built now.
+    pub fn maze(&self) -> Result<Maze> {
+        if let Some((layout, robot, proximity, maze)) = self.built.0.get()
+            && (layout, robot, proximity) == (&self.layout, &self.robot, &self.proximity)
+        {
+            return Ok(maze.clone());
+        }
+        let layout = animat_arenas::MazeLayout::load(Path::new(&self.layout))?;
+        let maze = Maze::new(layout, self.robot.clone(), &self.layout)?
+            .with_proximity(self.proximity, &self.layout)?;
+        // Only the first build is kept: a table changed after builds afresh each time.
+        let _ = self.built.0.set((
+            self.layout.clone(),
+            self.robot.clone(),
+            self.proximity,
+            maze.clone(),
+        ));
+        Ok(maze)
     }
 }
 
@@ -242,4 +292,61 @@ pub(crate) fn maze_picture(
     let out = dir.join("path-best.png");
     world(&out, &title, (layout.size, layout.size), &shapes, &tracks)?;
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use super::{BuiltMaze, MazeSpec};
+    use crate::experiment::Experiment;
+    use crate::system::pittsburgh::MazePittsburgh;
+
+    fn spec() -> MazeSpec {
+        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/maze-pittsburgh.toml");
+        let mut e = Experiment::load(&file).unwrap();
+        e.config_mut::<MazePittsburgh>().unwrap().maze.clone()
+    }
+
+    #[test]
+    fn copies_of_a_table_share_the_maze_it_built_at_parse() {
+        let parsed = spec();
+        let copy = parsed.clone();
+        let (a, b) = (parsed.task().unwrap(), copy.task().unwrap());
+        let field = |t: &crate::fcs::MazeTask| {
+            t.maze().distance_field().expect("geodesic proximity") as *const _
+        };
+        assert_eq!(field(&a), field(&b), "one distance field");
+        // The shared maze is the one a fresh build makes, to the bit.
+        let fresh = MazeSpec {
+            built: BuiltMaze::default(),
+            ..parsed.clone()
+        }
+        .maze()
+        .unwrap();
+        assert_ne!(
+            fresh.distance_field().unwrap() as *const _,
+            field(&a),
+            "built afresh"
+        );
+        let (f, g) = (
+            fresh.distance_field().unwrap(),
+            a.maze().distance_field().unwrap(),
+        );
+        assert_eq!(f.cells(), g.cells());
+        let n = f.cells();
+        for i in 0..n {
+            for j in 0..n {
+                let (x, y) = (f.cell_distance(i, j), g.cell_distance(i, j));
+                assert!(x.to_bits() == y.to_bits(), "cell ({i}, {j}): {x} vs {y}");
+            }
+        }
+        // A table changed after it built its maze builds afresh, with the change.
+        let mut changed = parsed.clone();
+        changed.robot.steps = 200;
+        let m = changed.maze().unwrap();
+        assert_eq!(m.robot().steps, 200);
+        assert_ne!(m.distance_field().unwrap() as *const _, field(&a));
+        assert_eq!(parsed.maze().unwrap().robot().steps, parsed.robot.steps);
+    }
 }

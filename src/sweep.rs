@@ -4,7 +4,8 @@
 //! over the string length (population 100) and over the population (100 bits), Rastrigin over the
 //! dimension (population 200), and the peer fuzzy controller over its rule count (its 50 rules
 //! cycled or cut to the count wanted). Each point is the median of a few timed runs after a
-//! warm-up, in seconds per generation (per evaluation for the controller); the fitted exponent
+//! warm-up (of short passes for the controller), in seconds per generation (per evaluation for
+//! the controller), as the bench's own timers measure them; the fitted exponent
 //! is the least-squares slope of `log cost` against `log size`, so 1 means linear.
 
 use std::path::Path;
@@ -13,15 +14,6 @@ use serde::Serialize;
 
 use crate::Result;
 use crate::experiment::Experiment;
-
-/// Seconds `f` takes (wall time), and its result. (The thread's CPU time would be immune to the
-/// other tenants of a shared machine, but Linux's `/proc/thread-self/schedstat`, read by the
-/// thread itself, is brought up to date only at scheduler ticks here: whole 4 ms steps.)
-fn timed<T>(f: impl FnOnce() -> Result<T>) -> Result<(f64, T)> {
-    let t0 = std::time::Instant::now();
-    let out = f()?;
-    Ok((t0.elapsed().as_secs_f64(), out))
-}
 
 /// One measured point of a sweep.
 #[derive(Clone, Debug, Serialize)]
@@ -96,9 +88,11 @@ fn generations(genes_per_generation: usize, budget: usize) -> u64 {
 }
 
 /// Median seconds per generation of the GA experiment `text`: `runs` runs after a warm-up. Each
-/// run's figure is its time less the time of the same seed's initial population alone (made and
-/// evaluated, no generation), divided by the generations, so that the few generations of the
-/// largest sizes are not inflated by the initialisation.
+/// run's figure is the time [`Chosen::time`](crate::system::Chosen::time) measures (after the
+/// evolver is built: the initial population and the generations) less the time it measures for
+/// the same seed's initial population alone (made and evaluated, no generation), divided by the
+/// generations, so that neither building the system nor the initialisation enters the cost of
+/// a generation.
 fn ga_point(
     text: &str,
     (size, genes): (usize, usize),
@@ -110,8 +104,8 @@ fn ga_point(
     exp.system.time(12345, gens)?;
     let mut secs = Vec::new();
     for r in 0..runs {
-        let (init, _) = timed(|| exp.system.time(r as u64, 0))?;
-        let (s, _) = timed(|| exp.system.time(r as u64, gens))?;
+        let (init, _) = exp.system.time(r as u64, 0)?;
+        let (s, _) = exp.system.time(r as u64, gens)?;
         // A run never takes less than its initialisation but for timer noise.
         secs.push((s - init).max(s * 1e-3) / gens as f64);
     }
@@ -138,24 +132,37 @@ fn rastrigin(dims: usize) -> String {
     )
 }
 
+/// Rows per timed pass of the controller: a pass (0.05 to 1 ms at 5 to 400 rules) is shorter
+/// than the scheduler's slice, so on a shared machine most passes run without being preempted.
+/// (Passes of 2 000 rows, 1.5 ms and more from 50 rules up, were preempted more often than not
+/// at a load of 4 to 8 on two cores, and each preemption added the other tenants' slices to
+/// the pass: the medians of those sweeps stepped up 3 to 10 times past 50 rules while the
+/// engine's own cost grew smoothly.)
+const PASS_ROWS: usize = 200;
+
 /// Median seconds per evaluation of the peer controller with `rules` rules (its 50 rules cycled
-/// or cut), over 2 000 generated rows.
+/// or cut): over passes of [`PASS_ROWS`] generated rows, ten passes (2 000 rows) a run, after a
+/// warm-up run; the time of a pass is what [`time_rows`](crate::bench::time_rows) measures.
 fn fuzzy_point(rules: usize, runs: usize) -> Result<Point> {
     let mut sys = crate::bench::peer_controller()?;
     let base = sys.rules.clone();
     sys.rules = base.iter().cycle().take(rules).cloned().collect();
     let (rows, _) = crate::bench::fuzzy_inputs(&sys, None)?;
-    let rows = &rows[..2_000];
+    let rows = &rows[..10 * PASS_ROWS];
     let mut engine = sys.engine()?;
     let mut out = vec![0.0; sys.outputs.len()];
-    let mut pass = || {
-        let (secs, _) = timed(|| crate::bench::time_rows(&mut engine, rows, &mut out))?;
-        Ok::<_, crate::Error>(secs / rows.len() as f64)
+    let mut run = || {
+        rows.chunks(PASS_ROWS)
+            .map(|pass| {
+                Ok(crate::bench::time_rows(&mut engine, pass, &mut out)? / pass.len() as f64)
+            })
+            .collect::<Result<Vec<f64>>>()
     };
-    pass()?;
-    let secs = (0..runs.max(3))
-        .map(|_| pass())
-        .collect::<Result<Vec<_>>>()?;
+    run()?;
+    let mut secs = Vec::new();
+    for _ in 0..runs.max(3) {
+        secs.extend(run()?);
+    }
     Ok(Point {
         size: rules as f64,
         seconds: crate::bench::median(secs),

@@ -3,17 +3,24 @@
 //! Four sweeps, each over one size with everything else held at the benchmark's values: OneMax
 //! over the string length (population 100) and over the population (100 bits), Rastrigin over the
 //! dimension (population 200), and the peer fuzzy controller over its rule count (its 50 rules
-//! cycled or cut to the count wanted). Each point is the median of a few timed runs after a
-//! warm-up (of short passes for the controller), in seconds per generation (per evaluation for
-//! the controller), as the bench's own timers measure them; the fitted exponent
+//! cycled or cut to the count wanted). Each point is a median after a warm-up: of single
+//! generations (timed by the executor, after the build and the initial population) over a few
+//! runs, or of short passes over the controller's inputs; in seconds per generation (per
+//! evaluation for the controller). The fitted exponent
 //! is the least-squares slope of `log cost` against `log size`, so 1 means linear.
 
 use std::path::Path;
+use std::sync::{Arc, Mutex};
 
 use serde::Serialize;
 
 use crate::Result;
+use crate::evolve::Evolver;
+use crate::executor::{Executor, State, Termination};
 use crate::experiment::Experiment;
+use crate::observe::Observer;
+use crate::system::System;
+use crate::system::benchmarks::{OneMaxGa, RastriginGa};
 
 /// One measured point of a sweep.
 #[derive(Clone, Debug, Serialize)]
@@ -87,13 +94,41 @@ fn generations(genes_per_generation: usize, budget: usize) -> u64 {
     (budget / genes_per_generation.max(1)).clamp(3, 200) as u64
 }
 
-/// Median seconds per generation of the GA experiment `text`: `runs` runs after a warm-up. Each
-/// run's figure is the time [`Chosen::time`](crate::system::Chosen::time) measures (after the
-/// evolver is built: the initial population and the generations) less the time it measures for
-/// the same seed's initial population alone (made and evaluated, no generation), divided by the
-/// generations, so that neither building the system nor the initialisation enters the cost of
-/// a generation.
-fn ga_point(
+/// Each generation's seconds in a run of `evolver` from `seed` (no checkpoints, no other
+/// observer): the differences between the executor's own clock at successive generations, as
+/// it hands it to its observers, so that neither the build nor the initial population enters.
+fn generation_times<E: Evolver>(evolver: E, seed: u64, generations: u64) -> Result<Vec<f64>> {
+    /// Keeps the clock reading of every generation it sees.
+    struct Clock(Arc<Mutex<Vec<f64>>>);
+    impl<E: Evolver> Observer<E> for Clock {
+        fn observe(&mut self, _: &State<E>, seconds: f64) -> Result<()> {
+            self.0
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .push(seconds);
+            Ok(())
+        }
+    }
+    let seen = Arc::new(Mutex::new(Vec::new()));
+    let mut exec = Executor::new(evolver)
+        .terminate(Termination {
+            generations: Some(generations),
+            target: None,
+        })
+        .observe(Clock(seen.clone()));
+    // The run's clock starts after the initial population: its first reading is generation
+    // 0's record, each later one a generation's end.
+    exec.run(exec.init(seed, "")?)?;
+    let t = seen.lock().unwrap_or_else(|e| e.into_inner());
+    Ok(t.windows(2).map(|w| w[1] - w[0]).collect())
+}
+
+/// Median seconds per generation of the GA experiment `text` of system `S`, over every
+/// generation of `runs` runs (seeds 0, 1, ...) after a warm-up run. The median of single
+/// generations (each 10 us to 10 ms here) is the cost of a generation that was not preempted:
+/// the mean of a whole run's generations, taken before, moved by 2 to 3 times from one sweep to
+/// the next on the shared machine.
+fn ga_point<S: System>(
     text: &str,
     (size, genes): (usize, usize),
     budget: usize,
@@ -101,13 +136,10 @@ fn ga_point(
 ) -> Result<Point> {
     let exp = Experiment::parse_in(text, "sweep", None)?;
     let gens = generations(genes, budget);
-    exp.system.time(12345, gens)?;
+    generation_times(exp.build::<S>()?, 12345, gens)?;
     let mut secs = Vec::new();
     for r in 0..runs {
-        let (init, _) = exp.system.time(r as u64, 0)?;
-        let (s, _) = exp.system.time(r as u64, gens)?;
-        // A run never takes less than its initialisation but for timer noise.
-        secs.push((s - init).max(s * 1e-3) / gens as f64);
+        secs.extend(generation_times(exp.build::<S>()?, r as u64, gens)?);
     }
     Ok(Point {
         size: size as f64,
@@ -194,9 +226,13 @@ fn run_here(full: bool, runs: usize) -> Result<Vec<Sweep>> {
         };
         for &n in &sizes {
             let p = match name {
-                "onemax-bits" => ga_point(&onemax(n, 100), (n, n * 100), budget, runs)?,
-                "onemax-population" => ga_point(&onemax(100, n), (n, 100 * n), budget, runs)?,
-                "rastrigin-dims" => ga_point(&rastrigin(n), (n, 200 * n), budget, runs)?,
+                "onemax-bits" => ga_point::<OneMaxGa>(&onemax(n, 100), (n, n * 100), budget, runs)?,
+                "onemax-population" => {
+                    ga_point::<OneMaxGa>(&onemax(100, n), (n, 100 * n), budget, runs)?
+                }
+                "rastrigin-dims" => {
+                    ga_point::<RastriginGa>(&rastrigin(n), (n, 200 * n), budget, runs)?
+                }
                 _ => fuzzy_point(n, runs)?,
             };
             // Progress: a point takes up to a few seconds.
@@ -278,6 +314,14 @@ pub fn picture(sweeps: &[Sweep], path: &Path) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn one_time_per_generation() {
+        let exp = Experiment::parse_in(&onemax(64, 20), "sweep", None).unwrap();
+        let t = generation_times(exp.build::<OneMaxGa>().unwrap(), 3, 7).unwrap();
+        assert_eq!(t.len(), 7, "{t:?}");
+        assert!(t.iter().all(|s| s.is_finite() && *s >= 0.0), "{t:?}");
+    }
 
     #[test]
     fn exponent_of_a_power_law() {

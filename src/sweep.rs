@@ -3,25 +3,24 @@
 //! Four sweeps, each over one size with everything else held at the benchmark's values: OneMax
 //! over the string length (population 100) and over the population (100 bits), Rastrigin over the
 //! dimension (population 200), and the peer fuzzy controller over its rule count (its 50 rules
-//! cycled or cut to the count wanted). Each point is the median of a few timed runs after a
-//! warm-up, in seconds per generation (per evaluation for the controller); the fitted exponent
+//! cycled or cut to the count wanted). Each point is a median after a warm-up: of single
+//! generations (timed by the executor, after the build and the initial population) over a few
+//! runs, or of short passes over the controller's inputs; in seconds per generation (per
+//! evaluation for the controller). The fitted exponent
 //! is the least-squares slope of `log cost` against `log size`, so 1 means linear.
 
 use std::path::Path;
+use std::sync::{Arc, Mutex};
 
 use serde::Serialize;
 
 use crate::Result;
+use crate::evolve::Evolver;
+use crate::executor::{Executor, State, Termination};
 use crate::experiment::Experiment;
-
-/// Seconds `f` takes (wall time), and its result. (The thread's CPU time would be immune to the
-/// other tenants of a shared machine, but Linux's `/proc/thread-self/schedstat`, read by the
-/// thread itself, is brought up to date only at scheduler ticks here: whole 4 ms steps.)
-fn timed<T>(f: impl FnOnce() -> Result<T>) -> Result<(f64, T)> {
-    let t0 = std::time::Instant::now();
-    let out = f()?;
-    Ok((t0.elapsed().as_secs_f64(), out))
-}
+use crate::observe::Observer;
+use crate::system::System;
+use crate::system::benchmarks::{OneMaxGa, RastriginGa};
 
 /// One measured point of a sweep.
 #[derive(Clone, Debug, Serialize)]
@@ -95,11 +94,41 @@ fn generations(genes_per_generation: usize, budget: usize) -> u64 {
     (budget / genes_per_generation.max(1)).clamp(3, 200) as u64
 }
 
-/// Median seconds per generation of the GA experiment `text`: `runs` runs after a warm-up. Each
-/// run's figure is its time less the time of the same seed's initial population alone (made and
-/// evaluated, no generation), divided by the generations, so that the few generations of the
-/// largest sizes are not inflated by the initialisation.
-fn ga_point(
+/// Each generation's seconds in a run of `evolver` from `seed` (no checkpoints, no other
+/// observer): the differences between the executor's own clock at successive generations, as
+/// it hands it to its observers, so that neither the build nor the initial population enters.
+fn generation_times<E: Evolver>(evolver: E, seed: u64, generations: u64) -> Result<Vec<f64>> {
+    /// Keeps the clock reading of every generation it sees.
+    struct Clock(Arc<Mutex<Vec<f64>>>);
+    impl<E: Evolver> Observer<E> for Clock {
+        fn observe(&mut self, _: &State<E>, seconds: f64) -> Result<()> {
+            self.0
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .push(seconds);
+            Ok(())
+        }
+    }
+    let seen = Arc::new(Mutex::new(Vec::new()));
+    let mut exec = Executor::new(evolver)
+        .terminate(Termination {
+            generations: Some(generations),
+            target: None,
+        })
+        .observe(Clock(seen.clone()));
+    // The run's clock starts after the initial population: its first reading is generation
+    // 0's record, each later one a generation's end.
+    exec.run(exec.init(seed, "")?)?;
+    let t = seen.lock().unwrap_or_else(|e| e.into_inner());
+    Ok(t.windows(2).map(|w| w[1] - w[0]).collect())
+}
+
+/// Median seconds per generation of the GA experiment `text` of system `S`, over every
+/// generation of `runs` runs (seeds 0, 1, ...) after a warm-up run. The median of single
+/// generations (each 10 us to 10 ms here) is the cost of a generation that was not preempted:
+/// the mean of a whole run's generations, taken before, moved by 2 to 3 times from one sweep to
+/// the next on the shared machine.
+fn ga_point<S: System>(
     text: &str,
     (size, genes): (usize, usize),
     budget: usize,
@@ -107,13 +136,10 @@ fn ga_point(
 ) -> Result<Point> {
     let exp = Experiment::parse_in(text, "sweep", None)?;
     let gens = generations(genes, budget);
-    exp.system.time(12345, gens)?;
+    generation_times(exp.build::<S>()?, 12345, gens)?;
     let mut secs = Vec::new();
     for r in 0..runs {
-        let (init, _) = timed(|| exp.system.time(r as u64, 0))?;
-        let (s, _) = timed(|| exp.system.time(r as u64, gens))?;
-        // A run never takes less than its initialisation but for timer noise.
-        secs.push((s - init).max(s * 1e-3) / gens as f64);
+        secs.extend(generation_times(exp.build::<S>()?, r as u64, gens)?);
     }
     Ok(Point {
         size: size as f64,
@@ -138,24 +164,37 @@ fn rastrigin(dims: usize) -> String {
     )
 }
 
+/// Rows per timed pass of the controller: a pass (0.05 to 1 ms at 5 to 400 rules) is shorter
+/// than the scheduler's slice, so on a shared machine most passes run without being preempted.
+/// (Passes of 2 000 rows, 1.5 ms and more from 50 rules up, were preempted more often than not
+/// at a load of 4 to 8 on two cores, and each preemption added the other tenants' slices to
+/// the pass: the medians of those sweeps stepped up 3 to 10 times past 50 rules while the
+/// engine's own cost grew smoothly.)
+const PASS_ROWS: usize = 200;
+
 /// Median seconds per evaluation of the peer controller with `rules` rules (its 50 rules cycled
-/// or cut), over 2 000 generated rows.
+/// or cut): over passes of [`PASS_ROWS`] generated rows, ten passes (2 000 rows) a run, after a
+/// warm-up run; the time of a pass is what [`time_rows`](crate::bench::time_rows) measures.
 fn fuzzy_point(rules: usize, runs: usize) -> Result<Point> {
     let mut sys = crate::bench::peer_controller()?;
     let base = sys.rules.clone();
     sys.rules = base.iter().cycle().take(rules).cloned().collect();
     let (rows, _) = crate::bench::fuzzy_inputs(&sys, None)?;
-    let rows = &rows[..2_000];
+    let rows = &rows[..10 * PASS_ROWS];
     let mut engine = sys.engine()?;
     let mut out = vec![0.0; sys.outputs.len()];
-    let mut pass = || {
-        let (secs, _) = timed(|| crate::bench::time_rows(&mut engine, rows, &mut out))?;
-        Ok::<_, crate::Error>(secs / rows.len() as f64)
+    let mut run = || {
+        rows.chunks(PASS_ROWS)
+            .map(|pass| {
+                Ok(crate::bench::time_rows(&mut engine, pass, &mut out)? / pass.len() as f64)
+            })
+            .collect::<Result<Vec<f64>>>()
     };
-    pass()?;
-    let secs = (0..runs.max(3))
-        .map(|_| pass())
-        .collect::<Result<Vec<_>>>()?;
+    run()?;
+    let mut secs = Vec::new();
+    for _ in 0..runs.max(3) {
+        secs.extend(run()?);
+    }
     Ok(Point {
         size: rules as f64,
         seconds: crate::bench::median(secs),
@@ -187,9 +226,13 @@ fn run_here(full: bool, runs: usize) -> Result<Vec<Sweep>> {
         };
         for &n in &sizes {
             let p = match name {
-                "onemax-bits" => ga_point(&onemax(n, 100), (n, n * 100), budget, runs)?,
-                "onemax-population" => ga_point(&onemax(100, n), (n, 100 * n), budget, runs)?,
-                "rastrigin-dims" => ga_point(&rastrigin(n), (n, 200 * n), budget, runs)?,
+                "onemax-bits" => ga_point::<OneMaxGa>(&onemax(n, 100), (n, n * 100), budget, runs)?,
+                "onemax-population" => {
+                    ga_point::<OneMaxGa>(&onemax(100, n), (n, 100 * n), budget, runs)?
+                }
+                "rastrigin-dims" => {
+                    ga_point::<RastriginGa>(&rastrigin(n), (n, 200 * n), budget, runs)?
+                }
                 _ => fuzzy_point(n, runs)?,
             };
             // Progress: a point takes up to a few seconds.
@@ -271,6 +314,14 @@ pub fn picture(sweeps: &[Sweep], path: &Path) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn one_time_per_generation() {
+        let exp = Experiment::parse_in(&onemax(64, 20), "sweep", None).unwrap();
+        let t = generation_times(exp.build::<OneMaxGa>().unwrap(), 3, 7).unwrap();
+        assert_eq!(t.len(), 7, "{t:?}");
+        assert!(t.iter().all(|s| s.is_finite() && *s >= 0.0), "{t:?}");
+    }
 
     #[test]
     fn exponent_of_a_power_law() {

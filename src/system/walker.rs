@@ -63,6 +63,13 @@ impl WalkSpec {
     pub fn cycles_per_iteration(&self, policies: usize) -> f64 {
         (policies * self.strides) as f64 / 2.0
     }
+
+    /// PGRL iterations of `policies` policies per step length: `gait_cycles` over the gait
+    /// cycles of one iteration; `None` unless that is a positive whole number.
+    pub fn iterations(&self, policies: usize) -> Option<u64> {
+        let whole = self.gait_cycles as f64 / self.cycles_per_iteration(policies);
+        (self.gait_cycles > 0 && whole.fract() == 0.0).then_some(whole as u64)
+    }
 }
 
 /// `[posture]`: the controller's ranges (ours; see [`PostureRanges`]).
@@ -237,47 +244,47 @@ impl WalkerObjective {
         keep_trace: bool,
     ) -> Result<Vec<Stride>> {
         let mut p = Posture::new(cores, self.ranges)?;
-        let (mut side, mut from) = (Side::Left, None);
-        let mut out = Vec::with_capacity(strides);
-        for _ in 0..strides {
-            let s = posture_stride(&self.walker, &mut p, step, side, from, rng, keep_trace)?;
-            from = s.end;
-            side = side.other();
-            out.push(s);
-        }
-        Ok(out)
+        let mut walk = (Side::Left, None);
+        self.strides(&mut p, step, strides, Some(&mut walk), rng, keep_trace)
     }
-}
 
-impl WalkerObjective {
     /// The mean error of `strides` strides of `theta` at stage `stage`: each from rest on the
     /// left foot, or with `walk` (the next stride's side and start) continuing a walk.
     fn policy_cost<R: Rng + ?Sized>(
         &self,
         theta: &[f64],
         stage: usize,
-        mut walk: Option<&mut (Side, Option<Carry>)>,
+        walk: Option<&mut (Side, Option<Carry>)>,
         rng: &mut R,
     ) -> Result<f64> {
         let mut p = Posture::new(theta, self.ranges)?;
-        let mut total = 0.0;
-        for _ in 0..self.strides {
+        let strides = self.strides(&mut p, self.steps[stage], self.strides, walk, rng, false)?;
+        let total = strides.iter().fold(0.0, |t, s| t + s.error);
+        Ok(total / self.strides as f64)
+    }
+
+    /// Walks `n` strides of `step` m with the controller `p`: with `walk` (the next stride's
+    /// side and start, updated after every stride) the strides of one walk, else each from rest
+    /// on the left foot; traced if `keep_trace`.
+    fn strides<R: Rng + ?Sized>(
+        &self,
+        p: &mut Posture,
+        step: f64,
+        n: usize,
+        mut walk: Option<&mut (Side, Option<Carry>)>,
+        rng: &mut R,
+        keep_trace: bool,
+    ) -> Result<Vec<Stride>> {
+        let mut out = Vec::with_capacity(n);
+        for _ in 0..n {
             let (side, from) = walk.as_deref().copied().unwrap_or((Side::Left, None));
-            let s = posture_stride(
-                &self.walker,
-                &mut p,
-                self.steps[stage],
-                side,
-                from,
-                rng,
-                false,
-            )?;
-            total += s.error;
+            let s = posture_stride(&self.walker, p, step, side, from, rng, keep_trace)?;
             if let Some(w) = walk.as_deref_mut() {
                 *w = (side.other(), s.end);
             }
+            out.push(s);
         }
-        Ok(total / self.strides as f64)
+        Ok(out)
     }
 }
 
@@ -352,9 +359,8 @@ impl System for WalkerPgrl {
 
     fn check(c: &WalkerPgrlConfig, src: &Src<'_>) -> Result<()> {
         check_walk(&c.walk, src)?;
-        let per = c.walk.cycles_per_iteration(c.pgrl.policies);
-        let whole = c.walk.gait_cycles as f64 / per;
-        if c.walk.gait_cycles == 0 || whole.fract() != 0.0 {
+        if c.walk.iterations(c.pgrl.policies).is_none() {
+            let per = c.walk.cycles_per_iteration(c.pgrl.policies);
             return Err(src.field(
                 "walk",
                 "gait_cycles",
@@ -385,15 +391,20 @@ impl System for WalkerPgrl {
 
     fn evolver(c: &WalkerPgrlConfig) -> Result<Self::Evolver> {
         let ranges = c.posture.ranges();
-        let per = c.walk.cycles_per_iteration(c.pgrl.policies);
+        let iterations = c.walk.iterations(c.pgrl.policies).ok_or_else(|| {
+            Error::Other(format!(
+                "walker-pgrl: `[walk] gait_cycles` = {}: not a whole number of iterations",
+                c.walk.gait_cycles
+            ))
+        })?;
         let objective = WalkerObjective {
             walker: load_walker(&c.robot)?,
             ranges,
             steps: c.walk.step_lengths.clone(),
-            iterations: (c.walk.gait_cycles as f64 / per).round().max(1.0) as u64,
+            iterations,
             strides: c.walk.strides,
             consecutive: c.walk.consecutive,
-            cycles_per_iteration: per,
+            cycles_per_iteration: c.walk.cycles_per_iteration(c.pgrl.policies),
         };
         Pgrl::new(c.pgrl.clone(), objective, untuned_cores(&ranges).to_vec())
     }
@@ -467,13 +478,19 @@ pub fn check_walk(w: &WalkSpec, src: &Src<'_>) -> Result<()> {
             "from 1 to 100 step lengths",
         ));
     }
-    for &l in &w.step_lengths {
+    check_strides("step_lengths", &w.step_lengths, w.strides, src)
+}
+
+/// Checks `[walk]`'s step lengths (field `key`: every one from 0 to 0.2 m) and `strides`
+/// (from 1 to 1000): what PGRL's and the GA's walks share.
+pub fn check_strides(key: &str, steps: &[f64], strides: usize, src: &Src<'_>) -> Result<()> {
+    for &l in steps {
         if !(l.is_finite() && (0.0..=0.2).contains(&l)) {
-            return Err(src.field("walk", "step_lengths", l, "a length from 0 to 0.2 m"));
+            return Err(src.field("walk", key, l, "a length from 0 to 0.2 m"));
         }
     }
-    if !(1..=1000).contains(&w.strides) {
-        return Err(src.field("walk", "strides", w.strides, "from 1 to 1000"));
+    if !(1..=1000).contains(&strides) {
+        return Err(src.field("walk", "strides", strides, "from 1 to 1000"));
     }
     Ok(())
 }

@@ -15,12 +15,15 @@ use animat_genomes::Bounds;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
+use super::System;
 use super::ga::{Family, GaSpec, RealBreeder};
-use super::walker::{PostureSpec, WalkerObjective, WalkerProblem, WalkerRef, load_walker};
-use super::{System, walker::check_posture};
+use super::walker::{
+    PostureSpec, WalkerObjective, WalkerProblem, WalkerRef, check_posture, check_strides,
+    load_walker,
+};
 use crate::evolve::Ga;
 use crate::experiment::Src;
-use crate::learn::order_cores;
+use crate::learn::{PostureRanges, order_cores};
 use crate::{Error, Result};
 
 /// `[walk]` of the GA: the stride an individual is scored on.
@@ -65,12 +68,20 @@ impl WalkerCores {
     pub fn objective(&self) -> &WalkerObjective {
         &self.objective
     }
+
+    /// The posture cores an individual's `genes` stand for with the controller's `ranges`:
+    /// ordered per axis as PGRL projects its theta ([`order_cores`]). Every reader of a GA
+    /// run's genes (the arena, `examples/walker_eval`) decodes them here.
+    pub fn cores(genes: &[f64], ranges: &PostureRanges) -> Vec<f64> {
+        let mut cores = genes.to_vec();
+        order_cores(&mut cores, ranges);
+        cores
+    }
 }
 
 impl Arena<[f64]> for WalkerCores {
     fn evaluate<R: Rng + ?Sized>(&self, genes: &[f64], rng: &mut R) -> Result<f64, ArenaError> {
-        let mut cores = genes.to_vec();
-        order_cores(&mut cores, &self.objective.ranges());
+        let cores = Self::cores(genes, &self.objective.ranges());
         self.objective
             .stride_cost(&cores, 0, rng)
             .map_err(|e| match e {
@@ -96,13 +107,7 @@ impl System for WalkerGa {
     type Evolver = Ga<WalkerCores, RealBreeder>;
 
     fn check(c: &WalkerGaConfig, src: &Src<'_>) -> Result<()> {
-        let l = c.walk.step_length;
-        if !(l.is_finite() && (0.0..=0.2).contains(&l)) {
-            return Err(src.field("walk", "step_length", l, "a length from 0 to 0.2 m"));
-        }
-        if !(1..=1000).contains(&c.walk.strides) {
-            return Err(src.field("walk", "strides", c.walk.strides, "from 1 to 1000"));
-        }
+        check_strides("step_length", &[c.walk.step_length], c.walk.strides, src)?;
         check_posture(&c.posture, src)?;
         if c.ga.population > 100_000 {
             return Err(src.field("ga", "population", c.ga.population, "at most 100000"));

@@ -560,10 +560,7 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
             full,
             picture,
         } => {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(run::check_threads(threads)?)
-                .build()
-                .map_err(|e| Error::Other(e.to_string()))?;
+            let pool = run::thread_pool(threads)?;
             if sweep {
                 let sweeps = pool.install(|| animat::sweep::run(full, runs))?;
                 if json {

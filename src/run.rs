@@ -230,6 +230,16 @@ pub fn check_threads(threads: usize) -> Result<usize> {
     Ok(threads)
 }
 
+/// A pool of `threads` worker threads (0 = all cores), checked by [`check_threads`]: the one
+/// builder of every command that runs on a pool of its own.
+pub fn thread_pool(threads: usize) -> Result<rayon::ThreadPool> {
+    let threads = check_threads(threads)?;
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::Other(format!("cannot start {threads} threads: {e}")))
+}
+
 /// Where a resumed run continues from.
 #[derive(Clone, Debug)]
 pub struct Resume {
@@ -251,11 +261,7 @@ where
     E: Evolver + Send,
     E::Best: Serialize,
 {
-    let threads = check_threads(opts.threads.unwrap_or(exp.threads))?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| Error::Other(format!("cannot start {threads} threads: {e}")))?;
+    let pool = thread_pool(opts.threads.unwrap_or(exp.threads))?;
     pool.install(|| {
         let t0 = Instant::now();
         let kind = exp.kind();
@@ -512,10 +518,7 @@ pub fn worse_by(objective: Objective, prev: f64, next: f64, share: f64) -> bool 
 pub fn many(exp: &Experiment, dir: &Path, opts: &ManyOptions) -> Result<ManySummary> {
     use rayon::prelude::*;
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(check_threads(opts.threads)?)
-        .build()
-        .map_err(|e| Error::Other(format!("cannot start {} threads: {e}", opts.threads)))?;
+    let pool = thread_pool(opts.threads)?;
     let runs: Vec<(u64, Summary)> = pool.install(|| {
         opts.seeds
             .par_iter()

@@ -204,11 +204,7 @@ fn fuzzy_point(rules: usize, runs: usize) -> Result<Point> {
 /// Runs the four sweeps (`full`: the whole range; else the quick one), `runs` timed runs a point,
 /// on one worker thread of its own (the parallel split does not enter the cost).
 pub fn run(full: bool, runs: usize) -> Result<Vec<Sweep>> {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .map_err(|e| crate::Error::Other(e.to_string()))?
-        .install(|| run_here(full, runs))
+    crate::run::thread_pool(1)?.install(|| run_here(full, runs))
 }
 
 fn run_here(full: bool, runs: usize) -> Result<Vec<Sweep>> {

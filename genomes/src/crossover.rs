@@ -274,29 +274,21 @@ fn powi_lanes(a: &mut [f64], n: u32, out: &mut [f64]) {
 
 impl Crossover<RealVector> for SbxBounded {
     fn crossover<R: Rng + ?Sized>(&self, a: &mut RealVector, b: &mut RealVector, rng: &mut R) {
-        let e1 = self.eta + 1.0;
-        let int_e1 = (e1.fract() == 0.0 && e1 <= 64.0).then_some(e1 as u32);
         let n = a.len().min(b.len());
         let (a, b) = (&mut a.values[..n], &mut b.values[..n]);
-        // The thread's lanes: a fresh set would be 2 KiB to clear per pair (a twentieth of a
-        // Rastrigin-30 generation). What a previous crossover left there is never read.
-        SBX_LANES.with_borrow_mut(|l| self.blocks(a, b, rng, l, int_e1));
+        // The thread's lanes: a fresh set would be 2 KiB to clear per pair (4 % of a
+        // Rastrigin-30 generation in memset). What a previous crossover left there is never read.
+        SBX_LANES.with_borrow_mut(|l| self.blocks(a, b, rng, l));
     }
 }
 
 impl SbxBounded {
     /// [`Crossover::crossover`] over the genes of `a` and `b` (of one length) with lanes `l`.
     #[inline(always)]
-    fn blocks<R: Rng + ?Sized>(
-        &self,
-        a: &mut [f64],
-        b: &mut [f64],
-        rng: &mut R,
-        l: &mut SbxLanes,
-        int_e1: Option<u32>,
-    ) {
+    fn blocks<R: Rng + ?Sized>(&self, a: &mut [f64], b: &mut [f64], rng: &mut R, l: &mut SbxLanes) {
         let (xl, xu) = (self.bounds.low, self.bounds.high);
         let e1 = self.eta + 1.0;
+        let int_e1 = (e1.fract() == 0.0 && e1 <= 64.0).then_some(e1 as u32);
         let n = a.len();
         for start in (0..n).step_by(SBX_BLOCK) {
             // The draws, gene by gene: whether it is crossed, its uniform, the children's order.

@@ -636,11 +636,7 @@ where
             evolver.population()
         )));
     }
-    let threads = crate::run::check_threads(opts.threads.unwrap_or(exp.threads))?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| Error::Other(format!("cannot start {threads} threads: {e}")))?;
+    let pool = crate::run::thread_pool(opts.threads.unwrap_or(exp.threads))?;
     pool.install(|| archipelago(evolver, exp, &spec, dir, resume, opts, transport))
 }
 

@@ -116,7 +116,11 @@ pub const LANES: usize = 16;
 #[inline(always)]
 fn rastrigin_terms(x: &[f64; LANES]) -> [f64; LANES] {
     let mut t = [0.0; LANES];
-    if x.iter().all(|v| v.abs() < ROUND_TRICK_LIMIT) {
+    // Every lane tested, without a jump per lane (`all` stops at the first false one, a compare
+    // and branch each), so the test is a few vector compares.
+    if x.iter()
+        .fold(true, |all, v| all & (v.abs() < ROUND_TRICK_LIMIT))
+    {
         let c = cos_2pi_lanes(x);
         for i in 0..LANES {
             t[i] = x[i] * x[i] - 10.0 * c[i];

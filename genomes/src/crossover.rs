@@ -1,7 +1,7 @@
 use rand::{Rng, RngExt};
 use serde::{Deserialize, Serialize};
 
-use crate::{BitString, Bounds, GenomeError, RealVector, check_probability};
+use crate::{BitString, Bounds, GenomeError, RealVector, check_probability, exp_log};
 
 /// Recombines two parents in place into two children.
 ///
@@ -174,7 +174,7 @@ struct SbxLanes {
     swap: [bool; SBX_BLOCK],
     beta: [f64; 2 * SBX_BLOCK],
     rand: [f64; 2 * SBX_BLOCK],
-    /// Room for `beta^-(eta + 1)`.
+    /// Room for `beta^-(eta + 1)`, then for the roots' logarithms.
     p: [f64; 2 * SBX_BLOCK],
 }
 
@@ -198,11 +198,11 @@ thread_local! {
 /// The children of lanes `0..m` (crossed genes) of `l`, into `l.x1` and `l.x2`: bounded SBX
 /// with `e1 = eta + 1` in `[xl, xu]`.
 ///
-/// Compiled twice: for the baseline x86-64 and for AVX2, chosen once at run time by the CPU (the
-/// `multiversion` crate). Both run the same IEEE operations in the same order (Rust never fuses a
-/// multiply and an add), so the children are the same bits on every machine; the logarithms and
-/// exponentials are the C library's in both.
-#[multiversion::multiversion(targets("x86_64+avx2"))]
+/// Compiled twice: for the baseline x86-64 and for AVX2 with FMA, chosen once at run time by the
+/// CPU (the `multiversion` crate). Both run the same IEEE operations in the same order (Rust never
+/// fuses a multiply and an add unless told to, and the logarithm's and exponential's fused ones
+/// are exact on either), so the children are the same bits on every machine.
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
 fn sbx_children(l: &mut SbxLanes, m: usize, e1: f64, int_e1: Option<u32>, xl: f64, xu: f64) {
     for j in 0..m {
         let (x1, x2) = (l.x1[j], l.x2[j]);
@@ -246,10 +246,16 @@ fn beta_q_lanes(l: &mut SbxLanes, m: usize, e1: f64, int_e1: Option<u32>) {
         // rand <= 1/alpha, with alpha in [1, 2): the root of `ra`, else of `1 / (2 - ra)`,
         // chosen without a branch (half the genes take either side at random).
         let inv = 1.0 / (2.0 - ra);
-        let x = if ra <= 1.0 { ra } else { inv };
-        // x^(1/(eta+1)) as exp(ln x / (eta+1)): within a few ulps of powf, at half its cost.
-        *b = (x.ln() * inv_e1).exp();
+        *b = if ra <= 1.0 { ra } else { inv };
     }
+    // x^(1/(eta+1)) as exp(ln x / (eta+1)): within a few ulps of powf, at half its cost; the
+    // logarithm and exponential are glibc's, across the lanes (see `exp_log`).
+    // Whole chunks of the functions' lanes: the lanes past `m` hold leftovers of earlier
+    // blocks (any numbers; their results are never read), cheaper than a remainder loop.
+    let mc = m.next_multiple_of(exp_log::CHUNK).min(2 * SBX_BLOCK);
+    exp_log::ln_lanes(&l.beta[..mc], &mut l.p[..mc]);
+    l.p[..mc].iter_mut().for_each(|l| *l *= inv_e1);
+    exp_log::exp_lanes(&l.p[..mc], &mut l.beta[..mc]);
 }
 
 /// `out[i] = base[i]^n` by the square-and-multiply loop of compiler-builtins' `__powidf2` (what

@@ -27,6 +27,7 @@
 
 mod bits;
 mod crossover;
+mod exp_log;
 mod mutation;
 mod population;
 mod real;

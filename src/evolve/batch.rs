@@ -151,7 +151,19 @@ impl Batch {
             }
             Split::Auto => {
                 let min_len = self.min_len();
-                // One task of `min_len` parts (task `i` holds parts `i * min_len ..`), timed
+                // Split only into at least two full tasks: a batch of one task and a remnant
+                // (OneMax N = 100 at about 0.4 us a pair: 50 pairs, tasks of 50) gains less
+                // than waking the other thread costs. Split, the tasks are as many as the
+                // measured cost asks for, rounded up to a multiple of the threads, so that no
+                // thread is left alone with the last task (5 tasks on 2 threads take 3 task
+                // times, 6 shorter ones 3 shorter times).
+                let serial = threads <= 1 || 2 * min_len > chunks;
+                let len = if serial {
+                    chunks
+                } else {
+                    chunks.div_ceil(chunks.div_ceil(min_len).next_multiple_of(threads))
+                };
+                // One task of `len` parts (task `i` holds parts `i * len ..`), timed
                 // while it runs: its own time is its work, without the time its thread waited
                 // to be scheduled (on a loaded machine the wall time times the threads counted
                 // that waiting as work, so cheap batches looked expensive and stayed split, ten
@@ -164,23 +176,20 @@ impl Batch {
                         .zip(ss)
                         .enumerate()
                         .find_map(|(j, ((t, u), &s))| {
-                            let k = i * min_len + j;
+                            let k = i * len + j;
                             f(k, t, u, s).err().map(|e| (k, e))
                         });
                     (e, t.elapsed())
                 };
-                // Split only into at least two full tasks: a batch of one task and a remnant
-                // (OneMax N = 100 at about 0.4 us a pair: 50 pairs, tasks of 50) gains less
-                // than waking the other thread costs. Unsplit, the batch is task 0 on the
-                // calling thread.
-                if threads <= 1 || 2 * min_len > chunks {
+                // Unsplit, the batch is task 0 on the calling thread.
+                if serial {
                     task(0, items, outs, seeds)
                 } else {
                     let work = AtomicU64::new(0);
                     let e = items
-                        .par_chunks_mut(size * min_len)
-                        .zip(outs.par_chunks_mut(size * min_len))
-                        .zip(seeds.par_chunks(min_len))
+                        .par_chunks_mut(size * len)
+                        .zip(outs.par_chunks_mut(size * len))
+                        .zip(seeds.par_chunks(len))
                         .enumerate()
                         .filter_map(|(i, ((ts, us), ss))| {
                             let (e, spent) = task(i, ts, us, ss);

@@ -407,7 +407,9 @@ mod tests {
             };
             let ra = rand * (2.0 - p);
             let x = if ra <= 1.0 { ra } else { 1.0 / (2.0 - ra) };
-            (x.ln() * inv_e1).exp()
+            // The ported logarithm and exponential, one at a time (they are glibc's bits, which
+            // their own tests check against the C library).
+            exp_log::exp(exp_log::ln(x) * inv_e1)
         };
         for (g1, g2) in a.iter_mut().zip(b.iter_mut()) {
             if rng.random::<f64>() > sbx.gene_rate || (*g1 - *g2).abs() <= 1e-14 {

@@ -110,7 +110,14 @@ impl Batch {
     ) -> Result<()> {
         // `()` outputs take no memory: this allocates nothing.
         let mut none = vec![(); parts.len()];
-        self.for_each_chunks(parts, &mut none, 1, seeds, |k, p, _, s| f(k, &mut p[0], s))
+        self.for_each_chunks(
+            parts,
+            &mut none,
+            1,
+            seeds,
+            |_, _| {},
+            |k, p, _, s| f(k, &mut p[0], s),
+        )
     }
 
     /// Runs `f(k, items_k, outs_k, seeds[k])` for every chunk `k` of `size` items (the last one
@@ -119,12 +126,19 @@ impl Batch {
     /// and their scores, with no allocation per generation. `items` and `outs` have equal
     /// lengths and there is one seed per chunk. The error of the first failing chunk (by index)
     /// is returned.
+    ///
+    /// Each task (a run of consecutive chunks on one thread) first calls `prepare(k, items)`
+    /// with its first chunk's index and all its items, then `f` chunk by chunk: the GA copies
+    /// every parent of a task there, so that the copies' cache misses (parents another core
+    /// wrote) overlap instead of stalling each pair in turn. `prepare` must leave the items as
+    /// `f` would find them whatever the split (it runs once for each item in any split).
     pub fn for_each_chunks<T: Send, U: Send>(
         &self,
         items: &mut [T],
         outs: &mut [U],
         size: usize,
         seeds: &[u64],
+        prepare: impl Fn(usize, &mut [T]) + Sync,
         f: impl Fn(usize, &mut [T], &mut [U], u64) -> Result<()> + Sync,
     ) -> Result<()> {
         let size = size.max(1);
@@ -145,7 +159,10 @@ impl Batch {
                 let t0 = Instant::now();
                 let mut parts: Vec<(&mut [T], &mut [U])> =
                     items.chunks_mut(size).zip(outs.chunks_mut(size)).collect();
-                let e = broadcast(&mut parts, seeds, threads, &|k, (t, u), s| f(k, t, u, s));
+                let e = broadcast(&mut parts, seeds, threads, &|k, (t, u), s| {
+                    prepare(k, t);
+                    f(k, t, u, s)
+                });
                 // Wall time times the threads used approximates the work.
                 (e, t0.elapsed() * threads.min(chunks) as u32)
             }
@@ -170,6 +187,7 @@ impl Batch {
                 // times slower).
                 let task = |i: usize, ts: &mut [T], us: &mut [U], ss: &[u64]| {
                     let t = Instant::now();
+                    prepare(i * len, ts);
                     let e = ts
                         .chunks_mut(size)
                         .zip(us.chunks_mut(size))
@@ -271,6 +289,54 @@ mod tests {
             .num_threads(threads)
             .build()
             .unwrap()
+    }
+
+    #[test]
+    fn every_item_is_prepared_once_before_its_chunk_whatever_the_split() {
+        // Items start at 0; `prepare` sets each to its chunk's index + 1 (from the task's first
+        // chunk index and the item's place in the task), `f` checks it and records the output.
+        for (split, cost, threads) in [
+            (Split::Auto, 0, 1),
+            (Split::Auto, 1_000_000_000, 2),
+            (Split::Auto, 3_000, 2),
+            (Split::Always, 0, 3),
+        ] {
+            let b = Batch::new(split);
+            if cost > 0 {
+                b.record_cost(1, Duration::from_nanos(cost));
+            }
+            let mut items = vec![0usize; 37];
+            let mut outs = vec![0usize; 37];
+            let seeds: Vec<u64> = (0..13).collect();
+            pool(threads)
+                .install(|| {
+                    b.for_each_chunks(
+                        &mut items,
+                        &mut outs,
+                        3,
+                        &seeds,
+                        |k, ts| {
+                            for (j, t) in ts.iter_mut().enumerate() {
+                                assert_eq!(*t, 0, "prepared twice");
+                                *t = k + j / 3 + 1;
+                            }
+                        },
+                        |k, ts, us, _| {
+                            for (t, u) in ts.iter().zip(us.iter_mut()) {
+                                assert_eq!(*t, k + 1, "not prepared for chunk {k}");
+                                *u = *t;
+                            }
+                            Ok(())
+                        },
+                    )
+                })
+                .unwrap();
+            let expected: Vec<usize> = (0..37).map(|i| i / 3 + 1).collect();
+            assert_eq!(
+                outs, expected,
+                "{split:?} at cost {cost} on {threads} threads"
+            );
+        }
     }
 
     #[test]

@@ -639,7 +639,7 @@ where
         rng::seeds(rng, n_off.div_ceil(2), seeds);
 
         // The next population in the previous one's buffers: elites first, then the children,
-        // each child copied from its parent inside its pair's (parallel) task.
+        // each child copied from its parent inside the (parallel) task its pair belongs to.
         genomes.truncate(n);
         while genomes.len() < n {
             genomes.push(pop.genomes[0].clone());
@@ -657,10 +657,13 @@ where
             &mut scores[e..],
             2,
             seeds,
-            |k, pair, sc, seed| {
-                for (j, child) in pair.iter_mut().enumerate() {
+            // Every child of a task copied from its parent first (see `for_each_chunks`).
+            |k, children| {
+                for (j, child) in children.iter_mut().enumerate() {
                     child.clone_from(&pop.genomes[parents[2 * k + j]]);
                 }
+            },
+            |k, pair, sc, seed| {
                 let mut r = rng::worker(seed);
                 if let [a, b] = pair
                     && r.random_bool(p.crossover_rate)

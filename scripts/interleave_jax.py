@@ -18,7 +18,7 @@ def main():
     ap.add_argument("--peers", required=True, help="the peers' folder (holds ga/jax_ga.py)")
     ap.add_argument("--rounds", type=int, default=40)
     ap.add_argument("--runs", type=int, default=5, help="animat runs per round (median)")
-    ap.add_argument("--threads", type=int, nargs="+", default=[2, 1])
+    ap.add_argument("--threads", default="2,1", help="thread counts, comma-separated")
     ap.add_argument("binaries", nargs="+")
     a = ap.parse_args()
     sys.path.insert(0, os.path.join(a.peers, "ga"))
@@ -35,7 +35,7 @@ def main():
         jax_rate = 200 / (time.perf_counter() - t0)
         row = {"round": r, "jax": jax_rate, "load": os.getloadavg()[0]}
         for b in a.binaries:
-            for t in a.threads:
+            for t in a.threads.split(","):
                 out = subprocess.run(
                     [b, "bench", "--only", "rastrigin-200", "--runs", str(a.runs),
                      "--threads", str(t), "--json"],

@@ -201,7 +201,9 @@ thread_local! {
 /// Compiled twice: for the baseline x86-64 and for AVX2 with FMA, chosen once at run time by the
 /// CPU (the `multiversion` crate). Both run the same IEEE operations in the same order (Rust never
 /// fuses a multiply and an add unless told to, and the logarithm's and exponential's fused ones
-/// are exact on either), so the children are the same bits on every machine.
+/// are exact on either, if much slower without the instruction), so for an integral `eta + 1` of
+/// at most 64 the children are the same bits on every machine; another `eta` takes the C
+/// library's `powf`, whose last bit can depend on it.
 #[multiversion::multiversion(targets("x86_64+avx2+fma"))]
 fn sbx_children(l: &mut SbxLanes, m: usize, e1: f64, int_e1: Option<u32>, xl: f64, xu: f64) {
     for j in 0..m {

@@ -1,23 +1,27 @@
 //! The natural logarithm and exponential of ARM's optimized-routines (Szabolcs Nagy, 2018; MIT
 //! licence), the ones glibc (since 2.28) and musl ship, written out operation for operation as
-//! glibc 2.36 runs them on a CPU with fused multiply-add: the same tables, the same polynomials
-//! and every `a * b + c` that glibc's FMA build fuses fused here too (read off its machine code),
-//! so the results are glibc's on such a machine bit for bit (tested on every binade and millions
-//! of random arguments), on any machine, with or without FMA (`f64::mul_add` is exact
-//! everywhere; without the instruction it is slow, not different).
+//! glibc 2.36 runs them on a CPU with AVX2 and fused multiply-add: the same tables, the same
+//! polynomials and every `a * b + c` that glibc's FMA build fuses fused here too (read off its
+//! machine code), so the results are glibc's on such a machine bit for bit (tested on every
+//! binade and millions of random arguments), on any machine, with or without FMA
+//! (`f64::mul_add` is exact everywhere; without the instruction it is a software routine, much
+//! slower, not different). Two exceptions: the exponential of arguments of magnitude 512 or
+//! more, infinities and NaN are the platform's `exp` (glibc's special cases, never reached by
+//! SBX, are not ported), and the logarithm's NaN for a negative argument is x86's default NaN.
 //!
 //! Why: bounded SBX takes two roots `x^(1/(eta+1)) = exp(ln x / (eta+1))` per crossed gene, a
 //! quarter of a Rastrigin generation through the C library's two calls each. Here the common path
-//! is branch-free over lanes (table look-ups and all), so the compiler vectorises it, and only the
-//! rare arguments (near 1 for the logarithm, about 6 % of SBX's; tiny or huge ones) take a scalar
-//! path, the same code glibc runs for them. It also makes SBX's children machine-independent: the
-//! C library picks its FMA or non-FMA build by CPU, and the two differ in the last bit now and
-//! then.
+//! has no branch, so SBX runs it across lanes (the compiler vectorises part of the arithmetic;
+//! the table look-ups stay scalar loads), and only the rare arguments (near 1 for the logarithm,
+//! about 6 % of SBX's; tiny or huge ones) take a scalar path, the same code glibc runs for them.
+//! It also makes SBX's roots machine-independent: the C library picks its FMA or non-FMA build
+//! by CPU, and the two differ in the last bit now and then.
 
 /// `ln x` for each lane: `out[i] = ln(x[i])`, glibc's bits (see the module). `x` and `out` have
 /// one length.
 #[inline(always)]
 pub(crate) fn ln_lanes(x: &[f64], out: &mut [f64]) {
+    debug_assert_eq!(x.len(), out.len());
     by_chunks!(x, out, ln_main);
     for (o, &x) in out.iter_mut().zip(x) {
         if !ln_main_applies(x) {
@@ -30,6 +34,7 @@ pub(crate) fn ln_lanes(x: &[f64], out: &mut [f64]) {
 /// have one length.
 #[inline(always)]
 pub(crate) fn exp_lanes(x: &[f64], out: &mut [f64]) {
+    debug_assert_eq!(x.len(), out.len());
     by_chunks!(x, out, exp_main);
     for (o, &x) in out.iter_mut().zip(x) {
         if !exp_main_applies(x) {
@@ -39,7 +44,7 @@ pub(crate) fn exp_lanes(x: &[f64], out: &mut [f64]) {
 }
 
 /// Lanes per call of a main path: fixed-size arrays in and out, so that the compiler sees no
-/// aliasing and turns the lanes into vector operations (table look-ups included).
+/// aliasing between them and can vectorise across the lanes.
 pub(crate) const CHUNK: usize = 8;
 
 /// `out[i] = f(x[i])`, [`CHUNK`] lanes at a time in fixed-size arrays and the remainder one by
@@ -256,8 +261,9 @@ fn exp_main(x: f64) -> f64 {
 }
 
 /// The exponential where the main path does not apply: `1 + x` for `|x| < 2^-54` (glibc's
-/// value), the C library's `exp` beyond 512 in magnitude, infinities and NaN (never an
-/// argument of SBX's roots, whose exponents lie within +-2.5).
+/// value), else the platform's `exp` (512 or more in magnitude, infinities and NaN: never an
+/// argument of SBX's roots, whose exponents `ln x / (eta + 1)` lie within +-37 / (eta + 1), or
+/// are -infinity for a zero draw, whose exponential is 0 on any platform).
 #[inline(always)]
 fn exp_rare(x: f64) -> f64 {
     let abstop = (x.to_bits() >> 52) & 0x7ff;
@@ -493,12 +499,14 @@ mod tests {
         xs
     }
 
-    /// Whether the C library here is glibc's optimized-routines build with FMA, the one the
-    /// port reproduces (elsewhere the comparison is to within one ulp).
+    /// Whether the C library here is glibc's optimized-routines build with FMA (glibc 2.28 or
+    /// later picks it on a CPU with FMA and AVX2), the one the port reproduces; elsewhere the
+    /// comparison is to within one ulp. (An x86-64 glibc older than 2.28 would fail the exact
+    /// comparison: its logarithm is another algorithm.)
     fn libm_is_the_reference() -> bool {
         #[cfg(all(target_arch = "x86_64", target_os = "linux", target_env = "gnu"))]
         {
-            std::is_x86_feature_detected!("fma")
+            std::is_x86_feature_detected!("fma") && std::is_x86_feature_detected!("avx2")
         }
         #[cfg(not(all(target_arch = "x86_64", target_os = "linux", target_env = "gnu")))]
         {
@@ -572,7 +580,8 @@ mod tests {
     }
 
     /// Many more random arguments (run by hand: `cargo test --release -p animat-genomes --
-    /// --ignored exp_log`; 2 x 10^8 arguments of each function took about a minute here).
+    /// --ignored exp_log`; 3 x 10^8 logarithms and 4 x 10^8 exponentials took about half a
+    /// minute here).
     #[test]
     #[ignore]
     fn many_random_arguments() {

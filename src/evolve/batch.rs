@@ -24,7 +24,6 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::rng::{self, WorkerRng};
@@ -37,8 +36,9 @@ use crate::{Error, Result};
 #[serde(rename_all = "kebab-case")]
 pub enum Split {
     /// In parallel when the pool has more than one thread and the measured work is worth
-    /// splitting (at least about 20 microseconds a task), else sequentially on the calling
-    /// thread. Cheap batches (OneMax with 100 bits) stay sequential.
+    /// splitting (at least two tasks of about 20 microseconds; the tasks are then evened out
+    /// over the threads, so they can be shorter), else sequentially on the calling thread.
+    /// Cheap batches (OneMax with 100 bits) stay sequential.
     #[default]
     Auto,
     /// Always through rayon, whatever the work costs: part `k` runs on the pool's thread
@@ -127,11 +127,14 @@ impl Batch {
     /// lengths and there is one seed per chunk. The error of the first failing chunk (by index)
     /// is returned.
     ///
-    /// Each task (a run of consecutive chunks on one thread) first calls `prepare(k, items)`
-    /// with its first chunk's index and all its items, then `f` chunk by chunk: the GA copies
-    /// every parent of a task there, so that the copies' cache misses (parents another core
-    /// wrote) overlap instead of stalling each pair in turn. `prepare` must leave the items as
-    /// `f` would find them whatever the split (it runs once for each item in any split).
+    /// Before `f` runs on them, the chunks are prepared: `prepare(k, items)` with the index `k`
+    /// of the first chunk and the items of a group of consecutive chunks of one task (up to 16;
+    /// in [`Split::Always`] one chunk), so that the GA copies the parents of a group of pairs
+    /// there, and the copies' cache misses (on parents another core wrote) overlap instead of
+    /// stalling each pair in turn. Every item is prepared once, before its chunk runs, in any
+    /// split; `prepare` must leave the items as `f` would find them whatever the grouping.
+    /// After an error, later chunks may or may not be prepared and run (no result of theirs
+    /// is returned).
     pub fn for_each_chunks<T: Send, U: Send>(
         &self,
         items: &mut [T],
@@ -171,50 +174,34 @@ impl Batch {
                 // Split only into at least two full tasks: a batch of one task and a remnant
                 // (OneMax N = 100 at about 0.4 us a pair: 50 pairs, tasks of 50) gains less
                 // than waking the other thread costs. Split, the tasks are as many as the
-                // measured cost asks for, rounded up to a multiple of the threads, so that no
-                // thread is left alone with the last task (5 tasks on 2 threads take 3 task
-                // times, 6 shorter ones 3 shorter times).
+                // measured cost asks for and, when there are at least as many as threads,
+                // rounded up to a multiple of the threads, so that no thread is left alone
+                // with the last task (5 tasks on 2 threads take 3 task times, 6 shorter ones 3
+                // shorter times); their chunks are shared out evenly (to within one).
                 let serial = threads <= 1 || 2 * min_len > chunks;
-                let len = if serial {
-                    chunks
-                } else {
-                    chunks.div_ceil(chunks.div_ceil(min_len).next_multiple_of(threads))
+                let tasks = match chunks.div_ceil(min_len) {
+                    _ if serial => 1,
+                    t if t >= threads => t.next_multiple_of(threads),
+                    t => t,
                 };
-                // One task of `len` parts (task `i` holds parts `i * len ..`), timed
-                // while it runs: its own time is its work, without the time its thread waited
-                // to be scheduled (on a loaded machine the wall time times the threads counted
-                // that waiting as work, so cheap batches looked expensive and stayed split, ten
-                // times slower).
-                let task = |i: usize, ts: &mut [T], us: &mut [U], ss: &[u64]| {
+                // One task, timed while it runs: its own time is its work, without the time
+                // its thread waited to be scheduled (on a loaded machine the wall time times
+                // the threads counted that waiting as work, so cheap batches looked expensive
+                // and stayed split, ten times slower).
+                let task = |first: usize, ts: &mut [T], us: &mut [U], ss: &[u64]| {
                     let t = Instant::now();
-                    prepare(i * len, ts);
-                    let e = ts
-                        .chunks_mut(size)
-                        .zip(us.chunks_mut(size))
-                        .zip(ss)
-                        .enumerate()
-                        .find_map(|(j, ((t, u), &s))| {
-                            let k = i * len + j;
-                            f(k, t, u, s).err().map(|e| (k, e))
-                        });
+                    let e = prepared_chunks(first, ts, us, ss, size, &prepare, &f);
                     (e, t.elapsed())
                 };
-                // Unsplit, the batch is task 0 on the calling thread.
                 if serial {
                     task(0, items, outs, seeds)
                 } else {
                     let work = AtomicU64::new(0);
-                    let e = items
-                        .par_chunks_mut(size * len)
-                        .zip(outs.par_chunks_mut(size * len))
-                        .zip(seeds.par_chunks(len))
-                        .enumerate()
-                        .filter_map(|(i, ((ts, us), ss))| {
-                            let (e, spent) = task(i, ts, us, ss);
-                            work.fetch_add(spent.as_nanos() as u64, Ordering::Relaxed);
-                            e
-                        })
-                        .min_by_key(|(k, _)| *k);
+                    let e = in_tasks(items, outs, seeds, size, 0, tasks, &|first, ts, us, ss| {
+                        let (e, spent) = task(first, ts, us, ss);
+                        work.fetch_add(spent.as_nanos() as u64, Ordering::Relaxed);
+                        e
+                    });
                     (e, Duration::from_nanos(work.into_inner()))
                 }
             }
@@ -223,7 +210,8 @@ impl Batch {
         first_error.map_or(Ok(()), |(_, e)| Err(e))
     }
 
-    /// Parts per parallel task, from the measured cost per part.
+    /// Parts per parallel task the measured cost per part asks for (a task of about
+    /// [`TASK_NS`]); the split then evens the tasks out over the threads.
     fn min_len(&self) -> usize {
         match self.part_ns.load(Ordering::Relaxed) {
             0 => 1,
@@ -237,6 +225,79 @@ impl Batch {
         let old = self.part_ns.load(Ordering::Relaxed);
         let new = if old == 0 { ns } else { (3 * old + ns) / 4 };
         self.part_ns.store(new, Ordering::Relaxed);
+    }
+}
+
+/// Chunks a task prepares at a time: enough copies in flight for their cache misses to
+/// overlap, few enough that what was prepared is still in the cache when its chunk runs.
+const PREPARE_CHUNKS: usize = 16;
+
+/// The chunks of one task (chunk `first` onwards), in groups of [`PREPARE_CHUNKS`]: `prepare`
+/// on a group's items, then `f` on each of its chunks. The first error (by chunk index) stops
+/// the task.
+fn prepared_chunks<T, U>(
+    first: usize,
+    items: &mut [T],
+    outs: &mut [U],
+    seeds: &[u64],
+    size: usize,
+    prepare: &impl Fn(usize, &mut [T]),
+    f: &impl Fn(usize, &mut [T], &mut [U], u64) -> Result<()>,
+) -> Option<(usize, Error)> {
+    let group = size * PREPARE_CHUNKS;
+    for (g, ((ts, us), ss)) in items
+        .chunks_mut(group)
+        .zip(outs.chunks_mut(group))
+        .zip(seeds.chunks(PREPARE_CHUNKS))
+        .enumerate()
+    {
+        let k0 = first + g * PREPARE_CHUNKS;
+        prepare(k0, ts);
+        for (j, ((t, u), &s)) in ts
+            .chunks_mut(size)
+            .zip(us.chunks_mut(size))
+            .zip(ss)
+            .enumerate()
+        {
+            if let Err(e) = f(k0 + j, t, u, s) {
+                return Some((k0 + j, e));
+            }
+        }
+    }
+    None
+}
+
+/// Runs `run(first, items, outs, seeds)` on `tasks` consecutive runs of chunks (chunk `first`
+/// onwards; one seed per chunk of `size` items) of near-equal lengths, in parallel by halving
+/// (`rayon::join`), with no allocation; returns the first error by chunk index.
+fn in_tasks<T: Send, U: Send>(
+    items: &mut [T],
+    outs: &mut [U],
+    seeds: &[u64],
+    size: usize,
+    first: usize,
+    tasks: usize,
+    run: &(impl Fn(usize, &mut [T], &mut [U], &[u64]) -> Option<(usize, Error)> + Sync),
+) -> Option<(usize, Error)> {
+    let chunks = seeds.len();
+    if tasks <= 1 || chunks <= 1 {
+        return run(first, items, outs, seeds);
+    }
+    let left_tasks = tasks / 2;
+    // At least one chunk each side (there may be more tasks than chunks), and `left < chunks`,
+    // so the cut is inside the items even when the last chunk is short.
+    let left = (chunks * left_tasks / tasks).max(1);
+    let cut = left * size;
+    let (li, ri) = items.split_at_mut(cut);
+    let (lo, ro) = outs.split_at_mut(cut);
+    let (ls, rs) = seeds.split_at(left);
+    let (a, b) = rayon::join(
+        || in_tasks(li, lo, ls, size, first, left_tasks, run),
+        || in_tasks(ri, ro, rs, size, first + left, tasks - left_tasks, run),
+    );
+    match (a, b) {
+        (Some(a), Some(b)) => Some(if a.0 <= b.0 { a } else { b }),
+        (a, b) => a.or(b),
     }
 }
 
@@ -289,6 +350,60 @@ mod tests {
             .num_threads(threads)
             .build()
             .unwrap()
+    }
+
+    #[test]
+    fn tasks_cover_the_chunks_once_in_near_equal_runs() {
+        for (chunks, size, tasks) in [
+            (100, 2, 6),
+            (13, 3, 4),
+            (7, 1, 7),
+            (5, 2, 8),
+            (1, 4, 2),
+            (2, 1, 3),
+            (3, 2, 4),
+        ] {
+            let n = chunks * size - usize::from(size > 1); // the last chunk one item short
+            let mut items = vec![0u8; n];
+            let mut outs = vec![0u8; n];
+            let seeds: Vec<u64> = (0..chunks as u64).collect();
+            let seen = Mutex::new(Vec::new());
+            let e = pool(2).install(|| {
+                in_tasks(
+                    &mut items,
+                    &mut outs,
+                    &seeds,
+                    size,
+                    0,
+                    tasks,
+                    &|first, ts, _, ss| {
+                        assert_eq!(ts.len().div_ceil(size), ss.len());
+                        assert_eq!(ss.first(), Some(&(first as u64)));
+                        seen.lock().unwrap().push((first, ss.len()));
+                        None
+                    },
+                )
+            });
+            assert!(e.is_none());
+            let mut seen = seen.into_inner().unwrap();
+            seen.sort();
+            assert_eq!(
+                seen.len(),
+                tasks.min(chunks),
+                "{chunks} chunks in {tasks} tasks"
+            );
+            let mut next = 0;
+            for &(first, len) in &seen {
+                assert_eq!(first, next);
+                next += len;
+            }
+            assert_eq!(next, chunks);
+            let (lo, hi) = (
+                seen.iter().map(|t| t.1).min(),
+                seen.iter().map(|t| t.1).max(),
+            );
+            assert!(hi.unwrap() - lo.unwrap() <= 1, "{seen:?}");
+        }
     }
 
     #[test]

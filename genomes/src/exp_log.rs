@@ -433,21 +433,24 @@ mod tests {
             let x = 2f64.powi(e);
             xs.extend([
                 x,
-                f64::from_bits(x.to_bits() + 1),
-                f64::from_bits(x.to_bits() - 1),
+                f64::from_bits(x.to_bits().wrapping_add(1)),
+                f64::from_bits(x.to_bits().wrapping_sub(1)),
             ]);
         }
         for edge in [LN_NEAR_LO, LN_NEAR_HI, ONE] {
             for d in 0..64u64 {
-                xs.extend([f64::from_bits(edge + d), f64::from_bits(edge - d)]);
+                xs.extend([
+                    f64::from_bits(edge.wrapping_add(d)),
+                    f64::from_bits(edge.wrapping_sub(d)),
+                ]);
             }
         }
         for i in 0..=256u64 {
             let b = LN_OFF + (i << 45);
             xs.extend([
                 f64::from_bits(b),
-                f64::from_bits(b - 1),
-                f64::from_bits(b + 1),
+                f64::from_bits(b.wrapping_sub(1)),
+                f64::from_bits(b.wrapping_add(1)),
             ]);
         }
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(2018);
@@ -492,8 +495,8 @@ mod tests {
             let x = f64::from(k) * std::f64::consts::LN_2 / 128.0;
             xs.extend([
                 x,
-                f64::from_bits(x.to_bits() + 1),
-                f64::from_bits(x.to_bits() - 1),
+                f64::from_bits(x.to_bits().wrapping_add(1)),
+                f64::from_bits(x.to_bits().wrapping_sub(1)),
             ]);
         }
         xs

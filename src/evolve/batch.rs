@@ -128,8 +128,9 @@ impl Batch {
     /// is returned.
     ///
     /// Before `f` runs on them, the chunks are prepared: `prepare(k, items)` with the index `k`
-    /// of the first chunk and the items of a group of consecutive chunks of one task (up to 16;
-    /// in [`Split::Always`] one chunk), so that the GA copies the parents of a group of pairs
+    /// of the first chunk and the items of a group of consecutive chunks of one parallel task
+    /// (up to 16; one chunk when the batch runs on the calling thread, and in
+    /// [`Split::Always`]), so that the GA copies the parents of a group of pairs
     /// there, and the copies' cache misses (on parents another core wrote) overlap instead of
     /// stalling each pair in turn. Every item is prepared once, before its chunk runs, in any
     /// split; `prepare` must leave the items as `f` would find them whatever the grouping.
@@ -188,9 +189,13 @@ impl Batch {
                 // its thread waited to be scheduled (on a loaded machine the wall time times
                 // the threads counted that waiting as work, so cheap batches looked expensive
                 // and stayed split, ten times slower).
+                // Prepared in groups when split (the misses on what other cores wrote overlap),
+                // chunk by chunk when not (this thread wrote the previous generation, and
+                // OneMax N = 100 ran 7 % slower in groups).
+                let group = if serial { 1 } else { PREPARE_CHUNKS };
                 let task = |first: usize, ts: &mut [T], us: &mut [U], ss: &[u64]| {
                     let t = Instant::now();
-                    let e = prepared_chunks(first, ts, us, ss, size, &prepare, &f);
+                    let e = prepared_chunks(first, ts, us, ss, size, group, &prepare, &f);
                     (e, t.elapsed())
                 };
                 if serial {
@@ -232,26 +237,38 @@ impl Batch {
 /// overlap, few enough that what was prepared is still in the cache when its chunk runs.
 const PREPARE_CHUNKS: usize = 16;
 
-/// The chunks of one task (chunk `first` onwards), in groups of [`PREPARE_CHUNKS`]: `prepare`
-/// on a group's items, then `f` on each of its chunks. The first error (by chunk index) stops
-/// the task.
+/// The chunks of one task (chunk `first` onwards), in groups of `group` chunks: `prepare` on a
+/// group's items, then `f` on each of its chunks. The first error (by chunk index) stops the
+/// task.
+#[allow(clippy::too_many_arguments)]
 fn prepared_chunks<T, U>(
     first: usize,
     items: &mut [T],
     outs: &mut [U],
     seeds: &[u64],
     size: usize,
+    group: usize,
     prepare: &impl Fn(usize, &mut [T]),
     f: &impl Fn(usize, &mut [T], &mut [U], u64) -> Result<()>,
 ) -> Option<(usize, Error)> {
-    let group = size * PREPARE_CHUNKS;
+    if group <= 1 {
+        // One chunk at a time, without the groups' second loop (it showed on OneMax N = 100).
+        let chunks = items.chunks_mut(size).zip(outs.chunks_mut(size)).zip(seeds);
+        for (j, ((t, u), &s)) in chunks.enumerate() {
+            prepare(first + j, t);
+            if let Err(e) = f(first + j, t, u, s) {
+                return Some((first + j, e));
+            }
+        }
+        return None;
+    }
     for (g, ((ts, us), ss)) in items
-        .chunks_mut(group)
-        .zip(outs.chunks_mut(group))
-        .zip(seeds.chunks(PREPARE_CHUNKS))
+        .chunks_mut(size * group)
+        .zip(outs.chunks_mut(size * group))
+        .zip(seeds.chunks(group))
         .enumerate()
     {
-        let k0 = first + g * PREPARE_CHUNKS;
+        let k0 = first + g * group;
         prepare(k0, ts);
         for (j, ((t, u), &s)) in ts
             .chunks_mut(size)

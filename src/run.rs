@@ -147,42 +147,19 @@ pub fn resume(dir: &Path, opts: &RunOptions) -> Result<Summary> {
         }
     }
     prepare_folder(dir)?;
-    let checkpoints = if exp.islands.is_some() {
-        // The islands agree on the generation to continue from (see `islands::drive`).
-        crate::islands::islands_root(dir)
-    } else {
-        // `drive` picks the newest checkpoint whose state decodes, as it decodes it (once).
-        checkpoint_dir(dir)
-    };
-    exp.system
-        .run(&exp, dir, Some(Resume { checkpoints }), opts)
+    // `drive` picks the newest checkpoint of the run's `checkpoints/` whose state decodes, as
+    // it decodes it (once); the islands agree on the generation to continue from (see
+    // `islands::drive`).
+    exp.system.run(&exp, dir, Some(Resume), opts)
 }
 
 /// The newest checkpoint of the run folder `dir` that a resume of `exp` can continue from: its
 /// checksum verifies and its state decodes as the experiment's (kind, layout and payload);
 /// newer ones that do not are skipped with the reason. Nothing is renamed here.
 pub fn newest_usable(exp: &Experiment, dir: &Path) -> Result<(PathBuf, String, Vec<String>)> {
-    usable_in(exp, &checkpoint_dir(dir))
-}
-
-/// The newest checkpoint in the folder `ckpts` that a resume of `exp` can continue from, as
-/// [`newest_usable`] says.
-pub(crate) fn usable_in(exp: &Experiment, ckpts: &Path) -> Result<(PathBuf, String, Vec<String>)> {
-    Ok(checkpoint::newest_with(ckpts, |p| exp.system.probe(p))?)
-}
-
-/// The checkpoints in the folder `ckpts`, newest first, each (generation, file) with what a
-/// resume of `exp` finds of it: the digest of its state when it can continue from it (the
-/// checksum verifies and the state decodes as the experiment's: kind, layout and payload),
-/// else why not. Each file is read only when the iterator reaches it.
-pub(crate) fn probed<'a>(
-    exp: &'a Experiment,
-    ckpts: &Path,
-) -> Result<impl Iterator<Item = (u64, PathBuf, Result<String>)> + 'a> {
-    Ok(checkpoint::list(ckpts)?.into_iter().map(move |(g, p)| {
-        let found = exp.system.probe(&p);
-        (g, p, found)
-    }))
+    Ok(checkpoint::newest_with(&checkpoint_dir(dir), |p| {
+        exp.system.probe(p)
+    })?)
 }
 
 /// Makes sure the run folder `dir` and its `checkpoints/` can be written before any work is
@@ -240,14 +217,12 @@ pub fn thread_pool(threads: usize) -> Result<rayon::ThreadPool> {
         .map_err(|e| Error::Other(format!("cannot start {threads} threads: {e}")))
 }
 
-/// Where a resumed run continues from.
-#[derive(Clone, Debug)]
-pub struct Resume {
-    /// Where its checkpoints are: the run's `checkpoints/` (the newest one whose state decodes
-    /// as the run's is continued from, newer damaged ones are kept but renamed `*.damaged`),
-    /// or the islands' root of an island run.
-    pub checkpoints: PathBuf,
-}
+/// That a run continues from its checkpoints: from the newest one in the run folder's
+/// `checkpoints/` whose state decodes as the run's (newer damaged ones are kept but renamed
+/// `*.damaged`), or, for an island run, from the newest generation every island can continue
+/// from.
+#[derive(Clone, Copy, Debug)]
+pub struct Resume;
 
 /// Runs `evolver` (built from `exp`) in the run folder `dir`, from its start or from a checkpoint.
 pub(crate) fn drive<E>(
@@ -284,7 +259,8 @@ where
         }
         let (state, skipped, resumed_from) = match from {
             None => (exec.init(exp.seed, &exp.model_toml()?)?, Vec::new(), None),
-            Some(Resume { checkpoints }) => {
+            Some(Resume) => {
+                let checkpoints = checkpoint_dir(dir);
                 let (path, state, skipped) =
                     checkpoint::newest_with(&checkpoints, |p| load_state::<E>(p, kind))?;
                 // Damaged newer files are kept, but moved out of the way of the checkpoints to

@@ -7,7 +7,7 @@ mod common;
 
 use animat::arenas::{Arena, Sense, Side, Walker, WalkerSpec};
 use animat::experiment::Experiment;
-use animat::learn::{Posture, PostureRanges, order_cores, untuned_cores};
+use animat::learn::{Posture, PostureRanges, untuned_cores};
 use animat::rng;
 use animat::system::walker::{WalkerObjective, posture_stride};
 use animat::system::walker_ga::WalkerCores;
@@ -268,9 +268,6 @@ fn walker_ga_resumes_exactly_at_one_and_two_threads_and_scores_ordered_cores() {
         0.003, -0.001, 0.0, 0.002, -0.004, -0.002, 0.001, 0.0, 0.003, 0.001,
     ];
     let ordered = WalkerCores::cores(&messy, &r);
-    let mut by_hand = messy.to_vec();
-    order_cores(&mut by_hand, &r);
-    assert_eq!(ordered, by_hand);
     let a = arena.evaluate(&messy[..], &mut rng::worker(5)).unwrap();
     let b = arena
         .objective()

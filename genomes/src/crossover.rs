@@ -252,12 +252,9 @@ fn beta_q_lanes(l: &mut SbxLanes, m: usize, e1: f64, int_e1: Option<u32>) {
     }
     // x^(1/(eta+1)) as exp(ln x / (eta+1)): within a few ulps of powf, at half its cost; the
     // logarithm and exponential are glibc's, across the lanes (see `exp_log`).
-    // Whole chunks of the functions' lanes: the lanes past `m` hold leftovers of earlier
-    // blocks (any numbers; their results are never read), cheaper than a remainder loop.
-    let mc = m.next_multiple_of(exp_log::CHUNK).min(2 * SBX_BLOCK);
-    exp_log::ln_lanes(&l.beta[..mc], &mut l.p[..mc]);
-    l.p[..mc].iter_mut().for_each(|l| *l *= inv_e1);
-    exp_log::exp_lanes(&l.p[..mc], &mut l.beta[..mc]);
+    exp_log::ln_lanes(&l.beta[..m], &mut l.p[..m]);
+    l.p[..m].iter_mut().for_each(|l| *l *= inv_e1);
+    exp_log::exp_lanes(&l.p[..m], &mut l.beta[..m]);
 }
 
 /// `out[i] = base[i]^n` by the square-and-multiply loop of compiler-builtins' `__powidf2` (what

@@ -13,7 +13,7 @@
 //! quarter of a Rastrigin generation through the C library's two calls each. Here the common path
 //! has no branch, so SBX runs it across lanes (the compiler vectorises part of the arithmetic;
 //! the table look-ups stay scalar loads), and only the rare arguments (near 1 for the logarithm,
-//! about 6 % of SBX's; tiny or huge ones) take a scalar path, the same code glibc runs for them.
+//! by our estimate about 6 % of SBX's; tiny or huge ones) take a scalar path, the same code glibc runs for them.
 //! It also makes SBX's roots machine-independent: the C library picks its FMA or non-FMA build
 //! by CPU, and the two differ in the last bit now and then.
 
@@ -45,7 +45,7 @@ pub(crate) fn exp_lanes(x: &[f64], out: &mut [f64]) {
 
 /// Lanes per call of a main path: fixed-size arrays in and out, so that the compiler sees no
 /// aliasing between them and can vectorise across the lanes.
-pub(crate) const CHUNK: usize = 8;
+const CHUNK: usize = 8;
 
 /// `out[i] = f(x[i])`, [`CHUNK`] lanes at a time in fixed-size arrays and the remainder one by
 /// one. A macro, not a function taking `f`: a function pointer or closure was not inlined into

@@ -190,8 +190,7 @@ impl Batch {
                 // the threads counted that waiting as work, so cheap batches looked expensive
                 // and stayed split, ten times slower).
                 // Prepared in groups when split (the misses on what other cores wrote overlap),
-                // chunk by chunk when not (this thread wrote the previous generation, and
-                // OneMax N = 100 ran 7 % slower in groups).
+                // chunk by chunk when not (this thread wrote the previous generation itself).
                 let group = if serial { 1 } else { PREPARE_CHUNKS };
                 let task = |first: usize, ts: &mut [T], us: &mut [U], ss: &[u64]| {
                     let t = Instant::now();
@@ -252,7 +251,8 @@ fn prepared_chunks<T, U>(
     f: &impl Fn(usize, &mut [T], &mut [U], u64) -> Result<()>,
 ) -> Option<(usize, Error)> {
     if group <= 1 {
-        // One chunk at a time, without the groups' second loop (it showed on OneMax N = 100).
+        // One chunk at a time in one loop: the groups' loop with groups of one cost OneMax
+        // N = 100 on one thread 5 % (122 000 against 128 000 gens/s, 8 alternating runs).
         let chunks = items.chunks_mut(size).zip(outs.chunks_mut(size)).zip(seeds);
         for (j, ((t, u), &s)) in chunks.enumerate() {
             prepare(first + j, t);

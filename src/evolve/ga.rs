@@ -657,7 +657,8 @@ where
             &mut scores[e..],
             2,
             seeds,
-            // Every child of a task copied from its parent first (see `for_each_chunks`).
+            // The children copied from their parents before their pairs are bred, a group of
+            // pairs at a time when split (see `for_each_chunks`).
             |k, children| {
                 for (j, child) in children.iter_mut().enumerate() {
                     child.clone_from(&pop.genomes[parents[2 * k + j]]);

@@ -411,8 +411,9 @@ fn check_on_disk(dir: &Path, count: usize) -> Result<()> {
 /// The generations of island `i`'s checkpoints that a resume of `exp` can continue from,
 /// newest first.
 fn usable_generations(exp: &Experiment, dir: &Path, i: usize) -> Result<Vec<u64>> {
-    Ok(crate::run::probed(exp, &checkpoints_of(dir, i))?
-        .filter_map(|(g, _, found)| found.is_ok().then_some(g))
+    Ok(checkpoint::list(&checkpoints_of(dir, i))?
+        .into_iter()
+        .filter_map(|(g, p)| exp.system.probe(&p).is_ok().then_some(g))
         .collect())
 }
 

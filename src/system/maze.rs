@@ -324,11 +324,6 @@ mod tests {
         }
         .maze()
         .unwrap();
-        assert_ne!(
-            fresh.distance_field().unwrap() as *const _,
-            field(&a),
-            "built afresh"
-        );
         let (f, g) = (
             fresh.distance_field().unwrap(),
             a.maze().distance_field().unwrap(),

@@ -1,13 +1,13 @@
-"""Rastrigin-30 (N = 200): the JAX peer and animat binaries measured in alternation.
+"""Rastrigin-30 (N = 200): the JAX baseline and animat binaries measured in alternation.
 
-The peers' `ga/jax_ga.py` (../shared/peers, not in this repository) is imported and its
+The JAX baseline's `ga/jax_ga.py` (in the baselines' folder, not in this repository) is imported and its
 jit-compiled 200-generation run is timed once per round; right after it, each animat binary runs
 `bench --only rastrigin-200 --runs R --threads T --json` (its own median of R runs). On this
 shared 2-core machine the speed of both moves by 2x within seconds, so the comparison is made
 round by round (a JAX run and the animat runs under the same conditions, well under a second
 apart) and reported as the median and quartiles of the per-round ratios.
 
-    /tmp/peers-venv/bin/python scripts/interleave_jax.py --peers ../shared/peers \
+    python scripts/interleave_jax.py --peers BASELINES_DIR \
         --rounds 40 target/release/animat [other binaries...]
 """
 import argparse, json, os, statistics, subprocess, sys, time
@@ -15,7 +15,7 @@ import argparse, json, os, statistics, subprocess, sys, time
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--peers", required=True, help="the peers' folder (holds ga/jax_ga.py)")
+    ap.add_argument("--peers", required=True, help="the baselines' folder (holds ga/jax_ga.py)")
     ap.add_argument("--rounds", type=int, default=40)
     ap.add_argument("--runs", type=int, default=5, help="animat runs per round (median)")
     ap.add_argument("--threads", default="2,1", help="thread counts, comma-separated")

@@ -6,9 +6,9 @@
 
 use std::hint::black_box;
 
-use animat::bench::OBSTACLE_FQL;
-use animat::experiment::Experiment;
+use animat::driver::experiment::Experiment;
 use animat::learn::Learner;
+use animat::system::obstacle::OBSTACLE_FQL;
 use animat::system::obstacle::ObstacleFql;
 use animat_arenas::Environment;
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};

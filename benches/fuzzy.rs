@@ -6,7 +6,7 @@
 use std::hint::black_box;
 use std::path::Path;
 
-use animat::bench::{fuzzy_inputs, peer_controller};
+use animat::driver::bench::{fuzzy_inputs, peer_controller};
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 
 fn fuzzy(c: &mut Criterion) {

@@ -6,10 +6,10 @@
 
 use std::hint::black_box;
 
-use animat::bench::{ONEMAX_100, ONEMAX_1000, RASTRIGIN_200};
+use animat::driver::experiment::Experiment;
 use animat::evolve::Evolver;
-use animat::experiment::Experiment;
 use animat::prelude::*;
+use animat::system::benchmarks::{ONEMAX_100, ONEMAX_1000, RASTRIGIN_200};
 use animat::system::benchmarks::{OneMaxGa, RastriginGa};
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 

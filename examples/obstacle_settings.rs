@@ -22,11 +22,12 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use animat::arenas::ObstacleCourse;
-use animat::bench::median;
-use animat::experiment::Experiment;
+use animat::driver::experiment::Experiment;
+use animat::driver::seeds::{self, SeedsOptions};
 use animat::learn::{Fql, LearnerEvolver};
 use animat::plot::{MedianBand, bands, read_log};
-use animat::run::{ManyOptions, many, quantile};
+use animat::stats::median;
+use animat::stats::quantile;
 use animat::system::System;
 use animat::system::obstacle::ObstacleFql;
 use animat::system::obstacle_ga::{EvolvedObstacleFql, Outcome, fresh_seeds};
@@ -103,12 +104,12 @@ fn run() -> animat::Result<()> {
         let exp = Experiment::load(&root.join(file))?;
         let stem = file.trim_end_matches(".toml");
         let dir = out.join(stem);
-        many(
+        seeds::seeds(
             &exp,
             &dir,
-            &ManyOptions {
+            &SeedsOptions {
                 seeds: seeds.clone(),
-                ..ManyOptions::default()
+                ..SeedsOptions::default()
             },
         )?;
         let mut per_seed = Vec::new();

@@ -71,7 +71,7 @@ fn score(
         falls += usize::from(s.fell);
         wobble.extend(s.wobble);
     }
-    let median = animat::bench::median(wobble);
+    let median = animat::stats::median(wobble);
     Ok(Score {
         error: err / n as f64,
         falls: 100.0 * falls as f64 / n as f64,

@@ -10,8 +10,9 @@
 //! * [`fuzzy`]: Mamdani and TSK systems, membership functions, norms, defuzzifiers, and the
 //!   `.fis`, FLL and FCL formats.
 //! * [`tsk`]: TSK neuro-fuzzy identification (subtractive clustering, hybrid learning, VAF).
-//! * [`experiment`]: TOML experiment files as the command line runs them; [`system`]: the
-//!   systems they choose from (one module each, listed in [`system::SYSTEMS`]).
+//! * [`system`]: the systems an experiment file chooses from, one module each;
+//!   [`driver`]: experiment files, the [`Registry`](driver::Registry) of systems, run folders,
+//!   run/resume/inspect/plot, many seeds, compare, bench, identify and islands.
 //!
 //! ```
 //! use animat::prelude::*;
@@ -35,25 +36,30 @@
 //! # Ok::<(), animat::Error>(())
 //! ```
 
-pub mod bench;
+// The crate is in four layers, each importing only from the layers below it (a test in
+// tests/layers.rs keeps it so): core, systems, driver, and the command line (src/main.rs).
+
+// Core: knows no experiment file and no run folder.
 pub mod checkpoint;
-pub mod compare;
+pub mod config;
 pub mod error;
 pub mod evolve;
 pub mod executor;
-pub mod experiment;
 pub mod fcs;
 pub mod fuzzy;
-pub mod islands;
 pub mod learn;
 pub mod limits;
 pub mod observe;
 pub mod plot;
 pub mod rng;
-pub mod run;
-pub mod sweep;
-pub mod system;
+pub mod stats;
 pub mod tsk;
+
+// Systems: one module each, configuration -> evolver.
+pub mod system;
+
+// Driver: experiment files, the registry, run folders, and the commands on them.
+pub mod driver;
 
 pub use error::{Error, Result};
 pub use evolve::{Breeder, Evolver, Ga, GaParams, Operators, Report};

@@ -5,11 +5,12 @@ use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use animat::bench;
+use animat::driver::bench::{self, BenchOptions};
+use animat::driver::compare::{CompareOptions, Method};
+use animat::driver::islands::refuse_ranks;
+use animat::driver::seeds::{Row, seed_range};
+use animat::driver::{self, Registry, RunOptions, SeedsOptions, SeedsSummary, Summary};
 use animat::executor::Stopped;
-use animat::experiment::Experiment;
-use animat::fuzzy::FuzzySystem;
-use animat::run::{self, RunOptions, Summary};
 use animat::{Error, Result};
 use clap::{Parser, Subcommand};
 
@@ -143,9 +144,10 @@ enum Command {
         /// Worker threads for the GA workloads (0 = all cores).
         #[arg(long, default_value_t = 0)]
         threads: usize,
-        /// The peer fuzzy inputs (CSV); if missing, generated inputs are used.
-        #[arg(long, default_value = "tests/data/peers/fuzzy_inputs_first10000.csv")]
-        fuzzy_inputs: PathBuf,
+        /// The baselines' fuzzy inputs (a CSV whose header names the controller's inputs);
+        /// without it, 100 000 rows drawn from a seeded generator.
+        #[arg(long)]
+        fuzzy_inputs: Option<PathBuf>,
         /// Only these workloads (comma-separated).
         #[arg(long, value_delimiter = ',')]
         only: Vec<String>,
@@ -155,9 +157,10 @@ enum Command {
         /// thread.
         #[arg(long)]
         sweep: bool,
-        /// With --sweep: the whole range (OneMax to 100 000 bits and 10 000 individuals,
-        /// Rastrigin to 1 000 dimensions, the controller to 400 rules; a few minutes).
-        #[arg(long, requires = "sweep")]
+        /// The long cases too (whole TSK fits of 10 000 and 100 000 samples, the walker's PGRL
+        /// run, ...: several minutes); with --sweep, the whole range (OneMax to 100 000 bits and
+        /// 10 000 individuals, Rastrigin to 1 000 dimensions, the controller to 400 rules).
+        #[arg(long)]
         full: bool,
         /// With --sweep: where the log-log picture goes.
         #[arg(long, default_value = "bench-sweep.png", requires = "sweep")]
@@ -242,7 +245,7 @@ fn print_summary(s: &Summary) {
     }
 }
 
-fn print_many(m: &run::ManySummary) {
+fn print_seeds(m: &SeedsSummary) {
     println!(
         "{} runs; median [first quartile, third quartile] across seeds:",
         m.runs.len()
@@ -250,7 +253,7 @@ fn print_many(m: &run::ManySummary) {
     let n = m.table.len();
     let window = (n / 10).clamp(1, 10);
     for (k, name) in m.metrics.iter().enumerate() {
-        let mean_median = |rows: &[run::Row]| {
+        let mean_median = |rows: &[Row]| {
             let v: Vec<f64> = rows.iter().map(|r| r.1[k].1).collect();
             v.iter().sum::<f64>() / v.len().max(1) as f64
         };
@@ -274,9 +277,9 @@ fn print_many(m: &run::ManySummary) {
             "  threshold reached by {}/{} runs; generation median {} [{}, {}]",
             reached.len(),
             m.reached.len(),
-            run::quantile(&r, 0.5),
-            run::quantile(&r, 0.25),
-            run::quantile(&r, 0.75)
+            animat::stats::quantile(&r, 0.5),
+            animat::stats::quantile(&r, 0.25),
+            animat::stats::quantile(&r, 0.75)
         );
     }
     let mut sizes: Vec<f64> = m.size_at_threshold.iter().flatten().copied().collect();
@@ -284,18 +287,18 @@ fn print_many(m: &run::ManySummary) {
         sizes.sort_by(f64::total_cmp);
         println!(
             "  best rule-set size when reaching it: median {} [{}, {}]",
-            run::quantile(&sizes, 0.5),
-            run::quantile(&sizes, 0.25),
-            run::quantile(&sizes, 0.75)
+            animat::stats::quantile(&sizes, 0.5),
+            animat::stats::quantile(&sizes, 0.25),
+            animat::stats::quantile(&sizes, 0.75)
         );
     }
     let mut d: Vec<f64> = m.drops.iter().map(|&x| x as f64).collect();
     d.sort_by(f64::total_cmp);
     println!(
         "  generations whose best fell by more than 30 %: median {} [{}, {}]",
-        run::quantile(&d, 0.5),
-        run::quantile(&d, 0.25),
-        run::quantile(&d, 0.75)
+        animat::stats::quantile(&d, 0.5),
+        animat::stats::quantile(&d, 0.25),
+        animat::stats::quantile(&d, 0.75)
     );
     for f in &m.files {
         println!("wrote {}", f.display());
@@ -328,7 +331,23 @@ fn write_out(path: Option<&Path>, text: &str) -> Result<()> {
     }
 }
 
+/// The exit status of a run: 130 when it was stopped by a signal.
+fn status(stopped: Stopped) -> ExitCode {
+    if stopped == Stopped::Signal {
+        ExitCode::from(130)
+    } else {
+        ExitCode::SUCCESS
+    }
+}
+
 fn main_inner(cli: Cli) -> Result<ExitCode> {
+    let registry = Registry::builtin();
+    let interactive = |generations, threads| RunOptions {
+        generations,
+        threads,
+        stop: Some(stop_flag()),
+        progress: true,
+    };
     match cli.command {
         Command::Run {
             file,
@@ -337,26 +356,16 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
             threads,
             generations,
         } => {
-            let mut exp = run::load_to_run(&file)?;
+            let mut exp = driver::run::load_to_run(&registry, &file)?;
             if let Some(s) = seed {
                 exp.seed = s;
             }
             let dir = out.unwrap_or_else(|| {
                 PathBuf::from("runs").join(format!("{}-seed{}", exp.name, exp.seed))
             });
-            let opts = RunOptions {
-                generations,
-                threads,
-                stop: Some(stop_flag()),
-                progress: true,
-            };
-            let s = run::start(&exp, &dir, &opts)?;
+            let s = driver::start(&exp, &dir, &interactive(generations, threads))?;
             print_summary(&s);
-            Ok(if s.stopped == Stopped::Signal {
-                ExitCode::from(130)
-            } else {
-                ExitCode::SUCCESS
-            })
+            Ok(status(s.stopped))
         }
         Command::Seeds {
             file,
@@ -367,18 +376,17 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
             threads,
             threshold,
         } => {
-            animat::islands::refuse_ranks(&format!("animat seeds {}", file.display()))?;
-            let exp = Experiment::load(&file)?;
+            refuse_ranks(&format!("animat seeds {}", file.display()))?;
+            let exp = registry.load(&file)?;
             let dir =
                 out.unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-seeds", exp.name)));
-            let opts = run::ManyOptions {
+            let opts = SeedsOptions {
                 seeds: seed_range(first, seeds)?,
                 generations,
                 threads,
                 threshold,
             };
-            let m = run::many(&exp, &dir, &opts)?;
-            print_many(&m);
+            print_seeds(&driver::seeds(&exp, &dir, &opts)?);
             Ok(ExitCode::SUCCESS)
         }
         Command::Resume {
@@ -386,59 +394,11 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
             generations,
             threads,
         } => {
-            let opts = RunOptions {
-                generations,
-                threads,
-                stop: Some(stop_flag()),
-                progress: true,
-            };
-            let s = run::resume(&dir, &opts)?;
+            let s = driver::resume(&registry, &dir, &interactive(generations, threads))?;
             print_summary(&s);
-            Ok(if s.stopped == Stopped::Signal {
-                ExitCode::from(130)
-            } else {
-                ExitCode::SUCCESS
-            })
+            Ok(status(s.stopped))
         }
-        Command::Inspect { path } => {
-            let i = run::inspect(&path)?;
-            for k in &i.skipped {
-                eprintln!("warning: skipped damaged checkpoint: {k}");
-            }
-            if i.islands.is_empty() {
-                println!("checkpoint: {}", i.path.display());
-                println!("kind: {}", i.header.kind);
-                println!("generation: {}", i.header.generation);
-                println!("best: {}", i.header.best);
-                println!("digest: {}", i.digest);
-            } else {
-                println!("kind: {}", i.header.kind);
-                println!("generation: {}", i.header.generation);
-                println!("islands: {}", i.islands.len());
-                for c in &i.islands {
-                    println!(
-                        "island {}: {} (best {})",
-                        c.island,
-                        c.path.display(),
-                        c.header.best
-                    );
-                }
-                // One digest line per island, in island order.
-                for c in &i.islands {
-                    println!("digest: {}", c.digest);
-                }
-            }
-            if let Some(p) = &i.problem {
-                eprintln!("error: a resume could not continue from it: {p}");
-                return Ok(ExitCode::FAILURE);
-            }
-            if !i.decoded {
-                println!(
-                    "payload: not decoded (no experiment.toml beside it); only the checksum was verified"
-                );
-            }
-            Ok(ExitCode::SUCCESS)
-        }
+        Command::Inspect { path } => print_inspection(&driver::inspect(&registry, &path)?),
         Command::Compare {
             methods,
             metric,
@@ -452,52 +412,31 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
             title,
             per_step,
         } => {
-            animat::islands::refuse_ranks("animat compare")?;
+            refuse_ranks("animat compare")?;
             let methods = methods
                 .iter()
-                .map(|m| animat::compare::Method::parse(m))
+                .map(|m| Method::parse(&registry, m))
                 .collect::<Result<Vec<_>>>()?;
-            let opts = animat::compare::CompareOptions {
+            let opts = CompareOptions {
                 metrics: metric,
                 x_scale,
                 x_label,
                 title,
                 per_step,
-                runs: run::ManyOptions {
+                runs: SeedsOptions {
                     seeds: seed_range(first, seeds)?,
                     generations,
                     threads,
                     threshold: None,
                 },
             };
-            let c = animat::compare::compare(&methods, &opts, &out, |m| eprintln!("{m}"))?;
-            println!("median [first quartile, third quartile] across seeds:");
-            for (label, metric, rows) in &c.rows {
-                if let (Some(a), Some(z)) = (rows.first(), rows.last()) {
-                    let f = |r: &(f64, [f64; 3])| {
-                        format!("{:.4} [{:.4}, {:.4}]", r.1[1], r.1[0], r.1[2])
-                    };
-                    println!(
-                        "  {label:<24} {metric:<14} {} {}: {}   {} {}: {}",
-                        if per_step { "step" } else { "generation" },
-                        a.0,
-                        f(a),
-                        if per_step { "step" } else { "generation" },
-                        z.0,
-                        f(z)
-                    );
-                }
-            }
-            for (label, metric, why) in &c.skipped {
-                println!("  {label:<24} {metric:<14} left out of its picture ({why})");
-            }
-            for p in &c.files {
-                println!("wrote {}", p.display());
-            }
+            let c =
+                driver::compare::compare(&registry, &methods, &opts, &out, |m| eprintln!("{m}"))?;
+            print_compared(&c, per_step);
             Ok(ExitCode::SUCCESS)
         }
         Command::Plot { dir } => {
-            for p in run::pictures(&dir)? {
+            for p in driver::pictures(&registry, &dir)? {
                 println!("wrote {}", p.display());
             }
             Ok(ExitCode::SUCCESS)
@@ -508,42 +447,20 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
                 inputs,
                 out,
             } => {
-                let sys = FuzzySystem::load(&controller)?;
-                let rows = animat::fuzzy::read_inputs_csv(&inputs, &sys)?;
-                let mut engine = sys.engine()?;
-                let mut y = vec![0.0; sys.outputs.len()];
-                let names: Vec<&str> = sys.outputs.iter().map(|o| o.var.name.as_str()).collect();
-                let mut text = names.join(",");
-                text.push('\n');
-                for (i, r) in rows.iter().enumerate() {
-                    engine.eval(r, &mut y).map_err(|e| {
-                        Error::Other(format!("{}: row {}: {e}", inputs.display(), i + 1))
-                    })?;
-                    // `{:?}` is the shortest text that reads back to the same f64.
-                    let vals: Vec<String> = y.iter().map(|v| format!("{v:?}")).collect();
-                    text.push_str(&vals.join(","));
-                    text.push('\n');
-                }
-                write_out(out.as_deref(), &text)?;
+                write_out(out.as_deref(), &driver::fis::eval(&controller, &inputs)?)?;
                 Ok(ExitCode::SUCCESS)
             }
             FisCommand::Convert { input, output } => {
-                let sys = FuzzySystem::load(&input)?;
-                sys.save(&output)?;
+                let lost = driver::fis::convert(&input, &output)?;
                 eprintln!("wrote {}", output.display());
-                // Say what the written format did not carry (read back where it can be read).
-                if output.extension().is_some_and(|e| e != "fcl") {
-                    let back = FuzzySystem::load(&output)?;
-                    let lost = sys.differences(&back);
-                    if !lost.is_empty() {
-                        eprintln!(
-                            "warning: {} does not carry every setting of {}:",
-                            output.display(),
-                            input.display()
-                        );
-                        for l in lost {
-                            eprintln!("  {l}");
-                        }
+                if !lost.is_empty() {
+                    eprintln!(
+                        "warning: {} does not carry every setting of {}:",
+                        output.display(),
+                        input.display()
+                    );
+                    for l in lost {
+                        eprintln!("  {l}");
                     }
                 }
                 Ok(ExitCode::SUCCESS)
@@ -560,9 +477,9 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
             full,
             picture,
         } => {
-            let pool = run::thread_pool(threads)?;
             if sweep {
-                let sweeps = pool.install(|| animat::sweep::run(full, runs))?;
+                let sweeps = driver::run::thread_pool(threads)?
+                    .install(|| driver::sweep::run(full, runs))?;
                 if json {
                     for w in &sweeps {
                         println!(
@@ -571,44 +488,84 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
                         );
                     }
                 } else {
-                    print!("{}", animat::sweep::table(&sweeps));
+                    print!("{}", driver::sweep::table(&sweeps));
                 }
-                animat::sweep::picture(&sweeps, &picture)?;
+                driver::sweep::picture(&sweeps, &picture)?;
                 eprintln!("picture: {}", picture.display());
                 return Ok(ExitCode::SUCCESS);
             }
-            let want = |w: &str| only.is_empty() || only.iter().any(|o| o == w);
-            let runs = runs.max(1);
-            let mut results = Vec::new();
-            for w in bench::workloads() {
-                if want(w.name) {
-                    let m = if w.parallel {
-                        pool.install(|| (w.measure)(runs))?
-                    } else {
-                        (w.measure)(runs)?
-                    };
-                    report(&m, json);
-                    results.push(m);
-                }
-            }
-            if want("fuzzy-peer") {
-                let sys = bench::peer_controller()?;
-                let (rows, note) = bench::fuzzy_inputs(&sys, Some(&fuzzy_inputs))?;
-                let m = bench::measure_fuzzy(&sys, &rows, runs, note)?;
-                report(&m, json);
-                results.push(m);
-            }
-            if results.is_empty() {
-                let mut names: Vec<&str> = bench::workloads().iter().map(|w| w.name).collect();
-                names.push("fuzzy-peer");
-                return Err(Error::Other(format!(
-                    "--only {}: no such workload ({})",
-                    only.join(","),
-                    names.join(", ")
-                )));
-            }
+            let opts = BenchOptions {
+                runs,
+                threads,
+                only,
+                full,
+                fuzzy_inputs,
+            };
+            bench::run(&registry, &opts, |m| report(m, json))?;
             Ok(ExitCode::SUCCESS)
         }
+    }
+}
+
+fn print_inspection(i: &driver::Inspection) -> Result<ExitCode> {
+    for k in &i.skipped {
+        eprintln!("warning: skipped damaged checkpoint: {k}");
+    }
+    if i.islands.is_empty() {
+        println!("checkpoint: {}", i.path.display());
+        println!("kind: {}", i.header.kind);
+        println!("generation: {}", i.header.generation);
+        println!("best: {}", i.header.best);
+        println!("digest: {}", i.digest);
+    } else {
+        println!("kind: {}", i.header.kind);
+        println!("generation: {}", i.header.generation);
+        println!("islands: {}", i.islands.len());
+        for c in &i.islands {
+            println!(
+                "island {}: {} (best {})",
+                c.island,
+                c.path.display(),
+                c.header.best
+            );
+        }
+        // One digest line per island, in island order.
+        for c in &i.islands {
+            println!("digest: {}", c.digest);
+        }
+    }
+    if let Some(p) = &i.problem {
+        eprintln!("error: a resume could not continue from it: {p}");
+        return Ok(ExitCode::FAILURE);
+    }
+    if !i.decoded {
+        println!(
+            "payload: not decoded (no experiment.toml beside it); only the checksum was verified"
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn print_compared(c: &driver::compare::Compared, per_step: bool) {
+    println!("median [first quartile, third quartile] across seeds:");
+    let x = if per_step { "step" } else { "generation" };
+    for (label, metric, rows) in &c.rows {
+        if let (Some(a), Some(z)) = (rows.first(), rows.last()) {
+            let f = |r: &(f64, [f64; 3])| format!("{:.4} [{:.4}, {:.4}]", r.1[1], r.1[0], r.1[2]);
+            println!(
+                "  {label:<24} {metric:<14} {x} {}: {}   {x} {}: {}",
+                a.0,
+                f(a),
+                z.0,
+                f(z)
+            );
+        }
+    }
+    for (label, metric, why) in &c.skipped {
+        println!("  {label:<24} {metric:<14} left out of its picture ({why})");
+    }
+    for p in &c.files {
+        println!("wrote {}", p.display());
     }
 }
 
@@ -659,7 +616,8 @@ struct IdentifyArgs {
 }
 
 fn identify(a: IdentifyArgs) -> Result<ExitCode> {
-    use animat::system::tsk::{IdentifyOptions, Init, TskSpec};
+    use animat::driver::identify::IdentifyOptions;
+    use animat::system::tsk::{Init, TskSpec};
     use animat::tsk::MfShape;
     let mf = match a.mf.as_deref() {
         None => None,
@@ -699,7 +657,7 @@ fn identify(a: IdentifyArgs) -> Result<ExitCode> {
         progress: true,
         stop: Some(stop_flag()),
     };
-    let r = animat::system::tsk::identify(&opts)?;
+    let r = driver::identify::identify(&opts)?;
     for line in r.model.rules_text() {
         println!("{line}");
     }
@@ -723,11 +681,7 @@ fn identify(a: IdentifyArgs) -> Result<ExitCode> {
     for f in &r.files {
         println!("wrote {}", f.display());
     }
-    Ok(if r.summary.stopped == Stopped::Signal {
-        ExitCode::from(130)
-    } else {
-        ExitCode::SUCCESS
-    })
+    Ok(status(r.summary.stopped))
 }
 
 fn report(m: &bench::Measurement, json: bool) {
@@ -750,26 +704,11 @@ fn report(m: &bench::Measurement, json: bool) {
     }
 }
 
-/// The seeds `first`, `first + 1`, ... (`seeds` of them), or an error naming both options when
-/// the last one would pass `u64::MAX`.
-fn seed_range(first: u64, seeds: u64) -> Result<Vec<u64>> {
-    if seeds == 0 {
-        return Ok(Vec::new());
-    }
-    let last = first.checked_add(seeds - 1).ok_or_else(|| {
-        Error::Other(format!(
-            "--first {first} --seeds {seeds}: the seeds would pass {} (the largest seed)",
-            u64::MAX
-        ))
-    })?;
-    Ok((first..=last).collect())
-}
-
 fn main() -> ExitCode {
     let cli = Cli::parse();
     // Under mpirun, MPI runs until the end of main (islands, one per rank).
     #[cfg(feature = "mpi")]
-    let _mpi = match animat::islands::mpi::start() {
+    let _mpi = match animat::driver::islands::mpi::start() {
         Ok(m) => m,
         Err(e) => {
             print_error(&e);
@@ -782,7 +721,7 @@ fn main() -> ExitCode {
             print_error(&e);
             // Other ranks may wait for this one in a collective: end them all.
             #[cfg(feature = "mpi")]
-            animat::islands::mpi::abort_others(1);
+            animat::driver::islands::mpi::abort_others(1);
             ExitCode::FAILURE
         }
     }

@@ -8,28 +8,9 @@ use std::time::Instant;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::evolve::Evolver;
+pub use crate::executor::Observer;
 use crate::executor::{Record, State};
 use crate::{Error, Result};
-
-/// Watches a run: called once at the start, after each generation, and at the end.
-pub trait Observer<E: Evolver>: Send {
-    /// Called once before the first generation of this session of the run.
-    fn start(&mut self, _state: &State<E>) -> Result<()> {
-        Ok(())
-    }
-    /// Called with the state after each generation (and for a fresh run, after generation 0).
-    /// `seconds` is the wall time since this session of the run started.
-    fn observe(&mut self, state: &State<E>, seconds: f64) -> Result<()>;
-    /// Called before every checkpoint is written: whatever the checkpoint covers must be on
-    /// disk when it returns (a log flushes and syncs here).
-    fn flush(&mut self) -> Result<()> {
-        Ok(())
-    }
-    /// Called once when the run returns.
-    fn finish(&mut self, _state: &State<E>) -> Result<()> {
-        Ok(())
-    }
-}
 
 /// When a wrapped observer is called (argmin's `ObserverMode`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -6,7 +6,7 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use animat::checkpoint::{self, CheckpointError};
-use animat::run::RunOptions;
+use animat::driver::run::RunOptions;
 use common::*;
 
 fn newest(dir: &Path) -> PathBuf {
@@ -105,9 +105,13 @@ fn no_usable_checkpoint_is_an_error_naming_the_folder() {
     for (_, p) in checkpoint::list(&d.path().join("checkpoints")).unwrap() {
         std::fs::write(&p, b"garbage").unwrap();
     }
-    let err = animat::run::resume(d.path(), &Default::default())
-        .unwrap_err()
-        .to_string();
+    let err = animat::driver::run::resume(
+        &animat::driver::Registry::builtin(),
+        d.path(),
+        &Default::default(),
+    )
+    .unwrap_err()
+    .to_string();
     assert!(
         err.contains("no usable checkpoint") && err.contains("checkpoints"),
         "{err}"
@@ -143,7 +147,7 @@ fn starting_over_an_existing_run_is_refused() {
     let d = tempdir();
     let exp = shipped("onemax.toml");
     run_to(&exp, d.path(), 3, 1);
-    let err = animat::run::start(&exp, d.path(), &Default::default())
+    let err = animat::driver::run::start(&exp, d.path(), &Default::default())
         .unwrap_err()
         .to_string();
     assert!(
@@ -162,9 +166,13 @@ fn a_checkpoint_of_another_kind_is_refused() {
         d.path().join("experiment.toml"),
     )
     .unwrap();
-    let err = animat::run::resume(d.path(), &Default::default())
-        .unwrap_err()
-        .to_string();
+    let err = animat::driver::run::resume(
+        &animat::driver::Registry::builtin(),
+        d.path(),
+        &Default::default(),
+    )
+    .unwrap_err()
+    .to_string();
     assert!(
         err.contains("`onemax`") || (err.contains("onemax") && err.contains("rastrigin")),
         "{err}"
@@ -173,7 +181,8 @@ fn a_checkpoint_of_another_kind_is_refused() {
 
 /// Resumes the run in `dir` to `generations`, returning the error as text.
 fn resume_err(dir: &Path, generations: u64) -> String {
-    animat::run::resume(
+    animat::driver::run::resume(
+        &animat::driver::Registry::builtin(),
         dir,
         &RunOptions {
             generations: Some(generations),
@@ -418,7 +427,7 @@ fn a_checkpoint_of_another_state_layout_is_refused_by_name_but_inspected() {
             checkpoint::STATE_VERSION
         );
         // `animat inspect` of the file shows its header and digest, and says it is unusable.
-        let i = animat::run::inspect(&path).unwrap();
+        let i = animat::driver::run::inspect(&animat::driver::Registry::builtin(), &path).unwrap();
         assert_eq!(i.header.generation, 21);
         assert_eq!(i.digest, digest);
         assert!(
@@ -427,7 +436,9 @@ fn a_checkpoint_of_another_state_layout_is_refused_by_name_but_inspected() {
             i.problem
         );
         // Inspect of the folder and resume find no checkpoint to continue from, and say why.
-        let err = animat::run::inspect(d.path()).unwrap_err().to_string();
+        let err = animat::driver::run::inspect(&animat::driver::Registry::builtin(), d.path())
+            .unwrap_err()
+            .to_string();
         assert!(err.contains(&want), "format {format}: {err}");
         let err = resume_err(d.path(), 30);
         assert!(err.contains(&want), "format {format}: {err}");
@@ -439,7 +450,12 @@ fn a_checkpoint_of_another_state_layout_is_refused_by_name_but_inspected() {
             h.state_version = checkpoint::STATE_VERSION;
         });
     }
-    assert!(animat::run::inspect(&path).unwrap().problem.is_none());
+    assert!(
+        animat::driver::run::inspect(&animat::driver::Registry::builtin(), &path)
+            .unwrap()
+            .problem
+            .is_none()
+    );
     assert_eq!(resume_to(d.path(), 30, 1).resumed_from, Some(21));
 }
 
@@ -457,9 +473,9 @@ fn resume_falls_back_past_a_checkpoint_that_does_not_decode() {
     std::fs::write(&path, checkpoint::to_bytes(&v.header, &v.payload)).unwrap();
     assert!(checkpoint::read(&path).is_ok(), "the checksum verifies");
     // Inspect does not vouch for it.
-    let i = animat::run::inspect(&path).unwrap();
+    let i = animat::driver::run::inspect(&animat::driver::Registry::builtin(), &path).unwrap();
     assert!(i.problem.is_some());
-    let i = animat::run::inspect(d.path()).unwrap();
+    let i = animat::driver::run::inspect(&animat::driver::Registry::builtin(), d.path()).unwrap();
     assert_eq!(i.header.generation, 14);
     assert_eq!(i.skipped.len(), 1, "{:?}", i.skipped);
     // Resume continues from the older good one, keeps the bad one aside, ends as an
@@ -477,7 +493,7 @@ fn an_unwritable_or_misshapen_run_folder_is_found_before_the_work() {
     let d = tempdir();
     // `checkpoints` is a file: said plainly, not "File exists".
     std::fs::write(d.path().join("checkpoints"), b"").unwrap();
-    let err = animat::run::start(&exp, d.path(), &Default::default())
+    let err = animat::driver::run::start(&exp, d.path(), &Default::default())
         .unwrap_err()
         .to_string();
     assert!(err.contains("is a file, not a folder"), "{err}");

@@ -2,7 +2,7 @@
 
 mod common;
 
-use animat::experiment::Experiment;
+use animat::driver::experiment::Experiment;
 
 fn error_of(text: &str) -> String {
     Experiment::parse(text, "bad.toml").unwrap_err().to_string()

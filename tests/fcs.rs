@@ -3,7 +3,7 @@
 
 mod common;
 
-use animat::experiment::Experiment;
+use animat::driver::experiment::Experiment;
 use animat::system::michigan::MazeMichigan;
 use animat::system::pittsburgh::MazePittsburgh;
 use common::*;

@@ -169,8 +169,9 @@ fn a_truncated_step_bootstraps_and_keeps_the_traces() {
 #[test]
 fn rules_learnt_appears_in_every_trial_log_line() {
     use animat::prelude::*;
-    let exp = animat::experiment::Experiment::load(&root().join("experiments/obstacle-fql.toml"))
-        .unwrap();
+    let exp =
+        animat::driver::experiment::Experiment::load(&root().join("experiments/obstacle-fql.toml"))
+            .unwrap();
     let run = exp
         .build::<animat::system::obstacle::ObstacleFql>()
         .unwrap();
@@ -237,7 +238,7 @@ fn learner_runs_resume_exactly() {
     // (The learner is sequential: a thread count cannot change it, so none is compared here;
     // `seeds_in_parallel_equal_seeds_alone` checks that runs side by side do not interfere.)
     let mut exp =
-        animat::experiment::Experiment::load(&root().join("experiments/obstacle-fql.toml"))
+        animat::driver::experiment::Experiment::load(&root().join("experiments/obstacle-fql.toml"))
             .unwrap();
     exp.checkpoint.every_generations = 1;
     let whole = tempdir();
@@ -275,7 +276,7 @@ fn learning_reduces_collisions() {
     // Not the statistic (that is in the README, over 10 seeds): three seeded runs of 100 trials
     // whose last 10 trials collide far less than their first 10. It fails if learning breaks.
     let mut exp =
-        animat::experiment::Experiment::load(&root().join("experiments/obstacle-fql.toml"))
+        animat::driver::experiment::Experiment::load(&root().join("experiments/obstacle-fql.toml"))
             .unwrap();
     exp.checkpoint.every_generations = 0;
     let (mut first, mut last) = (0.0, 0.0);
@@ -324,7 +325,7 @@ fn bad_learner_parameters_are_refused() {
     ] {
         let text = good.replace(from, to);
         assert_ne!(text, good, "{from}");
-        let e = animat::experiment::Experiment::parse(&text, "fql.toml")
+        let e = animat::driver::experiment::Experiment::parse(&text, "fql.toml")
             .unwrap_err()
             .to_string();
         assert!(e.contains("fql.toml") && e.contains(field), "{field}: {e}");
@@ -334,9 +335,10 @@ fn bad_learner_parameters_are_refused() {
 
 #[test]
 fn prior_knowledge_sets_initial_q_values() {
-    let exp =
-        animat::experiment::Experiment::load(&root().join("experiments/obstacle-fql-prior.toml"))
-            .unwrap();
+    let exp = animat::driver::experiment::Experiment::load(
+        &root().join("experiments/obstacle-fql-prior.toml"),
+    )
+    .unwrap();
     let run = exp
         .build::<animat::system::obstacle::ObstacleFql>()
         .unwrap();
@@ -358,7 +360,7 @@ fn prior_knowledge_sets_initial_q_values() {
         text.replace("fuzzy/obstacle_prior.fll", "fuzzy/missing.fll"),
     )
     .unwrap();
-    let e = animat::experiment::Experiment::load(&f)
+    let e = animat::driver::experiment::Experiment::load(&f)
         .unwrap_err()
         .to_string();
     assert!(
@@ -371,13 +373,14 @@ fn prior_knowledge_sets_initial_q_values() {
 fn seeds_in_parallel_equal_seeds_alone() {
     // `animat seeds` runs learners side by side on a pool; shared state between runs (a global
     // generator, a cache) would make a run depend on its neighbours.
-    let exp = animat::experiment::Experiment::load(&root().join("experiments/obstacle-fql.toml"))
-        .unwrap();
+    let exp =
+        animat::driver::experiment::Experiment::load(&root().join("experiments/obstacle-fql.toml"))
+            .unwrap();
     let d = tempdir();
-    let many = animat::run::many(
+    let many = animat::driver::seeds::seeds(
         &exp,
         d.path(),
-        &animat::run::ManyOptions {
+        &animat::driver::SeedsOptions {
             seeds: vec![3, 4, 5, 6],
             generations: Some(4),
             threads: 2,

@@ -12,7 +12,7 @@ mod common;
 use std::path::Path;
 
 use animat::checkpoint;
-use animat::experiment::Experiment;
+use animat::driver::experiment::Experiment;
 use animat::fuzzy::FuzzySystem;
 use common::*;
 use proptest::prelude::*;

@@ -3,7 +3,7 @@
 
 mod common;
 
-use animat::experiment::Experiment;
+use animat::driver::experiment::Experiment;
 use common::*;
 
 /// The error of `file` with `from` replaced by `to`, which must name `field` and `value` and a
@@ -365,7 +365,7 @@ fn a_seed_the_run_folder_cannot_store_is_refused_before_the_run() {
     let mut exp = shipped("onemax.toml");
     exp.seed = u64::MAX;
     let d = tempdir();
-    let e = animat::run::start(&exp, d.path(), &Default::default())
+    let e = animat::driver::run::start(&exp, d.path(), &Default::default())
         .unwrap_err()
         .to_string();
     assert!(e.contains("18446744073709551615"), "{e}");

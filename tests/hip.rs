@@ -3,7 +3,7 @@
 
 mod common;
 
-use animat::experiment::Experiment;
+use animat::driver::experiment::Experiment;
 use common::*;
 
 fn load(name: &str) -> Experiment {

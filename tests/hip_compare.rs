@@ -3,9 +3,9 @@
 
 mod common;
 
-use animat::compare::{CompareOptions, Method, compare};
+use animat::driver::SeedsOptions;
+use animat::driver::compare::{CompareOptions, Method, compare};
 use animat::plot::{Series, lines};
-use animat::run::ManyOptions;
 use common::*;
 
 /// The size of a PNG with the same frame as a picture but no data: a picture must be clearly
@@ -56,7 +56,7 @@ fn compare_runs_the_methods_over_seeds_and_draws_their_medians() {
         } else {
             format!("{label}={}", path.display())
         };
-        Method::parse(&arg).unwrap()
+        Method::parse(&animat::driver::Registry::builtin(), &arg).unwrap()
     });
     assert_eq!(methods[0].label, "hip-dfql");
     assert_eq!(methods[1].label, "DFQL-prior");
@@ -66,7 +66,7 @@ fn compare_runs_the_methods_over_seeds_and_draws_their_medians() {
         x_label: "walking cycles".into(),
         title: None,
         per_step: false,
-        runs: ManyOptions {
+        runs: SeedsOptions {
             seeds: vec![1, 2, 3],
             generations: Some(3),
             threads: 2,
@@ -74,7 +74,14 @@ fn compare_runs_the_methods_over_seeds_and_draws_their_medians() {
         },
     };
     let mut said = Vec::new();
-    let c = compare(&methods, &opts, out.path(), |m| said.push(m.to_string())).unwrap();
+    let c = compare(
+        &animat::driver::Registry::builtin(),
+        &methods,
+        &opts,
+        out.path(),
+        |m| said.push(m.to_string()),
+    )
+    .unwrap();
     assert_eq!(said.len(), 3, "progress per method: {said:?}");
     // Each method ran over the seeds in its own folder.
     for label in ["hip-dfql", "DFQL-prior", "hip-fql-random"] {
@@ -124,10 +131,23 @@ fn compare_runs_the_methods_over_seeds_and_draws_their_medians() {
     };
     let folders: Vec<Method> = ["hip-dfql", "DFQL-prior", "hip-fql-random"]
         .iter()
-        .map(|l| Method::parse(&out.path().join(l).display().to_string()).unwrap())
+        .map(|l| {
+            Method::parse(
+                &animat::driver::Registry::builtin(),
+                &out.path().join(l).display().to_string(),
+            )
+            .unwrap()
+        })
         .collect();
     let per = tempdir();
-    let s = compare(&folders, &steps, per.path(), |_| {}).unwrap();
+    let s = compare(
+        &animat::driver::Registry::builtin(),
+        &folders,
+        &steps,
+        per.path(),
+        |_| {},
+    )
+    .unwrap();
     // FQL makes no rules: its rule count is left out, the others drawn.
     assert_eq!(s.rows.len(), 3 + 2);
     assert_eq!(s.skipped.len(), 1);
@@ -164,11 +184,24 @@ fn compare_runs_the_methods_over_seeds_and_draws_their_medians() {
     // A second comparison reads the seeds folders without running anything again.
     let folders: Vec<Method> = ["hip-dfql", "DFQL-prior"]
         .iter()
-        .map(|l| Method::parse(&out.path().join(l).display().to_string()).unwrap())
+        .map(|l| {
+            Method::parse(
+                &animat::driver::Registry::builtin(),
+                &out.path().join(l).display().to_string(),
+            )
+            .unwrap()
+        })
         .collect();
     let again = tempdir();
     let mut said = Vec::new();
-    let d = compare(&folders, &opts, again.path(), |m| said.push(m.to_string())).unwrap();
+    let d = compare(
+        &animat::driver::Registry::builtin(),
+        &folders,
+        &opts,
+        again.path(),
+        |m| said.push(m.to_string()),
+    )
+    .unwrap();
     assert!(said.is_empty(), "{said:?}");
     assert_eq!(d.rows[..2], c.rows[..2]);
 }
@@ -177,7 +210,7 @@ fn compare_runs_the_methods_over_seeds_and_draws_their_medians() {
 fn a_run_draws_its_hip_trajectory() {
     use animat::system::hip::{HipDfql, HipFql, trajectory_pictures};
     // The trajectory pictures of the run folder `dir`, drawn from its log's last line.
-    let draw = |exp: &animat::experiment::Experiment, dir: &std::path::Path| {
+    let draw = |exp: &animat::driver::experiment::Experiment, dir: &std::path::Path| {
         let (task, robot) = match exp.config::<HipDfql>() {
             Some(c) => (&c.task, &c.robot),
             None => {

@@ -4,9 +4,9 @@
 
 mod common;
 
+use animat::driver::experiment::Experiment;
 use animat::evolve::Evolver;
 use animat::evolve::batch::Split;
-use animat::experiment::Experiment;
 use animat::rng;
 use animat::system::hip_ga::HipGaDfql;
 use common::*;

@@ -4,7 +4,7 @@
 
 mod common;
 
-use animat::experiment::Experiment;
+use animat::driver::experiment::Experiment;
 use animat::learn::{DfqlState, Learner};
 use animat::system::hip::HipDfql;
 use common::*;
@@ -228,9 +228,10 @@ fn a_run_from_the_prior_resumes_exactly_and_a_prior_edit_is_refused() {
         .unwrap()
         .replace("good Gaussian 0.09", "good Gaussian 0.10");
     std::fs::write(&prior, edited).unwrap();
-    let e = animat::run::resume(
+    let e = animat::driver::run::resume(
+        &animat::driver::Registry::builtin(),
         &run,
-        &animat::run::RunOptions {
+        &animat::driver::run::RunOptions {
             generations: Some(2),
             ..Default::default()
         },

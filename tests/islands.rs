@@ -6,10 +6,10 @@ mod common;
 use std::path::Path;
 use std::process::{Command, Output};
 
-use animat::experiment::Experiment;
-use animat::islands::{IslandSpec, Topology, migrate_all};
+use animat::driver::experiment::Experiment;
+use animat::driver::islands::{IslandSpec, Topology, migrate_all};
+use animat::driver::run::{self, RunOptions};
 use animat::prelude::*;
-use animat::run::{self, RunOptions};
 use common::*;
 
 /// A OneMax GA of `bits` bits and `population` individuals, one-point crossover and bit flips
@@ -64,7 +64,10 @@ keep = 2
 }
 
 /// The same island states (wall times aside).
-fn same(a: &[animat::islands::IslandEnd], b: &[animat::islands::IslandEnd]) -> bool {
+fn same(
+    a: &[animat::driver::islands::IslandEnd],
+    b: &[animat::driver::islands::IslandEnd],
+) -> bool {
     a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.same(y))
 }
 
@@ -74,9 +77,13 @@ fn parse(text: &str) -> Experiment {
 
 /// Why a resume of the run in `dir` fails.
 fn resume_error(dir: &Path) -> String {
-    run::resume(dir, &RunOptions::default())
-        .unwrap_err()
-        .to_string()
+    run::resume(
+        &animat::driver::Registry::builtin(),
+        dir,
+        &RunOptions::default(),
+    )
+    .unwrap_err()
+    .to_string()
 }
 
 /// Asserts that a resume of the run in `dir` (2 islands on disk, 3 asked for, or the other
@@ -250,7 +257,7 @@ fn resume_equals_uninterrupted() {
     assert_eq!(r.resumed_from, Some(13));
     assert!(same(&r.islands, &whole.islands));
     assert_eq!(logged_generations(&part), (0..=30).collect::<Vec<_>>());
-    let i = run::inspect(&part).unwrap();
+    let i = run::inspect(&animat::driver::Registry::builtin(), &part).unwrap();
     let digests: Vec<String> = i.islands.iter().map(|c| c.digest.clone()).collect();
     let expected: Vec<String> = whole.islands.iter().map(|c| c.digest.clone()).collect();
     assert_eq!(digests, expected);
@@ -327,16 +334,14 @@ fn bad_island_tables_are_refused() {
         e.contains("cannot run as islands") && e.contains("rastrigin"),
         "{e}"
     );
-    // A system read as itself (outside the registry) is refused the same way.
-    let e = Experiment::parse_as::<animat::system::michigan::MazeMichigan>(
-        &michigan,
-        "m.toml",
-        Some(&root().join("experiments")),
-    )
-    .unwrap_err()
-    .to_string();
+    // A registry of the system alone refuses it the same way, naming the line.
+    let e = animat::driver::Registry::empty()
+        .with::<animat::system::michigan::MazeMichigan>()
+        .parse(&michigan, "m.toml", Some(&root().join("experiments")))
+        .unwrap_err()
+        .to_string();
     assert!(
-        e.contains("m.toml") && e.contains("line") && e.contains("rastrigin"),
+        e.contains("m.toml") && e.contains("line") && e.contains("cannot run as islands"),
         "{e}"
     );
 }
@@ -458,7 +463,7 @@ fn a_failed_checkpoint_round_leaves_the_previous_round_on_every_island() {
         threads: Some(1),
         ..RunOptions::default()
     };
-    run::resume(&part, &opts).unwrap_err();
+    run::resume(&animat::driver::Registry::builtin(), &part, &opts).unwrap_err();
     let ckpt = |i: usize, g: u64| {
         part.join(format!("islands/{i}/checkpoints"))
             .join(animat::checkpoint::file_name(g))
@@ -507,7 +512,7 @@ fn an_island_without_a_checkpoint_is_named_not_a_count_mismatch() {
 #[test]
 fn the_threads_transport_refuses_more_islands_than_it_can_hold() {
     let t = tempdir();
-    let n = animat::islands::MAX_THREAD_ISLANDS + 1;
+    let n = animat::driver::islands::MAX_THREAD_ISLANDS + 1;
     let e = run::start(
         &parse(&text(n, "ring")),
         &t.path().join("r"),
@@ -625,7 +630,7 @@ struct Ranks {
     shared: std::sync::Arc<(std::sync::Mutex<Vec<Vec<u8>>>, std::sync::Barrier)>,
 }
 
-impl animat::islands::Transport for Ranks {
+impl animat::driver::islands::Transport for Ranks {
     fn count(&self) -> usize {
         self.shared.0.lock().unwrap().len()
     }
@@ -687,7 +692,9 @@ keep = 1
                 threads: Some(1),
                 ..RunOptions::default()
             };
-            let _ = tx.send(animat::islands::drive_on(ga, &exp, &dir, false, &opts, &t));
+            let _ = tx.send(animat::driver::islands::drive_on(
+                ga, &exp, &dir, false, &opts, &t,
+            ));
         });
         rx.push(r);
     }

@@ -9,9 +9,9 @@ use std::sync::Mutex;
 
 use rand::TryRng;
 
+use animat::driver::experiment::Experiment;
 use animat::evolve::batch::Split;
 use animat::evolve::{Learns, Life, Lifetime, LifetimeMode};
-use animat::experiment::Experiment;
 use animat::prelude::*;
 use animat::rng;
 use animat::system::hinton_nowlan::{

@@ -6,7 +6,7 @@
 mod common;
 
 use animat::arenas::{Ending, Proximity};
-use animat::experiment::Experiment;
+use animat::driver::experiment::Experiment;
 use animat::fcs::{MazeEpisode, MazeTask};
 use animat::genomes::{FuzzyRule, RuleSet};
 use animat::system::pittsburgh::MazePittsburgh;

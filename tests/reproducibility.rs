@@ -7,8 +7,8 @@ use std::collections::BTreeSet;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
+use animat::driver::experiment::Experiment;
 use animat::evolve::batch::Split;
-use animat::experiment::Experiment;
 use animat::prelude::*;
 use animat::system::benchmarks::OneMaxGa;
 use animat::system::pittsburgh::MazePittsburgh;
@@ -270,7 +270,9 @@ fn value_stability_rastrigin_200_generations() {
             .build()
             .unwrap();
         for (seed, pinned) in PINNED_RASTRIGIN_BEST {
-            let (_, best) = pool.install(|| exp.system.time(seed, 200)).unwrap();
+            let best = pool
+                .install(|| exp.system.runner(seed, 200).and_then(|run| run()))
+                .unwrap();
             assert_eq!(
                 best.to_bits(),
                 pinned.to_bits(),
@@ -312,6 +314,6 @@ fn library_types_are_send_sync_and_serde_round_trip() {
         &mut rng,
     ));
     round_trip(&Population::new(vec![1u8, 2], vec![0.5, 1.5]));
-    round_trip(&animat::bench::peer_controller().unwrap());
+    round_trip(&animat::driver::bench::peer_controller().unwrap());
     round_trip(&Stats::of(&[1.0, 2.0], Objective::Maximize));
 }

@@ -4,20 +4,22 @@
 
 mod common;
 
-use animat::experiment::Experiment;
+use animat::driver::Registry;
+use animat::driver::experiment::Experiment;
+use animat::driver::registry::field_names;
 use animat::system::benchmarks::{OneMaxGa, RastriginGa};
 use animat::system::ga::CrossoverSpec;
 use animat::system::michigan::MazeMichigan;
 use animat::system::pittsburgh::MazePittsburgh;
-use animat::system::{SYSTEMS, field_names};
 use common::*;
 
 #[test]
 fn every_registered_system_has_a_shipped_experiment_and_distinct_kind() {
-    let mut kinds: Vec<&str> = SYSTEMS.iter().map(|e| e.kind).collect();
+    let registry = Registry::builtin();
+    let mut kinds: Vec<&str> = registry.entries().iter().map(|e| e.kind).collect();
     kinds.sort();
     kinds.dedup();
-    assert_eq!(kinds.len(), SYSTEMS.len(), "kinds are unique");
+    assert_eq!(kinds.len(), registry.entries().len(), "kinds are unique");
     let dir = root().join("experiments");
     let shipped: Vec<Experiment> = std::fs::read_dir(&dir)
         .unwrap()
@@ -130,9 +132,10 @@ fn a_run_does_not_resume_after_its_layout_was_edited() {
         .unwrap()
         .replace("size = 10.0", "size = 10.5");
     std::fs::write(&layout, edited).unwrap();
-    let e = animat::run::resume(
+    let e = animat::driver::run::resume(
+        &animat::driver::Registry::builtin(),
         &run,
-        &animat::run::RunOptions {
+        &animat::driver::run::RunOptions {
             generations: Some(4),
             ..Default::default()
         },
@@ -144,8 +147,8 @@ fn a_run_does_not_resume_after_its_layout_was_edited() {
 
 #[test]
 fn drops_count_worsening_by_the_objective() {
+    use animat::driver::seeds::worse_by;
     use animat::genomes::Objective;
-    use animat::run::worse_by;
     assert!(worse_by(Objective::Maximize, 1.0, 0.6, 0.3));
     assert!(!worse_by(Objective::Maximize, 1.0, 0.8, 0.3));
     // For a cost, a drop is a rise; a fall is an improvement.

@@ -353,8 +353,8 @@ fn clustering_matches_the_numpy_subclust_reference() {
 
 #[test]
 fn the_experiment_runs_checkpoints_and_resumes_to_the_same_state() {
-    use animat::experiment::Experiment;
-    use animat::run::{self, RunOptions};
+    use animat::driver::experiment::Experiment;
+    use animat::driver::run::{self, RunOptions};
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let exp = Experiment::load(&root.join("experiments/mackey-glass.toml")).unwrap();
     assert_eq!(exp.kind(), "tsk-identify");
@@ -374,6 +374,7 @@ fn the_experiment_runs_checkpoints_and_resumes_to_the_same_state() {
     };
     run::start(&exp, &part, &opts).unwrap();
     let resumed = run::resume(
+        &animat::driver::Registry::builtin(),
         &part,
         &RunOptions {
             generations: Some(9),
@@ -390,7 +391,7 @@ fn the_experiment_runs_checkpoints_and_resumes_to_the_same_state() {
 
 #[test]
 fn bad_experiment_fields_are_refused() {
-    use animat::experiment::Experiment;
+    use animat::driver::experiment::Experiment;
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments");
     let text = std::fs::read_to_string(root.join("mackey-glass.toml")).unwrap();
     let parse = |t: &str| {

@@ -6,7 +6,7 @@
 mod common;
 
 use animat::arenas::{Arena, Sense, Side, Walker, WalkerSpec};
-use animat::experiment::Experiment;
+use animat::driver::experiment::Experiment;
 use animat::learn::{Posture, PostureRanges, untuned_cores};
 use animat::rng;
 use animat::system::walker::{WalkerObjective, posture_stride};
@@ -122,7 +122,7 @@ fn pgrl_lowers_the_walkers_zmp_error_and_its_wobble_at_9_cm() {
                     .wobble
             })
             .collect();
-        animat::bench::median(v)
+        animat::stats::median(v)
     };
     let (untuned, tuned) = (wobble(&untuned_cores(&r)), wobble(&cores));
     assert!(

@@ -5,11 +5,13 @@
 
 pub mod batch;
 pub(crate) mod ga;
+pub mod migrate;
 
 pub use batch::{Batch, Split};
 pub use ga::{
     Breeder, Ga, GaParams, GaState, Innate, Learns, Life, Lifetime, LifetimeMode, Operators, Select,
 };
+pub use migrate::{Migrate, Migrating, Migration};
 
 use animat_genomes::{Objective, Stats};
 use serde::Serialize;

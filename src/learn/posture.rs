@@ -202,7 +202,7 @@ mod walker_tests {
             falls += usize::from(s.fell);
             wobble.extend(s.wobble);
         }
-        (total / 50.0, falls, crate::bench::median(wobble))
+        (total / 50.0, falls, crate::stats::median(wobble))
     }
 
     #[test]

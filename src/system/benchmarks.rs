@@ -5,9 +5,9 @@ use animat_genomes::Bounds;
 use serde::{Deserialize, Serialize};
 
 use super::ga::{BitBreeder, Family, GaSpec, RealBreeder};
-use super::{System, Workload};
+use super::{BenchCase, PerRun, System, Work};
+use crate::config::Src;
 use crate::evolve::Ga;
-use crate::experiment::Src;
 use crate::{Result, limits};
 
 /// `[problem]` of OneMax.
@@ -68,29 +68,38 @@ impl System for OneMaxGa {
         Ok(())
     }
 
-    const ISLANDS: Option<super::IslandsFn<Self::Config>> =
-        Some(crate::islands::run_system::<Self>);
+    fn migration() -> Option<crate::evolve::Migration<Self::Evolver>> {
+        Some(crate::evolve::Migration::of())
+    }
 
     fn evolver(c: &OneMaxConfig) -> Result<Self::Evolver> {
         let breeder = BitBreeder::new(c.problem.bits, &c.ga)?;
         Ga::new(c.ga.params(), OneMax::new(c.problem.bits), breeder)
     }
 
-    fn workloads() -> Vec<Workload> {
+    fn bench() -> Vec<BenchCase> {
         vec![
-            Workload {
+            BenchCase {
                 name: "onemax-100",
-                measure: |runs| {
-                    crate::bench::measure_text("onemax-100", crate::bench::ONEMAX_100, None, runs)
-                },
                 parallel: true,
+                long: false,
+                work: Work::Experiment {
+                    text: ONEMAX_100.into(),
+                    generations: None,
+                    files: &[],
+                    per_run: PerRun::Generations,
+                },
             },
-            Workload {
+            BenchCase {
                 name: "onemax-1000",
-                measure: |runs| {
-                    crate::bench::measure_text("onemax-1000", crate::bench::ONEMAX_1000, None, runs)
-                },
                 parallel: true,
+                long: false,
+                work: Work::Experiment {
+                    text: ONEMAX_1000.into(),
+                    generations: None,
+                    files: &[],
+                    per_run: PerRun::Generations,
+                },
             },
         ]
     }
@@ -153,8 +162,9 @@ impl System for RastriginGa {
         Ok(())
     }
 
-    const ISLANDS: Option<super::IslandsFn<Self::Config>> =
-        Some(crate::islands::run_system::<Self>);
+    fn migration() -> Option<crate::evolve::Migration<Self::Evolver>> {
+        Some(crate::evolve::Migration::of())
+    }
 
     fn evolver(c: &RastriginConfig) -> Result<Self::Evolver> {
         let bounds = Bounds::new(Rastrigin::BOX.0, Rastrigin::BOX.1)?;
@@ -162,13 +172,24 @@ impl System for RastriginGa {
         Ga::new(c.ga.params(), Rastrigin::new(c.problem.dims), breeder)
     }
 
-    fn workloads() -> Vec<Workload> {
-        vec![Workload {
+    fn bench() -> Vec<BenchCase> {
+        vec![BenchCase {
             name: "rastrigin-200",
-            measure: |runs| {
-                crate::bench::measure_text("rastrigin-200", crate::bench::RASTRIGIN_200, None, runs)
-            },
             parallel: true,
+            long: false,
+            work: Work::Experiment {
+                text: RASTRIGIN_200.into(),
+                generations: None,
+                files: &[],
+                per_run: PerRun::Generations,
+            },
         }]
     }
 }
+
+/// The shipped OneMax N = 100 experiment (the baselines' workload).
+pub const ONEMAX_100: &str = include_str!("../../experiments/onemax.toml");
+/// The shipped OneMax N = 1000 experiment.
+pub const ONEMAX_1000: &str = include_str!("../../experiments/onemax-1000.toml");
+/// The shipped Rastrigin N = 200 experiment.
+pub const RASTRIGIN_200: &str = include_str!("../../experiments/rastrigin.toml");

@@ -8,8 +8,8 @@ use animat_genomes::{
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::config::Src;
 use crate::evolve::{Breeder, GaParams, Lifetime, Select};
-use crate::experiment::Src;
 use crate::{Error, Result};
 
 /// Crossover, as written in an experiment file.

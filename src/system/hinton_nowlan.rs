@@ -27,9 +27,9 @@ use rand::{Rng, RngExt};
 use serde::{Deserialize, Serialize};
 
 use super::ga::{CrossoverSpec, Family, GaSpec, MutationSpec};
-use super::{RunFolder, System, Workload};
+use super::{BenchCase, PerRun, RunFolder, System, Work};
+use crate::config::Src;
 use crate::evolve::{Breeder, Ga, Learns, Life};
-use crate::experiment::Src;
 use crate::{Error, Result};
 
 /// The shipped experiment (with learning, Baldwinian).
@@ -389,26 +389,29 @@ impl System for HintonNowlanSystem {
         Ok(vec![p])
     }
 
-    fn workloads() -> Vec<Workload> {
+    fn bench() -> Vec<BenchCase> {
         vec![
-            Workload {
+            BenchCase {
                 name: "hinton-nowlan",
-                measure: |runs| {
-                    crate::bench::measure_text("hinton-nowlan", HINTON_NOWLAN, None, runs)
-                },
                 parallel: true,
+                long: false,
+                work: Work::Experiment {
+                    text: HINTON_NOWLAN.into(),
+                    generations: None,
+                    files: &[],
+                    per_run: PerRun::Generations,
+                },
             },
-            Workload {
+            BenchCase {
                 name: "hinton-nowlan-innate",
-                measure: |runs| {
-                    crate::bench::measure_text(
-                        "hinton-nowlan-innate",
-                        HINTON_NOWLAN_INNATE,
-                        None,
-                        runs,
-                    )
-                },
                 parallel: true,
+                long: false,
+                work: Work::Experiment {
+                    text: HINTON_NOWLAN_INNATE.into(),
+                    generations: None,
+                    files: &[],
+                    per_run: PerRun::Generations,
+                },
             },
         ]
     }

@@ -14,10 +14,8 @@ use animat_arenas::humanoid::{HIP_SERIES, HipTask, HipTaskConfig, HumanoidRobot,
 use rand::{RngExt, SeedableRng};
 use serde::{Deserialize, Serialize};
 
-use super::{ProblemType, RunFolder, System, Workload};
+use super::{BenchCase, Pass, ProblemType, RunFolder, Src, System, Work};
 use crate::Result;
-use crate::bench::Measurement;
-use crate::experiment::Src;
 use crate::fuzzy::{Mf, Term, Variable};
 use crate::learn::{
     Dfql, DfqlParams, Episode, Fql, FqlParams, LearnState, LearnerEvolver, Part, Team, Traced,
@@ -327,17 +325,25 @@ impl System for HipDfql {
         Ok(out)
     }
 
-    fn workloads() -> Vec<Workload> {
+    fn bench() -> Vec<BenchCase> {
         vec![
-            Workload {
+            BenchCase {
                 name: "hip-cycles",
-                measure: measure_cycles,
                 parallel: false,
+                long: false,
+                work: Work::Kernel {
+                    unit: "walking cycles",
+                    prepare: cycle_pass,
+                },
             },
-            Workload {
+            BenchCase {
                 name: "hip-dfql-steps",
-                measure: measure_dfql,
                 parallel: false,
+                long: false,
+                work: Work::Kernel {
+                    unit: "steps",
+                    prepare: dfql_pass,
+                },
             },
         ]
     }
@@ -702,33 +708,23 @@ fn hip_pictures<S>(dir: &Path, state: &LearnState<S>, rules: &[&str]) -> Result<
     Ok(out)
 }
 
-fn measure_cycles(runs: usize) -> Result<Measurement> {
+fn cycle_pass() -> Result<Pass> {
     use animat_arenas::humanoid::{Gait, evaluate_cycle};
     let (r, g) = (HumanoidRobot::default(), Gait::default());
-    let pass = || -> Result<f64> {
-        let t0 = std::time::Instant::now();
+    Ok(Box::new(move |_| {
         let n = 200;
         for k in 0..n {
             let x = 0.2 * (k as f64 / n as f64);
             std::hint::black_box(evaluate_cycle(&r, &g, x, 0.2 - x)?);
         }
-        Ok(n as f64 / t0.elapsed().as_secs_f64())
-    };
-    pass()?;
-    let rates = (0..runs.max(1))
-        .map(|_| pass())
-        .collect::<Result<Vec<_>>>()?;
-    Ok(Measurement {
-        workload: "hip-cycles".into(),
-        per_sec: crate::bench::median(rates.clone()),
-        unit: "walking cycles",
-        runs: rates,
-        threads: 1,
-        note: "default robot and gait, 90 ZMP samples a cycle".into(),
-    })
+        Ok((
+            n as f64,
+            "default robot and gait, 90 ZMP samples a cycle".into(),
+        ))
+    }))
 }
 
-fn measure_dfql(runs: usize) -> Result<Measurement> {
+fn dfql_pass() -> Result<Pass> {
     let c = HipDfqlConfig {
         problem: ProblemType::new(HipDfql::KIND),
         dfql: DfqlParams::default(),
@@ -740,27 +736,22 @@ fn measure_dfql(runs: usize) -> Result<Measurement> {
     };
     let run = HipDfql::build(&c)?;
     let trials = 5;
-    let pass = |seed0: u64| -> Result<f64> {
+    Ok(Box::new(move |k| {
+        // Every pass starts from a fresh learner: each times the first trials of learning.
         let mut state = crate::learn::Learner::init(run.learner(), &mut crate::rng::master(1))?;
-        let t0 = std::time::Instant::now();
         let mut steps = 0;
         for t in 0..trials {
-            steps += run.trial(&mut state, t + 1, seed0 + t)?.0.rewards.len();
+            steps += run
+                .trial(&mut state, t + 1, k * trials + t)?
+                .0
+                .rewards
+                .len();
         }
-        Ok(steps as f64 / t0.elapsed().as_secs_f64())
-    };
-    pass(1_000_000)?;
-    let rates = (0..runs.max(1))
-        .map(|r| pass(r as u64 * trials))
-        .collect::<Result<Vec<_>>>()?;
-    Ok(Measurement {
-        workload: "hip-dfql-steps".into(),
-        per_sec: crate::bench::median(rates.clone()),
-        unit: "steps",
-        runs: rates,
-        threads: 1,
-        note: format!("two DFQL controllers, {trials} trials of 40 walking cycles, arena included"),
-    })
+        Ok((
+            steps as f64,
+            format!("two DFQL controllers, {trials} trials of 40 walking cycles, arena included"),
+        ))
+    }))
 }
 
 #[cfg(test)]

@@ -32,8 +32,8 @@ use serde::{Deserialize, Serialize};
 use super::System;
 use super::ga::{Family, GaSpec, RealBreeder};
 use super::hip::{HipWorld, Inputs, RobotRef, TerrainRef, hip_world, parts};
+use crate::config::Src;
 use crate::evolve::{Ga, Learns, Life};
-use crate::experiment::Src;
 use crate::learn::{Dfql, DfqlParams, Learner, LearnerEvolver, Team};
 use crate::{Error, Result, rng};
 
@@ -261,14 +261,10 @@ impl System for HipGaDfql {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::experiment::Experiment;
 
     fn world() -> HipLives {
-        let exp = Experiment::load(
-            &Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/hip-lamarck.toml"),
-        )
-        .unwrap();
-        let ga = exp.build::<HipGaDfql>().unwrap();
+        let config = crate::system::shipped::<HipGaDfql>("experiments/hip-lamarck.toml");
+        let ga = HipGaDfql::build(&config).unwrap();
         HipLives {
             trials: 2,
             cycles: 10,

@@ -9,7 +9,7 @@ use animat_arenas::{Maze, Proximity, SonarRobot};
 use animat_genomes::{RuleSetShape, RuleShape};
 use serde::{Deserialize, Serialize};
 
-use crate::experiment::Src;
+use crate::config::Src;
 use crate::fcs::{FitnessWeights, Generality, MazeTask};
 use crate::{Error, Result};
 
@@ -296,16 +296,12 @@ pub(crate) fn maze_picture(
 
 #[cfg(test)]
 mod tests {
-    use std::path::Path;
 
     use super::{BuiltMaze, MazeSpec};
-    use crate::experiment::Experiment;
     use crate::system::pittsburgh::MazePittsburgh;
 
     fn spec() -> MazeSpec {
-        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/maze-pittsburgh.toml");
-        let mut e = Experiment::load(&file).unwrap();
-        e.config_mut::<MazePittsburgh>().unwrap().maze.clone()
+        crate::system::shipped::<MazePittsburgh>("experiments/maze-pittsburgh.toml").maze
     }
 
     #[test]

@@ -7,9 +7,9 @@ use animat_genomes::RuleShape;
 use serde::{Deserialize, Serialize};
 
 use super::maze::MazeSpec;
-use super::{ProblemType, RunFolder, System, Workload};
+use super::{BenchCase, PerRun, ProblemType, RunFolder, System, Work};
 use crate::Result;
-use crate::experiment::Src;
+use crate::config::Src;
 use crate::fcs::{Michigan, MichiganParams};
 
 /// The tables of a Michigan experiment.
@@ -73,13 +73,23 @@ impl System for MazeMichigan {
         )?])
     }
 
-    fn workloads() -> Vec<Workload> {
-        vec![Workload {
+    fn bench() -> Vec<BenchCase> {
+        vec![BenchCase {
             name: "michigan-maze",
-            measure: |runs| {
-                crate::bench::measure_text("michigan-maze", crate::bench::MAZE_MICHIGAN, None, runs)
-            },
             parallel: false,
+            long: false,
+            work: Work::Experiment {
+                text: MAZE_MICHIGAN.into(),
+                generations: None,
+                files: &[(
+                    "../arenas/layouts/cluttered.toml",
+                    include_bytes!("../../arenas/layouts/cluttered.toml"),
+                )],
+                per_run: PerRun::Generations,
+            },
         }]
     }
 }
+
+/// The shipped Michigan classifier-system experiment (cluttered maze, 40 rules, 2000 steps).
+pub const MAZE_MICHIGAN: &str = include_str!("../../experiments/maze-michigan.toml");

@@ -6,10 +6,9 @@ use std::path::{Path, PathBuf};
 use animat_arenas::{CourseLayout, CourseRobot, ObstacleCourse};
 use serde::{Deserialize, Serialize};
 
-use super::{ProblemType, RunFolder, System, Workload};
+use super::{BenchCase, Pass, ProblemType, RunFolder, Src, System, Work};
 use crate::Result;
 use crate::executor::State;
-use crate::experiment::Src;
 use crate::learn::{Fql, FqlParams, LearnerEvolver, course_inputs};
 
 type FqlRun = LearnerEvolver<Fql, ObstacleCourse>;
@@ -105,11 +104,15 @@ impl System for ObstacleFql {
         fql_pictures(run.dir, &c.course, &state)
     }
 
-    fn workloads() -> Vec<Workload> {
-        vec![Workload {
+    fn bench() -> Vec<BenchCase> {
+        vec![BenchCase {
             name: "fql-steps",
-            measure: |runs| crate::bench::measure_fql(runs, 20),
             parallel: false,
+            long: false,
+            work: Work::Kernel {
+                unit: "steps",
+                prepare: fql_pass,
+            },
         }]
     }
 }
@@ -208,4 +211,31 @@ fn fql_pictures(dir: &Path, layout: &CourseLayout, state: &State<FqlRun>) -> Res
         out.push(p);
     }
     Ok(out)
+}
+
+/// The shipped fuzzy Q-learning experiment (27 rules, the obstacle course).
+pub const OBSTACLE_FQL: &str = include_str!("../../experiments/obstacle-fql.toml");
+
+/// Learner steps of the shipped 27-rule FQL experiment: whole trials (the course's simulation
+/// included), 20 trials a pass, each pass from a fresh learner (a trained learner collides
+/// less and so steps differently).
+fn fql_pass() -> Result<Pass> {
+    let config: ObstacleConfig = toml::from_str(OBSTACLE_FQL)
+        .map_err(|e| crate::Error::Other(format!("experiments/obstacle-fql.toml: {e}")))?;
+    let run = ObstacleFql::build(&config)?;
+    let trials = 20;
+    Ok(Box::new(move |k| {
+        let mut state = crate::learn::Learner::init(run.learner(), &mut crate::rng::master(1))?;
+        let mut steps = 0usize;
+        for t in 0..trials {
+            let (ep, _) = run.trial(&mut state, t + 1, k * trials + t)?;
+            steps += ep.rewards.len();
+        }
+        Ok((
+            steps as f64,
+            format!(
+                "27 rules x 5 actions, {trials} trials of 600 steps, course simulation included"
+            ),
+        ))
+    }))
 }

@@ -32,10 +32,10 @@ use serde::{Deserialize, Serialize};
 
 use super::ga::{Family, GaSpec, RealBreeder};
 use super::obstacle::{ObstacleConfig, ObstacleFql};
-use super::{ProblemType, RunFolder, System, Workload};
+use super::{BenchCase, Pass, ProblemType, RunFolder, System, Work};
+use crate::config::Src;
 use crate::evolve::batch::Split;
 use crate::evolve::{Evolver, Ga, GaState, Learns, Life, Report};
-use crate::experiment::Src;
 use crate::learn::{Epsilon, Fql, FqlParams, FqlState, Learner, LearnerEvolver};
 use crate::rng::MasterRng;
 use crate::{Error, Result, rng};
@@ -275,7 +275,7 @@ pub fn fresh_summary(outcomes: &[Outcome]) -> Vec<(String, f64)> {
         let mut v: Vec<f64> = outcomes.iter().map(f).collect();
         v.sort_by(f64::total_cmp);
         let mean = v.iter().sum::<f64>() / v.len().max(1) as f64;
-        (crate::run::quantile(&v, 0.5), mean)
+        (crate::stats::quantile(&v, 0.5), mean)
     };
     let (reward, reward_mean) = stat(|o| o.reward);
     let (collisions, collisions_mean) = stat(|o| o.collisions);
@@ -510,17 +510,25 @@ impl System for EvolvedObstacleFql {
         Ok(vec![p])
     }
 
-    fn workloads() -> Vec<Workload> {
+    fn bench() -> Vec<BenchCase> {
         vec![
-            Workload {
+            BenchCase {
                 name: "obstacle-life-learning",
-                measure: |runs| measure_lives(runs, true),
                 parallel: false,
+                long: false,
+                work: Work::Kernel {
+                    unit: "steps",
+                    prepare: || life_pass(true),
+                },
             },
-            Workload {
+            BenchCase {
                 name: "obstacle-life-greedy",
-                measure: |runs| measure_lives(runs, false),
                 parallel: false,
+                long: false,
+                work: Work::Kernel {
+                    unit: "steps",
+                    prepare: || life_pass(false),
+                },
             },
         ]
     }
@@ -529,64 +537,50 @@ impl System for EvolvedObstacleFql {
 /// Simulated steps per second of lives of the shipped evolved-FQL experiment (5 trials of 600
 /// steps from a random genome), learning or greedy, on one thread: `runs` timed passes of 10
 /// lives after a warm-up pass.
-fn measure_lives(runs: usize, learns: bool) -> Result<crate::bench::Measurement> {
+fn life_pass(learns: bool) -> Result<Pass> {
     let text = include_str!("../../experiments/obstacle-baldwin.toml");
-    let exp = crate::experiment::Experiment::parse_in(text, "obstacle-baldwin", None)?;
-    let ga = exp.build::<EvolvedObstacleFql>()?;
-    let world = ga.learner();
-    let breeder = ga.ga().breeder();
-    let pass = |seed: u64| -> Result<f64> {
-        let mut r = rng::master(seed);
+    let config = obstacle_baldwin(text)?;
+    let ga = EvolvedObstacleFql::build(&config)?;
+    Ok(Box::new(move |k| {
+        let world = ga.learner();
+        let breeder = ga.ga().breeder();
+        let mut r = rng::master(k);
         let genomes: Vec<RealVector> = (0..10)
             .map(|_| crate::evolve::Breeder::random(breeder, &mut r))
             .collect();
-        let t0 = std::time::Instant::now();
         let mut steps = 0;
         for g in &genomes {
             steps += world
                 .life(&g.values, learns, &mut rng::worker(r.next_u64()))?
                 .steps;
         }
-        Ok(steps as f64 / t0.elapsed().as_secs_f64())
-    };
-    pass(1_000_000)?;
-    let rates = (0..runs)
-        .map(|k| pass(k as u64))
-        .collect::<Result<Vec<_>>>()?;
-    Ok(crate::bench::Measurement {
-        workload: if learns {
-            "obstacle-life-learning"
+        let how = if learns {
+            "learning (exploration and an FQL update every step)"
         } else {
-            "obstacle-life-greedy"
-        }
-        .into(),
-        per_sec: crate::bench::median(rates.clone()),
-        unit: "steps",
-        runs: rates,
-        threads: 1,
-        note: format!(
-            "lives of 5 trials of 600 steps from random genomes, {}",
-            if learns {
-                "learning (exploration and an FQL update every step)"
-            } else {
-                "greedy (no exploration, no update)"
-            }
-        ),
-    })
+            "greedy (no exploration, no update)"
+        };
+        Ok((
+            steps as f64,
+            format!("lives of 5 trials of 600 steps from random genomes, {how}"),
+        ))
+    }))
+}
+
+/// The configuration of the shipped Baldwinian evolved-FQL experiment (its system's tables).
+fn obstacle_baldwin(text: &str) -> Result<EvolvedFqlConfig> {
+    let config: EvolvedFqlConfig = toml::from_str(text)
+        .map_err(|e| crate::Error::Other(format!("experiments/obstacle-baldwin.toml: {e}")))?;
+    Ok(config)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::experiment::Experiment;
-    use std::path::Path;
 
     fn world() -> EvolvedFql {
-        let exp = Experiment::load(
-            &Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/obstacle-baldwin.toml"),
-        )
-        .unwrap();
-        let ga = exp.build::<EvolvedObstacleFql>().unwrap();
+        let config =
+            crate::system::shipped::<EvolvedObstacleFql>("experiments/obstacle-baldwin.toml");
+        let ga = EvolvedObstacleFql::build(&config).unwrap();
         EvolvedFql {
             trials: 2,
             ..ga.learner().twin()
@@ -695,23 +689,15 @@ mod tests {
     #[test]
     fn re_scoring_the_champion_logs_its_fresh_lives_and_changes_nothing_of_the_evolution() {
         for file in ["obstacle-baldwin.toml", "obstacle-evolved.toml"] {
-            let mut exp = Experiment::load(
-                &Path::new(env!("CARGO_MANIFEST_DIR"))
-                    .join("experiments")
-                    .join(file),
-            )
-            .unwrap();
-            let c = exp.config_mut::<EvolvedObstacleFql>().unwrap();
+            let mut c =
+                crate::system::shipped::<EvolvedObstacleFql>(&format!("experiments/{file}"));
             c.ga.population = 6;
             c.problem.trials = 2;
             c.robot.steps = 100;
             c.problem.fresh_lives = 4;
-            let with = exp.build::<EvolvedObstacleFql>().unwrap();
-            exp.config_mut::<EvolvedObstacleFql>()
-                .unwrap()
-                .problem
-                .fresh_lives = 0;
-            let without = exp.build::<EvolvedObstacleFql>().unwrap();
+            let with = EvolvedObstacleFql::build(&c).unwrap();
+            c.problem.fresh_lives = 0;
+            let without = EvolvedObstacleFql::build(&c).unwrap();
             let (mut r1, mut r2) = (rng::master(21), rng::master(21));
             let (mut s1, rep1) = with.init(&mut r1).unwrap();
             let (mut s2, rep2) = without.init(&mut r2).unwrap();

@@ -8,9 +8,9 @@ use serde::{Deserialize, Serialize};
 
 use super::ga::{Family, GaSpec, MutationSpec};
 use super::maze::MazeSpec;
-use super::{ProblemType, RunFolder, System, Workload};
+use super::{BenchCase, PerRun, ProblemType, RunFolder, System, Work};
+use crate::config::Src;
 use crate::evolve::Ga;
-use crate::experiment::Src;
 use crate::fcs::{MazeTask, RuleBreeder};
 use crate::{Error, Result};
 
@@ -85,8 +85,9 @@ impl System for MazePittsburgh {
         Ga::new(c.ga.params(), task, breeder)
     }
 
-    const ISLANDS: Option<super::IslandsFn<Self::Config>> =
-        Some(crate::islands::run_system::<Self>);
+    fn migration() -> Option<crate::evolve::Migration<Self::Evolver>> {
+        Some(crate::evolve::Migration::of())
+    }
 
     fn pictures(_: &PittsburghConfig, run: &RunFolder<'_, Self>) -> Result<Vec<PathBuf>> {
         let (path, state) = run.state()?;
@@ -98,18 +99,24 @@ impl System for MazePittsburgh {
         )?])
     }
 
-    fn workloads() -> Vec<Workload> {
-        vec![Workload {
+    fn bench() -> Vec<BenchCase> {
+        vec![BenchCase {
             name: "pittsburgh-maze",
-            measure: |runs| {
-                crate::bench::measure_text(
-                    "pittsburgh-maze",
-                    crate::bench::MAZE_PITTSBURGH,
-                    None,
-                    runs,
-                )
-            },
             parallel: true,
+            long: false,
+            work: Work::Experiment {
+                text: MAZE_PITTSBURGH.into(),
+                generations: None,
+                files: &[(
+                    "../arenas/layouts/cluttered.toml",
+                    include_bytes!("../../arenas/layouts/cluttered.toml"),
+                )],
+                per_run: PerRun::Generations,
+            },
         }]
     }
 }
+
+/// The shipped Pittsburgh classifier-system experiment (cluttered maze, population 50, 2000
+/// steps).
+pub const MAZE_PITTSBURGH: &str = include_str!("../../experiments/maze-pittsburgh.toml");

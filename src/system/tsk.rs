@@ -31,9 +31,9 @@ use std::path::{Path, PathBuf};
 use animat_genomes::{Objective, Stats};
 use serde::{Deserialize, Serialize};
 
-use super::{ProblemType, System, Workload};
+use super::{BenchCase, Pass, PerRun, ProblemType, System, Work};
+use crate::config::Src;
 use crate::evolve::{Evolver, Report};
-use crate::experiment::Src;
 use crate::rng::MasterRng;
 use crate::tsk::{Dataset, Hybrid, HybridParams, MfShape, TskModel, rmse_all};
 use crate::{Error, Result};
@@ -289,68 +289,114 @@ impl System for TskIdentify {
         v
     }
 
-    fn workloads() -> Vec<Workload> {
+    fn bench() -> Vec<BenchCase> {
         vec![
-            Workload {
+            BenchCase {
                 name: "tsk-mg-grid",
-                measure: |runs| measure_fit("tsk-mg-grid", MG_GRID, runs),
                 parallel: false,
+                long: false,
+                work: Work::Experiment {
+                    text: MG_GRID.into(),
+                    generations: None,
+                    files: MG_FILES,
+                    per_run: PerRun::Fits,
+                },
             },
-            Workload {
+            BenchCase {
                 name: "tsk-mg-grid-30",
-                measure: |runs| {
-                    let text = MG_GRID.replace("generations = 9", "generations = 29");
-                    measure_fit("tsk-mg-grid-30", &text, runs)
-                },
                 parallel: false,
+                long: true,
+                work: Work::Experiment {
+                    text: MG_GRID.replace("generations = 9", "generations = 29"),
+                    generations: None,
+                    files: MG_FILES,
+                    per_run: PerRun::Fits,
+                },
             },
-            Workload {
+            BenchCase {
                 name: "tsk-mg-grid-step05",
-                measure: |runs| {
-                    let text = MG_GRID.replace("step_size = 0.01", "step_size = 0.05");
-                    measure_fit("tsk-mg-grid-step05", &text, runs)
+                parallel: false,
+                long: true,
+                work: Work::Experiment {
+                    text: MG_GRID.replace("step_size = 0.01", "step_size = 0.05"),
+                    generations: None,
+                    files: MG_FILES,
+                    per_run: PerRun::Fits,
                 },
-                parallel: false,
             },
-            Workload {
+            BenchCase {
                 name: "tsk-mg-cluster",
-                measure: |runs| measure_fit("tsk-mg-cluster", MG_CLUSTER, runs),
                 parallel: false,
+                long: false,
+                work: Work::Experiment {
+                    text: MG_CLUSTER.into(),
+                    generations: None,
+                    files: MG_FILES,
+                    per_run: PerRun::Fits,
+                },
             },
-            Workload {
+            BenchCase {
                 name: "tsk-subclust-100k",
-                measure: |runs| measure_subclust(100_000, 5, runs),
                 parallel: true,
+                long: true,
+                work: Work::Kernel {
+                    unit: "points",
+                    prepare: || subclust_pass(100_000, 5),
+                },
             },
-            Workload {
+            BenchCase {
                 name: "tsk-identify-1k-4",
-                measure: |runs| measure_identify(1_000, 4, runs),
                 parallel: true,
+                long: false,
+                work: Work::Kernel {
+                    unit: "samples",
+                    prepare: || identify_pass(1_000, 4),
+                },
             },
-            Workload {
+            BenchCase {
                 name: "tsk-identify-10k-4",
-                measure: |runs| measure_identify(10_000, 4, runs),
                 parallel: true,
+                long: true,
+                work: Work::Kernel {
+                    unit: "samples",
+                    prepare: || identify_pass(10_000, 4),
+                },
             },
-            Workload {
+            BenchCase {
                 name: "tsk-identify-100k-4",
-                measure: |runs| measure_identify(100_000, 4, runs),
                 parallel: true,
+                long: true,
+                work: Work::Kernel {
+                    unit: "samples",
+                    prepare: || identify_pass(100_000, 4),
+                },
             },
-            Workload {
+            BenchCase {
                 name: "tsk-identify-1k-12",
-                measure: |runs| measure_identify(1_000, 12, runs),
                 parallel: true,
+                long: false,
+                work: Work::Kernel {
+                    unit: "samples",
+                    prepare: || identify_pass(1_000, 12),
+                },
             },
-            Workload {
+            BenchCase {
                 name: "tsk-identify-10k-12",
-                measure: |runs| measure_identify(10_000, 12, runs),
                 parallel: true,
+                long: true,
+                work: Work::Kernel {
+                    unit: "samples",
+                    prepare: || identify_pass(10_000, 12),
+                },
             },
-            Workload {
+            BenchCase {
                 name: "tsk-identify-100k-12",
-                measure: |runs| measure_identify(100_000, 12, runs),
                 parallel: true,
+                long: true,
+                work: Work::Kernel {
+                    unit: "samples",
+                    prepare: || identify_pass(100_000, 12),
+                },
             },
         ]
     }
@@ -373,210 +419,36 @@ impl System for TskIdentify {
     }
 }
 
-/// What `animat identify` is asked.
-#[derive(Clone, Debug)]
-pub struct IdentifyOptions {
-    /// The training CSV.
-    pub train: PathBuf,
-    /// The check CSV.
-    pub check: Option<PathBuf>,
-    /// Input columns.
-    pub inputs: Vec<String>,
-    /// Output columns.
-    pub outputs: Vec<String>,
-    /// Outputs of row `t + lag` against inputs of row `t`.
-    pub lag: usize,
-    /// The model and its learning (`init = grid` for `--grid`).
-    pub tsk: TskSpec,
-    /// Epochs (MATLAB's count: at least 1).
-    pub epochs: u64,
-    /// The error goal: stop when the score (check RMSE with check data, else training RMSE)
-    /// reaches it.
-    pub goal: Option<f64>,
-    /// The run folder; the model is saved there as `model.fis` and `model.json`.
-    pub out: PathBuf,
-    /// Show a progress bar.
-    pub progress: bool,
-    /// The stop signal (Ctrl-C).
-    pub stop: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
-}
-
-/// What `animat identify` found.
-#[derive(Clone, Debug)]
-pub struct Identified {
-    /// The model of the best epoch.
-    pub model: TskModel,
-    /// The epoch it comes from (1-based).
-    pub epoch: u64,
-    /// Its measures on the training data.
-    pub train: crate::tsk::Fit,
-    /// Its measures on the check data.
-    pub check: Option<crate::tsk::Fit>,
-    /// The run.
-    pub summary: crate::run::Summary,
-    /// The files written: `model.fis`, `model.json`.
-    pub files: Vec<PathBuf>,
-}
-
-/// Identifies a TSK model as `animat identify` does: builds the experiment in memory, runs it
-/// through [`crate::run::start`] in `opts.out` (log, checkpoints, `best.json`, resumable with
-/// `animat resume`), then measures the best epoch's model and saves it as `.fis` and JSON.
-pub fn identify(opts: &IdentifyOptions) -> Result<Identified> {
-    use crate::experiment::Experiment;
-    use crate::system::Configured;
-    if opts.epochs < 1 {
-        return Err(Error::param("epochs", opts.epochs, "at least 1"));
-    }
-    if let Some(g) = opts.goal
-        && !(g.is_finite() && g >= 0.0)
-    {
-        return Err(Error::param("goal", g, "an error >= 0"));
-    }
-    let cwd = std::env::current_dir().map_err(|e| Error::io(".", e))?;
-    let text = |p: &Path| p.display().to_string();
-    let mut config = TskConfig {
-        problem: ProblemType::new(TskIdentify::KIND),
-        data: DataSpec {
-            train: text(&opts.train),
-            check: opts.check.as_deref().map(text),
-            inputs: opts.inputs.clone(),
-            outputs: opts.outputs.clone(),
-            lag: opts.lag,
-        },
-        tsk: opts.tsk.clone(),
-    };
-    let src = Src::new("", "animat identify");
-    TskIdentify::check(&config, &src)?;
-    TskIdentify::resolve(&mut config, &cwd, &src)?;
-    let name = opts
-        .train
-        .file_stem()
-        .map_or("tsk".to_string(), |s| s.to_string_lossy().into_owned());
-    let exp = Experiment {
-        name: format!("identify-{name}"),
-        seed: 0,
-        generations: Some(opts.epochs - 1),
-        target: opts.goal,
-        threads: 0,
-        checkpoint: Default::default(),
-        islands: None,
-        system: Box::new(Configured::<TskIdentify> {
-            config: config.clone(),
-        }),
-    };
-    let summary = crate::run::start(
-        &exp,
-        &opts.out,
-        &crate::run::RunOptions {
-            generations: None,
-            threads: None,
-            stop: opts.stop.clone(),
-            progress: opts.progress,
-        },
-    )?;
-    let best_path = opts.out.join("best.json");
-    let best_text = std::fs::read_to_string(&best_path).map_err(|e| Error::io(&best_path, e))?;
-    let best: crate::executor::Best<TskModel> = serde_json::from_str(&best_text)
-        .map_err(|e| Error::Other(format!("{}: {e}", best_path.display())))?;
-    let mut model = best.individual;
-    model.name = name;
-    let (train, check) = config.data.load()?;
-    let train_fit = crate::tsk::measure(&model, &train)?;
-    let check_fit = check
-        .as_ref()
-        .map(|c| crate::tsk::measure(&model, c))
-        .transpose()?;
-    let fis = opts.out.join("model.fis");
-    model.to_system().save(&fis)?;
-    let json_path = opts.out.join("model.json");
-    let json = serde_json::to_string_pretty(&model).map_err(|e| Error::Other(e.to_string()))?;
-    crate::checkpoint::write_atomic(&json_path, json.as_bytes())?;
-    Ok(Identified {
-        model,
-        epoch: best.generation + 1,
-        train: train_fit,
-        check: check_fit,
-        summary,
-        files: vec![fis, json_path],
-    })
-}
-
 /// The shipped Mackey-Glass experiment: 16-rule grid, ten epochs.
 pub const MG_GRID: &str = include_str!("../../experiments/mackey-glass.toml");
 /// The shipped Mackey-Glass experiment: subtractive clustering, ten epochs.
 pub const MG_CLUSTER: &str = include_str!("../../experiments/mackey-glass-cluster.toml");
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
+/// The data files the shipped Mackey-Glass experiments name, as their text names them.
+const MG_FILES: &[(&str, &[u8])] = &[
+    (
+        "../tests/data/tsk/mg_train.csv",
+        include_bytes!("../../tests/data/tsk/mg_train.csv"),
+    ),
+    (
+        "../tests/data/tsk/mg_check.csv",
+        include_bytes!("../../tests/data/tsk/mg_check.csv"),
+    ),
+];
 
-/// Fits per second of the experiment `text` (paths relative to the crate's `experiments/`) on
-/// one thread: each fit is the whole identification (initial model, every epoch), the data
-/// already read; `runs` timed fits after a warm-up.
-pub fn measure_fit(workload: &str, text: &str, runs: usize) -> Result<crate::bench::Measurement> {
-    let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments");
-    let exp = crate::experiment::Experiment::parse_in(text, workload, Some(&base))?;
-    let gens = exp.generations.unwrap_or(9);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .map_err(|e| Error::Other(e.to_string()))?;
-    pool.install(|| {
-        exp.system.time(0, gens)?;
-        let mut secs = Vec::new();
-        let mut best = f64::NAN;
-        for _ in 0..runs.max(1) {
-            let (s, b) = exp.system.time(0, gens)?;
-            secs.push(s);
-            best = b;
-        }
-        let rates: Vec<f64> = secs.iter().map(|s| 1.0 / s).collect();
-        Ok(crate::bench::Measurement {
-            workload: workload.to_string(),
-            per_sec: median(rates.clone()),
-            unit: "fits",
-            runs: rates,
-            threads: 1,
-            note: format!(
-                "{} epochs, median {:.4} s per fit, check RMSE {best:.6}",
-                gens + 1,
-                median(secs)
-            ),
-        })
-    })
-}
-
-/// Points per second of subtractive clustering on `n` seeded uniform points in `[0, 1]^dims`
-/// (radius 0.5, squash 1.5), on the worker threads.
-pub fn measure_subclust(n: usize, dims: usize, runs: usize) -> Result<crate::bench::Measurement> {
+/// Subtractive clustering of `n` seeded uniform points in `[0, 1]^dims` (radius 0.5, squash
+/// 1.5), on the worker threads: points per pass.
+fn subclust_pass(n: usize, dims: usize) -> Result<Pass> {
     use rand::RngExt;
     let mut rng = crate::rng::master(7);
     let pts: Vec<f64> = (0..n * dims).map(|_| rng.random::<f64>()).collect();
-    let mut secs = Vec::new();
-    let mut centres = 0;
-    for _ in 0..runs.max(1) {
-        let t0 = std::time::Instant::now();
-        centres = crate::tsk::subclust(&pts, dims, 0.5, 1.5)?.centres.len();
-        secs.push(t0.elapsed().as_secs_f64());
-    }
-    let rates: Vec<f64> = secs.iter().map(|s| n as f64 / s).collect();
-    Ok(crate::bench::Measurement {
-        workload: format!("tsk-subclust-{n}"),
-        per_sec: median(rates.clone()),
-        unit: "points",
-        runs: rates,
-        threads: rayon::current_num_threads(),
-        note: format!(
-            "{n} points x {dims} dims, {centres} centres, median {:.3} s",
-            median(secs)
-        ),
-    })
+    Ok(Box::new(move |_| {
+        let centres = crate::tsk::subclust(&pts, dims, 0.5, 1.5)?.centres.len();
+        Ok((
+            n as f64,
+            format!("{n} points x {dims} dims, {centres} centres"),
+        ))
+    }))
 }
 
 /// `n` seeded samples of `dims` inputs lying near a two-dimensional manifold (as the joint
@@ -604,39 +476,26 @@ pub fn manifold_data(n: usize, dims: usize, seed: u64) -> Result<Dataset> {
     Dataset::new(inputs, vec!["y".into()], x, y)
 }
 
-/// Samples per second of a whole identification (subtractive clustering with radius 0.5 and
-/// squash 1.5, then ten epochs of hybrid learning) on [`manifold_data`] of `n` samples and
-/// `dims` inputs, on the worker threads.
-pub fn measure_identify(n: usize, dims: usize, runs: usize) -> Result<crate::bench::Measurement> {
+/// A whole identification (subtractive clustering with radius 0.5 and squash 1.5, then ten
+/// epochs of hybrid learning) on [`manifold_data`] of `n` samples and `dims` inputs, on the
+/// worker threads: samples per pass.
+fn identify_pass(n: usize, dims: usize) -> Result<Pass> {
     let data = manifold_data(n, dims, 11)?;
     let params = HybridParams::default();
-    let mut secs = Vec::new();
-    let mut note = String::new();
-    for _ in 0..runs.max(1) {
-        let t0 = std::time::Instant::now();
+    Ok(Box::new(move |_| {
         let model = TskModel::from_clusters(&data, 0.5, 1.5, MfShape::Gauss)?;
-        let t_cluster = t0.elapsed().as_secs_f64();
         let mut h = Hybrid::start(model, &data, &params)?;
         for _ in 1..10 {
             h.epoch(&data, &params)?;
         }
-        let total = t0.elapsed().as_secs_f64();
-        secs.push(total);
         let fit = crate::tsk::measure(&h.model, &data)?;
-        note = format!(
-            "{n} samples x {dims} inputs: {} rules, clustering {t_cluster:.3} s, 10 epochs {:.3} s, train VAF {:.2}",
-            h.model.n_rules(),
-            total - t_cluster,
-            fit.vaf[0].unwrap_or(f64::NAN)
-        );
-    }
-    let rates: Vec<f64> = secs.iter().map(|s| n as f64 / s).collect();
-    Ok(crate::bench::Measurement {
-        workload: format!("tsk-identify-{n}-{dims}"),
-        per_sec: median(rates.clone()),
-        unit: "samples",
-        runs: rates,
-        threads: rayon::current_num_threads(),
-        note: format!("{note}; median {:.3} s", median(secs)),
-    })
+        Ok((
+            n as f64,
+            format!(
+                "{n} samples x {dims} inputs: {} rules, 10 epochs, train VAF {:.2}",
+                h.model.n_rules(),
+                fit.vaf[0].unwrap_or(f64::NAN)
+            ),
+        ))
+    }))
 }

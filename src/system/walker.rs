@@ -20,11 +20,11 @@ use animat_arenas::{Carry, Side, Stride, Walker, WalkerSpec};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use super::{RunFolder, System, Workload};
+use super::{BenchCase, Pass, PerRun, RunFolder, System, Work};
 
 #[path = "walker_plot.rs"]
 mod walker_plot;
-use crate::experiment::Src;
+use crate::config::Src;
 use crate::learn::untuned_cores;
 use crate::learn::{Pgrl, PgrlObjective, PgrlParams, Posture, PostureRanges, order_cores};
 use crate::rng::WorkerRng;
@@ -413,24 +413,30 @@ impl System for WalkerPgrl {
         walker_plot::pgrl_pictures(run.dir, run.evolver.objective_fn())
     }
 
-    fn workloads() -> Vec<Workload> {
+    fn bench() -> Vec<BenchCase> {
         vec![
-            Workload {
+            BenchCase {
                 name: "walker-strides",
-                measure: measure_strides,
                 parallel: false,
-            },
-            Workload {
-                name: "walker-pgrl",
-                measure: |runs| {
-                    crate::bench::measure_text(
-                        "walker-pgrl",
-                        include_str!("../../experiments/walker-pgrl.toml"),
-                        None,
-                        runs,
-                    )
+                long: false,
+                work: Work::Kernel {
+                    unit: "strides",
+                    prepare: stride_pass,
                 },
+            },
+            BenchCase {
+                name: "walker-pgrl",
                 parallel: true,
+                long: true,
+                work: Work::Experiment {
+                    text: include_str!("../../experiments/walker-pgrl.toml").into(),
+                    generations: None,
+                    files: &[(
+                        "../arenas/robots/walker.toml",
+                        include_bytes!("../../arenas/robots/walker.toml"),
+                    )],
+                    per_run: PerRun::Generations,
+                },
             },
         ]
     }
@@ -439,33 +445,23 @@ impl System for WalkerPgrl {
 /// Strides per second of the default walker with the untuned posture controller: 200 strides
 /// of 3 cm from rest per timed pass (where it does not fall, so every stride is simulated
 /// whole), on one thread.
-fn measure_strides(runs: usize) -> Result<crate::bench::Measurement> {
+fn stride_pass() -> Result<Pass> {
     let w = Walker::new(WalkerSpec::default(), "default walker")?;
     let ranges = PostureRanges::default();
     let o = WalkerObjective::single(w, ranges, 0.03, 1);
     let cores = untuned_cores(&ranges);
-    let pass = || -> Result<f64> {
+    Ok(Box::new(move |_| {
         let mut r = crate::rng::worker(7);
         let n = 200;
-        let t0 = std::time::Instant::now();
         for _ in 0..n {
             std::hint::black_box(o.stride_cost(&cores, 0, &mut r)?);
         }
-        Ok(n as f64 / t0.elapsed().as_secs_f64())
-    };
-    pass()?;
-    let rates = (0..runs.max(1))
-        .map(|_| pass())
-        .collect::<Result<Vec<_>>>()?;
-    Ok(crate::bench::Measurement {
-        workload: "walker-strides".into(),
-        per_sec: crate::bench::median(rates.clone()),
-        unit: "strides",
-        runs: rates,
-        threads: 1,
-        note: "default walker, untuned posture controller, 3 cm strides from rest (180 samples)"
-            .into(),
-    })
+        Ok((
+            n as f64,
+            "default walker, untuned posture controller, 3 cm strides from rest (180 samples)"
+                .into(),
+        ))
+    }))
 }
 
 /// Checks `[walk]`: the step lengths and strides.

@@ -21,8 +21,8 @@ use super::walker::{
     PostureSpec, WalkerObjective, WalkerProblem, WalkerRef, check_posture, check_strides,
     load_walker,
 };
+use crate::config::Src;
 use crate::evolve::Ga;
-use crate::experiment::Src;
 use crate::learn::{PostureRanges, order_cores};
 use crate::{Error, Result};
 

@@ -51,8 +51,8 @@ pub fn tempdir() -> tempfile::TempDir {
     tempfile::tempdir().expect("temp dir")
 }
 
-use animat::experiment::Experiment;
-use animat::run::{self, RunOptions, Summary};
+use animat::driver::experiment::Experiment;
+use animat::driver::run::{self, RunOptions, Summary};
 
 /// A shipped experiment, with a smaller checkpoint interval so that tests see several.
 pub fn shipped(name: &str) -> Experiment {
@@ -85,6 +85,7 @@ pub fn run_to(
 /// Resumes the run in `dir` to `generations`.
 pub fn resume_to(dir: &std::path::Path, generations: u64, threads: usize) -> Summary {
     run::resume(
+        &animat::driver::Registry::builtin(),
         dir,
         &RunOptions {
             generations: Some(generations),

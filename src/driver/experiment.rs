@@ -8,7 +8,7 @@
 //! # threads = 0              # 0 = all cores
 //!
 //! [problem]
-//! type = "onemax"            # chooses the system (see `animat::system::SYSTEMS`)
+//! type = "onemax"            # chooses the system (see `animat::driver::Registry`)
 //! bits = 100
 //!
 //! [ga]                       # the system's own tables
@@ -34,9 +34,11 @@ use std::path::Path;
 
 use serde::Deserialize;
 
+use super::islands::IslandSpec;
+use super::registry::{Chosen, Configured, Registry};
 use crate::checkpoint::CheckpointPolicy;
-use crate::islands::IslandSpec;
-use crate::system::{Chosen, Configured, System};
+use crate::config::Src;
+use crate::system::System;
 use crate::{Error, Result};
 
 /// The top-level keys of the common header; every other key belongs to the system.
@@ -110,167 +112,32 @@ struct HeaderProblem {
     kind: String,
 }
 
-/// The line of top-level `key` (a `key = ...` line before any table, or its `[key]` header).
-pub(crate) fn locate_key(text: &str, key: &str) -> Option<usize> {
-    let mut top = true;
-    for (i, line) in text.lines().enumerate() {
-        let l = line.trim();
-        if l.starts_with('[') {
-            let name = l.trim_start_matches('[').trim_end_matches(']').trim();
-            if name == key || name.starts_with(&format!("{key}.")) {
-                return Some(i + 1);
-            }
-            top = false;
-            continue;
-        }
-        if top && l.starts_with(key) && l[key.len()..].trim_start().starts_with('=') {
-            return Some(i + 1);
-        }
-    }
-    None
-}
-
-/// The line of `key` in `table` of a TOML text (1-based), for messages.
-fn locate(text: &str, table: &str, key: &str) -> Option<usize> {
-    let mut current = String::new();
-    for (i, line) in text.lines().enumerate() {
-        let l = line.trim();
-        if l.starts_with('[') && l.ends_with(']') {
-            current = l.trim_matches(|c| c == '[' || c == ']').trim().to_string();
-            continue;
-        }
-        let (parent, leaf) = match key.rsplit_once('.') {
-            Some((p, l)) => (Some(p), l),
-            None => (None, key),
-        };
-        let in_table = current == table;
-        let direct = l.starts_with(leaf) && l[leaf.len()..].trim_start().starts_with('=');
-        if in_table && direct && parent.is_none() {
-            return Some(i + 1);
-        }
-        if let Some(p) = parent
-            && in_table
-            && l.starts_with(p)
-            && l[p.len()..].trim_start().starts_with('=')
-            && l.contains(&format!("{leaf} ="))
-        {
-            return Some(i + 1);
-        }
-    }
-    None
-}
-
-/// An experiment file being checked: its text and name, for messages that name the file, the
-/// field, its line and the value.
-#[derive(Clone, Copy, Debug)]
-pub struct Src<'a> {
-    /// The file's text (empty when the configuration was not read from a file).
-    pub text: &'a str,
-    /// The file's name, as messages show it.
-    pub file: &'a str,
-}
-
-impl<'a> Src<'a> {
-    /// The text `text` of the file `file`.
-    pub fn new(text: &'a str, file: &'a str) -> Self {
-        Self { text, file }
-    }
-
-    /// A configuration built in code rather than read from a file: messages name no line.
-    pub fn unplaced() -> Src<'static> {
-        Src {
-            text: "",
-            file: "experiment",
-        }
-    }
-
-    /// A TOML error of this file (toml's message names the line and shows it).
-    pub fn toml(&self, e: toml::de::Error) -> Error {
-        self.msg(e.to_string().trim_end())
-    }
-
-    /// `given`, a path in field `table.key`, made absolute: relative paths are relative to the
-    /// folder `base` of the experiment file. A path that does not exist is refused naming the field.
-    pub fn resolve(&self, base: &Path, given: &str, table: &str, key: &str) -> Result<String> {
-        let p = Path::new(given);
-        let full = if p.is_absolute() {
-            p.to_path_buf()
-        } else {
-            base.join(p)
-        };
-        let full = full.canonicalize().map_err(|e| {
-            self.msg(format!(
-                "field `{table}.{key}`{} = \"{given}\": {e}",
-                self.at(table, key)
-            ))
-        })?;
-        Ok(full.display().to_string())
-    }
-
-    /// ` (line N)` for `key` in `table`, or nothing when it cannot be found.
-    pub fn at(&self, table: &str, key: &str) -> String {
-        locate(self.text, table, key).map_or(String::new(), |l| format!(" (line {l})"))
-    }
-
-    /// A message about the whole file.
-    pub fn msg(&self, message: impl Into<String>) -> Error {
-        Error::Experiment {
-            file: self.file.to_string(),
-            message: message.into(),
-        }
-    }
-
-    /// `field `table.key` (line N) = value: expected`.
-    pub fn field(
-        &self,
-        table: &str,
-        key: &str,
-        value: impl std::fmt::Display,
-        expected: &str,
-    ) -> Error {
-        let dotted = if table.is_empty() {
-            key.to_string()
-        } else {
-            format!("{table}.{key}")
-        };
-        self.msg(format!(
-            "field `{dotted}`{} = {value}: {expected}",
-            self.at(table, key)
-        ))
-    }
-
-    /// A parameter error of the table's checker, placed in the file; other errors pass through.
-    pub fn param(&self, table: &str, e: Error) -> Error {
-        match e {
-            Error::Param {
-                field,
-                value,
-                expected,
-            } => self.field(table, &field, value, &expected),
-            Error::Genome(animat_genomes::GenomeError::OutOfRange {
-                name,
-                value,
-                expected,
-            }) => self.field(table, name, value, expected),
-            e => e,
-        }
-    }
-}
-
 impl Experiment {
-    /// Parses experiment text (`file` names it in messages) and checks it. Relative paths in it
-    /// are left as they are (relative to the working folder); [`Experiment::load`] resolves them.
+    /// Parses experiment text of a built-in system (`file` names it in messages) and checks it.
+    /// Relative paths in it are left as they are (relative to the working folder);
+    /// [`Experiment::load`] resolves them. [`Registry::parse`] reads the systems of a registry.
     pub fn parse(text: &str, file: &str) -> Result<Self> {
         Self::parse_in(text, file, None)
     }
 
-    /// Parses experiment text whose relative paths are relative to the folder `base` (made
-    /// absolute here), and checks it.
+    /// Parses experiment text of a built-in system whose relative paths are relative to the
+    /// folder `base` (made absolute here), and checks it.
     pub fn parse_in(text: &str, file: &str, base: Option<&Path>) -> Result<Self> {
+        Self::parse_with(&Registry::builtin(), text, file, base)
+    }
+
+    /// Parses experiment text of a system of `registry` (see [`Registry::parse`]).
+    pub(crate) fn parse_with(
+        registry: &Registry,
+        text: &str,
+        file: &str,
+        base: Option<&Path>,
+    ) -> Result<Self> {
         let src = Src::new(text, file);
         let header = Self::header(text, &src)?;
-        let Some(entry) = crate::system::find(&header.problem.kind) else {
-            let kinds: Vec<String> = crate::system::SYSTEMS
+        let Some(entry) = registry.find(&header.problem.kind) else {
+            let kinds: Vec<String> = registry
+                .entries()
                 .iter()
                 .map(|e| format!("`{}` ({})", e.kind, e.about))
                 .collect();
@@ -292,24 +159,7 @@ impl Experiment {
             ));
         };
         // The system refuses `[islands]` if it cannot run as islands.
-        let system = entry.parse(text, &src, base)?;
-        Ok(Self::assemble(header, system))
-    }
-
-    /// Parses experiment text for the system `S`, which need not be in the registry (a system of
-    /// the library user's own); `[problem] type` must be `S::KIND`.
-    pub fn parse_as<S: System>(text: &str, file: &str, base: Option<&Path>) -> Result<Self> {
-        let src = Src::new(text, file);
-        let header = Self::header(text, &src)?;
-        if header.problem.kind != S::KIND {
-            return Err(src.field(
-                "problem",
-                "type",
-                format!("\"{}\"", header.problem.kind),
-                &format!("this reader takes `{}`", S::KIND),
-            ));
-        }
-        let system = crate::system::parse_config::<S>(text, &src, base)?;
+        let system = entry.parse(registry, text, &src, base)?;
         Ok(Self::assemble(header, system))
     }
 
@@ -364,10 +214,16 @@ impl Experiment {
         }
     }
 
-    /// Reads and checks an experiment file. Relative paths inside it (a layout, a prior rule
-    /// base) are relative to the file's folder; they are made absolute here, so the copy of the
-    /// experiment in a run folder still finds them.
+    /// Reads and checks an experiment file of a built-in system. Relative paths inside it (a
+    /// layout, a prior rule base) are relative to the file's folder; they are made absolute
+    /// here, so the copy of the experiment in a run folder still finds them.
+    /// [`Registry::load`] reads the systems of a registry.
     pub fn load(path: &Path) -> Result<Self> {
+        Self::load_with(&Registry::builtin(), path)
+    }
+
+    /// Reads and checks an experiment file of a system of `registry`.
+    pub(crate) fn load_with(registry: &Registry, path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
         let base = path.parent().unwrap_or(Path::new("."));
         let base = if base.as_os_str().is_empty() {
@@ -375,7 +231,7 @@ impl Experiment {
         } else {
             base
         };
-        Self::parse_in(&text, &path.display().to_string(), Some(base))
+        Self::parse_with(registry, &text, &path.display().to_string(), Some(base))
     }
 
     /// The system's kind (`[problem] type`), also written into checkpoint headers.
@@ -416,7 +272,7 @@ impl Experiment {
     fn header_table(&self, run_control: bool) -> toml::Table {
         let mut t = toml::Table::new();
         t.insert("name".into(), self.name.clone().into());
-        // TOML integers are i64: `run::start` refuses larger seeds; here they saturate.
+        // TOML integers are i64: `driver::start` refuses larger seeds; here they saturate.
         t.insert(
             "seed".into(),
             toml::Value::Integer(i64::try_from(self.seed).unwrap_or(i64::MAX)),

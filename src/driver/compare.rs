@@ -8,9 +8,9 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::experiment::Experiment;
+use super::registry::Registry;
+use super::seeds::{SeedsOptions, seeds};
 use crate::plot::{MedianBand, PALETTE, bands};
-use crate::run::{ManyOptions, many};
 use crate::{Error, Result};
 
 /// Per generation of a seeds folder: `(generation, [q1, median, q3])` of one logged number.
@@ -145,8 +145,8 @@ pub enum Source {
 
 impl Method {
     /// Reads `[LABEL=]PATH`: a `.toml` file is an experiment, a folder a seeds folder; anything
-    /// else is refused naming the path.
-    pub fn parse(arg: &str) -> Result<Self> {
+    /// else is refused naming the path. An experiment's systems are `registry`'s.
+    pub fn parse(registry: &Registry, arg: &str) -> Result<Self> {
         let (label, path) = match arg.split_once('=') {
             Some((l, p)) if !l.is_empty() => (Some(l.to_string()), PathBuf::from(p)),
             _ => (None, PathBuf::from(arg)),
@@ -163,7 +163,7 @@ impl Method {
         };
         let label = match (label, &source) {
             (Some(l), _) => l,
-            (None, Source::Experiment(p)) => Experiment::load(p)?.name,
+            (None, Source::Experiment(p)) => registry.load(p)?.name,
             (None, Source::Folder(p)) => p
                 .file_name()
                 .map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into()),
@@ -189,7 +189,7 @@ pub struct CompareOptions {
     /// are `OUT/compare-<metric>-per-step.png`.
     pub per_step: bool,
     /// The seeds and budget of the methods given as experiment files.
-    pub runs: ManyOptions,
+    pub runs: SeedsOptions,
 }
 
 /// What [`compare`] wrote.
@@ -239,6 +239,7 @@ fn check(methods: &[Method], opts: &CompareOptions) -> Result<()> {
 /// `out/compare.csv` (label, metric, generation or step, q1, median, q3). A
 /// metric no method logs is an error naming a summary and what it holds.
 pub fn compare(
+    registry: &Registry,
     methods: &[Method],
     opts: &CompareOptions,
     out: &Path,
@@ -251,7 +252,7 @@ pub fn compare(
         let dir = match &m.source {
             Source::Folder(d) => d.clone(),
             Source::Experiment(f) => {
-                let exp = Experiment::load(f)?;
+                let exp = registry.load(f)?;
                 let dir = out.join(&m.label);
                 progress(&format!(
                     "{}: {} seeds of {} into {}",
@@ -260,7 +261,7 @@ pub fn compare(
                     f.display(),
                     dir.display()
                 ));
-                many(&exp, &dir, &opts.runs)?;
+                seeds(&exp, &dir, &opts.runs)?;
                 dir
             }
         };
@@ -374,6 +375,10 @@ fn seed_count(dir: &Path) -> Result<usize> {
 mod tests {
     use super::*;
 
+    fn reg() -> Registry {
+        Registry::builtin()
+    }
+
     fn folder(dir: &Path, name: &str, rows: &str) -> PathBuf {
         let a = dir.join(name);
         std::fs::create_dir_all(&a).unwrap();
@@ -392,7 +397,7 @@ mod tests {
             x_label: "cycles".into(),
             title: None,
             per_step: false,
-            runs: ManyOptions::default(),
+            runs: SeedsOptions::default(),
         }
     }
 
@@ -411,13 +416,13 @@ mod tests {
             "{e}"
         );
         let methods = [
-            Method::parse(&a.display().to_string()).unwrap(),
-            Method::parse(&format!("B={}", b.display())).unwrap(),
+            Method::parse(&reg(), &a.display().to_string()).unwrap(),
+            Method::parse(&reg(), &format!("B={}", b.display())).unwrap(),
         ];
         assert_eq!(methods[0].label, "a");
         assert_eq!(methods[1].label, "B");
         let out = dir.path().join("out");
-        let c = compare(&methods, &opts("p"), &out, |_| {}).unwrap();
+        let c = compare(&reg(), &methods, &opts("p"), &out, |_| {}).unwrap();
         let png = std::fs::read(out.join("compare-p.png")).unwrap();
         assert_eq!(&png[1..4], b"PNG");
         let csv = std::fs::read_to_string(out.join("compare.csv")).unwrap();
@@ -425,7 +430,7 @@ mod tests {
         assert!(csv.contains("B,p,2,0.15,0.2,0.25"), "{csv}");
         assert_eq!(c.rows.len(), 2);
         // A missing metric names the folder's file and what it holds.
-        let e = compare(&methods, &opts("q"), &out, |_| {})
+        let e = compare(&reg(), &methods, &opts("q"), &out, |_| {})
             .unwrap_err()
             .to_string();
         assert!(e.contains("a/summary.csv") && e.contains("p"), "{e}");
@@ -439,9 +444,9 @@ mod tests {
         .unwrap();
         let two = [
             methods[0].clone(),
-            Method::parse(&r.display().to_string()).unwrap(),
+            Method::parse(&reg(), &r.display().to_string()).unwrap(),
         ];
-        let c = compare(&two, &opts("r"), &out, |_| {}).unwrap();
+        let c = compare(&reg(), &two, &opts("r"), &out, |_| {}).unwrap();
         assert_eq!(
             c.rows,
             vec![("r".into(), "r".into(), vec![(1.0, [1.0, 2.0, 3.0])])]
@@ -454,9 +459,9 @@ mod tests {
         let bad = folder(dir.path(), "bad", "1,0,0,0\n2,0,x,0\n");
         let with_bad = [
             two[1].clone(),
-            Method::parse(&bad.display().to_string()).unwrap(),
+            Method::parse(&reg(), &bad.display().to_string()).unwrap(),
         ];
-        let e = compare(&with_bad, &opts("p"), &out, |_| {})
+        let e = compare(&reg(), &with_bad, &opts("p"), &out, |_| {})
             .unwrap_err()
             .to_string();
         assert!(e.contains("bad/summary.csv") && e.contains("line 3"), "{e}");
@@ -464,9 +469,9 @@ mod tests {
         std::fs::create_dir_all(&empty).unwrap();
         let with_empty = [
             two[1].clone(),
-            Method::parse(&empty.display().to_string()).unwrap(),
+            Method::parse(&reg(), &empty.display().to_string()).unwrap(),
         ];
-        let e = compare(&with_empty, &opts("p"), &out, |_| {})
+        let e = compare(&reg(), &with_empty, &opts("p"), &out, |_| {})
             .unwrap_err()
             .to_string();
         assert!(e.contains("empty/summary.csv"), "{e}");
@@ -498,8 +503,8 @@ mod tests {
         let mut o = opts("p");
         o.per_step = true;
         let out = dir.path().join("out");
-        let m = Method::parse(&a.display().to_string()).unwrap();
-        let c = compare(&[m], &o, &out, |_| {}).unwrap();
+        let m = Method::parse(&reg(), &a.display().to_string()).unwrap();
+        let c = compare(&reg(), &[m], &o, &out, |_| {}).unwrap();
         assert_eq!(c.rows[0].2, rows);
         assert!(out.join("compare-p-per-step.png").exists());
         let csv = std::fs::read_to_string(out.join("compare.csv")).unwrap();
@@ -513,16 +518,24 @@ mod tests {
     fn bad_methods_are_refused() {
         let dir = tempfile::tempdir().unwrap();
         let a = folder(dir.path(), "a", "1,0.1,0.2,0.3\n");
-        let e = Method::parse("nowhere/at-all").unwrap_err().to_string();
-        assert!(e.contains("nowhere/at-all"), "{e}");
-        let m = Method::parse(&a.display().to_string()).unwrap();
-        let e = compare(&[m.clone(), m.clone()], &opts("p"), dir.path(), |_| {})
+        let e = Method::parse(&reg(), "nowhere/at-all")
             .unwrap_err()
             .to_string();
+        assert!(e.contains("nowhere/at-all"), "{e}");
+        let m = Method::parse(&reg(), &a.display().to_string()).unwrap();
+        let e = compare(
+            &reg(),
+            &[m.clone(), m.clone()],
+            &opts("p"),
+            dir.path(),
+            |_| {},
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("two methods are labelled `a`"), "{e}");
         let mut o = opts("p");
         o.x_scale = 0.0;
-        let e = compare(&[m], &o, dir.path(), |_| {})
+        let e = compare(&reg(), &[m], &o, dir.path(), |_| {})
             .unwrap_err()
             .to_string();
         assert!(e.contains("x-scale"), "{e}");

@@ -8,13 +8,14 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
-use animat_genomes::Objective;
 use serde::Serialize;
 
+use super::experiment::Experiment;
+use super::islands;
+use super::registry::Registry;
 use crate::checkpoint;
 use crate::evolve::Evolver;
 use crate::executor::{Checkpointing, Executor, Stopped, Termination, load_state};
-use crate::experiment::Experiment;
 use crate::observe::{JsonlLog, Progress};
 use crate::{Error, Result};
 
@@ -58,7 +59,7 @@ pub struct Summary {
     pub warnings: Vec<String>,
     /// For an island run, each island's end in island order (empty for one population; then
     /// `best`, `evaluations` and `digest` are the whole run's).
-    pub islands: Vec<crate::islands::IslandEnd>,
+    pub islands: Vec<islands::IslandEnd>,
     /// Whether this process ran only its share of an island run (an MPI rank other than 0):
     /// the summary is rank 0's to print.
     pub secondary: bool,
@@ -68,8 +69,8 @@ pub struct Summary {
 /// (`fitness.png`) and the system's own (the best controller's path in the maze; for a learner
 /// in the obstacle course the reward and collisions per trial, the reward per step and the
 /// paths of the first and latest trial).
-pub fn pictures(dir: &Path) -> Result<Vec<PathBuf>> {
-    pictures_of(&Experiment::load(&dir.join("experiment.toml"))?, dir)
+pub fn pictures(registry: &Registry, dir: &Path) -> Result<Vec<PathBuf>> {
+    pictures_of(&registry.load(&dir.join("experiment.toml"))?, dir)
 }
 
 /// [`pictures`] of the run of `exp` in `dir`, with the experiment at hand (not read again, so
@@ -79,7 +80,7 @@ pub(crate) fn pictures_of(exp: &Experiment, dir: &Path) -> Result<Vec<PathBuf>> 
     if let Some(spec) = &exp.islands {
         // The whole run's curves, then each island's.
         for i in 0..spec.count {
-            out.push(crate::plot::fitness(&crate::islands::island_dir(dir, i))?);
+            out.push(crate::plot::fitness(&islands::island_dir(dir, i))?);
         }
         return Ok(out);
     }
@@ -103,7 +104,7 @@ pub fn start(exp: &Experiment, dir: &Path, opts: &RunOptions) -> Result<Summary>
         )));
     }
     prepare_folder(dir)?;
-    if !checkpoint::list(&checkpoint_dir(dir))?.is_empty() || crate::islands::run_in(dir)? {
+    if !checkpoint::list(&checkpoint_dir(dir))?.is_empty() || islands::run_in(dir)? {
         return Err(Error::Other(format!(
             "{} already holds a run; continue it with `animat resume {}` or choose another --out",
             dir.display(),
@@ -116,7 +117,7 @@ pub fn start(exp: &Experiment, dir: &Path, opts: &RunOptions) -> Result<Summary>
     }
     let path = dir.join("experiment.toml");
     // Of an island run over MPI, rank 0 writes it.
-    if crate::islands::leader() {
+    if islands::leader() {
         checkpoint::write_atomic(&path, exp.to_toml().as_bytes())?;
     }
     exp.system.run(&exp, dir, None, opts)
@@ -125,24 +126,24 @@ pub fn start(exp: &Experiment, dir: &Path, opts: &RunOptions) -> Result<Summary>
 /// Loads the experiment `file` to run or resume it: refused, naming the file, when it runs no
 /// islands and a launcher started several ranks (each rank would run the same copy into the
 /// same folder; an island run takes one island per rank).
-pub fn load_to_run(file: &Path) -> Result<Experiment> {
-    let exp = Experiment::load(file)?;
+pub fn load_to_run(registry: &Registry, file: &Path) -> Result<Experiment> {
+    let exp = registry.load(file)?;
     if exp.islands.is_none() {
-        crate::islands::refuse_ranks(&file.display().to_string())?;
+        islands::refuse_ranks(&file.display().to_string())?;
     }
     Ok(exp)
 }
 
 /// Continues the run in `dir` from its newest good checkpoint.
-pub fn resume(dir: &Path, opts: &RunOptions) -> Result<Summary> {
+pub fn resume(registry: &Registry, dir: &Path, opts: &RunOptions) -> Result<Summary> {
     let path = dir.join("experiment.toml");
-    let mut exp = load_to_run(&path)?;
+    let mut exp = load_to_run(registry, &path)?;
     if let Some(g) = opts.generations
         && exp.generations != Some(g)
     {
         exp.generations = Some(g);
         // Of an island run over MPI, rank 0 writes it.
-        if crate::islands::leader() {
+        if islands::leader() {
             checkpoint::write_atomic(&path, exp.to_toml().as_bytes())?;
         }
     }
@@ -343,18 +344,18 @@ pub struct Inspection {
     pub skipped: Vec<String>,
     /// For an island run folder: each island's checkpoint at the generation a resume would
     /// continue from, in island order (`path`, `header` and `digest` above are island 0's).
-    pub islands: Vec<crate::islands::IslandCheckpoint>,
+    pub islands: Vec<islands::IslandCheckpoint>,
 }
 
 /// Reads a run folder's newest checkpoint that a resume could continue from, or one checkpoint
 /// file. The payload is decoded with the run's experiment when it is there
 /// (`DIR/experiment.toml`, or `../experiment.toml` of a file in `DIR/checkpoints/`), so inspect
 /// never vouches for a checkpoint resume would refuse.
-pub fn inspect(path: &Path) -> Result<Inspection> {
+pub fn inspect(registry: &Registry, path: &Path) -> Result<Inspection> {
     let experiment_of = |run: &Path| -> Result<Option<Experiment>> {
         let f = run.join("experiment.toml");
         if f.is_file() {
-            Experiment::load(&f).map(Some)
+            registry.load(&f).map(Some)
         } else {
             Ok(None)
         }
@@ -370,7 +371,7 @@ pub fn inspect(path: &Path) -> Result<Inspection> {
         };
         if let Some(exp) = experiment_of(&run)? {
             if let Some(spec) = &exp.islands {
-                let all = crate::islands::newest_common(&exp, &run, 0..spec.count)?;
+                let all = islands::newest_common(&exp, &run, 0..spec.count)?;
                 let first = &all[0];
                 return Ok(Inspection {
                     path: first.path.clone(),
@@ -428,228 +429,4 @@ pub fn inspect(path: &Path) -> Result<Inspection> {
             islands: Vec::new(),
         })
     }
-}
-
-/// Options of a many-seed run.
-#[derive(Clone, Debug, Default)]
-pub struct ManyOptions {
-    /// The seeds, one run each.
-    pub seeds: Vec<u64>,
-    /// Total generations of each run (overrides the experiment's).
-    pub generations: Option<u64>,
-    /// Runs at the same time (0 = one per core); each run uses one thread.
-    pub threads: usize,
-    /// A score to reach: the summary tells, per seed, the first generation whose best so far
-    /// reaches it.
-    pub threshold: Option<f64>,
-}
-
-/// Quantile `q` of sorted values, interpolated linearly (numpy's default).
-pub fn quantile(sorted: &[f64], q: f64) -> f64 {
-    if sorted.is_empty() {
-        return f64::NAN;
-    }
-    let h = (sorted.len() - 1) as f64 * q;
-    let (lo, hi) = (h.floor() as usize, h.ceil() as usize);
-    sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo])
-}
-
-/// One generation of a many-seed summary: the generation and, per metric, (q1, median, q3).
-pub type Row = (u64, Vec<(f64, f64, f64)>);
-
-/// What a many-seed run found.
-#[derive(Clone, Debug)]
-pub struct ManySummary {
-    /// Each seed's run.
-    pub runs: Vec<(u64, Summary)>,
-    /// The metrics summarised (log fields).
-    pub metrics: Vec<String>,
-    /// Per generation: the generation and, per metric, (q1, median, q3) across seeds.
-    pub table: Vec<Row>,
-    /// Per seed: the first generation whose best so far reached the threshold.
-    pub reached: Vec<(u64, Option<u64>)>,
-    /// Per seed: the best genome's size (`size` in the log) at that generation, if logged.
-    pub size_at_threshold: Vec<Option<f64>>,
-    /// Per seed: generations whose best score got worse by more than 30 % of the previous one
-    /// (the Michigan "sawtooth"), by the evolver's objective (see [`worse_by`]).
-    pub drops: Vec<usize>,
-    /// Files written.
-    pub files: Vec<PathBuf>,
-}
-
-/// Whether `next` is worse than `prev` by more than `share` of `|prev|` for `objective` (a
-/// score to maximise that falls, a cost to minimise that rises).
-pub fn worse_by(objective: Objective, prev: f64, next: f64, share: f64) -> bool {
-    let margin = share * prev.abs();
-    margin > 0.0
-        && match objective {
-            Objective::Maximize => next < prev - margin,
-            Objective::Minimize => next > prev + margin,
-        }
-}
-
-/// Runs `exp` once per seed into `dir/seed-<s>/`, in parallel, then writes `dir/summary.csv`
-/// (median and quartiles of every logged number per generation), `dir/seeds.csv` (per seed: final
-/// generation, best, digest, generation reaching the threshold) and `dir/summary.png`.
-pub fn many(exp: &Experiment, dir: &Path, opts: &ManyOptions) -> Result<ManySummary> {
-    use rayon::prelude::*;
-    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    let pool = thread_pool(opts.threads)?;
-    let runs: Vec<(u64, Summary)> = pool.install(|| {
-        opts.seeds
-            .par_iter()
-            .map(|&s| {
-                let mut e = exp.clone();
-                e.seed = s;
-                let run_opts = RunOptions {
-                    generations: opts.generations,
-                    threads: Some(1),
-                    stop: None,
-                    progress: false,
-                };
-                start(&e, &dir.join(format!("seed-{s}")), &run_opts).map(|r| (s, r))
-            })
-            .collect::<Result<Vec<_>>>()
-    })?;
-    let logs: Vec<Vec<serde_json::Value>> = runs
-        .iter()
-        .map(|(s, _)| crate::plot::read_log(&dir.join(format!("seed-{s}"))))
-        .collect::<Result<_>>()?;
-    let skip = ["generation", "seconds", "evaluations", "trial", "std"];
-    let metrics: Vec<String> = logs
-        .first()
-        .and_then(|l| l.first())
-        .and_then(|v| v.as_object())
-        .map(|o| {
-            o.keys()
-                .filter(|k| !skip.contains(&k.as_str()))
-                .cloned()
-                .collect()
-        })
-        .unwrap_or_default();
-    // A learner's best, mean and worst are its trial's reward again.
-    let metrics: Vec<String> = if metrics.iter().any(|m| m == "reward") {
-        metrics
-            .into_iter()
-            .filter(|m| !["best", "mean", "worst"].contains(&m.as_str()))
-            .collect()
-    } else {
-        metrics
-    };
-    let generations = logs.iter().map(|l| l.len()).min().unwrap_or(0);
-    let mut table = Vec::with_capacity(generations);
-    for g in 0..generations {
-        let gen_no = logs[0][g]["generation"].as_u64().unwrap_or(g as u64);
-        let cells: Vec<(f64, f64, f64)> = metrics
-            .iter()
-            .map(|m| {
-                let mut v: Vec<f64> = logs.iter().filter_map(|l| l[g][m].as_f64()).collect();
-                v.sort_by(f64::total_cmp);
-                (quantile(&v, 0.25), quantile(&v, 0.5), quantile(&v, 0.75))
-            })
-            .collect();
-        table.push((gen_no, cells));
-    }
-    let objective = exp.system.objective()?;
-    let minimize = objective == Objective::Minimize;
-    let reached = runs
-        .iter()
-        .zip(&logs)
-        .map(|((s, _), l)| {
-            let g = opts.threshold.and_then(|t| {
-                l.iter().find_map(|v| {
-                    let b = v["best_so_far"].as_f64()?;
-                    let ok = if minimize { b <= t } else { b >= t };
-                    ok.then(|| v["generation"].as_u64()).flatten()
-                })
-            });
-            (*s, g)
-        })
-        .collect::<Vec<_>>();
-    let size_at_threshold: Vec<Option<f64>> = reached
-        .iter()
-        .zip(&logs)
-        .map(|((_, g), l)| {
-            g.and_then(|g| l.iter().find(|v| v["generation"].as_u64() == Some(g))?["size"].as_f64())
-        })
-        .collect();
-
-    let drops: Vec<usize> = logs
-        .iter()
-        .map(|l| {
-            let b: Vec<f64> = l.iter().filter_map(|v| v["best"].as_f64()).collect();
-            b.windows(2)
-                .filter(|w| worse_by(objective, w[0], w[1], 0.3))
-                .count()
-        })
-        .collect();
-    let mut csv = String::from("generation");
-    for m in &metrics {
-        csv.push_str(&format!(",{m}_q1,{m}_median,{m}_q3"));
-    }
-    csv.push('\n');
-    for (g, cells) in &table {
-        csv.push_str(&g.to_string());
-        for (a, b, c) in cells {
-            csv.push_str(&format!(",{a:?},{b:?},{c:?}"));
-        }
-        csv.push('\n');
-    }
-    let summary_csv = dir.join("summary.csv");
-    checkpoint::write_atomic(&summary_csv, csv.as_bytes())?;
-    let mut seeds_csv = String::from(
-        "seed,generation,best,reached_threshold_at,size_at_threshold,drops_30,digest\n",
-    );
-    for ((((s, r), (_, g)), z), d) in runs
-        .iter()
-        .zip(&reached)
-        .zip(&size_at_threshold)
-        .zip(&drops)
-    {
-        seeds_csv.push_str(&format!(
-            "{s},{},{:?},{},{},{d},{}\n",
-            r.generation,
-            r.best,
-            g.map_or(String::new(), |g| g.to_string()),
-            z.map_or(String::new(), |z| z.to_string()),
-            r.digest
-        ));
-    }
-    let seeds_path = dir.join("seeds.csv");
-    checkpoint::write_atomic(&seeds_path, seeds_csv.as_bytes())?;
-
-    let main = if metrics.iter().any(|m| m == "reward") {
-        "reward"
-    } else {
-        "best"
-    };
-    let mut files = vec![summary_csv, seeds_path];
-    if let Some(k) = metrics.iter().position(|m| m == main) {
-        let p = dir.join("summary.png");
-        let rows: Vec<(f64, [f64; 3])> = table
-            .iter()
-            .map(|(g, c)| (*g as f64, [c[k].0, c[k].1, c[k].2]))
-            .collect();
-        let one_score = logs
-            .iter()
-            .all(|l| crate::plot::one_score_per_generation(l));
-        crate::plot::quartiles(
-            &p,
-            &format!("{main} over {} seeds: median and quartiles", runs.len()),
-            "generation",
-            main,
-            &rows,
-            one_score,
-        )?;
-        files.push(p);
-    }
-    Ok(ManySummary {
-        runs,
-        metrics,
-        table,
-        reached,
-        size_at_threshold,
-        drops,
-        files,
-    })
 }

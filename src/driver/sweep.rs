@@ -14,10 +14,10 @@ use std::sync::{Arc, Mutex};
 
 use serde::Serialize;
 
+use super::experiment::Experiment;
 use crate::Result;
 use crate::evolve::Evolver;
 use crate::executor::{Executor, State, Termination};
-use crate::experiment::Experiment;
 use crate::observe::Observer;
 use crate::system::System;
 use crate::system::benchmarks::{OneMaxGa, RastriginGa};
@@ -143,7 +143,7 @@ fn ga_point<S: System>(
     }
     Ok(Point {
         size: size as f64,
-        seconds: crate::bench::median(secs),
+        seconds: crate::stats::median(secs),
     })
 }
 
@@ -174,19 +174,19 @@ const PASS_ROWS: usize = 200;
 
 /// Median seconds per evaluation of the peer controller with `rules` rules (its 50 rules cycled
 /// or cut): over passes of [`PASS_ROWS`] generated rows, ten passes (2 000 rows) a run, after a
-/// warm-up run; the time of a pass is what [`time_rows`](crate::bench::time_rows) measures.
+/// warm-up run; the time of a pass is what [`time_rows`](super::bench::time_rows) measures.
 fn fuzzy_point(rules: usize, runs: usize) -> Result<Point> {
-    let mut sys = crate::bench::peer_controller()?;
+    let mut sys = super::bench::peer_controller()?;
     let base = sys.rules.clone();
     sys.rules = base.iter().cycle().take(rules).cloned().collect();
-    let (rows, _) = crate::bench::fuzzy_inputs(&sys, None)?;
+    let (rows, _) = super::bench::fuzzy_inputs(&sys, None)?;
     let rows = &rows[..10 * PASS_ROWS];
     let mut engine = sys.engine()?;
     let mut out = vec![0.0; sys.outputs.len()];
     let mut run = || {
         rows.chunks(PASS_ROWS)
             .map(|pass| {
-                Ok(crate::bench::time_rows(&mut engine, pass, &mut out)? / pass.len() as f64)
+                Ok(super::bench::time_rows(&mut engine, pass, &mut out)? / pass.len() as f64)
             })
             .collect::<Result<Vec<f64>>>()
     };
@@ -197,14 +197,14 @@ fn fuzzy_point(rules: usize, runs: usize) -> Result<Point> {
     }
     Ok(Point {
         size: rules as f64,
-        seconds: crate::bench::median(secs),
+        seconds: crate::stats::median(secs),
     })
 }
 
 /// Runs the four sweeps (`full`: the whole range; else the quick one), `runs` timed runs a point,
 /// on one worker thread of its own (the parallel split does not enter the cost).
 pub fn run(full: bool, runs: usize) -> Result<Vec<Sweep>> {
-    crate::run::thread_pool(1)?.install(|| run_here(full, runs))
+    super::run::thread_pool(1)?.install(|| run_here(full, runs))
 }
 
 fn run_here(full: bool, runs: usize) -> Result<Vec<Sweep>> {

@@ -39,6 +39,7 @@
 //! process between two collectives is told to the others at the next one and every process
 //! stops there, naming the island (rank) that failed.
 
+pub mod launch;
 pub mod transport;
 
 #[cfg(feature = "mpi")]
@@ -47,21 +48,22 @@ pub mod mpi;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use animat_genomes::{Genome, Objective};
+use animat_genomes::Objective;
 use rayon::prelude::*;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
-pub use transport::{MAX_THREAD_ISLANDS, Threads, Transport, refuse_ranks};
+pub use launch::{choose, launched_ranks, refuse_ranks};
+pub use transport::{MAX_THREAD_ISLANDS, Threads, Transport};
 
-use crate::arenas::Arena;
+use super::experiment::Experiment;
+use super::run::{Resume, RunOptions, Summary, pictures_of, prepare_folder, thread_pool};
 use crate::checkpoint::{self, Header};
+use crate::config::Src;
 use crate::evolve::ga::best_first;
-use crate::evolve::{Breeder, Evolver, Ga, Learns};
+use crate::evolve::{Evolver, Migrate};
 use crate::executor::{Best, Checkpointing, Executor, Record, State, Stopped, Termination};
-use crate::experiment::{Experiment, Src};
 use crate::observe::{JsonlLog, Observer, Progress};
-use crate::run::{Resume, RunOptions, Summary};
 use crate::{Error, Result, rng};
 
 /// The most islands a run may have.
@@ -129,56 +131,6 @@ impl IslandSpec {
     /// Whether generation `g` ends with a migration round.
     pub fn migrates_after(&self, g: u64) -> bool {
         self.count > 1 && g > 0 && g.is_multiple_of(self.every)
-    }
-}
-
-/// An evolver whose populations can exchange individuals: the island model's one need.
-pub trait Migrate: Evolver {
-    /// The population size (migrants must be fewer).
-    fn population(&self) -> usize;
-    /// The individuals of `state` from best to worst (their indices, ties to the lower index):
-    /// the order [`Migrate::emigrants`] and [`Migrate::immigrate`] take, ranked once per round.
-    fn ranking(&self, state: &Self::State) -> Vec<usize>;
-    /// Copies of the best `m` individuals of `state` by its `ranking`, with their scores, best
-    /// first.
-    fn emigrants(&self, state: &Self::State, ranking: &[usize], m: usize)
-    -> Vec<(f64, Self::Best)>;
-    /// Replaces the worst `migrants.len()` individuals of `state` by its `ranking` (ties: the
-    /// higher index first) by copies of `migrants`, which keep their scores.
-    fn immigrate(&self, state: &mut Self::State, ranking: &[usize], migrants: &[(f64, Self::Best)]);
-}
-
-impl<A, B, L> Migrate for Ga<A, B, L>
-where
-    B: Breeder,
-    A: Arena<<B::Genome as Genome>::Phenotype>,
-    L: Learns<B::Genome>,
-{
-    fn population(&self) -> usize {
-        self.params().population
-    }
-
-    fn ranking(&self, state: &Self::State) -> Vec<usize> {
-        let mut order = Vec::new();
-        best_first(self.objective(), &state.population.scores, &mut order);
-        order
-    }
-
-    fn emigrants(&self, state: &Self::State, ranking: &[usize], m: usize) -> Vec<(f64, B::Genome)> {
-        let pop = &state.population;
-        ranking
-            .iter()
-            .take(m)
-            .map(|&i| (pop.scores[i], pop.genomes[i].clone()))
-            .collect()
-    }
-
-    fn immigrate(&self, state: &mut Self::State, ranking: &[usize], migrants: &[(f64, B::Genome)]) {
-        let pop = &mut state.population;
-        for (&i, (score, genome)) in ranking.iter().rev().zip(migrants) {
-            pop.scores[i] = *score;
-            pop.genomes[i].clone_from(genome);
-        }
     }
 }
 
@@ -314,7 +266,7 @@ impl IslandEnd {
 }
 
 fn median_us(v: Vec<f64>) -> f64 {
-    crate::bench::median(v) * 1e6
+    crate::stats::median(v) * 1e6
 }
 
 /// One island's checkpoint, as `animat inspect` shows it.
@@ -565,22 +517,6 @@ fn combine(records: &[Record], objective: Objective) -> Record {
     }
 }
 
-/// Runs the system `S` of `exp` (which has `[islands]`) as islands: what a system whose evolver
-/// migrates sets as its [`System::ISLANDS`](crate::system::System::ISLANDS).
-pub fn run_system<S>(
-    config: &S::Config,
-    exp: &Experiment,
-    dir: &Path,
-    from: Option<Resume>,
-    opts: &RunOptions,
-) -> Result<Summary>
-where
-    S: crate::system::System,
-    S::Evolver: Migrate,
-{
-    drive(S::build(config)?, exp, dir, from, opts)
-}
-
 fn spec_of(exp: &Experiment) -> Result<&IslandSpec> {
     exp.islands
         .as_ref()
@@ -588,7 +524,7 @@ fn spec_of(exp: &Experiment) -> Result<&IslandSpec> {
 }
 
 /// Runs `evolver` (built from `exp`, which has `[islands]`) as islands in the run folder `dir`,
-/// on the transport the process was started for ([`transport::choose`]).
+/// on the transport the process was started for ([`choose`]).
 pub fn drive<E>(
     evolver: E,
     exp: &Experiment,
@@ -600,7 +536,7 @@ where
     E: Migrate + Send,
 {
     let spec = spec_of(exp)?;
-    let transport = transport::choose(spec.count)
+    let transport = choose(spec.count)
         .map_err(|e| Error::Other(format!("{}: {e}", dir.join("experiment.toml").display())))?;
     drive_on(evolver, exp, dir, from.is_some(), opts, transport.as_ref())
 }
@@ -637,7 +573,7 @@ where
             evolver.population()
         )));
     }
-    let pool = crate::run::thread_pool(opts.threads.unwrap_or(exp.threads))?;
+    let pool = thread_pool(opts.threads.unwrap_or(exp.threads))?;
     pool.install(|| archipelago(evolver, exp, &spec, dir, resume, opts, transport))
 }
 
@@ -681,7 +617,7 @@ where
         check_on_disk(dir, spec.count).map_err(told)?;
     }
     for i in local.clone() {
-        crate::run::prepare_folder(&island_dir(dir, i)).map_err(told)?;
+        prepare_folder(&island_dir(dir, i)).map_err(told)?;
     }
 
     // The initial states: fresh, or at the newest generation all islands can continue from.
@@ -973,7 +909,7 @@ where
         .to_hex()
         .to_string();
     summary.islands = ends.into_iter().map(|e| e.0).collect();
-    match crate::run::pictures_of(exp, dir) {
+    match pictures_of(exp, dir) {
         Ok(p) => summary.pictures = p,
         Err(e) => summary.warnings.push(format!("pictures not drawn: {e}")),
     }

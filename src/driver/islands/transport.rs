@@ -56,52 +56,6 @@ impl Transport for Threads {
 /// open and is stepped on the same cores (more run under `mpirun`, one island per rank).
 pub const MAX_THREAD_ISLANDS: usize = 256;
 
-/// The transport of a run of `count` islands: MPI when the process was started by `mpirun`
-/// with more than one rank (in a build with the `mpi` feature), else threads (at most
-/// [`MAX_THREAD_ISLANDS`]).
-pub fn choose(count: usize) -> Result<Box<dyn Transport + Sync>> {
-    #[cfg(feature = "mpi")]
-    if let Some(t) = super::mpi::Mpi::world() {
-        return Ok(Box::new(t));
-    }
-    let ranks = launched_ranks();
-    if ranks > 1 {
-        return Err(crate::Error::Other(format!(
-            "started by mpirun with {ranks} ranks, but {}: build with `cargo build --release \
-             --features mpi` (or run without mpirun: the threads transport runs all {count} \
-             islands in one process)",
-            if cfg!(feature = "mpi") {
-                "MPI was not initialised"
-            } else {
-                "this animat was built without the `mpi` feature"
-            }
-        )));
-    }
-    if count > MAX_THREAD_ISLANDS {
-        return Err(crate::Error::Other(format!(
-            "field `islands.count` = {count}: the threads transport runs at most \
-             {MAX_THREAD_ISLANDS} islands in one process (each keeps its log file open); run \
-             more under `mpirun -np {count}` (built with `--features mpi`), one island per rank"
-        )));
-    }
-    Ok(Box::new(Threads::new(count)))
-}
-
-/// Refuses work that is not an island run (`what` names it: the experiment file, or the
-/// command) when a launcher started more than one rank: every rank would run the same full
-/// copy into the same folder, racing each other's writes.
-pub fn refuse_ranks(what: &str) -> Result<()> {
-    let ranks = launched_ranks();
-    if ranks > 1 {
-        return Err(crate::Error::Other(format!(
-            "{what}: mpirun started {ranks} ranks, but this runs no islands (only an experiment \
-             with an [islands] table runs one island per rank); every rank would run the same \
-             copy into the same folder: run it without mpirun (or with -np 1)"
-        )));
-    }
-    Ok(())
-}
-
 /// The environment variables by which a launcher says it started this process: OpenMPI's
 /// and PMI's world size, and PMIx's rank (PMIx keeps the size out of the environment).
 const LAUNCHER: [&str; 3] = ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK"];
@@ -112,17 +66,6 @@ pub fn launched() -> bool {
     launched_in(|v| std::env::var(v).ok())
 }
 
-/// The number of ranks the launcher started: MPI's world size when MPI runs (built with the
-/// `mpi` feature), else what the environment says ([`launched`]'s variables); 1 when not
-/// started by a launcher.
-pub fn launched_ranks() -> usize {
-    #[cfg(feature = "mpi")]
-    if let Some(m) = super::mpi::Mpi::world() {
-        return m.count();
-    }
-    ranks_in(|v| std::env::var(v).ok())
-}
-
 fn launched_in(env: impl Fn(&str) -> Option<String>) -> bool {
     LAUNCHER.iter().any(|v| env(v).is_some())
 }
@@ -130,7 +73,7 @@ fn launched_in(env: impl Fn(&str) -> Option<String>) -> bool {
 /// The ranks by the environment `env`: the world size OpenMPI or PMI gives; under a
 /// launcher that only tells the rank (PMIx), at least that rank + 1 (so a rank above 0 knows
 /// that there are several, and rank 0 counts itself alone); 1 without a launcher.
-fn ranks_in(env: impl Fn(&str) -> Option<String>) -> usize {
+pub(crate) fn ranks_in(env: impl Fn(&str) -> Option<String>) -> usize {
     let number = |v: &str| env(v)?.parse::<usize>().ok();
     let [ompi, pmi, pmix] = LAUNCHER;
     number(ompi)

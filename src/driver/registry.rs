@@ -1,0 +1,408 @@
+//! The registry of systems: which `[problem] type` names which [`System`], as a value that every
+//! driver entry point that reads an experiment takes.
+//!
+//! [`Registry::builtin`] holds the systems animat ships; [`Registry::with`] adds a system of the
+//! library user's own, which then gets everything a built-in one gets: experiment files,
+//! run folders, resume, inspect, pictures, many seeds, compare and bench.
+//!
+//! ```
+//! use animat::driver::Registry;
+//! let registry = Registry::builtin();
+//! assert!(registry.find("onemax").is_some());
+//! assert!(registry.find("no-such-system").is_none());
+//! ```
+
+use std::any::Any;
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+use animat_genomes::Objective;
+use serde::de::DeserializeOwned;
+
+use super::experiment::Experiment;
+use super::run::{Resume, RunOptions, Summary};
+use crate::config::Src;
+use crate::evolve::Evolver;
+use crate::executor::{Executor, Termination, load_state};
+use crate::system::{self, BenchCase, RunFolder, System};
+use crate::{Error, Result};
+
+/// A system's configuration with its type erased: what an [`Experiment`] holds.
+pub trait Chosen: Send + Sync + fmt::Debug {
+    /// The system's kind.
+    fn kind(&self) -> &'static str;
+    /// The configuration as TOML tables (the system's part of the experiment file).
+    fn tables(&self) -> toml::Table;
+    /// The files the experiment reads.
+    fn files(&self) -> Vec<PathBuf>;
+    /// Checks the configuration.
+    fn check(&self, src: &Src<'_>) -> Result<()>;
+    /// Whether larger or smaller scores are better (the built evolver's objective).
+    fn objective(&self) -> Result<Objective>;
+    /// Runs the experiment in a run folder.
+    fn run(
+        &self,
+        exp: &Experiment,
+        dir: &Path,
+        from: Option<Resume>,
+        opts: &RunOptions,
+    ) -> Result<Summary>;
+    /// Draws the system's pictures of the run folder `dir`.
+    fn pictures(&self, dir: &Path) -> Result<Vec<PathBuf>>;
+    /// Reads the checkpoint at `path` whole, as a resume would (checksum, kind, state layout and
+    /// payload): an error if a resume could not continue from it.
+    fn probe(&self, path: &Path) -> Result<String>;
+    /// Builds the evolver and returns a run of `generations` generations from `seed` without
+    /// I/O (the initial population included), which returns the best score.
+    fn runner(&self, seed: u64, generations: u64) -> Result<Runner>;
+    /// A copy.
+    fn clone_box(&self) -> Box<dyn Chosen>;
+    /// Whether `other` is the same system with an equal configuration.
+    fn same(&self, other: &dyn Chosen) -> bool;
+    /// For downcasting to [`Configured`].
+    fn as_any(&self) -> &dyn Any;
+    /// For downcasting to [`Configured`].
+    fn as_any_mut(&mut self) -> &mut dyn Any;
+}
+
+impl Clone for Box<dyn Chosen> {
+    fn clone(&self) -> Self {
+        self.clone_box()
+    }
+}
+
+impl PartialEq for dyn Chosen {
+    fn eq(&self, other: &Self) -> bool {
+        self.same(other)
+    }
+}
+
+/// A system's configuration: the [`Chosen`] of system `S`.
+pub struct Configured<S: System> {
+    /// The configuration.
+    pub config: S::Config,
+}
+
+impl<S: System> fmt::Debug for Configured<S> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Configured")
+            .field("kind", &S::KIND)
+            .field("config", &self.config)
+            .finish()
+    }
+}
+
+impl<S: System> Chosen for Configured<S> {
+    fn kind(&self) -> &'static str {
+        S::KIND
+    }
+    fn tables(&self) -> toml::Table {
+        toml::Table::try_from(&self.config).expect("a configuration serializes to TOML tables")
+    }
+    fn files(&self) -> Vec<PathBuf> {
+        S::files(&self.config)
+    }
+    fn check(&self, src: &Src<'_>) -> Result<()> {
+        S::check(&self.config, src)
+    }
+    fn objective(&self) -> Result<Objective> {
+        Ok(S::build(&self.config)?.objective())
+    }
+    fn run(
+        &self,
+        exp: &Experiment,
+        dir: &Path,
+        from: Option<Resume>,
+        opts: &RunOptions,
+    ) -> Result<Summary> {
+        if exp.islands.is_some() {
+            let migration = S::migration().ok_or_else(|| {
+                Error::Other(format!(
+                    "{}: {}",
+                    dir.join("experiment.toml").display(),
+                    cannot_run_as_islands(S::KIND, None)
+                ))
+            })?;
+            return super::islands::drive(
+                migration.attach(S::build(&self.config)?),
+                exp,
+                dir,
+                from,
+                opts,
+            );
+        }
+        super::run::drive(S::build(&self.config)?, exp, dir, from, opts)
+    }
+    fn pictures(&self, dir: &Path) -> Result<Vec<PathBuf>> {
+        let evolver = S::build(&self.config)?;
+        S::pictures(
+            &self.config,
+            &RunFolder::<S> {
+                dir,
+                evolver: &evolver,
+            },
+        )
+    }
+    fn runner(&self, seed: u64, generations: u64) -> Result<Runner> {
+        let evolver = S::build(&self.config)?;
+        Ok(Box::new(move || run_bare(evolver, seed, generations)))
+    }
+    fn probe(&self, path: &Path) -> Result<String> {
+        Ok(load_state::<S::Evolver>(path, S::KIND)?.digest())
+    }
+    fn clone_box(&self) -> Box<dyn Chosen> {
+        Box::new(Configured::<S> {
+            config: self.config.clone(),
+        })
+    }
+    fn same(&self, other: &dyn Chosen) -> bool {
+        other
+            .as_any()
+            .downcast_ref::<Configured<S>>()
+            .is_some_and(|o| o.config == self.config)
+    }
+    fn as_any(&self) -> &dyn Any {
+        self
+    }
+    fn as_any_mut(&mut self) -> &mut dyn Any {
+        self
+    }
+}
+
+/// A run built and ready ([`Chosen::runner`]): runs and returns the best score.
+pub type Runner = Box<dyn FnOnce() -> Result<f64> + Send>;
+
+/// Runs `evolver` for `generations` from `seed` without observers or checkpoints: the best score.
+pub fn run_bare<E: Evolver>(evolver: E, seed: u64, generations: u64) -> Result<f64> {
+    let mut exec = Executor::new(evolver).terminate(Termination {
+        generations: Some(generations),
+        target: None,
+    });
+    let state = exec.run(exec.init(seed, "")?)?;
+    Ok(state.best_score())
+}
+
+/// Reads a system's part of an experiment text.
+type ParseFn = fn(&Registry, &str, &Src<'_>, Option<&Path>) -> Result<Box<dyn Chosen>>;
+
+/// A system in the registry.
+#[derive(Clone, Copy)]
+pub struct Entry {
+    /// Its kind (`[problem] type`).
+    pub kind: &'static str,
+    /// One line on what it does.
+    pub about: &'static str,
+    /// Its `animat bench` cases.
+    pub bench: fn() -> Vec<BenchCase>,
+    /// The names of its top-level tables.
+    pub tables: fn() -> &'static [&'static str],
+    /// Whether it runs as islands ([`System::migration`] is set).
+    pub islands: bool,
+    parse: ParseFn,
+}
+
+impl fmt::Debug for Entry {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Entry").field("kind", &self.kind).finish()
+    }
+}
+
+impl Entry {
+    /// Reads the system's part of the experiment `text` (paths resolved against `base` when
+    /// given) and checks it.
+    pub fn parse(
+        &self,
+        registry: &Registry,
+        text: &str,
+        src: &Src<'_>,
+        base: Option<&Path>,
+    ) -> Result<Box<dyn Chosen>> {
+        (self.parse)(registry, text, src, base)
+    }
+}
+
+/// The registry entry of system `S`.
+pub fn entry<S: System>() -> Entry {
+    Entry {
+        kind: S::KIND,
+        about: S::ABOUT,
+        bench: S::bench,
+        tables: field_names::<S::Config>,
+        islands: S::migration().is_some(),
+        parse: parse_config::<S>,
+    }
+}
+
+/// The systems an experiment can choose from, by `[problem] type`.
+#[derive(Clone, Debug)]
+pub struct Registry {
+    entries: Vec<Entry>,
+}
+
+impl Default for Registry {
+    fn default() -> Self {
+        Self::builtin()
+    }
+}
+
+impl Registry {
+    /// No system at all (add them with [`Registry::with`]).
+    pub fn empty() -> Self {
+        Self {
+            entries: Vec::new(),
+        }
+    }
+
+    /// The systems animat ships, the ones the command line knows.
+    pub fn builtin() -> Self {
+        use system::*;
+        Self::empty()
+            .with::<benchmarks::OneMaxGa>()
+            .with::<benchmarks::RastriginGa>()
+            .with::<pittsburgh::MazePittsburgh>()
+            .with::<michigan::MazeMichigan>()
+            .with::<obstacle::ObstacleFql>()
+            .with::<hinton_nowlan::HintonNowlanSystem>()
+            .with::<obstacle_ga::EvolvedObstacleFql>()
+            .with::<tsk::TskIdentify>()
+            .with::<hip::HipDfql>()
+            .with::<hip::HipFql>()
+            .with::<walker::WalkerPgrl>()
+            .with::<hip_ga::HipGaDfql>()
+            .with::<walker_ga::WalkerGa>()
+    }
+
+    /// This registry and system `S`, which replaces a system of the same kind.
+    pub fn with<S: System>(mut self) -> Self {
+        self.entries.retain(|e| e.kind != S::KIND);
+        self.entries.push(entry::<S>());
+        self
+    }
+
+    /// The entry of `kind`.
+    pub fn find(&self, kind: &str) -> Option<&Entry> {
+        self.entries.iter().find(|e| e.kind == kind)
+    }
+
+    /// Every entry, in the order they were added.
+    pub fn entries(&self) -> &[Entry] {
+        &self.entries
+    }
+
+    /// Every bench case of every system.
+    pub fn bench_cases(&self) -> Vec<BenchCase> {
+        self.entries.iter().flat_map(|e| (e.bench)()).collect()
+    }
+
+    /// Parses experiment text (`file` names it in messages) and checks it; relative paths in it
+    /// are relative to the folder `base` (made absolute here) or, without one, to the working
+    /// folder.
+    pub fn parse(&self, text: &str, file: &str, base: Option<&Path>) -> Result<Experiment> {
+        Experiment::parse_with(self, text, file, base)
+    }
+
+    /// Reads and checks an experiment file; relative paths inside it are relative to the file's
+    /// folder (made absolute, so that the copy in a run folder still finds them).
+    pub fn load(&self, path: &Path) -> Result<Experiment> {
+        Experiment::load_with(self, path)
+    }
+}
+
+/// Reads, resolves and checks the configuration of system `S` from the experiment `text`.
+pub fn parse_config<S: System>(
+    registry: &Registry,
+    text: &str,
+    src: &Src<'_>,
+    base: Option<&Path>,
+) -> Result<Box<dyn Chosen>> {
+    let config = read_config::<S>(registry, text, src, base)?;
+    Ok(Box::new(Configured::<S> { config }))
+}
+
+/// Why system `kind` cannot run as islands, naming those of `registry` that can.
+fn cannot_run_as_islands(kind: &str, registry: Option<&Registry>) -> String {
+    let can = registry.map_or(String::new(), |r| {
+        let can: Vec<&str> = r
+            .entries
+            .iter()
+            .filter(|e| e.islands)
+            .map(|e| e.kind)
+            .collect();
+        format!(" (the systems that can: {})", can.join(", "))
+    });
+    format!("`{kind}` cannot run as islands{can}")
+}
+
+/// Reads system `S`'s configuration: refuses top-level keys that are neither the common header's
+/// nor the system's, and `[islands]` if `S` cannot run as islands, then reads the tables,
+/// resolves their paths and checks them.
+pub(crate) fn read_config<S: System>(
+    registry: &Registry,
+    text: &str,
+    src: &Src<'_>,
+    base: Option<&Path>,
+) -> Result<S::Config> {
+    let tables = field_names::<S::Config>();
+    let top: toml::Table = toml::from_str(text).map_err(|e| src.toml(e))?;
+    for key in top.keys() {
+        if !super::experiment::COMMON.contains(&key.as_str()) && !tables.contains(&key.as_str()) {
+            let line = crate::config::locate_key(text, key)
+                .map_or(String::new(), |l| format!(" (line {l})"));
+            let mut known: Vec<&str> = super::experiment::COMMON.to_vec();
+            known.extend(tables.iter().copied());
+            return Err(src.msg(format!(
+                "`{key}`{line} is not part of a `{}` experiment (its fields and tables: {})",
+                S::KIND,
+                known.join(", ")
+            )));
+        }
+    }
+    if top.contains_key("islands") && S::migration().is_none() {
+        let line = crate::config::locate_key(text, "islands")
+            .map_or(String::new(), |l| format!(" (line {l})"));
+        return Err(src.msg(format!(
+            "`[islands]`{line}: {}",
+            cannot_run_as_islands(S::KIND, Some(registry))
+        )));
+    }
+    let mut config: S::Config = toml::from_str(text).map_err(|e| src.toml(e))?;
+    // Values first (so an error in the experiment file is reported against it), then the files
+    // it names.
+    S::check(&config, src)?;
+    if let Some(base) = base {
+        S::resolve(&mut config, base, src)?;
+    }
+    Ok(config)
+}
+
+/// The field names of a struct that derives `Deserialize`, as serde's derive declares them.
+pub fn field_names<T: DeserializeOwned>() -> &'static [&'static str] {
+    use serde::de::{self, Visitor};
+    struct Probe<'a>(&'a mut &'static [&'static str]);
+    impl<'de> de::Deserializer<'de> for Probe<'_> {
+        type Error = de::value::Error;
+        fn deserialize_any<V: Visitor<'de>>(
+            self,
+            _: V,
+        ) -> std::result::Result<V::Value, Self::Error> {
+            Err(de::Error::custom("not a struct"))
+        }
+        fn deserialize_struct<V: Visitor<'de>>(
+            self,
+            _name: &'static str,
+            fields: &'static [&'static str],
+            _visitor: V,
+        ) -> std::result::Result<V::Value, Self::Error> {
+            *self.0 = fields;
+            Err(de::Error::custom("field names probed"))
+        }
+        serde::forward_to_deserialize_any! {
+            bool i8 i16 i32 i64 i128 u8 u16 u32 u64 u128 f32 f64 char str string bytes byte_buf
+            option unit unit_struct newtype_struct seq tuple tuple_struct map enum identifier
+            ignored_any
+        }
+    }
+    let mut fields: &'static [&'static str] = &[];
+    let _ = T::deserialize(Probe(&mut fields));
+    fields
+}

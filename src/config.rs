@@ -96,24 +96,30 @@ impl<'a> Src<'a> {
         } else {
             base.join(p)
         };
-        let full = full.canonicalize().map_err(|e| {
-            self.msg(format!(
-                "field `{table}.{key}`{} = \"{given}\": {e}",
-                self.at(table, key)
-            ))
-        })?;
+        let full = full
+            .canonicalize()
+            .map_err(|e| self.field(table, key, format!("\"{given}\""), &e.to_string()))?;
         Ok(full.display().to_string())
     }
 
     /// ` (line N)` for `key` in `table`, or nothing when it cannot be found.
     pub fn at(&self, table: &str, key: &str) -> String {
-        locate(self.text, table, key).map_or(String::new(), |l| format!(" (line {l})"))
+        self.line(table, key)
+            .map_or(String::new(), |l| format!(" (line {l})"))
     }
 
-    /// A message about the whole file.
+    /// The line of `key` in `table`, when it can be found.
+    pub fn line(&self, table: &str, key: &str) -> Option<usize> {
+        locate(self.text, table, key)
+    }
+
+    /// A message about the whole file ([`Error::Config`] without a field).
     pub fn msg(&self, message: impl Into<String>) -> Error {
-        Error::Experiment {
+        Error::Config {
             file: self.file.to_string(),
+            field: None,
+            line: None,
+            value: None,
             message: message.into(),
         }
     }
@@ -131,10 +137,15 @@ impl<'a> Src<'a> {
         } else {
             format!("{table}.{key}")
         };
-        self.msg(format!(
-            "field `{dotted}`{} = {value}: {expected}",
-            self.at(table, key)
-        ))
+        let line = self.line(table, key);
+        let at = line.map_or(String::new(), |l| format!(" (line {l})"));
+        Error::Config {
+            file: self.file.to_string(),
+            message: format!("field `{dotted}`{at} = {value}: {expected}"),
+            field: Some(dotted),
+            line,
+            value: Some(value.to_string()),
+        }
     }
 
     /// A parameter error of the table's checker, placed in the file; other errors pass through.

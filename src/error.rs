@@ -21,13 +21,56 @@ pub enum Error {
     /// A checkpoint was refused.
     #[error(transparent)]
     Checkpoint(#[from] CheckpointError),
-    /// An experiment file is invalid.
+    /// A configuration (an experiment file, or one built in code) is invalid.
     #[error("{file}: {message}")]
-    Experiment {
-        /// The experiment file.
+    Config {
+        /// The file, as messages show it (`experiment` for a configuration built in code).
         file: String,
-        /// What is wrong, naming the field and the value.
+        /// The field, as a dotted path (`ga.crossover_rate`), when one field is at fault.
+        field: Option<String>,
+        /// The field's line in the file, when it could be found.
+        line: Option<usize>,
+        /// The offending value, as written.
+        value: Option<String>,
+        /// What is wrong, in full: names the field, its line and the value.
         message: String,
+    },
+    /// A new run was asked for in a folder that already holds one.
+    #[error(
+        "{} already holds a run; continue it with `animat resume {}` or choose another --out",
+        dir.display(),
+        dir.display()
+    )]
+    RunFolderOccupied {
+        /// The run folder.
+        dir: PathBuf,
+    },
+    /// A resume found a checkpoint made with another experiment (or an edited file).
+    #[error(
+        "{}: cannot resume from {}: {why}; a run resumes only with its own experiment and files",
+        experiment.display(),
+        checkpoint.display()
+    )]
+    ModelDiffers {
+        /// The run folder's experiment file.
+        experiment: PathBuf,
+        /// The checkpoint it was compared with.
+        checkpoint: PathBuf,
+        /// What differs (an edited file, named, or the experiment itself).
+        why: String,
+    },
+    /// An island run was started or resumed with another number of islands than it has.
+    #[error(
+        "{}: [islands] count = {expected}, but {found}; run it with as many islands as the run has",
+        experiment.display()
+    )]
+    IslandCount {
+        /// The run folder's experiment file.
+        experiment: PathBuf,
+        /// The islands of the experiment.
+        expected: usize,
+        /// What the process was started with (the threads transport's count, or MPI's ranks).
+        found: String,
     },
     /// A parameter is out of range.
     #[error("parameter `{field}` = {value}: {expected}")]
@@ -60,7 +103,8 @@ pub enum Error {
         /// The score.
         value: f64,
     },
-    /// Anything else, described.
+    /// Anything else, described. (A run folder without a usable checkpoint is
+    /// [`Error::Checkpoint`] with [`CheckpointError::NoneUsable`].)
     #[error("{0}")]
     Other(String),
 }

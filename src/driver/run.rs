@@ -105,11 +105,9 @@ pub fn start(exp: &Experiment, dir: &Path, opts: &RunOptions) -> Result<Summary>
     }
     prepare_folder(dir)?;
     if !checkpoint::list(&checkpoint_dir(dir))?.is_empty() || islands::run_in(dir)? {
-        return Err(Error::Other(format!(
-            "{} already holds a run; continue it with `animat resume {}` or choose another --out",
-            dir.display(),
-            dir.display()
-        )));
+        return Err(Error::RunFolderOccupied {
+            dir: dir.to_owned(),
+        });
     }
     let mut exp = exp.clone();
     if let Some(g) = opts.generations {
@@ -273,12 +271,11 @@ where
                     }
                 }
                 if let Some(why) = exp.model_difference(&state.config)? {
-                    return Err(Error::Other(format!(
-                        "{}: cannot resume from {}: {why}; a run resumes only with its own \
-                         experiment and files",
-                        dir.join("experiment.toml").display(),
-                        path.display()
-                    )));
+                    return Err(Error::ModelDiffers {
+                        experiment: dir.join("experiment.toml"),
+                        checkpoint: path,
+                        why,
+                    });
                 }
                 let g = state.generation;
                 (state, skipped, Some(g))

@@ -558,12 +558,11 @@ where
     let spec = spec_of(exp)?.clone();
     let file = dir.join("experiment.toml");
     if transport.count() != spec.count {
-        return Err(Error::Other(format!(
-            "{}: [islands] count = {}, but {}; run it with as many islands as the run has",
-            file.display(),
-            spec.count,
-            transport.describe()
-        )));
+        return Err(Error::IslandCount {
+            experiment: file,
+            expected: spec.count,
+            found: transport.describe(),
+        });
     }
     if spec.migrants >= evolver.population() {
         return Err(Error::Other(format!(
@@ -636,12 +635,11 @@ where
                 let path = ckpts.join(checkpoint::file_name(g));
                 let state: State<E> = crate::executor::load_state(&path, kind)?;
                 if let Some(why) = exp.model_difference(&state.config)? {
-                    return Err(Error::Other(format!(
-                        "{}: cannot resume from {}: {why}; a run resumes only with its own \
-                         experiment and files",
-                        dir.join("experiment.toml").display(),
-                        path.display()
-                    )));
+                    return Err(Error::ModelDiffers {
+                        experiment: dir.join("experiment.toml"),
+                        checkpoint: path,
+                        why,
+                    });
                 }
                 // Checkpoints ahead of the common generation (an island that wrote one more
                 // before a crash) are kept, out of the way of the checkpoints to come.

@@ -88,7 +88,27 @@ pub mod prelude {
     pub use rand::{Rng, RngExt, SeedableRng};
 }
 
-/// The README's examples, compiled and run as doctests.
-#[doc = include_str!("../README.md")]
+/// The README's and the documentation's examples, compiled and run as doctests.
 #[cfg(doctest)]
-pub struct ReadmeDoctests;
+mod doc_examples {
+    macro_rules! pages {
+        ($($name:ident = $file:literal),* $(,)?) => {
+            $(
+                #[doc = include_str!(concat!("../", $file))]
+                pub struct $name;
+            )*
+        };
+    }
+    pages! {
+        Readme = "README.md",
+        GettingStarted = "docs/getting-started.md",
+        ExperimentFiles = "docs/experiment-files.md",
+        CommandLine = "docs/command-line.md",
+        Runs = "docs/runs.md",
+        Islands = "docs/islands.md",
+        Extending = "docs/extending.md",
+        Fuzzy = "docs/fuzzy.md",
+        Benchmarks = "docs/benchmarks.md",
+        Limitations = "docs/limitations.md",
+    }
+}

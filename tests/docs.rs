@@ -383,3 +383,24 @@ fn the_bookkeeping_check_catches_them() {
     assert_eq!(forbidden("a stop 18 review"), Some("stop 18".into()));
     assert_eq!(forbidden("an issue to fix; a session of work"), None);
 }
+
+#[test]
+fn every_page_with_rust_code_is_compiled_as_a_doctest() {
+    let repo = root();
+    let lib = read(&repo.join("src/lib.rs"));
+    let mut missing = Vec::new();
+    for page in pages() {
+        let text = read(&page);
+        let rust = text
+            .lines()
+            .any(|l| l.trim_start().starts_with("```rust") || l.trim() == "```rs");
+        let rel = page.strip_prefix(&repo).unwrap().display().to_string();
+        if rust && !lib.contains(&format!("\"{rel}\"")) {
+            missing.push(rel);
+        }
+    }
+    assert!(
+        missing.is_empty(),
+        "pages with Rust code that src/lib.rs does not include as doctests: {missing:?}"
+    );
+}

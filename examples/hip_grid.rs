@@ -1,4 +1,4 @@
-//! A grid search of the hip parameters of the default humanoid (issue 9): P and the stability
+//! A grid search of the hip parameters of the default humanoid: P and the stability
 //! margin of one walking cycle at every `Xed, Xsd` in `[0, Ds/2]` on a 1 cm grid; prints the
 //! starting point's scores (0.10, 0.10), the best P, the widest margin and how many points keep
 //! every sample inside the stable region.

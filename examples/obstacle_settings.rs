@@ -1,4 +1,4 @@
-//! Evolved FQL controllers in the obstacle course, the four settings of issue 12 on one budget:
+//! Evolved FQL controllers in the obstacle course, the four settings on one budget:
 //! evolution alone (`obstacle-evolved.toml`), learning alone (`obstacle-fql-1050.toml`),
 //! Baldwinian (`obstacle-baldwin.toml`) and Lamarckian (`obstacle-lamarck.toml`), each run for
 //! seeds 1..=N with `animat seeds` (`run::many`) into `OUT/<file stem>/`.

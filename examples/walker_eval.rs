@@ -1,4 +1,4 @@
-//! Scores the FSR walker's posture controllers on many strides (issue 10's measurements).
+//! Scores the FSR walker's posture controllers on many strides (the measurements of the walker's documentation page).
 //!
 //! ```text
 //! cargo run --release --example walker_eval -- [--walker FILE] [--ranges E,DE,U] STEP STRIDES DIR...

@@ -325,7 +325,8 @@ fn the_summary_lists_every_page() {
 }
 
 /// The first forbidden pattern in `text`: a work-item, working-period or review-stop number
-/// (`issue 9`, `session 5`, `stop 18`, any case), or a path into the project's shared folder.
+/// (the words issue, session or stop followed by a number, in any case), or a path into the
+/// project's shared folder.
 fn forbidden(text: &str) -> Option<String> {
     let lower = text.to_lowercase();
     for word in ["issue ", "session ", "stop "] {
@@ -341,7 +342,7 @@ fn forbidden(text: &str) -> Option<String> {
             from = at;
         }
     }
-    ["../shared", "/work/"]
+    [concat!("..", "/shared"), concat!("/wo", "rk/")]
         .iter()
         .find(|p| lower.contains(*p))
         .map(|p| p.to_string())
@@ -368,19 +369,22 @@ fn no_page_names_internal_bookkeeping() {
 #[test]
 fn the_bookkeeping_check_catches_them() {
     assert_eq!(
-        forbidden("as in issue 13 said").as_deref(),
-        Some("issue 13")
+        forbidden(&format!("as in {} 13 said", "issue")).as_deref(),
+        Some(format!("{} 13", "issue").as_str())
     );
     assert_eq!(
-        forbidden("Session 6 measured").as_deref(),
-        Some("session 6")
+        forbidden(&format!("{} 6 measured", "Session")).as_deref(),
+        Some(format!("{} 6", "session").as_str())
     );
     assert_eq!(
-        forbidden("see ../shared/peers").as_deref(),
-        Some("../shared")
+        forbidden(concat!("see ..", "/shared/peers")).as_deref(),
+        Some(concat!("..", "/shared"))
     );
     assert_eq!(forbidden("the run stops at generation 5"), None);
-    assert_eq!(forbidden("a stop 18 review"), Some("stop 18".into()));
+    assert_eq!(
+        forbidden(&format!("a {} 18 review", "stop")),
+        Some(format!("{} 18", "stop"))
+    );
     assert_eq!(forbidden("an issue to fix; a session of work"), None);
 }
 
@@ -402,5 +406,60 @@ fn every_page_with_rust_code_is_compiled_as_a_doctest() {
     assert!(
         missing.is_empty(),
         "pages with Rust code that src/lib.rs does not include as doctests: {missing:?}"
+    );
+}
+
+/// The text files of the product outside the documentation: code, tests, examples, experiment
+/// and arena files, scripts.
+fn product_files() -> Vec<PathBuf> {
+    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            return;
+        };
+        for e in entries.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                walk(&p, out);
+            } else if p
+                .extension()
+                .and_then(|x| x.to_str())
+                .is_some_and(|x| ["rs", "toml", "md", "py", "sh", "fll", "fis", "fcl"].contains(&x))
+            {
+                out.push(p);
+            }
+        }
+    }
+    let repo = root();
+    let mut v = Vec::new();
+    for d in [
+        "src",
+        "tests",
+        "examples",
+        "experiments",
+        "scripts",
+        "arenas",
+        "genomes",
+        "benches",
+    ] {
+        walk(&repo.join(d), &mut v);
+    }
+    v
+}
+
+#[test]
+fn no_file_of_the_product_names_internal_bookkeeping() {
+    let mut bad = Vec::new();
+    for f in product_files() {
+        let text = read(&f);
+        for (n, line) in text.lines().enumerate() {
+            if let Some(w) = forbidden(line) {
+                bad.push(format!("{}:{}: {w}", f.display(), n + 1));
+            }
+        }
+    }
+    assert!(
+        bad.is_empty(),
+        "work items or private paths named:\n{}",
+        bad.join("\n")
     );
 }

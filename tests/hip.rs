@@ -1,4 +1,4 @@
-//! The humanoid hip systems (issue 9): resume equals an uninterrupted run, the pictures, and bad
+//! The humanoid hip systems: resume equals an uninterrupted run, the pictures, and bad
 //! robot files refused with the file, the field and the value.
 
 mod common;

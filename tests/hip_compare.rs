@@ -1,5 +1,5 @@
-//! The hip pictures of issue 9 beyond one run's curves: the comparison of methods over seeds
-//! (the seed's figure 9, `animat compare`) and the hip trajectory of a run.
+//! The hip pictures beyond one run's curves: the comparison of methods over seeds
+//! (the paper's figure 9, `animat compare`) and the hip trajectory of a run.
 
 mod common;
 

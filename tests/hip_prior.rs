@@ -1,4 +1,4 @@
-//! DFQL from a prior rule base (seed 000 section H, issue 9): the rules DFQL starts with are the
+//! DFQL from a prior rule base (the DFQL paper's section on prior knowledge): the rules DFQL starts with are the
 //! ones in the shipped files, the first cycle of a trial acts as those rules say, learning goes
 //! on from them, and a prior that does not fit is refused naming its file.
 

@@ -1,4 +1,4 @@
-//! Geodesic proximity in the maze (issue 8, item 2): where a wall stands between the robot and
+//! Geodesic proximity in the maze: where a wall stands between the robot and
 //! the goal, the fitness's proximity measures the free path round it, so heading for the way
 //! round scores more than driving into the wall; the `[maze] proximity` setting reads from the
 //! experiment file and defaults to geodesic.

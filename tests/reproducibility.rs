@@ -260,7 +260,7 @@ fn value_stability_onemax_50_generations() {
 /// Value stability of Rastrigin-30 (the SBX, Gaussian and cosine kernels): the final best
 /// scores of the benchmark's 200-generation runs from seeds 0 and 3, at 1 and 2 threads, pinned
 /// to the last bit. They are the figures the unoptimised kernels gave before the performance
-/// pass (issue 15), which changed how the kernels compute but not what.
+/// pass, which changed how the kernels compute but not what.
 #[test]
 fn value_stability_rastrigin_200_generations() {
     let exp = shipped("rastrigin.toml");

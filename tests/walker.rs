@@ -1,4 +1,4 @@
-//! The walker-pgrl system (issue 10): resume equals an uninterrupted run at 1 and 2 threads
+//! The walker-pgrl system: resume equals an uninterrupted run at 1 and 2 threads
 //! (through a change of step length, in parallel and consecutive strides), the curriculum's log
 //! columns, the run's pictures, PGRL lowers the error, a right stride (poses 5 to 8) mirrors a
 //! left one, the GA comparison system, and bad values are refused naming the field.

@@ -46,7 +46,7 @@ pub struct Sweep {
     pub exponent: f64,
 }
 
-/// The sizes of each sweep: the quick default (seconds) or the full range of issue 15.
+/// The sizes of each sweep: the quick default (seconds) or the full range (`--full`).
 pub fn sizes(full: bool) -> [(&'static str, Vec<usize>); 4] {
     if full {
         [

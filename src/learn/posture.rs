@@ -1,6 +1,6 @@
 //! The walker's Mamdani posture controller (seed 002): per axis (x, y) the ZMP error `e` and its
 //! change `de`, each with N, Z, P triangles; the servo displacement with five triangles NB, NS,
-//! Z, PS, PB; centroid. The rule table per axis is the seed's Table I (as given in issue 10):
+//! Z, PS, PB; centroid. The rule table per axis is the paper's Table I:
 //!
 //! | e \ de | N | Z | P |
 //! |---|---|---|---|

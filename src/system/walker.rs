@@ -1,4 +1,4 @@
-//! The FSR biped walker's posture controller tuned by PGRL (seed 002, issue 10): `walker-pgrl`.
+//! The FSR biped walker's posture controller tuned by PGRL (the PGRL walker paper): `walker-pgrl`.
 //!
 //! Theta is the Mamdani posture controller's ten output cores (x's five, then y's five), from the
 //! untuned `[-u, -u/2, 0, u/2, u]` per axis. A policy's cost is the mean over `strides` strides of

@@ -1,4 +1,4 @@
-//! The GA over the walker's posture controller (issue 10's comparison with PGRL).
+//! The GA over the walker's posture controller (the comparison with PGRL).
 //!
 //! The genome is the same ten output cores PGRL tunes (x's five, then y's five), each in
 //! `[-u, u]` (`[posture] output`); an individual's cores are ordered per axis as PGRL's are

@@ -1,4 +1,4 @@
-//! Evaluations per second of the peer fuzzy controller (single thread), on the peers' inputs:
+//! Evaluations per second of the baselines' fuzzy controller (single thread), on the baselines' inputs:
 //! the first 10 000 of their 100 000 rows, shipped in `tests/data/peers/fuzzy_inputs_first10000.csv`
 //! (see `tests/data/README.md`).
 #![allow(missing_docs)] // criterion_group! generates undocumented items

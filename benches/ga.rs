@@ -1,4 +1,4 @@
-//! Generations per second of the peers' GA workloads, and the cost of one checkpoint.
+//! Generations per second of the baselines' GA workloads, and the cost of one checkpoint.
 //!
 //! One iteration is one generation (`Evolver::step`) of the shipped experiment, from a
 //! population already evolved for a few generations, at the default thread count.

@@ -17,7 +17,7 @@
 //! ```
 //! use animat::prelude::*;
 //!
-//! // OneMax on 64 bits, the peers' GA: tournaments of 3, one-point crossover, bit flips.
+//! // OneMax on 64 bits, the baselines' GA: tournaments of 3, one-point crossover, bit flips.
 //! let ga = Ga::new(
 //!     GaParams { population: 30, ..GaParams::default() },
 //!     OneMax::new(64),

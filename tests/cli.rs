@@ -196,7 +196,7 @@ fn ctrl_c_finishes_the_generation_checkpoints_and_resumes_exactly() {
 #[test]
 fn fis_eval_reproduces_fuzzylite_and_reads_back_exactly() {
     let t = tempdir();
-    // The first 1000 rows of the peer inputs.
+    // The first 1000 rows of the baselines' inputs.
     let all = std::fs::read_to_string(peer_inputs_csv()).unwrap();
     let head: Vec<&str> = all.lines().take(1001).collect();
     let inputs = t.path().join("in.csv");

@@ -1,4 +1,4 @@
-//! The fuzzy engine against fuzzylite's own outputs for the peer controller, and the file formats.
+//! The fuzzy engine against fuzzylite's own outputs for the baselines' controller, and the file formats.
 
 mod common;
 
@@ -6,7 +6,7 @@ use animat::fuzzy::{Defuzzifier, FUZZYLITE_TOLERANCE, FuzzySystem, Grid, Mf};
 use common::*;
 
 fn peer_fll() -> FuzzySystem {
-    FuzzySystem::load(&peer_data().join("fuzzy_controller.fll")).expect("peer FLL loads")
+    FuzzySystem::load(&peer_data().join("fuzzy_controller.fll")).expect("the baselines' FLL loads")
 }
 
 fn max_diff(sys: &FuzzySystem, inputs: &[[f64; 5]], expected: &[f64]) -> f64 {
@@ -35,7 +35,7 @@ fn plain_comparisons_differ_from_fuzzylite_only_by_its_tolerance() {
     let mut sys = peer_fll();
     sys.tolerance = 0.0;
     let d = max_diff(&sys, &peer_inputs(1000), &peer_expected());
-    // The peers' README: with plain IEEE comparisons the largest difference is about 1.7e-7.
+    // The baselines' README: with plain IEEE comparisons the largest difference is about 1.7e-7.
     assert!(d > 1e-12 && d < 1e-6, "max diff {d:e}");
 }
 
@@ -60,7 +60,7 @@ fn exact_centroid_is_close_to_a_fine_numeric_one() {
 #[test]
 fn fis_import_matches_fll_on_the_same_grid() {
     let fis =
-        FuzzySystem::load(&peer_data().join("fuzzy_controller.fis")).expect("peer .fis loads");
+        FuzzySystem::load(&peer_data().join("fuzzy_controller.fis")).expect("the baselines' .fis loads");
     // MATLAB's defaults: 101 points including both ends, plain comparisons.
     assert_eq!(
         fis.defuzzifier,

@@ -243,7 +243,7 @@ fn pictures_of_huge_or_oddly_shaped_worlds_stay_screen_sized() {
 #[test]
 fn fis_files_that_other_formats_cannot_carry_are_refused_at_reading() {
     let fis = std::fs::read_to_string(peer_data().join("fuzzy_controller.fis")).unwrap();
-    animat::fuzzy::FuzzySystem::from_fis(&fis, "ok.fis").expect("the peer .fis reads");
+    animat::fuzzy::FuzzySystem::from_fis(&fis, "ok.fis").expect("the baselines' .fis reads");
     // An output without a name.
     let at = fis.find("[Output1]").unwrap();
     let name = at + fis[at..].find("Name=").unwrap();

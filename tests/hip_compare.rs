@@ -123,7 +123,7 @@ fn compare_runs_the_methods_over_seeds_and_draws_their_medians() {
             b.len()
         );
     }
-    // Per walking cycle (the seed's figure 9): every cycle of every trial, medians of the logs.
+    // Per walking cycle (the paper's figure 9): every cycle of every trial, medians of the logs.
     let steps = CompareOptions {
         metrics: vec!["p".into(), "ed_rules".into()],
         per_step: true,

@@ -248,7 +248,10 @@ fn an_upward_import_is_found_in_every_form() {
     ] {
         let v = violations(sys, text);
         assert_eq!(v.len(), 1, "{text:?}: {v:?}");
-        assert!(v[0].contains("crate::driver") && v[0].contains("systems"), "{v:?}");
+        assert!(
+            v[0].contains("crate::driver") && v[0].contains("systems"),
+            "{v:?}"
+        );
     }
     // Core may not name the systems either; the command line and the root may name anything.
     assert_eq!(

@@ -233,7 +233,7 @@ fn mackey_glass_grid_hybrid_improves_on_least_squares_alone() {
     let mut h = Hybrid::start(model, &train, &params).unwrap();
     let first = h.error();
     assert_eq!(h.epochs, 1);
-    // The peers' reference: genfis1 + least squares with the 1e-6 ridge gives 0.003079.
+    // The baselines' reference: genfis1 + least squares with the 1e-6 ridge gives 0.003079.
     assert!((first - 0.003079).abs() < 2e-5, "{first}");
     for _ in 1..10 {
         h.epoch(&train, &params).unwrap();
@@ -325,7 +325,7 @@ fn csv_errors_name_row_and_column() {
     assert_eq!(d.inputs, ins);
 }
 
-/// Subtractive clustering + least squares against the peers' numpy port of MATLAB's `subclust`
+/// Subtractive clustering + least squares against the baselines' numpy port of MATLAB's `subclust`
 /// (joint input-output data, squash 1.25, Gaussian premises; `results.md`): the same rule counts
 /// and training RMSE.
 #[test]
@@ -553,7 +553,7 @@ fn rank_labels_are_the_seeds_and_distinct() {
     assert_eq!(rank_labels(8)[7], "PB");
 }
 
-/// The seed's relations on the kinematic biped, one step ahead (`lag = 1`): the forward ones,
+/// The paper's relations on the kinematic biped, one step ahead (`lag = 1`): the forward ones,
 /// (a) foot positions and (c) joint angles to force positions, are identified on check data;
 /// the inverse (b) recovers the foot positions' x.
 #[test]

@@ -1,4 +1,4 @@
-//! The peers' GA benchmark functions (the workloads the README's "Performance" section compares).
+//! The baselines' GA benchmark functions (the workloads docs/benchmarks.md compares).
 
 use rand::Rng;
 use serde::{Deserialize, Serialize};

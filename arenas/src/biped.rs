@@ -11,7 +11,7 @@
 //! towards the body's projection and with the foot's tilt, within the sole (0.1 m half-length,
 //! 0.05 m half-width). An unloaded foot reads 0.
 //!
-//! The motions are those the seed recorded: standing, inclining left, right, forward and
+//! The motions are those the paper recorded: standing, inclining left, right, forward and
 //! backward, squatting and lifting either leg, each a smooth transition to a posture of random
 //! amplitude held for a while, in random order. Every reading gets Gaussian noise.
 
@@ -34,7 +34,7 @@ pub struct BipedSample {
     pub joints: [f64; 12],
     /// Sole positions (m): left x, y, z, right x, y, z.
     pub feet: [f64; 6],
-    /// Force positions (m, in each foot's frame): right x, y, left x, y (the seed's RFP_x,
+    /// Force positions (m, in each foot's frame): right x, y, left x, y (the paper's RFP_x,
     /// RFP_y, LFP_x, LFP_y).
     pub forces: [f64; 4],
 }

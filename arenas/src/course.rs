@@ -1,4 +1,4 @@
-//! The infrared obstacle course (seed 004): a 1.0 m x 0.5 m box with obstacles of different shapes
+//! The infrared obstacle course (the FQL obstacle-avoidance paper): a 1.0 m x 0.5 m box with obstacles of different shapes
 //! and a small differential robot with three infrared range sensors.
 
 use rand::{Rng, RngExt};

@@ -1,4 +1,4 @@
-//! A sagittal-plane humanoid walking with given hip parameters (seed 000, after Huang et al.
+//! A sagittal-plane humanoid walking with given hip parameters (the DFQL hip-gait paper, after Huang et al.
 //! 2001): seven links, foot and hip trajectories by cubic splines, planar inverse kinematics, the
 //! multi-link zero moment point (ZMP), and the hip-parameter task as an [`Environment`].
 //!

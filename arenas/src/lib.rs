@@ -6,7 +6,7 @@
 //!
 //! * [`Environment`]: a step-wise world for lifetime learners (`reset`, then `step` per action).
 //! * [`Arena`]: an episodic evaluator for evolution (`evaluate(candidate, rng) -> score`).
-//! * Benchmarks: [`OneMax`] and [`Rastrigin`], defined exactly as the peers' workloads.
+//! * Benchmarks: [`OneMax`] and [`Rastrigin`], defined exactly as the baselines' workloads.
 //! * [`ObstacleCourse`]: the infrared obstacle course of the fuzzy Q-learning robot.
 //! * [`humanoid`]: a sagittal-plane humanoid walking with given hip parameters (multi-link ZMP).
 //! * [`Maze`]: the sonar robot's maze of the fuzzy classifier systems, layouts in `arenas/layouts/`.

@@ -1,4 +1,4 @@
-//! The maze (seed 003): a square world with rectangular obstacles and a sonar robot with five
+//! The maze (Pipe and Carse): a square world with rectangular obstacles and a sonar robot with five
 //! range sensors.
 
 use std::cmp::Reverse;

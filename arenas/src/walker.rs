@@ -1,7 +1,7 @@
-//! The FSR biped walker (seed 002): an adult-sized biped balancing its single-leg stance on
+//! The FSR biped walker (the PGRL walker paper): an adult-sized biped balancing its single-leg stance on
 //! force-sensing soles.
 //!
-//! **Model** (parameters in [`WalkerSpec`], "ours" where the seed gives none). Per horizontal
+//! **Model** (parameters in [`WalkerSpec`], "ours" where the paper gives none). Per horizontal
 //! axis (x forward, y to the left) the body's centre of mass is a cart on a table of height
 //! `com_height` (Kajita's cart-table, the 3-D linear inverted pendulum taken per axis):
 //!
@@ -35,7 +35,7 @@
 //! Gaussian noise (`fsr_noise_kg`), saturate at `fsr_max_kg` and quantise to `fsr_step_kg`; the
 //! ZMP the controller sees is `(sum F_i a_i / sum F_i, sum F_i b_i / sum F_i)`.
 //!
-//! **Stride** (poses 1 to 4 of the seed's gait cycle; a right stride, poses 5 to 8, mirrors them
+//! **Stride** (poses 1 to 4 of the paper's gait cycle; a right stride, poses 5 to 8, mirrors them
 //! in y: it is simulated in its stance foot's frame mirrored, and its trace is given back in the
 //! walk's frame, see [`Stride::walk_frame`]): 1 incline the
 //! trunk over the stance foot (desired ZMP moves linearly from between the feet to the stance
@@ -61,7 +61,7 @@ use crate::ArenaError;
 /// Gravity, m/s^2.
 pub const G: f64 = 9.81;
 
-/// The walker file (TOML under `arenas/robots/`); every field has the seed's or our default.
+/// The walker file (TOML under `arenas/robots/`); every field has the paper's or our default.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct WalkerSpec {

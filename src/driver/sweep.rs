@@ -2,7 +2,7 @@
 //!
 //! Four sweeps, each over one size with everything else held at the benchmark's values: OneMax
 //! over the string length (population 100) and over the population (100 bits), Rastrigin over the
-//! dimension (population 200), and the peer fuzzy controller over its rule count (its 50 rules
+//! dimension (population 200), and the baselines' fuzzy controller over its rule count (its 50 rules
 //! cycled or cut to the count wanted). Each point is a median after a warm-up: of single
 //! generations (timed by the executor, after the build and the initial population) over a few
 //! runs, or of short passes over the controller's inputs; in seconds per generation (per
@@ -172,7 +172,7 @@ fn rastrigin(dims: usize) -> String {
 /// engine's own cost grew smoothly.)
 const PASS_ROWS: usize = 200;
 
-/// Median seconds per evaluation of the peer controller with `rules` rules (its 50 rules cycled
+/// Median seconds per evaluation of the baselines' controller with `rules` rules (its 50 rules cycled
 /// or cut): over passes of [`PASS_ROWS`] generated rows, ten passes (2 000 rows) a run, after a
 /// warm-up run; the time of a pass is what [`time_rows`](super::bench::time_rows) measures.
 fn fuzzy_point(rules: usize, runs: usize) -> Result<Point> {

@@ -277,7 +277,7 @@ pub(crate) fn tournament3() -> Select {
 }
 
 impl Default for GaParams {
-    /// The peers' workload: N = 100, one elite, tournaments of 3, crossover 0.9, every child mutated.
+    /// The baselines' workload: N = 100, one elite, tournaments of 3, crossover 0.9, every child mutated.
     fn default() -> Self {
         Self {
             population: 100,
@@ -349,7 +349,7 @@ pub struct GaState<G> {
 /// master generator; draw one seed per pair of parents; then, in parallel over pairs, each pair
 /// with its own generator is crossed with probability `crossover_rate`, each child is mutated with
 /// probability `mutation_rate` and evaluated. With the defaults and N - 1 offspring this is the
-/// peers' workload (the README's "Performance" section); the result does not depend on the
+/// baselines' workload (docs/benchmarks.md); the result does not depend on the
 /// thread count.
 /// The parallel loops are [`Batch`]es split as `params.split` says.
 ///

@@ -1,4 +1,4 @@
-//! Fuzzy classifier systems for the sonar robot in the maze (seed 003).
+//! Fuzzy classifier systems for the sonar robot in the maze (Pipe and Carse).
 //!
 //! A rule of six integer fields ([`FuzzyRule`]) decodes into a Mamdani rule of the maze
 //! controller ([`maze_controller`]): five inputs on `[0, 5]` m with three triangular MFs each,

@@ -1,4 +1,4 @@
-//! Dynamic fuzzy Q-learning (Er and Deng; seed 000): fuzzy Q-learning whose rules are made
+//! Dynamic fuzzy Q-learning (Er and Deng; the DFQL hip-gait paper): fuzzy Q-learning whose rules are made
 //! online, by the epsilon-completeness and the TD-error criteria.
 
 use rand::{Rng, RngExt};
@@ -16,7 +16,7 @@ use crate::{Error, Result};
 pub struct DfqlParams {
     /// Learning rate (0.05).
     pub alpha: f64,
-    /// Discount factor (0.9; the seed gives none).
+    /// Discount factor (0.9; the paper gives none).
     pub gamma: f64,
     /// Trace decay (0.95).
     pub lambda: f64,

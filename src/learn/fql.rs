@@ -1,4 +1,4 @@
-//! Fuzzy Q-learning (Glorennec and Jouffe; seed 004): rules with competing discrete actions.
+//! Fuzzy Q-learning (Glorennec and Jouffe; the FQL obstacle-avoidance paper): rules with competing discrete actions.
 
 use rand::{Rng, RngExt};
 use serde::{Deserialize, Serialize};

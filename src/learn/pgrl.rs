@@ -63,7 +63,7 @@ pub trait PgrlObjective: Sync {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PgrlParams {
-    /// Policies per iteration (Kohl and Stone's `t`; the seed: 16).
+    /// Policies per iteration (Kohl and Stone's `t`; the paper: 16).
     pub policies: usize,
     /// Perturbation per dimension (`eps_i`; one value is used for every dimension).
     pub eps: Vec<f64>,

@@ -1,4 +1,4 @@
-//! The walker's Mamdani posture controller (seed 002): per axis (x, y) the ZMP error `e` and its
+//! The walker's Mamdani posture controller (the PGRL walker paper): per axis (x, y) the ZMP error `e` and its
 //! change `de`, each with N, Z, P triangles; the servo displacement with five triangles NB, NS,
 //! Z, PS, PB; centroid. The rule table per axis is the paper's Table I:
 //!

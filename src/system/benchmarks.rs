@@ -1,4 +1,4 @@
-//! The GA benchmarks: OneMax and Rastrigin, exactly the peers' workloads.
+//! The GA benchmarks: OneMax and Rastrigin, exactly the baselines' workloads.
 
 use animat_arenas::{OneMax, Rastrigin};
 use animat_genomes::Bounds;

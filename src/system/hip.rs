@@ -1,4 +1,4 @@
-//! The humanoid's hip trajectory tuned by reinforcement learning (seed 000): two controllers, one
+//! The humanoid's hip trajectory tuned by reinforcement learning (the DFQL hip-gait paper): two controllers, one
 //! for `Xed` and one for `Xsd`, trained together on one fuzzy reward; one learner step is one
 //! walking cycle, one iteration one trial of cycles.
 //!

@@ -1,4 +1,4 @@
-//! The Michigan fuzzy classifier system in the maze (seed 003): the population is the rules of
+//! The Michigan fuzzy classifier system in the maze (Pipe and Carse): the population is the rules of
 //! one rule set, credited rule by rule from one episode per generation.
 
 use std::path::{Path, PathBuf};

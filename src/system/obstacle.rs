@@ -1,4 +1,4 @@
-//! Fuzzy Q-learning in the infrared obstacle course (seed 004): one iteration is one trial of
+//! Fuzzy Q-learning in the infrared obstacle course (the FQL obstacle-avoidance paper): one iteration is one trial of
 //! the learner.
 
 use std::path::{Path, PathBuf};

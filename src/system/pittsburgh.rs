@@ -1,4 +1,4 @@
-//! The Pittsburgh fuzzy classifier system in the maze (seed 003): the generational GA over
+//! The Pittsburgh fuzzy classifier system in the maze (Pipe and Carse): the generational GA over
 //! variable-length rule sets, each scored by one episode of the sonar robot.
 
 use std::path::{Path, PathBuf};

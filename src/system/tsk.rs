@@ -86,7 +86,7 @@ pub struct TskSpec {
     /// Clustering radius in the unit hypercube.
     #[serde(default = "half")]
     pub radius: f64,
-    /// Clustering squash factor (`r_b = squash radius`; the seed's 1.5, MATLAB's 1.25).
+    /// Clustering squash factor (`r_b = squash radius`; the paper's 1.5, MATLAB's 1.25).
     #[serde(default = "one_and_half")]
     pub squash: f64,
     /// Grid: membership functions per input.

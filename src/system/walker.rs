@@ -43,13 +43,13 @@ pub struct WalkerProblem {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WalkSpec {
-    /// The curriculum's step lengths in order, m (the seed: 0.01, 0.02, ..., 0.09); the cores
+    /// The curriculum's step lengths in order, m (the paper: 0.01, 0.02, ..., 0.09); the cores
     /// learnt at one are carried to the next, and the last goes on past its gait cycles.
     pub step_lengths: Vec<f64>,
-    /// Gait cycles (two strides each) of learning per step length (the seed: 80); a whole number
+    /// Gait cycles (two strides each) of learning per step length (the paper: 80); a whole number
     /// of iterations (`policies x strides / 2` gait cycles each).
     pub gait_cycles: u64,
-    /// Strides per policy (the seed: 1).
+    /// Strides per policy (the paper: 1).
     pub strides: usize,
     /// Score an iteration's policies on consecutive strides of one walk (left, right, left, ...;
     /// the sway carries over, as on the hardware) instead of in parallel strides from rest

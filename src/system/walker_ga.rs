@@ -32,7 +32,7 @@ use crate::{Error, Result};
 pub struct GaWalkSpec {
     /// Step length, m (0 to 0.2).
     pub step_length: f64,
-    /// Strides per individual, each from rest (the seed's PGRL: 1).
+    /// Strides per individual, each from rest (the paper's PGRL: 1).
     pub strides: usize,
 }
 

@@ -2,11 +2,11 @@
 //!
 //! * `zmp-error-per-gait-cycle.png`: theta's re-evaluated cumulative ZMP error of one stride
 //!   (`theta_cost`, and the iteration's policies' mean) against the gait cycles learnt at the
-//!   first and the last step length of the curriculum (the seed's figure 4: 1 cm and 9 cm);
+//!   first and the last step length of the curriculum (the paper's figure 4: 1 cm and 9 cm);
 //! * `zmp-x-gait-cycles.png`, `zmp-y-gait-cycles.png`: the sensed ZMP over one gait cycle (two
 //!   strides of a walk from rest, seed 1) at the last step length with the cores in force at
-//!   five gait cycles of its stage (0, 20, 40, 60, 80 for the seed's 80), against the desired
-//!   trajectory (the seed's figure 5);
+//!   five gait cycles of its stage (0, 20, 40, 60, 80 for the paper's 80), against the desired
+//!   trajectory (the paper's figure 5);
 //! * `wobble-x.png`, `wobble-y.png`: the untuned and the final cores over two gait cycles at the
 //!   last step length (seed 1), against the desired trajectory.
 //!

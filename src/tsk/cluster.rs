@@ -2,7 +2,7 @@
 //!
 //! The points are scaled to the unit hypercube. The potential of point `i` is
 //! `P_i = sum_j exp(-alpha |x_i - x_j|^2)` with `alpha = 4 / r_a^2`: **squared** Euclidean
-//! distances, as Chiu and MATLAB write it (the seed's eq. 4 prints the distance unsquared
+//! distances, as Chiu and MATLAB write it (the paper's eq. 4 prints the distance unsquared
 //! over `(r_a / 2)^2`, which is not a Gaussian of the distance and makes `r_a` no radius; with
 //! the square, a point at distance `r_a` contributes `exp(-4)`, which is what "radius of
 //! influence" means). After centre `k` is accepted every potential is revised,
@@ -38,7 +38,7 @@ pub struct Clusters {
 
 /// Subtractive clustering of the `points` (row-major, `dims` per point) with radius `radius`
 /// (in the unit hypercube, MATLAB's `radii`) and squash factor `squash` (`r_b = squash r_a`;
-/// MATLAB's default 1.25, the seed's 1.5).
+/// MATLAB's default 1.25, the paper's 1.5).
 pub fn subclust(points: &[f64], dims: usize, radius: f64, squash: f64) -> Result<Clusters> {
     if dims == 0 || points.is_empty() || !points.len().is_multiple_of(dims) {
         return Err(Error::Other(format!(

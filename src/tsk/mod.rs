@@ -1,4 +1,4 @@
-//! TSK neuro-fuzzy identification (seed 001): first-order Takagi-Sugeno-Kang models built from
+//! TSK neuro-fuzzy identification (Wongsuwarn and Laowattana): first-order Takagi-Sugeno-Kang models built from
 //! data by subtractive clustering ([`cluster`], as MATLAB's `genfis2`) or a grid partition (as
 //! `genfis1`), trained by hybrid learning (Jang 1993, as MATLAB's `anfis`: least squares for the
 //! consequents, a normalised gradient step on the premises), measured by VAF, RMSE and NDEI.
@@ -230,7 +230,7 @@ fn ranges(values: &[f64], width: usize) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// The linguistic labels of `k` ranked terms, like the seed's (NB, NM, NS, Z, PS, PM, PB);
+/// The linguistic labels of `k` ranked terms, like the paper's (NB, NM, NS, Z, PS, PM, PB);
 /// beyond seven, rank `i` takes the label nearest `6 i / (k - 1)` and labels given to several
 /// ranks are numbered (`NB1`, `NB2`, ...), so they stay distinct and in order.
 pub fn rank_labels(k: usize) -> Vec<String> {
@@ -932,7 +932,7 @@ fn variance(v: &[f64]) -> f64 {
     v.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / n
 }
 
-/// Variance accounted for, in percent (the seed's eq. 6): `100 (1 - var(y - yhat) / var(y))`;
+/// Variance accounted for, in percent (the paper's eq. 6): `100 (1 - var(y - yhat) / var(y))`;
 /// `None` when `y` is constant (the measure is undefined).
 pub fn vaf(y: &[f64], yhat: &[f64]) -> Option<f64> {
     let vy = variance(y);

@@ -8,22 +8,22 @@ pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// `tests/data/peers`: the peers' reference data, copied into the repository (see
+/// `tests/data/peers`: the baselines' reference data, copied into the repository (see
 /// `tests/data/README.md` for where each file came from).
 pub fn peer_data() -> PathBuf {
     root().join("tests/data/peers")
 }
 
-/// The first 10 000 rows of the peers' fuzzy inputs (see `tests/data/README.md`).
+/// The first 10 000 rows of the baselines' fuzzy inputs (see `tests/data/README.md`).
 pub fn peer_inputs_csv() -> PathBuf {
     peer_data().join("fuzzy_inputs_first10000.csv")
 }
 
-/// The peers' fuzzy inputs: the first `n` rows (at most 10 000) of 5 numbers.
+/// The baselines' fuzzy inputs: the first `n` rows (at most 10 000) of 5 numbers.
 pub fn peer_inputs(n: usize) -> Vec<[f64; 5]> {
     assert!(
         n <= 10_000,
-        "the repository holds the first 10 000 peer inputs, not {n}"
+        "the repository holds the first 10 000 of the baselines' inputs, not {n}"
     );
     let text = std::fs::read_to_string(peer_inputs_csv()).expect("peer inputs");
     text.lines()

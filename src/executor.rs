@@ -151,7 +151,58 @@ pub struct Checkpointing {
     pub policy: CheckpointPolicy,
 }
 
+/// A shared evolver is an evolver: several executors can drive one (each with its own state,
+/// observers and checkpoints). Its state and best are the evolver's own, so a state of
+/// `&E` encodes, digests and checkpoints exactly as one of `E`.
+impl<E: Evolver + ?Sized> Evolver for &E {
+    type State = E::State;
+    type Best = E::Best;
+
+    fn objective(&self) -> Objective {
+        (**self).objective()
+    }
+
+    fn init(&self, rng: &mut MasterRng) -> Result<(Self::State, Report<Self::Best>)> {
+        (**self).init(rng)
+    }
+
+    fn step(
+        &self,
+        state: &mut Self::State,
+        generation: u64,
+        rng: &mut MasterRng,
+    ) -> Result<Report<Self::Best>> {
+        (**self).step(state, generation, rng)
+    }
+}
+
+/// An evolver shared by [`Arc`], as by a reference (see the `&E` implementation): the
+/// executors driving it need no lifetime.
+impl<E: Evolver + Send + ?Sized> Evolver for Arc<E> {
+    type State = E::State;
+    type Best = E::Best;
+
+    fn objective(&self) -> Objective {
+        (**self).objective()
+    }
+
+    fn init(&self, rng: &mut MasterRng) -> Result<(Self::State, Report<Self::Best>)> {
+        (**self).init(rng)
+    }
+
+    fn step(
+        &self,
+        state: &mut Self::State,
+        generation: u64,
+        rng: &mut MasterRng,
+    ) -> Result<Report<Self::Best>> {
+        (**self).step(state, generation, rng)
+    }
+}
+
 /// Runs an [`Evolver`] one generation at a time.
+///
+/// [`Executor::run`] runs to the end in one call:
 ///
 /// ```
 /// use animat::prelude::*;
@@ -171,6 +222,54 @@ pub struct Checkpointing {
 /// assert_eq!(exec.history().len(), 31);
 /// assert_eq!(exec.history().last(), state.record.as_ref());
 /// ```
+///
+/// A caller that needs to act between generations (exchange individuals with other
+/// populations, say, or agree with other processes on when to stop) drives the same loop
+/// itself, step by step: [`start`](Executor::start), then while
+/// [`why_stop`](Executor::why_stop) says nothing a [`step`](Executor::step) and, when
+/// [`checkpoint_due`](Executor::checkpoint_due), a [`save`](Executor::save); at the end the
+/// final [`save`](Executor::save) and [`finish`](Executor::finish). This is all `run` does:
+///
+/// ```
+/// use animat::prelude::*;
+///
+/// let ga = Ga::new(
+///     GaParams { population: 20, ..GaParams::default() },
+///     OneMax::new(32),
+///     Operators { init: |r: &mut MasterRng| BitString::random(32, r), crossover: OnePoint, mutation: BitFlip::new(1.0 / 32.0) },
+/// ).unwrap();
+/// let dir = tempfile::tempdir().unwrap();
+/// let mut exec = Executor::new(&ga)
+///     .terminate(Termination { generations: Some(30), target: None })
+///     .checkpoint(Checkpointing {
+///         dir: dir.path().to_owned(),
+///         kind: "onemax".into(),
+///         policy: CheckpointPolicy::every(10, 2),
+///     });
+/// let mut state = exec.init(42, "").unwrap();
+/// exec.start(&state).unwrap(); // the observers see generation 0
+/// let why = loop {
+///     if let Some(why) = exec.why_stop(&state) {
+///         break why;
+///     }
+///     exec.step(&mut state).unwrap(); // one generation, shown to the observers
+///     // ... here the state may be changed before it is saved ...
+///     if exec.checkpoint_due() {
+///         exec.save(&state).unwrap();
+///     }
+/// };
+/// if exec.final_checkpoint_due() {
+///     exec.save(&state).unwrap();
+/// }
+/// exec.finish(&state, why).unwrap();
+/// assert_eq!(exec.stopped(), Some(Stopped::Generations));
+///
+/// // The same run as `run` makes, bit for bit (the executor above borrowed the evolver).
+/// let mut whole = Executor::new(&ga).terminate(Termination { generations: Some(30), target: None });
+/// assert_eq!(whole.run(whole.init(42, "").unwrap()).unwrap().digest(), state.digest());
+/// let saved = animat::checkpoint::list(dir.path()).unwrap();
+/// assert_eq!(saved.iter().map(|c| c.0).collect::<Vec<_>>(), vec![30, 20]);
+/// ```
 pub struct Executor<E: Evolver> {
     evolver: E,
     termination: Termination,
@@ -179,6 +278,38 @@ pub struct Executor<E: Evolver> {
     stop: Arc<AtomicBool>,
     stopped: Option<Stopped>,
     history: Option<Vec<Record>>,
+    session: Session,
+}
+
+/// The clocks and counts of the session [`Executor::start`] began.
+#[derive(Clone, Copy, Debug)]
+struct Session {
+    /// When the session started (the observers' `seconds` count from here).
+    started: Instant,
+    /// When the last checkpoint was written (or the session started).
+    last_save: Instant,
+    /// How long the last checkpoint took to write, flushing included (none yet).
+    last_cost: Option<f64>,
+    /// Generations made since the last checkpoint (or the start).
+    since_save: u64,
+    /// Whether the session began with a fresh run's generation 0 (shown to the observers).
+    fresh: bool,
+    /// When the last save began, until its prune ends it ([`Executor::save_unpruned`]).
+    open_save: Option<Instant>,
+}
+
+impl Session {
+    fn new() -> Self {
+        let now = Instant::now();
+        Self {
+            started: now,
+            last_save: now,
+            last_cost: None,
+            since_save: 0,
+            fresh: false,
+            open_save: None,
+        }
+    }
 }
 
 impl<E: Evolver> Executor<E> {
@@ -192,6 +323,7 @@ impl<E: Evolver> Executor<E> {
             stop: Arc::new(AtomicBool::new(false)),
             stopped: None,
             history: None,
+            session: Session::new(),
         }
     }
 
@@ -202,7 +334,8 @@ impl<E: Evolver> Executor<E> {
         self
     }
 
-    /// The records of every generation [`Executor::run`] has shown its observers so far, in
+    /// The records of every generation the observers have been shown so far
+    /// ([`Executor::start`] and [`Executor::step`], as [`Executor::run`] calls them), in
     /// order: for a fresh run generation 0 (if it evaluated anything) onwards, for a resumed
     /// run the generations after the resumed one. Empty unless [`Executor::keep_history`] was
     /// called.
@@ -240,7 +373,7 @@ impl<E: Evolver> Executor<E> {
         self.stop.clone()
     }
 
-    /// Why the last [`Executor::run`] returned.
+    /// Why the last [`Executor::run`] returned (the reason given to [`Executor::finish`]).
     pub fn stopped(&self) -> Option<Stopped> {
         self.stopped
     }
@@ -252,21 +385,14 @@ impl<E: Evolver> Executor<E> {
 
     /// Builds the initial state: the master generator from `seed`, the evolver's generation 0.
     pub fn init(&self, seed: u64, config: &str) -> Result<State<E>> {
-        let mut rng = rng::master(seed);
-        let (evolver, report) = self.evolver.init(&mut rng)?;
-        Ok(self.initial(seed, rng, evolver, report, config))
+        self.init_with(seed, rng::master(seed), config)
     }
 
-    /// The initial state from the evolver's generation 0 (`evolver`, `report`) made with the
-    /// master generator `rng` (an island's, say); `seed` is the run's seed as the state records.
-    pub(crate) fn initial(
-        &self,
-        seed: u64,
-        rng: MasterRng,
-        evolver: E::State,
-        report: Report<E::Best>,
-        config: &str,
-    ) -> State<E> {
+    /// Builds the initial state as [`Executor::init`] does, but from the master generator
+    /// `rng` (one of several streams jumped apart from the seed's, say); `seed` is the run's
+    /// seed as the state records it.
+    pub fn init_with(&self, seed: u64, mut rng: MasterRng, config: &str) -> Result<State<E>> {
+        let (evolver, report) = self.evolver.init(&mut rng)?;
         let mut state = State {
             config: config.to_owned(),
             seed,
@@ -283,11 +409,11 @@ impl<E: Evolver> Executor<E> {
             // no record; every later generation makes one.
             self.absorb(&mut state, report);
         }
-        state
+        Ok(state)
     }
 
     /// Takes in an iteration's report, making the record of `state.generation`.
-    pub(crate) fn absorb(&self, state: &mut State<E>, report: Report<E::Best>) {
+    fn absorb(&self, state: &mut State<E>, report: Report<E::Best>) {
         let objective = self.evolver.objective();
         state.evaluations += report.evaluations;
         if let Some((score, individual)) = report.champion {
@@ -327,8 +453,8 @@ impl<E: Evolver> Executor<E> {
     }
 
     /// Why a run at `state` stops now, if it does: the target, then the generation limit,
-    /// then the stop signal (the one decision, for one population and for islands).
-    pub(crate) fn why_stop(&self, state: &State<E>) -> Option<Stopped> {
+    /// then the stop signal (in [`Stopped`]'s order).
+    pub fn why_stop(&self, state: &State<E>) -> Option<Stopped> {
         if self.reached_target(state) {
             Some(Stopped::Target)
         } else if self
@@ -344,7 +470,117 @@ impl<E: Evolver> Executor<E> {
         }
     }
 
-    /// Writes a checkpoint of `state` now (if checkpointing is set), keeping the newest K.
+    /// Begins a session of the run at `state` (fresh from [`Executor::init`], or loaded from a
+    /// checkpoint): starts the clocks of the observers' `seconds` and of the checkpoint
+    /// policy, calls every observer's [`start`](Observer::start), and for a fresh run shows
+    /// them generation 0.
+    pub fn start(&mut self, state: &State<E>) -> Result<()> {
+        self.session = Session {
+            fresh: state.generation == 0 && state.record.is_some(),
+            ..Session::new()
+        };
+        for o in &mut self.observers {
+            o.start(state)?;
+        }
+        if self.session.fresh {
+            self.show(state)?;
+        }
+        Ok(())
+    }
+
+    /// Makes one generation of `state`: the evolver's step, its record (and the best so
+    /// far), then shows it to the observers. Checks no termination: ask
+    /// [`Executor::why_stop`] first.
+    pub fn step(&mut self, state: &mut State<E>) -> Result<()> {
+        let generation = state.generation + 1;
+        let report = self
+            .evolver
+            .step(&mut state.evolver, generation, &mut state.rng)?;
+        state.generation = generation;
+        self.absorb(state, report);
+        self.session.since_save += 1;
+        self.show(state)
+    }
+
+    /// Whether the checkpoint policy says a checkpoint is due now, by the generations and
+    /// time since the last one and what that one cost (false without checkpointing).
+    pub fn checkpoint_due(&self) -> bool {
+        let s = &self.session;
+        self.checkpointing.as_ref().is_some_and(|c| {
+            c.policy.due(
+                s.since_save,
+                s.last_save.elapsed().as_secs_f64(),
+                s.last_cost,
+            )
+        })
+    }
+
+    /// Whether a run that stops now writes a final checkpoint: with checkpointing, when a
+    /// generation was made since the last checkpoint, and always for a fresh run (so even a
+    /// run stopped at generation 0 leaves one).
+    pub fn final_checkpoint_due(&self) -> bool {
+        self.checkpointing.is_some() && (self.session.since_save > 0 || self.session.fresh)
+    }
+
+    /// Writes the checkpoint of `state` (if checkpointing is set), keeping the newest K:
+    /// first flushes the observers (what the checkpoint covers is on disk before it), then
+    /// restarts the policy's count and clock. Returns the file written.
+    pub fn save(&mut self, state: &State<E>) -> Result<Option<PathBuf>> {
+        let path = self.save_unpruned(state)?;
+        self.prune_checkpoints()?;
+        Ok(path)
+    }
+
+    /// [`Executor::save`], keeping every older checkpoint: for runs of several executors that
+    /// must all have written theirs before any older one goes. Then
+    /// [`Executor::prune_checkpoints`] ends the save: the policy counts its cost until then,
+    /// waiting for the others included (as the share of time checkpoints take).
+    pub fn save_unpruned(&mut self, state: &State<E>) -> Result<Option<PathBuf>> {
+        let Some(c) = &self.checkpointing else {
+            return Ok(None);
+        };
+        let t = Instant::now();
+        for o in &mut self.observers {
+            o.flush()?;
+        }
+        let path = write_checkpoint_unpruned(c, state)?;
+        let s = &mut self.session;
+        s.since_save = 0;
+        s.open_save = Some(t);
+        s.last_cost = Some(t.elapsed().as_secs_f64());
+        s.last_save = Instant::now();
+        Ok(Some(path))
+    }
+
+    /// Deletes all but the newest K checkpoints (nothing without checkpointing), ending the
+    /// save in progress ([`Executor::save_unpruned`]).
+    pub fn prune_checkpoints(&mut self) -> Result<()> {
+        let Some(c) = &self.checkpointing else {
+            return Ok(());
+        };
+        checkpoint::prune(&c.dir, c.policy.keep)?;
+        let s = &mut self.session;
+        if let Some(t) = s.open_save.take() {
+            s.last_cost = Some(t.elapsed().as_secs_f64());
+            s.last_save = Instant::now();
+        }
+        Ok(())
+    }
+
+    /// Ends the session at `state`, which stopped for `why`: calls every observer's
+    /// [`finish`](Observer::finish), and [`Executor::stopped`] says `why` from now on. (The
+    /// final checkpoint is the caller's: see [`Executor::final_checkpoint_due`].)
+    pub fn finish(&mut self, state: &State<E>, why: Stopped) -> Result<()> {
+        for o in &mut self.observers {
+            o.finish(state)?;
+        }
+        self.stopped = Some(why);
+        Ok(())
+    }
+
+    /// Writes a checkpoint of `state` now (if checkpointing is set), keeping the newest K,
+    /// outside the loop: the observers are not flushed and the policy's clock goes on (see
+    /// [`Executor::save`]).
     pub fn write_checkpoint(&self, state: &State<E>) -> Result<Option<PathBuf>> {
         let Some(c) = &self.checkpointing else {
             return Ok(None);
@@ -353,12 +589,13 @@ impl<E: Evolver> Executor<E> {
     }
 
     /// Shows the state's newest record to the observers (and keeps it, with a history).
-    fn show(&mut self, state: &State<E>, started: Instant) -> Result<()> {
+    fn show(&mut self, state: &State<E>) -> Result<()> {
         if let (Some(h), Some(r)) = (self.history.as_mut(), state.record.as_ref()) {
             h.push(r.clone());
         }
+        let seconds = self.session.started.elapsed().as_secs_f64();
         for o in &mut self.observers {
-            o.observe(state, started.elapsed().as_secs_f64())?;
+            o.observe(state, seconds)?;
         }
         Ok(())
     }
@@ -369,70 +606,34 @@ impl<E: Evolver> Executor<E> {
     /// new generation. A checkpoint is written by the policy, when the stop signal is raised, and
     /// at the end.
     pub fn run(&mut self, mut state: State<E>) -> Result<State<E>> {
-        let started = Instant::now();
-        let mut last_ckpt = Instant::now();
-        let mut last_cost: Option<f64> = None;
-        let mut since_ckpt = 0u64;
-        let wrote_initial = state.generation == 0 && state.record.is_some();
-        for o in &mut self.observers {
-            o.start(&state)?;
-        }
-        if wrote_initial {
-            self.show(&state, started)?;
-        }
+        self.start(&state)?;
         let stopped = loop {
             if let Some(why) = self.why_stop(&state) {
                 break why;
             }
-            let generation = state.generation + 1;
-            let report = self
-                .evolver
-                .step(&mut state.evolver, generation, &mut state.rng)?;
-            state.generation = generation;
-            self.absorb(&mut state, report);
-            since_ckpt += 1;
-            self.show(&state, started)?;
-            if let Some(c) = &self.checkpointing
-                && c.policy
-                    .due(since_ckpt, last_ckpt.elapsed().as_secs_f64(), last_cost)
-            {
-                let t = Instant::now();
-                for o in &mut self.observers {
-                    o.flush()?;
-                }
-                write_checkpoint(c, &state)?;
-                last_cost = Some(t.elapsed().as_secs_f64());
-                since_ckpt = 0;
-                last_ckpt = Instant::now();
+            self.step(&mut state)?;
+            if self.checkpoint_due() {
+                self.save(&state)?;
             }
         };
-        if self.checkpointing.is_some() && (since_ckpt > 0 || wrote_initial) {
-            for o in &mut self.observers {
-                o.flush()?;
-            }
-            self.write_checkpoint(&state)?;
+        if self.final_checkpoint_due() {
+            self.save(&state)?;
         }
-        for o in &mut self.observers {
-            o.finish(&state)?;
-        }
-        self.stopped = Some(stopped);
+        self.finish(&state, stopped)?;
         Ok(state)
     }
 }
 
 /// Writes one checkpoint of `state` by `c` and prunes old ones.
-pub(crate) fn write_checkpoint<E: Evolver>(c: &Checkpointing, state: &State<E>) -> Result<PathBuf> {
+fn write_checkpoint<E: Evolver>(c: &Checkpointing, state: &State<E>) -> Result<PathBuf> {
     let path = write_checkpoint_unpruned(c, state)?;
     checkpoint::prune(&c.dir, c.policy.keep)?;
     Ok(path)
 }
 
 /// Writes the checkpoint of `state` as [`write_checkpoint`] does, but keeps every older one
-/// (the islands prune once every island has written its round).
-pub(crate) fn write_checkpoint_unpruned<E: Evolver>(
-    c: &Checkpointing,
-    state: &State<E>,
-) -> Result<PathBuf> {
+/// (see [`Executor::save_unpruned`]).
+fn write_checkpoint_unpruned<E: Evolver>(c: &Checkpointing, state: &State<E>) -> Result<PathBuf> {
     std::fs::create_dir_all(&c.dir).map_err(|e| Error::io(&c.dir, e))?;
     let payload = checkpoint::encode(state);
     let header = Header {

@@ -46,6 +46,7 @@ pub mod transport;
 pub mod mpi;
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Instant;
 
 use animat_genomes::Objective;
@@ -423,7 +424,8 @@ fn no_common(dir: &Path, lists: &[Vec<u64>]) -> Error {
 struct Tick<B> {
     /// Why this island would stop now ([`Executor::why_stop`]), if it would.
     stop: Option<Stopped>,
-    /// Whether this process's checkpoint policy says a checkpoint is due.
+    /// Whether this process wishes a checkpoint now (its islands' executors say one is due,
+    /// [`Executor::checkpoint_due`]).
     due: bool,
     /// The island's newest record.
     record: Option<Record>,
@@ -481,12 +483,11 @@ fn agreed(reasons: impl IntoIterator<Item = Option<Stopped>>) -> Option<Stopped>
     reasons.into_iter().flatten().min()
 }
 
-/// One island this process runs.
+/// One island this process runs: its state and the executor that makes its generations.
 struct Island<E: Evolver> {
     index: usize,
     state: State<E>,
-    log: JsonlLog,
-    ckpt: Checkpointing,
+    exec: Executor<E>,
 }
 
 /// The archipelago's record: best and worst over the islands, the mean of their means, the
@@ -576,7 +577,74 @@ where
     pool.install(|| archipelago(evolver, exp, &spec, dir, resume, opts, transport))
 }
 
-#[allow(clippy::too_many_lines)]
+/// The executor of island `i` of the run folder `dir`: `exp`'s termination, its log
+/// (`islands/<i>/log.jsonl`) and checkpoints (`islands/<i>/checkpoints/`), the stop signal.
+fn island_executor<E: Evolver + Send>(
+    evolver: &Arc<E>,
+    exp: &Experiment,
+    dir: &Path,
+    i: usize,
+    opts: &RunOptions,
+) -> Executor<Arc<E>> {
+    let exec = Executor::new(evolver.clone())
+        .terminate(Termination {
+            generations: exp.generations,
+            target: exp.target,
+        })
+        .checkpoint(Checkpointing {
+            dir: checkpoints_of(dir, i),
+            kind: exp.kind().to_string(),
+            policy: exp.checkpoint.clone(),
+        })
+        .observe(JsonlLog::new(island_dir(dir, i).join("log.jsonl")));
+    match &opts.stop {
+        Some(stop) => exec.stop_signal(stop.clone()),
+        None => exec,
+    }
+}
+
+/// The states of the islands `local` at the newest generation every island has a usable
+/// checkpoint of (agreed with the other processes); newer checkpoints are moved aside.
+fn resumed_states<E: Evolver, T: Transport + ?Sized>(
+    exp: &Experiment,
+    dir: &Path,
+    local: std::ops::Range<usize>,
+    transport: &T,
+) -> Result<Vec<State<E>>> {
+    let kind = exp.kind();
+    let mine: Vec<Vec<u64>> = local
+        .clone()
+        .map(|i| usable_generations(exp, dir, i))
+        .collect::<Result<_>>()
+        .map_err(|e| tell(transport, e))?;
+    let lists = agree(transport, mine, "checkpoint lists")?;
+    let g = common_newest(&lists).ok_or_else(|| no_common(dir, &lists))?;
+    local
+        .map(|i| {
+            let ckpts = checkpoints_of(dir, i);
+            let path = ckpts.join(checkpoint::file_name(g));
+            let state: State<E> = crate::executor::load_state(&path, kind)?;
+            if let Some(why) = exp.model_difference(&state.config)? {
+                return Err(Error::ModelDiffers {
+                    experiment: dir.join("experiment.toml"),
+                    checkpoint: path,
+                    why,
+                });
+            }
+            // Checkpoints ahead of the common generation (an island that wrote one more
+            // before a crash) are kept, out of the way of the checkpoints to come.
+            for (h, p) in checkpoint::list(&ckpts)? {
+                if h > g {
+                    let to = p.with_extension("bin.ahead");
+                    std::fs::rename(&p, &to).map_err(|e| Error::io(&p, e))?;
+                }
+            }
+            Ok(state)
+        })
+        .collect::<Result<_>>()
+        .map_err(|e| tell(transport, e))
+}
+
 fn archipelago<E, T>(
     evolver: E,
     exp: &Experiment,
@@ -591,23 +659,11 @@ where
     T: Transport + Sync + ?Sized,
 {
     let t0 = Instant::now();
-    let kind = exp.kind();
     let local = transport.local();
     let first = local.start == 0;
     let model = exp.model_toml()?;
-    let mut exec = Executor::new(evolver).terminate(Termination {
-        generations: exp.generations,
-        target: exp.target,
-    });
-    if let Some(stop) = &opts.stop {
-        exec = exec.stop_signal(stop.clone());
-    }
-    let objective = exec.evolver().objective();
-    let ckpt_of = |i: usize| Checkpointing {
-        dir: checkpoints_of(dir, i),
-        kind: kind.to_string(),
-        policy: exp.checkpoint.clone(),
-    };
+    let evolver = Arc::new(evolver);
+    let objective = evolver.objective();
     // An error of this process between two collectives is told to the others at the next one
     // (`told`), so that every process returns there instead of waiting for this one.
     let told = |e: Error| tell(transport, e);
@@ -618,70 +674,36 @@ where
     for i in local.clone() {
         prepare_folder(&island_dir(dir, i)).map_err(told)?;
     }
+    // One executor per island of this process, all driving the one evolver.
+    let mut execs: Vec<Executor<Arc<E>>> = local
+        .clone()
+        .map(|i| island_executor(&evolver, exp, dir, i, opts))
+        .collect();
 
     // The initial states: fresh, or at the newest generation all islands can continue from.
-    let states: Vec<State<E>> = if resume {
-        let mine: Vec<Vec<u64>> = local
-            .clone()
-            .map(|i| usable_generations(exp, dir, i))
-            .collect::<Result<_>>()
-            .map_err(told)?;
-        let lists = agree(transport, mine, "checkpoint lists")?;
-        let g = common_newest(&lists).ok_or_else(|| no_common(dir, &lists))?;
-        local
-            .clone()
-            .map(|i| {
-                let ckpts = checkpoints_of(dir, i);
-                let path = ckpts.join(checkpoint::file_name(g));
-                let state: State<E> = crate::executor::load_state(&path, kind)?;
-                if let Some(why) = exp.model_difference(&state.config)? {
-                    return Err(Error::ModelDiffers {
-                        experiment: dir.join("experiment.toml"),
-                        checkpoint: path,
-                        why,
-                    });
-                }
-                // Checkpoints ahead of the common generation (an island that wrote one more
-                // before a crash) are kept, out of the way of the checkpoints to come.
-                for (h, p) in checkpoint::list(&ckpts)? {
-                    if h > g {
-                        let to = p.with_extension("bin.ahead");
-                        std::fs::rename(&p, &to).map_err(|e| Error::io(&p, e))?;
-                    }
-                }
-                Ok(state)
-            })
-            .collect::<Result<_>>()
-            .map_err(told)?
+    let states: Vec<State<Arc<E>>> = if resume {
+        resumed_states(exp, dir, local.clone(), transport)?
     } else {
         let rngs = island_rngs(exp.seed, local.clone());
-        let ev = exec.evolver();
-        let made: Vec<_> = rngs
-            .into_par_iter()
-            .map(|mut r| ev.init(&mut r).map(|(s, rep)| (r, s, rep)))
+        execs
+            .par_iter_mut()
+            .zip(rngs)
+            .map(|(exec, r)| exec.init_with(exp.seed, r, &model))
             .collect::<Result<_>>()
-            .map_err(told)?;
-        made.into_iter()
-            .map(|(r, s, rep)| exec.initial(exp.seed, r, s, rep, &model))
-            .collect()
+            .map_err(told)?
     };
     let resumed_from = resume.then(|| states[0].generation);
-    let mut islands: Vec<Island<E>> = local
+    let mut islands: Vec<Island<Arc<E>>> = local
         .clone()
-        .zip(states)
-        .map(|(i, state)| Island {
-            index: i,
-            state,
-            log: JsonlLog::new(island_dir(dir, i).join("log.jsonl")),
-            ckpt: ckpt_of(i),
-        })
+        .zip(execs.into_iter().zip(states))
+        .map(|(index, (exec, state))| Island { index, state, exec })
         .collect();
     for isl in &mut islands {
-        Observer::<E>::start(&mut isl.log, &isl.state).map_err(told)?;
+        isl.exec.start(&isl.state).map_err(told)?;
     }
     // The archipelago's log and progress bar, on the process of island 0: they see a state
     // whose record and best are the archipelago's (island 0's state otherwise).
-    let mut view: Option<State<E>> = first.then(|| {
+    let mut view: Option<State<Arc<E>>> = first.then(|| {
         let s = &islands[0].state;
         State {
             config: String::new(),
@@ -695,7 +717,7 @@ where
             best: None,
         }
     });
-    let mut whole: Vec<Box<dyn Observer<E>>> = Vec::new();
+    let mut whole: Vec<Box<dyn Observer<Arc<E>>>> = Vec::new();
     if let Some(v) = view.as_mut() {
         whole.push(Box::new(JsonlLog::new(dir.join("log.jsonl"))));
         if opts.progress {
@@ -707,24 +729,25 @@ where
     }
     let wrote_initial = islands[0].state.generation == 0 && islands[0].state.record.is_some();
     let started = Instant::now();
-    let mut last_ckpt = Instant::now();
-    let mut last_cost: Option<f64> = None;
-    let mut since_ckpt = 0u64;
 
     // One all-gather per generation: stop reasons, checkpoint wishes, records and the bests
     // that may lead; then every process follows the leader (`shown`, the view's best).
     let mut shown: Option<f64> = None;
-    let gather = |islands: &[Island<E>],
-                  due: bool,
+    let gather = |islands: &[Island<Arc<E>>],
                   shown: &mut Option<f64>,
-                  view: &mut Option<State<E>>|
+                  view: &mut Option<State<Arc<E>>>|
      -> Result<Vec<Tick<E::Best>>> {
+        // This process wishes a checkpoint when each of its islands' executors does: they
+        // count the same generations, and the first island's save lasts from its write to the
+        // end of the round (all islands written, the collective, its prune), so its budget of
+        // `[checkpoint]` is that of all the process's islands together.
+        let due = islands.iter().all(|isl| isl.exec.checkpoint_due());
         let mine = islands
             .iter()
             .map(|isl| {
                 let s = &isl.state;
                 Tick {
-                    stop: exec.why_stop(s),
+                    stop: isl.exec.why_stop(s),
                     due,
                     record: s.record.clone(),
                     best: s
@@ -744,10 +767,10 @@ where
         );
         Ok(ticks)
     };
-    let show = |view: &mut Option<State<E>>,
-                whole: &mut Vec<Box<dyn Observer<E>>>,
+    let show = |view: &mut Option<State<Arc<E>>>,
+                whole: &mut Vec<Box<dyn Observer<Arc<E>>>>,
                 ticks: &[Tick<E::Best>],
-                islands: &[Island<E>]|
+                islands: &[Island<Arc<E>>]|
      -> Result<()> {
         let Some(v) = view.as_mut() else {
             return Ok(());
@@ -768,70 +791,46 @@ where
         Ok(())
     };
     let (mut step_t, mut sync_t, mut mig_t) = (Vec::new(), Vec::new(), Vec::new());
-    let mut ticks = gather(&islands, false, &mut shown, &mut view)?;
+    let mut ticks = gather(&islands, &mut shown, &mut view)?;
     if wrote_initial {
-        for isl in &mut islands {
-            isl.log.observe(&isl.state, 0.0).map_err(told)?;
-        }
         show(&mut view, &mut whole, &ticks, &islands).map_err(told)?;
     }
     let stopped = loop {
         if let Some(why) = agreed(ticks.iter().map(|t| t.stop)) {
             break why;
         }
-        let generation = islands[0].state.generation + 1;
+        // Every island's generation, its record and its log line (made before the migration).
         let t = Instant::now();
-        let ev = exec.evolver();
-        let reports: Vec<_> = islands
+        islands
             .par_iter_mut()
-            .map(|isl| {
-                let s = &mut isl.state;
-                ev.step(&mut s.evolver, generation, &mut s.rng)
-            })
-            .collect::<Result<_>>()
+            .try_for_each(|isl| isl.exec.step(&mut isl.state))
             .map_err(told)?;
-        for (isl, report) in islands.iter_mut().zip(reports) {
-            isl.state.generation = generation;
-            exec.absorb(&mut isl.state, report);
-        }
         step_t.push(t.elapsed().as_secs_f64());
-        if spec.migrates_after(generation) {
+        if spec.migrates_after(islands[0].state.generation) {
             let t = Instant::now();
             let mut states: Vec<&mut E::State> = islands
                 .iter_mut()
                 .map(|isl| &mut isl.state.evolver)
                 .collect();
-            migrate(exec.evolver(), spec, local.start, &mut states, |mine| {
+            migrate(&*evolver, spec, local.start, &mut states, |mine| {
                 agree(transport, mine, "migrants")
             })?;
             mig_t.push(t.elapsed().as_secs_f64());
         }
-        since_ckpt += 1;
-        for isl in &mut islands {
-            isl.log
-                .observe(&isl.state, started.elapsed().as_secs_f64())
-                .map_err(told)?;
-        }
-        let due = exp
-            .checkpoint
-            .due(since_ckpt, last_ckpt.elapsed().as_secs_f64(), last_cost);
         let t = Instant::now();
-        ticks = gather(&islands, due, &mut shown, &mut view)?;
+        ticks = gather(&islands, &mut shown, &mut view)?;
         sync_t.push(t.elapsed().as_secs_f64());
         show(&mut view, &mut whole, &ticks, &islands).map_err(told)?;
         if ticks.iter().any(|t| t.due) {
-            let t = Instant::now();
             write_all(&mut islands, &mut whole, transport)?;
-            last_cost = Some(t.elapsed().as_secs_f64());
-            since_ckpt = 0;
-            last_ckpt = Instant::now();
         }
     };
-    if since_ckpt > 0 || wrote_initial {
+    // The islands made the same generations and checkpoints, so they agree on the last one.
+    if islands.iter().any(|isl| isl.exec.final_checkpoint_due()) {
         write_all(&mut islands, &mut whole, transport)?;
     }
     for isl in &mut islands {
-        Observer::<E>::finish(&mut isl.log, &isl.state).map_err(told)?;
+        isl.exec.finish(&isl.state, stopped).map_err(told)?;
         if let Some(b) = &isl.state.best {
             write_json(&island_dir(dir, isl.index).join("best.json"), b).map_err(told)?;
         }
@@ -841,7 +840,6 @@ where
             o.finish(v).map_err(told)?;
         }
     }
-
     // The end of every island, to the process of island 0.
     let (step_us, sync_us, migration_us) = (median_us(step_t), median_us(sync_t), median_us(mig_t));
     let mine = islands
@@ -914,9 +912,10 @@ where
     Ok(summary)
 }
 
-/// A checkpoint round: flushes the logs, writes every local island's checkpoint, waits until
-/// every island has written its own (a collective), and only then prunes the older ones, so
-/// that a crash in the middle of a round leaves the previous round on every island (even with
+/// A checkpoint round: flushes the logs, writes every local island's checkpoint (its
+/// executor's [`save_unpruned`](Executor::save_unpruned)), waits until every island has
+/// written its own (a collective), and only then prunes the older ones, so that a crash in
+/// the middle of a round leaves the previous round on every island (even with
 /// `[checkpoint] keep = 1`).
 fn write_all<E: Evolver, T: Transport + ?Sized>(
     islands: &mut [Island<E>],
@@ -928,20 +927,19 @@ fn write_all<E: Evolver, T: Transport + ?Sized>(
             o.flush()?;
         }
         for isl in islands.iter_mut() {
-            Observer::<E>::flush(&mut isl.log)?;
-            crate::executor::write_checkpoint_unpruned(&isl.ckpt, &isl.state)?;
+            isl.exec.save_unpruned(&isl.state)?;
         }
         Ok(vec![(); islands.len()])
     })()
     .map_err(|e| tell(transport, e))?;
     agree(transport, written, "checkpoint round")?;
-    for isl in islands.iter() {
-        checkpoint::prune(&isl.ckpt.dir, isl.ckpt.policy.keep)
-            .map_err(|e| tell(transport, e.into()))?;
+    for isl in islands.iter_mut() {
+        isl.exec
+            .prune_checkpoints()
+            .map_err(|e| tell(transport, e))?;
     }
     Ok(())
 }
-
 /// The all-gather of every island's value (`local`: this process's islands, in order), with
 /// an error vote: when another process told a failure instead ([`tell`]), every process
 /// returns the error naming the rank that failed.

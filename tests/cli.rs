@@ -313,6 +313,46 @@ fn bench_json_lines() {
 }
 
 #[test]
+fn bench_runs_from_an_empty_folder_with_the_files_its_cases_name() {
+    // The Mackey-Glass case reads two data files: they travel with the binary, so the bench runs
+    // from any folder (after `cargo install`, say).
+    let t = tempdir();
+    let o = Command::new(env!("CARGO_BIN_EXE_animat"))
+        .current_dir(t.path())
+        .args([
+            "bench",
+            "--json",
+            "--runs",
+            "1",
+            "--only",
+            "tsk-mg-grid,walker-strides",
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    let lines: Vec<serde_json::Value> = String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 2);
+    assert_eq!(lines[0]["unit"], "fits");
+    assert_eq!(lines[1]["unit"], "strides");
+    assert_eq!(
+        std::fs::read_dir(t.path()).unwrap().count(),
+        0,
+        "the bench leaves nothing in the folder it ran from"
+    );
+    // An unknown case is refused with the cases' names.
+    let o = animat(&["bench", "--only", "no-such-case"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("no-such-case") && err.contains("onemax-100"),
+        "{err}"
+    );
+}
+
+#[test]
 fn kill_9_loses_at_most_the_trial_in_progress_and_resumes_exactly() {
     let t = tempdir();
     let dir = t.path().join("run");

@@ -59,8 +59,8 @@ fn exact_centroid_is_close_to_a_fine_numeric_one() {
 
 #[test]
 fn fis_import_matches_fll_on_the_same_grid() {
-    let fis =
-        FuzzySystem::load(&peer_data().join("fuzzy_controller.fis")).expect("the baselines' .fis loads");
+    let fis = FuzzySystem::load(&peer_data().join("fuzzy_controller.fis"))
+        .expect("the baselines' .fis loads");
     // MATLAB's defaults: 101 points including both ends, plain comparisons.
     assert_eq!(
         fis.defuzzifier,

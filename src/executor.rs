@@ -388,6 +388,57 @@ impl<E: Evolver> Executor<E> {
         self.init_with(seed, rng::master(seed), config)
     }
 
+    /// The state to continue from: the newest checkpoint in the executor's checkpoint folder
+    /// ([`Executor::checkpoint`]) whose state decodes as this evolver's, of its `kind`, with the
+    /// reasons newer ones could not be used (a damaged or foreign file is skipped, never
+    /// removed). An error without checkpointing, or when no checkpoint is usable
+    /// ([`CheckpointError::NoneUsable`](crate::checkpoint::CheckpointError::NoneUsable)).
+    /// Check `state.config` against the run's configuration before continuing: the driver
+    /// refuses a resume whose model differs.
+    ///
+    /// ```
+    /// use animat::prelude::*;
+    /// let dir = tempfile::tempdir().unwrap();
+    /// let exec = |generations| {
+    ///     let ga = Ga::new(
+    ///         GaParams { population: 20, ..GaParams::default() },
+    ///         OneMax::new(32),
+    ///         Operators {
+    ///             init: |r: &mut MasterRng| BitString::random(32, r),
+    ///             crossover: OnePoint,
+    ///             mutation: BitFlip::new(1.0 / 32.0),
+    ///         },
+    ///     )
+    ///     .unwrap();
+    ///     Executor::new(ga)
+    ///         .terminate(Termination { generations: Some(generations), target: None })
+    ///         .checkpoint(Checkpointing {
+    ///             dir: dir.path().to_owned(),
+    ///             kind: "example/onemax".into(),
+    ///             policy: CheckpointPolicy::default(),
+    ///         })
+    /// };
+    /// let mut first = exec(10);
+    /// first.run(first.init(3, "")?)?;
+    /// let mut more = exec(25);
+    /// let (state, skipped) = more.resume()?;
+    /// assert_eq!((state.generation, skipped.len()), (10, 0));
+    /// let resumed = more.run(state)?;
+    /// let mut whole = exec(25);
+    /// let uninterrupted = whole.run(whole.init(3, "")?)?;
+    /// assert_eq!(resumed.digest(), uninterrupted.digest());
+    /// # Ok::<(), animat::Error>(())
+    /// ```
+    pub fn resume(&self) -> Result<(State<E>, Vec<String>)> {
+        let c = self.checkpointing.as_ref().ok_or_else(|| {
+            Error::Other(
+                "resume: the executor has no checkpoint folder (Executor::checkpoint)".into(),
+            )
+        })?;
+        let (_, state, skipped) = checkpoint::newest_with(&c.dir, |p| load_state::<E>(p, &c.kind))?;
+        Ok((state, skipped))
+    }
+
     /// Builds the initial state as [`Executor::init`] does, but from the master generator
     /// `rng` (one of several streams jumped apart from the seed's, say); `seed` is the run's
     /// seed as the state records it.

@@ -32,10 +32,10 @@ use serde::de::DeserializeOwned;
 
 /// The most memory a checkpoint's payload may claim while it is decoded (8 GiB): a damaged or
 /// crafted length field is refused instead of allocating without bound.
-pub const DECODE_LIMIT: usize = 8 << 30;
+pub(crate) const DECODE_LIMIT: usize = 8 << 30;
 
 /// The 8 bytes every checkpoint starts with.
-pub const MAGIC: &[u8; 8] = b"ANIMATCK";
+pub(crate) const MAGIC: &[u8; 8] = b"ANIMATCK";
 /// The format version this build writes (it reads this one and format 1).
 pub const FORMAT_VERSION: u32 = 2;
 
@@ -357,7 +357,7 @@ pub fn newest_good(dir: &Path) -> Result<(PathBuf, Verified, Vec<String>), Check
 
 /// The newest checkpoint in `dir` that `open` accepts, with what `open` made of it (a verified
 /// file, a decoded state) and the reason `open` gave for each newer one skipped.
-pub fn newest_with<T, E: std::fmt::Display>(
+pub(crate) fn newest_with<T, E: std::fmt::Display>(
     dir: &Path,
     mut open: impl FnMut(&Path) -> Result<T, E>,
 ) -> Result<(PathBuf, T, Vec<String>), CheckpointError> {

@@ -9,7 +9,7 @@ use std::path::Path;
 use crate::{Error, Result};
 
 /// The line of top-level `key` (a `key = ...` line before any table, or its `[key]` header).
-pub fn locate_key(text: &str, key: &str) -> Option<usize> {
+pub(crate) fn locate_key(text: &str, key: &str) -> Option<usize> {
     let mut top = true;
     for (i, line) in text.lines().enumerate() {
         let l = line.trim();

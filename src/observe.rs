@@ -71,7 +71,7 @@ impl<E: Evolver, O: Observer<E>> Observer<E> for When<O> {
 }
 
 /// The JSON text of one log line (no newline).
-pub fn record_json(r: &Record, seconds: f64) -> String {
+pub(crate) fn record_json(r: &Record, seconds: f64) -> String {
     use std::fmt::Write as _;
     // Written by hand: this runs every generation, and building a serde_json map costs more
     // than a cheap generation. Non-finite numbers are JSON null; names are plain identifiers.

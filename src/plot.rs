@@ -877,7 +877,7 @@ pub fn median_window(n: usize) -> usize {
 
 /// The centred moving median of `points`' y values over `window` points (odd), truncated at the
 /// ends (the first point is the median of the first `window / 2 + 1`).
-pub fn moving_median(points: &[(f64, f64)], window: usize) -> Vec<(f64, f64)> {
+pub(crate) fn moving_median(points: &[(f64, f64)], window: usize) -> Vec<(f64, f64)> {
     let half = window / 2;
     let mut buf = Vec::with_capacity(window);
     (0..points.len())

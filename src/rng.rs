@@ -32,7 +32,7 @@ pub fn seeds<R: Rng + ?Sized>(rng: &mut R, n: usize, out: &mut Vec<u64>) {
 /// A [`WorkerRng`] seeded only when first drawn from: the same numbers as `worker(seed)`, but an
 /// evaluation that draws nothing (OneMax, Rastrigin) does not pay for seeding one.
 #[derive(Clone, Debug)]
-pub struct LazyWorker {
+pub(crate) struct LazyWorker {
     seed: u64,
     rng: Option<WorkerRng>,
 }

@@ -22,10 +22,11 @@ use crate::system::{BenchCase, PerRun, Work};
 use crate::{Error, Result};
 
 /// The baselines' fuzzy controller (fuzzylite FLL: 5 inputs, 50 rules).
-pub const PEER_CONTROLLER: &str = include_str!("../../experiments/fuzzy/peer_controller.fll");
+pub(crate) const PEER_CONTROLLER: &str =
+    include_str!("../../experiments/fuzzy/peer_controller.fll");
 
 /// The name of the baselines' fuzzy-controller case.
-pub const FUZZY_PEER: &str = "fuzzy-peer";
+pub(crate) const FUZZY_PEER: &str = "fuzzy-peer";
 
 /// One measured case.
 #[derive(Clone, Debug, Serialize)]
@@ -61,7 +62,7 @@ pub struct BenchOptions {
 }
 
 /// The names of every case of `registry`, and the baselines' fuzzy controller, in order.
-pub fn names(registry: &Registry) -> Vec<&'static str> {
+pub(crate) fn names(registry: &Registry) -> Vec<&'static str> {
     let mut v: Vec<&'static str> = registry.bench_cases().iter().map(|c| c.name).collect();
     v.push(FUZZY_PEER);
     v
@@ -133,7 +134,7 @@ fn timed<P>(
 
 /// Measures one case of `registry` (on the current thread pool): `runs` timed passes after a
 /// warm-up.
-pub fn measure(registry: &Registry, case: &BenchCase, runs: usize) -> Result<Measurement> {
+pub(crate) fn measure(registry: &Registry, case: &BenchCase, runs: usize) -> Result<Measurement> {
     let (unit, rates, note) = match &case.work {
         Work::Experiment {
             text,
@@ -269,7 +270,7 @@ pub fn fuzzy_inputs(sys: &FuzzySystem, path: Option<&Path>) -> Result<(Vec<Vec<f
 
 /// Seconds `engine` takes to evaluate every row of `rows` in turn, one `eval` call a row (`out`:
 /// the outputs' buffer).
-pub fn time_rows(
+pub(crate) fn time_rows(
     engine: &mut crate::fuzzy::Engine,
     rows: &[Vec<f64>],
     out: &mut [f64],
@@ -285,7 +286,7 @@ pub fn time_rows(
 }
 
 /// Measures evaluations per second of `sys` over `rows`, on the calling thread.
-pub fn measure_fuzzy(
+pub(crate) fn measure_fuzzy(
     sys: &FuzzySystem,
     rows: &[Vec<f64>],
     runs: usize,

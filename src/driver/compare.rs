@@ -14,7 +14,7 @@ use crate::plot::{MedianBand, PALETTE, bands};
 use crate::{Error, Result};
 
 /// Per generation of a seeds folder: `(generation, [q1, median, q3])` of one logged number.
-pub type Quartiles = Vec<(f64, [f64; 3])>;
+pub(crate) type Quartiles = Vec<(f64, [f64; 3])>;
 
 /// Median and quartiles of `metric` per generation in a seeds folder's `summary.csv`.
 pub fn read_summary(dir: &Path, metric: &str) -> Result<Quartiles> {

@@ -42,7 +42,7 @@ use crate::system::System;
 use crate::{Error, Result};
 
 /// The top-level keys of the common header; every other key belongs to the system.
-pub const COMMON: &[&str] = &[
+pub(crate) const COMMON: &[&str] = &[
     "name",
     "seed",
     "generations",
@@ -330,7 +330,7 @@ impl Experiment {
 
     /// Why `stored` (the model of a checkpoint) differs from this experiment's model, naming an
     /// edited file when that is the reason; `None` when they are equal.
-    pub fn model_difference(&self, stored: &str) -> Result<Option<String>> {
+    pub(crate) fn model_difference(&self, stored: &str) -> Result<Option<String>> {
         let now = self.model_toml()?;
         if now == stored {
             return Ok(None);

@@ -170,10 +170,10 @@ impl<S: System> Chosen for Configured<S> {
 }
 
 /// A run built and ready ([`Chosen::runner`]): runs and returns the best score.
-pub type Runner = Box<dyn FnOnce() -> Result<f64> + Send>;
+pub(crate) type Runner = Box<dyn FnOnce() -> Result<f64> + Send>;
 
 /// Runs `evolver` for `generations` from `seed` without observers or checkpoints: the best score.
-pub fn run_bare<E: Evolver>(evolver: E, seed: u64, generations: u64) -> Result<f64> {
+pub(crate) fn run_bare<E: Evolver>(evolver: E, seed: u64, generations: u64) -> Result<f64> {
     let mut exec = Executor::new(evolver).terminate(Termination {
         generations: Some(generations),
         target: None,
@@ -222,7 +222,7 @@ impl Entry {
 }
 
 /// The registry entry of system `S`.
-pub fn entry<S: System>() -> Entry {
+pub(crate) fn entry<S: System>() -> Entry {
     Entry {
         kind: S::KIND,
         about: S::ABOUT,
@@ -290,7 +290,7 @@ impl Registry {
     }
 
     /// Every bench case of every system.
-    pub fn bench_cases(&self) -> Vec<BenchCase> {
+    pub(crate) fn bench_cases(&self) -> Vec<BenchCase> {
         self.entries.iter().flat_map(|e| (e.bench)()).collect()
     }
 
@@ -309,7 +309,7 @@ impl Registry {
 }
 
 /// Reads, resolves and checks the configuration of system `S` from the experiment `text`.
-pub fn parse_config<S: System>(
+pub(crate) fn parse_config<S: System>(
     registry: &Registry,
     text: &str,
     src: &Src<'_>,

@@ -155,7 +155,10 @@ pub fn resume(registry: &Registry, dir: &Path, opts: &RunOptions) -> Result<Summ
 /// The newest checkpoint of the run folder `dir` that a resume of `exp` can continue from: its
 /// checksum verifies and its state decodes as the experiment's (kind, layout and payload);
 /// newer ones that do not are skipped with the reason. Nothing is renamed here.
-pub fn newest_usable(exp: &Experiment, dir: &Path) -> Result<(PathBuf, String, Vec<String>)> {
+pub(crate) fn newest_usable(
+    exp: &Experiment,
+    dir: &Path,
+) -> Result<(PathBuf, String, Vec<String>)> {
     Ok(checkpoint::newest_with(&checkpoint_dir(dir), |p| {
         exp.system.probe(p)
     })?)
@@ -163,7 +166,7 @@ pub fn newest_usable(exp: &Experiment, dir: &Path) -> Result<(PathBuf, String, V
 
 /// Makes sure the run folder `dir` and its `checkpoints/` can be written before any work is
 /// done: a run that computes for hours and then cannot write its checkpoint has lost it all.
-pub fn prepare_folder(dir: &Path) -> Result<()> {
+pub(crate) fn prepare_folder(dir: &Path) -> Result<()> {
     for d in [dir.to_path_buf(), checkpoint_dir(dir)] {
         if d.exists() && !d.is_dir() {
             return Err(Error::Other(format!(
@@ -196,7 +199,7 @@ pub fn prepare_folder(dir: &Path) -> Result<()> {
 }
 
 /// `threads` if it is at most [`limits::THREADS`](crate::limits::THREADS) (0 = all cores).
-pub fn check_threads(threads: usize) -> Result<usize> {
+pub(crate) fn check_threads(threads: usize) -> Result<usize> {
     if threads > crate::limits::THREADS {
         return Err(Error::Other(format!(
             "--threads {threads}: at most {} worker threads (0 = all cores)",

@@ -47,7 +47,7 @@ pub struct Sweep {
 }
 
 /// The sizes of each sweep: the quick default (seconds) or the full range (`--full`).
-pub fn sizes(full: bool) -> [(&'static str, Vec<usize>); 4] {
+pub(crate) fn sizes(full: bool) -> [(&'static str, Vec<usize>); 4] {
     if full {
         [
             (
@@ -70,7 +70,7 @@ pub fn sizes(full: bool) -> [(&'static str, Vec<usize>); 4] {
 
 /// The slope of the least-squares line through `(ln size, ln seconds)`; NaN for fewer than two
 /// distinct sizes.
-pub fn exponent(points: &[Point]) -> f64 {
+pub(crate) fn exponent(points: &[Point]) -> f64 {
     let xy: Vec<(f64, f64)> = points
         .iter()
         .filter(|p| p.size > 0.0 && p.seconds > 0.0)

@@ -22,7 +22,7 @@ use crate::evolve::Breeder;
 use crate::fuzzy::{Connective, FuzzySystem, Mf, Output, Rule, Term, Variable};
 
 /// The names of the maze controller's inputs, in the order of a rule's fields.
-pub const MAZE_INPUTS: [&str; 5] = ["front", "left45", "left90", "right45", "right90"];
+pub(crate) const MAZE_INPUTS: [&str; 5] = ["front", "left45", "left90", "right45", "right90"];
 
 /// The maze controller with no rules: inputs on `[0, range]` with `near`, `mid` and `far`
 /// (equally spaced triangles, shoulders at the ends), output `turn` on `[-1, 1]` with 17
@@ -94,7 +94,7 @@ pub fn maze_controller(range: f64, min_firing: f64) -> FuzzySystem {
 
 /// The fuzzy rule a genome's rule stands for: input field `f` is term `f - 1` (0 = don't care),
 /// the output field is term `out - 1`.
-pub fn decode_rule(rule: &FuzzyRule) -> Rule {
+pub(crate) fn decode_rule(rule: &FuzzyRule) -> Rule {
     Rule {
         antecedent: rule
             .inputs()

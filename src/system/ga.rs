@@ -262,7 +262,7 @@ impl GaSpec {
 
     /// Checks the table like [`GaSpec::check`] for a problem whose individuals can learn, so
     /// `lifetime` may be set.
-    pub fn check_learning(&self, family: Family, src: &Src<'_>) -> Result<()> {
+    pub(crate) fn check_learning(&self, family: Family, src: &Src<'_>) -> Result<()> {
         self.params().check().map_err(|e| src.param("ga", e))?;
         // Cut-point and uniform crossovers fit bits and reals; SBX only reals; `rules` only rules.
         let (cx_family, cx_type) = match self.crossover {

@@ -33,9 +33,10 @@ use crate::evolve::{Breeder, Ga, Learns, Life};
 use crate::{Error, Result};
 
 /// The shipped experiment (with learning, Baldwinian).
-pub const HINTON_NOWLAN: &str = include_str!("../../experiments/hinton-nowlan.toml");
+pub(crate) const HINTON_NOWLAN: &str = include_str!("../../experiments/hinton-nowlan.toml");
 /// The shipped experiment without learning.
-pub const HINTON_NOWLAN_INNATE: &str = include_str!("../../experiments/hinton-nowlan-innate.toml");
+pub(crate) const HINTON_NOWLAN_INNATE: &str =
+    include_str!("../../experiments/hinton-nowlan-innate.toml");
 
 /// One locus's allele.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -53,7 +54,7 @@ pub enum Allele {
 
 impl Allele {
     /// Reads `'1'`, `'0'` or `'?'`.
-    pub fn from_char(c: char) -> Option<Self> {
+    pub(crate) fn from_char(c: char) -> Option<Self> {
         match c {
             '0' => Some(Allele::Zero),
             '1' => Some(Allele::One),

@@ -273,10 +273,10 @@ type DfqlRun = LearnerEvolver<Team<Dfql>, HipTask>;
 
 /// The per-cycle numbers in each trial's log line (`p.1` ... `p.40`, ...; see
 /// [`LearnerEvolver::with_step_log`]): P and the margin of every cycle.
-pub const STEP_LOG: [&str; 2] = ["p", "margin"];
+pub(crate) const STEP_LOG: [&str; 2] = ["p", "margin"];
 
 /// [`STEP_LOG`] and DFQL's rule counts after every cycle.
-pub const DFQL_STEP_LOG: [&str; 4] = ["p", "margin", "ed_rules", "sd_rules"];
+pub(crate) const DFQL_STEP_LOG: [&str; 4] = ["p", "margin", "ed_rules", "sd_rules"];
 
 /// DFQL of the humanoid's two hip parameters.
 #[derive(Debug)]
@@ -398,7 +398,7 @@ pub struct HipFqlConfig {
 type FqlRun = LearnerEvolver<Team<Fql>, HipTask>;
 
 /// The five Gaussian MFs of one input of the FQL baselines.
-pub fn baseline_variable(
+pub(crate) fn baseline_variable(
     name: &str,
     range: (f64, f64),
     kind: MfKind,

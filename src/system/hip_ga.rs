@@ -105,7 +105,7 @@ pub struct HipLives {
 }
 
 /// The number of genes: completeness, `k_e`, `alpha`.
-pub const GENES: usize = 3;
+pub(crate) const GENES: usize = 3;
 
 impl HipLives {
     /// The DFQL parameters a genome decodes to (genes clipped to `[0, 1]`); a genome of the

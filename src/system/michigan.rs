@@ -92,4 +92,4 @@ impl System for MazeMichigan {
 }
 
 /// The shipped Michigan classifier-system experiment (cluttered maze, 40 rules, 2000 steps).
-pub const MAZE_MICHIGAN: &str = include_str!("../../experiments/maze-michigan.toml");
+pub(crate) const MAZE_MICHIGAN: &str = include_str!("../../experiments/maze-michigan.toml");

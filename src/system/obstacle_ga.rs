@@ -62,7 +62,7 @@ pub struct EvolvedFqlProblem {
 }
 
 /// Most fresh lives a champion may live per generation.
-pub const FRESH_LIVES: usize = 100_000;
+pub(crate) const FRESH_LIVES: usize = 100_000;
 
 fn is_zero(n: &usize) -> bool {
     *n == 0
@@ -116,7 +116,7 @@ pub struct EvolvedFql {
 
 impl EvolvedFql {
     /// The same arena and learner (a second copy for the GA's two roles).
-    pub fn twin(&self) -> Self {
+    pub(crate) fn twin(&self) -> Self {
         let env = self.learning.environment();
         Self {
             learning: LearnerEvolver::new(
@@ -270,7 +270,7 @@ pub fn fresh_seeds(rng: &MasterRng, lives: usize) -> Vec<u64> {
 }
 
 /// The log's numbers of fresh lives: median and mean of the rewards and of the collisions.
-pub fn fresh_summary(outcomes: &[Outcome]) -> Vec<(String, f64)> {
+pub(crate) fn fresh_summary(outcomes: &[Outcome]) -> Vec<(String, f64)> {
     let stat = |f: fn(&Outcome) -> f64| {
         let mut v: Vec<f64> = outcomes.iter().map(f).collect();
         v.sort_by(f64::total_cmp);
@@ -340,7 +340,7 @@ impl EvolvedFqlGa {
 
     /// The champion `genes` living `fresh_lives` lives on the seeds [`fresh_seeds`] draws from
     /// `rng`: learning if the GA's individuals learn, else greedy, as they were scored.
-    pub fn rescore(&self, genes: &[f64], rng: &MasterRng) -> Result<Vec<Outcome>> {
+    pub(crate) fn rescore(&self, genes: &[f64], rng: &MasterRng) -> Result<Vec<Outcome>> {
         let seeds = fresh_seeds(rng, self.fresh_lives);
         let learns = self.ga.params().lifetime.is_some();
         self.ga

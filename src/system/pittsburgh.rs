@@ -119,4 +119,4 @@ impl System for MazePittsburgh {
 
 /// The shipped Pittsburgh classifier-system experiment (cluttered maze, population 50, 2000
 /// steps).
-pub const MAZE_PITTSBURGH: &str = include_str!("../../experiments/maze-pittsburgh.toml");
+pub(crate) const MAZE_PITTSBURGH: &str = include_str!("../../experiments/maze-pittsburgh.toml");

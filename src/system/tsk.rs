@@ -420,9 +420,9 @@ impl System for TskIdentify {
 }
 
 /// The shipped Mackey-Glass experiment: 16-rule grid, ten epochs.
-pub const MG_GRID: &str = include_str!("../../experiments/mackey-glass.toml");
+pub(crate) const MG_GRID: &str = include_str!("../../experiments/mackey-glass.toml");
 /// The shipped Mackey-Glass experiment: subtractive clustering, ten epochs.
-pub const MG_CLUSTER: &str = include_str!("../../experiments/mackey-glass-cluster.toml");
+pub(crate) const MG_CLUSTER: &str = include_str!("../../experiments/mackey-glass-cluster.toml");
 
 /// The data files the shipped Mackey-Glass experiments name, as their text names them.
 const MG_FILES: &[(&str, &[u8])] = &[
@@ -454,7 +454,7 @@ fn subclust_pass(n: usize, dims: usize) -> Result<Pass> {
 /// `n` seeded samples of `dims` inputs lying near a two-dimensional manifold (as the joint
 /// angles of a gait lie near its phase and amplitude), with one smooth output: the data of the
 /// identification-time workloads.
-pub fn manifold_data(n: usize, dims: usize, seed: u64) -> Result<Dataset> {
+pub(crate) fn manifold_data(n: usize, dims: usize, seed: u64) -> Result<Dataset> {
     use rand::RngExt;
     let mut rng = crate::rng::master(seed);
     let mut x = Vec::with_capacity(n * dims);

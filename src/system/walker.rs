@@ -60,7 +60,7 @@ pub struct WalkSpec {
 
 impl WalkSpec {
     /// Gait cycles per PGRL iteration of `policies` policies.
-    pub fn cycles_per_iteration(&self, policies: usize) -> f64 {
+    pub(crate) fn cycles_per_iteration(&self, policies: usize) -> f64 {
         (policies * self.strides) as f64 / 2.0
     }
 
@@ -334,7 +334,7 @@ impl PgrlObjective for WalkerObjective {
 }
 
 /// The walker a `[robot]` table names.
-pub fn load_walker(r: &WalkerRef) -> Result<Walker> {
+pub(crate) fn load_walker(r: &WalkerRef) -> Result<Walker> {
     match &r.file {
         None => Ok(Walker::new(WalkerSpec::default(), "default walker")?),
         Some(f) => {
@@ -465,7 +465,7 @@ fn stride_pass() -> Result<Pass> {
 }
 
 /// Checks `[walk]`: the step lengths and strides.
-pub fn check_walk(w: &WalkSpec, src: &Src<'_>) -> Result<()> {
+pub(crate) fn check_walk(w: &WalkSpec, src: &Src<'_>) -> Result<()> {
     if w.step_lengths.is_empty() || w.step_lengths.len() > 100 {
         return Err(src.field(
             "walk",
@@ -479,7 +479,7 @@ pub fn check_walk(w: &WalkSpec, src: &Src<'_>) -> Result<()> {
 
 /// Checks `[walk]`'s step lengths (field `key`: every one from 0 to 0.2 m) and `strides`
 /// (from 1 to 1000): what PGRL's and the GA's walks share.
-pub fn check_strides(key: &str, steps: &[f64], strides: usize, src: &Src<'_>) -> Result<()> {
+pub(crate) fn check_strides(key: &str, steps: &[f64], strides: usize, src: &Src<'_>) -> Result<()> {
     for &l in steps {
         if !(l.is_finite() && (0.0..=0.2).contains(&l)) {
             return Err(src.field("walk", key, l, "a length from 0 to 0.2 m"));
@@ -492,7 +492,7 @@ pub fn check_strides(key: &str, steps: &[f64], strides: usize, src: &Src<'_>) ->
 }
 
 /// Checks `[posture]`: every range a positive number of m, at most 1.
-pub fn check_posture(p: &PostureSpec, src: &Src<'_>) -> Result<()> {
+pub(crate) fn check_posture(p: &PostureSpec, src: &Src<'_>) -> Result<()> {
     for (key, v) in [
         ("error", p.error),
         ("change", p.change),

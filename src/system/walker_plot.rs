@@ -43,11 +43,11 @@ fn theta(line: &serde_json::Value) -> Result<Vec<f64>> {
 }
 
 /// One stride's trace against time: sensed x, sensed y, desired x, desired y.
-pub type Trace = [Vec<(f64, f64)>; 4];
+pub(crate) type Trace = [Vec<(f64, f64)>; 4];
 
 /// The traces of a walk of `strides` strides from rest with `cores` (seed `seed`), one per
 /// stride (a fall ends a stride's trace; the next starts from rest), against the walk's time.
-pub fn walk_traces(
+pub(crate) fn walk_traces(
     o: &WalkerObjective,
     cores: &[f64],
     step: f64,
@@ -103,7 +103,7 @@ fn strides_series<'a>(
 }
 
 /// Draws the walker's pictures of the run folder `dir`.
-pub fn pgrl_pictures(dir: &Path, o: &WalkerObjective) -> Result<Vec<PathBuf>> {
+pub(crate) fn pgrl_pictures(dir: &Path, o: &WalkerObjective) -> Result<Vec<PathBuf>> {
     let log = read_log(dir)?;
     let steps = o.steps();
     let mut out = Vec::new();

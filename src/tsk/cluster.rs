@@ -22,9 +22,9 @@ use rayon::prelude::*;
 use crate::{Error, Result};
 
 /// MATLAB's accept ratio.
-pub const ACCEPT: f64 = 0.5;
+pub(crate) const ACCEPT: f64 = 0.5;
 /// MATLAB's reject ratio.
-pub const REJECT: f64 = 0.15;
+pub(crate) const REJECT: f64 = 0.15;
 
 /// The clusters found: centres in the data's own units and one spread per dimension.
 #[derive(Clone, Debug, PartialEq)]

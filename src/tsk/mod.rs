@@ -137,7 +137,7 @@ impl Premise {
     /// The membership of `x` and its derivatives with respect to the parameters (in
     /// [`Premise::params`] order).
     #[inline]
-    pub fn mu_grad(&self, x: f64) -> (f64, [f64; 3]) {
+    pub(crate) fn mu_grad(&self, x: f64) -> (f64, [f64; 3]) {
         match *self {
             Premise::Gauss { c, sigma } => {
                 let d = x - c;
@@ -368,7 +368,7 @@ impl TskModel {
     }
 
     /// The value of output `o` when no rule fires (the middle of its range, as MATLAB).
-    pub fn default_output(&self, o: usize) -> f64 {
+    pub(crate) fn default_output(&self, o: usize) -> f64 {
         let (lo, hi) = self.output_ranges[o];
         0.5 * (lo + hi)
     }
@@ -910,7 +910,7 @@ fn check_params(p: &HybridParams) -> Result<()> {
 }
 
 /// The RMSE over all outputs and samples.
-pub fn rmse_all(model: &TskModel, data: &Dataset) -> f64 {
+pub(crate) fn rmse_all(model: &TskModel, data: &Dataset) -> f64 {
     let yhat = model.predict(&data.x);
     rmse(&data.y, &yhat)
 }

@@ -68,7 +68,7 @@ use crate::observe::{JsonlLog, Observer, Progress};
 use crate::{Error, Result, rng};
 
 /// The most islands a run may have.
-pub const MAX_ISLANDS: usize = 4096;
+pub(crate) const MAX_ISLANDS: usize = 4096;
 
 /// Who sends migrants to whom.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -130,14 +130,14 @@ impl IslandSpec {
     }
 
     /// Whether generation `g` ends with a migration round.
-    pub fn migrates_after(&self, g: u64) -> bool {
+    pub(crate) fn migrates_after(&self, g: u64) -> bool {
         self.count > 1 && g > 0 && g.is_multiple_of(self.every)
     }
 }
 
 /// Individuals with their scores, per island (in island order): what islands send, and what
 /// they receive, in a migration round.
-pub type PerIsland<B> = Vec<Vec<(f64, B)>>;
+pub(crate) type PerIsland<B> = Vec<Vec<(f64, B)>>;
 
 /// One migration round over the states of all K islands in one place, the archipelago's
 /// own round with the identity for its all-gather (what the threads transport has): returns
@@ -220,12 +220,12 @@ fn choose_migrants<B: Clone>(
 }
 
 /// The folder of all islands of the run folder `dir`.
-pub fn islands_root(dir: &Path) -> PathBuf {
+pub(crate) fn islands_root(dir: &Path) -> PathBuf {
     dir.join("islands")
 }
 
 /// The folder of island `i` of the run folder `dir`.
-pub fn island_dir(dir: &Path, i: usize) -> PathBuf {
+pub(crate) fn island_dir(dir: &Path, i: usize) -> PathBuf {
     islands_root(dir).join(i.to_string())
 }
 
@@ -290,7 +290,7 @@ fn decode<T: DeserializeOwned>(bytes: &[u8], what: &str) -> Result<T> {
 }
 
 /// Whether the run folder `dir` holds island checkpoints already.
-pub fn run_in(dir: &Path) -> Result<bool> {
+pub(crate) fn run_in(dir: &Path) -> Result<bool> {
     for i in island_folders(dir)? {
         if !checkpoint::list(&checkpoints_of(dir, i))?.is_empty() {
             return Ok(true);
@@ -301,7 +301,7 @@ pub fn run_in(dir: &Path) -> Result<bool> {
 
 /// Whether this process writes the run folder's shared files: always, except on MPI ranks
 /// other than 0.
-pub fn leader() -> bool {
+pub(crate) fn leader() -> bool {
     #[cfg(feature = "mpi")]
     if let Some(m) = mpi::Mpi::world() {
         return m.local().start == 0;
@@ -381,7 +381,7 @@ fn common_newest(lists: &[Vec<u64>]) -> Option<u64> {
 
 /// Each of `islands`' checkpoints at the newest generation all of them have a usable
 /// checkpoint of: what a resume continues from (all islands on this machine's disk).
-pub fn newest_common(
+pub(crate) fn newest_common(
     exp: &Experiment,
     dir: &Path,
     islands: std::ops::Range<usize>,
@@ -526,7 +526,7 @@ fn spec_of(exp: &Experiment) -> Result<&IslandSpec> {
 
 /// Runs `evolver` (built from `exp`, which has `[islands]`) as islands in the run folder `dir`,
 /// on the transport the process was started for ([`choose`]).
-pub fn drive<E>(
+pub(crate) fn drive<E>(
     evolver: E,
     exp: &Experiment,
     dir: &Path,

@@ -61,7 +61,7 @@ pub fn abort_others(code: i32) {
 }
 
 /// One island per rank of `MPI_COMM_WORLD`.
-pub struct Mpi {
+pub(crate) struct Mpi {
     rank: usize,
     size: usize,
 }

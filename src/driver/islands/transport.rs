@@ -62,7 +62,8 @@ const LAUNCHER: [&str; 3] = ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK"];
 
 /// Whether a launcher (`mpirun`, `mpiexec`, `srun`) started this process, by its environment
 /// (whatever the number of ranks): the one detector of launchers.
-pub fn launched() -> bool {
+#[cfg_attr(not(feature = "mpi"), allow(dead_code))]
+pub(crate) fn launched() -> bool {
     launched_in(|v| std::env::var(v).ok())
 }
 

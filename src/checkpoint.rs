@@ -444,7 +444,7 @@ impl CheckpointPolicy {
 }
 
 /// Deletes all but the `keep` newest checkpoints in `dir` (never the one just written).
-pub fn prune(dir: &Path, keep: usize) -> Result<(), CheckpointError> {
+pub(crate) fn prune(dir: &Path, keep: usize) -> Result<(), CheckpointError> {
     for (_, path) in list(dir)?.into_iter().skip(keep.max(1)) {
         fs::remove_file(&path).map_err(|source| CheckpointError::Io { path, source })?;
     }

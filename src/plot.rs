@@ -512,7 +512,7 @@ pub fn quartiles(
 }
 
 /// A filled region between two curves, for [`lines_over_bands`].
-pub struct Band<'a> {
+pub(crate) struct Band<'a> {
     /// Legend label (an empty label has no legend entry).
     pub label: &'a str,
     /// The lower edge `(x, y)`.
@@ -526,7 +526,7 @@ pub struct Band<'a> {
 /// Draws `bands` filled (each from its lower to its upper edge, the later ones over the earlier)
 /// and `series` as lines over them into a PNG at `path`, the legend above the plot (lines
 /// first, then the bands as wide strokes). The axes cover every line and band.
-pub fn lines_over_bands(
+pub(crate) fn lines_over_bands(
     path: &Path,
     title: &str,
     x_label: &str,
@@ -569,7 +569,7 @@ fn draw_bands(
 
 /// The colours of several series on one chart, in order (methods, settings, sweeps, walks):
 /// take `PALETTE[k % PALETTE.len()]` for the k-th.
-pub const PALETTE: [RGBColor; 6] = [
+pub(crate) const PALETTE: [RGBColor; 6] = [
     RGBColor(0, 90, 200),
     RGBColor(200, 40, 40),
     RGBColor(0, 150, 60),
@@ -857,7 +857,7 @@ pub fn column(log: &[serde_json::Value], field: &str) -> Vec<(f64, f64)> {
 
 /// Whether a log has one score per generation: `best`, `mean` and `worst` equal on every line,
 /// or `std` zero on every line (a Michigan system or a learner, one episode per generation).
-pub fn one_score_per_generation(log: &[serde_json::Value]) -> bool {
+pub(crate) fn one_score_per_generation(log: &[serde_json::Value]) -> bool {
     let field = |v: &serde_json::Value, f: &str| v.get(f).and_then(|x| x.as_f64());
     let equal = log.iter().all(|v| {
         matches!(

@@ -209,7 +209,7 @@ pub(crate) fn check_threads(threads: usize) -> Result<usize> {
     Ok(threads)
 }
 
-/// A pool of `threads` worker threads (0 = all cores), checked by [`check_threads`]: the one
+/// A pool of `threads` worker threads (0 = all cores), checked by `check_threads`: the one
 /// builder of every command that runs on a pool of its own.
 pub fn thread_pool(threads: usize) -> Result<rayon::ThreadPool> {
     let threads = check_threads(threads)?;

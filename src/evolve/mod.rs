@@ -5,7 +5,7 @@
 
 pub mod batch;
 pub(crate) mod ga;
-pub mod migrate;
+mod migrate;
 
 pub use batch::{Batch, Split};
 pub use ga::{

@@ -108,7 +108,7 @@ pub(crate) fn decode_rule(rule: &FuzzyRule) -> Rule {
 }
 
 /// The maze controller with the rules of `set`.
-pub fn decode(set: &RuleSet, template: &FuzzySystem) -> FuzzySystem {
+pub(crate) fn decode(set: &RuleSet, template: &FuzzySystem) -> FuzzySystem {
     let mut sys = template.clone();
     sys.rules = set.rules.iter().map(decode_rule).collect();
     sys

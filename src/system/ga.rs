@@ -233,7 +233,7 @@ impl Family {
 
 impl GaSpec {
     /// The GA's own parameters.
-    pub fn params(&self) -> GaParams {
+    pub(crate) fn params(&self) -> GaParams {
         GaParams {
             population: self.population,
             elitism: self.elitism,
@@ -247,7 +247,7 @@ impl GaSpec {
 
     /// Checks the table for a problem that evolves `family` and whose individuals do not learn:
     /// every value in range, operators that fit the genome, and no `lifetime`.
-    pub fn check(&self, family: Family, src: &Src<'_>) -> Result<()> {
+    pub(crate) fn check(&self, family: Family, src: &Src<'_>) -> Result<()> {
         if let Some(l) = self.lifetime {
             let mode = serde_json::to_string(&l.mode).unwrap_or_default();
             return Err(src.field(
@@ -394,7 +394,7 @@ pub struct BitBreeder {
 impl BitBreeder {
     /// Breeds strings of `bits` bits with the operators of `ga`; refuses operators that do not
     /// fit bit strings.
-    pub fn new(bits: usize, ga: &GaSpec) -> Result<Self> {
+    pub(crate) fn new(bits: usize, ga: &GaSpec) -> Result<Self> {
         let crossover = CutCrossover::of(ga.crossover).ok_or_else(|| {
             Error::param(
                 "ga.crossover",
@@ -454,7 +454,7 @@ pub struct RealBreeder {
 impl RealBreeder {
     /// Breeds vectors of `dims` numbers in `bounds` with the operators of `ga`; refuses
     /// operators that do not fit real vectors.
-    pub fn new(dims: usize, bounds: Bounds, ga: &GaSpec) -> Result<Self> {
+    pub(crate) fn new(dims: usize, bounds: Bounds, ga: &GaSpec) -> Result<Self> {
         let crossover = match ga.crossover {
             CrossoverSpec::Sbx { eta, gene_rate } => {
                 RealCrossover::Sbx(SbxBounded::new(eta, bounds)?.with_gene_rate(gene_rate)?)

@@ -78,7 +78,7 @@ impl Alleles {
     }
 
     /// How many loci hold `allele`.
-    pub fn count(&self, allele: Allele) -> usize {
+    pub(crate) fn count(&self, allele: Allele) -> usize {
         self.0.iter().filter(|&&a| a == allele).count()
     }
 }

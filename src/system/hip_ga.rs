@@ -110,7 +110,7 @@ pub(crate) const GENES: usize = 3;
 impl HipLives {
     /// The DFQL parameters a genome decodes to (genes clipped to `[0, 1]`); a genome of the
     /// wrong length or with a non-finite gene is refused.
-    pub fn decode(&self, genes: &[f64]) -> Result<DfqlParams> {
+    pub(crate) fn decode(&self, genes: &[f64]) -> Result<DfqlParams> {
         if genes.len() != GENES {
             return Err(ArenaError::Candidate(format!(
                 "{} genes, expected {GENES} (completeness, k_e, alpha)",
@@ -135,7 +135,11 @@ impl HipLives {
 
     /// Runs `trials` trials of DFQL with the genome's parameters: the P of the last trial's
     /// last cycle and the P of every trial's last cycle.
-    pub fn learn<R: Rng + ?Sized>(&self, genes: &[f64], rng: &mut R) -> Result<(f64, Vec<f64>)> {
+    pub(crate) fn learn<R: Rng + ?Sized>(
+        &self,
+        genes: &[f64],
+        rng: &mut R,
+    ) -> Result<(f64, Vec<f64>)> {
         let d = Dfql::new(self.decode(genes)?, self.ranges.clone())?;
         let run: LearnerEvolver<Team<Dfql>, HipTask> =
             LearnerEvolver::new(parts([d.clone(), d]), self.task.clone(), self.cycles);

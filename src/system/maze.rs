@@ -115,7 +115,7 @@ impl MazeSpec {
 
 impl MazeSpec {
     /// Checks the table.
-    pub fn check(&self, src: &Src<'_>) -> Result<()> {
+    pub(crate) fn check(&self, src: &Src<'_>) -> Result<()> {
         self.shape()
             .check()
             .map_err(|e| src.param("maze", e.into()))?;
@@ -196,14 +196,14 @@ impl MazeSpec {
 
     /// Makes the layout path absolute (relative to `base`) and loads the layout with the robot,
     /// so a bad layout is refused now rather than at the first generation.
-    pub fn resolve(&mut self, base: &Path, src: &Src<'_>) -> Result<()> {
+    pub(crate) fn resolve(&mut self, base: &Path, src: &Src<'_>) -> Result<()> {
         self.layout = src.resolve(base, &self.layout, "maze", "layout")?;
         self.task()?;
         Ok(())
     }
 
     /// The layout file.
-    pub fn files(&self) -> Vec<PathBuf> {
+    pub(crate) fn files(&self) -> Vec<PathBuf> {
         vec![PathBuf::from(&self.layout)]
     }
 
@@ -219,7 +219,7 @@ impl MazeSpec {
 
     /// The maze with its robot and proximity: the one built before (see [`BuiltMaze`]) when
     /// the layout file, robot and proximity are those it was built from, else built now.
-    pub fn maze(&self) -> Result<Maze> {
+    pub(crate) fn maze(&self) -> Result<Maze> {
         if let Some((layout, robot, proximity, maze)) = self.built.0.get()
             && (layout, robot, proximity) == (&self.layout, &self.robot, &self.proximity)
         {

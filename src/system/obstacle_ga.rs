@@ -131,7 +131,7 @@ impl EvolvedFql {
     }
 
     /// The number of genes: rules x actions.
-    pub fn genes(&self) -> usize {
+    pub(crate) fn genes(&self) -> usize {
         self.learning.learner().rule_count() * self.learning.learner().params().actions.len()
     }
 
@@ -153,7 +153,7 @@ impl EvolvedFql {
     }
 
     /// Runs `trials` learning trials from `genes`: the last trial's outcome and the final state.
-    pub fn learn<R: Rng + ?Sized>(
+    pub(crate) fn learn<R: Rng + ?Sized>(
         &self,
         genes: &[f64],
         rng: &mut R,
@@ -169,7 +169,7 @@ impl EvolvedFql {
     }
 
     /// Runs `trials` greedy trials from `genes` without learning: the last one's outcome.
-    pub fn act<R: Rng + ?Sized>(&self, genes: &[f64], rng: &mut R) -> Result<Outcome> {
+    pub(crate) fn act<R: Rng + ?Sized>(&self, genes: &[f64], rng: &mut R) -> Result<Outcome> {
         let fql = &self.greedy;
         let mut state = self.born(fql, genes, rng.next_u64())?;
         let template = self.learning.environment();
@@ -204,7 +204,7 @@ impl EvolvedFql {
     }
 
     /// One life of `genes` as the GA lives it: learning (`learns`) or greedy; its last trial.
-    pub fn life<R: Rng + ?Sized>(
+    pub(crate) fn life<R: Rng + ?Sized>(
         &self,
         genes: &[f64],
         learns: bool,
@@ -219,7 +219,7 @@ impl EvolvedFql {
 
     /// Lives one life of `genes` per seed (in parallel as `split` says; the outcomes do not
     /// depend on the thread count): the last trial of each.
-    pub fn lives(
+    pub(crate) fn lives(
         &self,
         genes: &[f64],
         learns: bool,
@@ -320,12 +320,12 @@ pub struct EvolvedFqlGa {
 
 impl EvolvedFqlGa {
     /// The GA.
-    pub fn ga(&self) -> &Ga<EvolvedFql, RealBreeder, EvolvedFql> {
+    pub(crate) fn ga(&self) -> &Ga<EvolvedFql, RealBreeder, EvolvedFql> {
         &self.ga
     }
 
     /// The lifetime learner (also the arena: the same lives, learning or not).
-    pub fn learner(&self) -> &EvolvedFql {
+    pub(crate) fn learner(&self) -> &EvolvedFql {
         self.ga.learner()
     }
 

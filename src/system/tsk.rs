@@ -68,7 +68,7 @@ pub struct DataSpec {
 
 impl DataSpec {
     /// Loads the training and check data.
-    pub fn load(&self) -> Result<(Dataset, Option<Dataset>)> {
+    pub(crate) fn load(&self) -> Result<(Dataset, Option<Dataset>)> {
         let load = |p: &str| Dataset::load(Path::new(p), &self.inputs, &self.outputs, self.lag);
         let train = load(&self.train)?;
         let check = self.check.as_deref().map(load).transpose()?;
@@ -138,7 +138,7 @@ impl Default for TskSpec {
 
 impl TskSpec {
     /// The hybrid-learning settings.
-    pub fn params(&self) -> HybridParams {
+    pub(crate) fn params(&self) -> HybridParams {
         HybridParams {
             ridge: self.ridge,
             step_size: self.step_size,
@@ -147,7 +147,7 @@ impl TskSpec {
     }
 
     /// The membership function shape.
-    pub fn shape(&self) -> MfShape {
+    pub(crate) fn shape(&self) -> MfShape {
         self.mf.unwrap_or(match self.init {
             Init::Cluster => MfShape::Gauss,
             Init::Grid => MfShape::Bell,
@@ -155,7 +155,7 @@ impl TskSpec {
     }
 
     /// The initial model for `train`.
-    pub fn model(&self, train: &Dataset) -> Result<TskModel> {
+    pub(crate) fn model(&self, train: &Dataset) -> Result<TskModel> {
         match self.init {
             Init::Cluster => TskModel::from_clusters(train, self.radius, self.squash, self.shape()),
             Init::Grid => TskModel::grid(train, self.mfs, self.shape()),

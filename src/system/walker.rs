@@ -66,7 +66,7 @@ impl WalkSpec {
 
     /// PGRL iterations of `policies` policies per step length: `gait_cycles` over the gait
     /// cycles of one iteration; `None` unless that is a positive whole number.
-    pub fn iterations(&self, policies: usize) -> Option<u64> {
+    pub(crate) fn iterations(&self, policies: usize) -> Option<u64> {
         let whole = self.gait_cycles as f64 / self.cycles_per_iteration(policies);
         (self.gait_cycles > 0 && whole.fract() == 0.0).then_some(whole as u64)
     }
@@ -97,7 +97,7 @@ impl Default for PostureSpec {
 
 impl PostureSpec {
     /// The controller's ranges.
-    pub fn ranges(&self) -> PostureRanges {
+    pub(crate) fn ranges(&self) -> PostureRanges {
         PostureRanges {
             error: self.error,
             change: self.change,
@@ -118,7 +118,7 @@ pub struct WalkerRef {
 impl WalkerRef {
     /// Makes the walker file's path absolute (relative to `base`) and loads it, so that a bad
     /// file is refused now.
-    pub fn resolve(&mut self, base: &Path, src: &Src<'_>) -> Result<()> {
+    pub(crate) fn resolve(&mut self, base: &Path, src: &Src<'_>) -> Result<()> {
         if let Some(f) = self.file.as_mut() {
             *f = src.resolve(base, f, "robot", "file")?;
             load_walker(self)?;
@@ -127,7 +127,7 @@ impl WalkerRef {
     }
 
     /// The walker file, if any (hashed into the run's model).
-    pub fn files(&self) -> Vec<PathBuf> {
+    pub(crate) fn files(&self) -> Vec<PathBuf> {
         self.file.iter().map(PathBuf::from).collect()
     }
 }
@@ -219,17 +219,17 @@ impl WalkerObjective {
     }
 
     /// The walker.
-    pub fn walker(&self) -> &Walker {
+    pub(crate) fn walker(&self) -> &Walker {
         &self.walker
     }
 
     /// The controller's ranges.
-    pub fn ranges(&self) -> PostureRanges {
+    pub(crate) fn ranges(&self) -> PostureRanges {
         self.ranges
     }
 
     /// The curriculum's step lengths, m.
-    pub fn steps(&self) -> &[f64] {
+    pub(crate) fn steps(&self) -> &[f64] {
         &self.steps
     }
 

@@ -139,7 +139,7 @@ const TILE: usize = 512;
 /// `P_i = sum_j exp(-alpha |x_i - x_j|^2)` over the `points` (row-major, `dims` each), each pair
 /// once: the tiles `(I, J)`, `J >= I`, of a tile row in parallel, each giving its rows' and its
 /// columns' sums, added in tile order. Memory: two values per point per tile row.
-pub fn potentials(points: &[f64], dims: usize, alpha: f64) -> Vec<f64> {
+pub(crate) fn potentials(points: &[f64], dims: usize, alpha: f64) -> Vec<f64> {
     let n = points.len() / dims;
     let tiles = n.div_ceil(TILE);
     let span = |b: usize| (b * TILE, ((b + 1) * TILE).min(n));

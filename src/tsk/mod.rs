@@ -1,5 +1,5 @@
 //! TSK neuro-fuzzy identification (Wongsuwarn and Laowattana): first-order Takagi-Sugeno-Kang models built from
-//! data by subtractive clustering ([`cluster`], as MATLAB's `genfis2`) or a grid partition (as
+//! data by subtractive clustering ([`subclust`], as MATLAB's `genfis2`) or a grid partition (as
 //! `genfis1`), trained by hybrid learning (Jang 1993, as MATLAB's `anfis`: least squares for the
 //! consequents, a normalised gradient step on the premises), measured by VAF, RMSE and NDEI.
 //!
@@ -35,7 +35,7 @@
 //! # Ok::<(), animat::Error>(())
 //! ```
 
-pub mod cluster;
+mod cluster;
 pub mod data;
 
 pub use cluster::{Clusters, subclust};

@@ -51,7 +51,7 @@ pub fn refuse_ranks(what: &str) -> Result<()> {
 }
 
 /// The number of ranks the launcher started: MPI's world size when MPI runs (built with the
-/// `mpi` feature), else what the environment says ([`launched`](super::transport::launched)'s variables); 1 when not
+/// `mpi` feature), else what the environment says (the variables of `transport::launched`); 1 when not
 /// started by a launcher.
 pub fn launched_ranks() -> usize {
     #[cfg(feature = "mpi")]

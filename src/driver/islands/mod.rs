@@ -39,8 +39,8 @@
 //! process between two collectives is told to the others at the next one and every process
 //! stops there, naming the island (rank) that failed.
 
-pub mod launch;
-pub mod transport;
+mod launch;
+mod transport;
 
 #[cfg(feature = "mpi")]
 pub mod mpi;
@@ -101,7 +101,7 @@ pub struct IslandSpec {
 
 impl IslandSpec {
     /// Checks the values, naming the field.
-    pub fn check(&self, src: &Src<'_>) -> Result<()> {
+    pub(crate) fn check(&self, src: &Src<'_>) -> Result<()> {
         if !(1..=MAX_ISLANDS).contains(&self.count) {
             return Err(src.field(
                 "islands",
@@ -120,7 +120,7 @@ impl IslandSpec {
     }
 
     /// The islands that send to island `i`, in island order.
-    pub fn senders(&self, i: usize) -> Vec<usize> {
+    pub(crate) fn senders(&self, i: usize) -> Vec<usize> {
         let k = self.count;
         match self.topology {
             _ if k < 2 => Vec::new(),

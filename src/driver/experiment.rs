@@ -26,7 +26,7 @@
 //! ```
 //!
 //! The common header (name, seed, generations, target, threads, `[checkpoint]`) is read here;
-//! `[problem] type` chooses the [`System`](crate::system::System), which reads the rest. Unknown
+//! `[problem] type` chooses the [`System`], which reads the rest. Unknown
 //! fields, wrong types and out-of-range values are refused with a message that names the file,
 //! the field, its line and the value.
 

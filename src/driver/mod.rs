@@ -8,9 +8,9 @@
 //! own system gets what a built-in one gets:
 //!
 //! * [`start`], [`resume`], [`inspect`], [`pictures`]: one run in a run folder;
-//! * [`seeds`]: one experiment over many seeds, summarised; [`compare`](compare::compare):
+//! * [`seeds`](fn@seeds): one experiment over many seeds, summarised; [`compare`](compare::compare):
 //!   methods over seeds, drawn together;
-//! * [`bench`]: the one timing loop, over the systems' bench cases; [`sweep`]: the cost of a
+//! * [`bench`](mod@bench): the one timing loop, over the systems' bench cases; [`sweep`]: the cost of a
 //!   generation as the sizes grow;
 //! * [`identify`]: TSK identification from data files; [`islands`]: the island model, over
 //!   threads or MPI.

@@ -3,8 +3,9 @@
 //! Everything the islands agree on (migrants, the stop decision, when to checkpoint, where a
 //! resume continues, the final summary) is one [`Transport::all_gather`] of bytes: every island's
 //! bytes, in island order, to everyone. The threads transport runs every island in one process,
-//! so its all-gather is the identity; the MPI transport (`islands::mpi`, with the `mpi` feature) runs one island per rank
-//! and gathers with `MPI_Allgatherv`. Since the bytes are the same, so are the results.
+//! so its all-gather is the identity; the MPI transport (`islands::mpi`, with the `mpi`
+//! feature) runs one island per rank and gathers with `MPI_Allgatherv`. Since the bytes are the
+//! same, so are the results.
 
 use std::ops::Range;
 

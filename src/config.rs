@@ -148,6 +148,12 @@ impl<'a> Src<'a> {
         }
     }
 
+    /// Refuses count field `table.key` = `value` unless it is from `min` to `max` (see
+    /// [`limits::count`](crate::limits::count)), naming the file, the field, its line and the value.
+    pub fn count(&self, table: &str, key: &str, value: u64, min: u64, max: u64) -> Result<()> {
+        crate::limits::count(value, min, max).map_err(|e| self.field(table, key, value, &e))
+    }
+
     /// A parameter error of the table's checker, placed in the file; other errors pass through.
     pub fn param(&self, table: &str, e: Error) -> Error {
         match e {

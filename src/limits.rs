@@ -6,6 +6,8 @@
 
 /// Individuals in a population.
 pub const POPULATION: usize = 1_000_000;
+/// Individuals in a population of walkers (`walker-ga`: each lives whole simulated walks).
+pub const WALKERS: u64 = 100_000;
 /// Genes of a bit string (OneMax `bits`).
 pub const BITS: usize = 100_000_000;
 /// Genes of a real vector (Rastrigin `dims`).
@@ -20,6 +22,59 @@ pub const RULES: usize = 100_000;
 pub const THREADS: usize = 1024;
 /// Samples of a numeric defuzzifier.
 pub const RESOLUTION: usize = 1_000_000;
+/// Generations (trials, epochs of a learner) of one run: `generations`, `--generations`.
+pub const GENERATIONS: u64 = 1_000_000_000;
+/// Seeds of `seeds --seeds` and `compare --seeds`.
+pub const SEEDS: u64 = 100_000;
+/// Learning trials of one life of a learning individual (a GA over DFQL or FQL: `trials`).
+pub const TRIALS: u64 = 100_000;
+/// Random guesses of one Hinton-Nowlan life (`problem.trials`).
+pub const GUESSES: u64 = 100_000_000;
+/// Walking cycles of one trial of the humanoid's hip (`task.cycles`).
+pub const CYCLES: u64 = 100_000;
+/// Gait cycles of a whole PGRL run of the walker (`walk.gait_cycles`).
+pub const GAIT_CYCLES: u64 = 100_000_000;
+/// Strides of one walk of the walker (`walk.strides`).
+pub const STRIDES: u64 = 1000;
+/// Policies of one PGRL iteration (`pgrl.policies`).
+pub const POLICIES: u64 = 10_000;
+/// Islands of an island model (`islands.count`).
+pub const ISLANDS: u64 = 4096;
+/// Lives of fresh individuals scored besides the evolved ones (`problem.fresh_lives`).
+pub const FRESH_LIVES: u64 = 100_000;
+/// Epochs of hybrid learning of a TSK model (`identify --epochs`).
+pub const EPOCHS: u64 = 10_000_000;
+/// Membership functions per input of a TSK grid (`tsk.mfs`, `identify --grid`).
+pub const MFS: u64 = 100;
+/// Rows between a TSK model's inputs and its outputs (`tsk.lag`, `identify --lag`).
+pub const LAG: u64 = 10_000_000;
+/// Checkpoints kept of a run (`checkpoint.keep`).
+pub const KEEP: u64 = 10_000;
+/// Timed runs of one benchmark workload (`bench --runs`).
+pub const RUNS: u64 = 10_000;
+
+/// Whether `value` is a count from `min` to `max`: `Err` holds what was expected ("from 1 to
+/// 100000", or "at most 100000" when `min` is 0), for [`Src::count`](crate::config::Src::count)
+/// and [`option`]. Every count of a configuration or of the command line is checked with it.
+pub fn count(value: u64, min: u64, max: u64) -> Result<(), String> {
+    if (min..=max).contains(&value) {
+        Ok(())
+    } else if min == 0 {
+        Err(format!("at most {max}"))
+    } else {
+        Err(format!("from {min} to {max}"))
+    }
+}
+
+/// A count given on the command line as `--name value`, checked with [`count`]; the refusal names
+/// the option and the value.
+pub fn option(name: &str, value: u64, min: u64, max: u64) -> crate::Result<()> {
+    count(value, min, max).map_err(|expected| crate::Error::Param {
+        field: format!("--{name}"),
+        value: value.to_string(),
+        expected,
+    })
+}
 
 /// The memory a population of `population` genomes of `bytes_per_genome` bytes needs while it
 /// breeds (parents, children and elites), or `None` when it is over [`POPULATION_BYTES`].

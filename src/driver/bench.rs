@@ -89,7 +89,8 @@ pub fn run(
             opts.only.iter().any(|o| o == name)
         }
     };
-    let runs = opts.runs.max(1);
+    crate::limits::option("runs", opts.runs as u64, 1, crate::limits::RUNS)?;
+    let runs = opts.runs;
     let pool = thread_pool(opts.threads)?;
     let one = thread_pool(1)?;
     let mut out = Vec::new();

@@ -215,6 +215,14 @@ fn check(methods: &[Method], opts: &CompareOptions) -> Result<()> {
     if !(opts.x_scale > 0.0 && opts.x_scale.is_finite()) {
         return Err(Error::param("x-scale", opts.x_scale, "a positive number"));
     }
+    if methods
+        .iter()
+        .any(|m| matches!(m.source, Source::Experiment(_)))
+    {
+        let n = opts.runs.seeds.len() as u64;
+        crate::limits::option("seeds", n, 1, crate::limits::SEEDS)?;
+        super::run::check_generations(opts.runs.generations)?;
+    }
     for (i, m) in methods.iter().enumerate() {
         if methods[..i].iter().any(|o| o.label == m.label) {
             return Err(Error::Other(format!(

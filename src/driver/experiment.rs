@@ -166,8 +166,16 @@ impl Experiment {
     fn header(text: &str, src: &Src<'_>) -> Result<Header> {
         let h: Header = toml::from_str(text).map_err(|e| src.toml(e))?;
         let c = &h.checkpoint;
-        if c.keep == 0 {
-            return Err(src.field("checkpoint", "keep", 0, "at least 1"));
+        src.count("checkpoint", "keep", c.keep as u64, 1, crate::limits::KEEP)?;
+        src.count(
+            "checkpoint",
+            "every_generations",
+            c.every_generations,
+            0,
+            crate::limits::GENERATIONS,
+        )?;
+        if let Some(g) = h.generations {
+            src.count("", "generations", g, 0, crate::limits::GENERATIONS)?;
         }
         if let Some(s) = c.every_seconds
             && !(s.is_finite() && s > 0.0)

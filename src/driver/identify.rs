@@ -10,7 +10,7 @@ use super::experiment::Experiment;
 use super::registry::Configured;
 use super::run::{RunOptions, Summary, start};
 use crate::config::Src;
-use crate::system::tsk::{DataSpec, TskConfig, TskIdentify, TskSpec};
+use crate::system::tsk::{DataSpec, Init, TskConfig, TskIdentify, TskSpec};
 use crate::system::{ProblemType, System};
 use crate::tsk::TskModel;
 use crate::{Error, Result};
@@ -64,8 +64,10 @@ pub struct Identified {
 /// through [`start`] in `opts.out` (log, checkpoints, `best.json`, resumable with
 /// `animat resume`), then measures the best epoch's model and saves it as `.fis` and JSON.
 pub fn identify(opts: &IdentifyOptions) -> Result<Identified> {
-    if opts.epochs < 1 {
-        return Err(Error::param("epochs", opts.epochs, "at least 1"));
+    crate::limits::option("epochs", opts.epochs, 1, crate::limits::EPOCHS)?;
+    crate::limits::option("lag", opts.lag as u64, 0, crate::limits::LAG)?;
+    if opts.tsk.init == Init::Grid {
+        crate::limits::option("grid", opts.tsk.mfs as u64, 2, crate::limits::MFS)?;
     }
     if let Some(g) = opts.goal
         && !(g.is_finite() && g >= 0.0)

@@ -95,6 +95,7 @@ fn checkpoint_dir(dir: &Path) -> PathBuf {
 /// Starts a new run of `exp` in `dir` (which must not hold a run already).
 pub fn start(exp: &Experiment, dir: &Path, opts: &RunOptions) -> Result<Summary> {
     check_threads(opts.threads.unwrap_or(exp.threads))?;
+    check_generations(opts.generations)?;
     // The run folder's experiment.toml must hold the seed, and TOML integers are i64.
     if i64::try_from(exp.seed).is_err() {
         return Err(Error::Other(format!(
@@ -134,6 +135,7 @@ pub fn load_to_run(registry: &Registry, file: &Path) -> Result<Experiment> {
 
 /// Continues the run in `dir` from its newest good checkpoint.
 pub fn resume(registry: &Registry, dir: &Path, opts: &RunOptions) -> Result<Summary> {
+    check_generations(opts.generations)?;
     let path = dir.join("experiment.toml");
     let mut exp = load_to_run(registry, &path)?;
     if let Some(g) = opts.generations
@@ -207,6 +209,14 @@ pub(crate) fn check_threads(threads: usize) -> Result<usize> {
         )));
     }
     Ok(threads)
+}
+
+/// Refuses `--generations` above [`limits::GENERATIONS`](crate::limits::GENERATIONS).
+pub(crate) fn check_generations(generations: Option<u64>) -> Result<()> {
+    match generations {
+        Some(g) => crate::limits::option("generations", g, 0, crate::limits::GENERATIONS),
+        None => Ok(()),
+    }
 }
 
 /// A pool of `threads` worker threads (0 = all cores), checked by `check_threads`: the one

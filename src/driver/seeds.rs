@@ -63,6 +63,14 @@ pub fn worse_by(objective: Objective, prev: f64, next: f64, share: f64) -> bool 
 /// generation, best, digest, generation reaching the threshold) and `dir/summary.png`.
 pub fn seeds(exp: &Experiment, dir: &Path, opts: &SeedsOptions) -> Result<SeedsSummary> {
     use rayon::prelude::*;
+    let n = opts.seeds.len() as u64;
+    crate::limits::option("seeds", n, 1, crate::limits::SEEDS)?;
+    super::run::check_generations(opts.generations)?;
+    if let Some(t) = opts.threshold
+        && !t.is_finite()
+    {
+        return Err(Error::param("--threshold", t, "a finite number"));
+    }
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let pool = thread_pool(opts.threads)?;
     let runs: Vec<(u64, Summary)> = pool.install(|| {
@@ -224,12 +232,11 @@ pub fn seeds(exp: &Experiment, dir: &Path, opts: &SeedsOptions) -> Result<SeedsS
     })
 }
 
-/// The seeds `first`, `first + 1`, ... (`seeds` of them), or an error naming both options when
-/// the last one would pass `u64::MAX`.
+/// The seeds `first`, `first + 1`, ... (`seeds` of them), or an error naming `--seeds` when it is
+/// not from 1 to [`limits::SEEDS`](crate::limits::SEEDS), or both options when the last seed
+/// would pass `u64::MAX`.
 pub fn seed_range(first: u64, seeds: u64) -> Result<Vec<u64>> {
-    if seeds == 0 {
-        return Ok(Vec::new());
-    }
+    crate::limits::option("seeds", seeds, 1, crate::limits::SEEDS)?;
     let last = first.checked_add(seeds - 1).ok_or_else(|| {
         Error::Other(format!(
             "--first {first} --seeds {seeds}: the seeds would pass {} (the largest seed)",

@@ -208,7 +208,7 @@ pub fn run(full: bool, runs: usize) -> Result<Vec<Sweep>> {
 }
 
 fn run_here(full: bool, runs: usize) -> Result<Vec<Sweep>> {
-    let runs = runs.max(1);
+    crate::limits::option("runs", runs as u64, 1, crate::limits::RUNS)?;
     // Genes (bits, numbers) handled per timed run: the quick sweep's budget is a fifth.
     let budget = if full { 50_000_000 } else { 10_000_000 };
     let mut out = Vec::new();

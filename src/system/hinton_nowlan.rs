@@ -300,9 +300,7 @@ impl System for HintonNowlanSystem {
         if !(1..=64).contains(&p.loci) {
             return Err(src.field("problem", "loci", p.loci, "1 to 64"));
         }
-        if p.trials < 1 {
-            return Err(src.field("problem", "trials", p.trials, "at least 1"));
-        }
+        src.count("problem", "trials", p.trials, 1, crate::limits::GUESSES)?;
         for (k, v) in [("ones", p.ones), ("zeros", p.zeros)] {
             if !(0.0..=1.0).contains(&v) {
                 return Err(src.field("problem", k, v, "a frequency in [0, 1]"));

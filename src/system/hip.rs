@@ -106,6 +106,13 @@ pub(super) trait HipWorld {
     /// relative to the experiment file, and the task is checked against it there).
     fn check_world(&self, src: &Src<'_>) -> Result<()> {
         let (task, robot, _, inputs) = self.world();
+        src.count(
+            "task",
+            "cycles",
+            task.cycles as u64,
+            1,
+            crate::limits::CYCLES,
+        )?;
         if !(inputs.p_max > 0.0 && inputs.p_max.is_finite()) {
             return Err(src.field("inputs", "p_max", inputs.p_max, "a positive number"));
         }

@@ -200,9 +200,7 @@ impl System for HipGaDfql {
 
     fn check(c: &HipGaDfqlConfig, src: &Src<'_>) -> Result<()> {
         let p = &c.problem;
-        if p.trials < 1 {
-            return Err(src.field("problem", "trials", p.trials, "at least 1"));
-        }
+        src.count("problem", "trials", p.trials, 1, crate::limits::TRIALS)?;
         for (name, [lo, hi]) in [
             ("completeness", p.completeness),
             ("k_e", p.k_e),

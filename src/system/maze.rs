@@ -127,14 +127,8 @@ impl MazeSpec {
                 "a strength in [0, 1)",
             ));
         }
-        if self.max_rules > crate::limits::RULES {
-            return Err(src.field(
-                "maze",
-                "max_rules",
-                self.max_rules,
-                &format!("at most {}", crate::limits::RULES),
-            ));
-        }
+        let rules = crate::limits::RULES as u64;
+        src.count("maze", "max_rules", self.max_rules as u64, 0, rules)?;
         let w = self.weights;
         for (k, v) in [
             ("weights.goal", w.goal),
@@ -183,15 +177,13 @@ impl MazeSpec {
         if r.noise < 0.0 {
             return Err(src.field("maze.robot", "noise", r.noise, "a standard deviation >= 0"));
         }
-        if !(1..=crate::limits::STEPS).contains(&r.steps) {
-            return Err(src.field(
-                "maze.robot",
-                "steps",
-                r.steps,
-                &format!("from 1 to {}", crate::limits::STEPS),
-            ));
-        }
-        Ok(())
+        src.count(
+            "maze.robot",
+            "steps",
+            r.steps as u64,
+            1,
+            crate::limits::STEPS as u64,
+        )
     }
 
     /// Makes the layout path absolute (relative to `base`) and loads the layout with the robot,

@@ -35,13 +35,17 @@ impl System for MazeMichigan {
     type Evolver = Michigan;
 
     fn check(c: &MichiganConfig, src: &Src<'_>) -> Result<()> {
-        if c.michigan.rules > crate::limits::RULES {
-            return Err(src.field(
-                "michigan",
-                "rules",
-                c.michigan.rules,
-                &format!("at most {}", crate::limits::RULES),
-            ));
+        let m = &c.michigan;
+        let rules = crate::limits::RULES as u64;
+        src.count("michigan", "rules", m.rules as u64, 0, rules)?;
+        if let Some(a) = &m.accuracy {
+            let most = crate::limits::GENERATIONS;
+            src.count("michigan", "accuracy.theta", a.theta, 0, most)?;
+            src.count("michigan", "accuracy.theta_del", a.theta_del, 0, most)?;
+        }
+        if let Some(k) = &m.corporations {
+            let size = k.max_size as u64;
+            src.count("michigan", "corporations.max_size", size, 0, rules)?;
         }
         c.michigan.check().map_err(|e| src.param("michigan", e))?;
         c.maze.check(src)

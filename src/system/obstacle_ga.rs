@@ -61,9 +61,6 @@ pub struct EvolvedFqlProblem {
     pub fresh_lives: usize,
 }
 
-/// Most fresh lives a champion may live per generation.
-pub(crate) const FRESH_LIVES: usize = 100_000;
-
 fn is_zero(n: &usize) -> bool {
     *n == 0
 }
@@ -399,9 +396,7 @@ impl System for EvolvedObstacleFql {
 
     fn check(c: &EvolvedFqlConfig, src: &Src<'_>) -> Result<()> {
         let p = &c.problem;
-        if p.trials < 1 {
-            return Err(src.field("problem", "trials", p.trials, "at least 1"));
-        }
+        src.count("problem", "trials", p.trials, 1, crate::limits::TRIALS)?;
         if !(p.q_low.is_finite() && p.q_high.is_finite() && p.q_low < p.q_high) {
             return Err(src.field(
                 "problem",
@@ -426,14 +421,13 @@ impl System for EvolvedObstacleFql {
                 "no q_init: the genome is the initial q-table",
             ));
         }
-        if p.fresh_lives > FRESH_LIVES {
-            return Err(src.field(
-                "problem",
-                "fresh_lives",
-                p.fresh_lives,
-                &format!("at most {FRESH_LIVES}"),
-            ));
-        }
+        src.count(
+            "problem",
+            "fresh_lives",
+            p.fresh_lives as u64,
+            0,
+            crate::limits::FRESH_LIVES,
+        )?;
         ObstacleFql::check(&c.obstacle(c.fql.clone()), src)?;
         c.ga.check_learning(Family::Reals, src)
     }

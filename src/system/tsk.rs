@@ -176,10 +176,7 @@ impl TskSpec {
         if !(self.ridge.is_finite() && self.ridge >= 0.0) {
             return Err(src.field("tsk", "ridge", self.ridge, "a number >= 0"));
         }
-        if self.mfs < 2 {
-            return Err(src.field("tsk", "mfs", self.mfs, "at least 2"));
-        }
-        Ok(())
+        src.count("tsk", "mfs", self.mfs as u64, 2, crate::limits::MFS)
     }
 }
 
@@ -271,6 +268,7 @@ impl System for TskIdentify {
         if c.data.outputs.is_empty() {
             return Err(src.field("data", "outputs", "[]", "at least one column"));
         }
+        src.count("data", "lag", c.data.lag as u64, 0, crate::limits::LAG)?;
         c.tsk.check(src)
     }
 

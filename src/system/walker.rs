@@ -359,6 +359,13 @@ impl System for WalkerPgrl {
 
     fn check(c: &WalkerPgrlConfig, src: &Src<'_>) -> Result<()> {
         check_walk(&c.walk, src)?;
+        src.count(
+            "pgrl",
+            "policies",
+            c.pgrl.policies as u64,
+            0,
+            crate::limits::POLICIES,
+        )?;
         if c.walk.iterations(c.pgrl.policies).is_none() {
             let per = c.walk.cycles_per_iteration(c.pgrl.policies);
             return Err(src.field(
@@ -373,9 +380,6 @@ impl System for WalkerPgrl {
             ));
         }
         check_posture(&c.posture, src)?;
-        if c.pgrl.policies > 10_000 {
-            return Err(src.field("pgrl", "policies", c.pgrl.policies, "at most 10000"));
-        }
         c.pgrl
             .check(10)
             .map_err(|e| src.msg(format!("table `[pgrl]`: {e}")))
@@ -474,7 +478,14 @@ pub(crate) fn check_walk(w: &WalkSpec, src: &Src<'_>) -> Result<()> {
             "from 1 to 100 step lengths",
         ));
     }
-    check_strides("step_lengths", &w.step_lengths, w.strides, src)
+    check_strides("step_lengths", &w.step_lengths, w.strides, src)?;
+    src.count(
+        "walk",
+        "gait_cycles",
+        w.gait_cycles,
+        0,
+        crate::limits::GAIT_CYCLES,
+    )
 }
 
 /// Checks `[walk]`'s step lengths (field `key`: every one from 0 to 0.2 m) and `strides`
@@ -485,10 +496,7 @@ pub(crate) fn check_strides(key: &str, steps: &[f64], strides: usize, src: &Src<
             return Err(src.field("walk", key, l, "a length from 0 to 0.2 m"));
         }
     }
-    if !(1..=1000).contains(&strides) {
-        return Err(src.field("walk", "strides", strides, "from 1 to 1000"));
-    }
-    Ok(())
+    src.count("walk", "strides", strides as u64, 1, crate::limits::STRIDES)
 }
 
 /// Checks `[posture]`: every range a positive number of m, at most 1.

@@ -109,9 +109,8 @@ impl System for WalkerGa {
     fn check(c: &WalkerGaConfig, src: &Src<'_>) -> Result<()> {
         check_strides("step_length", &[c.walk.step_length], c.walk.strides, src)?;
         check_posture(&c.posture, src)?;
-        if c.ga.population > 100_000 {
-            return Err(src.field("ga", "population", c.ga.population, "at most 100000"));
-        }
+        let most = crate::limits::WALKERS;
+        src.count("ga", "population", c.ga.population as u64, 0, most)?;
         c.ga.check(Family::Reals, src)
     }
 

@@ -67,9 +67,6 @@ use crate::executor::{Best, Checkpointing, Executor, Record, State, Stopped, Ter
 use crate::observe::{JsonlLog, Observer, Progress};
 use crate::{Error, Result, rng};
 
-/// The most islands a run may have.
-pub(crate) const MAX_ISLANDS: usize = 4096;
-
 /// Who sends migrants to whom.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -102,20 +99,27 @@ pub struct IslandSpec {
 impl IslandSpec {
     /// Checks the values, naming the field.
     pub(crate) fn check(&self, src: &Src<'_>) -> Result<()> {
-        if !(1..=MAX_ISLANDS).contains(&self.count) {
-            return Err(src.field(
-                "islands",
-                "count",
-                self.count,
-                &format!("from 1 to {MAX_ISLANDS}"),
-            ));
-        }
-        if self.every == 0 {
-            return Err(src.field("islands", "every", 0, "at least 1 generation"));
-        }
-        if self.migrants == 0 {
-            return Err(src.field("islands", "migrants", 0, "at least 1"));
-        }
+        src.count(
+            "islands",
+            "count",
+            self.count as u64,
+            1,
+            crate::limits::ISLANDS,
+        )?;
+        src.count(
+            "islands",
+            "every",
+            self.every,
+            1,
+            crate::limits::GENERATIONS,
+        )?;
+        src.count(
+            "islands",
+            "migrants",
+            self.migrants as u64,
+            1,
+            crate::limits::POPULATION as u64,
+        )?;
         Ok(())
     }
 

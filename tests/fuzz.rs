@@ -215,9 +215,8 @@ fn controller_readers_never_panic() {
                         .iter()
                         .map(|v| v.range.0 + (v.range.1 - v.range.0) * k as f64 / 4.0)
                         .collect();
-                    if engine.eval(&x, &mut y).is_ok() {
-                        prop_assert!(y.iter().all(|v| v.is_finite()), "{y:?}");
-                    }
+                    // Any value, NaN included (fuzzylite's `default: nan`): no panic.
+                    let _ = engine.eval(&x, &mut y);
                 }
                 // What is read writes and reads back (FLL carries everything).
                 let back = FuzzySystem::from_fll(&sys.to_fll(), "back.fll");

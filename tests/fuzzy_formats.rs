@@ -567,17 +567,32 @@ fn shipped_controllers_round_trip_unchanged() {
 #[test]
 fn fll_settings_the_engine_cannot_honour_are_refused_not_ignored() {
     let good = std::fs::read_to_string(data("two_blocks_mamdani.fll")).unwrap();
+    // fuzzylite's activation methods and variable options are read (and kept).
+    for (from, to) in [
+        ("activation: General", "activation: Highest 2"),
+        ("lock-previous: false", "lock-previous: true"),
+        ("  lock-range: false", "  lock-range: true"),
+        ("  enabled: true", "  enabled: false"),
+    ] {
+        let sys = FuzzySystem::from_fll(&good.replacen(from, to, 1), "ok.fll").expect(to);
+        assert!(sys.language.is_some(), "{to}");
+        assert!(sys.to_fll().contains(to.trim()), "{to}");
+    }
     for (from, to, says) in [
-        ("activation: General", "activation: Highest 2", "Highest 2"),
-        (
-            "lock-previous: false",
-            "lock-previous: true",
-            "lock-previous",
-        ),
-        ("  lock-range: false", "  lock-range: true", "lock-range"),
-        ("  enabled: true", "  enabled: false", "enabled"),
+        ("activation: General", "activation: Highest two", "two"),
+        ("activation: General", "activation: Threshold ~ 0.5", "~"),
+        ("lock-previous: false", "lock-previous: maybe", "maybe"),
+        ("  lock-range: false", "  lock-range: 1", "lock-range"),
         ("Centroid 100", "Centroid many", "many"),
         ("Bisector 200", "Tsukamoto 200", "Tsukamoto"),
+        ("Triangle 0 0 5", "Triangle 0 0 5 1 2", "optional height"),
+        ("Triangle 0 0 5", "Wedge 0 0 5", "Wedge"),
+        (
+            "conjunction: Minimum",
+            "conjunction: none",
+            "conjunction: none",
+        ),
+        ("conjunction: Minimum", "conjunction: Smallest", "Smallest"),
     ] {
         let bad = good.replacen(from, to, 1);
         let e = FuzzySystem::from_fll(&bad, "bad.fll").expect_err(to);

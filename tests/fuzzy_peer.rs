@@ -170,7 +170,7 @@ fn exports_match_fuzzylites_own_exports_up_to_number_format() {
 }
 
 #[test]
-fn no_rule_fires_gives_the_default_never_nan() {
+fn no_rule_fires_gives_the_default() {
     let mut sys = peer_fll();
     sys.outputs[0].default = 0.25;
     // Keep only rules that need in2 = high; at in2 = 0 none of them fires.
@@ -180,13 +180,14 @@ fn no_rule_fires_gives_the_default_never_nan() {
     let y = e.eval1(&[1.0, 0.0, 1.0, 1.0, 1.0]).unwrap();
     assert_eq!(e.fired(), 0);
     assert_eq!(y, 0.25);
-    // A minimum firing strength above every rule's strength gives the default too.
+    // A minimum firing strength above every rule's strength gives the default too: the file's
+    // `default: nan` (NaN, as fuzzylite), or a number.
     let mut sys = peer_fll();
     sys.min_firing = 1.1;
-    assert_eq!(
-        sys.engine().unwrap().eval1(&[1.0; 5]).unwrap(),
-        sys.outputs[0].default
-    );
+    assert!(sys.outputs[0].default.is_nan());
+    assert!(sys.engine().unwrap().eval1(&[1.0; 5]).unwrap().is_nan());
+    sys.outputs[0].default = 0.25;
+    assert_eq!(sys.engine().unwrap().eval1(&[1.0; 5]).unwrap(), 0.25);
     // NaN inputs are refused, not propagated.
     let err = peer_fll()
         .engine()

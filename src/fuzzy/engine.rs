@@ -1,5 +1,6 @@
 //! The compiled evaluator of a [`FuzzySystem`].
 
+use super::general::General;
 use super::{
     Connective, Defuzzifier, FuzzyError, FuzzySystem, Grid, Kind, Mf, OutputMethod, SNorm, TNorm,
 };
@@ -40,6 +41,14 @@ pub struct Engine {
     /// Per rule: its block's AND, OR and implication.
     operators: Vec<(TNorm, SNorm, TNorm)>,
     grids: Vec<OutputGrid>,
+    /// Per output: whether its rules' activated sets can be merged per term before aggregating
+    /// (maximum aggregation, minimum or product implications: exact in floating point).
+    mergeable: Vec<bool>,
+    /// fuzzylite's rules for an output that rules fired for (a positive tolerance): its value
+    /// is the defuzzifier's, NaN included; only an output no rule fired for takes its default.
+    fuzzylite: bool,
+    /// The evaluator of fuzzylite's whole language, for the systems the fast paths cannot take.
+    general: Option<Box<General>>,
     // scratch
     mu_in: Vec<f64>,
     strength: Vec<f64>,
@@ -99,9 +108,22 @@ impl Engine {
             };
             grids.push(OutputGrid { method, xs, terms });
         }
-        let operators = (0..sys.rules.len())
+        let operators: Vec<(TNorm, SNorm, TNorm)> = (0..sys.rules.len())
             .map(|r| sys.rule_operators(r))
             .collect();
+        let mergeable = (0..sys.outputs.len())
+            .map(|o| {
+                sys.output_method(o).aggregation == SNorm::Maximum
+                    && sys.rules.iter().zip(&operators).all(|(r, op)| {
+                        r.consequent[o].is_none() || matches!(op.2, TNorm::Minimum | TNorm::Product)
+                    })
+            })
+            .collect();
+        let general = if General::needed(&sys) {
+            Some(Box::new(General::new(&sys)?))
+        } else {
+            None
+        };
         let max_terms = sys
             .outputs
             .iter()
@@ -119,6 +141,9 @@ impl Engine {
             clause_ends,
             operators,
             grids,
+            mergeable,
+            fuzzylite: sys.tolerance > 0.0,
+            general,
             sys,
         })
     }
@@ -140,7 +165,12 @@ impl Engine {
 
     /// Evaluates the system on `inputs`, writing one value per output into `outputs`.
     ///
-    /// An output for which no rule fires takes its default value; the result is never NaN.
+    /// An output for which no rule fires takes its default value (NaN for `default: nan`; its
+    /// previous value under `lock-previous`). With plain comparisons (tolerance 0) an output
+    /// whose defuzzifier gives no number (an aggregate of 0) takes its default too; with
+    /// fuzzylite's tolerance it is what fuzzylite gives (NaN for a centroid of nothing, the
+    /// middle of the range for the mean of maximum of nothing). The engine keeps the values of
+    /// the last evaluation (for `lock-previous`); [`Engine::reset`] forgets them.
     pub fn eval(&mut self, inputs: &[f64], outputs: &mut [f64]) -> Result<(), FuzzyError> {
         let sys = &self.sys;
         if inputs.len() != sys.inputs.len() {
@@ -156,13 +186,18 @@ impl Engine {
             });
         }
         let tol = sys.tolerance;
+        if let Some(v) = sys.inputs.iter().zip(inputs).find(|(_, x)| !x.is_finite()) {
+            return Err(FuzzyError::Input {
+                name: v.0.name.clone(),
+                value: *v.1,
+            });
+        }
+        if let Some(g) = self.general.as_mut() {
+            let fired = g.eval(sys, inputs, outputs, &mut self.strength);
+            self.fired = fired;
+            return Ok(());
+        }
         for (i, (v, &x)) in sys.inputs.iter().zip(inputs).enumerate() {
-            if !x.is_finite() {
-                return Err(FuzzyError::Input {
-                    name: v.name.clone(),
-                    value: x,
-                });
-            }
             let o = self.offsets[i];
             for (k, t) in v.terms.iter().enumerate() {
                 self.mu_in[o + k] = t.mf.membership(x, tol);
@@ -177,15 +212,29 @@ impl Engine {
             let cl = &self.clauses[start..end];
             start = end;
             let (and, or, _) = self.operators[r];
-            let d = match rule.connective {
-                Connective::And => match and {
-                    TNorm::Product => cl.iter().fold(1.0, |acc, &k| acc * self.mu_in[k]),
-                    TNorm::Minimum => cl.iter().fold(1.0, |acc: f64, &k| acc.min(self.mu_in[k])),
+            let mu = &self.mu_in;
+            // fuzzylite reads `a and b and c` as `(a and b) and c`: other norms fold from the
+            // first clause.
+            let d = match (rule.connective, cl.split_first()) {
+                (_, None) => 1.0,
+                (Connective::And, Some((&first, rest))) => match and {
+                    TNorm::Product => cl.iter().fold(1.0, |acc, &k| acc * mu[k]),
+                    TNorm::Minimum => cl.iter().fold(1.0, |acc: f64, &k| acc.min(mu[k])),
+                    t => rest
+                        .iter()
+                        .fold(mu[first], |acc, &k| t.apply_tol(acc, mu[k], tol)),
                 },
-                Connective::Or => cl.iter().fold(0.0, |acc, &k| or.apply(acc, self.mu_in[k])),
+                (Connective::Or, Some((&first, rest))) => match or {
+                    SNorm::Maximum | SNorm::ProbabilisticSum | SNorm::Sum => {
+                        cl.iter().fold(0.0, |acc, &k| or.apply(acc, mu[k]))
+                    }
+                    s => rest
+                        .iter()
+                        .fold(mu[first], |acc, &k| s.apply_tol(acc, mu[k], tol)),
+                },
             };
             // A rule with no clause (all don't care) always fires fully.
-            let d = rule.weight * if cl.is_empty() { 1.0 } else { d };
+            let d = rule.weight * d;
             // fuzzylite: the rule fires when isGt(d, 0), i.e. d > 0 beyond the tolerance.
             let fires = d > threshold && !(tol > 0.0 && (d - threshold).abs() < tol);
             self.strength[r] = if fires { d } else { 0.0 };
@@ -221,7 +270,7 @@ impl Engine {
                     }
                 }
                 if den <= 0.0 {
-                    f64::NAN
+                    return self.sys.outputs[o].default;
                 } else if defuzzifier == Defuzzifier::WeightedAverage {
                     num / den
                 } else {
@@ -230,14 +279,35 @@ impl Engine {
             }
             Defuzzifier::ExactCentroid => self.exact_centroid(o),
             _ => match self.aggregate(o) {
-                None => f64::NAN,
-                Some((lo, hi)) => self.sampled(o, lo, hi),
+                None => return self.sys.outputs[o].default,
+                Some((lo, hi)) => {
+                    let grid = &self.grids[o];
+                    let res = grid.xs.len();
+                    let (lo, hi) = if self.fuzzylite { (0, res) } else { (lo, hi) };
+                    sampled(
+                        grid.method.defuzzifier,
+                        &self.agg[..res],
+                        &grid.xs,
+                        self.sys.outputs[o].var.range,
+                        (lo, hi),
+                        self.sys.tolerance,
+                        self.fuzzylite,
+                    )
+                }
             },
         };
-        if value.is_finite() {
+        if value.is_finite() || self.fuzzylite {
             value
         } else {
             self.sys.outputs[o].default
+        }
+    }
+
+    /// Forgets the values of the previous evaluation (what `lock-previous` keeps and a
+    /// function term reads of an output): the next evaluation starts as the first.
+    pub fn reset(&mut self) {
+        if let Some(g) = self.general.as_mut() {
+            g.reset();
         }
     }
 
@@ -251,6 +321,7 @@ impl Engine {
         let agg = &mut self.agg[..res];
         agg.iter_mut().for_each(|a| *a = 0.0);
         let (mut lo, mut hi) = (res, 0);
+        let tol = sys.tolerance;
         let mut clip = |sampled: &Sampled, d: f64, imp: TNorm, agg: &mut [f64]| {
             let s = sampled.lo;
             let e = s + sampled.mu.len();
@@ -265,13 +336,13 @@ impl Engine {
                 }
                 (imp, ag) => {
                     for (y, &m) in a.iter_mut().zip(&sampled.mu) {
-                        *y = ag.apply(*y, imp.apply(m, d));
+                        *y = ag.apply_tol(*y, imp.apply_tol(m, d, tol), tol);
                     }
                 }
             }
         };
         let mut any = false;
-        if aggregation == SNorm::Maximum {
+        if self.mergeable[o] {
             // Levels per term: minimum implication first, product after.
             let nt = sys.outputs[o].var.terms.len();
             let level = &mut self.level[..2 * nt];
@@ -281,7 +352,7 @@ impl Engine {
                 if let (true, Some(t)) = (d > 0.0, rule.consequent[o]) {
                     let k = match self.operators[r].2 {
                         TNorm::Minimum => t,
-                        TNorm::Product => nt + t,
+                        _ => nt + t,
                     };
                     level[k] = level[k].max(d);
                     any = true;
@@ -307,141 +378,6 @@ impl Engine {
             }
         }
         any.then_some((lo, hi))
-    }
-
-    /// Defuzzifies the aggregate built by [`Engine::aggregate`] (zero outside `[lo, hi)`).
-    fn sampled(&self, o: usize, lo: usize, hi: usize) -> f64 {
-        let grid = &self.grids[o];
-        let Some((res, kind)) = grid.method.defuzzifier.sampling() else {
-            return f64::NAN;
-        };
-        let agg = &self.agg[..res];
-        let xs = &grid.xs;
-        if lo >= hi {
-            return f64::NAN;
-        }
-        let tol = self.sys.tolerance;
-        let (rlo, rhi) = self.sys.outputs[o].var.range;
-        let fl_gt = |a: f64, b: f64| a > b && !(a == b || (a - b).abs() < tol);
-        match (grid.method.defuzzifier, kind) {
-            (Defuzzifier::Centroid { .. }, _) => {
-                let (mut num, mut den) = (0.0, 0.0);
-                for (y, x) in agg[lo..hi].iter().zip(&xs[lo..hi]) {
-                    num += y * x;
-                    den += y;
-                }
-                if den > 0.0 { num / den } else { f64::NAN }
-            }
-            (Defuzzifier::Bisector { .. }, Grid::Midpoint) => {
-                // fuzzylite 6 `Bisector::defuzzify`.
-                let dx = (rhi - rlo) / res as f64;
-                let (mut left, mut right) = (0usize, 0usize);
-                let (mut left_area, mut right_area) = (0.0f64, 0.0f64);
-                let (mut x_left, mut x_right) = (rlo, rhi);
-                for _ in 0..res {
-                    let le = left_area <= right_area || (left_area - right_area).abs() < tol;
-                    if le {
-                        x_left = rlo + (left as f64 + 0.5) * dx;
-                        left_area += agg[left];
-                        left += 1;
-                    } else {
-                        x_right = rhi - (right as f64 + 0.5) * dx;
-                        right_area += agg[res - 1 - right];
-                        right += 1;
-                    }
-                }
-                (left_area * x_right + right_area * x_left) / (left_area + right_area)
-            }
-            (Defuzzifier::Bisector { .. }, Grid::Endpoints) => {
-                // MATLAB `defuzz(x, mf, 'bisector')`.
-                let total: f64 = agg.iter().sum();
-                if total <= 0.0 {
-                    return f64::NAN;
-                }
-                let mut run = 0.0;
-                for (k, y) in agg.iter().enumerate() {
-                    run += y;
-                    if run >= total / 2.0 {
-                        return xs[k];
-                    }
-                }
-                xs[res - 1]
-            }
-            (Defuzzifier::MeanOfMaximum { .. }, Grid::Midpoint) => {
-                // fuzzylite 6 `MeanOfMaximum::defuzzify`.
-                let mut ymax = -1.0;
-                let (mut small, mut large) = (rlo, rhi);
-                let mut same = false;
-                for (&y, &x) in agg.iter().zip(xs) {
-                    if fl_gt(y, ymax) {
-                        ymax = y;
-                        small = x;
-                        large = x;
-                        same = true;
-                    } else if same && (y == ymax || (y - ymax).abs() < tol) {
-                        large = x;
-                    } else if fl_gt(ymax, y) {
-                        same = false;
-                    }
-                }
-                if ymax > 0.0 {
-                    (large + small) / 2.0
-                } else {
-                    f64::NAN
-                }
-            }
-            (Defuzzifier::SmallestOfMaximum { .. }, Grid::Midpoint) => {
-                let mut ymax = -1.0;
-                let mut small = rlo;
-                for (&y, &x) in agg.iter().zip(xs) {
-                    if fl_gt(y, ymax) {
-                        ymax = y;
-                        small = x;
-                    }
-                }
-                if ymax > 0.0 { small } else { f64::NAN }
-            }
-            (Defuzzifier::LargestOfMaximum { .. }, Grid::Midpoint) => {
-                // fuzzylite walks down from the top: x = max - (i + 0.5) dx.
-                let dx = (rhi - rlo) / res as f64;
-                let mut ymax = -1.0;
-                let mut large = rhi;
-                for i in 0..res {
-                    let y = agg[res - 1 - i];
-                    if fl_gt(y, ymax) {
-                        ymax = y;
-                        large = rhi - (i as f64 + 0.5) * dx;
-                    }
-                }
-                if ymax > 0.0 { large } else { f64::NAN }
-            }
-            (d, Grid::Endpoints) => {
-                // MATLAB `defuzz` mom / som / lom: the samples equal to the maximum.
-                let ymax = agg.iter().fold(0.0, |m: f64, &y| m.max(y));
-                if ymax <= 0.0 {
-                    return f64::NAN;
-                }
-                let at_max = || {
-                    agg.iter()
-                        .zip(xs)
-                        .filter(move |&(&y, _)| y == ymax || (y - ymax).abs() < tol)
-                        .map(|(_, &x)| x)
-                };
-                match d {
-                    Defuzzifier::MeanOfMaximum { .. } => {
-                        let (sum, n) = at_max().fold((0.0, 0usize), |(s, n), x| (s + x, n + 1));
-                        sum / n as f64
-                    }
-                    Defuzzifier::SmallestOfMaximum { .. } => at_max()
-                        .reduce(|best, x| if x.abs() < best.abs() { x } else { best })
-                        .unwrap_or(f64::NAN),
-                    _ => at_max()
-                        .reduce(|best, x| if x.abs() > best.abs() { x } else { best })
-                        .unwrap_or(f64::NAN),
-                }
-            }
-            _ => f64::NAN,
-        }
     }
 
     /// The exact centroid of a piecewise-linear aggregate: every breakpoint of the clipped or
@@ -493,6 +429,12 @@ impl Engine {
                 let (m, q) = (slope, at(0.0));
                 match imp {
                     TNorm::Product => pieces.push((x0, x1, m * d, q * d)),
+                    // Refused by `FuzzySystem::check`: the aggregate is not piecewise linear.
+                    TNorm::BoundedDifference
+                    | TNorm::DrasticProduct
+                    | TNorm::EinsteinProduct
+                    | TNorm::HamacherProduct
+                    | TNorm::NilpotentMinimum => return f64::NAN,
                     TNorm::Minimum => {
                         pieces.push((x0, x1, m, q));
                         pieces.push((x0, x1, 0.0, d));
@@ -544,7 +486,7 @@ impl Engine {
 }
 
 /// The `resolution` sample points of `range` on `grid`.
-fn sample_points((lo, hi): (f64, f64), resolution: usize, grid: Grid) -> Vec<f64> {
+pub(super) fn sample_points((lo, hi): (f64, f64), resolution: usize, grid: Grid) -> Vec<f64> {
     match grid {
         Grid::Midpoint => {
             let dx = (hi - lo) / resolution as f64;
@@ -556,5 +498,149 @@ fn sample_points((lo, hi): (f64, f64), resolution: usize, grid: Grid) -> Vec<f64
             let dx = (hi - lo) / (resolution - 1) as f64;
             (0..resolution).map(|i| lo + i as f64 * dx).collect()
         }
+    }
+}
+
+/// Defuzzifies a sampled aggregate `agg` (on the points `xs` of `range`, zero outside samples
+/// `[lo, hi)`) by `defuzzifier`. On the midpoint grid: fuzzylite 6's algorithms; with
+/// `fuzzylite` they also give fuzzylite's value for an aggregate of zero (else NaN, for the
+/// default). On the endpoint grid: MATLAB's `defuzz`.
+pub(super) fn sampled(
+    defuzzifier: Defuzzifier,
+    agg: &[f64],
+    xs: &[f64],
+    (rlo, rhi): (f64, f64),
+    (lo, hi): (usize, usize),
+    tol: f64,
+    fuzzylite: bool,
+) -> f64 {
+    let Some((res, kind)) = defuzzifier.sampling() else {
+        return f64::NAN;
+    };
+    let agg = &agg[..res];
+    if lo >= hi {
+        return f64::NAN;
+    }
+    let fl_gt = |a: f64, b: f64| a > b && !(a == b || (a - b).abs() < tol);
+    let fl_eq = |a: f64, b: f64| a == b || (a - b).abs() < tol;
+    let some = |found: bool, x: f64| if found || fuzzylite { x } else { f64::NAN };
+    match (defuzzifier, kind) {
+        (Defuzzifier::Centroid { .. }, _) => {
+            let (mut num, mut den) = (0.0, 0.0);
+            for (y, x) in agg[lo..hi].iter().zip(&xs[lo..hi]) {
+                num += y * x;
+                den += y;
+            }
+            if den > 0.0 || fuzzylite {
+                num / den
+            } else {
+                f64::NAN
+            }
+        }
+        (Defuzzifier::Bisector { .. }, Grid::Midpoint) => {
+            // fuzzylite 6 `Bisector::defuzzify`.
+            let dx = (rhi - rlo) / res as f64;
+            let (mut left, mut right) = (0usize, 0usize);
+            let (mut left_area, mut right_area) = (0.0f64, 0.0f64);
+            let (mut x_left, mut x_right) = (rlo, rhi);
+            for _ in 0..res {
+                let le = left_area <= right_area || (left_area - right_area).abs() < tol;
+                if le {
+                    x_left = rlo + (left as f64 + 0.5) * dx;
+                    left_area += agg[left];
+                    left += 1;
+                } else {
+                    x_right = rhi - (right as f64 + 0.5) * dx;
+                    right_area += agg[res - 1 - right];
+                    right += 1;
+                }
+            }
+            (left_area * x_right + right_area * x_left) / (left_area + right_area)
+        }
+        (Defuzzifier::Bisector { .. }, Grid::Endpoints) => {
+            // MATLAB `defuzz(x, mf, 'bisector')`.
+            let total: f64 = agg.iter().sum();
+            if total <= 0.0 {
+                return f64::NAN;
+            }
+            let mut run = 0.0;
+            for (k, y) in agg.iter().enumerate() {
+                run += y;
+                if run >= total / 2.0 {
+                    return xs[k];
+                }
+            }
+            xs[res - 1]
+        }
+        (Defuzzifier::MeanOfMaximum { .. }, Grid::Midpoint) => {
+            // fuzzylite 6 `MeanOfMaximum::defuzzify`.
+            let mut ymax = -1.0;
+            let (mut small, mut large) = (rlo, rhi);
+            let mut same = false;
+            for (&y, &x) in agg.iter().zip(xs) {
+                if fl_gt(y, ymax) {
+                    ymax = y;
+                    small = x;
+                    large = x;
+                    same = true;
+                } else if same && fl_eq(y, ymax) {
+                    large = x;
+                } else if fl_gt(ymax, y) {
+                    same = false;
+                }
+            }
+            some(ymax > 0.0, 0.5 * (large + small))
+        }
+        (Defuzzifier::SmallestOfMaximum { .. }, Grid::Midpoint) => {
+            // fuzzylite 6 `SmallestOfMaximum::defuzzify`.
+            let mut ymax = -1.0;
+            let mut small = rlo;
+            for (&y, &x) in agg.iter().zip(xs) {
+                if fl_gt(y, ymax) {
+                    ymax = y;
+                    small = x;
+                }
+            }
+            some(ymax > 0.0, small)
+        }
+        (Defuzzifier::LargestOfMaximum { .. }, Grid::Midpoint) => {
+            // fuzzylite 6 `LargestOfMaximum::defuzzify`: up the samples, the last at least the
+            // maximum so far.
+            let mut ymax = -1.0;
+            let mut large = rhi;
+            for (&y, &x) in agg.iter().zip(xs) {
+                if fl_gt(y, ymax) || fl_eq(y, ymax) {
+                    ymax = y;
+                    large = x;
+                }
+            }
+            some(ymax > 0.0, large)
+        }
+        (d, Grid::Endpoints) => {
+            // MATLAB `defuzz` mom / som / lom: the samples equal to the maximum.
+            let ymax = agg.iter().fold(0.0, |m: f64, &y| m.max(y));
+            if ymax <= 0.0 {
+                return f64::NAN;
+            }
+            let at_max = || {
+                agg.iter()
+                    .zip(xs)
+                    .filter(move |&(&y, _)| y == ymax || (y - ymax).abs() < tol)
+                    .map(|(_, &x)| x)
+            };
+            match d {
+                Defuzzifier::MeanOfMaximum { .. } => {
+                    let (sum, n) = at_max().fold((0.0, 0usize), |(s, n), x| (s + x, n + 1));
+                    sum / n as f64
+                }
+                Defuzzifier::SmallestOfMaximum { .. } => at_max()
+                    .reduce(|best, x| if x.abs() < best.abs() { x } else { best })
+                    .unwrap_or(f64::NAN),
+                _ => at_max()
+                    .reduce(|best, x| if x.abs() > best.abs() { x } else { best })
+                    .unwrap_or(f64::NAN),
+            }
+        }
+        _ => f64::NAN,
     }
 }

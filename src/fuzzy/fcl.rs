@@ -1,12 +1,24 @@
-//! IEC 61131-7 FCL export, in the form fuzzylite writes it.
+//! IEC 61131-7 FCL export, in the form fuzzylite writes it (Juan Rada-Vilela, fuzzylite).
+//!
+//! Terms FCL has no name for are written as fuzzylite writes them (`Class parameters`; a
+//! discrete term as its points, a constant as its value), `lock-previous` as `| NC` after the
+//! default, rules with their hedges. What FCL cannot say at all (activation methods other than
+//! every rule, disabled variables and rule blocks, `lock-range`, a weighted defuzzifier's type)
+//! is listed in a comment at the top, so that the file says what it lost.
 
-use super::fll::{rule_text, term_fll};
-use super::{Defuzzifier, FuzzySystem, SNorm, TNorm, Variable, num};
+use super::fll::{blocks, rule_line, term_fll};
+use super::lang::{Activation, WeightedType};
+use super::{Defuzzifier, FuzzySystem, Mf, SNorm, TNorm, Variable, num};
 
 fn tnorm(t: TNorm) -> &'static str {
     match t {
         TNorm::Minimum => "MIN",
         TNorm::Product => "PROD",
+        TNorm::BoundedDifference => "BDIF",
+        TNorm::DrasticProduct => "DPROD",
+        TNorm::EinsteinProduct => "EPROD",
+        TNorm::HamacherProduct => "HPROD",
+        TNorm::NilpotentMinimum => "NMIN",
     }
 }
 
@@ -14,16 +26,85 @@ fn snorm(s: SNorm) -> &'static str {
     match s {
         SNorm::Maximum => "MAX",
         SNorm::BoundedSum => "BSUM",
-        // fuzzylite writes its unbounded sum by class name (`NSUM` is IEC's normalised sum).
+        // fuzzylite writes its unbounded sum by class name (`NSUM` is its normalised sum).
         SNorm::Sum => "UnboundedSum",
         SNorm::ProbabilisticSum => "ASUM",
+        SNorm::DrasticSum => "DSUM",
+        SNorm::EinsteinSum => "ESUM",
+        SNorm::HamacherSum => "HSUM",
+        SNorm::NilpotentMaximum => "NMAX",
+        SNorm::NormalizedSum => "NSUM",
     }
+}
+
+/// A term's FCL text.
+fn term_text(mf: &Mf) -> String {
+    match mf {
+        Mf::Discrete { xy } => xy
+            .iter()
+            .map(|(x, y)| format!("({}, {})", num(*x), num(*y)))
+            .collect::<Vec<_>>()
+            .join(" "),
+        Mf::Constant { value } => num(*value),
+        _ => {
+            let (ty, p) = term_fll(mf);
+            format!("{ty} {p}")
+        }
+    }
+}
+
+/// What FCL cannot say of `sys`.
+fn lost(sys: &FuzzySystem) -> Vec<String> {
+    let Some(lang) = &sys.language else {
+        return Vec::new();
+    };
+    let mut out = Vec::new();
+    for (k, b) in lang.blocks.iter().enumerate() {
+        if !b.enabled {
+            out.push(format!("rule block {} is disabled", k + 1));
+        }
+        if b.activation != Activation::General {
+            out.push(format!(
+                "rule block {} has activation {}",
+                k + 1,
+                b.activation.to_fll()
+            ));
+        }
+    }
+    let vars = sys
+        .inputs
+        .iter()
+        .zip(&lang.inputs)
+        .chain(sys.outputs.iter().map(|o| &o.var).zip(&lang.outputs));
+    for (v, o) in vars {
+        if !o.enabled {
+            out.push(format!("`{}` is disabled", v.name));
+        }
+        if o.lock_range {
+            out.push(format!("`{}` has lock-range", v.name));
+        }
+    }
+    for (o, t) in lang.weighted.iter().enumerate() {
+        if *t != WeightedType::Automatic {
+            out.push(format!(
+                "`{}` has a weighted defuzzifier of type {t:?}",
+                sys.outputs[o].var.name
+            ));
+        }
+    }
+    out
 }
 
 /// Writes `sys` as FCL: each output with its own method and accumulation, each rule block with
 /// its own operators and rules numbered from 1, as fuzzylite's exporter does.
 pub(super) fn write(sys: &FuzzySystem) -> String {
     let mut s = String::new();
+    let lost = lost(sys);
+    if !lost.is_empty() {
+        s.push_str("(* Not said in FCL: ");
+        s.push_str(&lost.join("; "));
+        s.push_str(". *)\n");
+    }
     s.push_str(&format!("FUNCTION_BLOCK {}\n\n", sys.name));
     s.push_str("VAR_INPUT\n");
     for v in &sys.inputs {
@@ -41,9 +122,7 @@ pub(super) fn write(sys: &FuzzySystem) -> String {
             num(v.range.1)
         ));
         for t in &v.terms {
-            let (ty, p) = term_fll(&t.mf);
-            let p: Vec<String> = p.iter().map(|&x| num(x)).collect();
-            s.push_str(&format!("  TERM {} := {} {};\n", t.name, ty, p.join(" ")));
+            s.push_str(&format!("  TERM {} := {};\n", t.name, term_text(&t.mf)));
         }
     };
     for v in &sys.inputs {
@@ -66,22 +145,24 @@ pub(super) fn write(sys: &FuzzySystem) -> String {
         };
         s.push_str(&format!("  METHOD : {method};\n"));
         s.push_str(&format!("  ACCU : {};\n", snorm(m.aggregation)));
-        s.push_str(&format!("  DEFAULT := {};\n", num(out.default)));
+        let nc = sys
+            .language
+            .as_ref()
+            .is_some_and(|l| l.outputs[o].lock_previous);
+        s.push_str(&format!(
+            "  DEFAULT := {}{};\n",
+            num(out.default),
+            if nc { " | NC" } else { "" }
+        ));
         s.push_str("END_DEFUZZIFY\n\n");
     }
-    let first_end = sys.blocks.first().map_or(sys.rules.len(), |b| b.start);
-    let mut blocks = vec![("rules", sys.and, sys.or, sys.implication, 0..first_end)];
-    for (k, b) in sys.blocks.iter().enumerate() {
-        let end = sys.blocks.get(k + 1).map_or(sys.rules.len(), |n| n.start);
-        blocks.push((b.name.as_str(), b.and, b.or, b.implication, b.start..end));
-    }
-    for (name, and, or, implication, rules) in blocks {
+    for (name, and, or, implication, _, rules) in blocks(sys) {
         s.push_str(&format!("RULEBLOCK {name}\n"));
         s.push_str(&format!("  AND : {};\n", tnorm(and)));
         s.push_str(&format!("  OR : {};\n", snorm(or)));
         s.push_str(&format!("  ACT : {};\n", tnorm(implication)));
-        for (i, r) in sys.rules[rules].iter().enumerate() {
-            s.push_str(&format!("  RULE {} : {}\n", i + 1, rule_text(sys, r)));
+        for (i, r) in rules.enumerate() {
+            s.push_str(&format!("  RULE {} : {}\n", i + 1, rule_line(sys, r)));
         }
         s.push_str("END_RULEBLOCK\n\n");
     }

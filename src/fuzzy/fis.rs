@@ -16,7 +16,7 @@
 
 use super::{
     Connective, Defuzzifier, FuzzyError, FuzzySystem, Grid, Kind, Mf, Output, Rule, SNorm, TNorm,
-    Term, Variable, num, parse_num,
+    Term, Variable, language_summary, num, parse_num,
 };
 
 /// MATLAB's default number of points for evaluating a Mamdani output.
@@ -26,6 +26,8 @@ fn tnorm(t: TNorm) -> &'static str {
     match t {
         TNorm::Minimum => "min",
         TNorm::Product => "prod",
+        // Refused before writing (see `refusal`).
+        t => t.fuzzylite_name(),
     }
 }
 
@@ -33,23 +35,45 @@ fn snorm(s: SNorm) -> &'static str {
     match s {
         SNorm::Maximum => "max",
         SNorm::Sum => "sum",
-        // Refused before writing (see `refusal`).
-        SNorm::BoundedSum => "bounded-sum",
         SNorm::ProbabilisticSum => "probor",
+        // Refused before writing (see `refusal`).
+        s => s.fuzzylite_name(),
     }
 }
 
-fn mf_text(mf: &Mf) -> (&'static str, Vec<f64>) {
-    match mf {
+/// MATLAB's name and parameters of a term; `None` for the terms MATLAB has no function for.
+fn mf_text(mf: &Mf) -> Option<(&'static str, Vec<f64>)> {
+    Some(match mf {
         Mf::Triangle { .. } => ("trimf", mf.params()),
         Mf::Trapezoid { .. } => ("trapmf", mf.params()),
         Mf::Gaussian { mean, sigma } => ("gaussmf", vec![*sigma, *mean]),
         Mf::Bell { a, b, c } => ("gbellmf", vec![*a, *b, *c]),
-        // Refused before writing (see `refusal`).
-        Mf::Singleton { x } => ("singleton", vec![*x]),
         Mf::Constant { value } => ("constant", vec![*value]),
         Mf::Linear { coefficients } => ("linear", coefficients.clone()),
-    }
+        Mf::GaussianProduct {
+            mean_a,
+            sigma_a,
+            mean_b,
+            sigma_b,
+        } => ("gauss2mf", vec![*sigma_a, *mean_a, *sigma_b, *mean_b]),
+        Mf::Sigmoid { inflection, slope } => ("sigmf", vec![*slope, *inflection]),
+        Mf::SigmoidDifference {
+            left,
+            rising,
+            falling,
+            right,
+        } => ("dsigmf", vec![*rising, *left, *falling, *right]),
+        Mf::SigmoidProduct {
+            left,
+            rising,
+            falling,
+            right,
+        } => ("psigmf", vec![*rising, *left, *falling, *right]),
+        Mf::SShape { start, end } => ("smf", vec![*start, *end]),
+        Mf::ZShape { start, end } => ("zmf", vec![*start, *end]),
+        Mf::PiShape { .. } => ("pimf", mf.params()),
+        _ => return None,
+    })
 }
 
 /// The first line of the text [`FuzzySystem::to_fis`] gives for a system `.fis` cannot carry.
@@ -100,9 +124,53 @@ fn refusal(sys: &FuzzySystem) -> Option<String> {
             ));
         }
     }
+    if let Some(lang) = &sys.language {
+        return Some(format!(
+            "it uses fuzzylite language settings .fis cannot say ({})",
+            language_summary(sys, lang)
+        ));
+    }
+    for v in sys.inputs.iter().chain(sys.outputs.iter().map(|o| &o.var)) {
+        for t in &v.terms {
+            if matches!(t.mf, Mf::Singleton { .. }) {
+                continue;
+            }
+            if mf_text(&t.mf).is_none() {
+                return Some(format!(
+                    "term `{}.{}` is a {}{}, which .fis has no membership function for (trimf, trapmf, gaussmf, gauss2mf, gbellmf, sigmf, dsigmf, psigmf, smf, zmf, pimf, constant, linear)",
+                    v.name,
+                    t.name,
+                    t.mf.type_name(),
+                    if matches!(t.mf, Mf::Height { .. }) {
+                        " with a height"
+                    } else {
+                        ""
+                    }
+                ));
+            }
+        }
+    }
+    for t in [sys.and, sys.implication] {
+        if !matches!(t, TNorm::Minimum | TNorm::Product) {
+            return Some(format!(
+                "the t-norm {} has no .fis name (min, prod)",
+                t.fuzzylite_name()
+            ));
+        }
+    }
+    for s in [sys.or, sys.aggregation] {
+        if !matches!(s, SNorm::Maximum | SNorm::Sum | SNorm::ProbabilisticSum) {
+            return Some(format!(
+                "the s-norm {} has no .fis name (max, sum, probor)",
+                s.fuzzylite_name()
+            ));
+        }
+    }
     for out in &sys.outputs {
         let middle = 0.5 * (out.var.range.0 + out.var.range.1);
-        if out.default != middle {
+        // A NaN default (fuzzylite's `default: nan`) is written as fuzzylite writes it: .fis
+        // has no default, MATLAB gives the middle of the range.
+        if out.default != middle && !out.default.is_nan() {
             return Some(format!(
                 "output `{}` has default {}; .fis has no default (MATLAB gives the middle of the range, {middle}, when no rule fires)",
                 out.var.name, out.default
@@ -159,7 +227,7 @@ pub(super) fn write(sys: &FuzzySystem) -> Result<String, FuzzyError> {
         s.push_str(&format!("Range=[{} {}]\n", num(v.range.0), num(v.range.1)));
         s.push_str(&format!("NumMFs={}\n", v.terms.len()));
         for (k, t) in v.terms.iter().enumerate() {
-            let (ty, p) = mf_text(&t.mf);
+            let (ty, p) = mf_text(&t.mf).unwrap_or(("singleton", t.mf.params()));
             let p: Vec<String> = p.iter().map(|&x| num(x)).collect();
             s.push_str(&format!(
                 "MF{}='{}':'{ty}',[{}]\n",
@@ -240,6 +308,34 @@ fn index(file: &str, line: usize, x: f64, rule: &str) -> Result<Option<usize>, F
 
 /// Parses `.fis` text.
 pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
+    parse_with_warnings(text, file).map(|(s, _)| s)
+}
+
+/// Parses `.fis` text, with warnings (two terms of one name: rules name them by index, so
+/// each rule keeps its own, but the FLL and FCL written from the system name the first).
+pub(super) fn parse_with_warnings(
+    text: &str,
+    file: &str,
+) -> Result<(FuzzySystem, Vec<String>), FuzzyError> {
+    let sys = parse_system(text, file)?;
+    let mut warnings = Vec::new();
+    for v in sys.inputs.iter().chain(sys.outputs.iter().map(|o| &o.var)) {
+        for (k, t) in v.terms.iter().enumerate() {
+            if let Some(first) = v.terms[..k].iter().position(|u| u.name == t.name) {
+                warnings.push(format!(
+                    "{file}: variable `{}` has two terms named `{}` (MF{} and MF{}); FLL and FCL name terms, and fuzzylite's rules name the first",
+                    v.name,
+                    t.name,
+                    first + 1,
+                    k + 1
+                ));
+            }
+        }
+    }
+    Ok((sys, warnings))
+}
+
+fn parse_system(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
     let mut sys = FuzzySystem::mamdani("");
     sys.and = TNorm::Minimum;
     sys.defuzzifier = Defuzzifier::Centroid {
@@ -441,6 +537,64 @@ pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
                             c: p[2],
                         }
                     }
+                    "gauss2mf" => {
+                        need(4)?;
+                        Mf::GaussianProduct {
+                            mean_a: p[1],
+                            sigma_a: p[0],
+                            mean_b: p[3],
+                            sigma_b: p[2],
+                        }
+                    }
+                    "sigmf" => {
+                        need(2)?;
+                        Mf::Sigmoid {
+                            inflection: p[1],
+                            slope: p[0],
+                        }
+                    }
+                    "dsigmf" | "psigmf" => {
+                        need(4)?;
+                        let (left, rising, falling, right) = (p[1], p[0], p[2], p[3]);
+                        if ty == "dsigmf" {
+                            Mf::SigmoidDifference {
+                                left,
+                                rising,
+                                falling,
+                                right,
+                            }
+                        } else {
+                            Mf::SigmoidProduct {
+                                left,
+                                rising,
+                                falling,
+                                right,
+                            }
+                        }
+                    }
+                    "smf" => {
+                        need(2)?;
+                        Mf::SShape {
+                            start: p[0],
+                            end: p[1],
+                        }
+                    }
+                    "zmf" => {
+                        need(2)?;
+                        Mf::ZShape {
+                            start: p[0],
+                            end: p[1],
+                        }
+                    }
+                    "pimf" => {
+                        need(4)?;
+                        Mf::PiShape {
+                            bottom_left: p[0],
+                            top_left: p[1],
+                            top_right: p[2],
+                            bottom_right: p[3],
+                        }
+                    }
                     "constant" => {
                         need(1)?;
                         Mf::Constant { value: p[0] }
@@ -451,7 +605,7 @@ pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
                             file,
                             ln,
                             format!(
-                                "`{k}`: unsupported membership function `{ty}` (trimf, trapmf, gaussmf, gbellmf, constant, linear)"
+                                "`{k}`: unsupported membership function `{ty}` (trimf, trapmf, gaussmf, gauss2mf, gbellmf, sigmf, dsigmf, psigmf, smf, zmf, pimf, constant, linear)"
                             ),
                         );
                     }

@@ -1,45 +1,44 @@
-//! fuzzylite FLL: reading and writing.
+//! fuzzylite FLL: reading and writing, the whole of fuzzylite 6's language (Juan Rada-Vilela,
+//! fuzzylite).
 //!
 //! Settings FLL cannot say (a tolerance other than fuzzylite's, an endpoint grid, the exact
 //! centroid, a minimum firing strength) are written as `# animat: key value` comment lines, which
 //! fuzzylite ignores and this reader takes back.
+//!
+//! Where fuzzylite would quietly skip or ignore something (a rule it cannot read, parameters
+//! beyond a term's, a rule that needs an operator its block has as `none`), the reader refuses,
+//! naming the line. Two terms of one name are read as fuzzylite reads them (rules name the
+//! first), with a warning.
 
+use super::lang::{
+    self, Activation, Comparison, Language, RuleBlockOptions, VariableOptions, WeightedType,
+};
 use super::{
     Connective, Defuzzifier, FUZZYLITE_TOLERANCE, FuzzyError, FuzzySystem, Grid, Kind, Mf, Output,
     OutputMethod, Rule, RuleBlock, SNorm, TNorm, Term, Variable, num, parse_num,
 };
 
-fn tnorm_name(t: TNorm) -> &'static str {
-    match t {
-        TNorm::Minimum => "Minimum",
-        TNorm::Product => "AlgebraicProduct",
-    }
-}
-
-fn snorm_name(s: SNorm) -> &'static str {
-    match s {
-        SNorm::Maximum => "Maximum",
-        SNorm::BoundedSum => "BoundedSum",
-        SNorm::Sum => "UnboundedSum",
-        SNorm::ProbabilisticSum => "AlgebraicSum",
-    }
-}
-
-/// The FLL (and FCL) type name and parameters of a term.
-pub(super) fn term_fll(mf: &Mf) -> (String, Vec<f64>) {
-    match mf {
-        Mf::Triangle { .. } => ("Triangle".into(), mf.params()),
-        Mf::Trapezoid { .. } => ("Trapezoid".into(), mf.params()),
-        Mf::Gaussian { .. } => ("Gaussian".into(), mf.params()),
+/// The FLL (and FCL) type name and parameters of a term (a function's formula as its one
+/// "parameter" text).
+pub(super) fn term_fll(mf: &Mf) -> (String, String) {
+    let join = |p: Vec<f64>| p.iter().map(|&x| num(x)).collect::<Vec<_>>().join(" ");
+    let (inner, h) = mf.unscaled();
+    let height = if h != 1.0 {
+        format!(" {}", num(h))
+    } else {
+        String::new()
+    };
+    let params = match inner {
         // fuzzylite's Bell is (center, width, slope).
-        Mf::Bell { a, b, c } => ("Bell".into(), vec![*c, *a, *b]),
-        Mf::Singleton { x } => ("Spike".into(), vec![*x, 0.0]),
-        Mf::Constant { value } => ("Constant".into(), vec![*value]),
-        Mf::Linear { coefficients } => ("Linear".into(), coefficients.clone()),
-    }
+        Mf::Bell { a, b, c } => join(vec![*c, *a, *b]),
+        Mf::Singleton { x } => join(vec![*x, 0.0]),
+        Mf::Function { formula } => formula.clone(),
+        _ => join(inner.params()),
+    };
+    (inner.type_name().to_string(), format!("{params}{height}"))
 }
 
-/// The `if ... then ...` text of a rule (FLL and FCL share it).
+/// The `if ... then ...` text of a common rule (FLL and FCL share it).
 pub(super) fn rule_text(sys: &FuzzySystem, rule: &Rule) -> String {
     let join = match rule.connective {
         Connective::And => " and ",
@@ -76,6 +75,15 @@ pub(super) fn rule_text(sys: &FuzzySystem, rule: &Rule) -> String {
     s
 }
 
+/// The text of rule `r` of `sys`: its expression when the system has a language, else the
+/// common rule's.
+pub(super) fn rule_line(sys: &FuzzySystem, r: usize) -> String {
+    match &sys.language {
+        Some(l) => lang::rule_text(sys, &l.rules[r], sys.rules[r].weight),
+        None => rule_text(sys, &sys.rules[r]),
+    }
+}
+
 /// The `# animat:` notes an output needs for its defuzzifier (an endpoint grid, the exact
 /// centroid).
 fn defuzzifier_notes(d: Defuzzifier) -> Vec<&'static str> {
@@ -86,9 +94,50 @@ fn defuzzifier_notes(d: Defuzzifier) -> Vec<&'static str> {
     }
 }
 
+/// The rule blocks of `sys`: name, operators, options, rules.
+pub(super) fn blocks(
+    sys: &FuzzySystem,
+) -> Vec<(
+    &str,
+    TNorm,
+    SNorm,
+    TNorm,
+    RuleBlockOptions,
+    std::ops::Range<usize>,
+)> {
+    let first_end = sys.blocks.first().map_or(sys.rules.len(), |b| b.start);
+    let options = |k: usize| {
+        sys.language
+            .as_ref()
+            .and_then(|l| l.blocks.get(k).copied())
+            .unwrap_or_default()
+    };
+    let mut out = vec![(
+        "rules",
+        sys.and,
+        sys.or,
+        sys.implication,
+        options(0),
+        0..first_end,
+    )];
+    for (k, b) in sys.blocks.iter().enumerate() {
+        let end = sys.blocks.get(k + 1).map_or(sys.rules.len(), |n| n.start);
+        out.push((
+            b.name.as_str(),
+            b.and,
+            b.or,
+            b.implication,
+            options(k + 1),
+            b.start..end,
+        ));
+    }
+    out
+}
+
 /// Writes `sys` as FLL: each output with its own aggregation and defuzzifier, each rule block
-/// with its own operators. The notes for an endpoint grid or the exact centroid go at the top
-/// when every output needs the same, else inside the output's section.
+/// with its own operators, every option of the system's language. The notes for an endpoint
+/// grid or the exact centroid go at the top when every output needs the same, else inside the
+/// output's section.
 pub(super) fn write(sys: &FuzzySystem) -> String {
     let mut s = String::new();
     let mut notes = Vec::new();
@@ -113,21 +162,25 @@ pub(super) fn write(sys: &FuzzySystem) -> String {
         s.push_str(&format!("# animat: {n}\n"));
     }
     s.push_str(&format!("Engine: {}\n", sys.name));
-    let var = |s: &mut String, v: &Variable| {
-        s.push_str("  enabled: true\n");
+    let lang = sys.language.as_deref();
+    let var = |s: &mut String, v: &Variable, o: VariableOptions| {
+        s.push_str(&format!("  enabled: {}\n", o.enabled));
         s.push_str(&format!("  range: {} {}\n", num(v.range.0), num(v.range.1)));
-        s.push_str("  lock-range: false\n");
+        s.push_str(&format!("  lock-range: {}\n", o.lock_range));
     };
     let terms = |s: &mut String, v: &Variable| {
         for t in &v.terms {
             let (ty, p) = term_fll(&t.mf);
-            let p: Vec<String> = p.iter().map(|&x| num(x)).collect();
-            s.push_str(&format!("  term: {} {} {}\n", t.name, ty, p.join(" ")));
+            s.push_str(&format!("  term: {} {} {}\n", t.name, ty, p));
         }
     };
-    for v in &sys.inputs {
+    for (i, v) in sys.inputs.iter().enumerate() {
         s.push_str(&format!("InputVariable: {}\n", v.name));
-        var(&mut s, v);
+        var(
+            &mut s,
+            v,
+            lang.map_or_else(Default::default, |l| l.inputs[i]),
+        );
         terms(&mut s, v);
     }
     for (o, out) in sys.outputs.iter().enumerate() {
@@ -137,51 +190,55 @@ pub(super) fn write(sys: &FuzzySystem) -> String {
                 s.push_str(&format!("# animat: {n}\n"));
             }
         }
-        var(&mut s, &out.var);
+        let options = lang.map_or_else(Default::default, |l| l.outputs[o]);
+        var(&mut s, &out.var, options);
         let m = methods[o];
-        let agg = match sys.kind {
-            Kind::Mamdani => snorm_name(m.aggregation),
-            Kind::Tsk => "none",
+        let agg = if m.defuzzifier.is_weighted() && m.aggregation == SNorm::Sum {
+            "none"
+        } else {
+            m.aggregation.fuzzylite_name()
         };
         s.push_str(&format!("  aggregation: {agg}\n"));
+        let weighted = lang.map_or(WeightedType::Automatic, |l| l.weighted[o]);
         s.push_str(&format!(
             "  defuzzifier: {}\n",
-            defuzzifier_name(m.defuzzifier)
+            defuzzifier_name(m.defuzzifier, weighted)
         ));
         s.push_str(&format!("  default: {}\n", num(out.default)));
-        s.push_str("  lock-previous: false\n");
+        s.push_str(&format!("  lock-previous: {}\n", options.lock_previous));
         terms(&mut s, &out.var);
     }
-    let first_end = sys.blocks.first().map_or(sys.rules.len(), |b| b.start);
-    let mut blocks = vec![("rules", sys.and, sys.or, sys.implication, 0..first_end)];
-    for (k, b) in sys.blocks.iter().enumerate() {
-        let end = sys.blocks.get(k + 1).map_or(sys.rules.len(), |n| n.start);
-        blocks.push((b.name.as_str(), b.and, b.or, b.implication, b.start..end));
-    }
-    for (name, and, or, implication, rules) in blocks {
+    let all_weighted = methods.iter().all(|m| m.defuzzifier.is_weighted());
+    for (name, and, or, implication, options, rules) in blocks(sys) {
         s.push_str(&format!("RuleBlock: {name}\n"));
-        s.push_str("  enabled: true\n");
-        s.push_str(&format!("  conjunction: {}\n", tnorm_name(and)));
-        s.push_str(&format!("  disjunction: {}\n", snorm_name(or)));
-        let imp = match sys.kind {
-            Kind::Mamdani => tnorm_name(implication),
-            Kind::Tsk => "none",
+        s.push_str(&format!("  enabled: {}\n", options.enabled));
+        s.push_str(&format!("  conjunction: {}\n", and.fuzzylite_name()));
+        s.push_str(&format!("  disjunction: {}\n", or.fuzzylite_name()));
+        let imp = if all_weighted && sys.kind == Kind::Tsk {
+            "none"
+        } else {
+            implication.fuzzylite_name()
         };
         s.push_str(&format!("  implication: {imp}\n"));
-        s.push_str("  activation: General\n");
-        for r in &sys.rules[rules] {
-            s.push_str(&format!("  rule: {}\n", rule_text(sys, r)));
+        s.push_str(&format!("  activation: {}\n", options.activation.to_fll()));
+        for r in rules {
+            s.push_str(&format!("  rule: {}\n", rule_line(sys, r)));
         }
     }
     s
 }
 
-fn defuzzifier_name(d: Defuzzifier) -> String {
+fn defuzzifier_name(d: Defuzzifier, weighted: WeightedType) -> String {
+    let ty = match weighted {
+        WeightedType::Automatic => "Automatic",
+        WeightedType::TakagiSugeno => "TakagiSugeno",
+        WeightedType::Tsukamoto => "Tsukamoto",
+    };
     match d {
         Defuzzifier::Centroid { resolution, .. } => format!("Centroid {resolution}"),
         Defuzzifier::ExactCentroid => "Centroid 1000".into(),
-        Defuzzifier::WeightedAverage => "WeightedAverage Automatic".into(),
-        Defuzzifier::WeightedSum => "WeightedSum Automatic".into(),
+        Defuzzifier::WeightedAverage => format!("WeightedAverage {ty}"),
+        Defuzzifier::WeightedSum => format!("WeightedSum {ty}"),
         Defuzzifier::Bisector { resolution, .. } => format!("Bisector {resolution}"),
         Defuzzifier::MeanOfMaximum { resolution, .. } => format!("MeanOfMaximum {resolution}"),
         Defuzzifier::SmallestOfMaximum { resolution, .. } => {
@@ -209,28 +266,145 @@ impl Ctx<'_> {
     fn num(&self, field: &str, s: &str) -> Result<f64, FuzzyError> {
         parse_num(s).map_or_else(|| self.err(format!("`{field}`: `{s}` is not a number")), Ok)
     }
-}
-
-fn parse_tnorm(c: &Ctx, field: &str, v: &str) -> Result<TNorm, FuzzyError> {
-    match v {
-        "Minimum" => Ok(TNorm::Minimum),
-        "AlgebraicProduct" => Ok(TNorm::Product),
-        _ => c.err(format!(
-            "`{field}`: unsupported t-norm `{v}` (Minimum, AlgebraicProduct)"
-        )),
+    fn bool(&self, field: &str, s: &str) -> Result<bool, FuzzyError> {
+        match s {
+            "true" => Ok(true),
+            "false" => Ok(false),
+            _ => self.err(format!("`{field}`: `{s}` is neither `true` nor `false`")),
+        }
     }
 }
 
-fn parse_snorm(c: &Ctx, field: &str, v: &str) -> Result<SNorm, FuzzyError> {
-    match v {
-        "Maximum" => Ok(SNorm::Maximum),
-        "BoundedSum" => Ok(SNorm::BoundedSum),
-        "UnboundedSum" => Ok(SNorm::Sum),
-        "AlgebraicSum" => Ok(SNorm::ProbabilisticSum),
-        _ => c.err(format!(
-            "`{field}`: unsupported s-norm `{v}` (Maximum, BoundedSum, UnboundedSum, AlgebraicSum)"
-        )),
+const TNORMS: &str = "Minimum, AlgebraicProduct, BoundedDifference, DrasticProduct, EinsteinProduct, HamacherProduct, NilpotentMinimum";
+const SNORMS: &str = "Maximum, AlgebraicSum, BoundedSum, DrasticSum, EinsteinSum, HamacherSum, NilpotentMaximum, NormalizedSum, UnboundedSum";
+
+fn tnorm(v: &str) -> Option<TNorm> {
+    TNorm::ALL.into_iter().find(|t| t.fuzzylite_name() == v)
+}
+
+fn snorm(v: &str) -> Option<SNorm> {
+    SNorm::ALL.into_iter().find(|t| t.fuzzylite_name() == v)
+}
+
+/// A t-norm, or `None` for `none`.
+fn parse_tnorm(c: &Ctx, field: &str, v: &str) -> Result<Option<TNorm>, FuzzyError> {
+    if v == "none" {
+        return Ok(None);
     }
+    tnorm(v).map_or_else(
+        || c.err(format!("`{field}`: unknown t-norm `{v}` ({TNORMS}, none)")),
+        |t| Ok(Some(t)),
+    )
+}
+
+/// An s-norm, or `None` for `none`.
+fn parse_snorm(c: &Ctx, field: &str, v: &str) -> Result<Option<SNorm>, FuzzyError> {
+    if v == "none" {
+        return Ok(None);
+    }
+    snorm(v).map_or_else(
+        || c.err(format!("`{field}`: unknown s-norm `{v}` ({SNORMS}, none)")),
+        |s| Ok(Some(s)),
+    )
+}
+
+fn parse_activation(c: &Ctx, v: &str) -> Result<Activation, FuzzyError> {
+    let p: Vec<&str> = v.split_whitespace().collect();
+    let count = |s: &str| -> Result<usize, FuzzyError> {
+        // fuzzylite truncates to an integer; fewer than 1 activates no rule.
+        let x = c.num("activation", s)?;
+        if !x.is_finite() {
+            return c.err(format!("`activation`: `{s}` is not a number of rules"));
+        }
+        Ok(if x < 1.0 {
+            0
+        } else {
+            x.trunc().min(1e9) as usize
+        })
+    };
+    let Some(&name) = p.first() else {
+        return Ok(Activation::General);
+    };
+    let extra = |n: usize| -> Result<(), FuzzyError> {
+        if p.len() > n + 1 {
+            c.err(format!(
+                "`activation`: `{name}` takes {n} parameter{}, got `{v}`",
+                if n == 1 { "" } else { "s" }
+            ))
+        } else {
+            Ok(())
+        }
+    };
+    Ok(match name {
+        "General" | "none" => {
+            extra(0)?;
+            Activation::General
+        }
+        "Proportional" => {
+            extra(0)?;
+            Activation::Proportional
+        }
+        "First" | "Last" => {
+            extra(2)?;
+            let (rules, threshold) = match p.len() {
+                1 => (1, 0.0),
+                3 => (count(p[1])?, c.num("activation", p[2])?),
+                _ => {
+                    return c.err(format!(
+                        "`activation`: `{name}` takes a number of rules and a threshold, got `{v}`"
+                    ));
+                }
+            };
+            if name == "First" {
+                Activation::First { rules, threshold }
+            } else {
+                Activation::Last { rules, threshold }
+            }
+        }
+        "Highest" | "Lowest" => {
+            extra(1)?;
+            let rules = match p.get(1) {
+                Some(s) => count(s)?,
+                None => 1,
+            };
+            if name == "Highest" {
+                Activation::Highest { rules }
+            } else {
+                Activation::Lowest { rules }
+            }
+        }
+        "Threshold" => {
+            extra(2)?;
+            match p.len() {
+                1 => Activation::Threshold {
+                    comparison: Comparison::GreaterOrEqual,
+                    value: 0.0,
+                },
+                3 => {
+                    let Some(comparison) = Comparison::from_symbol(p[1]) else {
+                        return c.err(format!(
+                            "`activation`: `{}` is not a comparison (<, <=, ==, !=, >=, >)",
+                            p[1]
+                        ));
+                    };
+                    Activation::Threshold {
+                        comparison,
+                        value: c.num("activation", p[2])?,
+                    }
+                }
+                _ => {
+                    return c.err(format!(
+                        "`activation`: `Threshold` takes a comparison and a value, got `{v}`"
+                    ));
+                }
+            }
+        }
+        _ => {
+            return c.err(format!(
+                "`activation`: unknown method `{v}` (General, First, Last, Highest, Lowest, Proportional, Threshold)"
+            ));
+        }
+    })
 }
 
 fn parse_term(c: &Ctx, v: &str) -> Result<Term, FuzzyError> {
@@ -239,42 +413,162 @@ fn parse_term(c: &Ctx, v: &str) -> Result<Term, FuzzyError> {
         return c.err(format!("`term`: `{v}` needs a name, a type and parameters"));
     }
     let (name, ty) = (parts[0].to_string(), parts[1]);
+    if ty == "Function" {
+        let formula = parts[2..].join(" ");
+        if formula.is_empty() {
+            return c.err(format!("term `{name}`: a Function needs a formula"));
+        }
+        return Ok(Term {
+            name,
+            mf: Mf::Function { formula },
+        });
+    }
     let p: Vec<f64> = parts[2..]
         .iter()
         .map(|s| c.num("term", s))
         .collect::<Result<_, _>>()?;
-    let want = |n: usize| -> Result<(), FuzzyError> {
-        // An explicit height of 1 is accepted too.
-        if p.len() == n || (p.len() == n + 1 && p[n] == 1.0) {
-            Ok(())
+    // `n` parameters and an optional height.
+    let want = |n: usize| -> Result<Option<f64>, FuzzyError> {
+        if p.len() == n {
+            Ok(None)
+        } else if p.len() == n + 1 {
+            Ok(Some(p[n]))
         } else {
-            c.err(format!("term `{name}`: {ty} takes {n} parameters, got {} (`{v}`; heights other than 1 are not supported)", p.len()))
+            c.err(format!(
+                "term `{name}`: {ty} takes {n} parameters and an optional height, got {} (`{v}`)",
+                p.len()
+            ))
         }
     };
-    let mf = match ty {
-        "Triangle" => {
-            want(3)?;
-            Mf::Triangle { a: p[0], b: p[1], c: p[2] }
-        }
+    let (mf, height) = match ty {
+        "Triangle" => (
+            Mf::Triangle {
+                a: p.first().copied().unwrap_or(0.0),
+                b: p.get(1).copied().unwrap_or(0.0),
+                c: p.get(2).copied().unwrap_or(0.0),
+            },
+            want(3)?,
+        ),
         "Trapezoid" => {
-            want(4)?;
-            Mf::Trapezoid { a: p[0], b: p[1], c: p[2], d: p[3] }
+            let h = want(4)?;
+            (
+                Mf::Trapezoid {
+                    a: p[0],
+                    b: p[1],
+                    c: p[2],
+                    d: p[3],
+                },
+                h,
+            )
         }
-        "Gaussian" => {
-            want(2)?;
-            Mf::Gaussian { mean: p[0], sigma: p[1] }
+        "Rectangle" | "Ramp" | "SShape" | "ZShape" | "Concave" | "Sigmoid" | "Cosine" | "Spike"
+        | "Binary" | "Gaussian" => {
+            let h = want(2)?;
+            let (a, b) = (p[0], p[1]);
+            let mf = match ty {
+                "Rectangle" => Mf::Rectangle { start: a, end: b },
+                "Ramp" => Mf::Ramp { start: a, end: b },
+                "SShape" => Mf::SShape { start: a, end: b },
+                "ZShape" => Mf::ZShape { start: a, end: b },
+                "Concave" => Mf::Concave {
+                    inflection: a,
+                    end: b,
+                },
+                "Sigmoid" => Mf::Sigmoid {
+                    inflection: a,
+                    slope: b,
+                },
+                "Cosine" => Mf::Cosine {
+                    center: a,
+                    width: b,
+                },
+                "Spike" if b == 0.0 => Mf::Singleton { x: a },
+                "Spike" => Mf::Spike {
+                    center: a,
+                    width: b,
+                },
+                "Binary" => Mf::Binary {
+                    start: a,
+                    direction: b,
+                },
+                _ => Mf::Gaussian { mean: a, sigma: b },
+            };
+            (mf, h)
         }
         "Bell" => {
-            want(3)?;
-            Mf::Bell { a: p[1], b: p[2], c: p[0] }
+            let h = want(3)?;
+            (
+                Mf::Bell {
+                    a: p[1],
+                    b: p[2],
+                    c: p[0],
+                },
+                h,
+            )
         }
-        "Spike" if p.len() == 2 && p[1] == 0.0 => Mf::Singleton { x: p[0] },
+        "GaussianProduct" | "SigmoidDifference" | "SigmoidProduct" | "PiShape" => {
+            let h = want(4)?;
+            let mf = match ty {
+                "GaussianProduct" => Mf::GaussianProduct {
+                    mean_a: p[0],
+                    sigma_a: p[1],
+                    mean_b: p[2],
+                    sigma_b: p[3],
+                },
+                "SigmoidDifference" => Mf::SigmoidDifference {
+                    left: p[0],
+                    rising: p[1],
+                    falling: p[2],
+                    right: p[3],
+                },
+                "SigmoidProduct" => Mf::SigmoidProduct {
+                    left: p[0],
+                    rising: p[1],
+                    falling: p[2],
+                    right: p[3],
+                },
+                _ => Mf::PiShape {
+                    bottom_left: p[0],
+                    top_left: p[1],
+                    top_right: p[2],
+                    bottom_right: p[3],
+                },
+            };
+            (mf, h)
+        }
+        "Discrete" => {
+            if p.len() < 2 {
+                return c.err(format!(
+                    "term `{name}`: Discrete takes pairs `x y` and an optional height, got `{v}`"
+                ));
+            }
+            let h = (p.len() % 2 == 1).then(|| p[p.len() - 1]);
+            let xy = p.chunks_exact(2).map(|w| (w[0], w[1])).collect();
+            (Mf::Discrete { xy }, h)
+        }
         "Constant" => {
-            want(1)?;
-            Mf::Constant { value: p[0] }
+            // fuzzylite's constant and linear terms have no height.
+            if p.len() != 1 {
+                return c.err(format!(
+                    "term `{name}`: Constant takes one value, got {} (`{v}`)",
+                    p.len()
+                ));
+            }
+            (Mf::Constant { value: p[0] }, None)
         }
-        "Linear" => Mf::Linear { coefficients: p },
-        _ => return c.err(format!("term `{name}`: unsupported type `{ty}` (Triangle, Trapezoid, Gaussian, Bell, Constant, Linear)")),
+        "Linear" => (Mf::Linear { coefficients: p }, None),
+        _ => {
+            return c.err(format!(
+                "term `{name}`: unknown type `{ty}` (Triangle, Trapezoid, Rectangle, Gaussian, GaussianProduct, Bell, Cosine, Concave, Ramp, Sigmoid, SigmoidDifference, SigmoidProduct, SShape, ZShape, PiShape, Spike, Binary, Discrete, Constant, Linear, Function)"
+            ));
+        }
+    };
+    let mf = match height {
+        Some(h) if h != 1.0 => Mf::Height {
+            height: h,
+            mf: Box::new(mf),
+        },
+        _ => mf,
     };
     // Checked here, so an error names this line (not the whole system afterwards).
     if let Err(FuzzyError::Invalid(m)) = mf.check(&format!("term `{name}`")) {
@@ -283,6 +577,7 @@ fn parse_term(c: &Ctx, v: &str) -> Result<Term, FuzzyError> {
     Ok(Term { name, mf })
 }
 
+#[derive(Clone, Copy, PartialEq)]
 enum Section {
     None,
     Input,
@@ -293,15 +588,31 @@ enum Section {
 /// What an output section said (its own notes included).
 #[derive(Default)]
 struct OutputSpec {
-    aggregation: Option<SNorm>,
-    defuzzifier: Option<Defuzzifier>,
+    /// `Some(None)` for `aggregation: none`.
+    aggregation: Option<Option<SNorm>>,
+    aggregation_line: usize,
+    defuzzifier: Option<Option<(Defuzzifier, WeightedType)>>,
+    defuzzifier_line: usize,
     default: Option<f64>,
     grid: Option<Grid>,
     exact: bool,
+    options: VariableOptions,
 }
 
-/// Parses a `defuzzifier:` value.
-fn parse_defuzzifier(c: &Ctx, value: &str) -> Result<Defuzzifier, FuzzyError> {
+/// What a rule block section said: operators (`None` for `none`), options, line.
+struct BlockSpec {
+    name: String,
+    and: Option<TNorm>,
+    or: Option<SNorm>,
+    implication: Option<TNorm>,
+    options: RuleBlockOptions,
+}
+
+/// Parses a `defuzzifier:` value (`None` for `none`).
+fn parse_defuzzifier(
+    c: &Ctx,
+    value: &str,
+) -> Result<Option<(Defuzzifier, WeightedType)>, FuzzyError> {
     let mut it = value.split_whitespace();
     let name = it.next().unwrap_or("");
     let resolution = |it: &mut std::str::SplitWhitespace| -> Result<usize, FuzzyError> {
@@ -318,7 +629,9 @@ fn parse_defuzzifier(c: &Ctx, value: &str) -> Result<Defuzzifier, FuzzyError> {
         }
     };
     let grid = Grid::Midpoint;
-    Ok(match name {
+    let auto = WeightedType::Automatic;
+    let d = match name {
+        "none" => return Ok(None),
         "Centroid" => Defuzzifier::Centroid {
             resolution: resolution(&mut it)?,
             grid,
@@ -340,42 +653,66 @@ fn parse_defuzzifier(c: &Ctx, value: &str) -> Result<Defuzzifier, FuzzyError> {
             grid,
         },
         "WeightedAverage" | "WeightedSum" => {
-            match it.next() {
-                None | Some("Automatic" | "TakagiSugeno") => {}
+            let ty = match it.next() {
+                None | Some("Automatic") => auto,
+                Some("TakagiSugeno") => WeightedType::TakagiSugeno,
+                Some("Tsukamoto") => WeightedType::Tsukamoto,
                 Some(t) => {
                     return c.err(format!(
-                        "`defuzzifier`: `{name}` of type `{t}` is not supported (Automatic, TakagiSugeno)"
+                        "`defuzzifier`: `{name}` of type `{t}` (Automatic, TakagiSugeno, Tsukamoto)"
                     ));
                 }
+            };
+            if let Some(t) = it.next() {
+                return c.err(format!("`defuzzifier`: unexpected `{t}` after `{name}`"));
             }
-            if name == "WeightedAverage" {
+            let d = if name == "WeightedAverage" {
                 Defuzzifier::WeightedAverage
             } else {
                 Defuzzifier::WeightedSum
-            }
+            };
+            return Ok(Some((d, ty)));
         }
         _ => {
             return c.err(format!(
-                "`defuzzifier`: unsupported `{value}` (Centroid, Bisector, MeanOfMaximum, SmallestOfMaximum, LargestOfMaximum, WeightedAverage, WeightedSum)"
+                "`defuzzifier`: unknown `{value}` (Centroid, Bisector, MeanOfMaximum, SmallestOfMaximum, LargestOfMaximum, WeightedAverage, WeightedSum)"
             ));
         }
-    })
+    };
+    if let Some(t) = it.next() {
+        return c.err(format!("`defuzzifier`: unexpected `{t}` after `{name}`"));
+    }
+    Ok(Some((d, auto)))
+}
+
+/// Parses FLL text (see [`parse_with_warnings`]).
+pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
+    parse_with_warnings(text, file).map(|(s, _)| s)
 }
 
 /// Parses FLL text: every output keeps its own aggregation and defuzzifier, every rule block its
-/// own operators (the first output's and the first block's become the system's).
-pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
+/// own operators (the first output's and the first block's become the system's); what the
+/// common fields cannot say goes into the system's [`Language`]. Also returns warnings (each
+/// naming the file and line): two terms of one name.
+pub(super) fn parse_with_warnings(
+    text: &str,
+    file: &str,
+) -> Result<(FuzzySystem, Vec<String>), FuzzyError> {
     let mut sys = FuzzySystem::mamdani("");
     sys.tolerance = FUZZYLITE_TOLERANCE;
     sys.and = TNorm::Minimum;
     let mut section = Section::None;
-    // (line, block, text) per rule; blocks as (name, and, or, implication).
+    // (line, block, text) per rule.
     let mut rule_lines: Vec<(usize, usize, String)> = Vec::new();
-    let mut blocks: Vec<(String, TNorm, SNorm, TNorm)> = Vec::new();
+    let mut blocks: Vec<BlockSpec> = Vec::new();
     let mut grid = Grid::Midpoint;
     let mut exact = false;
     let mut tsk = false;
     let mut specs: Vec<OutputSpec> = Vec::new();
+    let mut input_options: Vec<VariableOptions> = Vec::new();
+    // (variable is output, variable index, term name, line) per term.
+    let mut term_lines: Vec<(bool, usize, String, usize)> = Vec::new();
+    let mut warnings = Vec::new();
     for (i, raw) in text.lines().enumerate() {
         let c = Ctx { file, line: i + 1 };
         let line = raw.trim();
@@ -405,7 +742,9 @@ pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
             }
             continue;
         }
-        if line.is_empty() || line.starts_with('#') {
+        // fuzzylite: `#` starts a comment anywhere on a line.
+        let line = line.split('#').next().unwrap_or("").trim();
+        if line.is_empty() {
             continue;
         }
         let Some((key, value)) = line.split_once(':') else {
@@ -421,6 +760,7 @@ pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
                     range: (0.0, 1.0),
                     terms: Vec::new(),
                 });
+                input_options.push(VariableOptions::default());
             }
             "OutputVariable" => {
                 section = Section::Output;
@@ -436,25 +776,49 @@ pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
             }
             "RuleBlock" => {
                 section = Section::Rules;
-                blocks.push((
-                    value.to_string(),
-                    TNorm::Minimum,
-                    SNorm::Maximum,
-                    TNorm::Minimum,
-                ));
+                blocks.push(BlockSpec {
+                    name: value.to_string(),
+                    and: Some(TNorm::Minimum),
+                    or: Some(SNorm::Maximum),
+                    implication: Some(TNorm::Minimum),
+                    options: RuleBlockOptions::default(),
+                });
             }
             "description" => {}
-            "enabled" | "lock-range" | "lock-previous" => {
-                let unsupported = if key == "enabled" { "false" } else { "true" };
-                if value == unsupported {
-                    return c.err(format!("`{key}: {value}` is not supported"));
+            "enabled" => {
+                let on = c.bool(key, value)?;
+                match section {
+                    Section::Input => input_options.last_mut().expect("input").enabled = on,
+                    Section::Output => specs.last_mut().expect("output").options.enabled = on,
+                    Section::Rules => blocks.last_mut().expect("block").options.enabled = on,
+                    Section::None => return c.err("`enabled` outside a variable or rule block"),
                 }
             }
+            "lock-range" => {
+                let on = c.bool(key, value)?;
+                match section {
+                    Section::Input => input_options.last_mut().expect("input").lock_range = on,
+                    Section::Output => specs.last_mut().expect("output").options.lock_range = on,
+                    _ => return c.err("`lock-range` outside a variable"),
+                }
+            }
+            "lock-previous" | "lock-valid" => {
+                let on = c.bool(key, value)?;
+                match section {
+                    Section::Output => specs.last_mut().expect("output").options.lock_previous = on,
+                    _ => return c.err(format!("`{key}` outside an output")),
+                }
+            }
+            "activation" if section != Section::Rules => {
+                return c.err("`activation` outside a rule block");
+            }
             "activation" => {
-                if !matches!(value, "General" | "none" | "") {
-                    return c.err(format!(
-                        "`activation`: `{value}` is not supported (General: every rule fires)"
-                    ));
+                let block = blocks.last_mut().expect("block");
+                // fuzzylite 5 named the implication `activation`; fuzzylite 6 still reads it so.
+                if let Some(t) = tnorm(value) {
+                    block.implication = Some(t);
+                } else {
+                    block.options.activation = parse_activation(&c, value)?;
                 }
             }
             "range" => {
@@ -472,40 +836,45 @@ pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
             "term" => {
                 let t = parse_term(&c, value)?;
                 match section {
-                    Section::Input => sys.inputs.last_mut().expect("input").terms.push(t),
+                    Section::Input => {
+                        term_lines.push((false, sys.inputs.len() - 1, t.name.clone(), i + 1));
+                        sys.inputs.last_mut().expect("input").terms.push(t)
+                    }
                     Section::Output => {
-                        tsk |= matches!(t.mf, Mf::Constant { .. } | Mf::Linear { .. });
+                        tsk |= t.mf.is_functional();
+                        term_lines.push((true, sys.outputs.len() - 1, t.name.clone(), i + 1));
                         sys.outputs.last_mut().expect("output").var.terms.push(t)
                     }
                     _ => return c.err("`term` outside a variable"),
                 }
             }
-            "aggregation" | "defuzzifier" | "default" if !matches!(section, Section::Output) => {
+            "aggregation" | "accumulation" | "defuzzifier" | "default"
+                if section != Section::Output =>
+            {
                 return c.err(format!("`{key}` outside an output"));
             }
-            "aggregation" => {
+            "aggregation" | "accumulation" => {
                 let spec = specs.last_mut().expect("output");
-                spec.aggregation = if value == "none" {
-                    None
-                } else {
-                    Some(parse_snorm(&c, key, value)?)
-                };
+                spec.aggregation = Some(parse_snorm(&c, key, value)?);
+                spec.aggregation_line = i + 1;
             }
             "defuzzifier" => {
                 let spec = specs.last_mut().expect("output");
                 spec.defuzzifier = Some(parse_defuzzifier(&c, value)?);
+                spec.defuzzifier_line = i + 1;
             }
             "default" => {
                 specs.last_mut().expect("output").default = Some(c.num("default", value)?);
             }
-            "conjunction" | "disjunction" | "implication" if blocks.is_empty() => {
+            "conjunction" | "disjunction" | "implication" if section != Section::Rules => {
                 return c.err(format!("`{key}` outside a rule block"));
             }
-            "conjunction" | "disjunction" | "implication" if value == "none" => {}
-            "conjunction" => blocks.last_mut().expect("block").1 = parse_tnorm(&c, key, value)?,
-            "disjunction" => blocks.last_mut().expect("block").2 = parse_snorm(&c, key, value)?,
-            "implication" => blocks.last_mut().expect("block").3 = parse_tnorm(&c, key, value)?,
-            "rule" if blocks.is_empty() => return c.err("`rule` outside a rule block"),
+            "conjunction" => blocks.last_mut().expect("block").and = parse_tnorm(&c, key, value)?,
+            "disjunction" => blocks.last_mut().expect("block").or = parse_snorm(&c, key, value)?,
+            "implication" => {
+                blocks.last_mut().expect("block").implication = parse_tnorm(&c, key, value)?
+            }
+            "rule" if section != Section::Rules => return c.err("`rule` outside a rule block"),
             "rule" => rule_lines.push((i + 1, blocks.len() - 1, value.to_string())),
             _ => return c.err(format!("unknown key `{key}`")),
         }
@@ -513,28 +882,73 @@ pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
     if tsk {
         sys.kind = Kind::Tsk;
     }
+    // fuzzylite's linear terms take fewer coefficients than inputs and one: the missing ones
+    // count 0 (and no constant), which is what padding with zeros computes.
+    let n_in = sys.inputs.len();
+    for o in &mut sys.outputs {
+        for t in &mut o.var.terms {
+            if let Mf::Linear { coefficients } = &mut t.mf
+                && coefficients.len() <= n_in
+            {
+                coefficients.resize(n_in + 1, 0.0);
+            }
+        }
+    }
     let mut methods = Vec::with_capacity(specs.len());
+    let mut weighted_types = Vec::with_capacity(specs.len());
+    let mut integral = Vec::with_capacity(specs.len());
     for (o, spec) in sys.outputs.iter_mut().zip(&specs) {
-        // fuzzylite's default is NaN; animat never returns NaN, so it falls back to the middle of
-        // the range.
-        o.default = match spec.default {
-            Some(d) if d.is_finite() => d,
-            _ => 0.5 * (o.var.range.0 + o.var.range.1),
+        let c = Ctx {
+            file,
+            line: spec.defuzzifier_line,
         };
-        let mut defuzzifier = spec.defuzzifier.unwrap_or(Defuzzifier::Centroid {
-            resolution: 100,
-            grid: Grid::Midpoint,
-        });
+        // fuzzylite's default is NaN: an output for which no rule fires is NaN.
+        o.default = spec.default.unwrap_or(f64::NAN);
+        let (mut defuzzifier, ty) = match spec.defuzzifier {
+            None => (
+                Defuzzifier::Centroid {
+                    resolution: 100,
+                    grid: Grid::Midpoint,
+                },
+                WeightedType::Automatic,
+            ),
+            Some(Some(d)) => d,
+            Some(None) => {
+                return c.err(format!(
+                    "output `{}`: `defuzzifier: none` (fuzzylite gives no value then; name a defuzzifier)",
+                    o.var.name
+                ));
+            }
+        };
         if let Some((resolution, _)) = defuzzifier.sampling() {
             defuzzifier = defuzzifier.with_sampling(resolution, spec.grid.unwrap_or(grid));
         }
         if (exact || spec.exact) && matches!(defuzzifier, Defuzzifier::Centroid { .. }) {
             defuzzifier = Defuzzifier::ExactCentroid;
         }
+        let aggregation = match spec.aggregation {
+            None => SNorm::Maximum,
+            Some(Some(a)) => a,
+            // For a weighted defuzzifier `none` is fuzzylite's sum of a term's activations.
+            Some(None) if defuzzifier.is_weighted() => SNorm::Sum,
+            Some(None) => {
+                return Ctx {
+                    file,
+                    line: spec.aggregation_line,
+                }
+                .err(format!(
+                    "output `{}`: `aggregation: none` with {} (fuzzylite cannot aggregate then; name an s-norm)",
+                    o.var.name,
+                    defuzzifier_name(defuzzifier, ty)
+                ));
+            }
+        };
+        integral.push(!defuzzifier.is_weighted());
         methods.push(OutputMethod {
-            aggregation: spec.aggregation.unwrap_or(SNorm::Maximum),
+            aggregation,
             defuzzifier,
         });
+        weighted_types.push(ty);
     }
     if let Some(first) = methods.first().copied() {
         sys.aggregation = first.aggregation;
@@ -550,12 +964,20 @@ pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
     for (k, start) in starts.iter_mut().enumerate() {
         *start = rule_lines.iter().filter(|(_, b, _)| *b < k).count();
     }
-    for (k, (name, and, or, implication)) in blocks.into_iter().enumerate() {
+    let unwrap = |b: &BlockSpec| {
+        (
+            b.and.unwrap_or(TNorm::Minimum),
+            b.or.unwrap_or(SNorm::Maximum),
+            b.implication.unwrap_or(TNorm::Minimum),
+        )
+    };
+    for (k, b) in blocks.iter().enumerate() {
+        let (and, or, implication) = unwrap(b);
         if k == 0 {
             (sys.and, sys.or, sys.implication) = (and, or, implication);
         } else {
             sys.blocks.push(RuleBlock {
-                name,
+                name: b.name.clone(),
                 start: starts[k],
                 and,
                 or,
@@ -563,92 +985,129 @@ pub(super) fn parse(text: &str, file: &str) -> Result<FuzzySystem, FuzzyError> {
             });
         }
     }
-    for (line, _, text) in rule_lines {
-        let c = Ctx { file, line };
-        let rule = parse_rule(&c, &sys, &text)?;
-        sys.rules.push(rule);
+    // Rules: read as fuzzylite reads them, then said in the common model where they can be.
+    let mut texts = Vec::with_capacity(rule_lines.len());
+    let mut common = true;
+    for (line, b, text) in &rule_lines {
+        let c = Ctx { file, line: *line };
+        let (rule, weight) = match lang::parse_rule(&sys, text) {
+            Ok(r) => r,
+            Err(m) => return c.err(format!("rule `{}`: {m}", text.trim())),
+        };
+        let block = &blocks[*b];
+        let needs = |e: &lang::Expr, and: &mut bool, or: &mut bool| {
+            fn walk(e: &lang::Expr, and: &mut bool, or: &mut bool) {
+                match e {
+                    lang::Expr::Is { .. } => {}
+                    lang::Expr::And(a, b) => {
+                        *and = true;
+                        walk(a, and, or);
+                        walk(b, and, or);
+                    }
+                    lang::Expr::Or(a, b) => {
+                        *or = true;
+                        walk(a, and, or);
+                        walk(b, and, or);
+                    }
+                }
+            }
+            walk(e, and, or)
+        };
+        let (mut uses_and, mut uses_or) = (false, false);
+        needs(&rule.antecedent, &mut uses_and, &mut uses_or);
+        if uses_and && block.and.is_none() {
+            return c.err(format!(
+                "rule `{}` needs a conjunction, its rule block has `conjunction: none`",
+                text.trim()
+            ));
+        }
+        if uses_or && block.or.is_none() {
+            return c.err(format!(
+                "rule `{}` needs a disjunction, its rule block has `disjunction: none`",
+                text.trim()
+            ));
+        }
+        if block.implication.is_none()
+            && let Some(cl) = rule.consequent.iter().find(|cl| integral[cl.output])
+        {
+            return c.err(format!(
+                "rule `{}` concludes on `{}`, whose defuzzifier needs an implication; its rule block has `implication: none`",
+                text.trim(),
+                sys.outputs[cl.output].var.name
+            ));
+        }
+        if !(weight.is_finite() && weight >= 0.0) {
+            return c.err(format!(
+                "rule `{}`: weight {weight} (needs a number >= 0)",
+                text.trim()
+            ));
+        }
+        let (and, or, _) = unwrap(block);
+        let flat = lang::flatten(
+            &rule,
+            weight,
+            sys.inputs.len(),
+            sys.outputs.len(),
+            (and, or),
+        );
+        common &= flat.is_some();
+        sys.rules.push(
+            flat.unwrap_or_else(|| {
+                lang::project(&rule, weight, sys.inputs.len(), sys.outputs.len())
+            }),
+        );
+        texts.push(rule);
+    }
+    let mut block_options: Vec<RuleBlockOptions> = blocks.iter().map(|b| b.options).collect();
+    if block_options.is_empty() {
+        block_options.push(RuleBlockOptions::default());
+    }
+    let language = Language {
+        rules: texts,
+        blocks: block_options,
+        inputs: input_options,
+        outputs: specs.iter().map(|s| s.options).collect(),
+        weighted: weighted_types,
+    };
+    let plain_types = language.weighted.iter().zip(&sys.outputs).all(|(t, o)| {
+        *t == WeightedType::Automatic
+            || (*t == WeightedType::TakagiSugeno
+                && !o.var.terms.iter().any(|t| t.mf.is_monotonic()))
+    });
+    let plain = common
+        && plain_types
+        && language
+            .blocks
+            .iter()
+            .all(|b| *b == RuleBlockOptions::default())
+        && language
+            .inputs
+            .iter()
+            .chain(&language.outputs)
+            .all(|o| *o == VariableOptions::default());
+    if !plain {
+        sys.language = Some(Box::new(language));
+    }
+    // fuzzylite reads two terms of one name; rules name the first.
+    for (k, (output, v, name, line)) in term_lines.iter().enumerate() {
+        if let Some((_, _, _, first)) = term_lines[..k]
+            .iter()
+            .find(|(o, w, n, _)| o == output && w == v && n == name)
+        {
+            let var = if *output {
+                &sys.outputs[*v].var.name
+            } else {
+                &sys.inputs[*v].name
+            };
+            warnings.push(format!(
+                "{file}:{line}: variable `{var}` has a second term named `{name}` (the first is on line {first}); rules name the first, as in fuzzylite"
+            ));
+        }
     }
     sys.check().map_err(|e| FuzzyError::Parse {
         file: file.into(),
         line: 0,
         message: e.to_string(),
     })?;
-    Ok(sys)
-}
-
-/// Parses `if X is A and Y is B then Z is C [and ...] [with w]` against `sys`'s variables.
-fn parse_rule(c: &Ctx, sys: &FuzzySystem, text: &str) -> Result<Rule, FuzzyError> {
-    let t = text.trim();
-    let Some(rest) = t.strip_prefix("if ") else {
-        return c.err(format!("rule `{t}` does not start with `if`"));
-    };
-    let Some((ante, cons)) = rest.split_once(" then ") else {
-        return c.err(format!("rule `{t}` has no `then`"));
-    };
-    let (cons, weight) = match cons.rsplit_once(" with ") {
-        Some((cons, w)) => (cons, c.num("with", w)?),
-        None => (cons, 1.0),
-    };
-    let has_and = ante.contains(" and ");
-    let has_or = ante.contains(" or ");
-    if has_and && has_or {
-        return c.err(format!("rule `{t}` mixes `and` and `or` (not supported)"));
-    }
-    let (connective, sep) = if has_or {
-        (Connective::Or, " or ")
-    } else {
-        (Connective::And, " and ")
-    };
-    if ante.contains('(') {
-        return c.err(format!("rule `{t}`: parentheses are not supported"));
-    }
-    let mut antecedent = vec![None; sys.inputs.len()];
-    for clause in ante.split(sep) {
-        let (var, term) = clause_parts(c, clause, t)?;
-        let Some(i) = sys.input_index(var) else {
-            return c.err(format!("rule `{t}`: unknown input `{var}`"));
-        };
-        if term == "any" {
-            continue;
-        }
-        let Some(k) = sys.inputs[i].terms.iter().position(|x| x.name == term) else {
-            return c.err(format!("rule `{t}`: input `{var}` has no term `{term}`"));
-        };
-        if antecedent[i].is_some() {
-            return c.err(format!("rule `{t}`: input `{var}` appears twice"));
-        }
-        antecedent[i] = Some(k);
-    }
-    let mut consequent = vec![None; sys.outputs.len()];
-    for clause in cons.split(" and ") {
-        let (var, term) = clause_parts(c, clause, t)?;
-        let Some(o) = sys.output_index(var) else {
-            return c.err(format!("rule `{t}`: unknown output `{var}`"));
-        };
-        let Some(k) = sys.outputs[o].var.terms.iter().position(|x| x.name == term) else {
-            return c.err(format!("rule `{t}`: output `{var}` has no term `{term}`"));
-        };
-        consequent[o] = Some(k);
-    }
-    Ok(Rule {
-        antecedent,
-        consequent,
-        weight,
-        connective,
-    })
-}
-
-fn clause_parts<'a>(
-    c: &Ctx,
-    clause: &'a str,
-    rule: &str,
-) -> Result<(&'a str, &'a str), FuzzyError> {
-    let w: Vec<&str> = clause.split_whitespace().collect();
-    match w.as_slice() {
-        [var, "is", term] => Ok((var, term)),
-        [_, "is", hedge, _] => c.err(format!("rule `{rule}`: hedge `{hedge}` is not supported")),
-        _ => c.err(format!(
-            "rule `{rule}`: cannot read clause `{clause}` (expected `variable is term`)"
-        )),
-    }
+    Ok((sys, warnings))
 }

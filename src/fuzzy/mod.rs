@@ -35,8 +35,16 @@ mod engine;
 mod fcl;
 mod fis;
 mod fll;
+mod function;
+mod general;
+mod lang;
+mod terms;
 
 pub use engine::Engine;
+pub use lang::{
+    Activation, Comparison, Conclusion, Expr, Hedge, Language, RuleBlockOptions, RuleText, VarRef,
+    VariableOptions, WeightedType,
+};
 
 use serde::{Deserialize, Serialize};
 
@@ -127,6 +135,138 @@ pub enum Mf {
         /// Where the membership is 1.
         x: f64,
     },
+    /// fuzzylite's `Rectangle`: 1 on `[start, end]`, 0 elsewhere.
+    Rectangle {
+        /// Start of the plateau.
+        start: f64,
+        /// End of the plateau.
+        end: f64,
+    },
+    /// fuzzylite's `GaussianProduct`: a Gaussian rising to `mean_a`, 1 up to `mean_b`, a
+    /// Gaussian falling after it (MATLAB's `gauss2mf`).
+    GaussianProduct {
+        /// Centre of the rising Gaussian.
+        mean_a: f64,
+        /// Its width.
+        sigma_a: f64,
+        /// Centre of the falling Gaussian.
+        mean_b: f64,
+        /// Its width.
+        sigma_b: f64,
+    },
+    /// fuzzylite's `Cosine`: `0.5 (1 + cos(2 pi (x - center) / width))` on
+    /// `[center - width / 2, center + width / 2]`, 0 elsewhere.
+    Cosine {
+        /// Centre.
+        center: f64,
+        /// Width of the support.
+        width: f64,
+    },
+    /// fuzzylite's `Concave`: rises (or falls, when `inflection > end`) towards 1 at `end`.
+    Concave {
+        /// Where the membership is 0.5.
+        inflection: f64,
+        /// Where it reaches 1.
+        end: f64,
+    },
+    /// fuzzylite's `Ramp`: 0 at `start`, 1 at `end` (falling when `end < start`).
+    Ramp {
+        /// Where the membership is 0.
+        start: f64,
+        /// Where it is 1.
+        end: f64,
+    },
+    /// fuzzylite's `Sigmoid` `1 / (1 + exp(-slope (x - inflection)))` (MATLAB's `sigmf`).
+    Sigmoid {
+        /// Where the membership is 0.5.
+        inflection: f64,
+        /// The slope there (negative: falling).
+        slope: f64,
+    },
+    /// fuzzylite's `SigmoidDifference`: `|s(rising, left) - s(falling, right)|` (MATLAB's
+    /// `dsigmf`).
+    SigmoidDifference {
+        /// Inflection of the first sigmoid.
+        left: f64,
+        /// Its slope.
+        rising: f64,
+        /// Slope of the second sigmoid.
+        falling: f64,
+        /// Its inflection.
+        right: f64,
+    },
+    /// fuzzylite's `SigmoidProduct`: `s(rising, left) s(falling, right)` (MATLAB's `psigmf`).
+    SigmoidProduct {
+        /// Inflection of the first sigmoid.
+        left: f64,
+        /// Its slope.
+        rising: f64,
+        /// Slope of the second sigmoid.
+        falling: f64,
+        /// Its inflection.
+        right: f64,
+    },
+    /// fuzzylite's `SShape`: a smooth step from 0 at `start` to 1 at `end` (MATLAB's `smf`).
+    SShape {
+        /// Where the membership leaves 0.
+        start: f64,
+        /// Where it reaches 1.
+        end: f64,
+    },
+    /// fuzzylite's `ZShape`: a smooth step from 1 at `start` to 0 at `end` (MATLAB's `zmf`).
+    ZShape {
+        /// Where the membership leaves 1.
+        start: f64,
+        /// Where it reaches 0.
+        end: f64,
+    },
+    /// fuzzylite's `PiShape`: an S-shape up to a plateau, a Z-shape down (MATLAB's `pimf`).
+    PiShape {
+        /// Where the membership leaves 0.
+        bottom_left: f64,
+        /// Where it reaches 1.
+        top_left: f64,
+        /// Where it leaves 1.
+        top_right: f64,
+        /// Where it reaches 0.
+        bottom_right: f64,
+    },
+    /// fuzzylite's `Spike` `exp(-|10 (x - center) / width|)` (a width of 0 is read as a
+    /// [`Mf::Singleton`]).
+    Spike {
+        /// Centre.
+        center: f64,
+        /// Width (not 0).
+        width: f64,
+    },
+    /// fuzzylite's `Binary`: 1 from `start` on towards `direction` (above or below), else 0.
+    Binary {
+        /// The edge.
+        start: f64,
+        /// Any number above `start` (1 from `start` up) or below it (1 up to `start`).
+        direction: f64,
+    },
+    /// fuzzylite's `Discrete`: points `(x, y)` in increasing `x`, interpolated linearly between
+    /// them, the first and last `y` held beyond the ends.
+    Discrete {
+        /// The points.
+        xy: Vec<(f64, f64)>,
+    },
+    /// fuzzylite's `Function`: a formula of the variables' values (and of `x`, the point where
+    /// the membership is asked), with fuzzylite's operators and functions. As an output term of
+    /// a weighted defuzzifier it gives the consequent value; the engine evaluates it.
+    Function {
+        /// The formula, as written.
+        formula: String,
+    },
+    /// A term scaled by a height other than 1 (fuzzylite's optional last parameter of every
+    /// membership function).
+    Height {
+        /// The height (the membership is `height` times the term's).
+        height: f64,
+        /// The term.
+        mf: Box<Mf>,
+    },
     /// TSK zero-order consequent `z = value`.
     Constant {
         /// The value.
@@ -154,68 +294,8 @@ fn gt(a: f64, b: f64, tol: f64) -> bool {
 }
 
 impl Mf {
-    /// The membership of `x`, comparing with tolerance `tol` (0 for plain IEEE comparisons,
-    /// [`FUZZYLITE_TOLERANCE`] to reproduce fuzzylite). Consequent functions give 0.
-    #[inline]
-    pub fn membership(&self, x: f64, tol: f64) -> f64 {
-        match *self {
-            Mf::Triangle { a, b, c } => {
-                if lt(x, a, tol) || gt(x, c, tol) {
-                    0.0
-                } else if eq(x, b, tol) {
-                    1.0
-                } else if lt(x, b, tol) {
-                    if a == f64::NEG_INFINITY {
-                        1.0
-                    } else {
-                        (x - a) / (b - a)
-                    }
-                } else if c == f64::INFINITY {
-                    1.0
-                } else {
-                    (c - x) / (c - b)
-                }
-            }
-            Mf::Trapezoid { a, b, c, d } => {
-                if lt(x, a, tol) || gt(x, d, tol) {
-                    0.0
-                } else if lt(x, b, tol) {
-                    if a == f64::NEG_INFINITY {
-                        1.0
-                    } else {
-                        (x - a) / (b - a)
-                    }
-                } else if !gt(x, c, tol) {
-                    1.0
-                } else if lt(x, d, tol) {
-                    if d == f64::INFINITY {
-                        1.0
-                    } else {
-                        (d - x) / (d - c)
-                    }
-                } else if d == f64::INFINITY {
-                    1.0
-                } else {
-                    0.0
-                }
-            }
-            Mf::Gaussian { mean, sigma } => {
-                let z = (x - mean) / sigma;
-                (-0.5 * z * z).exp()
-            }
-            Mf::Bell { a, b, c } => 1.0 / (1.0 + ((x - c) / a).abs().powf(2.0 * b)),
-            Mf::Singleton { x: s } => {
-                if eq(x, s, tol) {
-                    1.0
-                } else {
-                    0.0
-                }
-            }
-            Mf::Constant { .. } | Mf::Linear { .. } => 0.0,
-        }
-    }
-
-    /// The consequent value of a TSK term (or the position of a singleton) for `inputs`.
+    /// The consequent value of a TSK term (or the position of a singleton) for `inputs`
+    /// (`None` for membership functions and for a [`Mf::Function`], which the engine evaluates).
     pub fn consequent(&self, inputs: &[f64]) -> Option<f64> {
         match self {
             Mf::Constant { value } => Some(*value),
@@ -224,21 +304,36 @@ impl Mf {
                 let (c0, cs) = coefficients.split_last()?;
                 Some(cs.iter().zip(inputs).map(|(c, x)| c * x).sum::<f64>() + c0)
             }
+            // fuzzylite's constant and linear terms ignore their height.
+            Mf::Height { mf, .. } if matches!(**mf, Mf::Constant { .. } | Mf::Linear { .. }) => {
+                mf.consequent(inputs)
+            }
             _ => None,
         }
     }
 
-    /// The interval outside which the membership is 0 (infinite for Gaussian and bell).
+    /// The interval outside which the membership is 0 (infinite where it is not bounded).
     pub fn support(&self) -> (f64, f64) {
         match *self {
             Mf::Triangle { a, c, .. } => (a, c),
             Mf::Trapezoid { a, d, .. } => (a, d),
             Mf::Singleton { x } => (x, x),
+            Mf::Rectangle { start, end } => (start, end),
+            Mf::Cosine { center, width } => {
+                (center - 0.5 * width.abs(), center + 0.5 * width.abs())
+            }
+            Mf::PiShape {
+                bottom_left,
+                bottom_right,
+                ..
+            } => (bottom_left, bottom_right),
+            Mf::Height { ref mf, .. } => mf.support(),
             _ => (f64::NEG_INFINITY, f64::INFINITY),
         }
     }
 
-    /// The parameters in the order the file formats write them.
+    /// The parameters in the order the file formats write them (a height last; a discrete
+    /// term's points as `x y` pairs; none for a function, whose formula is text).
     pub fn params(&self) -> Vec<f64> {
         match self {
             Mf::Triangle { a, b, c } => vec![*a, *b, *c],
@@ -248,7 +343,83 @@ impl Mf {
             Mf::Singleton { x } => vec![*x],
             Mf::Constant { value } => vec![*value],
             Mf::Linear { coefficients } => coefficients.clone(),
+            Mf::Rectangle { start, end }
+            | Mf::Ramp { start, end }
+            | Mf::SShape { start, end }
+            | Mf::ZShape { start, end } => vec![*start, *end],
+            Mf::GaussianProduct {
+                mean_a,
+                sigma_a,
+                mean_b,
+                sigma_b,
+            } => vec![*mean_a, *sigma_a, *mean_b, *sigma_b],
+            Mf::Cosine { center, width } | Mf::Spike { center, width } => vec![*center, *width],
+            Mf::Concave { inflection, end } => vec![*inflection, *end],
+            Mf::Sigmoid { inflection, slope } => vec![*inflection, *slope],
+            Mf::SigmoidDifference {
+                left,
+                rising,
+                falling,
+                right,
+            }
+            | Mf::SigmoidProduct {
+                left,
+                rising,
+                falling,
+                right,
+            } => vec![*left, *rising, *falling, *right],
+            Mf::PiShape {
+                bottom_left,
+                top_left,
+                top_right,
+                bottom_right,
+            } => vec![*bottom_left, *top_left, *top_right, *bottom_right],
+            Mf::Binary { start, direction } => vec![*start, *direction],
+            Mf::Discrete { xy } => xy.iter().flat_map(|&(x, y)| [x, y]).collect(),
+            Mf::Function { .. } => Vec::new(),
+            Mf::Height { height, mf } => {
+                let mut p = mf.params();
+                p.push(*height);
+                p
+            }
         }
+    }
+
+    /// fuzzylite's name of the term's type (`Triangle`, ..., `Spike` for a singleton).
+    pub fn type_name(&self) -> &'static str {
+        match self {
+            Mf::Triangle { .. } => "Triangle",
+            Mf::Trapezoid { .. } => "Trapezoid",
+            Mf::Gaussian { .. } => "Gaussian",
+            Mf::Bell { .. } => "Bell",
+            Mf::Singleton { .. } | Mf::Spike { .. } => "Spike",
+            Mf::Constant { .. } => "Constant",
+            Mf::Linear { .. } => "Linear",
+            Mf::Rectangle { .. } => "Rectangle",
+            Mf::GaussianProduct { .. } => "GaussianProduct",
+            Mf::Cosine { .. } => "Cosine",
+            Mf::Concave { .. } => "Concave",
+            Mf::Ramp { .. } => "Ramp",
+            Mf::Sigmoid { .. } => "Sigmoid",
+            Mf::SigmoidDifference { .. } => "SigmoidDifference",
+            Mf::SigmoidProduct { .. } => "SigmoidProduct",
+            Mf::SShape { .. } => "SShape",
+            Mf::ZShape { .. } => "ZShape",
+            Mf::PiShape { .. } => "PiShape",
+            Mf::Binary { .. } => "Binary",
+            Mf::Discrete { .. } => "Discrete",
+            Mf::Function { .. } => "Function",
+            Mf::Height { mf, .. } => mf.type_name(),
+        }
+    }
+
+    /// Whether it is a consequent function (constant, linear or function) rather than a
+    /// membership function.
+    pub fn is_functional(&self) -> bool {
+        matches!(
+            self.unscaled().0,
+            Mf::Constant { .. } | Mf::Linear { .. } | Mf::Function { .. }
+        )
     }
 
     fn check(&self, what: &str) -> Result<(), FuzzyError> {
@@ -270,6 +441,17 @@ impl Mf {
                 bad("needs sigma > 0")
             }
             Mf::Bell { a: 0.0, .. } => bad("needs a != 0"),
+            Mf::Cosine { width: 0.0, .. } => bad("needs width != 0"),
+            Mf::Spike { width: 0.0, .. } => bad("needs width != 0"),
+            Mf::Discrete { ref xy } if xy.is_empty() => bad("needs at least one point"),
+            Mf::Discrete { ref xy } if xy.windows(2).any(|w| !(w[0].0 <= w[1].0)) => {
+                bad("needs its points in increasing x")
+            }
+            Mf::Function { ref formula } if formula.trim().is_empty() => bad("has no formula"),
+            Mf::Height { ref mf, .. } if matches!(**mf, Mf::Height { .. }) => {
+                bad("has two heights")
+            }
+            Mf::Height { ref mf, .. } => mf.check(what),
             _ => Ok(()),
         }
     }
@@ -283,28 +465,92 @@ fn valid_name(name: &str) -> bool {
             .all(|c| c.is_alphanumeric() || matches!(c, '_' | '-' | '.'))
 }
 
-/// A t-norm (fuzzy AND, implication).
+/// A t-norm (fuzzy AND, implication), each as fuzzylite 6 computes it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum TNorm {
     /// `min(a, b)` (for implication: clipping).
     Minimum,
-    /// `a * b` (for implication: scaling).
+    /// `a * b` (fuzzylite's `AlgebraicProduct`; for implication: scaling).
     Product,
+    /// `max(0, a + b - 1)`.
+    BoundedDifference,
+    /// `min(a, b)` when `max(a, b) = 1`, else 0.
+    DrasticProduct,
+    /// `a b / (2 - (a + b - a b))`.
+    EinsteinProduct,
+    /// `a b / (a + b - a b)` (0 when `a + b = 0`).
+    HamacherProduct,
+    /// `min(a, b)` when `a + b > 1`, else 0.
+    NilpotentMinimum,
 }
 
 impl TNorm {
-    /// Applies the norm.
+    /// Every t-norm, in fuzzylite's order.
+    pub const ALL: [TNorm; 7] = [
+        TNorm::Minimum,
+        TNorm::Product,
+        TNorm::BoundedDifference,
+        TNorm::DrasticProduct,
+        TNorm::EinsteinProduct,
+        TNorm::HamacherProduct,
+        TNorm::NilpotentMinimum,
+    ];
+
+    /// Applies the norm (the comparisons of the drastic, Hamacher and nilpotent norms exact).
     #[inline]
     pub fn apply(self, a: f64, b: f64) -> f64 {
+        self.apply_tol(a, b, 0.0)
+    }
+
+    /// Applies the norm, comparing with tolerance `tol` where the norm compares
+    /// ([`FUZZYLITE_TOLERANCE`] to reproduce fuzzylite).
+    #[inline]
+    pub fn apply_tol(self, a: f64, b: f64, tol: f64) -> f64 {
         match self {
             TNorm::Minimum => a.min(b),
             TNorm::Product => a * b,
+            TNorm::BoundedDifference => (a + b - 1.0).max(0.0),
+            TNorm::DrasticProduct => {
+                if eq(a.max(b), 1.0, tol) {
+                    a.min(b)
+                } else {
+                    0.0
+                }
+            }
+            TNorm::EinsteinProduct => (a * b) / (2.0 - (a + b - a * b)),
+            TNorm::HamacherProduct => {
+                if eq(a + b, 0.0, tol) {
+                    0.0
+                } else {
+                    (a * b) / (a + b - a * b)
+                }
+            }
+            TNorm::NilpotentMinimum => {
+                if gt(a + b, 1.0, tol) {
+                    a.min(b)
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+
+    /// fuzzylite's class name (what FLL writes).
+    pub fn fuzzylite_name(self) -> &'static str {
+        match self {
+            TNorm::Minimum => "Minimum",
+            TNorm::Product => "AlgebraicProduct",
+            TNorm::BoundedDifference => "BoundedDifference",
+            TNorm::DrasticProduct => "DrasticProduct",
+            TNorm::EinsteinProduct => "EinsteinProduct",
+            TNorm::HamacherProduct => "HamacherProduct",
+            TNorm::NilpotentMinimum => "NilpotentMinimum",
         }
     }
 }
 
-/// An s-norm (fuzzy OR, aggregation).
+/// An s-norm (fuzzy OR, aggregation), each as fuzzylite 6 computes it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum SNorm {
@@ -312,21 +558,89 @@ pub enum SNorm {
     Maximum,
     /// `min(1, a + b)`.
     BoundedSum,
-    /// `a + b` (MATLAB's `sum` aggregation).
+    /// `a + b` (fuzzylite's `UnboundedSum`, MATLAB's `sum` aggregation).
     Sum,
-    /// `a + b - a b` (MATLAB's `probor`).
+    /// `a + b - a b` (fuzzylite's `AlgebraicSum`, MATLAB's `probor`).
     ProbabilisticSum,
+    /// `max(a, b)` when `min(a, b) = 0`, else 1.
+    DrasticSum,
+    /// `(a + b) / (1 + a b)`.
+    EinsteinSum,
+    /// `(a + b - 2 a b) / (1 - a b)` (1 when `a b = 1`).
+    HamacherSum,
+    /// `max(a, b)` when `a + b < 1`, else 1.
+    NilpotentMaximum,
+    /// `(a + b) / max(1, a + b)`.
+    NormalizedSum,
 }
 
 impl SNorm {
-    /// Applies the norm.
+    /// Every s-norm, in fuzzylite's order.
+    pub const ALL: [SNorm; 9] = [
+        SNorm::Maximum,
+        SNorm::ProbabilisticSum,
+        SNorm::BoundedSum,
+        SNorm::DrasticSum,
+        SNorm::EinsteinSum,
+        SNorm::HamacherSum,
+        SNorm::NilpotentMaximum,
+        SNorm::NormalizedSum,
+        SNorm::Sum,
+    ];
+
+    /// Applies the norm (the comparisons of the drastic, Hamacher and nilpotent norms exact).
     #[inline]
     pub fn apply(self, a: f64, b: f64) -> f64 {
+        self.apply_tol(a, b, 0.0)
+    }
+
+    /// Applies the norm, comparing with tolerance `tol` where the norm compares
+    /// ([`FUZZYLITE_TOLERANCE`] to reproduce fuzzylite).
+    #[inline]
+    pub fn apply_tol(self, a: f64, b: f64, tol: f64) -> f64 {
         match self {
             SNorm::Maximum => a.max(b),
             SNorm::BoundedSum => (a + b).min(1.0),
             SNorm::Sum => a + b,
             SNorm::ProbabilisticSum => a + b - a * b,
+            SNorm::DrasticSum => {
+                if eq(a.min(b), 0.0, tol) {
+                    a.max(b)
+                } else {
+                    1.0
+                }
+            }
+            SNorm::EinsteinSum => (a + b) / (1.0 + a * b),
+            SNorm::HamacherSum => {
+                if eq(a * b, 1.0, tol) {
+                    1.0
+                } else {
+                    (a + b - 2.0 * a * b) / (1.0 - a * b)
+                }
+            }
+            SNorm::NilpotentMaximum => {
+                if lt(a + b, 1.0, tol) {
+                    a.max(b)
+                } else {
+                    1.0
+                }
+            }
+            SNorm::NormalizedSum => (a + b) / (a + b).max(1.0),
+        }
+    }
+
+    /// fuzzylite's class name (what FLL writes).
+    pub fn fuzzylite_name(self) -> &'static str {
+        match self {
+            SNorm::Maximum => "Maximum",
+            SNorm::BoundedSum => "BoundedSum",
+            SNorm::Sum => "UnboundedSum",
+            SNorm::ProbabilisticSum => "AlgebraicSum",
+            SNorm::DrasticSum => "DrasticSum",
+            SNorm::EinsteinSum => "EinsteinSum",
+            SNorm::HamacherSum => "HamacherSum",
+            SNorm::NilpotentMaximum => "NilpotentMaximum",
+            SNorm::NormalizedSum => "NormalizedSum",
         }
     }
 }
@@ -489,12 +803,22 @@ pub struct Variable {
 }
 
 /// An output variable: a variable with the value it takes when no rule fires.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Output {
     /// The variable.
     pub var: Variable,
-    /// The fallback value when no rule fires (or all firing is below the minimum): never NaN.
+    /// The value when no rule fires for the output (or all firing is below the minimum); NaN
+    /// (fuzzylite's `default: nan`) makes the output NaN then.
     pub default: f64,
+}
+
+/// Outputs compare equal when their variables are equal and their defaults are equal or both
+/// NaN (so that a system with `default: nan` equals itself).
+impl PartialEq for Output {
+    fn eq(&self, other: &Self) -> bool {
+        self.var == other.var
+            && (self.default == other.default || (self.default.is_nan() && other.default.is_nan()))
+    }
 }
 
 /// How a rule's antecedent clauses combine.
@@ -569,6 +893,12 @@ pub struct FuzzySystem {
     /// block's. Starts must not decrease and must not exceed the number of rules.
     #[serde(default)]
     pub blocks: Vec<RuleBlock>,
+    /// What fuzzylite's language says beyond the fields above: rule expressions with hedges,
+    /// parentheses and output variables, activation methods, disabled variables and rule
+    /// blocks, `lock-range` and `lock-previous`, the weighted defuzzifiers' types. `None` for a
+    /// system that needs none of it (the engine then takes its fast paths).
+    #[serde(default)]
+    pub language: Option<Box<Language>>,
 }
 
 impl FuzzySystem {
@@ -593,6 +923,7 @@ impl FuzzySystem {
             tolerance: 0.0,
             output_methods: Vec::new(),
             blocks: Vec::new(),
+            language: None,
         }
     }
 
@@ -689,6 +1020,30 @@ impl FuzzySystem {
             self.min_firing.to_string(),
             other.min_firing.to_string(),
         );
+        let summary = |s: &FuzzySystem| {
+            s.language
+                .as_deref()
+                .map_or_else(|| "none".to_string(), |l| language_summary(s, l))
+        };
+        cmp(
+            "fuzzylite language settings".into(),
+            summary(self),
+            summary(other),
+        );
+        for (a, b) in self.inputs.iter().zip(&other.inputs).chain(
+            self.outputs
+                .iter()
+                .map(|o| &o.var)
+                .zip(other.outputs.iter().map(|o| &o.var)),
+        ) {
+            for (s, t) in a.terms.iter().zip(&b.terms) {
+                cmp(
+                    format!("term `{}.{}`", a.name, s.name),
+                    format!("{:?}", s.mf),
+                    format!("{:?}", t.mf),
+                );
+            }
+        }
         for r in 0..self.rules.len().min(other.rules.len()) {
             cmp(
                 format!("rule {} operators", r + 1),
@@ -768,13 +1123,8 @@ impl FuzzySystem {
                     v.name
                 ));
             }
-            let mut terms = std::collections::BTreeSet::new();
-            if let Some(t) = v.terms.iter().find(|t| !terms.insert(t.name.as_str())) {
-                return inv(format!(
-                    "variable `{}` has two terms named `{}`",
-                    v.name, t.name
-                ));
-            }
+            // Two terms of one name are allowed, as in fuzzylite: rules name the first (the readers
+            // warn).
             if let Some(t) = v.terms.iter().find(|t| !valid_name(&t.name)) {
                 return inv(format!(
                     "term name `{}` of `{}`: use letters, digits, `_`, `-` and `.` (every format must carry it)",
@@ -788,7 +1138,9 @@ impl FuzzySystem {
             .chain(self.outputs.iter().map(|o| &o.var))
         {
             let (lo, hi) = v.range;
-            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+            // An empty range (fuzzylite reads MATLAB's `[0 0]`) is only refused where it is
+            // sampled (below).
+            if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
                 return inv(format!("variable `{}` has range [{lo}, {hi}]", v.name));
             }
             for t in &v.terms {
@@ -796,20 +1148,16 @@ impl FuzzySystem {
             }
         }
         for o in &self.outputs {
-            if !o.default.is_finite() {
+            if o.default.is_infinite() {
                 return inv(format!(
-                    "output `{}` has default {} (must be a number)",
+                    "output `{}` has default {} (must be a number or NaN)",
                     o.var.name, o.default
                 ));
             }
-            let functional = o
-                .var
-                .terms
-                .iter()
-                .any(|t| matches!(t.mf, Mf::Constant { .. } | Mf::Linear { .. }));
+            let functional = o.var.terms.iter().any(|t| t.mf.is_functional());
             if functional && self.kind == Kind::Mamdani {
                 return inv(format!(
-                    "Mamdani output `{}` has constant/linear terms",
+                    "Mamdani output `{}` has constant/linear/function terms",
                     o.var.name
                 ));
             }
@@ -840,6 +1188,14 @@ impl FuzzySystem {
                 aggregation,
                 defuzzifier,
             } = self.output_method(o);
+            let (lo, hi) = out.var.range;
+            if (defuzzifier.sampling().is_some() || defuzzifier == Defuzzifier::ExactCentroid)
+                && !(lo < hi)
+            {
+                return inv(format!(
+                    "output `{name}` has range [{lo}, {hi}], which its defuzzifier cannot sample"
+                ));
+            }
             if let Some((resolution, _)) = defuzzifier.sampling()
                 && !(2..=crate::limits::RESOLUTION).contains(&resolution)
             {
@@ -849,22 +1205,20 @@ impl FuzzySystem {
                 ));
             }
             let weighted = defuzzifier.is_weighted();
-            if self.kind == Kind::Tsk && !weighted {
-                return inv(format!(
-                    "TSK output `{name}` needs a weighted-average or weighted-sum defuzzifier, has {defuzzifier:?}"
-                ));
-            }
-            if weighted
-                && let Some(t) =
-                    out.var.terms.iter().find(|t| {
-                        t.mf.consequent(&[]).is_none() && !matches!(t.mf, Mf::Linear { .. })
-                    })
+            // A TSK system may have Mamdani outputs too (fuzzylite's hybrid controllers); an
+            // output with consequent functions needs a weighted defuzzifier.
+            if let Some(t) = out.var.terms.iter().find(|t| t.mf.is_functional())
+                && !weighted
             {
                 return inv(format!(
-                    "weighted defuzzification needs singleton/constant/linear terms, `{name}.{}` is {:?}",
-                    t.name, t.mf
+                    "output `{name}` has the consequent function `{}` ({}) and needs a weighted-average or weighted-sum defuzzifier, has {defuzzifier:?}",
+                    t.name,
+                    t.mf.type_name()
                 ));
             }
+            // fuzzylite's weighted defuzzifiers take any term: a monotonic one by its Tsukamoto
+            // inverse, any other by its membership of the activation degree (what fuzzylite
+            // computes); the engine evaluates those as fuzzylite does.
             if defuzzifier == Defuzzifier::ExactCentroid {
                 if let Some(t) = out
                     .var
@@ -875,6 +1229,21 @@ impl FuzzySystem {
                     return inv(format!(
                         "output `{name}`: the exact centroid integrates triangles and trapezoids only, term `{}` is {:?} (use a sampled centroid)",
                         t.name, t.mf
+                    ));
+                }
+                if let Some(r) = (0..self.rules.len()).find(|&r| {
+                    self.rules[r].consequent[o].is_some()
+                        && !matches!(self.rule_operators(r).2, TNorm::Minimum | TNorm::Product)
+                }) {
+                    return inv(format!(
+                        "output `{name}`: the exact centroid needs minimum or product implication, rule {} has {:?}",
+                        r + 1,
+                        self.rule_operators(r).2
+                    ));
+                }
+                if self.language.is_some() {
+                    return inv(format!(
+                        "output `{name}`: the exact centroid is not available with fuzzylite's language settings (hedges, activation methods, variable options); use a sampled centroid"
                     ));
                 }
                 if !matches!(aggregation, SNorm::Maximum | SNorm::Sum) {
@@ -943,6 +1312,28 @@ impl FuzzySystem {
                 return inv(format!("rule {} has weight {}", r + 1, rule.weight));
             }
         }
+        if let Some(lang) = &self.language {
+            lang.check(self)?;
+        }
+        for (v, output) in self
+            .inputs
+            .iter()
+            .map(|v| (v, false))
+            .chain(self.outputs.iter().map(|o| (&o.var, true)))
+        {
+            for t in &v.terms {
+                if let Mf::Function { formula } = t.mf.unscaled().0 {
+                    function::Formula::compile(formula, self).map_err(|m| {
+                        FuzzyError::Invalid(format!(
+                            "{} `{}`, term `{}`: {m}",
+                            if output { "output" } else { "input" },
+                            v.name,
+                            t.name
+                        ))
+                    })?;
+                }
+            }
+        }
         Ok(())
     }
 
@@ -955,6 +1346,16 @@ impl FuzzySystem {
     /// a tolerance of 1e-6; the system read uses the same ([`FUZZYLITE_TOLERANCE`]).
     pub fn from_fll(text: &str, file: &str) -> Result<Self, FuzzyError> {
         fll::parse(text, file)
+    }
+
+    /// Reads a system from FLL text as [`FuzzySystem::from_fll`] does, with the warnings the
+    /// reader gives (each naming the file and line): a variable with two terms of one name,
+    /// which fuzzylite reads too (rules name the first).
+    pub fn from_fll_with_warnings(
+        text: &str,
+        file: &str,
+    ) -> Result<(Self, Vec<String>), FuzzyError> {
+        fll::parse_with_warnings(text, file)
     }
 
     /// Writes the system as fuzzylite FLL.
@@ -990,7 +1391,8 @@ impl FuzzySystem {
         fcl::write(self)
     }
 
-    /// Reads a system from a file, by extension (`.fis` or `.fll`).
+    /// Reads a system from a file, by extension (`.fis` or `.fll`); the readers' warnings
+    /// (two terms of one name) go to standard error.
     pub fn load(path: &std::path::Path) -> Result<Self, crate::Error> {
         let text = std::fs::read_to_string(path).map_err(|e| crate::Error::io(path, e))?;
         let name = path.display().to_string();
@@ -999,15 +1401,19 @@ impl FuzzySystem {
             .and_then(|e| e.to_str())
             .unwrap_or("")
             .to_ascii_lowercase();
-        Ok(match ext.as_str() {
-            "fis" => Self::from_fis(&text, &name)?,
-            "fll" => Self::from_fll(&text, &name)?,
+        let (sys, warnings) = match ext.as_str() {
+            "fis" => fis::parse_with_warnings(&text, &name)?,
+            "fll" => fll::parse_with_warnings(&text, &name)?,
             _ => {
                 return Err(crate::Error::Other(format!(
                     "{name}: unknown controller format `.{ext}` (expected .fis or .fll)"
                 )));
             }
-        })
+        };
+        for w in warnings {
+            eprintln!("warning: {w}");
+        }
+        Ok(sys)
     }
 
     /// Writes the system to a file, by extension (`.fis`, `.fll` or `.fcl`), atomically.
@@ -1032,6 +1438,60 @@ impl FuzzySystem {
         };
         crate::checkpoint::write_atomic(path, text.as_bytes()).map_err(crate::Error::from)
     }
+}
+
+/// What a system's language says beyond the common fields, in a few words (for messages).
+pub(crate) fn language_summary(sys: &FuzzySystem, lang: &Language) -> String {
+    let mut parts = Vec::new();
+    let expressions = lang
+        .rules
+        .iter()
+        .zip(&sys.rules)
+        .filter(|(t, r)| **t != lang::rule_expression(r))
+        .count();
+    if expressions > 0 {
+        parts.push(format!(
+            "{expressions} rule{} with hedges, parentheses, mixed connectives or output variables",
+            if expressions == 1 { "" } else { "s" }
+        ));
+    }
+    for (k, b) in lang.blocks.iter().enumerate() {
+        if !b.enabled {
+            parts.push(format!("rule block {} disabled", k + 1));
+        }
+        if b.activation != Activation::General {
+            parts.push(format!(
+                "rule block {} activation {}",
+                k + 1,
+                b.activation.to_fll()
+            ));
+        }
+    }
+    let vars = sys
+        .inputs
+        .iter()
+        .zip(&lang.inputs)
+        .chain(sys.outputs.iter().map(|o| &o.var).zip(&lang.outputs));
+    for (v, o) in vars {
+        if !o.enabled {
+            parts.push(format!("`{}` disabled", v.name));
+        }
+        if o.lock_range {
+            parts.push(format!("`{}` lock-range", v.name));
+        }
+        if o.lock_previous {
+            parts.push(format!("`{}` lock-previous", v.name));
+        }
+    }
+    for (o, t) in lang.weighted.iter().enumerate() {
+        if *t != WeightedType::Automatic {
+            parts.push(format!("`{}` weighted type {t:?}", sys.outputs[o].var.name));
+        }
+    }
+    if parts.is_empty() {
+        parts.push("nothing beyond the common settings".into());
+    }
+    parts.join(", ")
 }
 
 /// Formats a number so that it reads back to the same `f64` (shortest round-trip form).

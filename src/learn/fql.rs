@@ -352,6 +352,7 @@ pub(super) fn peak(mf: &Mf) -> f64 {
         Mf::Singleton { x } => x,
         Mf::Constant { value } => value,
         Mf::Linear { .. } => 0.0,
+        ref other => other.peak(),
     }
 }
 

@@ -1088,6 +1088,33 @@ pub(super) fn parse_with_warnings(
     if !plain {
         sys.language = Some(Box::new(language));
     }
+    // Function terms compile against every variable, so an error names the term's line.
+    let mut index = std::collections::HashMap::new();
+    for (output, v, _, line) in &term_lines {
+        let k = index.entry((*output, *v)).or_insert(0usize);
+        let var = if *output {
+            &sys.outputs[*v].var
+        } else {
+            &sys.inputs[*v]
+        };
+        if let Some(t) = var.terms.get(*k)
+            && let Mf::Linear { coefficients } = &t.mf
+            && coefficients.len() > n_in + 1
+        {
+            return Ctx { file, line: *line }.err(format!(
+                "term `{}`: Linear has {} coefficients for {n_in} inputs (at most one per input and a constant; fuzzylite would skip the extra ones)",
+                t.name,
+                coefficients.len()
+            ));
+        }
+        if let Some(t) = var.terms.get(*k)
+            && let Mf::Function { formula } = t.mf.unscaled().0
+            && let Err(m) = super::function::Formula::compile(formula, &sys)
+        {
+            return Ctx { file, line: *line }.err(format!("term `{}`: {m}", t.name));
+        }
+        *k += 1;
+    }
     // fuzzylite reads two terms of one name; rules name the first.
     for (k, (output, v, name, line)) in term_lines.iter().enumerate() {
         if let Some((_, _, _, first)) = term_lines[..k]

@@ -117,7 +117,7 @@ fn every_example_agrees_with_its_dataset() {
                 rows += n;
                 largest = largest.max(w);
                 eprintln!("{name}: {n} rows, largest difference {w:.3e}");
-                if !(w <= 1e-6) {
+                if w > 1e-6 {
                     failures.push(format!("{name}: {w:e} at {at}"));
                 }
             }

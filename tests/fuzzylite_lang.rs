@@ -25,7 +25,13 @@ fn csv(name: &str) -> (Vec<String>, Vec<Vec<f64>>) {
     let rows = lines
         .map(|l| {
             l.split(',')
-                .map(|t| if t == "nan" { f64::NAN } else { t.parse().unwrap() })
+                .map(|t| {
+                    if t == "nan" {
+                        f64::NAN
+                    } else {
+                        t.parse().unwrap()
+                    }
+                })
                 .collect()
         })
         .collect();
@@ -84,7 +90,7 @@ fn every_controller_agrees_with_fuzzylite_to_1e12() {
     for name in &names {
         let sys = load(name);
         let (w, at) = worst(&sys, name);
-        if !(w <= 1e-12) {
+        if w > 1e-12 {
             bad.push(format!("{name}: {w:e} at {at}"));
         }
     }
@@ -238,7 +244,11 @@ fn what_fuzzylite_cannot_read_is_refused_naming_the_line() {
     for (from, to, says) in [
         // A hedge applies to a term, not to parentheses (fuzzylite does not load the rule).
         ("b is not low and", "not (b is low) and", "not"),
-        ("(a is low or b is low)", "(a is low or b is low", "parentheses"),
+        (
+            "(a is low or b is low)",
+            "(a is low or b is low",
+            "parentheses",
+        ),
         ("a is very mid", "a is very", "term"),
         ("then y is small", "then y is tiny", "tiny"),
         ("then y is small", "then y small", "is"),
@@ -266,7 +276,9 @@ fn what_fuzzylite_cannot_read_is_refused_naming_the_line() {
     ] {
         let bad = f.replacen(from, to, 1);
         assert_ne!(bad, f, "{from}");
-        let m = FuzzySystem::from_fll(&bad, "f.fll").expect_err(to).to_string();
+        let m = FuzzySystem::from_fll(&bad, "f.fll")
+            .expect_err(to)
+            .to_string();
         assert!(m.contains(says), "{to}: {m}");
     }
 }

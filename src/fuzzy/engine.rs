@@ -186,58 +186,64 @@ impl Engine {
             });
         }
         let tol = sys.tolerance;
-        if let Some(v) = sys.inputs.iter().zip(inputs).find(|(_, x)| !x.is_finite()) {
-            return Err(FuzzyError::Input {
-                name: v.0.name.clone(),
-                value: *v.1,
-            });
-        }
         if let Some(g) = self.general.as_mut() {
+            if let Some(v) = sys.inputs.iter().zip(inputs).find(|(_, x)| !x.is_finite()) {
+                return Err(FuzzyError::Input {
+                    name: v.0.name.clone(),
+                    value: *v.1,
+                });
+            }
             let fired = g.eval(sys, inputs, outputs, &mut self.strength);
             self.fired = fired;
             return Ok(());
         }
         for (i, (v, &x)) in sys.inputs.iter().zip(inputs).enumerate() {
+            if !x.is_finite() {
+                return Err(FuzzyError::Input {
+                    name: v.name.clone(),
+                    value: x,
+                });
+            }
             let o = self.offsets[i];
             for (k, t) in v.terms.iter().enumerate() {
                 self.mu_in[o + k] = t.mf.membership(x, tol);
             }
         }
-        // Firing strengths.
+        // Firing strengths (the slices taken once: the loop writes `strength`).
         let threshold = sys.min_firing;
         let mut start = 0;
         let mut fired = 0;
+        let (mu, clauses, clause_ends, operators) = (
+            &self.mu_in[..],
+            &self.clauses[..],
+            &self.clause_ends[..],
+            &self.operators[..],
+        );
+        let strength = &mut self.strength[..];
         for (r, rule) in sys.rules.iter().enumerate() {
-            let end = self.clause_ends[r];
-            let cl = &self.clauses[start..end];
+            let end = clause_ends[r];
+            let cl = &clauses[start..end];
             start = end;
-            let (and, or, _) = self.operators[r];
-            let mu = &self.mu_in;
-            // fuzzylite reads `a and b and c` as `(a and b) and c`: other norms fold from the
-            // first clause.
-            let d = match (rule.connective, cl.split_first()) {
-                (_, None) => 1.0,
-                (Connective::And, Some((&first, rest))) => match and {
+            let (and, or, _) = operators[r];
+            let d = match rule.connective {
+                Connective::And => match and {
                     TNorm::Product => cl.iter().fold(1.0, |acc, &k| acc * mu[k]),
                     TNorm::Minimum => cl.iter().fold(1.0, |acc: f64, &k| acc.min(mu[k])),
-                    t => rest
-                        .iter()
-                        .fold(mu[first], |acc, &k| t.apply_tol(acc, mu[k], tol)),
+                    t => fold_from_first(cl, mu, |a, b| t.apply_tol(a, b, tol)),
                 },
-                (Connective::Or, Some((&first, rest))) => match or {
-                    SNorm::Maximum | SNorm::ProbabilisticSum | SNorm::Sum => {
-                        cl.iter().fold(0.0, |acc, &k| or.apply(acc, mu[k]))
+                Connective::Or => match or {
+                    SNorm::Maximum => cl.iter().fold(0.0, |acc: f64, &k| acc.max(mu[k])),
+                    SNorm::ProbabilisticSum => {
+                        cl.iter().fold(0.0, |acc, &k| acc + mu[k] - acc * mu[k])
                     }
-                    s => rest
-                        .iter()
-                        .fold(mu[first], |acc, &k| s.apply_tol(acc, mu[k], tol)),
+                    s => fold_from_first(cl, mu, |a, b| s.apply_tol(a, b, tol)),
                 },
             };
             // A rule with no clause (all don't care) always fires fully.
-            let d = rule.weight * d;
+            let d = rule.weight * if cl.is_empty() { 1.0 } else { d };
             // fuzzylite: the rule fires when isGt(d, 0), i.e. d > 0 beyond the tolerance.
             let fires = d > threshold && !(tol > 0.0 && (d - threshold).abs() < tol);
-            self.strength[r] = if fires { d } else { 0.0 };
+            strength[r] = if fires { d } else { 0.0 };
             fired += fires as usize;
         }
         self.fired = fired;
@@ -280,10 +286,31 @@ impl Engine {
             Defuzzifier::ExactCentroid => self.exact_centroid(o),
             _ => match self.aggregate(o) {
                 None => return self.sys.outputs[o].default,
+                Some((lo, hi)) if matches!(defuzzifier, Defuzzifier::Centroid { .. }) => {
+                    // The common case, here (the same sums as `sampled`): over the samples
+                    // where the aggregate may be nonzero.
+                    let (mut num, mut den) = (0.0, 0.0);
+                    if lo < hi {
+                        let xs = &self.grids[o].xs[lo..hi];
+                        for (y, x) in self.agg[lo..hi].iter().zip(xs) {
+                            num += y * x;
+                            den += y;
+                        }
+                    }
+                    if den > 0.0 || self.fuzzylite {
+                        num / den
+                    } else {
+                        f64::NAN
+                    }
+                }
                 Some((lo, hi)) => {
                     let grid = &self.grids[o];
                     let res = grid.xs.len();
-                    let (lo, hi) = if self.fuzzylite { (0, res) } else { (lo, hi) };
+                    // fuzzylite's maxima and bisector have a value for an aggregate of 0 (the
+                    // centroid's is NaN either way: it sums the nonzero samples only).
+                    let whole = self.fuzzylite
+                        && !matches!(grid.method.defuzzifier, Defuzzifier::Centroid { .. });
+                    let (lo, hi) = if whole { (0, res) } else { (lo, hi) };
                     sampled(
                         grid.method.defuzzifier,
                         &self.agg[..res],
@@ -482,6 +509,16 @@ impl Engine {
     /// The kind of system.
     pub fn kind(&self) -> Kind {
         self.sys.kind
+    }
+}
+
+/// `f(f(mu[c0], mu[c1]), mu[c2])...` over the clauses `cl` (1 for none): how fuzzylite reads
+/// `a and b and c`, for the norms that do not leave a 1 (or a 0) alone exactly.
+#[inline(never)]
+fn fold_from_first(cl: &[usize], mu: &[f64], f: impl Fn(f64, f64) -> f64) -> f64 {
+    match cl.split_first() {
+        Some((&first, rest)) => rest.iter().fold(mu[first], |acc, &k| f(acc, mu[k])),
+        None => 1.0,
     }
 }
 

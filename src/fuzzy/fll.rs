@@ -94,17 +94,18 @@ fn defuzzifier_notes(d: Defuzzifier) -> Vec<&'static str> {
     }
 }
 
-/// The rule blocks of `sys`: name, operators, options, rules.
-pub(super) fn blocks(
-    sys: &FuzzySystem,
-) -> Vec<(
-    &str,
+/// A rule block as the writers see it: name, AND, OR, implication, options, its rules.
+pub(super) type BlockView<'a> = (
+    &'a str,
     TNorm,
     SNorm,
     TNorm,
     RuleBlockOptions,
     std::ops::Range<usize>,
-)> {
+);
+
+/// The rule blocks of `sys`.
+pub(super) fn blocks(sys: &FuzzySystem) -> Vec<BlockView<'_>> {
     let first_end = sys.blocks.first().map_or(sys.rules.len(), |b| b.start);
     let options = |k: usize| {
         sys.language

@@ -78,7 +78,7 @@ fn heap_pop(heap: &mut Vec<usize>, less: &dyn Fn(usize, usize) -> bool) {
             heap[hole] = heap[child];
             hole = child;
         }
-        if len % 2 == 0 && len >= 2 && child == (len - 2) / 2 {
+        if len.is_multiple_of(2) && len >= 2 && child == (len - 2) / 2 {
             child = 2 * (child + 1);
             heap[hole] = heap[child - 1];
             hole = child - 1;
@@ -515,14 +515,14 @@ impl General {
         let res = self.outputs[o].xs.len();
         let aggregation = method.aggregation;
         let mut agg = std::mem::take(&mut self.agg);
-        for i in 0..res {
+        for (i, a) in agg[..res].iter_mut().enumerate() {
             let x = self.outputs[o].xs[i];
             let mut mu = 0.0;
             for &(t, d, imp) in &self.activated[o] {
                 let m = self.output_membership(sys, o, t, x, Some(i), stack);
                 mu = aggregation.apply_tol(mu, imp.apply_tol(m, d, tol), tol);
             }
-            agg[i] = mu;
+            *a = mu;
         }
         let value = sampled(
             method.defuzzifier,

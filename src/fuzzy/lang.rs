@@ -357,7 +357,7 @@ impl Language {
     /// order, joined by the rule's connective; a rule without clause as `x is any`), every
     /// option at its default.
     pub fn of(sys: &FuzzySystem) -> Language {
-        let rules = sys.rules.iter().map(|r| rule_expression(r)).collect();
+        let rules = sys.rules.iter().map(rule_expression).collect();
         Language {
             rules,
             blocks: vec![RuleBlockOptions::default(); sys.blocks.len() + 1],

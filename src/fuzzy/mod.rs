@@ -444,7 +444,7 @@ impl Mf {
             Mf::Cosine { width: 0.0, .. } => bad("needs width != 0"),
             Mf::Spike { width: 0.0, .. } => bad("needs width != 0"),
             Mf::Discrete { ref xy } if xy.is_empty() => bad("needs at least one point"),
-            Mf::Discrete { ref xy } if xy.windows(2).any(|w| !(w[0].0 <= w[1].0)) => {
+            Mf::Discrete { ref xy } if xy.windows(2).any(|w| w[0].0 > w[1].0) => {
                 bad("needs its points in increasing x")
             }
             Mf::Function { ref formula } if formula.trim().is_empty() => bad("has no formula"),
@@ -1190,7 +1190,7 @@ impl FuzzySystem {
             } = self.output_method(o);
             let (lo, hi) = out.var.range;
             if (defuzzifier.sampling().is_some() || defuzzifier == Defuzzifier::ExactCentroid)
-                && !(lo < hi)
+                && lo >= hi
             {
                 return inv(format!(
                     "output `{name}` has range [{lo}, {hi}], which its defuzzifier cannot sample"

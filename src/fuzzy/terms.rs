@@ -58,6 +58,44 @@ impl Mf {
     /// needs the values of the variables it names).
     #[inline]
     pub fn membership(&self, x: f64, tol: f64) -> f64 {
+        // The terms of the GA systems and arenas, as they always were computed; the others
+        // (and heights) out of line.
+        match *self {
+            Mf::Triangle { a, b, c } => {
+                if lt(x, a, tol) || gt(x, c, tol) {
+                    0.0
+                } else if eq(x, b, tol) {
+                    1.0
+                } else if lt(x, b, tol) {
+                    if a == f64::NEG_INFINITY {
+                        1.0
+                    } else {
+                        (x - a) / (b - a)
+                    }
+                } else if c == f64::INFINITY {
+                    1.0
+                } else {
+                    (c - x) / (c - b)
+                }
+            }
+            Mf::Gaussian { mean, sigma } => {
+                let z = (x - mean) / sigma;
+                (-0.5 * z * z).exp()
+            }
+            Mf::Bell { a, b, c } => 1.0 / (1.0 + ((x - c) / a).abs().powf(2.0 * b)),
+            Mf::Singleton { x: s } => {
+                if eq(x, s, tol) {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+            _ => self.membership_out_of_line(x, tol),
+        }
+    }
+
+    #[inline(never)]
+    fn membership_out_of_line(&self, x: f64, tol: f64) -> f64 {
         self.membership_h(x, tol, 1.0)
     }
 

@@ -282,3 +282,96 @@ fn what_fuzzylite_cannot_read_is_refused_naming_the_line() {
         assert!(m.contains(says), "{to}: {m}");
     }
 }
+
+#[test]
+fn fis_eval_keeps_the_previous_output_across_rows_and_warns_of_duplicate_terms() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("x.csv");
+    std::fs::write(&csv, "x\n0.5\n0.25\n0.5\n0.75\n0.5\n").unwrap();
+    let run = |fll: &str, csv: &Path| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_animat"))
+            .args(["fis", "eval"])
+            .arg(lang().join(fll))
+            .arg(csv)
+            .output()
+            .unwrap()
+    };
+    let out = run("option_lock_previous.fll", &csv);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|t| t.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 5);
+    assert!(rows[0][0].is_nan(), "no previous value yet: the default");
+    assert_eq!(
+        rows[2][0], rows[1][0],
+        "x = 0.5 fires nothing: y keeps x = 0.25's"
+    );
+    assert_eq!(rows[4][1], rows[3][1], "w keeps x = 0.75's");
+    assert_eq!(rows[4][2], 0.25, "n is not locked: its default");
+    // The reader's warning reaches the user.
+    let ab = dir.path().join("ab.csv");
+    std::fs::write(&ab, "a,b\n0.1,0.2\n").unwrap();
+    let out = run("duplicate_terms.fll", &ab);
+    assert!(out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("warning:") && err.contains("`same`"), "{err}");
+}
+
+#[test]
+fn fis_carries_matlabs_membership_functions_and_refuses_the_others() {
+    let fll = "Engine: m
+InputVariable: x
+  range: 0 1
+  term: s SShape 0.1 0.6
+  term: z ZShape 0.3 0.9
+  term: p PiShape 0.1 0.3 0.5 0.8
+  term: g GaussianProduct 0.3 0.1 0.6 0.2
+  term: sg Sigmoid 0.5 12
+  term: d SigmoidDifference 0.2 20 20 0.6
+  term: pr SigmoidProduct 0.2 20 -20 0.6
+OutputVariable: y
+  range: 0 1
+  aggregation: Maximum
+  defuzzifier: Centroid 100
+  default: nan
+  term: lo Triangle 0 0.2 0.5
+  term: hi Triangle 0.5 0.8 1
+RuleBlock: r
+  conjunction: Minimum
+  implication: Minimum
+  rule: if x is s then y is hi
+  rule: if x is z then y is lo
+  rule: if x is p then y is hi
+  rule: if x is g then y is lo
+  rule: if x is sg then y is hi
+  rule: if x is d then y is lo
+  rule: if x is pr then y is hi
+";
+    let sys = FuzzySystem::from_fll(fll, "m.fll").unwrap();
+    let fis = sys.try_to_fis().unwrap();
+    for name in [
+        "smf", "zmf", "pimf", "gauss2mf", "sigmf", "dsigmf", "psigmf",
+    ] {
+        assert!(fis.contains(&format!("'{name}'")), "{name}: {fis}");
+    }
+    let back = FuzzySystem::from_fis(&fis, "m.fis").unwrap();
+    assert_eq!(back.inputs, sys.inputs);
+    // What MATLAB has no function for is refused, naming the term.
+    for (from, to, says) in [
+        ("s SShape 0.1 0.6", "s Ramp 0.1 0.6", "`x.s` is a Ramp"),
+        ("s SShape 0.1 0.6", "s SShape 0.1 0.6 0.5", "with a height"),
+        ("x is s then", "x is very s then", "language"),
+    ] {
+        let other = FuzzySystem::from_fll(&fll.replacen(from, to, 1), "o.fll").unwrap();
+        let m = other.try_to_fis().unwrap_err().to_string();
+        assert!(m.contains(says), "{to}: {m}");
+    }
+}

@@ -10,7 +10,13 @@
 //! function, and `trimf [x x x]` reads back as a triangle), a Mamdani system with weighted
 //! defuzzification (`wtaver`/`wtsum` are Sugeno methods: write it as TSK with `constant` terms),
 //! outputs or rule blocks with operators of their own (`.fis` has one of each per system), a
-//! minimum firing strength, and a default other than the middle of the output's range. The numerical settings of a sampled defuzzifier (resolution, grid,
+//! minimum firing strength, a default other than the middle of the output's range (a NaN
+//! default, fuzzylite's `default: nan`, is written as fuzzylite writes it: MATLAB gives the middle
+//! then), terms MATLAB has no function for (fuzzylite's ramp, cosine, concave, rectangle, spike,
+//! binary, discrete, function, heights), norms it has no name for, and fuzzylite's language
+//! settings (hedges, activation methods, variable options). fuzzylite's `SShape`, `ZShape`,
+//! `PiShape`, `GaussianProduct`, `Sigmoid`, `SigmoidDifference` and `SigmoidProduct` are
+//! MATLAB's `smf`, `zmf`, `pimf`, `gauss2mf`, `sigmf`, `dsigmf` and `psigmf`. The numerical settings of a sampled defuzzifier (resolution, grid,
 //! the exact centroid) and the comparison tolerance are not carried: the file reads back with
 //! MATLAB's 101 points and plain comparisons.
 

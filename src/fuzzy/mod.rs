@@ -1371,8 +1371,9 @@ impl FuzzySystem {
 
     /// Writes the system as MATLAB `.fis`, or refuses with a message naming the setting `.fis`
     /// cannot carry: a bounded sum, singleton terms, a weighted Mamdani system, outputs or rule
-    /// blocks with operators of their own, a minimum firing strength, a default other than the
-    /// middle of the range (what MATLAB gives when no rule fires). A sampled defuzzifier's
+    /// blocks with operators of their own, a minimum firing strength, a default other than NaN
+    /// or the middle of the range (what MATLAB gives when no rule fires), terms, norms and
+    /// fuzzylite language settings MATLAB has no name for. A sampled defuzzifier's
     /// resolution and grid, the exact centroid and the tolerance are not carried: the file reads
     /// back with MATLAB's 101 points and plain comparisons.
     pub fn try_to_fis(&self) -> Result<String, FuzzyError> {

@@ -19,30 +19,11 @@ pub struct CourseLayout {
     /// Height of the box (y), metres.
     pub height: f64,
     /// Axis-aligned rectangles `[x0, y0, x1, y1]`.
-    #[serde(deserialize_with = "exact_arrays")]
+    #[serde(deserialize_with = "crate::fixed::arrays")]
     pub rects: Vec<[f64; 4]>,
     /// Circles `[cx, cy, r]`.
-    #[serde(deserialize_with = "exact_arrays")]
+    #[serde(deserialize_with = "crate::fixed::arrays")]
     pub circles: Vec<[f64; 3]>,
-}
-
-/// A list of arrays of exactly `N` numbers: a longer or shorter one is refused, not cut.
-pub(crate) fn exact_arrays<'de, D, const N: usize>(d: D) -> Result<Vec<[f64; N]>, D::Error>
-where
-    D: serde::Deserializer<'de>,
-{
-    let rows: Vec<Vec<f64>> = Deserialize::deserialize(d)?;
-    rows.into_iter()
-        .enumerate()
-        .map(|(k, r)| {
-            <[f64; N]>::try_from(r.as_slice()).map_err(|_| {
-                serde::de::Error::custom(format!(
-                    "entry {k} has {} numbers {r:?}, expected exactly {N}",
-                    r.len()
-                ))
-            })
-        })
-        .collect()
 }
 
 impl Default for CourseLayout {

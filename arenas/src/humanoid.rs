@@ -863,10 +863,13 @@ fn shouldered<const N: usize>(peaks: &[f64; N], x: f64) -> [f64; N] {
 #[serde(deny_unknown_fields, default)]
 pub struct HipReward {
     /// Peaks of P's terms S, M, B, m (ours).
+    #[serde(deserialize_with = "crate::fixed::array")]
     pub p: [f64; 3],
     /// Peaks of dP's terms NB, NS, ZE, PS, PB, m (ours).
+    #[serde(deserialize_with = "crate::fixed::array")]
     pub dp: [f64; 5],
     /// Peaks of the stability margin's terms NB, N, Z, P, PB, m (ours).
+    #[serde(deserialize_with = "crate::fixed::array")]
     pub margin: [f64; 5],
 }
 

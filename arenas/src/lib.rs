@@ -25,6 +25,7 @@
 mod benchmarks;
 pub mod biped;
 mod course;
+pub mod fixed;
 mod geometry;
 pub mod humanoid;
 mod maze;

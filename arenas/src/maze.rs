@@ -28,12 +28,13 @@ pub struct MazeLayout {
     #[serde(default = "ten")]
     pub size: f64,
     /// Start pose: x, y and heading in degrees.
+    #[serde(deserialize_with = "crate::fixed::array")]
     pub start: [f64; 3],
     /// Goal position, if any.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::fixed::option")]
     pub goal: Option<[f64; 2]>,
     /// Rectangular obstacles `[x0, y0, x1, y1]`.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::fixed::arrays")]
     pub obstacles: Vec<[f64; 4]>,
 }
 

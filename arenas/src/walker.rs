@@ -102,6 +102,7 @@ pub struct WalkerSpec {
     /// Standard deviation of the sway velocity at the start of a stride, m/s (ours: 0.01).
     pub start_noise: f64,
     /// Durations of poses 1 to 4, s (ours: 0.4, 0.6, 0.4, 0.4).
+    #[serde(deserialize_with = "crate::fixed::array")]
     pub poses: [f64; 4],
     /// Sampling and control period, s (ours: 0.01).
     pub dt: f64,

@@ -47,13 +47,16 @@ pub struct HipGaDfqlProblem {
     /// Trials per life (at least 1); the score is the P of the last one's last cycle.
     pub trials: u64,
     /// The range gene 0 is decoded into: DFQL's epsilon-completeness (`[0.1, 0.9]`).
-    #[serde(default = "completeness")]
+    #[serde(
+        default = "completeness",
+        deserialize_with = "animat_arenas::fixed::array"
+    )]
     pub completeness: [f64; 2],
     /// The range of gene 1: DFQL's TD criterion `k_e` (`[0.05, 2.0]`).
-    #[serde(default = "k_e")]
+    #[serde(default = "k_e", deserialize_with = "animat_arenas::fixed::array")]
     pub k_e: [f64; 2],
     /// The range of gene 2: DFQL's learning rate `alpha` (`[0.01, 0.5]`).
-    #[serde(default = "alpha")]
+    #[serde(default = "alpha", deserialize_with = "animat_arenas::fixed::array")]
     pub alpha: [f64; 2],
 }
 

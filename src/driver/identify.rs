@@ -65,6 +65,13 @@ pub struct Identified {
 /// `animat resume`), then measures the best epoch's model and saves it as `.fis` and JSON.
 pub fn identify(opts: &IdentifyOptions) -> Result<Identified> {
     crate::limits::option("epochs", opts.epochs, 1, crate::limits::EPOCHS)?;
+    if let Some((option, column)) = crate::tsk::data::repeated_column(&opts.inputs, &opts.outputs) {
+        return Err(Error::Param {
+            field: format!("--{option}"),
+            value: column,
+            expected: "each column once, and no output also an input".into(),
+        });
+    }
     crate::limits::option("lag", opts.lag as u64, 0, crate::limits::LAG)?;
     if opts.tsk.init == Init::Grid {
         crate::limits::option("grid", opts.tsk.mfs as u64, 2, crate::limits::MFS)?;

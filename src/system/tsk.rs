@@ -268,6 +268,16 @@ impl System for TskIdentify {
         if c.data.outputs.is_empty() {
             return Err(src.field("data", "outputs", "[]", "at least one column"));
         }
+        if let Some((key, column)) =
+            crate::tsk::data::repeated_column(&c.data.inputs, &c.data.outputs)
+        {
+            return Err(src.field(
+                "data",
+                key,
+                format!("\"{column}\""),
+                "each column once, and no output also an input",
+            ));
+        }
         src.count("data", "lag", c.data.lag as u64, 0, crate::limits::LAG)?;
         c.tsk.check(src)
     }

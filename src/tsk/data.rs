@@ -130,11 +130,41 @@ impl Dataset {
             .iter()
             .map(|c| find(c, "output"))
             .collect::<Result<Vec<_>>>()?;
+        // A column named twice, perhaps once by name and once by number.
+        let all: Vec<usize> = ci.iter().chain(&co).copied().collect();
+        let given: Vec<&String> = inputs.iter().chain(outputs).collect();
+        let role = |i: usize| if i < ci.len() { "input" } else { "output" };
+        for k in 0..all.len() {
+            if let Some(j) = all[..k].iter().position(|&d| d == all[k]) {
+                return Err(bad(
+                    1,
+                    format!(
+                        "column `{}` is given twice: {} `{}` and {} `{}`",
+                        header[all[k]],
+                        role(j),
+                        given[j],
+                        role(k),
+                        given[k]
+                    ),
+                ));
+            }
+        }
         let mut rows: Vec<Vec<f64>> = Vec::new();
         let wanted: Vec<usize> = ci.iter().chain(&co).copied().collect();
         for (k, rec) in rdr.records().enumerate() {
             let row = k as u64 + 2;
             let rec = rec.map_err(|e| bad(row, e.to_string()))?;
+            if let Some(extra) = (header.len()..rec.len()).find(|&i| !rec[i].is_empty()) {
+                return Err(bad(
+                    row,
+                    format!(
+                        "column {}: `{}` is beyond the header's {} columns",
+                        extra + 1,
+                        &rec[extra],
+                        header.len()
+                    ),
+                ));
+            }
             let mut vals = vec![f64::NAN; header.len()];
             for &c in &wanted {
                 let text = rec.get(c).unwrap_or("");
@@ -173,6 +203,23 @@ impl Dataset {
         let names = |cs: &[usize]| cs.iter().map(|&c| header[c].clone()).collect();
         Self::new(names(&ci), names(&co), x, y)
     }
+}
+
+/// The first column given twice as written in `inputs` and `outputs`: `("inputs", c)` for an input
+/// given twice, `("outputs", c)` for an output given twice or an output that is also an input.
+/// ([`Dataset::load`] also refuses a column given once by name and once by number.)
+pub fn repeated_column(inputs: &[String], outputs: &[String]) -> Option<(&'static str, String)> {
+    let all: Vec<&String> = inputs.iter().chain(outputs).collect();
+    (0..all.len()).find_map(|k| {
+        all[..k].contains(&all[k]).then(|| {
+            let which = if k < inputs.len() {
+                "inputs"
+            } else {
+                "outputs"
+            };
+            (which, all[k].clone())
+        })
+    })
 }
 
 /// Splits a comma-separated column list (`x1,x2` or `1,2`).

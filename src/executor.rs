@@ -158,22 +158,7 @@ impl<E: Evolver + ?Sized> Evolver for &E {
     type State = E::State;
     type Best = E::Best;
 
-    fn objective(&self) -> Objective {
-        (**self).objective()
-    }
-
-    fn init(&self, rng: &mut MasterRng) -> Result<(Self::State, Report<Self::Best>)> {
-        (**self).init(rng)
-    }
-
-    fn step(
-        &self,
-        state: &mut Self::State,
-        generation: u64,
-        rng: &mut MasterRng,
-    ) -> Result<Report<Self::Best>> {
-        (**self).step(state, generation, rng)
-    }
+    crate::evolve::delegated_evolver!(|s| (**s));
 }
 
 /// An evolver shared by [`Arc`], as by a reference (see the `&E` implementation): the
@@ -182,22 +167,7 @@ impl<E: Evolver + Send + ?Sized> Evolver for Arc<E> {
     type State = E::State;
     type Best = E::Best;
 
-    fn objective(&self) -> Objective {
-        (**self).objective()
-    }
-
-    fn init(&self, rng: &mut MasterRng) -> Result<(Self::State, Report<Self::Best>)> {
-        (**self).init(rng)
-    }
-
-    fn step(
-        &self,
-        state: &mut Self::State,
-        generation: u64,
-        rng: &mut MasterRng,
-    ) -> Result<Report<Self::Best>> {
-        (**self).step(state, generation, rng)
-    }
+    crate::evolve::delegated_evolver!(|s| (**s));
 }
 
 /// Runs an [`Evolver`] one generation at a time.

@@ -194,19 +194,6 @@ fn resume_err(dir: &Path, generations: u64) -> String {
     .to_string()
 }
 
-/// The log's lines as JSON, `seconds` removed.
-fn log_without_seconds(dir: &Path) -> Vec<serde_json::Value> {
-    std::fs::read_to_string(dir.join("log.jsonl"))
-        .unwrap()
-        .lines()
-        .map(|l| {
-            let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
-            v.as_object_mut().unwrap().remove("seconds");
-            v
-        })
-        .collect()
-}
-
 #[test]
 fn checkpoint_size_does_not_depend_on_the_generation() {
     use animat::prelude::*;

@@ -4,8 +4,6 @@
 
 mod common;
 
-use std::path::Path;
-
 use animat::driver::compare::{CompareOptions, Method, compare};
 use animat::driver::{self, Registry, RunOptions, SeedsOptions};
 use animat::prelude::*;
@@ -127,19 +125,6 @@ fn opts(generations: u64) -> RunOptions {
     }
 }
 
-/// The log's lines without their `seconds`.
-fn log_without_seconds(dir: &Path) -> Vec<serde_json::Value> {
-    std::fs::read_to_string(dir.join("log.jsonl"))
-        .unwrap()
-        .lines()
-        .map(|l| {
-            let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
-            v.as_object_mut().unwrap().remove("seconds");
-            v
-        })
-        .collect()
-}
-
 #[test]
 fn a_users_system_runs_resumes_after_a_kill_inspects_and_plots() {
     let registry = registry();
@@ -160,8 +145,8 @@ fn a_users_system_runs_resumes_after_a_kill_inspects_and_plots() {
     assert_eq!(resumed.resumed_from, Some(15));
     assert_eq!(resumed.digest, whole.digest, "resumed = uninterrupted");
     assert_eq!(
-        log_without_seconds(&killed),
-        log_without_seconds(&t.path().join("whole")),
+        common::log_without_seconds(&killed),
+        common::log_without_seconds(&t.path().join("whole")),
         "the same log, line for line"
     );
     assert_eq!(

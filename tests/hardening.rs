@@ -14,22 +14,8 @@ fn refused(file: &str, from: &str, to: &str, field: &str, value: &str) {
 
 /// As [`refused`], with several replacements.
 fn refused_all(file: &str, changes: &[(&str, &str)], field: &str, value: &str) {
-    let path = root().join("experiments").join(file);
-    let text = std::fs::read_to_string(&path).unwrap();
-    let mut bad = text.clone();
-    for (from, to) in changes {
-        let before = bad.clone();
-        bad = bad.replacen(from, to, 1);
-        assert_ne!(bad, before, "{file}: `{from}` not found");
-    }
-    // Written beside the shipped file, so relative paths resolve as they do there.
-    let t = tempfile::Builder::new()
-        .suffix(".toml")
-        .tempfile_in(root().join("experiments"))
-        .unwrap();
-    std::fs::write(t.path(), &bad).unwrap();
-    let name = t.path().file_name().unwrap().to_string_lossy().into_owned();
-    let e = match Experiment::load(t.path()) {
+    let (name, loaded) = load_changed(file, changes);
+    let e = match loaded {
         Ok(_) => panic!("{file}: {changes:?} accepted"),
         Err(e) => e.to_string(),
     };

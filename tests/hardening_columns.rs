@@ -6,7 +6,6 @@ mod common;
 
 use std::process::Command;
 
-use animat::driver::experiment::Experiment;
 use animat::tsk::data::Dataset;
 use common::*;
 
@@ -69,15 +68,8 @@ fn an_experiment_naming_a_column_twice_is_refused() {
         ),
     ] {
         let line = text.lines().position(|l| l == from).unwrap() + 1;
-        let bad = text.replacen(from, to, 1);
-        assert_ne!(bad, text);
-        let t = tempfile::Builder::new()
-            .suffix(".toml")
-            .tempfile_in(root().join("experiments"))
-            .unwrap();
-        std::fs::write(t.path(), &bad).unwrap();
-        let name = t.path().file_name().unwrap().to_string_lossy().into_owned();
-        let e = Experiment::load(t.path()).unwrap_err().to_string();
+        let (name, loaded) = load_changed("mackey-glass.toml", &[(from, to)]);
+        let e = loaded.unwrap_err().to_string();
         assert!(e.contains(&name), "{e}");
         assert!(e.contains(&format!("`{field}` (line {line})")), "{e}");
         assert!(e.contains(value), "{e}");

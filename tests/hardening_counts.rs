@@ -6,29 +6,13 @@ mod common;
 
 use std::process::Command;
 
-use animat::driver::experiment::Experiment;
 use common::*;
 
 /// The error of `file` with `from` replaced by `to` (the first time it occurs).
 fn load_error(file: &str, changes: &[(&str, &str)]) -> (String, String) {
-    let path = root().join("experiments").join(file);
-    let text = std::fs::read_to_string(&path).unwrap();
-    let mut bad = text.clone();
-    for (from, to) in changes {
-        let before = bad.clone();
-        bad = bad.replacen(from, to, 1);
-        assert_ne!(bad, before, "{file}: `{from}` not found");
-    }
-    // Written beside the shipped file, so relative paths resolve as they do there.
-    let t = tempfile::Builder::new()
-        .suffix(".toml")
-        .tempfile_in(root().join("experiments"))
-        .unwrap();
-    std::fs::write(t.path(), &bad).unwrap();
-    let name = t.path().file_name().unwrap().to_string_lossy().into_owned();
-    match Experiment::load(t.path()) {
-        Ok(_) => panic!("{file}: {changes:?} accepted"),
-        Err(e) => (name, e.to_string()),
+    match load_changed(file, changes) {
+        (_, Ok(_)) => panic!("{file}: {changes:?} accepted"),
+        (name, Err(e)) => (name, e.to_string()),
     }
 }
 

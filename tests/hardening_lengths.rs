@@ -4,24 +4,14 @@
 
 mod common;
 
-use animat::driver::experiment::Experiment;
 use common::*;
 
 /// The error of the shipped experiment `file` with `from` replaced by `to`, written beside it, and
 /// the name it was written under.
 fn load_error(file: &str, from: &str, to: &str) -> (String, String) {
-    let text = std::fs::read_to_string(root().join("experiments").join(file)).unwrap();
-    let bad = text.replacen(from, to, 1);
-    assert_ne!(bad, text, "{file}: `{from}` not found");
-    let t = tempfile::Builder::new()
-        .suffix(".toml")
-        .tempfile_in(root().join("experiments"))
-        .unwrap();
-    std::fs::write(t.path(), &bad).unwrap();
-    let name = t.path().file_name().unwrap().to_string_lossy().into_owned();
-    match Experiment::load(t.path()) {
-        Ok(_) => panic!("{file}: `{to}` accepted"),
-        Err(e) => (name, format!("{e:#}")),
+    match load_changed(file, &[(from, to)]) {
+        (_, Ok(_)) => panic!("{file}: `{to}` accepted"),
+        (name, Err(e)) => (name, format!("{e:#}")),
     }
 }
 

@@ -6,11 +6,9 @@
 
 use animat_genomes::Genome;
 
-use crate::Result;
 use crate::arenas::Arena;
 use crate::evolve::ga::best_first;
-use crate::evolve::{Breeder, Evolver, Ga, Learns, Report};
-use crate::rng::MasterRng;
+use crate::evolve::{Breeder, Evolver, Ga, Learns};
 
 /// An evolver whose populations can exchange individuals: the island model's one need.
 pub trait Migrate: Evolver {
@@ -134,22 +132,7 @@ impl<E: Evolver> Evolver for Migrating<E> {
     type State = E::State;
     type Best = E::Best;
 
-    fn objective(&self) -> animat_genomes::Objective {
-        self.inner.objective()
-    }
-
-    fn init(&self, rng: &mut MasterRng) -> Result<(Self::State, Report<Self::Best>)> {
-        self.inner.init(rng)
-    }
-
-    fn step(
-        &self,
-        state: &mut Self::State,
-        generation: u64,
-        rng: &mut MasterRng,
-    ) -> Result<Report<Self::Best>> {
-        self.inner.step(state, generation, rng)
-    }
+    super::delegated_evolver!(|s| s.inner);
 }
 
 impl<E: Evolver> Migrate for Migrating<E> {

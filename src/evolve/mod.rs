@@ -3,6 +3,37 @@
 //! [`batch`] is the seeded parallel evaluation any evolver can use for the several things it
 //! scores per generation (the [`Ga`] does).
 
+/// The methods of [`Evolver`] for a wrapper that steps as the evolver it reaches with `$inner`
+/// from `$s` (its `self`) does, with the same state and best: a reference, an `Arc`, an evolver
+/// with migration attached.
+macro_rules! delegated_evolver {
+    (|$s:ident| $inner:expr) => {
+        fn objective(&self) -> animat_genomes::Objective {
+            let $s = self;
+            $inner.objective()
+        }
+
+        fn init(
+            &self,
+            rng: &mut $crate::rng::MasterRng,
+        ) -> $crate::Result<(Self::State, $crate::evolve::Report<Self::Best>)> {
+            let $s = self;
+            $inner.init(rng)
+        }
+
+        fn step(
+            &self,
+            state: &mut Self::State,
+            generation: u64,
+            rng: &mut $crate::rng::MasterRng,
+        ) -> $crate::Result<$crate::evolve::Report<Self::Best>> {
+            let $s = self;
+            $inner.step(state, generation, rng)
+        }
+    };
+}
+pub(crate) use delegated_evolver;
+
 pub mod batch;
 pub(crate) mod ga;
 mod migrate;

@@ -7,7 +7,7 @@
 //! is listed in a comment at the top, so that the file says what it lost.
 
 use super::fll::{blocks, rule_line, term_fll};
-use super::lang::{Activation, WeightedType};
+
 use super::{Defuzzifier, FuzzySystem, Mf, SNorm, TNorm, Variable, num};
 
 fn tnorm(t: TNorm) -> &'static str {
@@ -53,46 +53,11 @@ fn term_text(mf: &Mf) -> String {
     }
 }
 
-/// What FCL cannot say of `sys`.
+/// What FCL cannot say of `sys` (it says `lock-previous`).
 fn lost(sys: &FuzzySystem) -> Vec<String> {
-    let Some(lang) = &sys.language else {
-        return Vec::new();
-    };
-    let mut out = Vec::new();
-    for (k, b) in lang.blocks.iter().enumerate() {
-        if !b.enabled {
-            out.push(format!("rule block {} is disabled", k + 1));
-        }
-        if b.activation != Activation::General {
-            out.push(format!(
-                "rule block {} has activation {}",
-                k + 1,
-                b.activation.to_fll()
-            ));
-        }
-    }
-    let vars = sys
-        .inputs
-        .iter()
-        .zip(&lang.inputs)
-        .chain(sys.outputs.iter().map(|o| &o.var).zip(&lang.outputs));
-    for (v, o) in vars {
-        if !o.enabled {
-            out.push(format!("`{}` is disabled", v.name));
-        }
-        if o.lock_range {
-            out.push(format!("`{}` has lock-range", v.name));
-        }
-    }
-    for (o, t) in lang.weighted.iter().enumerate() {
-        if *t != WeightedType::Automatic {
-            out.push(format!(
-                "`{}` has a weighted defuzzifier of type {t:?}",
-                sys.outputs[o].var.name
-            ));
-        }
-    }
-    out
+    sys.language
+        .as_ref()
+        .map_or_else(Vec::new, |lang| super::language_settings(sys, lang, false))
 }
 
 /// Writes `sys` as FCL: each output with its own method and accumulation, each rule block with

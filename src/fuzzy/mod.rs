@@ -1441,21 +1441,11 @@ impl FuzzySystem {
     }
 }
 
-/// What a system's language says beyond the common fields, in a few words (for messages).
-pub(crate) fn language_summary(sys: &FuzzySystem, lang: &Language) -> String {
+/// The settings of a system's language beyond the common fields, a phrase each: disabled rule
+/// blocks, activation methods other than General, disabled variables, `lock-range`,
+/// `lock-previous` (when `previous`), weighted defuzzifiers of a set type.
+pub(crate) fn language_settings(sys: &FuzzySystem, lang: &Language, previous: bool) -> Vec<String> {
     let mut parts = Vec::new();
-    let expressions = lang
-        .rules
-        .iter()
-        .zip(&sys.rules)
-        .filter(|(t, r)| **t != lang::rule_expression(r))
-        .count();
-    if expressions > 0 {
-        parts.push(format!(
-            "{expressions} rule{} with hedges, parentheses, mixed connectives or output variables",
-            if expressions == 1 { "" } else { "s" }
-        ));
-    }
     for (k, b) in lang.blocks.iter().enumerate() {
         if !b.enabled {
             parts.push(format!("rule block {} disabled", k + 1));
@@ -1480,7 +1470,7 @@ pub(crate) fn language_summary(sys: &FuzzySystem, lang: &Language) -> String {
         if o.lock_range {
             parts.push(format!("`{}` lock-range", v.name));
         }
-        if o.lock_previous {
+        if previous && o.lock_previous {
             parts.push(format!("`{}` lock-previous", v.name));
         }
     }
@@ -1489,6 +1479,25 @@ pub(crate) fn language_summary(sys: &FuzzySystem, lang: &Language) -> String {
             parts.push(format!("`{}` weighted type {t:?}", sys.outputs[o].var.name));
         }
     }
+    parts
+}
+
+/// What a system's language says beyond the common fields, in a few words (for messages).
+pub(crate) fn language_summary(sys: &FuzzySystem, lang: &Language) -> String {
+    let mut parts = Vec::new();
+    let expressions = lang
+        .rules
+        .iter()
+        .zip(&sys.rules)
+        .filter(|(t, r)| **t != lang::rule_expression(r))
+        .count();
+    if expressions > 0 {
+        parts.push(format!(
+            "{expressions} rule{} with hedges, parentheses, mixed connectives or output variables",
+            if expressions == 1 { "" } else { "s" }
+        ));
+    }
+    parts.extend(language_settings(sys, lang, true));
     if parts.is_empty() {
         parts.push("nothing beyond the common settings".into());
     }

@@ -129,3 +129,36 @@ pub fn digest_in_pool<E: animat::Evolver + Send>(
         (state.digest(), exec)
     })
 }
+
+/// The shipped experiment `file` with each `(from, to)` replaced once (each must occur), loaded
+/// from a temporary file beside the shipped one (so relative paths resolve as they do there):
+/// the temporary file's name, as messages show it, and what loading it gave.
+pub fn load_changed(file: &str, changes: &[(&str, &str)]) -> (String, animat::Result<Experiment>) {
+    let text = std::fs::read_to_string(root().join("experiments").join(file)).expect("shipped");
+    let mut bad = text.clone();
+    for (from, to) in changes {
+        let before = bad.clone();
+        bad = bad.replacen(from, to, 1);
+        assert_ne!(bad, before, "{file}: `{from}` not found");
+    }
+    let t = tempfile::Builder::new()
+        .suffix(".toml")
+        .tempfile_in(root().join("experiments"))
+        .expect("temp file");
+    std::fs::write(t.path(), &bad).expect("written");
+    let name = t.path().file_name().unwrap().to_string_lossy().into_owned();
+    (name, Experiment::load(t.path()))
+}
+
+/// A run's log lines as JSON, `seconds` (wall time) removed.
+pub fn log_without_seconds(dir: &std::path::Path) -> Vec<serde_json::Value> {
+    std::fs::read_to_string(dir.join("log.jsonl"))
+        .expect("log")
+        .lines()
+        .map(|l| {
+            let mut v: serde_json::Value = serde_json::from_str(l).expect("json line");
+            v.as_object_mut().expect("object").remove("seconds");
+            v
+        })
+        .collect()
+}

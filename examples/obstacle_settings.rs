@@ -27,7 +27,7 @@ use animat::driver::seeds::{self, SeedsOptions};
 use animat::learn::{Fql, LearnerEvolver};
 use animat::plot::{MedianBand, bands, read_log};
 use animat::stats::median;
-use animat::stats::quantile;
+use animat::stats::quartiles;
 use animat::system::System;
 use animat::system::obstacle::ObstacleFql;
 use animat::system::obstacle_ga::{EvolvedObstacleFql, Outcome, fresh_seeds};
@@ -64,11 +64,6 @@ fn main() {
         eprintln!("error: {e}");
         std::process::exit(1);
     }
-}
-
-fn quartiles(mut v: Vec<f64>) -> [f64; 3] {
-    v.sort_by(f64::total_cmp);
-    [quantile(&v, 0.25), quantile(&v, 0.5), quantile(&v, 0.75)]
 }
 
 fn run() -> animat::Result<()> {

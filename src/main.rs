@@ -11,6 +11,7 @@ use animat::driver::islands::refuse_ranks;
 use animat::driver::seeds::{Row, seed_range};
 use animat::driver::{self, Registry, RunOptions, SeedsOptions, SeedsSummary, Summary};
 use animat::executor::Stopped;
+use animat::stats::quartiles;
 use animat::{Error, Result};
 use clap::{Parser, Subcommand};
 
@@ -271,35 +272,20 @@ fn print_seeds(m: &SeedsSummary) {
     }
     let reached: Vec<u64> = m.reached.iter().filter_map(|r| r.1).collect();
     if m.reached.iter().any(|r| r.1.is_some()) || !reached.is_empty() {
-        let mut r: Vec<f64> = reached.iter().map(|&g| g as f64).collect();
-        r.sort_by(f64::total_cmp);
+        let [q1, med, q3] = quartiles(reached.iter().map(|&g| g as f64).collect());
         println!(
-            "  threshold reached by {}/{} runs; generation median {} [{}, {}]",
+            "  threshold reached by {}/{} runs; generation median {med} [{q1}, {q3}]",
             reached.len(),
             m.reached.len(),
-            animat::stats::quantile(&r, 0.5),
-            animat::stats::quantile(&r, 0.25),
-            animat::stats::quantile(&r, 0.75)
         );
     }
-    let mut sizes: Vec<f64> = m.size_at_threshold.iter().flatten().copied().collect();
+    let sizes: Vec<f64> = m.size_at_threshold.iter().flatten().copied().collect();
     if !sizes.is_empty() {
-        sizes.sort_by(f64::total_cmp);
-        println!(
-            "  best rule-set size when reaching it: median {} [{}, {}]",
-            animat::stats::quantile(&sizes, 0.5),
-            animat::stats::quantile(&sizes, 0.25),
-            animat::stats::quantile(&sizes, 0.75)
-        );
+        let [q1, med, q3] = quartiles(sizes);
+        println!("  best rule-set size when reaching it: median {med} [{q1}, {q3}]");
     }
-    let mut d: Vec<f64> = m.drops.iter().map(|&x| x as f64).collect();
-    d.sort_by(f64::total_cmp);
-    println!(
-        "  generations whose best fell by more than 30 %: median {} [{}, {}]",
-        animat::stats::quantile(&d, 0.5),
-        animat::stats::quantile(&d, 0.25),
-        animat::stats::quantile(&d, 0.75)
-    );
+    let [q1, med, q3] = quartiles(m.drops.iter().map(|&x| x as f64).collect());
+    println!("  generations whose best fell by more than 30 %: median {med} [{q1}, {q3}]");
     for f in &m.files {
         println!("wrote {}", f.display());
     }

@@ -33,6 +33,8 @@ pub fn sorted(mut v: Vec<f64>) -> Vec<f64> {
 /// assert_eq!(animat::stats::median(vec![4.0, 1.0, 2.0, 3.0]), 2.5);
 /// ```
 pub fn median(v: Vec<f64>) -> f64 {
+    // `0.5 (a + b)` for an even count, not `quantile(.., 0.5)`'s `a + 0.5 (b - a)`: the two can
+    // differ in the last bit, and logged medians (the walker's wobble) keep their bits.
     let v = sorted(v);
     let n = v.len();
     if n == 0 {

@@ -215,8 +215,19 @@ fn controller_readers_never_panic() {
                         .iter()
                         .map(|v| v.range.0 + (v.range.1 - v.range.0) * k as f64 / 4.0)
                         .collect();
-                    // Any value, NaN included (fuzzylite's `default: nan`): no panic.
-                    let _ = engine.eval(&x, &mut y);
+                    // No panic; an output is finite unless its default is NaN (fuzzylite's
+                    // `default: nan`: no rule activated) or fuzzylite's own arithmetic gives NaN
+                    // (its tolerance is on), as fuzzylite does.
+                    if engine.eval(&x, &mut y).is_ok() {
+                        for (o, v) in y.iter().enumerate() {
+                            prop_assert!(
+                                v.is_finite()
+                                    || sys.outputs[o].default.is_nan()
+                                    || sys.tolerance > 0.0,
+                                "output {o} = {v} at {x:?}"
+                            );
+                        }
+                    }
                 }
                 // What is read writes and reads back (FLL carries everything).
                 let back = FuzzySystem::from_fll(&sys.to_fll(), "back.fll");

@@ -269,20 +269,26 @@ pub fn fuzzy_inputs(sys: &FuzzySystem, path: Option<&Path>) -> Result<(Vec<Vec<f
     ))
 }
 
-/// Seconds `engine` takes to evaluate every row of `rows` in turn, one `eval` call a row (`out`:
-/// the outputs' buffer).
-pub(crate) fn time_rows(
-    engine: &mut crate::fuzzy::Engine,
-    rows: &[Vec<f64>],
-    out: &mut [f64],
-) -> Result<f64> {
-    let t0 = Instant::now();
+/// Evaluates every row of `rows` in turn, one `eval` call a row (`out`: the outputs' buffer),
+/// keeping the outputs alive so that the work is not optimised away.
+fn eval_rows(engine: &mut crate::fuzzy::Engine, rows: &[Vec<f64>], out: &mut [f64]) -> Result<()> {
     let mut acc = 0.0;
     for r in rows {
         engine.eval(r, out)?;
         acc += out[0];
     }
     std::hint::black_box(acc);
+    Ok(())
+}
+
+/// Seconds `engine` takes to evaluate every row of `rows` in turn ([`eval_rows`]).
+pub(crate) fn time_rows(
+    engine: &mut crate::fuzzy::Engine,
+    rows: &[Vec<f64>],
+    out: &mut [f64],
+) -> Result<f64> {
+    let t0 = Instant::now();
+    eval_rows(engine, rows, out)?;
     Ok(t0.elapsed().as_secs_f64())
 }
 
@@ -296,12 +302,7 @@ pub(crate) fn measure_fuzzy(
     let mut engine = sys.engine()?;
     let mut out = vec![0.0; sys.outputs.len()];
     let (rates, _) = timed(runs.max(1), Ok, |_: u64| {
-        let mut acc = 0.0;
-        for r in rows {
-            engine.eval(r, &mut out)?;
-            acc += out[0];
-        }
-        std::hint::black_box(acc);
+        eval_rows(&mut engine, rows, &mut out)?;
         Ok((rows.len() as f64, String::new()))
     })?;
     Ok(Measurement {

@@ -194,8 +194,6 @@ pub struct Entry {
     pub about: &'static str,
     /// Its `animat bench` cases.
     pub bench: fn() -> Vec<BenchCase>,
-    /// The names of its top-level tables.
-    pub tables: fn() -> &'static [&'static str],
     /// Whether it runs as islands ([`System::migration`] is set).
     pub islands: bool,
     parse: ParseFn,
@@ -227,7 +225,6 @@ pub(crate) fn entry<S: System>() -> Entry {
         kind: S::KIND,
         about: S::ABOUT,
         bench: S::bench,
-        tables: field_names::<S::Config>,
         islands: S::migration().is_some(),
         parse: parse_config::<S>,
     }

@@ -7,7 +7,7 @@ use animat_genomes::Objective;
 use super::experiment::Experiment;
 use super::run::{RunOptions, Summary, start, thread_pool};
 use crate::checkpoint;
-use crate::stats::quantile;
+use crate::stats::quartiles;
 use crate::{Error, Result};
 
 /// Options of a many-seed run.
@@ -121,9 +121,9 @@ pub fn seeds(exp: &Experiment, dir: &Path, opts: &SeedsOptions) -> Result<SeedsS
         let cells: Vec<(f64, f64, f64)> = metrics
             .iter()
             .map(|m| {
-                let mut v: Vec<f64> = logs.iter().filter_map(|l| l[g][m].as_f64()).collect();
-                v.sort_by(f64::total_cmp);
-                (quantile(&v, 0.25), quantile(&v, 0.5), quantile(&v, 0.75))
+                let [q1, med, q3] =
+                    quartiles(logs.iter().filter_map(|l| l[g][m].as_f64()).collect());
+                (q1, med, q3)
             })
             .collect();
         table.push((gen_no, cells));

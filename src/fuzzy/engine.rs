@@ -306,10 +306,9 @@ impl Engine {
                 Some((lo, hi)) => {
                     let grid = &self.grids[o];
                     let res = grid.xs.len();
-                    // fuzzylite's maxima and bisector have a value for an aggregate of 0 (the
-                    // centroid's is NaN either way: it sums the nonzero samples only).
-                    let whole = self.fuzzylite
-                        && !matches!(grid.method.defuzzifier, Defuzzifier::Centroid { .. });
+                    // fuzzylite's maxima and bisector have a value for an aggregate of 0, so
+                    // they look at the whole grid (the centroid took the arm above).
+                    let whole = self.fuzzylite;
                     let (lo, hi) = if whole { (0, res) } else { (lo, hi) };
                     sampled(
                         grid.method.defuzzifier,

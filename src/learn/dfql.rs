@@ -276,7 +276,7 @@ impl Dfql {
                     "an output term per rule",
                 );
             };
-            let y = super::fql::peak(&out.terms[*c].mf);
+            let y = out.terms[*c].mf.peak();
             let a = super::fql::nearest_action(&self.params.actions, y);
             units.rules.push(unit);
             actions.push(a);

@@ -342,20 +342,6 @@ pub fn course_inputs() -> Vec<Variable> {
         .collect()
 }
 
-/// Where a membership function peaks (its centre).
-pub(super) fn peak(mf: &Mf) -> f64 {
-    match *mf {
-        Mf::Triangle { b, .. } => b,
-        Mf::Trapezoid { b, c, .. } => 0.5 * (b + c),
-        Mf::Gaussian { mean, .. } => mean,
-        Mf::Bell { c, .. } => c,
-        Mf::Singleton { x } => x,
-        Mf::Constant { value } => value,
-        Mf::Linear { .. } => 0.0,
-        ref other => other.peak(),
-    }
-}
-
 /// The index of the action nearest to `y` (the first of equally near ones): the action a
 /// prior rule recommends. `actions` is not empty (checked with the parameters).
 pub(super) fn nearest_action(actions: &[f64], y: f64) -> usize {
@@ -419,7 +405,7 @@ impl Fql {
             let centre: Vec<f64> = r
                 .iter()
                 .zip(&self.inputs)
-                .map(|(&t, v)| peak(&v.terms[t].mf))
+                .map(|(&t, v)| v.terms[t].mf.peak())
                 .collect();
             let y = engine.eval1(&centre)?;
             let j = nearest_action(&self.params.actions, y);

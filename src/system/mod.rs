@@ -180,10 +180,13 @@ pub struct RunFolder<'a, S: System> {
 }
 
 impl<S: System> RunFolder<'_, S> {
-    /// The newest good checkpoint's path and state.
+    /// The newest checkpoint's path and state that decodes as the system's, as a resume picks
+    /// it (newer ones that do not decode are passed over).
     pub fn state(&self) -> Result<(PathBuf, State<S::Evolver>)> {
-        let (path, _, _) = crate::checkpoint::newest_good(&self.dir.join("checkpoints"))?;
-        let state = load_state(&path, S::KIND)?;
+        let (path, state, _) =
+            crate::checkpoint::newest_with(&self.dir.join("checkpoints"), |p| {
+                load_state::<S::Evolver>(p, S::KIND)
+            })?;
         Ok((path, state))
     }
 }

@@ -277,19 +277,7 @@ where
                     checkpoint::newest_with(&checkpoints, |p| load_state::<E>(p, kind))?;
                 // Damaged newer files are kept, but moved out of the way of the checkpoints to
                 // come.
-                for (_, p) in checkpoint::list(&checkpoints)? {
-                    if p > path {
-                        let to = p.with_extension("bin.damaged");
-                        std::fs::rename(&p, &to).map_err(|e| Error::io(&p, e))?;
-                    }
-                }
-                if let Some(why) = exp.model_difference(&state.config)? {
-                    return Err(Error::ModelDiffers {
-                        experiment: dir.join("experiment.toml"),
-                        checkpoint: path,
-                        why,
-                    });
-                }
+                continue_from(exp, dir, &path, &state, "bin.damaged")?;
                 let g = state.generation;
                 (state, skipped, Some(g))
             }
@@ -306,8 +294,7 @@ where
             }
         })?;
         if let Some(b) = &state.best {
-            let json = serde_json::to_string_pretty(b).map_err(|e| Error::Other(e.to_string()))?;
-            checkpoint::write_atomic(&dir.join("best.json"), json.as_bytes())?;
+            write_json(&dir.join("best.json"), b)?;
         }
         // A picture that cannot be drawn is a warning: the run and its summary stand.
         let mut warnings = Vec::new();
@@ -334,6 +321,40 @@ where
             secondary: false,
         })
     })
+}
+
+/// Checks that the checkpoint at `path` (whose state is `state`) was made with `exp`'s model,
+/// then moves every checkpoint of its folder newer than it out of the way of the checkpoints
+/// to come, renamed `*.<suffix>` (kept, not deleted): what a resume does before it continues.
+/// A refused resume renames nothing.
+pub(crate) fn continue_from<E: Evolver>(
+    exp: &Experiment,
+    dir: &Path,
+    path: &Path,
+    state: &crate::executor::State<E>,
+    suffix: &str,
+) -> Result<()> {
+    if let Some(why) = exp.model_difference(&state.config)? {
+        return Err(Error::ModelDiffers {
+            experiment: dir.join("experiment.toml"),
+            checkpoint: path.to_owned(),
+            why,
+        });
+    }
+    let folder = path.parent().unwrap_or(Path::new("."));
+    for (g, p) in checkpoint::list(folder)? {
+        if g > state.generation {
+            let to = p.with_extension(suffix);
+            std::fs::rename(&p, &to).map_err(|e| Error::io(&p, e))?;
+        }
+    }
+    Ok(())
+}
+
+/// Writes `v` as pretty JSON to `path`, atomically (`best.json`).
+pub(crate) fn write_json<T: Serialize>(path: &Path, v: &T) -> Result<()> {
+    let json = serde_json::to_string_pretty(v).map_err(|e| Error::Other(e.to_string()))?;
+    checkpoint::write_atomic(path, json.as_bytes()).map_err(Error::from)
 }
 
 /// What `animat inspect` shows of a checkpoint.

@@ -58,7 +58,10 @@ pub use launch::{choose, launched_ranks, refuse_ranks};
 pub use transport::{MAX_THREAD_ISLANDS, Threads, Transport};
 
 use super::experiment::Experiment;
-use super::run::{Resume, RunOptions, Summary, pictures_of, prepare_folder, thread_pool};
+use super::run::{
+    Resume, RunOptions, Summary, continue_from, pictures_of, prepare_folder, thread_pool,
+    write_json,
+};
 use crate::checkpoint::{self, Header};
 use crate::config::Src;
 use crate::evolve::ga::best_first;
@@ -628,21 +631,9 @@ fn resumed_states<E: Evolver, T: Transport + ?Sized>(
             let ckpts = checkpoints_of(dir, i);
             let path = ckpts.join(checkpoint::file_name(g));
             let state: State<E> = crate::executor::load_state(&path, kind)?;
-            if let Some(why) = exp.model_difference(&state.config)? {
-                return Err(Error::ModelDiffers {
-                    experiment: dir.join("experiment.toml"),
-                    checkpoint: path,
-                    why,
-                });
-            }
             // Checkpoints ahead of the common generation (an island that wrote one more
             // before a crash) are kept, out of the way of the checkpoints to come.
-            for (h, p) in checkpoint::list(&ckpts)? {
-                if h > g {
-                    let to = p.with_extension("bin.ahead");
-                    std::fs::rename(&p, &to).map_err(|e| Error::io(&p, e))?;
-                }
-            }
+            continue_from(exp, dir, &path, &state, "bin.ahead")?;
             Ok(state)
         })
         .collect::<Result<_>>()
@@ -998,11 +989,6 @@ fn island_rngs(seed: u64, local: std::ops::Range<usize>) -> Vec<rng::MasterRng> 
             mine
         })
         .collect()
-}
-
-fn write_json<T: Serialize>(path: &Path, v: &T) -> Result<()> {
-    let json = serde_json::to_string_pretty(v).map_err(|e| Error::Other(e.to_string()))?;
-    checkpoint::write_atomic(path, json.as_bytes()).map_err(Error::from)
 }
 
 #[cfg(test)]

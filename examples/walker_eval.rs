@@ -112,7 +112,8 @@ fn run() -> Result<(), String> {
         let (flag, value) = (args.remove(0), args.remove(0));
         match flag.as_str() {
             "--walker" => {
-                let text = std::fs::read_to_string(&value).map_err(|e| format!("{value}: {e}"))?;
+                let text = animat::config::read(std::path::Path::new(&value))
+                    .map_err(|e| e.to_string())?;
                 spec = WalkerSpec::from_toml(&text, &value).map_err(|e| e.to_string())?;
             }
             "--ranges" => {

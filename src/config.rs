@@ -10,52 +10,14 @@ use crate::{Error, Result};
 
 /// The line of top-level `key` (a `key = ...` line before any table, or its `[key]` header).
 pub(crate) fn locate_key(text: &str, key: &str) -> Option<usize> {
-    let mut top = true;
-    for (i, line) in text.lines().enumerate() {
-        let l = line.trim();
-        if l.starts_with('[') {
-            let name = l.trim_start_matches('[').trim_end_matches(']').trim();
-            if name == key || name.starts_with(&format!("{key}.")) {
-                return Some(i + 1);
-            }
-            top = false;
-            continue;
-        }
-        if top && l.starts_with(key) && l[key.len()..].trim_start().starts_with('=') {
-            return Some(i + 1);
-        }
-    }
-    None
+    animat_arenas::files::line_of_key(text, key)
 }
 
-/// The line of `key` in `table` of a TOML text (1-based), for messages.
-fn locate(text: &str, table: &str, key: &str) -> Option<usize> {
-    let mut current = String::new();
-    for (i, line) in text.lines().enumerate() {
-        let l = line.trim();
-        if l.starts_with('[') && l.ends_with(']') {
-            current = l.trim_matches(|c| c == '[' || c == ']').trim().to_string();
-            continue;
-        }
-        let (parent, leaf) = match key.rsplit_once('.') {
-            Some((p, l)) => (Some(p), l),
-            None => (None, key),
-        };
-        let in_table = current == table;
-        let direct = l.starts_with(leaf) && l[leaf.len()..].trim_start().starts_with('=');
-        if in_table && direct && parent.is_none() {
-            return Some(i + 1);
-        }
-        if let Some(p) = parent
-            && in_table
-            && l.starts_with(p)
-            && l[p.len()..].trim_start().starts_with('=')
-            && l.contains(&format!("{leaf} ="))
-        {
-            return Some(i + 1);
-        }
-    }
-    None
+/// The text of a file a user names (an experiment, a controller, a data set), read only if it is
+/// a regular file of at most [`FILE_BYTES`](crate::limits::FILE_BYTES) bytes of UTF-8; the error
+/// names the file.
+pub fn read(path: &Path) -> Result<String> {
+    animat_arenas::files::read_text(path).map_err(|e| Error::io(path, e))
 }
 
 /// An experiment file being checked: its text and name, for messages that name the file, the
@@ -110,7 +72,39 @@ impl<'a> Src<'a> {
 
     /// The line of `key` in `table`, when it can be found.
     pub fn line(&self, table: &str, key: &str) -> Option<usize> {
-        locate(self.text, table, key)
+        animat_arenas::files::line_of(self.text, table, key)
+    }
+
+    /// An arena's refusal of a field of this file, placed on its line: the arena names its
+    /// fields from its own tables (`gait.sample`, `rects[0]`, `robot.noise/bias/steps`); a field
+    /// whose first part is not one of `tables` lies in `tables[0]` (`task.gait.sample`). Refusals
+    /// of other files (a robot file, say) pass through unchanged.
+    pub fn arena(&self, e: animat_arenas::ArenaError, tables: &[&str]) -> Error {
+        match e {
+            animat_arenas::ArenaError::Layout {
+                file,
+                field,
+                value,
+                reason,
+                ..
+            } if file == self.file => {
+                let first = field.split(['.', '[']).next().unwrap_or(&field);
+                let dotted = match tables.first() {
+                    Some(t) if !tables.contains(&first) => format!("{t}.{field}"),
+                    _ => field,
+                };
+                self.dotted(&dotted, value, &reason)
+            }
+            e => e.into(),
+        }
+    }
+
+    /// `field `dotted` (line N) = value: expected` for a dotted field (`task.gait.sample`,
+    /// `reward.p[2]`, `robot.noise/bias/steps`: its line is the array's or the first key's).
+    pub fn dotted(&self, dotted: &str, value: impl std::fmt::Display, expected: &str) -> Error {
+        let clean = dotted.split(['/']).next().unwrap_or(dotted);
+        let line = animat_arenas::files::line_of_field(self.text, clean);
+        self.placed(dotted.to_string(), line, value, expected)
     }
 
     /// A message about the whole file ([`Error::Config`] without a field).
@@ -137,7 +131,16 @@ impl<'a> Src<'a> {
         } else {
             format!("{table}.{key}")
         };
-        let line = self.line(table, key);
+        self.placed(dotted, self.line(table, key), value, expected)
+    }
+
+    fn placed(
+        &self,
+        dotted: String,
+        line: Option<usize>,
+        value: impl std::fmt::Display,
+        expected: &str,
+    ) -> Error {
         let at = line.map_or(String::new(), |l| format!(" (line {l})"));
         Error::Config {
             file: self.file.to_string(),

@@ -103,6 +103,22 @@ pub enum Error {
         /// The score.
         value: f64,
     },
+    /// A generation's scores (of any evolver: a GA's population, a learner's trial, an
+    /// identification's epoch) include one that is not a finite number; nothing of it is logged.
+    #[error(
+        "{kind}: generation {generation}: the {what} score is {value}, not a finite number (the \
+         arena's score overflowed or is undefined there); the run stops before logging it"
+    )]
+    NonFiniteScore {
+        /// The generation.
+        generation: u64,
+        /// The run's kind (its system, which names the arena).
+        kind: String,
+        /// Which statistic (`best`, `mean`, `worst`, `std`, `champion`).
+        what: String,
+        /// The value.
+        value: f64,
+    },
     /// Anything else, described. (A run folder without a usable checkpoint is
     /// [`Error::Checkpoint`] with [`CheckpointError::NoneUsable`].)
     #[error("{0}")]

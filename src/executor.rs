@@ -428,13 +428,41 @@ impl<E: Evolver> Executor<E> {
         if report.evaluations > 0 || report.champion.is_some() {
             // An initialisation that evaluated nothing (a learner's, before any trial) makes
             // no record; every later generation makes one.
-            self.absorb(&mut state, report);
+            self.absorb(&mut state, report)?;
         }
         Ok(state)
     }
 
     /// Takes in an iteration's report, making the record of `state.generation`.
-    fn absorb(&self, state: &mut State<E>, report: Report<E::Best>) {
+    fn absorb(&self, state: &mut State<E>, report: Report<E::Best>) -> Result<()> {
+        // A score that is not a number would be logged as `null` and compared as nothing: the
+        // run stops there, before the record is made or the best replaced.
+        let s = &report.stats;
+        let champion = report
+            .champion
+            .as_ref()
+            .map(|(score, _)| ("champion", *score));
+        let scores = [
+            ("best", s.best),
+            ("mean", s.mean),
+            ("worst", s.worst),
+            ("std", s.std),
+        ];
+        if let Some((what, value)) = scores
+            .into_iter()
+            .chain(champion)
+            .find(|(_, v)| !v.is_finite())
+        {
+            return Err(Error::NonFiniteScore {
+                generation: state.generation,
+                kind: self
+                    .checkpointing
+                    .as_ref()
+                    .map_or_else(|| "run".to_string(), |c| c.kind.clone()),
+                what: what.to_string(),
+                value,
+            });
+        }
         let objective = self.evolver.objective();
         state.evaluations += report.evaluations;
         if let Some((score, individual)) = report.champion {
@@ -461,6 +489,7 @@ impl<E: Evolver> Executor<E> {
             best_so_far: state.best_score(),
             extra: report.extra,
         });
+        Ok(())
     }
 
     fn reached_target(&self, state: &State<E>) -> bool {
@@ -518,7 +547,7 @@ impl<E: Evolver> Executor<E> {
             .evolver
             .step(&mut state.evolver, generation, &mut state.rng)?;
         state.generation = generation;
-        self.absorb(state, report);
+        self.absorb(state, report)?;
         self.session.since_save += 1;
         self.show(state)
     }
@@ -632,7 +661,13 @@ impl<E: Evolver> Executor<E> {
             if let Some(why) = self.why_stop(&state) {
                 break why;
             }
-            self.step(&mut state)?;
+            if let Err(e) = self.step(&mut state) {
+                // What was logged of the generations before the failing one is kept.
+                for o in &mut self.observers {
+                    let _ = o.flush();
+                }
+                return Err(e);
+            }
             if self.checkpoint_due() {
                 self.save(&state)?;
             }

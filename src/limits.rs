@@ -53,6 +53,16 @@ pub const KEEP: u64 = 10_000;
 /// Timed runs of one benchmark workload (`bench --runs`).
 pub const RUNS: u64 = 10_000;
 
+/// The shortest sampling and control period of a walker file (`dt`), s.
+pub use animat_arenas::MIN_DT as MIN_WALKER_DT;
+/// Bytes of a file read on a user's behalf (an experiment, a robot, terrain, layout or walker
+/// file, a controller, a data set); only regular files are read.
+pub use animat_arenas::files::FILE_BYTES;
+/// The shortest ZMP sampling period of the humanoid's gait (`task.gait.sample`), s.
+pub use animat_arenas::humanoid::MIN_SAMPLE;
+/// Footsteps of a terrain file (`heights`).
+pub use animat_arenas::humanoid::TERRAIN_STEPS;
+
 /// Whether `value` is a count from `min` to `max`: `Err` holds what was expected ("from 1 to
 /// 100000", or "at most 100000" when `min` is 0), for [`Src::count`](crate::config::Src::count)
 /// and [`option`]. Every count of a configuration or of the command line is checked with it.

@@ -21,7 +21,24 @@ use clap::{Parser, Subcommand};
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Seconds a run may take, after a stop signal (Ctrl-C, SIGTERM), to end its generation and
+    /// write its checkpoint before it exits without them (a second signal exits at once).
+    #[arg(long, global = true, default_value_t = 60.0, value_name = "SECONDS", value_parser = finite)]
+    stop_grace: f64,
 }
+
+/// A real number given on the command line: refused unless finite (`nan`, `inf` and numbers
+/// beyond the largest double are not), so that no option passes a NaN on.
+fn finite(s: &str) -> std::result::Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(x) if x.is_finite() => Ok(x),
+        Ok(x) => Err(format!("{x} is not a finite number")),
+        Err(e) => Err(format!("`{s}` is not a number ({e})")),
+    }
+}
+
+/// `--stop-grace`, set once in `main`.
+static STOP_GRACE: std::sync::OnceLock<f64> = std::sync::OnceLock::new();
 
 #[derive(Subcommand, Debug)]
 enum Command {
@@ -63,7 +80,7 @@ enum Command {
         #[arg(long, default_value_t = 0)]
         threads: usize,
         /// Report the first generation each run's best so far reaches this.
-        #[arg(long)]
+        #[arg(long, value_parser = finite)]
         threshold: Option<f64>,
     },
     /// Compare methods over seeds: per logged number one picture of every method's median and
@@ -91,7 +108,7 @@ enum Command {
         #[arg(long, default_value_t = 0)]
         threads: usize,
         /// Draw generation g at g * X_SCALE (e.g. 40 walking cycles per hip trial).
-        #[arg(long, default_value_t = 1.0)]
+        #[arg(long, default_value_t = 1.0, value_parser = finite)]
         x_scale: f64,
         /// The x axis's label.
         #[arg(long, default_value = "generation")]
@@ -291,16 +308,32 @@ fn print_seeds(m: &SeedsSummary) {
     }
 }
 
+/// The flag a stop signal raises. SIGINT (Ctrl-C), SIGTERM and SIGHUP alike: the first asks the
+/// run to end its generation, write a checkpoint and exit with status 130; a second, or the
+/// `--stop-grace` time passing first (a generation that does not end), exits at once with
+/// status 130, and a resume continues from the last checkpoint written.
 fn stop_flag() -> Arc<AtomicBool> {
     let flag = Arc::new(AtomicBool::new(false));
     let f = flag.clone();
-    // If a handler cannot be installed the run still works; Ctrl-C then just kills it.
+    let grace = *STOP_GRACE.get().unwrap_or(&60.0);
+    // If a handler cannot be installed the run still works; a signal then just kills it.
     let _ = ctrlc::set_handler(move || {
         if f.swap(true, Ordering::SeqCst) {
-            // A second Ctrl-C: give up at once.
+            eprintln!("second stop signal: exiting now, without a checkpoint of this generation");
             std::process::exit(130);
         }
-        eprintln!("\nstopping after this generation (Ctrl-C again to abort)");
+        eprintln!(
+            "\nstopping after this generation (a second Ctrl-C or SIGTERM exits at once; so \
+             does the generation not ending within --stop-grace {grace} s)"
+        );
+        std::thread::spawn(move || {
+            std::thread::sleep(std::time::Duration::from_secs_f64(grace));
+            eprintln!(
+                "the generation did not end within --stop-grace {grace} s of the stop signal: \
+                 exiting now; a resume continues from the last checkpoint written"
+            );
+            std::process::exit(130);
+        });
     });
     flag
 }
@@ -570,10 +603,10 @@ struct IdentifyArgs {
     #[arg(long)]
     check: Option<PathBuf>,
     /// Subtractive clustering radius (unit hypercube).
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value_t = 0.5, value_parser = finite)]
     radius: f64,
     /// Squash factor (r_b = squash * radius).
-    #[arg(long, default_value_t = 1.5)]
+    #[arg(long, default_value_t = 1.5, value_parser = finite)]
     squash: f64,
     /// A grid partition with this many membership functions per input instead of clustering.
     #[arg(long)]
@@ -582,16 +615,16 @@ struct IdentifyArgs {
     #[arg(long)]
     mf: Option<String>,
     /// Ridge of the consequents' least squares.
-    #[arg(long, default_value_t = 1e-6)]
+    #[arg(long, default_value_t = 1e-6, value_parser = finite)]
     ridge: f64,
     /// Initial step size of the premise gradient step (MATLAB: 0.01).
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, default_value_t = 0.01, value_parser = finite)]
     step_size: f64,
     /// Epochs of hybrid learning.
     #[arg(long, default_value_t = 10)]
     epochs: u64,
     /// Error goal: stop when the RMSE (on the check data when given) reaches it.
-    #[arg(long)]
+    #[arg(long, value_parser = finite)]
     goal: Option<f64>,
     /// Outputs of row t+K against inputs of row t (1 = one step ahead).
     #[arg(long, default_value_t = 0)]
@@ -692,6 +725,15 @@ fn report(m: &bench::Measurement, json: bool) {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if !(0.0..=1e6).contains(&cli.stop_grace) {
+        print_error(&Error::param(
+            "--stop-grace",
+            cli.stop_grace,
+            "seconds from 0 to 1000000",
+        ));
+        return ExitCode::from(2);
+    }
+    let _ = STOP_GRACE.set(cli.stop_grace);
     // Under mpirun, MPI runs until the end of main (islands, one per rank).
     #[cfg(feature = "mpi")]
     let _mpi = match animat::driver::islands::mpi::start() {

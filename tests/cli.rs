@@ -125,6 +125,27 @@ fn seed_changes_the_run() {
 #[cfg(unix)]
 #[test]
 fn ctrl_c_finishes_the_generation_checkpoints_and_resumes_exactly() {
+    stop_signal_finishes_the_generation_checkpoints_and_resumes_exactly("INT");
+}
+
+#[cfg(unix)]
+#[test]
+fn sigterm_finishes_the_generation_checkpoints_and_resumes_exactly() {
+    stop_signal_finishes_the_generation_checkpoints_and_resumes_exactly("TERM");
+}
+
+/// Sends `signal` to a process with the shell's own `kill` (no package needed for it).
+#[cfg(unix)]
+fn kill(signal: &str, pid: u32) {
+    let status = Command::new("sh")
+        .args(["-c", &format!("kill -{signal} {pid}")])
+        .status()
+        .unwrap();
+    assert!(status.success());
+}
+
+#[cfg(unix)]
+fn stop_signal_finishes_the_generation_checkpoints_and_resumes_exactly(signal: &str) {
     let t = tempdir();
     let dir = t.path().join("run");
     let child = Command::new(env!("CARGO_BIN_EXE_animat"))
@@ -151,12 +172,7 @@ fn ctrl_c_finishes_the_generation_checkpoints_and_resumes_exactly() {
         }
         std::thread::sleep(std::time::Duration::from_millis(25));
     }
-    // The shell's own `kill`, so no package is needed for it.
-    let status = Command::new("sh")
-        .args(["-c", &format!("kill -INT {}", child.id())])
-        .status()
-        .unwrap();
-    assert!(status.success());
+    kill(signal, child.id());
     let out = child.wait_with_output().unwrap();
     let stdout = String::from_utf8(out.stdout).unwrap();
     assert_eq!(
@@ -191,6 +207,101 @@ fn ctrl_c_finishes_the_generation_checkpoints_and_resumes_exactly() {
         &target,
     ]);
     assert_eq!(field(&resumed, "digest"), field(&fresh, "digest"));
+}
+
+/// A generation that does not end in time (a fuzzy Q-learning trial of 10^7 steps) is left
+/// after `--stop-grace` seconds of a stop signal, without a checkpoint.
+#[cfg(unix)]
+#[test]
+fn a_generation_that_does_not_end_is_left_after_the_grace_time() {
+    let t = tempdir();
+    let file = t.path().join("slow.toml");
+    let text = std::fs::read_to_string(exp("obstacle-fql.toml"))
+        .unwrap()
+        .replace("\nsteps = 600\n", "\nsteps = 10000000\n");
+    std::fs::write(&file, text).unwrap();
+    let dir = t.path().join("run");
+    let child = Command::new(env!("CARGO_BIN_EXE_animat"))
+        .args(["run", p(&file), "--out", p(&dir), "--stop-grace", "0.5"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The run folder's experiment is written before any work, after the handler is set.
+    for _ in 0..400 {
+        if dir.join("experiment.toml").exists() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(25));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(200));
+    let sent = std::time::Instant::now();
+    kill("TERM", child.id());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{stderr}");
+    assert!(
+        stderr.contains("did not end within --stop-grace 0.5 s"),
+        "{stderr}"
+    );
+    // Promptly: the grace time, not the generation (which would take hours).
+    assert!(sent.elapsed().as_secs_f64() < 30.0);
+    assert!(
+        std::fs::read_dir(dir.join("checkpoints"))
+            .unwrap()
+            .flatten()
+            .all(|e| !e.file_name().to_string_lossy().ends_with(".bin")),
+        "no checkpoint was written"
+    );
+    let o = animat(&["run", p(&file), "--stop-grace", "nan"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("--stop-grace"),
+        "{o:?}"
+    );
+}
+
+/// A run killed before its first checkpoint (its folder has the experiment, a log and the
+/// temporary files of interrupted writes, but no checkpoint) resumes from generation 0 as the
+/// same run; the strays are removed.
+#[test]
+fn a_run_killed_before_its_first_checkpoint_resumes_from_its_start() {
+    let t = tempdir();
+    let dir = t.path().join("run");
+    let fresh = ok(&[
+        "run",
+        &exp("onemax.toml"),
+        "--out",
+        p(&dir),
+        "--generations",
+        "7",
+    ]);
+    let ckpts = dir.join("checkpoints");
+    for e in std::fs::read_dir(&ckpts).unwrap().flatten() {
+        std::fs::remove_file(e.path()).unwrap();
+    }
+    // What a kill leaves: a half-written log line, a checkpoint being written, a log rewrite,
+    // and (of an island resume) checkpoints moved aside.
+    let mut log = std::fs::read_to_string(dir.join("log.jsonl")).unwrap();
+    log.truncate(log.len() / 2);
+    std::fs::write(dir.join("log.jsonl"), log).unwrap();
+    let strays = [
+        ckpts.join(".ckpt-0000000003.bin.tmp"),
+        dir.join("log.jsonl.tmp"),
+        ckpts.join("ckpt-0000000009.bin.ahead"),
+    ];
+    for f in &strays {
+        std::fs::write(f, b"partial").unwrap();
+    }
+    let damaged = ckpts.join("ckpt-0000000008.bin.damaged");
+    std::fs::write(&damaged, b"kept").unwrap();
+    let resumed = ok(&["resume", p(&dir)]);
+    assert_eq!(field(&resumed, "digest"), field(&fresh, "digest"));
+    assert_eq!(logged_generations(&dir), (0..=7).collect::<Vec<_>>());
+    for f in &strays {
+        assert!(!f.exists(), "{} removed", f.display());
+    }
+    assert!(damaged.exists(), "a damaged checkpoint is kept");
 }
 
 #[test]

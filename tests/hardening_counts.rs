@@ -235,8 +235,9 @@ fn animat(args: &[&str]) -> String {
 /// `animat args` fails naming `option` and `value`, and wrote no folder.
 fn option_refused(args: &[&str], option: &str, value: &str) {
     let e = animat(args);
+    // The library's refusal quotes the option `so`; the command line's parser, 'so <VALUE>'.
     assert!(
-        e.contains(&format!("`{option}`")),
+        e.contains(&format!("`{option}`")) || e.contains(&format!("'{option} <")),
         "{args:?}: names {option}: {e}"
     );
     assert!(

@@ -490,20 +490,22 @@ fn a_failed_checkpoint_round_leaves_the_previous_round_on_every_island() {
 }
 
 #[test]
-fn an_island_without_a_checkpoint_is_named_not_a_count_mismatch() {
+fn a_run_stopped_before_its_first_checkpoint_round_resumes_from_its_start() {
     let t = tempdir();
     let dir = t.path().join("r");
-    run_to(&parse(&text(3, "ring")), &dir, 5, 1);
-    // A crash in the first round: island 2 never wrote a checkpoint.
+    let whole = run_to(&parse(&text(3, "ring")), &dir, 4, 1);
+    // A crash in the first round: island 2 never wrote a checkpoint (islands 0 and 1 did).
     let ckpts = dir.join("islands/2/checkpoints");
     for (_, p) in animat::checkpoint::list(&ckpts).unwrap() {
         std::fs::remove_file(p).unwrap();
     }
-    let err = resume_error(&dir);
-    assert!(
-        err.contains("island [2] has no checkpoint") && !err.contains("were asked for"),
-        "{err}"
-    );
+    let again = resume_to(&dir, 4, 2);
+    assert_eq!(again.resumed_from, Some(0));
+    assert_eq!(again.digest, whole.digest);
+    assert!(same(&again.islands, &whole.islands));
+    // No island folder at all (killed before any was made): from the start too.
+    std::fs::remove_dir_all(dir.join("islands")).unwrap();
+    assert_eq!(resume_to(&dir, 4, 1).digest, whole.digest);
     // A missing island folder is a count mismatch, naming both counts.
     std::fs::remove_dir_all(dir.join("islands/2")).unwrap();
     refused_naming_2_and_3_islands(&dir);

@@ -118,12 +118,7 @@ impl ObstacleCourse {
     /// A course, checked: every obstacle inside the box, positive sizes, a robot that fits.
     pub fn new(layout: CourseLayout, robot: CourseRobot, file: &str) -> Result<Self, ArenaError> {
         let bad = |field: &str, value: String, reason: &str| {
-            Err(ArenaError::Layout {
-                file: file.into(),
-                field: field.into(),
-                value,
-                reason: reason.into(),
-            })
+            Err(ArenaError::layout(file, field, value, reason))
         };
         let pos = |x: f64| x.is_finite() && x > 0.0;
         if !pos(layout.width) || !pos(layout.height) {

@@ -98,56 +98,51 @@ impl Default for HumanoidRobot {
 }
 
 fn layout(file: &str, field: &str, value: f64, reason: &str) -> ArenaError {
-    ArenaError::Layout {
-        file: file.into(),
-        field: field.into(),
-        value: value.to_string(),
-        reason: reason.into(),
-    }
+    // `{:?}` writes 1e-300 as such, not as 300 digits.
+    ArenaError::layout(file, field, format!("{value:?}"), reason)
 }
 
+/// Footsteps a terrain file may list (`heights`): every one is walked at the four corners of the
+/// parameter square when the task is built.
+pub const TERRAIN_STEPS: usize = 1000;
+
+/// The shortest ZMP sampling period `gait.sample`, s (0.1 ms; at most 10^5 samples a cycle).
+pub const MIN_SAMPLE: f64 = 1e-4;
+
 impl HumanoidRobot {
-    /// Reads a robot file (TOML) and checks it against `gait`.
-    pub fn load(path: &std::path::Path, gait: &Gait) -> Result<Self, ArenaError> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ArenaError::Layout {
-            file: file.clone(),
-            field: "-".into(),
-            value: "-".into(),
-            reason: format!("cannot read: {e}"),
-        })?;
-        Self::parse(&text, &file, gait)
+    /// Reads a robot file (TOML) and checks its own fields (whether it can walk a gait is
+    /// [`HipTask::new`]'s check). Errors name the file, the field, its line and the value.
+    pub fn load(path: &std::path::Path) -> Result<Self, ArenaError> {
+        crate::files::load_toml(path, |r: &Self, file| r.check(file))
     }
 
     /// Reads a robot from TOML text; `file` names it in errors.
-    pub fn parse(text: &str, file: &str, gait: &Gait) -> Result<Self, ArenaError> {
-        let r: Self = toml::from_str(text).map_err(|e| ArenaError::Layout {
-            file: file.into(),
-            field: "-".into(),
-            value: "-".into(),
-            reason: e.to_string(),
-        })?;
-        r.check(file, gait)?;
-        Ok(r)
+    pub fn parse(text: &str, file: &str) -> Result<Self, ArenaError> {
+        crate::files::parse_toml(text, file, |r: &Self| r.check(file))
     }
 
-    /// Refuses non-positive masses and lengths and legs too short for `gait`, naming the field.
-    pub fn check(&self, file: &str, gait: &Gait) -> Result<(), ArenaError> {
+    /// Refuses non-positive or implausible masses and lengths, naming the field.
+    pub fn check(&self, file: &str) -> Result<(), ArenaError> {
         for (name, l) in [
             ("torso", &self.torso),
             ("thigh", &self.thigh),
             ("shank", &self.shank),
             ("foot", &self.foot),
         ] {
-            if !(l.mass > 0.0 && l.mass.is_finite()) {
-                return Err(layout(file, &format!("{name}.mass"), l.mass, "must be > 0"));
+            if !(l.mass > 0.0 && l.mass <= 1000.0) {
+                return Err(layout(
+                    file,
+                    &format!("{name}.mass"),
+                    l.mass,
+                    "must be in (0, 1000] kg",
+                ));
             }
-            if !(l.length > 0.0 && l.length.is_finite()) {
+            if !(l.length > 0.0 && l.length <= 3.0) {
                 return Err(layout(
                     file,
                     &format!("{name}.length"),
                     l.length,
-                    "must be > 0",
+                    "must be in (0, 3] m",
                 ));
             }
             if !(0.0..=1.0).contains(&l.com) {
@@ -159,9 +154,14 @@ impl HumanoidRobot {
                 ));
             }
             if let Some(i) = l.inertia
-                && !(i >= 0.0 && i.is_finite())
+                && !(0.0..=1000.0).contains(&i)
             {
-                return Err(layout(file, &format!("{name}.inertia"), i, "must be >= 0"));
+                return Err(layout(
+                    file,
+                    &format!("{name}.inertia"),
+                    i,
+                    "must be in [0, 1000] kg m^2",
+                ));
             }
         }
         for (name, v) in [
@@ -169,22 +169,33 @@ impl HumanoidRobot {
             ("heel", self.heel),
             ("toe", self.toe),
         ] {
-            if !(v > 0.0 && v.is_finite()) {
-                return Err(layout(file, name, v, "must be > 0"));
+            if !(v > 0.0 && v <= 1.0) {
+                return Err(layout(file, name, v, "must be in (0, 1] m"));
             }
         }
+        Ok(())
+    }
+
+    /// Whether the robot can walk `gait`: refused naming `file`'s gait field (the experiment's
+    /// `[task.gait]`) and the robot's legs, the robot being `robot` (`the robot`, or its file).
+    pub fn fits(&self, gait: &Gait, file: &str, robot: &str) -> Result<(), ArenaError> {
         // The farthest the hip gets from an ankle: a step length ahead of it at the highest hip.
         let need = gait.step_length.hypot(gait.h_max - self.ankle_height);
         let leg = self.thigh.length + self.shank.length;
         if leg <= need {
             return Err(layout(
                 file,
-                "thigh.length",
-                self.thigh.length,
+                "gait.step_length",
+                gait.step_length,
                 &format!(
-                    "legs too short for the gait: thigh + shank = {leg} m, but the hip is up to \
-                     {need:.4} m from an ankle (step length {} m, hip height {} m, ankle height {} m)",
-                    gait.step_length, gait.h_max, self.ankle_height
+                    "the legs of {robot} (thigh.length {} m + shank.length {} m = {leg} m) are \
+                     too short for the gait: the hip is up to {need:.4} m from an ankle (step \
+                     length {} m, hip height h_max {} m, ankle height {} m)",
+                    self.thigh.length,
+                    self.shank.length,
+                    gait.step_length,
+                    gait.h_max,
+                    self.ankle_height
                 ),
             ));
         }
@@ -193,9 +204,13 @@ impl HumanoidRobot {
         {
             return Err(layout(
                 file,
-                "shank.length",
-                self.shank.length,
-                "thigh and shank too different: the hip cannot come that close to the ankle",
+                "gait.h_min",
+                gait.h_min,
+                &format!(
+                    "the hip cannot come that close to the ankle: the thigh.length ({} m) and \
+                     shank.length ({} m) of {robot} are too different for this lowest hip height",
+                    self.thigh.length, self.shank.length
+                ),
             ));
         }
         Ok(())
@@ -247,18 +262,24 @@ impl Default for Gait {
 impl Gait {
     /// Checks the values; `file` names the file in errors.
     pub fn check(&self, file: &str) -> Result<(), ArenaError> {
-        for (name, v) in [
-            ("gait.step_length", self.step_length),
-            ("gait.period", self.period),
-            ("gait.double_support", self.double_support),
-            ("gait.swing_height", self.swing_height),
-            ("gait.h_max", self.h_max),
-            ("gait.h_min", self.h_min),
-            ("gait.sample", self.sample),
-        ] {
-            if !(v > 0.0 && v.is_finite()) {
-                return Err(layout(file, name, v, "must be > 0"));
-            }
+        crate::positive_within(
+            file,
+            &[
+                ("gait.step_length", self.step_length, 2.0, "m"),
+                ("gait.period", self.period, 10.0, "s"),
+                ("gait.double_support", self.double_support, 10.0, "s"),
+                ("gait.swing_height", self.swing_height, 1.0, "m"),
+                ("gait.h_max", self.h_max, 3.0, "m"),
+                ("gait.h_min", self.h_min, 3.0, "m"),
+            ],
+        )?;
+        if !(self.sample >= MIN_SAMPLE && self.sample.is_finite()) {
+            return Err(layout(
+                file,
+                "gait.sample",
+                self.sample,
+                &format!("must be at least {MIN_SAMPLE} s"),
+            ));
         }
         if self.double_support >= self.period {
             return Err(layout(
@@ -902,12 +923,12 @@ impl HipReward {
             ("reward.margin", &self.margin[..]),
         ] {
             if v.iter().any(|x| !x.is_finite()) || v.windows(2).any(|w| w[1] <= w[0]) {
-                return Err(ArenaError::Layout {
-                    file: file.into(),
-                    field: name.into(),
-                    value: format!("{v:?}"),
-                    reason: "peaks must be finite and strictly increasing".into(),
-                });
+                return Err(ArenaError::layout(
+                    file,
+                    name,
+                    format!("{v:?}"),
+                    "peaks must be finite and strictly increasing",
+                ));
             }
         }
         Ok(())
@@ -1022,32 +1043,26 @@ pub struct Terrain {
 }
 
 impl Terrain {
-    /// Reads and checks a terrain file.
+    /// Reads and checks a terrain file; errors name the file, the field, its line and the value.
     pub fn load(path: &std::path::Path) -> Result<Self, ArenaError> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ArenaError::Layout {
-            file: file.clone(),
-            field: "-".into(),
-            value: "-".into(),
-            reason: format!("cannot read: {e}"),
-        })?;
-        Self::parse(&text, &file)
+        crate::files::load_toml(path, |t: &Self, file| t.check(file))
     }
 
     /// Reads terrain TOML text; `file` names it in errors.
     pub fn parse(text: &str, file: &str) -> Result<Self, ArenaError> {
-        let t: Self = toml::from_str(text).map_err(|e| ArenaError::Layout {
-            file: file.into(),
-            field: "-".into(),
-            value: "-".into(),
-            reason: e.to_string(),
-        })?;
-        t.check(file)?;
-        Ok(t)
+        crate::files::parse_toml(text, file, |t: &Self| t.check(file))
     }
 
-    /// Heights must be finite and within 0.1 m of the ground (ours).
+    /// Heights must be finite and within 0.1 m of the ground (ours), at most [`TERRAIN_STEPS`].
     pub fn check(&self, file: &str) -> Result<(), ArenaError> {
+        if self.heights.len() > TERRAIN_STEPS {
+            return Err(layout(
+                file,
+                "heights",
+                self.heights.len() as f64,
+                &format!("at most {TERRAIN_STEPS} footsteps (the terrain repeats)"),
+            ));
+        }
         for (k, &h) in self.heights.iter().enumerate() {
             if !(h.is_finite() && h.abs() <= 0.1) {
                 return Err(layout(
@@ -1098,7 +1113,7 @@ impl HipTask {
         file: &str,
     ) -> Result<Self, ArenaError> {
         config.check(file)?;
-        robot.check(file, &config.gait)?;
+        robot.fits(&config.gait, file, "the robot")?;
         let half = 0.5 * config.gait.step_length;
         // The corners of the parameter square must be walkable.
         for (a, b) in [(0.0, 0.0), (0.0, half), (half, 0.0), (half, half)] {
@@ -1489,22 +1504,51 @@ mod tests {
             std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/robots/humanoid.toml"))
                 .unwrap();
         assert_eq!(
-            HumanoidRobot::parse(&text, "h.toml", &g).unwrap(),
+            HumanoidRobot::parse(&text, "h.toml").unwrap(),
             HumanoidRobot::default()
         );
         let bad = text.replace("mass = 3.0", "mass = -3.0");
-        let e = HumanoidRobot::parse(&bad, "h.toml", &g)
+        let line = 1 + text[..text.find("mass = 3.0").unwrap()]
+            .matches('\n')
+            .count();
+        let e = HumanoidRobot::parse(&bad, "h.toml")
             .unwrap_err()
             .to_string();
         assert!(
-            e.contains("h.toml") && e.contains("thigh.mass") && e.contains("-3"),
+            e.contains("h.toml")
+                && e.contains("thigh.mass")
+                && e.contains(&format!("(line {line})"))
+                && e.contains("-3"),
             "{e}"
         );
-        let short = text.replace("length = 0.40 # thigh", "length = 0.2 # thigh");
-        let e = HumanoidRobot::parse(&short, "h.toml", &g)
+        let e = HumanoidRobot::parse(&text.replace("mass = 3.0", "mass = 1e308"), "h.toml")
             .unwrap_err()
             .to_string();
-        assert!(e.contains("thigh.length") && e.contains("too short"), "{e}");
+        assert!(e.contains("thigh.mass") && e.contains("1000"), "{e}");
+        // Legs too short for the gait: the experiment's gait is named, with the robot's legs.
+        let short = HumanoidRobot::parse(
+            &text.replace("length = 0.40 # thigh", "length = 0.2 # thigh"),
+            "h.toml",
+        )
+        .unwrap();
+        let e = short
+            .fits(&g, "exp.toml", "h.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("exp.toml")
+                && e.contains("gait.step_length")
+                && e.contains("h.toml (thigh.length 0.2 m")
+                && e.contains("too short"),
+            "{e}"
+        );
+        let e = HumanoidRobot::parse("torso = 3", "h.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("h.toml") && e.contains("`torso` (line 1) = 3"),
+            "{e}"
+        );
     }
 
     #[test]

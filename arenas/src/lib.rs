@@ -25,6 +25,7 @@
 mod benchmarks;
 pub mod biped;
 mod course;
+pub mod files;
 pub mod fixed;
 mod geometry;
 pub mod humanoid;
@@ -37,7 +38,7 @@ pub use maze::{
     DistanceField, Ending, FIELD_CELL, Maze, MazeLayout, Proximity, SONAR_ANGLES, SonarRobot,
 };
 
-pub use walker::{Carry, G, Sense, Side, Stride, Walker, WalkerSpec, fsr_read, fsr_zmp};
+pub use walker::{Carry, G, MIN_DT, Sense, Side, Stride, Walker, WalkerSpec, fsr_read, fsr_zmp};
 
 use rand::Rng;
 
@@ -52,17 +53,75 @@ pub enum ArenaError {
     #[error("simulation diverged: {0}")]
     Diverged(String),
     /// A layout or arena file is malformed.
-    #[error("{file}: field `{field}` = {value}: {reason}")]
+    #[error("{file}: field `{field}`{} = {value}: {reason}", line.map_or(String::new(), |l| format!(" (line {l})")))]
     Layout {
         /// The file.
         file: String,
-        /// The field (dotted path).
+        /// The field (dotted path; `-` for the file as a whole).
         field: String,
         /// The offending value, as text.
         value: String,
         /// What is wrong with it.
         reason: String,
+        /// The field's line in the file, when it is known.
+        line: Option<usize>,
     },
+}
+
+impl ArenaError {
+    /// A [`ArenaError::Layout`] of `file`: `field` = `value` is refused for `reason` (its line is
+    /// found later, by [`ArenaError::placed`], when the file's text is at hand).
+    pub fn layout(
+        file: &str,
+        field: &str,
+        value: impl std::fmt::Display,
+        reason: impl Into<String>,
+    ) -> Self {
+        ArenaError::Layout {
+            file: file.into(),
+            field: field.into(),
+            value: value.to_string(),
+            reason: reason.into(),
+            line: None,
+        }
+    }
+
+    /// This error with the line of its field in `text` (the file's TOML text) filled in.
+    pub fn placed(self, text: &str) -> Self {
+        match self {
+            ArenaError::Layout {
+                file,
+                field,
+                value,
+                reason,
+                line: None,
+            } => ArenaError::Layout {
+                line: files::line_of_field(text, &field),
+                file,
+                field,
+                value,
+                reason,
+            },
+            e => e,
+        }
+    }
+}
+
+/// Refuses the first of `values` (field, value, largest value, unit) that is not in `(0, max]`,
+/// naming `file`, the field and the value: the one check of a file's physical sizes.
+pub(crate) fn positive_within(
+    file: &str,
+    values: &[(&str, f64, f64, &str)],
+) -> Result<(), ArenaError> {
+    match values.iter().find(|(_, v, max, _)| !(*v > 0.0 && v <= max)) {
+        Some((field, v, max, unit)) => Err(ArenaError::layout(
+            file,
+            field,
+            format!("{v:?}"),
+            format!("must be in (0, {max}] {unit}"),
+        )),
+        None => Ok(()),
+    }
 }
 
 /// An episodic evaluator: scores one candidate.

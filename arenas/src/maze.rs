@@ -342,35 +342,16 @@ pub struct Maze {
 }
 
 impl MazeLayout {
-    /// Reads and checks a layout file; errors name the file, the field and the value.
+    /// Reads and checks a layout file; errors name the file, the field, its line and the value.
     pub fn load(path: &Path) -> Result<Self, ArenaError> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ArenaError::Layout {
-            file: file.clone(),
-            field: "-".into(),
-            value: "-".into(),
-            reason: e.to_string(),
-        })?;
-        let layout: MazeLayout = toml::from_str(&text).map_err(|e| ArenaError::Layout {
-            file: file.clone(),
-            field: "-".into(),
-            value: "-".into(),
-            reason: e.to_string().trim_end().to_string(),
-        })?;
-        layout.check(&file, &SonarRobot::default())?;
-        Ok(layout)
+        crate::files::load_toml(path, |l: &Self, file| l.check(file, &SonarRobot::default()))
     }
 
     /// Checks the layout against `robot`: positive size, obstacles inside the world, a start
     /// and goal inside it and clear of obstacles.
     pub fn check(&self, file: &str, robot: &SonarRobot) -> Result<(), ArenaError> {
         let bad = |field: String, value: String, reason: &str| {
-            Err(ArenaError::Layout {
-                file: file.into(),
-                field,
-                value,
-                reason: reason.into(),
-            })
+            Err(ArenaError::layout(file, &field, value, reason))
         };
         if !(self.size.is_finite() && self.size > 0.0) {
             return bad(
@@ -448,23 +429,23 @@ impl Maze {
             ("goal_radius", robot.goal_radius),
         ] {
             if !pos(v) {
-                return Err(ArenaError::Layout {
-                    file: file.into(),
-                    field: format!("robot.{f}"),
-                    value: v.to_string(),
-                    reason: "must be a positive number".into(),
-                });
+                return Err(ArenaError::layout(
+                    file,
+                    &format!("robot.{f}"),
+                    v,
+                    "must be a positive number",
+                ));
             }
         }
         if !(robot.noise.is_finite() && robot.noise >= 0.0 && robot.bias.is_finite())
             || robot.steps == 0
         {
-            return Err(ArenaError::Layout {
-                file: file.into(),
-                field: "robot.noise/bias/steps".into(),
-                value: format!("{} / {} / {}", robot.noise, robot.bias, robot.steps),
-                reason: "noise >= 0, a finite bias and at least one step".into(),
-            });
+            return Err(ArenaError::layout(
+                file,
+                "robot.noise/bias/steps",
+                format!("{} / {} / {}", robot.noise, robot.bias, robot.steps),
+                "noise >= 0, a finite bias and at least one step",
+            ));
         }
         layout.check(file, &robot)?;
         let [x, y, h] = layout.start;
@@ -492,29 +473,24 @@ impl Maze {
         if proximity == Proximity::Straight || self.layout.goal.is_none() {
             return Ok(self);
         }
-        let field = DistanceField::build(&self).ok_or_else(|| ArenaError::Layout {
-            file: file.into(),
-            field: "size".into(),
-            value: self.layout.size.to_string(),
-            reason: format!(
+        let field = DistanceField::build(&self).ok_or_else(|| ArenaError::layout(file, "size", self.layout.size, format!(
                 "geodesic proximity needs a grid of at most {FIELD_MAX_CELLS} cells of {FIELD_CELL} m a side; \
                  use proximity = \"straight\" for a larger world"
-            ),
-        })?;
+            )))?;
         let [x, y, _] = self.layout.start;
         let d0 = field.at(x, y);
         if !d0.is_finite() {
-            return Err(ArenaError::Layout {
-                file: file.into(),
-                field: "goal".into(),
-                value: format!("{:?}", self.layout.goal),
-                reason: format!(
+            return Err(ArenaError::layout(
+                file,
+                "goal",
+                format!("{:?}", self.layout.goal),
+                format!(
                     "no free path from the start for a robot of radius {} m (on a grid of {} m); \
                      widen the passage or use proximity = \"straight\"",
                     self.robot.radius,
                     field.cell()
                 ),
-            });
+            ));
         }
         self.field = Some((Arc::new(field), d0));
         Ok(self)

@@ -141,72 +141,74 @@ impl Default for WalkerSpec {
     }
 }
 
-fn bad(file: &str, field: &str, value: impl std::fmt::Display, reason: &str) -> ArenaError {
-    ArenaError::Layout {
-        file: file.into(),
-        field: field.into(),
-        value: value.to_string(),
-        reason: reason.into(),
-    }
+fn bad(file: &str, field: &str, value: f64, reason: &str) -> ArenaError {
+    // `{:?}` writes 1e-300 as such, not as 300 digits.
+    ArenaError::layout(file, field, format!("{value:?}"), reason)
 }
+
+/// The shortest sampling and control period `dt` of a walker file, s (0.1 ms).
+pub const MIN_DT: f64 = 1e-4;
 
 impl WalkerSpec {
     /// Reads a walker file's text (`file` names it in errors) and checks it.
     pub fn from_toml(text: &str, file: &str) -> Result<Self, ArenaError> {
-        let spec: Self = toml::from_str(text).map_err(|e| ArenaError::Layout {
-            file: file.into(),
-            field: "-".into(),
-            value: "-".into(),
-            reason: e.to_string(),
-        })?;
-        spec.check(file)?;
-        Ok(spec)
+        crate::files::parse_toml(text, file, |s: &Self| s.check(file))
     }
 
-    /// Checks every field; the error names `file`, the field and its value.
+    /// Checks every field against its plausible range (a walker of a few kilograms to a tonne,
+    /// centimetres to metres); the error names `file`, the field and its value.
     pub fn check(&self, file: &str) -> Result<(), ArenaError> {
-        let positive: [(&str, f64); 15] = [
-            ("height", self.height),
-            ("mass", self.mass),
-            ("foot_length", self.foot_length),
-            ("foot_width", self.foot_width),
-            ("foot_mass", self.foot_mass),
-            ("leg_spacing", self.leg_spacing),
-            ("fsr_max_kg", self.fsr_max_kg),
-            ("fsr_step_kg", self.fsr_step_kg),
-            ("com_height", self.com_height),
-            ("leg_mass", self.leg_mass),
-            ("servo_lag", self.servo_lag),
-            ("sway_hz", self.sway_hz),
-            ("dt", self.dt),
-            ("fall_time", self.fall_time),
-            ("fall_error", self.fall_error),
-        ];
-        for (field, v) in positive {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(bad(file, field, v, "must be a positive number"));
-            }
+        crate::positive_within(
+            file,
+            &[
+                ("height", self.height, 5.0, "m"),
+                ("mass", self.mass, 1000.0, "kg"),
+                ("foot_length", self.foot_length, 2.0, "m"),
+                ("foot_width", self.foot_width, 2.0, "m"),
+                ("foot_mass", self.foot_mass, 100.0, "kg"),
+                ("leg_spacing", self.leg_spacing, 2.0, "m"),
+                ("fsr_max_kg", self.fsr_max_kg, 10_000.0, "kg"),
+                ("fsr_step_kg", self.fsr_step_kg, 100.0, "kg"),
+                ("com_height", self.com_height, 5.0, "m"),
+                ("leg_mass", self.leg_mass, 500.0, "kg"),
+                ("servo_lag", self.servo_lag, 10.0, "s"),
+                ("sway_hz", self.sway_hz, 100.0, "Hz"),
+                ("dt", self.dt, 0.1, "s"),
+                ("fall_time", self.fall_time, 10.0, "s"),
+                ("fall_error", self.fall_error, 10.0, "m"),
+            ],
+        )?;
+        if self.dt < MIN_DT {
+            return Err(bad(
+                file,
+                "dt",
+                self.dt,
+                &format!("must be at least {MIN_DT} s"),
+            ));
         }
-        let non_negative: [(&str, f64); 6] = [
-            ("fsr_inset", self.fsr_inset),
-            ("fsr_noise_kg", self.fsr_noise_kg),
-            ("sway_damping", self.sway_damping),
-            ("sway_gain", self.sway_gain),
-            ("arc_bulge", self.arc_bulge),
-            ("start_noise", self.start_noise),
+        let non_negative: [(&str, f64, f64); 6] = [
+            ("fsr_inset", self.fsr_inset, 1.0),
+            ("fsr_noise_kg", self.fsr_noise_kg, 100.0),
+            ("sway_damping", self.sway_damping, 100.0),
+            ("sway_gain", self.sway_gain, 100.0),
+            ("arc_bulge", self.arc_bulge, 10.0),
+            ("start_noise", self.start_noise, 10.0),
         ];
-        for (field, v) in non_negative {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(bad(file, field, v, "must be a number >= 0"));
+        for (field, v, max) in non_negative {
+            if !(0.0..=max).contains(&v) {
+                return Err(bad(file, field, v, &format!("must be in [0, {max}]")));
             }
         }
         for (k, &d) in self.poses.iter().enumerate() {
-            if !(d.is_finite() && d >= self.dt) {
+            if !(d >= self.dt && d <= 60.0) {
                 return Err(bad(
                     file,
                     &format!("poses[{k}]"),
                     d,
-                    &format!("a pose lasts at least one period dt = {} s", self.dt),
+                    &format!(
+                        "a pose lasts at least one period dt = {} s and at most 60 s",
+                        self.dt
+                    ),
                 ));
             }
         }
@@ -765,6 +767,21 @@ mod tests {
             .to_string();
         assert!(e.contains("wings"), "{e}");
         assert!(WalkerSpec::from_toml("", "w.toml").is_ok());
+        // Implausible and vanishing values are refused on their line, before any simulation.
+        let e = WalkerSpec::from_toml("height = 0.9\nmass = 1e308\n", "w.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("`mass` (line 2) = 1e308") && e.contains("1000] kg"),
+            "{e}"
+        );
+        let e = WalkerSpec::from_toml("dt = 1e-300", "w.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("`dt` (line 1)") && e.contains("at least 0.0001 s"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -232,7 +232,7 @@ impl Experiment {
 
     /// Reads and checks an experiment file of a system of `registry`.
     pub(crate) fn load_with(registry: &Registry, path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = crate::config::read(path)?;
         let base = path.parent().unwrap_or(Path::new("."));
         let base = if base.as_os_str().is_empty() {
             Path::new(".")
@@ -376,6 +376,6 @@ impl Experiment {
 
 /// The hex BLAKE3 hash of a file's contents.
 fn hash_file(path: &Path) -> Result<String> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let bytes = animat_arenas::files::read_bytes(path).map_err(|e| Error::io(path, e))?;
     Ok(blake3::hash(&bytes).to_hex().to_string())
 }

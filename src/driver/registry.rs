@@ -354,6 +354,11 @@ pub(crate) fn read_config<S: System>(
             )));
         }
     }
+    // Every number of every table is finite (TOML writes `inf` and `nan`): refused by name here,
+    // so that no system's check can miss one.
+    if let Some((field, x)) = animat_arenas::files::non_finite(&top) {
+        return Err(src.dotted(&field, x, "must be a finite number"));
+    }
     if top.contains_key("islands") && S::migration().is_none() {
         let line = crate::config::locate_key(text, "islands")
             .map_or(String::new(), |l| format!(" (line {l})"));

@@ -188,6 +188,7 @@ pub(crate) fn prepare_folder(dir: &Path) -> Result<()> {
         }
     }
     for d in [dir.to_path_buf(), checkpoint_dir(dir)] {
+        remove_strays(&d)?;
         let probe = d.join(".animat-write-test");
         std::fs::write(&probe, b"").map_err(|e| {
             Error::Other(format!(
@@ -196,6 +197,26 @@ pub(crate) fn prepare_folder(dir: &Path) -> Result<()> {
             ))
         })?;
         let _ = std::fs::remove_file(&probe);
+    }
+    Ok(())
+}
+
+/// Removes what an interrupted run leaves in its folder `dir` and that nothing reads: the
+/// temporary files of atomic writes (`.NAME.tmp`, `log.jsonl.tmp`) and checkpoints an island
+/// resume moved aside as ahead of the generation it continued from (`*.bin.ahead`; the run has
+/// since written its own). Damaged checkpoints (`*.bin.damaged`) are kept for inspection.
+fn remove_strays(dir: &Path) -> Result<()> {
+    let entries = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let name = name.to_string_lossy();
+        let stray = (name.starts_with('.') && name.ends_with(".tmp"))
+            || name == "log.jsonl.tmp"
+            || name.ends_with(".bin.ahead");
+        if stray && entry.file_type().is_ok_and(|t| t.is_file()) {
+            let p = entry.path();
+            std::fs::remove_file(&p).map_err(|e| Error::io(&p, e))?;
+        }
     }
     Ok(())
 }
@@ -271,6 +292,13 @@ where
         }
         let (state, skipped, resumed_from) = match from {
             None => (exec.init(exp.seed, &exp.model_toml()?)?, Vec::new(), None),
+            // A run stopped before its first checkpoint starts again from its seed: the same
+            // run, from generation 0 (its log is rewritten from there).
+            Some(Resume) if checkpoint::list(&checkpoint_dir(dir))?.is_empty() => (
+                exec.init(exp.seed, &exp.model_toml()?)?,
+                Vec::new(),
+                Some(0),
+            ),
             Some(Resume) => {
                 let checkpoints = checkpoint_dir(dir);
                 let (path, state, skipped) =

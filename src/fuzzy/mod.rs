@@ -1395,7 +1395,46 @@ impl FuzzySystem {
     /// Reads a system from a file, by extension (`.fis` or `.fll`); the readers' warnings
     /// (two terms of one name) go to standard error.
     pub fn load(path: &std::path::Path) -> Result<Self, crate::Error> {
-        let text = std::fs::read_to_string(path).map_err(|e| crate::Error::io(path, e))?;
+        Self::load_text(path).map(|(sys, _)| sys)
+    }
+
+    /// Reads a prior rule base for a learner (FQL, DFQL) as [`FuzzySystem::load`] does, and
+    /// refuses a term with an infinite parameter (which a controller may have: an open shoulder),
+    /// naming the file, the term's line, the term and the value: a learner's units need finite
+    /// centres and widths.
+    pub fn load_prior(path: &std::path::Path) -> Result<Self, crate::Error> {
+        let (sys, text) = Self::load_text(path)?;
+        for v in sys.inputs.iter().chain(sys.outputs.iter().map(|o| &o.var)) {
+            for t in &v.terms {
+                if let Some(x) = t.mf.params().into_iter().find(|x| !x.is_finite()) {
+                    let line = text
+                        .lines()
+                        .position(|l| {
+                            l.contains(&format!("term: {}", t.name))
+                                || l.contains(&format!("'{}'", t.name))
+                        })
+                        .map(|i| i + 1);
+                    let at = line.map_or(String::new(), |l| format!(" (line {l})"));
+                    return Err(crate::Error::Config {
+                        file: path.display().to_string(),
+                        field: Some(format!("{}.{}", v.name, t.name)),
+                        line,
+                        value: Some(x.to_string()),
+                        message: format!(
+                            "term `{}.{}`{at} has a parameter {x}: a prior rule base's terms \
+                             must have finite parameters",
+                            v.name, t.name
+                        ),
+                    });
+                }
+            }
+        }
+        Ok(sys)
+    }
+
+    /// [`FuzzySystem::load`], with the file's text.
+    fn load_text(path: &std::path::Path) -> Result<(Self, String), crate::Error> {
+        let text = crate::config::read(path)?;
         let name = path.display().to_string();
         let ext = path
             .extension()
@@ -1414,7 +1453,7 @@ impl FuzzySystem {
         for w in warnings {
             eprintln!("warning: {w}");
         }
-        Ok(sys)
+        Ok((sys, text))
     }
 
     /// Writes the system to a file, by extension (`.fis`, `.fll` or `.fcl`), atomically.
@@ -1537,10 +1576,10 @@ pub fn read_inputs_csv(
     let name = path.display().to_string();
     let bad =
         |line: u64, message: String| crate::Error::Other(format!("{name}: line {line}: {message}"));
+    let text = crate::config::read(path)?;
     let mut rdr = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
-        .from_path(path)
-        .map_err(|e| crate::Error::Other(format!("{name}: {e}")))?;
+        .from_reader(text.as_bytes());
     let header = rdr.headers().map_err(|e| bad(1, e.to_string()))?.clone();
     let mut column = Vec::with_capacity(sys.inputs.len());
     for v in &sys.inputs {

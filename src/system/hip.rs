@@ -83,9 +83,9 @@ impl Default for Inputs {
     }
 }
 
-fn load_robot(r: &RobotRef, task: &HipTaskConfig) -> Result<HumanoidRobot> {
+fn load_robot(r: &RobotRef) -> Result<HumanoidRobot> {
     match &r.file {
-        Some(f) => Ok(HumanoidRobot::load(Path::new(f), &task.gait)?),
+        Some(f) => Ok(HumanoidRobot::load(Path::new(f))?),
         None => Ok(HumanoidRobot::default()),
     }
 }
@@ -130,8 +130,11 @@ pub(super) trait HipWorld {
         let (task, robot, terrain) = self.world_mut();
         if let Some(f) = robot.file.as_mut() {
             *f = src.resolve(base, f, "robot", "file")?;
-            let robot = HumanoidRobot::load(Path::new(f), &task.gait)?;
-            HipTask::new(task.clone(), robot, f)?;
+            let robot = HumanoidRobot::load(Path::new(f))?;
+            robot
+                .fits(&task.gait, src.file, f)
+                .and_then(|()| HipTask::new(task.clone(), robot, src.file))
+                .map_err(|e| arena_error(e, src))?;
         }
         if let Some(f) = terrain.file.as_mut() {
             *f = src.resolve(base, f, "terrain", "file")?;
@@ -154,7 +157,7 @@ pub(super) trait HipWorld {
     /// The task on the robot and the ground.
     fn make_task(&self) -> Result<HipTask> {
         let (task, robot, terrain, _) = self.world();
-        let r = load_robot(robot, task)?;
+        let r = load_robot(robot)?;
         let mut t = HipTask::new(task.clone(), r, "experiment")?;
         if let Some(f) = &terrain.file {
             t = t.with_terrain(&Terrain::load(Path::new(f))?, f)?;
@@ -189,22 +192,7 @@ hip_world!(HipDfqlConfig);
 hip_world!(HipFqlConfig);
 
 fn arena_error(e: animat_arenas::ArenaError, src: &Src<'_>) -> crate::Error {
-    match e {
-        animat_arenas::ArenaError::Layout {
-            field,
-            value,
-            reason,
-            file,
-        } if file == src.file => {
-            let (table, key) = field.split_once('.').unwrap_or(("task", field.as_str()));
-            let key = key.split('.').next().unwrap_or(key);
-            src.msg(format!(
-                "field `{field}`{} = {value}: {reason}",
-                src.at(table, key)
-            ))
-        }
-        e => e.into(),
-    }
+    src.arena(e, &["task"])
 }
 
 pub(super) fn parts<L: Clone>(l: [L; 2]) -> Team<L> {
@@ -270,7 +258,7 @@ fn controllers(c: &HipDfqlConfig) -> Result<[Dfql; 2]> {
     let with_prior = |file: &Option<String>| match file {
         Some(f) => d
             .clone()
-            .with_prior(&crate::fuzzy::FuzzySystem::load(Path::new(f))?, f),
+            .with_prior(&crate::fuzzy::FuzzySystem::load_prior(Path::new(f))?, f),
         None => Ok(d.clone()),
     };
     Ok([with_prior(&c.prior.ed)?, with_prior(&c.prior.sd)?])
@@ -501,7 +489,7 @@ pub fn trajectory_pictures(
     let last = log.last();
     let get = |k: &str, d: f64| last.and_then(|v| v[k].as_f64()).unwrap_or(d);
     let end = (get("xed_last", task.xed), get("xsd_last", task.xsd));
-    let r = load_robot(robot, task)?;
+    let r = load_robot(robot)?;
     let g = &task.gait;
     let (ds, tc, td) = (g.step_length, g.period, g.double_support);
     let n = 180;

@@ -59,27 +59,15 @@ impl System for ObstacleFql {
                 }
                 Ok(())
             }
-            Err(animat_arenas::ArenaError::Layout {
-                field,
-                value,
-                reason,
-                ..
-            }) => {
-                // `course.rects[0]` or `robot.noise/bias/steps`: the table and the key to find.
-                let (table, key) = field.split_once('.').unwrap_or(("course", field.as_str()));
-                let key = key.split(['[', '/']).next().unwrap_or(key);
-                Err(src.msg(format!(
-                    "field `{field}`{} = {value}: {reason}",
-                    src.at(table, key)
-                )))
-            }
-            Err(e) => Err(e.into()),
+            Err(e) => Err(src.arena(e, &["course", "robot"])),
         }
     }
 
     fn resolve(c: &mut ObstacleConfig, base: &Path, src: &Src<'_>) -> Result<()> {
         if let Some(prior) = c.fql.prior.as_mut() {
             prior.file = src.resolve(base, &prior.file, "fql", "prior.file")?;
+            // A prior that cannot be read or does not fit is refused before the run.
+            Self::evolver(c)?;
         }
         Ok(())
     }
@@ -93,7 +81,7 @@ impl System for ObstacleFql {
         let steps = course.robot().steps;
         let mut fql = Fql::new(c.fql.clone(), course_inputs())?;
         if let Some(prior) = &c.fql.prior {
-            let sys = crate::fuzzy::FuzzySystem::load(Path::new(&prior.file))?;
+            let sys = crate::fuzzy::FuzzySystem::load_prior(Path::new(&prior.file))?;
             fql = fql.with_prior(&sys, prior.value)?;
         }
         Ok(LearnerEvolver::new(fql, course, steps))

@@ -338,8 +338,7 @@ pub(crate) fn load_walker(r: &WalkerRef) -> Result<Walker> {
     match &r.file {
         None => Ok(Walker::new(WalkerSpec::default(), "default walker")?),
         Some(f) => {
-            let text = std::fs::read_to_string(f)
-                .map_err(|e| Error::Other(format!("walker file {f}: {e}")))?;
+            let text = crate::config::read(Path::new(f))?;
             let spec = WalkerSpec::from_toml(&text, f)?;
             Ok(Walker::new(spec, f)?)
         }

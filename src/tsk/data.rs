@@ -89,11 +89,11 @@ impl Dataset {
     pub fn load(path: &Path, inputs: &[String], outputs: &[String], lag: usize) -> Result<Self> {
         let name = path.display().to_string();
         let bad = |row: u64, msg: String| Error::Other(format!("{name}: row {row}: {msg}"));
+        let text = crate::config::read(path)?;
         let mut rdr = csv::ReaderBuilder::new()
             .trim(csv::Trim::All)
             .flexible(true)
-            .from_path(path)
-            .map_err(|e| Error::Other(format!("{name}: {e}")))?;
+            .from_reader(text.as_bytes());
         let header: Vec<String> = rdr
             .headers()
             .map_err(|e| bad(1, e.to_string()))?

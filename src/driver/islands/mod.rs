@@ -337,10 +337,10 @@ fn island_folders(dir: &Path) -> Result<Vec<usize>> {
     Ok(out)
 }
 
-/// Refuses a run folder whose island folders are not `0..count` (naming both counts), and one
-/// where an island has no checkpoint yet (a run stopped before its first checkpoint round was
-/// complete), naming the island.
-fn check_on_disk(dir: &Path, count: usize) -> Result<()> {
+/// Refuses a run folder whose island folders are not `0..count` (naming both counts); returns
+/// the islands without a checkpoint yet (of a run stopped before its first checkpoint round was
+/// complete).
+fn check_on_disk(dir: &Path, count: usize) -> Result<Vec<usize>> {
     let found = island_folders(dir)?;
     if found.len() != count || found.iter().enumerate().any(|(k, &i)| k != i) {
         return Err(Error::Other(format!(
@@ -350,10 +350,16 @@ fn check_on_disk(dir: &Path, count: usize) -> Result<()> {
             found.len()
         )));
     }
-    let missing: Vec<usize> = found
+    Ok(found
         .into_iter()
         .filter(|&i| checkpoint::list(&checkpoints_of(dir, i)).map_or(true, |l| l.is_empty()))
-        .collect();
+        .collect())
+}
+
+/// [`check_on_disk`], refusing a run of which some island has no checkpoint, naming the island
+/// (for what reads a run's checkpoints without running it: `inspect`, pictures).
+fn check_all_saved(dir: &Path, count: usize) -> Result<()> {
+    let missing = check_on_disk(dir, count)?;
     if !missing.is_empty() {
         return Err(Error::Other(format!(
             "{}: island{} {missing:?} {} no checkpoint (the run stopped before its first \
@@ -393,7 +399,7 @@ pub(crate) fn newest_common(
     dir: &Path,
     islands: std::ops::Range<usize>,
 ) -> Result<Vec<IslandCheckpoint>> {
-    check_on_disk(dir, islands.len())?;
+    check_all_saved(dir, islands.len())?;
     let lists: Vec<Vec<u64>> = islands
         .clone()
         .map(|i| usable_generations(exp, dir, i))
@@ -662,10 +668,13 @@ where
     // An error of this process between two collectives is told to the others at the next one
     // (`told`), so that every process returns there instead of waiting for this one.
     let told = |e: Error| tell(transport, e);
-    // Before the island folders are made, so that it sees the run's own.
-    if resume {
-        check_on_disk(dir, spec.count).map_err(told)?;
-    }
+    // Before the island folders are made, so that it sees the run's own. A run stopped before
+    // any island wrote its first checkpoint starts again from its seed: the same run, from
+    // generation 0.
+    let asked_resume = resume;
+    let resume = resume
+        && !island_folders(dir).map_err(told)?.is_empty()
+        && check_on_disk(dir, spec.count).map_err(told)?.is_empty();
     for i in local.clone() {
         prepare_folder(&island_dir(dir, i)).map_err(told)?;
     }
@@ -687,7 +696,7 @@ where
             .collect::<Result<_>>()
             .map_err(told)?
     };
-    let resumed_from = resume.then(|| states[0].generation);
+    let resumed_from = asked_resume.then(|| states[0].generation);
     let mut islands: Vec<Island<Arc<E>>> = local
         .clone()
         .zip(execs.into_iter().zip(states))

@@ -589,6 +589,31 @@ pub struct MedianBand<'a> {
     pub rows: Vec<(f64, [f64; 3])>,
 }
 
+/// The rows of a [`MedianBand`] from many runs' `(x, y)` series (one per seed): for every x
+/// that some run has, `[first quartile, median, third quartile]` of the runs' y at that x (the
+/// runs without it do not count), in increasing x. Per-trial learning curves over seeds are
+/// drawn from it (the hip's [`learning_curves`](crate::system::hip::learning_curves) does).
+///
+/// ```
+/// let runs = vec![vec![(1.0, 1.0), (2.0, 4.0)], vec![(1.0, 3.0)], vec![(1.0, 2.0)]];
+/// let rows = animat::plot::per_x_quartiles(&runs);
+/// assert_eq!(rows, vec![(1.0, [1.5, 2.0, 2.5]), (2.0, [4.0, 4.0, 4.0])]);
+/// ```
+pub fn per_x_quartiles(runs: &[Vec<(f64, f64)>]) -> Vec<(f64, [f64; 3])> {
+    let mut xs: Vec<f64> = runs.iter().flatten().map(|p| p.0).collect();
+    xs.sort_by(f64::total_cmp);
+    xs.dedup();
+    xs.into_iter()
+        .map(|x| {
+            let ys: Vec<f64> = runs
+                .iter()
+                .flat_map(|r| r.iter().filter(|p| p.0 == x).map(|p| p.1))
+                .collect();
+            (x, crate::stats::quartiles(ys))
+        })
+        .collect()
+}
+
 /// Draws several settings' medians (thick lines) and first and third quartiles (thin lines of
 /// the same colour) into a PNG at `path`: many runs of several settings on one axis, where
 /// filled bands would hide each other.

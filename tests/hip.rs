@@ -10,24 +10,53 @@ fn load(name: &str) -> Experiment {
     Experiment::load(&root().join("experiments").join(name)).unwrap()
 }
 
+/// A shipped hip experiment whose coarse stage ends by its budget after `coarse` trials.
+fn with_coarse_budget(name: &str, coarse: u64) -> Experiment {
+    use animat::system::hip::{HipDfql, HipFql};
+    let mut exp = load(name);
+    if let Some(c) = exp.config_mut::<HipDfql>() {
+        c.task.coarse_trials = coarse;
+        c.task.patience = 100;
+    } else {
+        let c = exp.config_mut::<HipFql>().unwrap();
+        c.task.coarse_trials = coarse;
+        c.task.patience = 100;
+    }
+    exp.checkpoint.every_generations = 1;
+    exp
+}
+
 #[test]
-fn hip_runs_resume_exactly_and_draw() {
+fn hip_runs_resume_exactly_across_the_stage_switch_and_draw() {
     for name in [
         "hip-dfql.toml",
-        "hip-dfql-prior.toml",
+        "hip-dfql-oracle.toml",
         "hip-fql-expert.toml",
         "hip-fql-random.toml",
     ] {
-        let mut exp = load(name);
-        exp.checkpoint.every_generations = 1;
+        // Trials 1-4 are the coarse stage, 5-8 the fine one; resumes from before the switch,
+        // from the switch's own checkpoint and from after it equal the uninterrupted run.
+        let exp = with_coarse_budget(name, 4);
         let whole = tempdir();
         let reference = run_to(&exp, whole.path(), 8, 1);
-        let part = tempdir();
-        run_to(&exp, part.path(), 3, 1);
-        let rest = resume_to(part.path(), 8, 1);
-        assert_eq!(rest.digest, reference.digest, "{name}");
-        assert_eq!(logged_generations(part.path()), (1..=8).collect::<Vec<_>>());
+        for stop_at in [3, 4, 5] {
+            let part = tempdir();
+            run_to(&exp, part.path(), stop_at, 1);
+            let rest = resume_to(part.path(), 8, 1);
+            assert_eq!(rest.digest, reference.digest, "{name} from {stop_at}");
+            assert_eq!(logged_generations(part.path()), (1..=8).collect::<Vec<_>>());
+        }
+        let part = whole;
         let log = animat::plot::read_log(part.path()).unwrap();
+        let stage: Vec<f64> = log.iter().map(|l| l["stage"].as_f64().unwrap()).collect();
+        assert_eq!(stage, [1.0, 1.0, 1.0, 1.0, 2.0, 2.0, 2.0, 2.0], "{name}");
+        let within: Vec<f64> = log
+            .iter()
+            .map(|l| l["stage_trial"].as_f64().unwrap())
+            .collect();
+        assert_eq!(within, [1.0, 2.0, 3.0, 4.0, 1.0, 2.0, 3.0, 4.0], "{name}");
+        assert_eq!(log[2]["converged"], 0.0, "{name}");
+        assert_eq!(log[3]["converged"], 4.0, "{name}");
         assert_eq!(log[0]["cycles"], 40.0, "{name}");
         assert!(log[0]["p_last"].as_f64().unwrap() > 0.0);
         // Every cycle is in the log: the last is the trial's p_last, their mean its p_mean.
@@ -51,13 +80,18 @@ fn hip_runs_resume_exactly_and_draw() {
             assert!(log[7]["ed_rules"].as_f64().unwrap() >= 1.0);
             assert_eq!(log[7]["ed_rules.40"], log[7]["ed_rules"]);
             assert!(part.path().join("rules.png").exists());
+            for f in ["coarse-ed.fll", "coarse-sd.fll"] {
+                assert!(part.path().join(f).exists(), "{name}: {f}");
+            }
         } else {
             assert!(log[0].get("ed_rules_learnt.1").is_none(), "{name}");
+            assert!(!part.path().join("coarse-ed.fll").exists(), "{name}");
         }
         for f in [
-            "zmp-first.png",
-            "zmp-last.png",
-            "cycles-last.png",
+            "zmp-coarse.png",
+            "zmp-fine.png",
+            "cycles-coarse.png",
+            "cycles-fine.png",
             "p-per-trial.png",
             "p-per-cycle.png",
             "hip-x.png",

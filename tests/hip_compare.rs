@@ -45,7 +45,7 @@ fn compare_runs_the_methods_over_seeds_and_draws_their_medians() {
     let out = tempdir();
     let methods = [
         "hip-dfql.toml",
-        "DFQL-prior=hip-dfql-prior.toml",
+        "DFQL-oracle=hip-dfql-oracle.toml",
         "hip-fql-random.toml",
     ]
     .map(|m| {
@@ -59,7 +59,7 @@ fn compare_runs_the_methods_over_seeds_and_draws_their_medians() {
         Method::parse(&animat::driver::Registry::builtin(), &arg).unwrap()
     });
     assert_eq!(methods[0].label, "hip-dfql");
-    assert_eq!(methods[1].label, "DFQL-prior");
+    assert_eq!(methods[1].label, "DFQL-oracle");
     let opts = CompareOptions {
         metrics: vec!["p_last".into(), "margin_last".into()],
         x_scale: 40.0,
@@ -84,7 +84,7 @@ fn compare_runs_the_methods_over_seeds_and_draws_their_medians() {
     .unwrap();
     assert_eq!(said.len(), 3, "progress per method: {said:?}");
     // Each method ran over the seeds in its own folder.
-    for label in ["hip-dfql", "DFQL-prior", "hip-fql-random"] {
+    for label in ["hip-dfql", "DFQL-oracle", "hip-fql-random"] {
         for s in 1..=3 {
             let d = out.path().join(label).join(format!("seed-{s}"));
             assert_eq!(logged_generations(&d), vec![1, 2, 3], "{label}");
@@ -129,7 +129,7 @@ fn compare_runs_the_methods_over_seeds_and_draws_their_medians() {
         per_step: true,
         ..opts.clone()
     };
-    let folders: Vec<Method> = ["hip-dfql", "DFQL-prior", "hip-fql-random"]
+    let folders: Vec<Method> = ["hip-dfql", "DFQL-oracle", "hip-fql-random"]
         .iter()
         .map(|l| {
             Method::parse(
@@ -182,7 +182,7 @@ fn compare_runs_the_methods_over_seeds_and_draws_their_medians() {
         assert!(b.len() > empty + 5_000, "{metric}: {} bytes", b.len());
     }
     // A second comparison reads the seeds folders without running anything again.
-    let folders: Vec<Method> = ["hip-dfql", "DFQL-prior"]
+    let folders: Vec<Method> = ["hip-dfql", "DFQL-oracle"]
         .iter()
         .map(|l| {
             Method::parse(
@@ -221,7 +221,7 @@ fn a_run_draws_its_hip_trajectory() {
         trajectory_pictures(dir, task, robot).unwrap();
         ["hip-x.png", "hip-z.png"].map(|f| png(&dir.join(f)))
     };
-    for name in ["hip-dfql-prior.toml", "hip-fql-expert.toml"] {
+    for name in ["hip-dfql-oracle.toml", "hip-fql-expert.toml"] {
         let mut exp = shipped(name);
         exp.checkpoint.every_generations = 1;
         let d = tempdir();

@@ -18,7 +18,6 @@ fn small(file: &str) -> Experiment {
     c.ga.population = 4;
     c.problem.trials = 2;
     c.task.cycles = 6;
-    c.task.coarse_cycles = 3;
     e
 }
 

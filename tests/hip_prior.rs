@@ -1,4 +1,4 @@
-//! DFQL from a prior rule base (the DFQL paper's section on prior knowledge): the rules DFQL starts with are the
+//! DFQL from a prior rule base (the DFQL paper's section on prior knowledge; the shipped one is the oracle prior baseline): the rules DFQL starts with are the
 //! ones in the shipped files, the first cycle of a trial acts as those rules say, learning goes
 //! on from them, and a prior that does not fit is refused naming its file.
 
@@ -66,7 +66,7 @@ fn read_prior(path: &std::path::Path) -> (Vec<String>, Vec<FileRule>) {
 }
 
 fn prior_experiment() -> Experiment {
-    Experiment::load(&root().join("experiments/hip-dfql-prior.toml")).unwrap()
+    Experiment::load(&root().join("experiments/hip-dfql-oracle.toml")).unwrap()
 }
 
 /// The greedy global action of the file's rules at `x` (DFQL's actions are the output's peaks
@@ -98,7 +98,11 @@ fn dfql_starts_from_the_rules_in_the_prior_files_and_learns_on_from_them() {
     ];
     assert_eq!(files[0].0, ["xed", "p"]);
     assert_eq!(files[1].0, ["xsd", "p"]);
-    let start: Vec<DfqlState> = run.learner().init(&mut animat::rng::master(1)).unwrap();
+    let start: Vec<DfqlState> = run
+        .coarse()
+        .learner()
+        .init(&mut animat::rng::master(1))
+        .unwrap();
     let na = 5;
     for (s, (_, rules)) in start.iter().zip(&files) {
         assert_eq!(s.rules.len(), rules.len());
@@ -123,8 +127,8 @@ fn dfql_starts_from_the_rules_in_the_prior_files_and_learns_on_from_them() {
     // The first cycle of a trial moves the parameters as the file's rules say: at (0.10, 0.10)
     // with the starting P the rules cover the input (no new rule) and the action is theirs.
     let mut state = start.clone();
-    let (ep, _) = run.trial(&mut state, 1, 11).unwrap();
-    let env = run.environment();
+    let (ep, _) = run.coarse().trial(&mut state, 1, 11).unwrap();
+    let env = run.coarse().environment();
     let p0 = animat_arenas::humanoid::evaluate_cycle(env.robot(), &env.config().gait, 0.10, 0.10)
         .unwrap()
         .p;
@@ -149,7 +153,11 @@ fn dfql_starts_from_the_rules_in_the_prior_files_and_learns_on_from_them() {
     }
     // The two starts differ from DFQL without a prior, which starts with no rules.
     let plain = shipped("hip-dfql.toml").build::<HipDfql>().unwrap();
-    let none = plain.learner().init(&mut animat::rng::master(1)).unwrap();
+    let none = plain
+        .coarse()
+        .learner()
+        .init(&mut animat::rng::master(1))
+        .unwrap();
     assert!(none.iter().all(|s| s.rules.is_empty()));
 }
 
@@ -157,7 +165,7 @@ fn dfql_starts_from_the_rules_in_the_prior_files_and_learns_on_from_them() {
 fn a_prior_that_does_not_fit_is_refused_naming_its_file() {
     let d = tempdir();
     let good = std::fs::read_to_string(root().join("experiments/fuzzy/hip_prior_ed.fll")).unwrap();
-    let exp = std::fs::read_to_string(root().join("experiments/hip-dfql-prior.toml")).unwrap();
+    let exp = std::fs::read_to_string(root().join("experiments/hip-dfql-oracle.toml")).unwrap();
     let bad = d.path().join("bad-prior.fll");
     let refused = |text: String| {
         Experiment::parse_in(&text, "hip.toml", Some(&root().join("experiments")))
@@ -209,7 +217,7 @@ fn a_run_from_the_prior_resumes_exactly_and_a_prior_edit_is_refused() {
     let d = tempdir();
     let prior = d.path().join("prior_ed.fll");
     std::fs::copy(root().join("experiments/fuzzy/hip_prior_ed.fll"), &prior).unwrap();
-    let text = std::fs::read_to_string(root().join("experiments/hip-dfql-prior.toml")).unwrap();
+    let text = std::fs::read_to_string(root().join("experiments/hip-dfql-oracle.toml")).unwrap();
     let file = d.path().join("exp.toml");
     let robot = root().join("arenas/robots/humanoid.toml");
     let sd = root().join("experiments/fuzzy/hip_prior_sd.fll");

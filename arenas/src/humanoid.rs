@@ -935,6 +935,18 @@ impl HipReward {
     }
 }
 
+/// The stage a trial of the hip task belongs to (the DFQL hip-gait paper's section 5): every
+/// cycle of a trial is rewarded and stepped alike.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum HipStage {
+    /// Adjustments of `coarse_step`, the reward on P and its improvement (seed Table 1).
+    #[default]
+    Coarse,
+    /// Adjustments of `fine_step`, the reward on the cycle's smallest stability margin.
+    Fine,
+}
+
 /// The hip-parameter task.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -947,8 +959,11 @@ pub struct HipTaskConfig {
     pub xsd: f64,
     /// Walking cycles per trial.
     pub cycles: usize,
-    /// The first `coarse_cycles` cycles of a trial are the coarse stage, the rest the fine one.
-    pub coarse_cycles: usize,
+    /// The coarse stage's budget of trials: it ends after this many at the latest.
+    pub coarse_trials: u64,
+    /// The coarse stage's patience: it ends when P at a trial's last cycle has not fallen below
+    /// its lowest value so far for this many trials in a row.
+    pub patience: u64,
     /// Adjustment `d` of a full action in the coarse stage, m.
     pub coarse_step: f64,
     /// Adjustment `d` of a full action in the fine stage, m.
@@ -964,7 +979,8 @@ impl Default for HipTaskConfig {
             xed: 0.10,
             xsd: 0.10,
             cycles: 40,
-            coarse_cycles: 20,
+            coarse_trials: 30,
+            patience: 5,
             coarse_step: 0.02,
             fine_step: 0.005,
             reward: HipReward::default(),
@@ -1000,13 +1016,13 @@ impl HipTaskConfig {
         if config.cycles == 0 {
             return Err(layout(file, "task.cycles", 0.0, "must be at least 1"));
         }
-        if config.coarse_cycles > config.cycles {
-            return Err(layout(
-                file,
-                "task.coarse_cycles",
-                config.coarse_cycles as f64,
-                "must be <= cycles",
-            ));
+        for (name, v) in [
+            ("task.coarse_trials", config.coarse_trials),
+            ("task.patience", config.patience),
+        ] {
+            if v == 0 {
+                return Err(layout(file, name, 0.0, "must be at least 1"));
+            }
         }
         Ok(())
     }
@@ -1067,8 +1083,10 @@ impl Terrain {
 /// Observation: `[Xed, Xsd, P]`, P the performance index of the last cycle (of the starting
 /// parameters after `reset`). Action: `[a_ed, a_sd]` in units of the stage's `d` (the
 /// controllers' actions are `{-1, -1/2, 0, 1/2, 1}`): the parameters move by `a d` and are
-/// clamped to `[0, Ds/2]`, then a cycle is walked. Reward: the coarse stage's fuzzy reward on
-/// `(P, P_previous - P)`, then the fine stage's on the cycle's smallest stability margin. The
+/// clamped to `[0, Ds/2]`, then a cycle is walked. Reward: in the coarse stage
+/// ([`HipTask::with_stage`]; the default) the fuzzy reward on `(P, P_previous - P)` with `d =
+/// coarse_step`, in the fine stage the one on the cycle's smallest stability margin with `d =
+/// fine_step`, for every cycle of the trial. The
 /// task never terminates; the learner's step limit ends a trial. Counters (the log's numbers of
 /// a trial): `cycles`, `p_last`, `p_mean` (the mean P of the trial's cycles), `margin_last`,
 /// `outside_last`, `xed_last`, `xsd_last`.
@@ -1080,6 +1098,7 @@ pub struct HipTask {
     xsd: f64,
     p: f64,
     cycle: usize,
+    stage: HipStage,
     /// Per cycle: P, margin, outside fraction, Xed, Xsd, reward.
     log: [Vec<f64>; 6],
     first: Option<Cycle>,
@@ -1118,6 +1137,7 @@ impl HipTask {
             robot,
             p: 0.0,
             cycle: 0,
+            stage: HipStage::Coarse,
             log: Default::default(),
             first: None,
             last: None,
@@ -1158,6 +1178,17 @@ impl HipTask {
             self.xed,
             self.xsd,
         )
+    }
+
+    /// The task in `stage` (every cycle of every trial).
+    pub fn with_stage(mut self, stage: HipStage) -> Self {
+        self.stage = stage;
+        self
+    }
+
+    /// The stage of its trials.
+    pub fn stage(&self) -> HipStage {
+        self.stage
     }
 
     /// The configuration.
@@ -1225,7 +1256,7 @@ impl Environment for HipTask {
                 "hip task: action {action:?}, expected two finite adjustments"
             )));
         }
-        let coarse = self.cycle < self.config.coarse_cycles;
+        let coarse = self.stage == HipStage::Coarse;
         let d = if coarse {
             self.config.coarse_step
         } else {
@@ -1538,6 +1569,21 @@ mod tests {
         let s = t.step(&[0.0, -1.0], &mut rng, &mut obs).unwrap();
         assert!(s.reward < 0.0);
         assert_eq!(t.series()[0].len(), 2);
+        // The fine stage: every cycle moves by fine_step and is rewarded by the margin.
+        let mut f = HipTask::new(HipTaskConfig::default(), HumanoidRobot::default(), "x")
+            .unwrap()
+            .with_stage(HipStage::Fine);
+        assert_eq!(f.stage(), HipStage::Fine);
+        f.reset(&mut rng, &mut obs);
+        for k in 1..=3 {
+            let s = f.step(&[0.0, 1.0], &mut rng, &mut obs).unwrap();
+            assert!(
+                (obs[1] - (0.10 + 0.005 * k as f64)).abs() < 1e-12,
+                "{obs:?}"
+            );
+            let margin = *f.series()[1].last().unwrap();
+            assert_eq!(s.reward, f.config().reward.fine(margin));
+        }
         let bad = HipTaskConfig {
             xed: 0.3,
             ..HipTaskConfig::default()

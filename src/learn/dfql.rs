@@ -35,6 +35,9 @@ pub struct DfqlParams {
     pub k_mf: f64,
     /// q-values of a new rule are uniform in `[0, k_q / 2]` (1.0, ours).
     pub k_q: f64,
+    /// Which stages a staged run trains (`both`: coarse, then fine from its rule base; `coarse`;
+    /// `fine`, from a prior rule base). The learner itself does not read it.
+    pub stage: super::Stages,
 }
 
 impl Default for DfqlParams {
@@ -50,6 +53,7 @@ impl Default for DfqlParams {
             k_xi: 0.9,
             k_mf: 0.1,
             k_q: 1.0,
+            stage: super::Stages::Both,
         }
     }
 }
@@ -285,6 +289,95 @@ impl Dfql {
         Ok(self)
     }
 
+    /// The rule base of `s` as a Mamdani controller that [`Dfql::with_prior`] reads back to the
+    /// same units: inputs named `inputs` (this learner's ranges), one Gaussian term `m<k>` per
+    /// MF (`s = sigma / sqrt(2)`), the output `output` on the actions' range with one triangle
+    /// `a<j>` peaked at each action, and per rule (in order, AND, product) the action with the
+    /// largest q-value (the first of equal ones). The q-values themselves are not in it (see
+    /// [`Dfql::q_values`]).
+    pub fn rule_base(
+        &self,
+        s: &DfqlState,
+        inputs: &[&str],
+        output: &str,
+    ) -> crate::fuzzy::FuzzySystem {
+        use crate::fuzzy::{Connective, FuzzySystem, Mf, Output, Rule, Term, Variable};
+        let acts = &self.params.actions;
+        let mut sys = FuzzySystem::mamdani(output);
+        sys.inputs = self
+            .ranges
+            .iter()
+            .enumerate()
+            .map(|(k, &range)| Variable {
+                name: inputs
+                    .get(k)
+                    .map_or_else(|| format!("x{k}"), |n| n.to_string()),
+                range,
+                terms: s.centres[k]
+                    .iter()
+                    .zip(&s.widths[k])
+                    .enumerate()
+                    .map(|(m, (&mean, &w))| Term {
+                        name: format!("m{m}"),
+                        mf: Mf::Gaussian {
+                            mean,
+                            sigma: w / std::f64::consts::SQRT_2,
+                        },
+                    })
+                    .collect(),
+            })
+            .collect();
+        let lo = acts.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = acts.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let half = if hi > lo { 0.5 * (hi - lo) } else { 1.0 };
+        sys.outputs = vec![Output {
+            var: Variable {
+                name: output.into(),
+                range: if hi > lo {
+                    (lo, hi)
+                } else {
+                    (lo - 1.0, hi + 1.0)
+                },
+                terms: acts
+                    .iter()
+                    .enumerate()
+                    .map(|(j, &a)| Term {
+                        name: format!("a{j}"),
+                        mf: Mf::Triangle {
+                            a: a - half,
+                            b: a,
+                            c: a + half,
+                        },
+                    })
+                    .collect(),
+            },
+            default: 0.0,
+        }];
+        let na = acts.len();
+        sys.rules = s
+            .rules
+            .iter()
+            .enumerate()
+            .map(|(j, r)| {
+                let q = &s.q[j * na..(j + 1) * na];
+                let best = (0..na).fold(0, |b, a| if q[a] > q[b] { a } else { b });
+                Rule {
+                    antecedent: r.iter().map(|&m| Some(m)).collect(),
+                    consequent: vec![Some(best)],
+                    weight: 1.0,
+                    connective: Connective::And,
+                }
+            })
+            .collect();
+        sys
+    }
+
+    /// The q-values of rule `j` of `s`, one per action.
+    pub fn q_values<'a>(&self, s: &'a DfqlState, j: usize) -> &'a [f64] {
+        let na = self.params.actions.len();
+        &s.q[j * na..(j + 1) * na]
+    }
+
     /// The rules of the prior rule base, 0 without one.
     pub fn prior_rules(&self) -> usize {
         self.prior.as_ref().map_or(0, |p| p.actions.len())
@@ -392,6 +485,21 @@ impl Dfql {
         } else {
             ties[rng.random_range(0..ties.len())]
         }
+    }
+}
+
+/// The fine stage starts from the coarse stage's rule base as from a prior ([`Dfql::with_prior`]
+/// of [`Dfql::rule_base`]): the same units, each rule's best coarse action with q-value `k_q`,
+/// the others uniform in `[0, k_q / 2]` (the q-values are reset: the fine reward means another
+/// thing). Rules are still made online.
+impl super::Handoff for Dfql {
+    fn handoff(&self, coarse: &DfqlState, rng: &mut MasterRng) -> Result<DfqlState> {
+        let names: Vec<String> = (0..self.ranges.len()).map(|k| format!("x{k}")).collect();
+        let names: Vec<&str> = names.iter().map(String::as_str).collect();
+        let sys = self.rule_base(coarse, &names, "y");
+        self.clone()
+            .with_prior(&sys, "the coarse stage's rule base")?
+            .init(rng)
     }
 }
 

@@ -162,6 +162,12 @@ pub struct FqlParams {
     /// Initial q-value of every rule and action.
     #[serde(default)]
     pub q_init: f64,
+    /// The initial q-values (a prior's too) are uniform in `[q, q + q_spread]` above `q_init` or
+    /// the prior's value, drawn from the run's
+    /// generator when the learner starts (default 0: exactly those, ties broken at random). The
+    /// hip baselines set 0.5 with `q_init = 0`, DFQL's rule with `k_q = 1`.
+    #[serde(default)]
+    pub q_spread: f64,
     /// How q-values are stored.
     #[serde(default)]
     pub q_store: QStore,
@@ -198,6 +204,7 @@ impl Default for FqlParams {
             epsilon: epsilon(),
             actions: actions(),
             q_init: 0.0,
+            q_spread: 0.0,
             q_store: QStore::Float,
             prior: None,
         }
@@ -251,6 +258,9 @@ impl FqlParams {
         if !self.q_init.is_finite() {
             return bad("q_init", self.q_init.to_string(), "a finite number");
         }
+        if !(self.q_spread >= 0.0 && self.q_spread.is_finite()) {
+            return bad("q_spread", self.q_spread.to_string(), "a number >= 0");
+        }
         if let Some(p) = &self.prior
             && !p.value.is_finite()
         {
@@ -275,8 +285,8 @@ impl FqlParams {
 ///   the actions of the last. A truncated step (the trial's time limit) bootstraps as usual.
 ///
 /// Its log metric ([`Learner::metrics`]) is `rules_learnt`: the rules whose q-values have moved
-/// from their initial values.
-#[derive(Clone, Debug)]
+/// from their initial values (`q_init` or the prior's; with `q_spread > 0` every rule counts).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Fql {
     params: FqlParams,
     inputs: Vec<Variable>,
@@ -516,10 +526,19 @@ impl Fql {
 impl Learner for Fql {
     type State = FqlState;
 
-    fn init(&self, _rng: &mut MasterRng) -> Result<FqlState> {
+    fn init(&self, rng: &mut MasterRng) -> Result<FqlState> {
         let n = self.rules.len();
+        let spread = self.params.q_spread;
+        let initial: Vec<f64> = if spread > 0.0 {
+            self.initial
+                .iter()
+                .map(|&q| q + spread * rng.random::<f64>())
+                .collect()
+        } else {
+            self.initial.clone()
+        };
         Ok(FqlState {
-            q: QTable::new(self.params.q_store, &self.initial),
+            q: QTable::new(self.params.q_store, &initial),
             e: vec![0.0; self.initial.len()],
             chosen: vec![0; n],
             phi: vec![0.0; n],

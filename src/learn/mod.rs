@@ -10,12 +10,14 @@ mod fql;
 mod pgrl;
 mod posture;
 mod split;
+mod stages;
 
 pub use dfql::{Dfql, DfqlParams, DfqlState};
 pub use fql::{Epsilon, Fql, FqlParams, FqlState, Prior, QStore, QTable, course_inputs};
 pub use pgrl::{Pgrl, PgrlObjective, PgrlParams, PgrlState, pgrl_step};
 pub use posture::{Posture, PostureRanges, order_cores, posture_system, untuned_cores};
 pub use split::{Part, Team};
+pub use stages::{Handoff, Phase, Staged, StagedState, Stages, StopRule};
 
 use animat_arenas::{Environment, Step};
 use animat_genomes::{Objective, Stats};

@@ -1,25 +1,32 @@
 //! The humanoid's hip trajectory tuned by reinforcement learning (the DFQL hip-gait paper): two controllers, one
 //! for `Xed` and one for `Xsd`, trained together on one fuzzy reward; one learner step is one
-//! walking cycle, one iteration one trial of cycles.
+//! walking cycle, one iteration one trial of cycles. Training has two stages ([`Staged`]): a
+//! coarse stage (steps of `coarse_step`, reward on P and its change) until its stopping rule,
+//! then a fine stage (steps of `fine_step`, reward on the stability margin) that starts from the
+//! coarse stage's rule base.
 //!
 //! * `hip-dfql`: dynamic fuzzy Q-learning, no rules at the start.
 //! * `hip-fql`: the FQL baselines, 25 predefined rules (5 x 5 Gaussian MFs) per controller,
-//!   `random` or `expert` MFs.
+//!   `random` (drawn per run from the run's generator) or `expert` MFs.
 //!
 //! Each controller reads its own parameter and the last cycle's performance index P.
 
 use std::path::{Path, PathBuf};
 
-use animat_arenas::humanoid::{HIP_SERIES, HipTask, HipTaskConfig, HumanoidRobot, Terrain};
-use rand::{RngExt, SeedableRng};
+use animat_arenas::humanoid::{
+    HIP_SERIES, HipStage, HipTask, HipTaskConfig, HumanoidRobot, Terrain,
+};
+use rand::{Rng, RngExt};
 use serde::{Deserialize, Serialize};
 
 use super::{BenchCase, Pass, ProblemType, RunFolder, Src, System, Work};
 use crate::Result;
 use crate::fuzzy::{Mf, Term, Variable};
 use crate::learn::{
-    Dfql, DfqlParams, Episode, Fql, FqlParams, LearnState, LearnerEvolver, Part, Team, Traced,
+    Dfql, DfqlParams, Episode, Fql, FqlParams, FqlState, Handoff, LearnState, Learner,
+    LearnerEvolver, Part, Staged, StagedState, Stages, StopRule, Team, Traced,
 };
+use crate::rng::MasterRng;
 
 impl Traced for HipTask {
     /// Per cycle: `p`, `margin`, `outside`, `xed`, `xsd`, `reward`; and the ZMP (`zmp`), the
@@ -113,6 +120,12 @@ pub(super) trait HipWorld {
             1,
             crate::limits::CYCLES,
         )?;
+        for (key, v) in [
+            ("coarse_trials", task.coarse_trials),
+            ("patience", task.patience),
+        ] {
+            src.count("task", key, v, 1, crate::limits::TRIALS)?;
+        }
         if !(inputs.p_max > 0.0 && inputs.p_max.is_finite()) {
             return Err(src.field("inputs", "p_max", inputs.p_max, "a positive number"));
         }
@@ -223,6 +236,32 @@ pub(super) fn parts<L: Clone>(l: [L; 2]) -> Team<L> {
     ])
 }
 
+/// The two stages of a hip run: the coarse stage's team and the fine stage's in the task of
+/// each stage, the coarse stage ending by `[task] patience` and `coarse_trials` on P at a
+/// trial's last cycle (`p_last`).
+fn staged<L: Handoff>(
+    coarse: Team<L>,
+    fine: Team<L>,
+    task: HipTask,
+    stages: Stages,
+    log: &[&str],
+) -> Staged<Team<L>, HipTask> {
+    let c = task.config().clone();
+    let stage = |learner: Team<L>, s: HipStage| {
+        LearnerEvolver::new(learner, task.clone().with_stage(s), c.cycles).with_step_log(log)
+    };
+    Staged::new(
+        stage(coarse, HipStage::Coarse),
+        stage(fine, HipStage::Fine),
+        stages,
+        StopRule {
+            criterion: "p_last",
+            patience: c.patience,
+            budget: c.coarse_trials,
+        },
+    )
+}
+
 /// The tables of a `hip-dfql` experiment.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct HipDfqlConfig {
@@ -243,7 +282,9 @@ pub struct HipDfqlConfig {
     /// The inputs' ranges.
     #[serde(default)]
     pub inputs: Inputs,
-    /// Prior rule bases (seed section H; default none: DFQL starts with no rules).
+    /// Rule bases the first stage starts from (seed section H): with `[dfql] stage = "fine"`
+    /// a coarse run's `coarse-ed.fll`, `coarse-sd.fll` (required); else optional (default
+    /// none: DFQL starts with no rules).
     #[serde(default)]
     pub prior: HipPrior,
 }
@@ -276,7 +317,34 @@ fn controllers(c: &HipDfqlConfig) -> Result<[Dfql; 2]> {
     Ok([with_prior(&c.prior.ed)?, with_prior(&c.prior.sd)?])
 }
 
-type DfqlRun = LearnerEvolver<Team<Dfql>, HipTask>;
+type DfqlRun = Staged<Team<Dfql>, HipTask>;
+
+/// The names of the inputs and the output of a saved rule base of controller `part` (`ed`,
+/// `sd`).
+fn rule_base_names(part: &str) -> [String; 3] {
+    [format!("x{part}"), "p".into(), "adjust".into()]
+}
+
+/// The FLL text of a DFQL controller's rule base `s` (see [`Dfql::rule_base`]), its q-values
+/// in comments above it: what the coarse stage saves and a fine stage reads as its prior.
+pub fn rule_base_fll(d: &Dfql, s: &crate::learn::DfqlState, part: &str) -> String {
+    let [x, p, out] = rule_base_names(part);
+    let mut sys = d.rule_base(s, &[&x, &p], &out);
+    sys.name = format!("coarse_{part}");
+    let mut text = format!(
+        "# The coarse stage's rule base of the {x} controller (hip-dfql). Each rule's consequent is\n\
+         # its action with the largest q-value; a fine stage started from this file gives that\n\
+         # action q = k_q and the others uniform in [0, k_q / 2].\n\
+         # q-values per rule, actions {:?}:\n",
+        d.params().actions
+    );
+    for j in 0..s.rules.len() {
+        let q: Vec<String> = d.q_values(s, j).iter().map(|q| format!("{q:?}")).collect();
+        text.push_str(&format!("#   rule {}: {}\n", j + 1, q.join(" ")));
+    }
+    text.push_str(&sys.to_fll());
+    text
+}
 
 /// The per-cycle numbers in each trial's log line (`p.1` ... `p.40`, ...; see
 /// [`LearnerEvolver::with_step_log`]): P and the margin of every cycle.
@@ -297,6 +365,14 @@ impl System for HipDfql {
 
     fn check(c: &HipDfqlConfig, src: &Src<'_>) -> Result<()> {
         c.dfql.check().map_err(|e| src.param("dfql", e))?;
+        if c.dfql.stage == Stages::Fine && (c.prior.ed.is_none() || c.prior.sd.is_none()) {
+            return Err(src.field(
+                "dfql",
+                "stage",
+                "fine",
+                "`[prior] ed` and `sd` too: a coarse run's coarse-ed.fll and coarse-sd.fll",
+            ));
+        }
         c.check_world(src)
     }
 
@@ -319,15 +395,41 @@ impl System for HipDfql {
     }
 
     fn evolver(c: &HipDfqlConfig) -> Result<DfqlRun> {
-        Ok(
-            LearnerEvolver::new(parts(controllers(c)?), c.make_task()?, c.task.cycles)
-                .with_step_log(&DFQL_STEP_LOG),
-        )
+        let d = Dfql::new(c.dfql.clone(), c.input_ranges().to_vec())?;
+        let (first, plain) = (parts(controllers(c)?), parts([d.clone(), d]));
+        // The prior starts the first stage that runs; the fine stage of a two-stage run starts
+        // from the coarse stage's rule base.
+        let (coarse, fine) = match c.dfql.stage {
+            Stages::Fine => (plain, first),
+            _ => (first, plain),
+        };
+        Ok(staged(
+            coarse,
+            fine,
+            c.make_task()?,
+            c.dfql.stage,
+            &DFQL_STEP_LOG,
+        ))
     }
 
+    /// The pictures, and the coarse stage's rule bases `coarse-ed.fll`, `coarse-sd.fll` once its
+    /// stopping rule has ended it.
     fn pictures(c: &HipDfqlConfig, run: &RunFolder<'_, Self>) -> Result<Vec<PathBuf>> {
         let (_, state) = run.state()?;
-        let mut out = hip_pictures(run.dir, &state.evolver, &["ed_rules", "sd_rules"])?;
+        let s = &state.evolver;
+        let mut out = Vec::new();
+        if let Some(coarse) = &s.coarse {
+            let team = run.evolver.coarse().learner();
+            for (part, st) in team.parts().iter().zip(&coarse.learner) {
+                let p = run.dir.join(format!("coarse-{}.fll", part.name));
+                crate::checkpoint::write_atomic(
+                    &p,
+                    rule_base_fll(&part.learner, st, &part.name).as_bytes(),
+                )?;
+                out.push(p);
+            }
+        }
+        out.extend(hip_pictures(run.dir, s, &["ed_rules", "sd_rules"])?);
         out.extend(trajectory_pictures(run.dir, &c.task, &c.robot)?);
         Ok(out)
     }
@@ -362,11 +464,9 @@ impl System for HipDfql {
 pub struct Mfs {
     /// `expert`: 5 evenly spaced centres per input (ends included), neighbours crossing at 0.5,
     /// `sigma = (d/2) / sqrt(2 ln 2)`; `random`: centres uniform in the range, widths uniform in
-    /// `[range/20, range/4]` (ours), drawn from `seed`.
+    /// `[range/20, range/4]` (ours), drawn from the run's generator when it starts (other MFs
+    /// for every run seed).
     pub kind: MfKind,
-    /// The seed of the random MFs (the same MFs for every run seed, ours).
-    #[serde(default)]
-    pub seed: u64,
 }
 
 /// [`Mfs::kind`].
@@ -402,7 +502,87 @@ pub struct HipFqlConfig {
     pub inputs: Inputs,
 }
 
-type FqlRun = LearnerEvolver<Team<Fql>, HipTask>;
+type FqlRun = Staged<Team<HipFqlLearner>, HipTask>;
+
+/// One FQL controller of the hip whose MFs are drawn when the run starts, from the run's
+/// generator ([`MfKind::Random`]; the expert MFs draw nothing): its state holds the learner
+/// built on them.
+#[derive(Clone, Debug)]
+pub struct HipFqlLearner {
+    params: FqlParams,
+    kind: MfKind,
+    /// The own parameter's name and range, and P's range.
+    name: String,
+    ranges: [(f64, f64); 2],
+}
+
+/// The state of a [`HipFqlLearner`]: the FQL learner on the run's MFs, and its table.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HipFqlState {
+    /// The learner (its MFs and rules).
+    pub fql: Fql,
+    /// Its q-values and traces.
+    pub table: FqlState,
+}
+
+impl Learner for HipFqlLearner {
+    type State = HipFqlState;
+
+    fn init(&self, rng: &mut MasterRng) -> Result<HipFqlState> {
+        let [rx, rp] = self.ranges;
+        let inputs = vec![
+            baseline_variable(&self.name, rx, self.kind, rng),
+            baseline_variable("p", rp, self.kind, rng),
+        ];
+        let fql = Fql::new(self.params.clone(), inputs)?;
+        let table = fql.init(rng)?;
+        Ok(HipFqlState { fql, table })
+    }
+
+    fn begin_trial(&self, s: &mut HipFqlState, trial: u64) {
+        s.fql.begin_trial(&mut s.table, trial);
+    }
+
+    fn act<R: Rng + ?Sized>(
+        &self,
+        s: &mut HipFqlState,
+        trial: u64,
+        x: &[f64],
+        rng: &mut R,
+        action: &mut [f64],
+    ) {
+        s.fql.act(&mut s.table, trial, x, rng, action);
+    }
+
+    fn learn<R: Rng + ?Sized>(
+        &self,
+        s: &mut HipFqlState,
+        step: &animat_arenas::Step,
+        next: &[f64],
+        rng: &mut R,
+    ) {
+        s.fql.learn(&mut s.table, step, next, rng);
+    }
+}
+
+/// The fine stage keeps the coarse stage's MFs and rules; its q-values are drawn afresh as at
+/// the start (uniform in `[q_init, q_init + q_spread]`), except that each rule's best coarse
+/// action (the first of equal ones) starts at `q_init + 2 q_spread`: DFQL's rule (`k_q`, the
+/// others in `[0, k_q / 2]`) with `k_q = 2 q_spread` above `q_init`.
+impl Handoff for HipFqlLearner {
+    fn handoff(&self, coarse: &HipFqlState, rng: &mut MasterRng) -> Result<HipFqlState> {
+        let fql = coarse.fql.clone();
+        let mut table = fql.init(rng)?;
+        let na = self.params.actions.len();
+        let top = self.params.q_init + 2.0 * self.params.q_spread;
+        for i in 0..fql.rule_count() {
+            let q = |j: usize| coarse.table.q.get(i * na + j);
+            let best = (0..na).fold(0, |b, j| if q(j) > q(b) { j } else { b });
+            table.q.set(i * na + best, top);
+        }
+        Ok(HipFqlState { fql, table })
+    }
+}
 
 /// The five Gaussian MFs of one input of the FQL baselines.
 pub(crate) fn baseline_variable(
@@ -463,19 +643,21 @@ impl System for HipFql {
     }
 
     fn evolver(c: &HipFqlConfig) -> Result<FqlRun> {
-        let task = c.make_task()?;
         let [rx, rp] = c.input_ranges();
-        let mut rng = crate::rng::MasterRng::seed_from_u64(c.mfs.seed);
-        let mut make = |name: &str| -> Result<Fql> {
-            let inputs = vec![
-                baseline_variable(name, rx, c.mfs.kind, &mut rng),
-                baseline_variable("p", rp, c.mfs.kind, &mut rng),
-            ];
-            Fql::new(c.fql.clone(), inputs)
+        let make = |name: &str| HipFqlLearner {
+            params: c.fql.clone(),
+            kind: c.mfs.kind,
+            name: name.into(),
+            ranges: [rx, rp],
         };
-        let ed = make("xed")?;
-        let sd = make("xsd")?;
-        Ok(LearnerEvolver::new(parts([ed, sd]), task, c.task.cycles).with_step_log(&STEP_LOG))
+        let team = parts([make("xed"), make("xsd")]);
+        Ok(staged(
+            team.clone(),
+            team,
+            c.make_task()?,
+            Stages::Both,
+            &STEP_LOG,
+        ))
     }
 
     fn pictures(c: &HipFqlConfig, run: &RunFolder<'_, Self>) -> Result<Vec<PathBuf>> {
@@ -571,43 +753,94 @@ pub fn trajectory_pictures(
     Ok(out)
 }
 
-fn hip_pictures<S>(dir: &Path, state: &LearnState<S>, rules: &[&str]) -> Result<Vec<PathBuf>> {
+/// The stages of `state` that have run: the coarse one (as its stopping rule ended it, or
+/// running) and the fine one, each with its name.
+fn stages_of<S>(state: &StagedState<S>) -> Vec<(&'static str, &LearnState<S>)> {
+    let mut out = Vec::new();
+    match (state.phase, &state.coarse) {
+        (crate::learn::Phase::Coarse, _) => out.push(("coarse", &state.current)),
+        (crate::learn::Phase::Fine, coarse) => {
+            if let Some(c) = coarse {
+                out.push(("coarse", c));
+            }
+            out.push(("fine", &state.current));
+        }
+    }
+    out
+}
+
+fn hip_pictures<S>(dir: &Path, state: &StagedState<S>, rules: &[&str]) -> Result<Vec<PathBuf>> {
     use crate::plot::{Series, column, lines, read_log, step_column};
     use plotters::style::RGBColor;
     let log = read_log(dir)?;
     let mut out = Vec::new();
-    // The last cycle of each trial, and every walking cycle of every trial (the log's
-    // per-cycle columns).
-    for (file, title, x, p, margin) in [
+    // The last cycle of each trial, by stage (the log's `stage`: 1 coarse, 2 fine).
+    let stage = column(&log, "stage");
+    let of_stage = |points: Vec<(f64, f64)>, k: f64| -> Vec<(f64, f64)> {
+        points
+            .into_iter()
+            .zip(&stage)
+            .filter(|(_, s)| s.1 == k)
+            .map(|(p, _)| p)
+            .collect()
+    };
+    let path = dir.join("p-per-trial.png");
+    let (p, margin) = (column(&log, "p_last"), column(&log, "margin_last"));
+    let series = [
         (
-            "p-per-trial.png",
-            "last cycle of each trial",
-            "trial",
-            column(&log, "p_last"),
-            column(&log, "margin_last"),
+            "P, coarse stage",
+            of_stage(p.clone(), 1.0),
+            RGBColor(0, 90, 200),
+        ),
+        ("P, fine stage", of_stage(p, 2.0), RGBColor(0, 170, 230)),
+        (
+            "margin, coarse stage",
+            of_stage(margin.clone(), 1.0),
+            RGBColor(200, 40, 40),
         ),
         (
-            "p-per-cycle.png",
-            "every walking cycle of every trial (each trial starts from the starting parameters)",
-            "walking cycle",
-            step_column(&log, "p"),
-            step_column(&log, "margin"),
+            "margin, fine stage",
+            of_stage(margin, 2.0),
+            RGBColor(230, 130, 40),
         ),
-    ] {
-        let path = dir.join(file);
-        let p_line = Series {
-            label: "P (mean |ZMP error|)",
-            points: p,
-            color: RGBColor(0, 90, 200),
-        };
-        let margin_line = Series {
-            label: "stability margin",
-            points: margin,
-            color: RGBColor(200, 40, 40),
-        };
-        lines(&path, title, x, "m", &[p_line, margin_line])?;
-        out.push(path);
-    }
+    ];
+    let series: Vec<Series> = series
+        .into_iter()
+        .filter(|(_, points, _)| !points.is_empty())
+        .map(|(label, points, color)| Series {
+            label,
+            points,
+            color,
+        })
+        .collect();
+    lines(
+        &path,
+        "last cycle of each trial (coarse stage, then fine stage)",
+        "trial",
+        "m",
+        &series,
+    )?;
+    out.push(path);
+    let path = dir.join("p-per-cycle.png");
+    lines(
+        &path,
+        "every walking cycle of every trial (each trial starts from the starting parameters)",
+        "walking cycle",
+        "m",
+        &[
+            Series {
+                label: "P (mean |ZMP error|)",
+                points: step_column(&log, "p"),
+                color: RGBColor(0, 90, 200),
+            },
+            Series {
+                label: "stability margin",
+                points: step_column(&log, "margin"),
+                color: RGBColor(200, 40, 40),
+            },
+        ],
+    )?;
+    out.push(path);
     if !rules.is_empty() {
         let p = dir.join("rules.png");
         let colors = [RGBColor(0, 90, 200), RGBColor(200, 40, 40)];
@@ -622,7 +855,7 @@ fn hip_pictures<S>(dir: &Path, state: &LearnState<S>, rules: &[&str]) -> Result<
             .collect();
         lines(
             &p,
-            "DFQL rules after each walking cycle (all trials)",
+            "DFQL rules after each walking cycle (all trials, both stages)",
             "walking cycle",
             "rules",
             &series,
@@ -637,12 +870,14 @@ fn hip_pictures<S>(dir: &Path, state: &LearnState<S>, rules: &[&str]) -> Result<
             .map(|(k, &v)| ((k + 1) as f64, v))
             .collect()
     };
-    for (which, ep) in [("first", &state.first), ("last", &state.last)] {
-        let Some(ep) = ep else { continue };
+    // Figure 8 of each stage: the ZMP of the starting parameters and of the stage's last
+    // trial's last cycle.
+    for (which, st) in stages_of(state) {
+        let Some(ep) = &st.last else { continue };
         let p = dir.join(format!("cycles-{which}.png"));
         lines(
             &p,
-            &format!("trial {}: per walking cycle", ep.trial),
+            &format!("{which} stage, trial {}: per walking cycle", ep.trial),
             "cycle",
             "m",
             &[
@@ -681,7 +916,7 @@ fn hip_pictures<S>(dir: &Path, state: &LearnState<S>, rules: &[&str]) -> Result<
         crate::plot::lines_over_bands(
             &p,
             &format!(
-                "trial {}: ZMP at the start and after the last cycle",
+                "{which} stage, trial {}: ZMP before (starting parameters) and after its last cycle",
                 ep.trial
             ),
             "time in the cycle (s, 10 ms samples)",
@@ -715,6 +950,59 @@ fn hip_pictures<S>(dir: &Path, state: &LearnState<S>, rules: &[&str]) -> Result<
     Ok(out)
 }
 
+/// Figure 9 of the DFQL hip-gait paper over many seeds: for each method (a label and the run
+/// folders of its seeds, as `animat seeds` or `compare` writes them), the median and quartiles
+/// over seeds of P at each trial's last cycle (`p_last`) per trial of each stage, one picture a
+/// stage: `learning-coarse.png` (x: the trial within the coarse stage; a seed whose coarse
+/// stage has ended no longer counts) and `learning-fine.png` (x: the trial within the fine
+/// stage), written into `out`.
+pub fn learning_curves(out: &Path, methods: &[(&str, Vec<PathBuf>)]) -> Result<Vec<PathBuf>> {
+    use crate::plot::{MedianBand, PALETTE, bands, per_x_quartiles, read_log};
+    let mut per_stage: [Vec<MedianBand<'_>>; 2] = [Vec::new(), Vec::new()];
+    for (k, (label, dirs)) in methods.iter().enumerate() {
+        let mut runs: [Vec<Vec<(f64, f64)>>; 2] = [Vec::new(), Vec::new()];
+        for d in dirs {
+            let log = read_log(d)?;
+            let mut seed: [Vec<(f64, f64)>; 2] = [Vec::new(), Vec::new()];
+            for row in &log {
+                let get = |n: &str| row[n].as_f64();
+                if let (Some(st), Some(t), Some(p)) =
+                    (get("stage"), get("stage_trial"), get("p_last"))
+                    && (st == 1.0 || st == 2.0)
+                {
+                    seed[st as usize - 1].push((t, p));
+                }
+            }
+            for (r, s) in runs.iter_mut().zip(seed) {
+                r.push(s);
+            }
+        }
+        for (bands, r) in per_stage.iter_mut().zip(&runs) {
+            bands.push(MedianBand {
+                label,
+                color: PALETTE[k % PALETTE.len()],
+                rows: per_x_quartiles(r),
+            });
+        }
+    }
+    let mut written = Vec::new();
+    for (which, b) in ["coarse", "fine"].iter().zip(&per_stage) {
+        let p = out.join(format!("learning-{which}.png"));
+        let seeds = methods.first().map_or(0, |m| m.1.len());
+        bands(
+            &p,
+            &format!(
+                "{which} stage: P at each trial's last cycle, median (thick) and quartiles of {seeds} seeds (those still in the stage)"
+            ),
+            &format!("trial of the {which} stage"),
+            "P (m)",
+            b,
+        )?;
+        written.push(p);
+    }
+    Ok(written)
+}
+
 fn cycle_pass() -> Result<Pass> {
     use animat_arenas::humanoid::{Gait, evaluate_cycle};
     let (r, g) = (HumanoidRobot::default(), Gait::default());
@@ -745,10 +1033,11 @@ fn dfql_pass() -> Result<Pass> {
     let trials = 5;
     Ok(Box::new(move |k| {
         // Every pass starts from a fresh learner: each times the first trials of learning.
-        let mut state = crate::learn::Learner::init(run.learner(), &mut crate::rng::master(1))?;
+        let coarse = run.coarse();
+        let mut state = Learner::init(coarse.learner(), &mut crate::rng::master(1))?;
         let mut steps = 0;
         for t in 0..trials {
-            steps += run
+            steps += coarse
                 .trial(&mut state, t + 1, k * trials + t)?
                 .0
                 .rewards
@@ -756,7 +1045,9 @@ fn dfql_pass() -> Result<Pass> {
         }
         Ok((
             steps as f64,
-            format!("two DFQL controllers, {trials} trials of 40 walking cycles, arena included"),
+            format!(
+                "two DFQL controllers, {trials} coarse-stage trials of 40 walking cycles, arena included"
+            ),
         ))
     }))
 }
@@ -772,7 +1063,7 @@ mod tests {
             dfql: DfqlParams::default(),
             task: HipTaskConfig {
                 cycles: 10,
-                coarse_cycles: 5,
+                coarse_trials: 2,
                 ..HipTaskConfig::default()
             },
             robot: RobotRef::default(),
@@ -800,7 +1091,24 @@ mod tests {
         assert_eq!(ra, rb);
         let rules = ra[2].iter().find(|(n, _)| n == "ed_rules").unwrap().1;
         assert!(rules >= 1.0);
-        let ep = a.last.unwrap();
+        // Trials 1 and 2 are the coarse stage (its budget), trial 3 the fine one, which
+        // started from the coarse stage's units.
+        let get = |r: &[(String, f64)], k: &str| r.iter().find(|(n, _)| n == k).unwrap().1;
+        let stages: Vec<f64> = ra.iter().map(|r| get(r, "stage")).collect();
+        assert_eq!(stages, vec![1.0, 1.0, 2.0]);
+        assert_eq!(get(&ra[1], "converged"), 2.0);
+        assert_eq!(get(&ra[2], "stage_trial"), 1.0);
+        let coarse = a.coarse.as_ref().unwrap();
+        let start = a.fine_start.as_ref().unwrap();
+        for (c, f) in coarse.learner.iter().zip(start) {
+            assert_eq!((&c.centres, &c.rules), (&f.centres, &f.rules));
+            for (wc, wf) in c.widths.iter().flatten().zip(f.widths.iter().flatten()) {
+                assert!((wc - wf).abs() < 1e-15 * wc.abs().max(1.0), "{wc} {wf}");
+            }
+        }
+        assert_eq!(coarse.last.as_ref().unwrap().trial, 2);
+        let ep = a.current.last.unwrap();
+        assert_eq!(ep.trial, 3);
         assert_eq!(ep.rewards.len(), 10);
         let p = ep.trace("p").unwrap();
         assert_eq!(p.len(), 10);

@@ -235,6 +235,14 @@ impl System for HipGaDfql {
             }
         }
         c.dfql.check().map_err(|e| src.param("dfql", e))?;
+        if c.dfql.stage != crate::learn::Stages::Both {
+            return Err(src.field(
+                "dfql",
+                "stage",
+                format!("{:?}", c.dfql.stage).to_lowercase(),
+                "none (a life's trials are coarse-stage trials)",
+            ));
+        }
         c.check_world(src)?;
         c.ga.check_learning(Family::Reals, src)
     }

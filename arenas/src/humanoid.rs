@@ -878,7 +878,7 @@ fn shouldered<const N: usize>(peaks: &[f64; N], x: f64) -> [f64; N] {
     mu
 }
 
-/// The two fuzzy rewards of seed section 4: small rule bases with triangular terms on the given
+/// The two fuzzy rewards of the paper's section 4: small rule bases with triangular terms on the given
 /// peaks (shoulders at the ends), min for AND and the weighted average of the rules' outputs.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -904,7 +904,7 @@ impl Default for HipReward {
     }
 }
 
-/// The coarse stage's rule table (seed Table 1): rows dP = NB, NS, ZE, PS, PB; columns
+/// The coarse stage's rule table (the paper's Table 1): rows dP = NB, NS, ZE, PS, PB; columns
 /// P = S, M, B; VG = 1, G = 0.5, B = -0.5, VB = -1.
 const COARSE: [[f64; 3]; 5] = [
     [-0.5, -1.0, -1.0],
@@ -961,7 +961,7 @@ impl HipReward {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum HipStage {
-    /// Adjustments of `coarse_step`, the reward on P and its improvement (seed Table 1).
+    /// Adjustments of `coarse_step`, the reward on P and its improvement (the paper's Table 1).
     #[default]
     Coarse,
     /// Adjustments of `fine_step`, the reward on the cycle's smallest stability margin.

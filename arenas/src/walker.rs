@@ -65,23 +65,23 @@ pub const G: f64 = 9.81;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct WalkerSpec {
-    /// Height, m (seed: 0.90).
+    /// Height, m (the paper: 0.90).
     pub height: f64,
-    /// Mass, kg (seed: 10).
+    /// Mass, kg (the paper: 10).
     pub mass: f64,
-    /// Sole length (x), m (seed: 0.205).
+    /// Sole length (x), m (the paper: 0.205).
     pub foot_length: f64,
-    /// Sole width (y), m (seed: 0.12).
+    /// Sole width (y), m (the paper: 0.12).
     pub foot_width: f64,
-    /// Foot mass, kg (seed: 0.11).
+    /// Foot mass, kg (the paper: 0.11).
     pub foot_mass: f64,
-    /// Distance between the legs' centres, m (seed: 0.21).
+    /// Distance between the legs' centres, m (the paper: 0.21).
     pub leg_spacing: f64,
     /// FSRs' distance from the sole's edges, m (ours: 0.01).
     pub fsr_inset: f64,
-    /// FSR saturation, kg (seed: 11.3).
+    /// FSR saturation, kg (the paper: 11.3).
     pub fsr_max_kg: f64,
-    /// FSR resolution, kg (seed: 0.01).
+    /// FSR resolution, kg (the paper: 0.01).
     pub fsr_step_kg: f64,
     /// FSR Gaussian noise, standard deviation in kg (ours: 0.02).
     pub fsr_noise_kg: f64,

@@ -149,7 +149,7 @@ pub struct DfqlState {
 /// in place of the distance, ours). When every MF is reused and the rule exists already, none is
 /// made. The new rule's q-values are uniform in `[0, k_q / 2]`, drawn from the generator given.
 ///
-/// With a prior rule base ([`Dfql::with_prior`], seed section H) the learner starts from its
+/// With a prior rule base ([`Dfql::with_prior`], the paper's section H) the learner starts from its
 /// rules in place of none.
 #[derive(Clone, Debug)]
 pub struct Dfql {
@@ -183,7 +183,7 @@ impl Dfql {
         })
     }
 
-    /// Starts from a prior rule base (seed section H): a Mamdani controller with one output whose
+    /// Starts from a prior rule base (the paper's section H): a Mamdani controller with one output whose
     /// inputs are this learner's inputs in order, every term of them Gaussian and every rule
     /// naming every input (AND). Its premises become the initial EBF units (the Gaussian
     /// `exp(-(x-c)^2 / (2 s^2))` is DFQL's `exp(-((x-c)/sigma)^2)` with `sigma = sqrt(2) s`;

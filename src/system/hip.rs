@@ -270,7 +270,7 @@ pub struct HipDfqlConfig {
     /// The inputs' ranges.
     #[serde(default)]
     pub inputs: Inputs,
-    /// Rule bases the first stage starts from (seed section H): with `[dfql] stage = "fine"`
+    /// Rule bases the first stage starts from (the paper's section H): with `[dfql] stage = "fine"`
     /// a coarse run's `coarse-ed.fll`, `coarse-sd.fll` (required); else optional (default
     /// none: DFQL starts with no rules).
     #[serde(default)]

@@ -102,3 +102,98 @@ pub fn bytes(n: u128) -> String {
         format!("{:.1} MiB", n as f64 / (1u64 << 20) as f64)
     }
 }
+
+/// Steps (simulated samples, rule activations, multiply-adds) one generation may take by default:
+/// 10^12, hours of work at the speeds this crate runs at; `[budget] work` of an experiment sets
+/// another.
+pub const WORK: f64 = 1e12;
+/// Bytes one generation may hold by default: 8 GiB; `[budget] memory` (bytes) sets another.
+pub const MEMORY: f64 = (8u64 << 30) as f64;
+
+/// The work and memory one generation of an experiment may take (`[budget]`), checked against
+/// its system's estimate ([`Cost`]) before anything runs.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Budget {
+    /// Steps of one generation ([`WORK`] by default).
+    pub work: f64,
+    /// Bytes of one generation ([`MEMORY`] by default).
+    pub memory: f64,
+}
+
+impl Default for Budget {
+    fn default() -> Self {
+        Self {
+            work: WORK,
+            memory: MEMORY,
+        }
+    }
+}
+
+/// The work and memory of one generation of a system, estimated from its configuration
+/// ([`System::cost`](crate::system::System::cost)), with the fields that make them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cost {
+    /// Steps of one generation: simulated samples, rule activations, multiply-adds.
+    pub work: f64,
+    /// Bytes alive while a generation runs.
+    pub memory: f64,
+    /// How the work is made, naming the fields: `ga.population 8 x problem.trials 3 x ...`.
+    pub made_of: String,
+}
+
+impl Cost {
+    /// The cost whose work is the product of `factors` (the field or quantity, its value) and
+    /// which holds `memory` bytes.
+    pub fn of(factors: &[(&str, f64)], memory: f64) -> Self {
+        let work = factors.iter().map(|(_, v)| v).product::<f64>();
+        let made_of = factors
+            .iter()
+            .map(|(f, v)| format!("{f} {v}"))
+            .collect::<Vec<_>>()
+            .join(" x ");
+        Self {
+            work,
+            memory,
+            made_of,
+        }
+    }
+}
+
+impl Budget {
+    /// Refuses `cost` if it is over the budget, naming the estimate, the fields it is made of and
+    /// the `[budget]` field to raise; `what` names the experiment.
+    pub fn admit(&self, cost: &Cost, what: &str) -> crate::Result<()> {
+        for (field, need, allowed, unit) in [
+            ("work", cost.work, self.work, "steps"),
+            ("memory", cost.memory, self.memory, "bytes"),
+        ] {
+            // A NaN estimate is over any budget.
+            use std::cmp::Ordering::{Equal, Less};
+            if !matches!(need.partial_cmp(&allowed), Some(Less | Equal)) {
+                return Err(crate::Error::Config {
+                    file: what.to_string(),
+                    field: Some(format!("budget.{field}")),
+                    line: None,
+                    value: Some(format!("{need:.3e}")),
+                    message: format!(
+                        "one generation is estimated at {need:.3e} {unit} ({}), over the budget \
+                         of {allowed:.3e} {unit}: lower those fields, or raise `[budget] {field}`",
+                        cost.made_of
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Refuses a budget that is not a positive finite number of steps and bytes.
+    pub fn check(&self, src: &crate::config::Src<'_>) -> crate::Result<()> {
+        for (key, v) in [("work", self.work), ("memory", self.memory)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(src.field("budget", key, v, "a positive number"));
+            }
+        }
+        Ok(())
+    }
+}

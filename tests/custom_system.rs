@@ -7,7 +7,7 @@ mod common;
 use animat::driver::compare::{CompareOptions, Method, compare};
 use animat::driver::{self, Registry, RunOptions, SeedsOptions};
 use animat::prelude::*;
-use animat::system::{ProblemType, Src, System};
+use animat::system::{Cost, ProblemType, Src, System};
 use serde::{Deserialize, Serialize};
 
 /// Leading ones: the number of ones before the first zero (a harder OneMax).
@@ -80,6 +80,14 @@ impl System for LeadingOnesGa {
             ));
         }
         Ok(())
+    }
+
+    fn cost(c: &LeadingConfig) -> animat::Result<Cost> {
+        let (pop, bits) = (c.search.population as f64, c.search.bits as f64);
+        Ok(Cost::of(
+            &[("search.population", pop), ("search.bits", bits)],
+            3.0 * pop * bits / 8.0,
+        ))
     }
 
     fn evolver(c: &LeadingConfig) -> animat::Result<Self::Evolver> {

@@ -302,3 +302,71 @@ fn every_real_option_is_finite() {
         assert!(err.contains("is not a finite number"), "{args:?}: {err}");
     }
 }
+
+/// An experiment whose generation would take more than its `[budget]` is refused before
+/// anything runs, saying the estimate and the fields it is made of; the default budget is
+/// generous, and raising it admits the run.
+#[test]
+fn the_work_budget_refuses_a_generation_too_long_and_names_its_fields() {
+    let (name, e) = refused(
+        "hip-ga-dfql.toml",
+        &[
+            ("trials = 3", "trials = 100000"),
+            ("[ga]", "[budget]\nwork = 1e9\n\n[ga]"),
+        ],
+    );
+    assert!(
+        e.contains(&name)
+            && e.contains("raise `[budget] work`")
+            && e.contains("ga.population 8 x problem.trials 100000 x task.cycles 40")
+            && e.contains("over the budget of 1.000e9 steps"),
+        "{e}"
+    );
+    // The same with the default budget is admitted.
+    let (_, ok) = load_changed("hip-ga-dfql.toml", &[("trials = 3", "trials = 100000")]);
+    ok.expect("the default budget admits hours of work");
+    let (_, e) = refused("onemax.toml", &[("[ga]", "[budget]\nwork = -1\n\n[ga]")]);
+    assert!(
+        e.contains("`budget.work`") && e.contains("a positive number"),
+        "{e}"
+    );
+}
+
+/// `identify --grid 3` on eight inputs (6 561 rules, 59 049 unknowns) would need some 56 GB
+/// for its least squares: refused by the memory budget before any work, naming the rules.
+#[test]
+fn identification_too_large_for_memory_is_refused_before_it_starts() {
+    let t = tempdir();
+    let csv = t.path().join("wide.csv");
+    let mut text = String::from("a,b,c,d,e,f,g,h,y\n");
+    for r in 0..50 {
+        let row: Vec<String> = (0..9)
+            .map(|k| format!("{}", (r * 7 + k * 3) % 11))
+            .collect();
+        text.push_str(&row.join(","));
+        text.push('\n');
+    }
+    std::fs::write(&csv, text).unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_animat"))
+        .args([
+            "identify",
+            csv.to_str().unwrap(),
+            "--inputs",
+            "a,b,c,d,e,f,g,h",
+            "--outputs",
+            "y",
+            "--grid",
+            "3",
+            "--out",
+            t.path().join("out").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{err}");
+    assert!(
+        err.contains("over the budget") && err.contains("rules (tsk.mfs ^ inputs) 6561"),
+        "{err}"
+    );
+    assert!(!t.path().join("out").exists(), "nothing was written");
+}

@@ -38,6 +38,7 @@ use super::islands::IslandSpec;
 use super::registry::{Chosen, Configured, Registry};
 use crate::checkpoint::CheckpointPolicy;
 use crate::config::Src;
+use crate::limits::Budget;
 use crate::system::System;
 use crate::{Error, Result};
 
@@ -50,6 +51,7 @@ pub(crate) const COMMON: &[&str] = &[
     "threads",
     "checkpoint",
     "islands",
+    "budget",
 ];
 
 /// A whole experiment: the common header and the chosen system's configuration.
@@ -69,6 +71,8 @@ pub struct Experiment {
     pub checkpoint: CheckpointPolicy,
     /// The island model (`[islands]`): `None` runs one population.
     pub islands: Option<IslandSpec>,
+    /// The work and memory one generation may take (`[budget]`), checked before a run starts.
+    pub budget: Budget,
     /// The system and its configuration (`[problem] type` and the system's tables).
     pub system: Box<dyn Chosen>,
 }
@@ -82,6 +86,7 @@ impl PartialEq for Experiment {
             && self.threads == o.threads
             && self.checkpoint == o.checkpoint
             && self.islands == o.islands
+            && self.budget == o.budget
             && self.system.same(o.system.as_ref())
     }
 }
@@ -102,6 +107,8 @@ struct Header {
     checkpoint: CheckpointPolicy,
     #[serde(default)]
     islands: Option<IslandSpec>,
+    #[serde(default)]
+    budget: Budget,
     problem: HeaderProblem,
 }
 
@@ -160,6 +167,11 @@ impl Experiment {
         };
         // The system refuses `[islands]` if it cannot run as islands.
         let system = entry.parse(registry, text, &src, base)?;
+        header.budget.check(&src)?;
+        if base.is_some() {
+            // With its files found, a generation's cost can be estimated now, before any run.
+            header.budget.admit(&system.cost()?, file)?;
+        }
         Ok(Self::assemble(header, system))
     }
 
@@ -218,6 +230,7 @@ impl Experiment {
             threads: h.threads,
             checkpoint: h.checkpoint,
             islands: h.islands,
+            budget: h.budget,
             system,
         }
     }
@@ -306,6 +319,14 @@ impl Experiment {
                     .expect("checkpoint policy serializes")
                     .into(),
             );
+            if self.budget != Budget::default() {
+                t.insert(
+                    "budget".into(),
+                    toml::Table::try_from(self.budget)
+                        .expect("budget serializes")
+                        .into(),
+                );
+            }
         }
         t
     }

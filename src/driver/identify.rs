@@ -109,6 +109,7 @@ pub fn identify(opts: &IdentifyOptions) -> Result<Identified> {
         threads: 0,
         checkpoint: Default::default(),
         islands: None,
+        budget: Default::default(),
         system: Box::new(Configured::<TskIdentify> {
             config: config.clone(),
         }),

@@ -24,6 +24,7 @@ use super::run::{Resume, RunOptions, Summary};
 use crate::config::Src;
 use crate::evolve::Evolver;
 use crate::executor::{Executor, Termination, load_state};
+use crate::limits::Cost;
 use crate::system::{self, BenchCase, RunFolder, System};
 use crate::{Error, Result};
 
@@ -47,6 +48,8 @@ pub trait Chosen: Send + Sync + fmt::Debug {
         from: Option<Resume>,
         opts: &RunOptions,
     ) -> Result<Summary>;
+    /// The estimated work and memory of one generation ([`System::cost`]).
+    fn cost(&self) -> Result<Cost>;
     /// Draws the system's pictures of the run folder `dir`.
     fn pictures(&self, dir: &Path) -> Result<Vec<PathBuf>>;
     /// Reads the checkpoint at `path` whole, as a resume would (checksum, kind, state layout and
@@ -132,6 +135,9 @@ impl<S: System> Chosen for Configured<S> {
             );
         }
         super::run::drive(S::build(&self.config)?, exp, dir, from, opts)
+    }
+    fn cost(&self) -> Result<Cost> {
+        S::cost(&self.config)
     }
     fn pictures(&self, dir: &Path) -> Result<Vec<PathBuf>> {
         let evolver = S::build(&self.config)?;

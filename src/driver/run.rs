@@ -104,6 +104,7 @@ pub fn start(exp: &Experiment, dir: &Path, opts: &RunOptions) -> Result<Summary>
             i64::MAX
         )));
     }
+    exp.budget.admit(&exp.system.cost()?, &exp.name)?;
     prepare_folder(dir)?;
     if !checkpoint::list(&checkpoint_dir(dir))?.is_empty() || islands::run_in(dir)? {
         return Err(Error::RunFolderOccupied {
@@ -137,6 +138,7 @@ pub fn load_to_run(registry: &Registry, file: &Path) -> Result<Experiment> {
 pub fn resume(registry: &Registry, dir: &Path, opts: &RunOptions) -> Result<Summary> {
     check_generations(opts.generations)?;
     let path = dir.join("experiment.toml");
+    // Loading the experiment checks its `[budget]`.
     let mut exp = load_to_run(registry, &path)?;
     if let Some(g) = opts.generations
         && exp.generations != Some(g)

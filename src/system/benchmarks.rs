@@ -5,7 +5,7 @@ use animat_genomes::Bounds;
 use serde::{Deserialize, Serialize};
 
 use super::ga::{BitBreeder, Family, GaSpec, RealBreeder};
-use super::{BenchCase, PerRun, System, Work};
+use super::{BenchCase, Cost, PerRun, System, Work};
 use crate::config::Src;
 use crate::evolve::Ga;
 use crate::{Result, limits};
@@ -70,6 +70,14 @@ impl System for OneMaxGa {
 
     fn migration() -> Option<crate::evolve::Migration<Self::Evolver>> {
         Some(crate::evolve::Migration::of())
+    }
+
+    fn cost(c: &OneMaxConfig) -> Result<Cost> {
+        let (pop, bits) = (c.ga.population as f64, c.problem.bits as f64);
+        Ok(Cost::of(
+            &[("ga.population", pop), ("problem.bits", bits)],
+            3.0 * pop * (bits / 64.0).ceil() * 8.0,
+        ))
     }
 
     fn evolver(c: &OneMaxConfig) -> Result<Self::Evolver> {
@@ -164,6 +172,14 @@ impl System for RastriginGa {
 
     fn migration() -> Option<crate::evolve::Migration<Self::Evolver>> {
         Some(crate::evolve::Migration::of())
+    }
+
+    fn cost(c: &RastriginConfig) -> Result<Cost> {
+        let (pop, dims) = (c.ga.population as f64, c.problem.dims as f64);
+        Ok(Cost::of(
+            &[("ga.population", pop), ("problem.dims", dims)],
+            3.0 * pop * dims * 8.0,
+        ))
     }
 
     fn evolver(c: &RastriginConfig) -> Result<Self::Evolver> {

@@ -27,7 +27,7 @@ use rand::{Rng, RngExt};
 use serde::{Deserialize, Serialize};
 
 use super::ga::{CrossoverSpec, Family, GaSpec, MutationSpec};
-use super::{BenchCase, PerRun, RunFolder, System, Work};
+use super::{BenchCase, Cost, PerRun, RunFolder, System, Work};
 use crate::config::Src;
 use crate::evolve::{Breeder, Ga, Learns, Life};
 use crate::{Error, Result};
@@ -315,6 +315,18 @@ impl System for HintonNowlanSystem {
             ));
         }
         c.ga.check_learning(Family::Alleles, src)
+    }
+
+    fn cost(c: &HintonNowlanConfig) -> Result<Cost> {
+        let (pop, loci) = (c.ga.population as f64, c.problem.loci as f64);
+        Ok(Cost::of(
+            &[
+                ("ga.population", pop),
+                ("problem.trials", c.problem.trials as f64),
+                ("problem.loci", loci),
+            ],
+            3.0 * pop * loci,
+        ))
     }
 
     fn evolver(c: &HintonNowlanConfig) -> Result<Self::Evolver> {

@@ -19,7 +19,7 @@ use animat_arenas::humanoid::{
 use rand::{Rng, RngExt};
 use serde::{Deserialize, Serialize};
 
-use super::{BenchCase, Pass, ProblemType, RunFolder, Src, System, Work};
+use super::{BenchCase, Cost, Pass, ProblemType, RunFolder, Src, System, Work};
 use crate::Result;
 use crate::fuzzy::{Mf, Term, Variable};
 use crate::learn::{
@@ -154,6 +154,27 @@ pub(super) trait HipWorld {
             Terrain::load(Path::new(f))?;
         }
         Ok(())
+    }
+
+    /// What one trial's work is made of: its walking cycles, each of `period / sample` ZMP
+    /// samples of the robot's bodies.
+    fn trial_cost(&self) -> Vec<(&'static str, f64)> {
+        let (task, _, _, _) = self.world();
+        let samples = (task.gait.period / task.gait.sample).round().max(1.0);
+        vec![
+            ("task.cycles", task.cycles as f64),
+            (
+                "samples a cycle (task.gait.period / task.gait.sample)",
+                samples,
+            ),
+        ]
+    }
+
+    /// One trial's [`Cost`] (a trial is a generation of a lifetime learner); its log of
+    /// cycles is what it holds.
+    fn world_cost(&self) -> Cost {
+        let (task, _, _, _) = self.world();
+        Cost::of(&self.trial_cost(), 1e6 + task.cycles as f64 * 64.0)
     }
 
     /// The robot and terrain files the experiment reads.
@@ -380,6 +401,10 @@ impl System for HipDfql {
         let mut f = c.world_files();
         f.extend(c.prior.ed.iter().chain(&c.prior.sd).map(PathBuf::from));
         f
+    }
+
+    fn cost(c: &HipDfqlConfig) -> Result<Cost> {
+        Ok(c.world_cost())
     }
 
     fn evolver(c: &HipDfqlConfig) -> Result<DfqlRun> {
@@ -628,6 +653,10 @@ impl System for HipFql {
 
     fn files(c: &HipFqlConfig) -> Vec<PathBuf> {
         c.world_files()
+    }
+
+    fn cost(c: &HipFqlConfig) -> Result<Cost> {
+        Ok(c.world_cost())
     }
 
     fn evolver(c: &HipFqlConfig) -> Result<FqlRun> {

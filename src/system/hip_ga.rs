@@ -29,9 +29,9 @@ use animat_genomes::{Bounds, RealVector};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use super::System;
 use super::ga::{Family, GaSpec, RealBreeder};
 use super::hip::{HipWorld, Inputs, RobotRef, TerrainRef, hip_world, parts};
+use super::{Cost, System};
 use crate::config::Src;
 use crate::evolve::{Ga, Learns, Life};
 use crate::learn::{Dfql, DfqlParams, Learner, LearnerEvolver, Team};
@@ -253,6 +253,16 @@ impl System for HipGaDfql {
 
     fn files(c: &HipGaDfqlConfig) -> Vec<PathBuf> {
         c.world_files()
+    }
+
+    fn cost(c: &HipGaDfqlConfig) -> Result<Cost> {
+        let pop = c.ga.population as f64;
+        let mut factors = vec![
+            ("ga.population", pop),
+            ("problem.trials", c.problem.trials as f64),
+        ];
+        factors.extend(c.trial_cost());
+        Ok(Cost::of(&factors, 3.0 * pop * 1e6))
     }
 
     fn evolver(c: &HipGaDfqlConfig) -> Result<Self::Evolver> {

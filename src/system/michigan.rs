@@ -7,7 +7,7 @@ use animat_genomes::RuleShape;
 use serde::{Deserialize, Serialize};
 
 use super::maze::MazeSpec;
-use super::{BenchCase, PerRun, ProblemType, RunFolder, System, Work};
+use super::{BenchCase, Cost, PerRun, ProblemType, RunFolder, System, Work};
 use crate::Result;
 use crate::config::Src;
 use crate::fcs::{Michigan, MichiganParams};
@@ -57,6 +57,17 @@ impl System for MazeMichigan {
 
     fn files(c: &MichiganConfig) -> Vec<PathBuf> {
         c.maze.files()
+    }
+
+    fn cost(c: &MichiganConfig) -> Result<Cost> {
+        let rules = c.michigan.rules as f64;
+        Ok(Cost::of(
+            &[
+                ("maze.robot.steps", c.maze.robot.steps as f64),
+                ("michigan.rules", rules),
+            ],
+            3.0 * rules * 128.0,
+        ))
     }
 
     fn evolver(c: &MichiganConfig) -> Result<Michigan> {

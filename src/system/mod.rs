@@ -43,6 +43,7 @@ use crate::Result;
 pub use crate::config::Src;
 use crate::evolve::{Evolver, Migration};
 use crate::executor::{State, load_state};
+pub use crate::limits::Cost;
 
 /// One algorithm in one arena, as an experiment file names it with `[problem] type = KIND`.
 pub trait System: Send + Sync + 'static {
@@ -75,6 +76,12 @@ pub trait System: Send + Sync + 'static {
         let _ = config;
         Vec::new()
     }
+
+    /// The work and memory of one generation, estimated from a checked configuration (and the
+    /// files it names), with the fields that make them: what the driver compares with the
+    /// experiment's `[budget]` before anything runs (see [`Cost`]). A rough estimate serves; it
+    /// must grow with every field that makes a generation longer or larger.
+    fn cost(config: &Self::Config) -> Result<Cost>;
 
     /// Builds the evolver from a checked configuration.
     fn evolver(config: &Self::Config) -> Result<Self::Evolver>;

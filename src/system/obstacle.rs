@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use animat_arenas::{CourseLayout, CourseRobot, ObstacleCourse};
 use serde::{Deserialize, Serialize};
 
-use super::{BenchCase, Pass, ProblemType, RunFolder, Src, System, Work};
+use super::{BenchCase, Cost, Pass, ProblemType, RunFolder, Src, System, Work};
 use crate::Result;
 use crate::executor::State;
 use crate::learn::{Fql, FqlParams, LearnerEvolver, course_inputs};
@@ -26,6 +26,14 @@ pub struct ObstacleConfig {
     /// The robot and its sensors (default: see [`CourseRobot`]).
     #[serde(default)]
     pub robot: CourseRobot,
+}
+
+/// The rules of the fuzzy Q-learner's grid over the course's sensor readings.
+pub(super) fn grid_rules() -> f64 {
+    course_inputs()
+        .iter()
+        .map(|v| v.terms.len() as f64)
+        .product()
 }
 
 /// Fuzzy Q-learning of obstacle avoidance in the infrared obstacle course.
@@ -74,6 +82,17 @@ impl System for ObstacleFql {
 
     fn files(c: &ObstacleConfig) -> Vec<PathBuf> {
         c.fql.prior.iter().map(|p| PathBuf::from(&p.file)).collect()
+    }
+
+    fn cost(c: &ObstacleConfig) -> Result<Cost> {
+        Ok(Cost::of(
+            &[
+                ("robot.steps", c.robot.steps as f64),
+                ("rules of the grid", grid_rules()),
+                ("fql.actions", c.fql.actions.len() as f64),
+            ],
+            1e6,
+        ))
     }
 
     fn evolver(c: &ObstacleConfig) -> Result<FqlRun> {

@@ -32,7 +32,7 @@ use serde::{Deserialize, Serialize};
 
 use super::ga::{Family, GaSpec, RealBreeder};
 use super::obstacle::{ObstacleConfig, ObstacleFql};
-use super::{BenchCase, Pass, ProblemType, RunFolder, System, Work};
+use super::{BenchCase, Cost, Pass, ProblemType, RunFolder, System, Work};
 use crate::config::Src;
 use crate::evolve::batch::Split;
 use crate::evolve::{Evolver, Ga, GaState, Learns, Life, Report};
@@ -430,6 +430,20 @@ impl System for EvolvedObstacleFql {
         )?;
         ObstacleFql::check(&c.obstacle(c.fql.clone()), src)?;
         c.ga.check_learning(Family::Reals, src)
+    }
+
+    fn cost(c: &EvolvedFqlConfig) -> Result<Cost> {
+        let pop = c.ga.population as f64;
+        Ok(Cost::of(
+            &[
+                ("ga.population", pop),
+                ("problem.trials", c.problem.trials as f64),
+                ("robot.steps", c.robot.steps as f64),
+                ("rules of the grid", super::obstacle::grid_rules()),
+                ("fql.actions", c.fql.actions.len() as f64),
+            ],
+            3.0 * pop * 1e5,
+        ))
     }
 
     fn evolver(c: &EvolvedFqlConfig) -> Result<Self::Evolver> {

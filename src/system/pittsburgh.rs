@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::ga::{Family, GaSpec, MutationSpec};
 use super::maze::MazeSpec;
-use super::{BenchCase, PerRun, ProblemType, RunFolder, System, Work};
+use super::{BenchCase, Cost, PerRun, ProblemType, RunFolder, System, Work};
 use crate::config::Src;
 use crate::evolve::Ga;
 use crate::fcs::{MazeTask, RuleBreeder};
@@ -47,6 +47,18 @@ impl System for MazePittsburgh {
 
     fn files(c: &PittsburghConfig) -> Vec<PathBuf> {
         c.maze.files()
+    }
+
+    fn cost(c: &PittsburghConfig) -> Result<Cost> {
+        let (pop, rules) = (c.ga.population as f64, c.maze.max_rules as f64);
+        Ok(Cost::of(
+            &[
+                ("ga.population", pop),
+                ("maze.robot.steps", c.maze.robot.steps as f64),
+                ("maze.max_rules", rules),
+            ],
+            3.0 * pop * rules * 128.0,
+        ))
     }
 
     fn evolver(c: &PittsburghConfig) -> Result<Self::Evolver> {

@@ -31,7 +31,7 @@ use std::path::{Path, PathBuf};
 use animat_genomes::{Objective, Stats};
 use serde::{Deserialize, Serialize};
 
-use super::{BenchCase, Pass, PerRun, ProblemType, System, Work};
+use super::{BenchCase, Cost, Pass, PerRun, ProblemType, System, Work};
 use crate::config::Src;
 use crate::evolve::{Evolver, Report};
 use crate::rng::MasterRng;
@@ -407,6 +407,42 @@ impl System for TskIdentify {
                 },
             },
         ]
+    }
+
+    fn cost(c: &TskConfig) -> Result<Cost> {
+        // One epoch: the least-squares fit of the consequents dominates, a QR decomposition of
+        // the (samples + unknowns) x unknowns matrix (the ridge's rows below the samples'):
+        // (samples + unknowns) x unknowns^2 steps, two such matrices of memory.
+        let text = crate::config::read(Path::new(&c.data.train))?;
+        let rows = text.lines().filter(|l| !l.trim().is_empty()).count();
+        let samples = rows.saturating_sub(1 + c.data.lag).max(1) as f64;
+        let inputs = c.data.inputs.len() as f64;
+        let (rules_field, rules) = match c.tsk.init {
+            Init::Grid => ("rules (tsk.mfs ^ inputs)", (c.tsk.mfs as f64).powf(inputs)),
+            // Clustering finds at most one centre per sample, and about one per cube of the
+            // radius's side in the unit hypercube.
+            Init::Cluster => (
+                "rules (at most (1 / tsk.radius) ^ inputs)",
+                (1.0 / c.tsk.radius).ceil().powf(inputs).min(samples),
+            ),
+        };
+        let unknowns = rules * (inputs + 1.0) * c.data.outputs.len() as f64;
+        let rows = samples + unknowns;
+        let mut cost = Cost::of(
+            &[
+                ("rows (samples of data.train + unknowns)", rows),
+                ("unknowns", unknowns),
+                ("unknowns again", unknowns),
+            ],
+            2.0 * 8.0 * rows * unknowns,
+        );
+        cost.made_of = format!(
+            "{}; unknowns = {rules_field} {rules} x (inputs + 1) {} x outputs {}",
+            cost.made_of,
+            inputs + 1.0,
+            c.data.outputs.len()
+        );
+        Ok(cost)
     }
 
     fn evolver(c: &TskConfig) -> Result<TskEvolver> {

@@ -20,7 +20,7 @@ use animat_arenas::{Carry, Side, Stride, Walker, WalkerSpec};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use super::{BenchCase, Pass, PerRun, RunFolder, System, Work};
+use super::{BenchCase, Cost, Pass, PerRun, RunFolder, System, Work};
 
 #[path = "walker_plot.rs"]
 mod walker_plot;
@@ -333,6 +333,11 @@ impl PgrlObjective for WalkerObjective {
     }
 }
 
+/// The control samples of one stride of the walker a `[robot]` table names.
+pub(crate) fn stride_samples(r: &WalkerRef) -> Result<f64> {
+    Ok(load_walker(r)?.spec().pose_samples().iter().sum::<usize>() as f64)
+}
+
 /// The walker a `[robot]` table names.
 pub(crate) fn load_walker(r: &WalkerRef) -> Result<Walker> {
     match &r.file {
@@ -390,6 +395,21 @@ impl System for WalkerPgrl {
 
     fn files(c: &WalkerPgrlConfig) -> Vec<PathBuf> {
         c.robot.files()
+    }
+
+    fn cost(c: &WalkerPgrlConfig) -> Result<Cost> {
+        // One iteration walks every policy (and the unperturbed one) over the strides.
+        Ok(Cost::of(
+            &[
+                ("pgrl.policies + 1", c.pgrl.policies as f64 + 1.0),
+                ("walk.strides", c.walk.strides as f64),
+                (
+                    "samples a stride (the poses / dt)",
+                    stride_samples(&c.robot)?,
+                ),
+            ],
+            1e7,
+        ))
     }
 
     fn evolver(c: &WalkerPgrlConfig) -> Result<Self::Evolver> {

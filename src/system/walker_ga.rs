@@ -15,12 +15,12 @@ use animat_genomes::Bounds;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use super::System;
 use super::ga::{Family, GaSpec, RealBreeder};
 use super::walker::{
     PostureSpec, WalkerObjective, WalkerProblem, WalkerRef, check_posture, check_strides,
     load_walker,
 };
+use super::{Cost, System};
 use crate::config::Src;
 use crate::evolve::Ga;
 use crate::learn::{PostureRanges, order_cores};
@@ -120,6 +120,21 @@ impl System for WalkerGa {
 
     fn files(c: &WalkerGaConfig) -> Vec<PathBuf> {
         c.robot.files()
+    }
+
+    fn cost(c: &WalkerGaConfig) -> Result<Cost> {
+        let pop = c.ga.population as f64;
+        Ok(Cost::of(
+            &[
+                ("ga.population", pop),
+                ("walk.strides", c.walk.strides as f64),
+                (
+                    "samples a stride (the poses / dt)",
+                    super::walker::stride_samples(&c.robot)?,
+                ),
+            ],
+            3.0 * pop * 1e4,
+        ))
     }
 
     fn evolver(c: &WalkerGaConfig) -> Result<Self::Evolver> {

@@ -67,8 +67,10 @@ enum Command {
         threshold: Option<f64>,
     },
     /// Compare methods over seeds: per logged number one picture of every method's median and
-    /// quartiles (OUT/compare-<metric>.png) and OUT/compare.csv. A method is a seeds folder or
-    /// an experiment file, run first once per seed into OUT/<label>/.
+    /// quartiles (OUT/compare-<metric>.png), and every pair of methods at the last generation
+    /// (and each --at) tested (median difference, Mann-Whitney U, p, Holm's p, A12), printed and
+    /// in OUT/compare.csv. A method is a seeds folder or an experiment file, run first once per
+    /// seed into OUT/<label>/.
     Compare {
         /// The methods, each `[LABEL=]PATH`: a seeds folder or an experiment (TOML).
         methods: Vec<String>,
@@ -79,7 +81,7 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
         /// How many seeds for experiment files.
-        #[arg(long, default_value_t = 10)]
+        #[arg(long, default_value_t = 30)]
         seeds: u64,
         /// The first seed (the seeds are FIRST, FIRST+1, ...).
         #[arg(long, default_value_t = 1)]
@@ -90,6 +92,10 @@ enum Command {
         /// Runs at the same time (0 = one per core).
         #[arg(long, default_value_t = 0)]
         threads: usize,
+        /// Test every pair of methods at this generation (trial) too, besides the last;
+        /// repeatable.
+        #[arg(long)]
+        at: Vec<u64>,
         /// Draw generation g at g * X_SCALE (e.g. 40 walking cycles per hip trial).
         #[arg(long, default_value_t = 1.0)]
         x_scale: f64,
@@ -397,6 +403,7 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
             x_label,
             title,
             per_step,
+            at,
         } => {
             refuse_ranks("animat compare")?;
             let methods = methods
@@ -409,6 +416,7 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
                 x_label,
                 title,
                 per_step,
+                at,
                 runs: SeedsOptions {
                     seeds: seed_range(first, seeds)?,
                     generations,
@@ -549,6 +557,35 @@ fn print_compared(c: &driver::compare::Compared, per_step: bool) {
     }
     for (label, metric, why) in &c.skipped {
         println!("  {label:<24} {metric:<14} left out of its picture ({why})");
+    }
+    for (label, why) in &c.untested {
+        println!("  {label:<24} left out of the tests ({why})");
+    }
+    if !c.pairs.is_empty() {
+        println!(
+            "pairs (two-sided Mann-Whitney U of A against B; Holm's p over the pairs of one \
+             metric and generation; A12 = P(A > B), ties one half):"
+        );
+        println!(
+            "  {:<14} {:>10}  {:<20} {:<20} {:>7} {:>10} {:>10} {:>8} {:>9} {:>9} {:>6}",
+            "metric", "generation", "A", "B", "n", "median A", "A - B", "U", "p", "Holm p", "A12"
+        );
+    }
+    for t in &c.pairs {
+        println!(
+            "  {:<14} {:>10}  {:<20} {:<20} {:>7} {:>10.4} {:>10.4} {:>8} {:>9.2e} {:>9.2e} {:>6.3}",
+            t.metric,
+            t.generation,
+            t.a,
+            t.b,
+            format!("{}/{}", t.n.0, t.n.1),
+            t.quartiles_a[1],
+            t.median_difference,
+            t.test.u,
+            t.test.p,
+            t.p_holm,
+            t.a12
+        );
     }
     for p in &c.files {
         println!("wrote {}", p.display());

@@ -222,6 +222,7 @@ fn a_users_system_runs_over_seeds_and_compares() {
             x_label: "generation".into(),
             title: None,
             per_step: false,
+            at: Vec::new(),
             runs: SeedsOptions {
                 seeds: vec![1, 2],
                 generations: Some(8),

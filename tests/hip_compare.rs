@@ -66,6 +66,7 @@ fn compare_runs_the_methods_over_seeds_and_draws_their_medians() {
         x_label: "walking cycles".into(),
         title: None,
         per_step: false,
+        at: Vec::new(),
         runs: SeedsOptions {
             seeds: vec![1, 2, 3],
             generations: Some(3),
@@ -108,7 +109,12 @@ fn compare_runs_the_methods_over_seeds_and_draws_their_medians() {
         }
     }
     let csv = std::fs::read_to_string(out.path().join("compare.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 1 + 3 * 2 * 3, "{csv}");
+    // The quartiles of 3 methods, 2 metrics and 3 trials, then the 3 pairs of each metric at the
+    // last trial, with their p-values.
+    assert_eq!(csv.lines().count(), 1 + 3 * 2 * 3 + 3 * 2, "{csv}");
+    assert_eq!(c.pairs.len(), 3 * 2);
+    assert!(c.pairs.iter().all(|p| p.generation == 3 && p.n == (3, 3)));
+    assert!(csv.contains(",p,p_holm,a12,"), "{csv}");
     let empty = empty_size(
         out.path(),
         "p last: median (thick) and quartiles (light) over seeds",

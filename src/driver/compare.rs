@@ -4,13 +4,17 @@
 //!
 //! A method is an `animat seeds` folder (its `summary.csv` is read) or an experiment file, which
 //! is first run once per seed into `OUT/<label>/` (as `animat seeds` does). The pictures are
-//! `OUT/compare-<metric>.png`; `OUT/compare.csv` holds every row drawn.
+//! `OUT/compare-<metric>.png`; `OUT/compare.csv` holds every row drawn and, for every pair of
+//! methods at the last generation (and at each `--at` generation), the difference of their
+//! medians, a two-sided Mann-Whitney U test with Holm's correction over the pairs, and Vargha and
+//! Delaney's A12 (see [`Pair`]).
 
 use std::path::{Path, PathBuf};
 
 use super::registry::Registry;
 use super::seeds::{SeedsOptions, seeds};
 use crate::plot::{MedianBand, PALETTE, bands};
+use crate::stats::{MannWhitney, a12, holm, mann_whitney_u, median, quartiles};
 use crate::{Error, Result};
 
 /// Per generation of a seeds folder: `(generation, [q1, median, q3])` of one logged number.
@@ -188,8 +192,43 @@ pub struct CompareOptions {
     /// trial) instead of its number per generation; `x_scale` is then unused and the pictures
     /// are `OUT/compare-<metric>-per-step.png`.
     pub per_step: bool,
+    /// Generations at which every pair of methods is tested, besides the last (`--at`).
+    pub at: Vec<u64>,
     /// The seeds and budget of the methods given as experiment files.
     pub runs: SeedsOptions,
+}
+
+/// Two methods compared on one logged number at one generation, over their seeds' runs.
+///
+/// The test is [`mann_whitney_u`] (two-sided) of the first method's values against the second's;
+/// `p_holm` is Holm's correction of `p` ([`holm`]) over the family of every pair of methods
+/// compared on that number at that generation. `a12` is the probability that a run of the first
+/// method logs a larger value than a run of the second ([`a12`]; Cliff's delta is `2 a12 - 1`):
+/// whether larger is better depends on the number (a cost or a score).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Pair {
+    /// The logged number.
+    pub metric: String,
+    /// The generation (trial) compared.
+    pub generation: u64,
+    /// The first method's label.
+    pub a: String,
+    /// The second method's label.
+    pub b: String,
+    /// The runs (seeds) of each.
+    pub n: (usize, usize),
+    /// First quartile, median and third quartile of the first method's values.
+    pub quartiles_a: [f64; 3],
+    /// The median of the second method's values.
+    pub median_b: f64,
+    /// The first method's median less the second's.
+    pub median_difference: f64,
+    /// U (of the first method), the two-sided p-value and whether it is exact.
+    pub test: MannWhitney,
+    /// `test.p` after Holm's correction over the pairs of this number and generation.
+    pub p_holm: f64,
+    /// Vargha and Delaney's A12 of the first method against the second.
+    pub a12: f64,
 }
 
 /// What [`compare`] wrote.
@@ -199,6 +238,12 @@ pub struct Compared {
     pub rows: Vec<(String, String, Quartiles)>,
     /// `(label, metric, why)` of each method a metric was not drawn for (it does not log it).
     pub skipped: Vec<(String, String, String)>,
+    /// `(label, why)` of each method left out of the tests: a folder without per-seed runs
+    /// (`seeds.csv`), whose summary is drawn.
+    pub untested: Vec<(String, String)>,
+    /// Every pair of methods at the last generation and at each [`CompareOptions::at`], per
+    /// metric in the order given, the pairs in the order of the methods.
+    pub pairs: Vec<Pair>,
     /// The pictures and `compare.csv`.
     pub files: Vec<PathBuf>,
 }
@@ -214,6 +259,9 @@ fn check(methods: &[Method], opts: &CompareOptions) -> Result<()> {
     }
     if !(opts.x_scale > 0.0 && opts.x_scale.is_finite()) {
         return Err(Error::param("x-scale", opts.x_scale, "a positive number"));
+    }
+    for &g in &opts.at {
+        crate::limits::option("at", g, 1, crate::limits::GENERATIONS)?;
     }
     if methods
         .iter()
@@ -275,10 +323,27 @@ pub fn compare(
         };
         folders.push((m.label.clone(), dir));
     }
-    let seeds: Vec<usize> = folders
+    // Each seed's log, read once for every metric's tests (`None`: a folder without seeds.csv).
+    let runs: Vec<Option<SeedLogs>> = folders
         .iter()
-        .map(|(_, d)| seed_count(d))
+        .map(|(_, d)| SeedLogs::read(d))
         .collect::<Result<_>>()?;
+    let seeds: Vec<usize> = runs
+        .iter()
+        .map(|r| r.as_ref().map_or(0, |r| r.logs.len()))
+        .collect();
+    let untested = folders
+        .iter()
+        .zip(&runs)
+        .filter(|(_, r)| r.is_none())
+        .map(|((label, dir), _)| {
+            let why = format!(
+                "{}: not found, so no per-seed values to test",
+                dir.join("seeds.csv").display()
+            );
+            (label.clone(), why)
+        })
+        .collect();
     // Each summary is read once, for every metric.
     let summaries: Vec<SummaryCsv> = folders
         .iter()
@@ -287,8 +352,11 @@ pub fn compare(
     let mut rows = Vec::new();
     let mut files = Vec::new();
     let x = if opts.per_step { "step" } else { "generation" };
-    let mut csv = format!("label,metric,{x},q1,median,q3\n");
+    let mut csv = format!(
+        "label,metric,{x},q1,median,q3,against,generation,n,n_against,median_difference,u,p,p_holm,a12,test\n"
+    );
     let mut skipped = Vec::new();
+    let mut pairs = Vec::new();
     for metric in &opts.metrics {
         // A number only some methods log (DFQL's rule counts) is drawn for those; one that no
         // method logs is an error, and so is any other problem of a method's summary.
@@ -354,10 +422,36 @@ pub fn compare(
         for (k, d) in data {
             let label = &folders[k].0;
             for (g, [a, b, c]) in &d {
-                csv.push_str(&format!("{label},{metric},{g},{a:?},{b:?},{c:?}\n"));
+                csv.push_str(&format!(
+                    "{label},{metric},{g},{a:?},{b:?},{c:?},,,,,,,,,,\n"
+                ));
             }
             rows.push((label.clone(), metric.clone(), d));
         }
+        let tested = test_pairs(&folders, &runs, metric, &opts.at)?;
+        for t in &tested {
+            let x = if opts.per_step {
+                String::new()
+            } else {
+                t.generation.to_string()
+            };
+            let [q1, med, q3] = t.quartiles_a;
+            csv.push_str(&format!(
+                "{},{metric},{x},{q1:?},{med:?},{q3:?},{},{},{},{},{:?},{:?},{:?},{:?},{:?},{}\n",
+                t.a,
+                t.b,
+                t.generation,
+                t.n.0,
+                t.n.1,
+                t.median_difference,
+                t.test.u,
+                t.test.p,
+                t.p_holm,
+                t.a12,
+                if t.test.exact { "exact" } else { "normal" }
+            ));
+        }
+        pairs.extend(tested);
     }
     let p = out.join("compare.csv");
     crate::checkpoint::write_atomic(&p, csv.as_bytes())?;
@@ -365,18 +459,185 @@ pub fn compare(
     Ok(Compared {
         rows,
         skipped,
+        untested,
+        pairs,
         files,
     })
 }
 
-/// The runs of a seeds folder (the rows of its `seeds.csv`; 0 when it has none).
-fn seed_count(dir: &Path) -> Result<usize> {
-    let p = dir.join("seeds.csv");
-    match std::fs::read_to_string(&p) {
-        Ok(t) => Ok(t.lines().skip(1).filter(|l| !l.trim().is_empty()).count()),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(0),
-        Err(e) => Err(Error::io(&p, e)),
+/// The runs of a seeds folder: per seed (the rows of its `seeds.csv`), the path and lines of its
+/// `seed-<s>/log.jsonl`.
+struct SeedLogs {
+    logs: Vec<(PathBuf, Vec<serde_json::Value>)>,
+}
+
+impl SeedLogs {
+    /// Reads the logs of the seeds `dir/seeds.csv` lists; `None` when the folder has no
+    /// `seeds.csv` (a summary alone: drawn, not tested). A seed that is not a number, or a listed
+    /// seed without its log, is an error naming the file.
+    fn read(dir: &Path) -> Result<Option<Self>> {
+        let p = dir.join("seeds.csv");
+        let text = match std::fs::read_to_string(&p) {
+            Ok(t) => t,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            Err(e) => return Err(Error::io(&p, e)),
+        };
+        let mut logs = Vec::new();
+        for (i, line) in text.lines().enumerate().skip(1) {
+            if line.trim().is_empty() {
+                continue;
+            }
+            let cell = line.split(',').next().unwrap_or("");
+            let seed: u64 = cell.trim().parse().map_err(|_| {
+                Error::Other(format!(
+                    "{}: line {}: column `seed` is `{cell}`, not a seed",
+                    p.display(),
+                    i + 1
+                ))
+            })?;
+            let run = dir.join(format!("seed-{seed}"));
+            let log = crate::plot::read_log(&run)?;
+            logs.push((run.join("log.jsonl"), log));
+        }
+        Ok(Some(Self { logs }))
     }
+
+    /// Whether the runs log `metric` (as a number or as per-step columns `metric.K`).
+    fn logs(&self, metric: &str) -> bool {
+        let first = format!("{metric}.1");
+        self.logs.iter().any(|(_, l)| {
+            l.iter()
+                .any(|v| v.get(metric).is_some() || v.get(&first).is_some())
+        })
+    }
+
+    /// The last generation at which every run logs `metric` (0 when one logs none).
+    fn last(&self, metric: &str) -> u64 {
+        self.logs
+            .iter()
+            .map(|(_, l)| {
+                l.iter()
+                    .rev()
+                    .find(|v| value_of(v, metric).is_some())
+                    .and_then(|v| v.get("generation")?.as_u64())
+                    .unwrap_or(0)
+            })
+            .min()
+            .unwrap_or(0)
+    }
+
+    /// Each run's `metric` at `generation`; a run without it is an error naming its log.
+    fn at(&self, metric: &str, generation: u64) -> Result<Vec<f64>> {
+        self.logs
+            .iter()
+            .map(|(path, l)| {
+                l.iter()
+                    .find(|v| v.get("generation").and_then(|g| g.as_u64()) == Some(generation))
+                    .and_then(|v| value_of(v, metric))
+                    .ok_or_else(|| {
+                        Error::Other(format!(
+                            "{}: generation {generation} logs no number `{metric}`",
+                            path.display()
+                        ))
+                    })
+            })
+            .collect()
+    }
+}
+
+/// The number `metric` of a log line: the field itself, else its last per-step column
+/// `metric.K` (the value at the generation's end). Null (not finite) is no number.
+fn value_of(line: &serde_json::Value, metric: &str) -> Option<f64> {
+    if let Some(v) = line.get(metric) {
+        return v.as_f64();
+    }
+    let mut last = None;
+    for k in 1.. {
+        match line.get(format!("{metric}.{k}")) {
+            Some(v) => last = Some(v),
+            None => break,
+        }
+    }
+    last?.as_f64()
+}
+
+/// Every pair of the methods whose runs log `metric`, at the last generation every run of them
+/// logs it and at each of `at` (an `at` beyond that is an error); methods without per-seed runs
+/// are left out.
+fn test_pairs(
+    folders: &[(String, PathBuf)],
+    runs: &[Option<SeedLogs>],
+    metric: &str,
+    at: &[u64],
+) -> Result<Vec<Pair>> {
+    let tested: Vec<(&str, &SeedLogs)> = folders
+        .iter()
+        .zip(runs)
+        .filter_map(|((label, _), r)| Some((label.as_str(), r.as_ref()?)))
+        .filter(|(_, r)| r.logs(metric))
+        .collect();
+    if tested.len() < 2 {
+        return Ok(Vec::new());
+    }
+    let last = tested
+        .iter()
+        .map(|(_, r)| r.last(metric))
+        .min()
+        .unwrap_or(0);
+    let mut generations: Vec<u64> = at.to_vec();
+    if let Some(&g) = generations.iter().find(|&&g| g > last) {
+        return Err(Error::Other(format!(
+            "--at {g}: beyond generation {last}, the last at which every run of {} logs `{metric}`",
+            tested
+                .iter()
+                .map(|(l, _)| *l)
+                .collect::<Vec<_>>()
+                .join(", ")
+        )));
+    }
+    if last > 0 {
+        generations.push(last);
+    }
+    generations.sort_unstable();
+    generations.dedup();
+    let mut out = Vec::new();
+    for g in generations {
+        let values: Vec<Vec<f64>> = tested
+            .iter()
+            .map(|(_, r)| r.at(metric, g))
+            .collect::<Result<_>>()?;
+        let mut family = Vec::new();
+        for i in 0..tested.len() {
+            for j in i + 1..tested.len() {
+                let (x, y) = (&values[i], &values[j]);
+                let Some(test) = mann_whitney_u(x, y) else {
+                    continue;
+                };
+                let quartiles_a = quartiles(x.clone());
+                let median_b = median(y.clone());
+                let median_difference = median(x.clone()) - median_b;
+                family.push(Pair {
+                    metric: metric.to_string(),
+                    generation: g,
+                    a: tested[i].0.to_string(),
+                    b: tested[j].0.to_string(),
+                    n: (x.len(), y.len()),
+                    quartiles_a,
+                    median_b,
+                    median_difference,
+                    test,
+                    p_holm: f64::NAN,
+                    a12: a12(x, y),
+                });
+            }
+        }
+        let adjusted = holm(&family.iter().map(|p| p.test.p).collect::<Vec<_>>());
+        for (p, h) in family.iter_mut().zip(adjusted) {
+            p.p_holm = h;
+        }
+        out.extend(family);
+    }
+    Ok(out)
 }
 
 #[cfg(test)]
@@ -405,6 +666,7 @@ mod tests {
             x_label: "cycles".into(),
             title: None,
             per_step: false,
+            at: Vec::new(),
             runs: SeedsOptions::default(),
         }
     }
@@ -483,6 +745,114 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("empty/summary.csv"), "{e}");
+    }
+
+    /// A seeds folder whose seed `k` logs `p = runs[k][g - 1]` at generations 1, 2, ...: its
+    /// summary (a placeholder: only the tests read the logs), seeds.csv and the logs.
+    fn seeds_folder(dir: &Path, name: &str, runs: &[Vec<f64>]) -> PathBuf {
+        let a = folder(dir, name, "1,0,0,0\n2,0,0,0\n");
+        let mut seeds = String::from("seed,generation,best\n");
+        for (k, run) in runs.iter().enumerate() {
+            let s = k + 1;
+            seeds.push_str(&format!("{s},{},0\n", run.len()));
+            let d = a.join(format!("seed-{s}"));
+            std::fs::create_dir_all(&d).unwrap();
+            let log: String = run
+                .iter()
+                .enumerate()
+                .map(|(g, v)| format!("{{\"generation\":{},\"p\":{v}}}\n", g + 1))
+                .collect();
+            std::fs::write(d.join("log.jsonl"), log).unwrap();
+        }
+        std::fs::write(a.join("seeds.csv"), seeds).unwrap();
+        a
+    }
+
+    #[test]
+    fn every_pair_is_tested_at_the_last_generation_and_at_each_at() {
+        let dir = tempfile::tempdir().unwrap();
+        // Generation 2: a is [1.1, 3.4, 2.2, 5.0, 4.1] and b [6.3, 2.9, 7.7, 8.0, 5.5, 9.1]
+        // (U = 3, exact p = 2/66); c is b shifted by 10, above everything.
+        let a2 = [1.1, 3.4, 2.2, 5.0, 4.1];
+        let b2 = [6.3, 2.9, 7.7, 8.0, 5.5, 9.1];
+        let runs = |v: &[f64]| -> Vec<Vec<f64>> { v.iter().map(|&x| vec![x * 0.5, x]).collect() };
+        let a = seeds_folder(dir.path(), "a", &runs(&a2));
+        let b = seeds_folder(dir.path(), "b", &runs(&b2));
+        let c = seeds_folder(dir.path(), "c", &runs(&b2.map(|x| x + 10.0)));
+        let methods: Vec<Method> = [&a, &b, &c]
+            .iter()
+            .map(|d| Method::parse(&reg(), &d.display().to_string()).unwrap())
+            .collect();
+        let out = dir.path().join("out");
+        let mut o = opts("p");
+        o.at = vec![1];
+        let r = compare(&reg(), &methods, &o, &out, |_| {}).unwrap();
+        // Three pairs at generation 1, three at the last (2).
+        assert_eq!(r.pairs.len(), 6);
+        let ab = r
+            .pairs
+            .iter()
+            .find(|p| p.generation == 2 && p.a == "a" && p.b == "b")
+            .unwrap();
+        assert_eq!(ab.n, (5, 6));
+        assert_eq!(ab.test.u, 3.0);
+        assert!(ab.test.exact && (ab.test.p - 2.0 / 66.0).abs() < 1e-12);
+        assert_eq!(ab.a12, 3.0 / 30.0);
+        assert_eq!(ab.median_difference, 3.4 - (6.3 + 7.7) / 2.0);
+        // Holm over the three pairs of generation 2: b against c and a against c are complete
+        // separations (exact p = 2/462 and 2/924).
+        let at2: Vec<&Pair> = r.pairs.iter().filter(|p| p.generation == 2).collect();
+        let ps: Vec<f64> = at2.iter().map(|p| p.test.p).collect();
+        assert!((ps[1] - 2.0 / 462.0).abs() < 1e-12 && (ps[2] - 2.0 / 924.0).abs() < 1e-12);
+        for (p, h) in at2.iter().zip(holm(&ps)) {
+            assert_eq!(p.p_holm, h);
+        }
+        assert!(
+            (at2[0].p_holm - 2.0 / 66.0).abs() < 1e-12,
+            "the largest p times 1"
+        );
+        assert!((at2[2].p_holm - 3.0 * 2.0 / 924.0).abs() < 1e-12);
+        assert_eq!(at2[1].a12, 0.0);
+        // compare.csv carries them: a row per pair after the quartiles.
+        let csv = std::fs::read_to_string(out.join("compare.csv")).unwrap();
+        let pair_rows: Vec<&str> = csv.lines().filter(|l| l.contains(",b,2,")).collect();
+        assert_eq!(pair_rows.len(), 1, "{csv}");
+        assert!(pair_rows[0].starts_with("a,p,2,"), "{csv}");
+        assert!(
+            pair_rows[0].ends_with(&format!(",3.0,{:?},{:?},0.1,exact", ab.test.p, ab.p_holm)),
+            "{csv}"
+        );
+        // An --at beyond the last generation is refused naming it.
+        o.at = vec![3];
+        let e = compare(&reg(), &methods, &o, &out, |_| {})
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("--at 3") && e.contains("generation 2"), "{e}");
+        o.at = vec![0];
+        let e = compare(&reg(), &methods, &o, &out, |_| {})
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("--at"), "{e}");
+        // A folder holding only a summary is drawn, not tested, and said to be.
+        let d = folder(dir.path(), "d", "1,0,0,0\n2,0,0,0\n");
+        let with_d = [
+            methods[0].clone(),
+            Method::parse(&reg(), &d.display().to_string()).unwrap(),
+        ];
+        let r = compare(&reg(), &with_d, &opts("p"), &out, |_| {}).unwrap();
+        assert!(r.pairs.is_empty());
+        assert_eq!(r.untested.len(), 1);
+        assert!(r.untested[0].0 == "d" && r.untested[0].1.contains("seeds.csv"));
+        // A run that logs no number where the others do is an error naming its log.
+        std::fs::write(b.join("seed-2/log.jsonl"), "{\"generation\":1,\"p\":1}\n{\"generation\":2,\"p\":null}\n{\"generation\":3,\"p\":1}\n").unwrap();
+        o.at = vec![2];
+        let e = compare(&reg(), &methods, &o, &out, |_| {})
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("seed-2/log.jsonl") && e.contains("generation 2"),
+            "{e}"
+        );
     }
 
     #[test]

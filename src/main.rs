@@ -575,7 +575,11 @@ fn print_compared(c: &driver::compare::Compared, per_step: bool) {
         println!(
             "  {:<14} {:>10}  {:<20} {:<20} {:>7} {:>10.4} {:>10.4} {:>8} {:>9.2e} {:>9.2e} {:>6.3}",
             t.metric,
-            t.generation,
+            if t.generation == t.generation_b {
+                t.generation.to_string()
+            } else {
+                format!("{}/{}", t.generation, t.generation_b)
+            },
             t.a,
             t.b,
             format!("{}/{}", t.n.0, t.n.1),

@@ -209,8 +209,10 @@ pub struct CompareOptions {
 pub struct Pair {
     /// The logged number.
     pub metric: String,
-    /// The generation (trial) compared.
+    /// The generation (trial) of the first method compared.
     pub generation: u64,
+    /// The second method's: the same unless both are compared at their own last generation.
+    pub generation_b: u64,
     /// The first method's label.
     pub a: String,
     /// The second method's label.
@@ -225,7 +227,8 @@ pub struct Pair {
     pub median_difference: f64,
     /// U (of the first method), the two-sided p-value and whether it is exact.
     pub test: MannWhitney,
-    /// `test.p` after Holm's correction over the pairs of this number and generation.
+    /// `test.p` after Holm's correction over the pairs of this number at this generation (or at
+    /// the methods' last generations).
     pub p_holm: f64,
     /// Vargha and Delaney's A12 of the first method against the second.
     pub a12: f64,
@@ -241,8 +244,8 @@ pub struct Compared {
     /// `(label, why)` of each method left out of the tests: a folder without per-seed runs
     /// (`seeds.csv`), whose summary is drawn.
     pub untested: Vec<(String, String)>,
-    /// Every pair of methods at the last generation and at each [`CompareOptions::at`], per
-    /// metric in the order given, the pairs in the order of the methods.
+    /// Every pair of methods at each [`CompareOptions::at`] and at each method's last
+    /// generation, per metric in the order given, the pairs in the order of the methods.
     pub pairs: Vec<Pair>,
     /// The pictures and `compare.csv`.
     pub files: Vec<PathBuf>,
@@ -353,7 +356,7 @@ pub fn compare(
     let mut files = Vec::new();
     let x = if opts.per_step { "step" } else { "generation" };
     let mut csv = format!(
-        "label,metric,{x},q1,median,q3,against,generation,n,n_against,median_difference,u,p,p_holm,a12,test\n"
+        "label,metric,{x},q1,median,q3,against,generation,generation_against,n,n_against,median_difference,u,p,p_holm,a12,test\n"
     );
     let mut skipped = Vec::new();
     let mut pairs = Vec::new();
@@ -423,7 +426,7 @@ pub fn compare(
             let label = &folders[k].0;
             for (g, [a, b, c]) in &d {
                 csv.push_str(&format!(
-                    "{label},{metric},{g},{a:?},{b:?},{c:?},,,,,,,,,,\n"
+                    "{label},{metric},{g},{a:?},{b:?},{c:?},,,,,,,,,,,\n"
                 ));
             }
             rows.push((label.clone(), metric.clone(), d));
@@ -437,10 +440,11 @@ pub fn compare(
             };
             let [q1, med, q3] = t.quartiles_a;
             csv.push_str(&format!(
-                "{},{metric},{x},{q1:?},{med:?},{q3:?},{},{},{},{},{:?},{:?},{:?},{:?},{:?},{}\n",
+                "{},{metric},{x},{q1:?},{med:?},{q3:?},{},{},{},{},{},{:?},{:?},{:?},{:?},{:?},{}\n",
                 t.a,
                 t.b,
                 t.generation,
+                t.generation_b,
                 t.n.0,
                 t.n.1,
                 t.median_difference,
@@ -561,9 +565,11 @@ fn value_of(line: &serde_json::Value, metric: &str) -> Option<f64> {
     last?.as_f64()
 }
 
-/// Every pair of the methods whose runs log `metric`, at the last generation every run of them
-/// logs it and at each of `at` (an `at` beyond that is an error); methods without per-seed runs
-/// are left out.
+/// Every pair of the methods whose runs log `metric`: at each of `at` (the same generation for
+/// every method; one beyond a method's last is an error), then each method at its own last
+/// generation (the last every run of it logs the metric: the end of the run, so methods whose
+/// generations cost differently are compared on their budgets). Each generation of `at`, and the
+/// last, is one family for Holm's correction. Methods without per-seed runs are left out.
 fn test_pairs(
     folders: &[(String, PathBuf)],
     runs: &[Option<SeedLogs>],
@@ -579,32 +585,28 @@ fn test_pairs(
     if tested.len() < 2 {
         return Ok(Vec::new());
     }
-    let last = tested
-        .iter()
-        .map(|(_, r)| r.last(metric))
-        .min()
-        .unwrap_or(0);
-    let mut generations: Vec<u64> = at.to_vec();
-    if let Some(&g) = generations.iter().find(|&&g| g > last) {
-        return Err(Error::Other(format!(
-            "--at {g}: beyond generation {last}, the last at which every run of {} logs `{metric}`",
-            tested
-                .iter()
-                .map(|(l, _)| *l)
-                .collect::<Vec<_>>()
-                .join(", ")
-        )));
+    let last: Vec<u64> = tested.iter().map(|(_, r)| r.last(metric)).collect();
+    let mut at = at.to_vec();
+    at.sort_unstable();
+    at.dedup();
+    for &g in &at {
+        if let Some(k) = last.iter().position(|&l| g > l) {
+            return Err(Error::Other(format!(
+                "--at {g}: beyond generation {}, the last at which every run of {} logs `{metric}`",
+                last[k], tested[k].0
+            )));
+        }
     }
-    if last > 0 {
-        generations.push(last);
+    let mut families: Vec<Vec<u64>> = at.iter().map(|&g| vec![g; tested.len()]).collect();
+    if last.iter().all(|&l| l > 0) && !families.contains(&last) {
+        families.push(last);
     }
-    generations.sort_unstable();
-    generations.dedup();
     let mut out = Vec::new();
-    for g in generations {
+    for gens in families {
         let values: Vec<Vec<f64>> = tested
             .iter()
-            .map(|(_, r)| r.at(metric, g))
+            .zip(&gens)
+            .map(|((_, r), &g)| r.at(metric, g))
             .collect::<Result<_>>()?;
         let mut family = Vec::new();
         for i in 0..tested.len() {
@@ -613,18 +615,17 @@ fn test_pairs(
                 let Some(test) = mann_whitney_u(x, y) else {
                     continue;
                 };
-                let quartiles_a = quartiles(x.clone());
                 let median_b = median(y.clone());
-                let median_difference = median(x.clone()) - median_b;
                 family.push(Pair {
                     metric: metric.to_string(),
-                    generation: g,
+                    generation: gens[i],
+                    generation_b: gens[j],
                     a: tested[i].0.to_string(),
                     b: tested[j].0.to_string(),
                     n: (x.len(), y.len()),
-                    quartiles_a,
+                    quartiles_a: quartiles(x.clone()),
                     median_b,
-                    median_difference,
+                    median_difference: median(x.clone()) - median_b,
                     test,
                     p_holm: f64::NAN,
                     a12: a12(x, y),
@@ -823,32 +824,47 @@ mod tests {
             "{csv}"
         );
         // An --at beyond the last generation is refused naming it.
-        o.at = vec![3];
-        let e = compare(&reg(), &methods, &o, &out, |_| {})
-            .unwrap_err()
-            .to_string();
+        let refused = |ms: &[Method], at: u64| {
+            let mut o = opts("p");
+            o.at = vec![at];
+            compare(&reg(), ms, &o, &out, |_| {})
+                .unwrap_err()
+                .to_string()
+        };
+        let e = refused(&methods, 3);
         assert!(e.contains("--at 3") && e.contains("generation 2"), "{e}");
-        o.at = vec![0];
-        let e = compare(&reg(), &methods, &o, &out, |_| {})
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("--at"), "{e}");
+        assert!(refused(&methods, 0).contains("--at"));
+        // A method of more generations is compared at its own end, the others at theirs.
+        let a_and = |d: &Path| {
+            [
+                methods[0].clone(),
+                Method::parse(&reg(), &d.display().to_string()).unwrap(),
+            ]
+        };
+        let with_e = a_and(&seeds_folder(
+            dir.path(),
+            "e",
+            &b2.map(|x| vec![0.0, 0.0, x]),
+        ));
+        let r = compare(&reg(), &with_e, &opts("p"), &out, |_| {}).unwrap();
+        assert_eq!(r.pairs.len(), 1);
+        let ae = &r.pairs[0];
+        assert_eq!((ae.generation, ae.generation_b), (2, 3));
+        assert_eq!((ae.test.u, ae.p_holm), (3.0, ae.test.p));
+        let e = refused(&with_e, 3);
+        assert!(
+            e.contains("--at 3: beyond generation 2") && e.contains(" a "),
+            "{e}"
+        );
         // A folder holding only a summary is drawn, not tested, and said to be.
-        let d = folder(dir.path(), "d", "1,0,0,0\n2,0,0,0\n");
-        let with_d = [
-            methods[0].clone(),
-            Method::parse(&reg(), &d.display().to_string()).unwrap(),
-        ];
+        let with_d = a_and(&folder(dir.path(), "d", "1,0,0,0\n2,0,0,0\n"));
         let r = compare(&reg(), &with_d, &opts("p"), &out, |_| {}).unwrap();
         assert!(r.pairs.is_empty());
         assert_eq!(r.untested.len(), 1);
         assert!(r.untested[0].0 == "d" && r.untested[0].1.contains("seeds.csv"));
         // A run that logs no number where the others do is an error naming its log.
         std::fs::write(b.join("seed-2/log.jsonl"), "{\"generation\":1,\"p\":1}\n{\"generation\":2,\"p\":null}\n{\"generation\":3,\"p\":1}\n").unwrap();
-        o.at = vec![2];
-        let e = compare(&reg(), &methods, &o, &out, |_| {})
-            .unwrap_err()
-            .to_string();
+        let e = refused(&methods, 2);
         assert!(
             e.contains("seed-2/log.jsonl") && e.contains("generation 2"),
             "{e}"

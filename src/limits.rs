@@ -52,6 +52,11 @@ pub const LAG: u64 = 10_000_000;
 pub const KEEP: u64 = 10_000;
 /// Timed runs of one benchmark workload (`bench --runs`).
 pub const RUNS: u64 = 10_000;
+/// The largest magnitude of a value of TSK identification data (a CSV cell, a data set's
+/// value). The least squares of the consequents and their QR and SVD sum squares of the values
+/// over the samples: at this bound the squares (1e200) and their sums stay far from overflow, and
+/// the SVD converges; a cell of 1e160 (squares beyond the largest `f64`) made it loop for ever.
+pub const TSK_VALUE: f64 = 1e100;
 
 /// Whether `value` is a count from `min` to `max`: `Err` holds what was expected ("from 1 to
 /// 100000", or "at most 100000" when `min` is 0), for [`Src::count`](crate::config::Src::count)

@@ -137,8 +137,9 @@ enum Command {
         command: FisCommand,
     },
     /// Identify a first-order TSK model from data (subtractive clustering or a grid, then
-    /// hybrid learning); prints the rules and the train/check VAF and RMSE, saves DIR/model.fis
-    /// and DIR/model.json (the run folder also holds the log and checkpoints).
+    /// hybrid learning); prints the rules and the train/check/test VAF and RMSE, saves
+    /// DIR/model.fis, DIR/model.json, DIR/fit.csv and the pictures mfs.png, model-check.png and
+    /// rmse.png (the run folder also holds the log and checkpoints).
     Identify(IdentifyArgs),
     /// Measure the shipped benchmark workloads.
     Bench {
@@ -610,6 +611,9 @@ struct IdentifyArgs {
     /// Check data (same columns): the best epoch is chosen on it.
     #[arg(long)]
     check: Option<PathBuf>,
+    /// Test data (same columns): measured on the chosen model only, never used to choose.
+    #[arg(long)]
+    test: Option<PathBuf>,
     /// Subtractive clustering radius (unit hypercube).
     #[arg(long, default_value_t = 0.5)]
     radius: f64,
@@ -662,6 +666,7 @@ fn identify(a: IdentifyArgs) -> Result<ExitCode> {
     let opts = IdentifyOptions {
         train: a.data,
         check: a.check,
+        test: a.test,
         inputs: animat::tsk::data::columns(&a.inputs),
         outputs: animat::tsk::data::columns(&a.outputs),
         lag: a.lag,
@@ -703,6 +708,9 @@ fn identify(a: IdentifyArgs) -> Result<ExitCode> {
     match &r.check {
         Some(c) => println!("check: {}", c.line()),
         None => println!("check: no check data (--check)"),
+    }
+    if let Some(t) = &r.test {
+        println!("test:  {} (the model the check data chose)", t.line());
     }
     println!("seconds: {:.3}", r.summary.seconds);
     for f in &r.files {

@@ -234,6 +234,7 @@ fn line_pixels(a: (i32, i32), b: (i32, i32), mut put: impl FnMut(i32, i32)) {
 /// pixel of the line is within `width / 2` of the data, so a line never leaves its axes.
 /// (plotters draws a wide line as a polygon whose mitred joins, where a dense, noisy series turns
 /// back on itself, send spikes far outside the axes.) A non-finite point breaks the line.
+/// `root` may be a part of the picture (a panel): the chart's pixels are the picture's.
 fn polyline(
     root: &Area<'_>,
     chart: &Chart<'_, '_>,
@@ -243,13 +244,14 @@ fn polyline(
 ) -> Result<(), String> {
     let w = width.max(1) as i32;
     let lo = -(w - 1) / 2;
+    let (bx, by) = root.get_base_pixel();
     let mut result = Ok(());
     let mut stamp = |x: i32, y: i32| {
         for dx in lo..lo + w {
             for dy in lo..lo + w {
                 if result.is_ok() {
                     result = root
-                        .draw_pixel((x + dx, y + dy), &color)
+                        .draw_pixel((x + dx - bx, y + dy - by), &color)
                         .map_err(|e| e.to_string());
                 }
             }
@@ -289,9 +291,10 @@ fn fill_between(
             (finite(a) && finite(b)).then(|| (chart.backend_coord(a), chart.backend_coord(b).1))
         })
         .collect();
+    let (bx, by) = root.get_base_pixel();
     let column = |x: i32, y0: f64, y1: f64| {
         let (lo, hi) = (y0.min(y1).round() as i32, y0.max(y1).round() as i32);
-        (lo..=hi).try_for_each(|y| root.draw_pixel((x, y), &color))
+        (lo..=hi).try_for_each(|y| root.draw_pixel((x - bx, y - by), &color))
     };
     for pair in columns.windows(2) {
         let (Some(((xa, la), ua)), Some(((xb, lb), ub))) = (pair[0], pair[1]) else {
@@ -434,6 +437,47 @@ pub fn lines(
     series: &[Series<'_>],
 ) -> Result<()> {
     write_lines(path, title, x_label, y_label, &two_wide(series))
+}
+
+/// One chart of a [`panels`] picture.
+pub struct Panel<'a> {
+    /// The chart's title.
+    pub title: String,
+    /// The x axis's label.
+    pub x_label: &'a str,
+    /// The y axis's label.
+    pub y_label: &'a str,
+    /// Its lines.
+    pub series: Vec<Series<'a>>,
+}
+
+/// Draws `panels` side by side, `columns` to a row (each 600 x 420, with its own title, legend
+/// and axes), under one `title`, into a PNG at `path`.
+pub fn panels(path: &Path, title: &str, columns: usize, panels: &[Panel<'_>]) -> Result<()> {
+    let columns = columns.clamp(1, panels.len().max(1));
+    let rows = panels.len().div_ceil(columns).max(1);
+    let size = (600 * columns as u32, 420 * rows as u32 + 40);
+    let root = BitMapBackend::new(path, size).into_drawing_area();
+    fonts();
+    let draw = || -> Result<(), String> {
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let body = root
+            .margin(TOP, 0, 0, 0)
+            .titled(title, ("sans-serif", TITLE_FONT))
+            .map_err(|e| e.to_string())?;
+        for (area, panel) in body.split_evenly((rows, columns)).iter().zip(panels) {
+            draw_lines(
+                area,
+                &panel.title,
+                panel.x_label,
+                panel.y_label,
+                &two_wide(&panel.series),
+            )?;
+        }
+        Ok(())
+    };
+    draw().map_err(|e| err(path, e))?;
+    root.present().map_err(|e| err(path, e))
 }
 
 /// `series` as lines two pixels wide.

@@ -325,6 +325,56 @@ fn csv_errors_name_row_and_column() {
     assert_eq!(d.inputs, ins);
 }
 
+/// A finite cell of 1e160 once made the least squares' SVD loop for ever: cells beyond
+/// `limits::TSK_VALUE` are refused naming the file, row and column, and a cell at the bound is
+/// identified to the end.
+#[test]
+fn a_cell_beyond_the_magnitude_bound_is_refused_and_one_at_it_is_identified() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(data_dir().join("mg_train.csv")).unwrap();
+    let with_cell = |v: &str| {
+        let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+        let mut cells: Vec<&str> = lines[10].split(',').collect();
+        cells[1] = v;
+        lines[10] = cells.join(",");
+        let p = dir.path().join(format!("mg-{v}.csv"));
+        std::fs::write(&p, lines.join("\n") + "\n").unwrap();
+        p
+    };
+    let ins = names(&["x_t18", "x_t12", "x_t6", "x_t"]);
+    let outs = names(&["y"]);
+    let p = with_cell("1e160");
+    let e = Dataset::load(&p, &ins, &outs, 0).unwrap_err().to_string();
+    assert!(
+        e.contains("mg-1e160.csv")
+            && e.contains("row 11")
+            && e.contains("`x_t12`")
+            && e.contains("1e160")
+            && e.contains("1e100"),
+        "{e}"
+    );
+    assert_eq!(animat::limits::TSK_VALUE, 1e100);
+    let e = Dataset::new(
+        names(&["a"]),
+        names(&["y"]),
+        vec![1.0, -1e101],
+        vec![0.0, 1.0],
+    );
+    assert!(e.unwrap_err().to_string().contains("magnitude"));
+    // At the bound: the fit is poor (one sample a googol away) but it ends, with finite errors.
+    let data = Dataset::load(&with_cell("-1e100"), &ins, &outs, 0).unwrap();
+    for model in [
+        TskModel::grid(&data, 2, MfShape::Bell).unwrap(),
+        TskModel::from_clusters(&data, 0.5, 1.5, MfShape::Gauss).unwrap(),
+    ] {
+        let params = HybridParams::default();
+        let mut h = Hybrid::start(model, &data, &params).unwrap();
+        for _ in 0..2 {
+            assert!(h.epoch(&data, &params).unwrap().is_finite());
+        }
+    }
+}
+
 /// Subtractive clustering + least squares against the baselines' numpy port of MATLAB's `subclust`
 /// (joint input-output data, squash 1.25, Gaussian premises; `results.md`): the same rule counts
 /// and training RMSE.
@@ -406,10 +456,81 @@ fn bad_experiment_fields_are_refused() {
     );
     let e = parse(&text.replace("mg_check.csv", "nope.csv"));
     assert!(e.contains("data.check") && e.contains("nope.csv"), "{e}");
+    let e = parse(&text.replace("mg_test.csv", "nope.csv"));
+    assert!(e.contains("data.test") && e.contains("nope.csv"), "{e}");
     let e = parse(&text.replace("\"x_t\"]", "\"x_t0\"]"));
     assert!(e.contains("x_t0") && e.contains("row 1"), "{e}");
     let e = parse(&text.replace("mfs = 2", "mfs = 2\nmfss = 3"));
     assert!(e.contains("mfss"), "{e}");
+}
+
+#[test]
+fn a_run_draws_its_pictures_and_measures_a_test_set_it_never_chose_on() {
+    use animat::driver::experiment::Experiment;
+    use animat::driver::run::{self, RunOptions};
+    use animat::plot::{column, read_log};
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments");
+    let text = std::fs::read_to_string(root.join("mackey-glass.toml")).unwrap();
+    assert!(text.contains("test = \"../tests/data/tsk/mg_test.csv\""));
+    let dir = tempfile::tempdir().unwrap();
+    let run = |text: &str, name: &str| {
+        let exp = Experiment::parse_in(text, "mg.toml", Some(&root)).unwrap();
+        let out = dir.path().join(name);
+        let s = run::start(&exp, &out, &RunOptions::default()).unwrap();
+        (out, s)
+    };
+    let (with, s) = run(&text, "with");
+    let without_text: String = text
+        .lines()
+        .filter(|l| !l.starts_with("test ="))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let (without, t) = run(&without_text, "without");
+    // The test data change nothing the run chose or logged.
+    assert_eq!(s.best, t.best);
+    let (a, b) = (read_log(&with).unwrap(), read_log(&without).unwrap());
+    for field in ["train_rmse", "check_rmse", "step_size", "best"] {
+        assert_eq!(column(&a, field), column(&b, field), "{field}");
+    }
+    assert!(a.iter().all(|v| v.get("test_rmse").is_none()));
+    // Three pictures, each with its curves drawn (well above an empty frame's size).
+    for p in ["mfs.png", "model-check.png", "rmse.png"] {
+        let bytes = std::fs::read(with.join(p)).unwrap();
+        assert_eq!(&bytes[1..4], b"PNG", "{p}");
+        assert!(bytes.len() > 20_000, "{p}: {} bytes", bytes.len());
+        assert!(s.pictures.iter().any(|f| f.ends_with(p)), "{p}");
+    }
+    // fit.csv: the chosen epoch's model on the three sets; the test row is that model measured
+    // on the test data.
+    let fit = std::fs::read_to_string(with.join("fit.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = fit
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(
+        rows.iter().map(|r| r[0]).collect::<Vec<_>>(),
+        ["train", "check", "test"],
+        "{fit}"
+    );
+    let best: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(with.join("best.json")).unwrap()).unwrap();
+    let model: TskModel = serde_json::from_value(best["individual"].clone()).unwrap();
+    let epoch = best["generation"].as_u64().unwrap() + 1;
+    let test = measure(&model, &mackey_glass("mg_test.csv")).unwrap();
+    assert_eq!(rows[2][2], epoch.to_string());
+    // (best.json's numbers come back through JSON: equal to the last bits.)
+    let near = |cell: &str, want: f64| (cell.parse::<f64>().unwrap() - want).abs() < 1e-15;
+    assert!(near(rows[2][4], test.rmse[0]), "{fit}");
+    assert!(
+        near(rows[1][4], s.best),
+        "the check row is the score: {fit}"
+    );
+    // MATLAB's settings, chosen before any error was seen: test RMSE 0.0028.
+    assert!(test.rmse[0] > 0.0026 && test.rmse[0] < 0.0029, "{fit}");
+    // Without test data there is no test row.
+    let fit = std::fs::read_to_string(without.join("fit.csv")).unwrap();
+    assert_eq!(fit.lines().count(), 3, "{fit}");
 }
 
 fn animat(args: &[&str]) -> std::process::Output {
@@ -433,6 +554,8 @@ fn identify_prints_rules_and_measures_and_the_saved_model_evaluates() {
         "y",
         "--check",
         "tests/data/tsk/mg_check.csv",
+        "--test",
+        "tests/data/tsk/mg_test.csv",
         "--grid",
         "2",
         "--epochs",
@@ -459,10 +582,20 @@ fn identify_prints_rules_and_measures_and_the_saved_model_evaluates() {
         .lines()
         .find(|l| l.starts_with("check: VAF ["))
         .unwrap();
+    let test = stdout
+        .lines()
+        .find(|l| l.starts_with("test:  VAF ["))
+        .unwrap();
     assert!(
-        train.contains("RMSE [0.00") && check.contains("RMSE [0.00"),
+        train.contains("RMSE [0.00") && check.contains("RMSE [0.00") && test.contains("RMSE [0.00"),
         "{stdout}"
     );
+    for f in ["fit.csv", "mfs.png", "model-check.png", "rmse.png"] {
+        assert!(
+            stdout.contains(&format!("wrote {}", out.join(f).display())),
+            "{stdout}"
+        );
+    }
     // The saved model on the check CSV (its output column is ignored).
     let fis = out.join("model.fis");
     let e = animat(&[

@@ -1,5 +1,6 @@
 //! A kinematic 12-joint biped (six joints per leg) with a static force model: the data of the
-//! seed-001 identification relations (joint angles, foot positions, force positions).
+//! TSK identification relations of Wongsuwarn and Laowattana (joint angles, foot positions, force
+//! positions).
 //!
 //! Frame: x forward, y left, z up, origin at the pelvis. Each leg has hip yaw, hip roll, hip
 //! pitch, knee pitch, ankle pitch and ankle roll (`theta1..6` left, `theta7..12` right), a thigh

@@ -20,8 +20,10 @@ use crate::{Error, Result};
 pub struct IdentifyOptions {
     /// The training CSV.
     pub train: PathBuf,
-    /// The check CSV.
+    /// The check CSV: it chooses the best epoch.
     pub check: Option<PathBuf>,
+    /// The test CSV: measured on the chosen model only.
+    pub test: Option<PathBuf>,
     /// Input columns.
     pub inputs: Vec<String>,
     /// Output columns.
@@ -54,9 +56,11 @@ pub struct Identified {
     pub train: crate::tsk::Fit,
     /// Its measures on the check data.
     pub check: Option<crate::tsk::Fit>,
+    /// Its measures on the test data (never used to choose the epoch).
+    pub test: Option<crate::tsk::Fit>,
     /// The run.
     pub summary: Summary,
-    /// The files written: `model.fis`, `model.json`.
+    /// The files written: `model.fis`, `model.json`, then the run's pictures and `fit.csv`.
     pub files: Vec<PathBuf>,
 }
 
@@ -88,6 +92,7 @@ pub fn identify(opts: &IdentifyOptions) -> Result<Identified> {
         data: DataSpec {
             train: text(&opts.train),
             check: opts.check.as_deref().map(text),
+            test: opts.test.as_deref().map(text),
             inputs: opts.inputs.clone(),
             outputs: opts.outputs.clone(),
             lag: opts.lag,
@@ -129,12 +134,15 @@ pub fn identify(opts: &IdentifyOptions) -> Result<Identified> {
         .map_err(|e| Error::Other(format!("{}: {e}", best_path.display())))?;
     let mut model = best.individual;
     model.name = name;
-    let (train, check) = config.data.load()?;
-    let train_fit = crate::tsk::measure(&model, &train)?;
-    let check_fit = check
-        .as_ref()
-        .map(|c| crate::tsk::measure(&model, c))
-        .transpose()?;
+    let sets = config.data.load()?;
+    let fits = sets.fits(&model)?;
+    let fit = |set: &str| {
+        fits.iter()
+            .find(|(name, _)| *name == set)
+            .map(|(_, f)| f.clone())
+    };
+    let (check_fit, test_fit) = (fit("check"), fit("test"));
+    let train_fit = crate::tsk::measure(&model, &sets.train)?;
     let fis = opts.out.join("model.fis");
     model.to_system().save(&fis)?;
     let json_path = opts.out.join("model.json");
@@ -145,7 +153,11 @@ pub fn identify(opts: &IdentifyOptions) -> Result<Identified> {
         epoch: best.generation + 1,
         train: train_fit,
         check: check_fit,
+        test: test_fit,
+        files: [fis, json_path]
+            .into_iter()
+            .chain(summary.pictures.iter().cloned())
+            .collect(),
         summary,
-        files: vec![fis, json_path],
     })
 }

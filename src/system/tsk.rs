@@ -12,6 +12,7 @@
 //! [data]
 //! train = "../tests/data/tsk/mg_train.csv"   # relative to the experiment file
 //! check = "../tests/data/tsk/mg_check.csv"   # optional: the score and the best model use it
+//! test = "../tests/data/tsk/mg_test.csv"     # optional: measured at the end, never for a choice
 //! inputs = ["x_t18", "x_t12", "x_t6", "x_t"] # column names (or 1-based numbers)
 //! outputs = ["y"]
 //! lag = 0                    # outputs of row t + lag against inputs of row t
@@ -24,18 +25,21 @@
 //!
 //! The score of a generation is the RMSE on the check data when given, else on the training
 //! data (minimised); the run's best is the model of the best epoch. The experiment's `target`
-//! is the error goal.
+//! is the error goal. The test data play no part in the run: the pictures of the run folder
+//! measure the best epoch's model on them at the end, beside the training and check data
+//! (`fit.csv`), and draw the membership functions before and after learning (`mfs.png`), the
+//! model against the check data (`model-check.png`) and the errors per epoch (`rmse.png`).
 
 use std::path::{Path, PathBuf};
 
 use animat_genomes::{Objective, Stats};
 use serde::{Deserialize, Serialize};
 
-use super::{BenchCase, Pass, PerRun, ProblemType, System, Work};
+use super::{BenchCase, Pass, PerRun, ProblemType, RunFolder, System, Work};
 use crate::config::Src;
 use crate::evolve::{Evolver, Report};
 use crate::rng::MasterRng;
-use crate::tsk::{Dataset, Hybrid, HybridParams, MfShape, TskModel, rmse_all};
+use crate::tsk::{Dataset, Fit, Hybrid, HybridParams, MfShape, TskModel, rmse_all};
 use crate::{Error, Result};
 
 /// How the initial model is built.
@@ -54,9 +58,13 @@ pub enum Init {
 pub struct DataSpec {
     /// The training CSV (relative to the experiment file).
     pub train: String,
-    /// The check CSV (same columns), if any.
+    /// The check CSV (same columns), if any: the score, so it chooses the best epoch.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub check: Option<String>,
+    /// The test CSV (same columns), if any: measured on the chosen model only, never used for a
+    /// choice.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub test: Option<String>,
     /// The input columns (names, or 1-based numbers).
     pub inputs: Vec<String>,
     /// The output columns.
@@ -67,12 +75,50 @@ pub struct DataSpec {
 }
 
 impl DataSpec {
-    /// Loads the training and check data.
-    pub(crate) fn load(&self) -> Result<(Dataset, Option<Dataset>)> {
+    /// Loads the training, check and test data; a check or test file whose columns differ from
+    /// the training file's is refused naming it.
+    pub(crate) fn load(&self) -> Result<Sets> {
         let load = |p: &str| Dataset::load(Path::new(p), &self.inputs, &self.outputs, self.lag);
         let train = load(&self.train)?;
-        let check = self.check.as_deref().map(load).transpose()?;
-        Ok((train, check))
+        let other = |p: &Option<String>| -> Result<Option<Dataset>> {
+            let Some(p) = p else { return Ok(None) };
+            let d = load(p)?;
+            if d.inputs != train.inputs || d.outputs != train.outputs {
+                return Err(Error::Other(format!(
+                    "{p}: the columns {:?} -> {:?} differ from the training data's {:?} -> {:?}",
+                    d.inputs, d.outputs, train.inputs, train.outputs
+                )));
+            }
+            Ok(Some(d))
+        };
+        let (check, test) = (other(&self.check)?, other(&self.test)?);
+        Ok(Sets { train, check, test })
+    }
+}
+
+/// The data of an identification.
+#[derive(Clone, Debug)]
+pub struct Sets {
+    /// Training data: the least squares and the gradient.
+    pub train: Dataset,
+    /// Check data: the score, which chooses the best epoch.
+    pub check: Option<Dataset>,
+    /// Test data: measured on the chosen model only.
+    pub test: Option<Dataset>,
+}
+
+impl Sets {
+    /// `model`'s measures on each set there is: `("train" | "check" | "test", fit)`.
+    pub fn fits(&self, model: &TskModel) -> Result<Vec<(&'static str, Fit)>> {
+        [
+            ("train", Some(&self.train)),
+            ("check", self.check.as_ref()),
+            ("test", self.test.as_ref()),
+        ]
+        .into_iter()
+        .filter_map(|(name, d)| Some((name, d?)))
+        .map(|(name, d)| Ok((name, crate::tsk::measure(model, d)?)))
+        .collect()
     }
 }
 
@@ -203,6 +249,8 @@ pub struct TskEvolver {
     pub train: Dataset,
     /// Check data.
     pub check: Option<Dataset>,
+    /// Test data: not read by the epochs or their reports, only by the pictures at the end.
+    pub test: Option<Dataset>,
     /// The settings.
     pub spec: TskSpec,
 }
@@ -287,6 +335,9 @@ impl System for TskIdentify {
         if let Some(p) = &c.data.check {
             c.data.check = Some(src.resolve(base, p, "data", "check")?);
         }
+        if let Some(p) = &c.data.test {
+            c.data.test = Some(src.resolve(base, p, "data", "test")?);
+        }
         c.data.load().map_err(|e| src.msg(format!("[data]: {e}")))?;
         Ok(())
     }
@@ -294,7 +345,29 @@ impl System for TskIdentify {
     fn files(c: &TskConfig) -> Vec<PathBuf> {
         let mut v = vec![PathBuf::from(&c.data.train)];
         v.extend(c.data.check.iter().map(PathBuf::from));
+        v.extend(c.data.test.iter().map(PathBuf::from));
         v
+    }
+
+    fn pictures(c: &TskConfig, run: &RunFolder<'_, Self>) -> Result<Vec<PathBuf>> {
+        let (_, state) = run.state()?;
+        let Some(best) = &state.best else {
+            return Ok(Vec::new());
+        };
+        let ev = run.evolver;
+        let sets = Sets {
+            train: ev.train.clone(),
+            check: ev.check.clone(),
+            test: ev.test.clone(),
+        };
+        let before = c.tsk.model(&sets.train)?;
+        pictures(
+            run.dir,
+            &before,
+            &best.individual,
+            best.generation + 1,
+            &sets,
+        )
     }
 
     fn bench() -> Vec<BenchCase> {
@@ -410,21 +483,180 @@ impl System for TskIdentify {
     }
 
     fn evolver(c: &TskConfig) -> Result<TskEvolver> {
-        let (train, check) = c.data.load()?;
-        if let Some(ch) = &check
-            && (ch.inputs != train.inputs || ch.outputs != train.outputs)
-        {
-            return Err(Error::Other(format!(
-                "the check data's columns {:?} -> {:?} differ from the training data's {:?} -> {:?}",
-                ch.inputs, ch.outputs, train.inputs, train.outputs
-            )));
-        }
+        let Sets { train, check, test } = c.data.load()?;
         Ok(TskEvolver {
             train,
             check,
+            test,
             spec: c.tsk.clone(),
         })
     }
+}
+
+/// The pictures and results of an identification in `dir`: `mfs.png` (each input's membership
+/// functions before learning, `before`, and after, the model of the chosen `epoch`),
+/// `model-check.png` (each output of the data and of the model over the check samples, or the
+/// training samples without check data), `rmse.png` (training and check RMSE per epoch, from the
+/// log, the chosen epoch marked) and `fit.csv` (VAF, RMSE and NDEI per output on the training,
+/// check and test data).
+pub(crate) fn pictures(
+    dir: &Path,
+    before: &TskModel,
+    after: &TskModel,
+    epoch: u64,
+    sets: &Sets,
+) -> Result<Vec<PathBuf>> {
+    use crate::plot::{Panel, Series, column, lines, panels, read_log};
+    use plotters::style::RGBColor;
+    const BEFORE: RGBColor = RGBColor(170, 170, 170);
+    const AFTER: RGBColor = RGBColor(0, 90, 200);
+    const DATA: RGBColor = RGBColor(0, 0, 0);
+    const MODEL: RGBColor = RGBColor(210, 60, 30);
+    let mut out = Vec::new();
+    let after_label = format!("after (epoch {epoch})");
+    let mf_panels: Vec<Panel<'_>> = (0..before.inputs.len())
+        .map(|i| {
+            let (lo, hi) = before.input_ranges[i];
+            let curve = |p: &crate::tsk::Premise| -> Vec<(f64, f64)> {
+                (0..=200)
+                    .map(|k| lo + (hi - lo) * k as f64 / 200.0)
+                    .map(|x| (x, p.mu(x)))
+                    .collect()
+            };
+            let mut series = Vec::new();
+            for (k, (b, a)) in before.mfs[i].iter().zip(&after.mfs[i]).enumerate() {
+                let first = k == 0;
+                series.push(Series {
+                    label: if first { &after_label } else { "" },
+                    points: curve(a),
+                    color: AFTER,
+                });
+                series.push(Series {
+                    label: if first { "before learning" } else { "" },
+                    points: curve(b),
+                    color: BEFORE,
+                });
+            }
+            Panel {
+                title: before.inputs[i].clone(),
+                x_label: "input",
+                y_label: "membership",
+                series,
+            }
+        })
+        .collect();
+    let p = dir.join("mfs.png");
+    panels(
+        &p,
+        "membership functions of each input, before and after learning",
+        2,
+        &mf_panels,
+    )?;
+    out.push(p);
+
+    let (shown, which) = match &sets.check {
+        Some(c) => (c, "check"),
+        None => (&sets.train, "training (no check data)"),
+    };
+    let fit = crate::tsk::measure(after, shown)?;
+    let yhat = after.predict(&shown.x);
+    let m = after.outputs.len();
+    let out_panels: Vec<Panel<'_>> = (0..m)
+        .map(|o| {
+            let indexed = |v: &[f64]| -> Vec<(f64, f64)> {
+                v.iter()
+                    .skip(o)
+                    .step_by(m)
+                    .enumerate()
+                    .map(|(k, y)| ((k + 1) as f64, *y))
+                    .collect()
+            };
+            Panel {
+                title: format!(
+                    "{}: VAF {}, RMSE {:.6}",
+                    after.outputs[o],
+                    fit.vaf[o].map_or("-".into(), |v| format!("{v:.2}")),
+                    fit.rmse[o]
+                ),
+                x_label: "sample",
+                y_label: "output",
+                series: vec![
+                    Series {
+                        label: "data",
+                        points: indexed(&shown.y),
+                        color: DATA,
+                    },
+                    Series {
+                        label: "model",
+                        points: indexed(&yhat),
+                        color: MODEL,
+                    },
+                ],
+            }
+        })
+        .collect();
+    let p = dir.join("model-check.png");
+    panels(
+        &p,
+        &format!("the model of epoch {epoch} against the {which} data"),
+        1,
+        &out_panels,
+    )?;
+    out.push(p);
+
+    let log = read_log(dir)?;
+    let per_epoch = |field: &str| -> Vec<(f64, f64)> {
+        column(&log, field)
+            .into_iter()
+            .map(|(g, e)| (g + 1.0, e))
+            .collect()
+    };
+    let (train, check) = (per_epoch("train_rmse"), per_epoch("check_rmse"));
+    let errors = || train.iter().chain(&check).map(|p| p.1);
+    let (lo, hi) = (
+        errors().fold(f64::INFINITY, f64::min),
+        errors().fold(f64::NEG_INFINITY, f64::max),
+    );
+    let mut series = vec![Series {
+        label: "training",
+        points: train.clone(),
+        color: AFTER,
+    }];
+    if !check.is_empty() {
+        series.push(Series {
+            label: "check",
+            points: check.clone(),
+            color: MODEL,
+        });
+    }
+    let chosen = format!("epoch {epoch}, chosen");
+    if lo.is_finite() && hi.is_finite() {
+        series.push(Series {
+            label: &chosen,
+            points: vec![(epoch as f64, lo), (epoch as f64, hi)],
+            color: BEFORE,
+        });
+    }
+    let p = dir.join("rmse.png");
+    lines(&p, "error per epoch", "epoch", "RMSE", &series)?;
+    out.push(p);
+
+    let mut csv = String::from("set,output,epoch,vaf,rmse,ndei\n");
+    for (name, fit) in sets.fits(after)? {
+        for (o, output) in after.outputs.iter().enumerate() {
+            let opt = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:?}"));
+            csv.push_str(&format!(
+                "{name},{output},{epoch},{},{:?},{}\n",
+                opt(fit.vaf[o]),
+                fit.rmse[o],
+                opt(fit.ndei[o])
+            ));
+        }
+    }
+    let p = dir.join("fit.csv");
+    crate::checkpoint::write_atomic(&p, csv.as_bytes())?;
+    out.push(p);
+    Ok(out)
 }
 
 /// The shipped Mackey-Glass experiment: 16-rule grid, ten epochs.
@@ -441,6 +673,10 @@ const MG_FILES: &[(&str, &[u8])] = &[
     (
         "../tests/data/tsk/mg_check.csv",
         include_bytes!("../../tests/data/tsk/mg_check.csv"),
+    ),
+    (
+        "../tests/data/tsk/mg_test.csv",
+        include_bytes!("../../tests/data/tsk/mg_test.csv"),
     ),
 ];
 

@@ -20,7 +20,8 @@ pub struct Dataset {
 
 impl Dataset {
     /// Builds a data set from rows (each `inputs.len()` and `outputs.len()` long); refuses
-    /// non-finite values and ragged rows.
+    /// ragged rows and values that are not finite or beyond
+    /// [`limits::TSK_VALUE`](crate::limits::TSK_VALUE) in magnitude.
     pub fn new(
         inputs: Vec<String>,
         outputs: Vec<String>,
@@ -40,9 +41,10 @@ impl Dataset {
                 y.len()
             )));
         }
-        if let Some(k) = x.iter().chain(&y).position(|v| !v.is_finite()) {
+        if let Some(k) = x.iter().chain(&y).position(|&v| !in_bounds(v)) {
             return Err(Error::Other(format!(
-                "value {k} of the data set is not a finite number"
+                "value {k} of the data set is not a finite number of magnitude at most {:e}",
+                crate::limits::TSK_VALUE
             )));
         }
         Ok(Self {
@@ -84,8 +86,9 @@ impl Dataset {
     /// Reads `inputs` and `outputs` (column names, or 1-based column numbers) from the CSV at
     /// `path`: the outputs of row `t + lag` are paired with the inputs of row `t` (`lag = 1`
     /// identifies one step ahead). Errors name the file, the row (1 = the header) and the column:
-    /// a missing value, a cell that is not a finite number, an unknown column, fewer samples than
-    /// inputs + 1.
+    /// a missing value, a cell that is not a finite number or is beyond
+    /// [`limits::TSK_VALUE`](crate::limits::TSK_VALUE) in magnitude, an unknown column, fewer
+    /// samples than inputs + 1.
     pub fn load(path: &Path, inputs: &[String], outputs: &[String], lag: usize) -> Result<Self> {
         let name = path.display().to_string();
         let bad = |row: u64, msg: String| Error::Other(format!("{name}: row {row}: {msg}"));
@@ -172,7 +175,17 @@ impl Dataset {
                     return Err(bad(row, format!("column `{}`: missing value", header[c])));
                 }
                 match crate::fuzzy::parse_num(text) {
-                    Some(v) if v.is_finite() => vals[c] = v,
+                    Some(v) if in_bounds(v) => vals[c] = v,
+                    Some(v) if v.is_finite() => {
+                        return Err(bad(
+                            row,
+                            format!(
+                                "column `{}`: `{text}` is beyond the largest magnitude {:e}",
+                                header[c],
+                                crate::limits::TSK_VALUE
+                            ),
+                        ));
+                    }
                     _ => {
                         return Err(bad(
                             row,
@@ -203,6 +216,12 @@ impl Dataset {
         let names = |cs: &[usize]| cs.iter().map(|&c| header[c].clone()).collect();
         Self::new(names(&ci), names(&co), x, y)
     }
+}
+
+/// Whether `v` is a value the least squares take: finite and of magnitude at most
+/// [`limits::TSK_VALUE`](crate::limits::TSK_VALUE).
+fn in_bounds(v: f64) -> bool {
+    v.abs() <= crate::limits::TSK_VALUE
 }
 
 /// The first column given twice as written in `inputs` and `outputs`: `("inputs", c)` for an input

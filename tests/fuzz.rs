@@ -4,11 +4,16 @@
 //! feeds it to the reader, which must answer with a value or an error, never a panic; what it
 //! accepts must then build (and, for controllers, evaluate) without a panic either.
 //!
+//! Accepted experiments go on through the whole path of a run: estimated against a small work
+//! budget, built, and run for one generation under a time limit (a case over it stops the
+//! suite, naming the case).
+//!
 //! The suite runs a few hundred cases per target. A long run:
 //! `PROPTEST_CASES=100000 cargo test --release --test fuzz` (the README gives the figures).
 
 mod common;
 
+use std::cell::Cell;
 use std::path::Path;
 
 use animat::checkpoint;
@@ -182,6 +187,84 @@ fn experiment_reader_never_panics() {
             Ok(())
         })
         .unwrap();
+}
+
+/// What a fuzzed experiment may take once accepted: the budget its estimate must be under (far
+/// below the default, so that a case is quick), and the wall time of its build and one
+/// generation, past which the case is a failure (the process stops, naming it).
+const FUZZ_BUDGET: animat::limits::Budget = animat::limits::Budget {
+    work: 2e6,
+    memory: 256e6,
+};
+const CASE_SECONDS: u64 = 120;
+
+/// Stops the process, naming the case, if a case runs longer than [`CASE_SECONDS`].
+struct Watchdog(std::sync::Arc<std::sync::Mutex<Option<(std::time::Instant, String)>>>);
+
+impl Watchdog {
+    fn new() -> Self {
+        let case = std::sync::Arc::new(std::sync::Mutex::new(None::<(std::time::Instant, String)>));
+        let watched = case.clone();
+        std::thread::spawn(move || {
+            loop {
+                std::thread::sleep(std::time::Duration::from_millis(500));
+                let Ok(guard) = watched.lock() else { return };
+                if let Some((t0, text)) = guard.as_ref()
+                    && t0.elapsed().as_secs() > CASE_SECONDS
+                {
+                    eprintln!("a case ran over {CASE_SECONDS} s:\n{text}");
+                    std::process::abort();
+                }
+            }
+        });
+        Self(case)
+    }
+
+    fn watch(&self, text: Option<String>) {
+        *self.0.lock().unwrap() = text.map(|t| (std::time::Instant::now(), t));
+    }
+}
+
+/// Every shipped experiment, damaged, goes through the whole path of a run: read and checked;
+/// if accepted and under [`FUZZ_BUDGET`], built and run for one generation, which must end with a
+/// score or an error (never a panic) within [`CASE_SECONDS`].
+#[test]
+fn accepted_experiments_build_and_run_a_generation() {
+    let dir = root().join("experiments");
+    let files = shipped_texts("toml", &dir);
+    let n = files.len();
+    let dog = Watchdog::new();
+    let (refused, over, ran) = (Cell::new(0u64), Cell::new(0u64), Cell::new(0u64));
+    runner(150)
+        .run(&(0..n, damage(), damage()), |(f, d1, d2)| {
+            let text = apply(&apply(&files[f].1, &d1), &d2);
+            let Ok(exp) = Experiment::parse_in(&text, &files[f].0, Some(&dir)) else {
+                refused.set(refused.get() + 1);
+                return Ok(());
+            };
+            let admitted = exp
+                .system
+                .cost()
+                .and_then(|c| FUZZ_BUDGET.admit(&c, &files[f].0));
+            if admitted.is_err() {
+                over.set(over.get() + 1);
+                return Ok(());
+            }
+            dog.watch(Some(text.clone()));
+            if let Ok(run) = exp.system.runner(exp.seed, 1) {
+                let _ = run();
+            }
+            dog.watch(None);
+            ran.set(ran.get() + 1);
+            Ok(())
+        })
+        .unwrap();
+    eprintln!(
+        "refused {}, over the fuzz budget {}, built and run {}",
+        refused.get(),
+        over.get(),
+        ran.get()
+    );
 }
 
 fn controllers() -> Vec<(String, String)> {

@@ -9,7 +9,8 @@
 //! suite, naming the case).
 //!
 //! The suite runs a few hundred cases per target. A long run:
-//! `PROPTEST_CASES=100000 cargo test --release --test fuzz` (the README gives the figures).
+//! `PROPTEST_CASES=100000 cargo test --release --test fuzz -- --nocapture` (the accepted-experiment
+//! target prints how many cases were refused, over its budget, and built and run).
 
 mod common;
 

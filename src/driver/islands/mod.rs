@@ -363,12 +363,12 @@ fn check_all_saved(dir: &Path, count: usize) -> Result<()> {
     if !missing.is_empty() {
         return Err(Error::Other(format!(
             "{}: island{} {missing:?} {} no checkpoint (the run stopped before its first \
-             checkpoint round was complete); start the run again: `animat run` with another \
-             --out, or after removing {}",
+             checkpoint round was complete), so there is nothing to read yet; `animat resume {}` \
+             runs it again from generation 0",
             islands_root(dir).display(),
             if missing.len() == 1 { "" } else { "s" },
             if missing.len() == 1 { "has" } else { "have" },
-            islands_root(dir).display(),
+            dir.display(),
         )));
     }
     Ok(())

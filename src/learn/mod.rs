@@ -14,7 +14,7 @@ mod stages;
 
 pub use dfql::{Dfql, DfqlParams, DfqlState};
 pub use fql::{Epsilon, Fql, FqlParams, FqlState, Prior, QStore, QTable, course_inputs};
-pub use pgrl::{Pgrl, PgrlObjective, PgrlParams, PgrlState, pgrl_step};
+pub use pgrl::{Pgrl, PgrlObjective, PgrlParams, PgrlState, applied_signs, pgrl_step};
 pub use posture::{Posture, PostureRanges, order_cores, posture_system, untuned_cores};
 pub use split::{Part, Team};
 pub use stages::{Handoff, Phase, Staged, StagedState, Stages, StopRule};

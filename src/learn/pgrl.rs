@@ -6,7 +6,11 @@
 //! uniformly from `{-eps_i, 0, +eps_i}`; the policies are scored (a cost: smaller is better)
 //! in parallel through a [`Batch`] with one seed each, so the result does not depend on the
 //! thread count. Per dimension the scores are averaged over the three groups; `A_i = 0` when the
-//! unmoved group is best or a group is empty, else `A_i = avg(+eps) - avg(-eps)`; theta moves by
+//! unmoved group is best (or empty), else `A_i = avg(+eps) - avg(-eps)`, the groups taken from
+//! the policies as projected ([`applied_signs`]: a step clamped back to theta at a bound counts
+//! in the unmoved group); at a bound, where one moved group is empty, the one-sided difference
+//! `avg(+eps) - avg(0)` or `avg(0) - avg(-eps)` (so a core can leave the bound it starts on);
+//! theta moves by
 //! `-eta * A / |A|` (per dimension scaled by `eps_i / max eps`, so that `eta` is in the units of
 //! the largest perturbation) and is then projected by the objective (clamps, order).
 //!
@@ -115,7 +119,8 @@ impl PgrlParams {
 
 /// One PGRL update: `signs[j][i]` in `{-1, 0, 1}` is policy `j`'s perturbation of dimension `i`
 /// and `scores[j]` its cost. Returns the move of theta per dimension (zero where the unmoved
-/// group is best or a group is empty; all zero when every `A_i` is zero).
+/// group is best or empty, or both moved groups are empty; with one moved group empty, the
+/// one-sided difference against the unmoved group; all zero when every `A_i` is zero).
 pub fn pgrl_step(signs: &[Vec<i8>], scores: &[f64], eps: &[f64], eta: f64) -> Vec<f64> {
     let dims = eps.len();
     let mut a = vec![0.0; dims];
@@ -127,15 +132,29 @@ pub fn pgrl_step(signs: &[Vec<i8>], scores: &[f64], eps: &[f64], eta: f64) -> Ve
             sum[g] += score;
             n[g] += 1;
         }
-        if n.contains(&0) {
+        if n[1] == 0 || (n[0] == 0 && n[2] == 0) {
             continue;
         }
-        let avg = [0, 1, 2].map(|g| sum[g] / n[g] as f64);
+        let avg = [0, 1, 2].map(|g| {
+            if n[g] > 0 {
+                sum[g] / n[g] as f64
+            } else {
+                f64::INFINITY
+            }
+        });
         // A cost: the unmoved group best means the smallest average.
         if avg[1] <= avg[0] && avg[1] <= avg[2] {
             continue;
         }
-        *ai = avg[2] - avg[0];
+        // One side empty (theta at a bound, where the projection took every step beyond it
+        // back): the one-sided difference towards the side that was tried.
+        *ai = if n[0] == 0 {
+            avg[2] - avg[1]
+        } else if n[2] == 0 {
+            avg[1] - avg[0]
+        } else {
+            avg[2] - avg[0]
+        };
     }
     let max_eps = eps.iter().cloned().fold(0.0, f64::max);
     let scaled: Vec<f64> = a.iter().zip(eps).map(|(a, e)| a * e / max_eps).collect();
@@ -144,6 +163,33 @@ pub fn pgrl_step(signs: &[Vec<i8>], scores: &[f64], eps: &[f64], eta: f64) -> Ve
         return vec![0.0; dims];
     }
     scaled.iter().map(|x| -eta * x / norm).collect()
+}
+
+/// The perturbations the policies actually apply to `theta` after the objective's projection:
+/// per policy `j` and dimension `i`, `+1` when the policy's value is above `theta_i`, `-1` below
+/// and `0` when the projection took it back to `theta_i` (within `1e-9 eps_i`). A `+eps` step
+/// clamped at a bound is no `+` sample: averaging it as one (the unprojected sign) credits the
+/// bound with a move it never made and keeps pushing theta into it.
+pub fn applied_signs(theta: &[f64], policies: &[Vec<f64>], eps: &[f64]) -> Vec<Vec<i8>> {
+    policies
+        .iter()
+        .map(|p| {
+            p.iter()
+                .zip(theta)
+                .zip(eps)
+                .map(|((v, t), e)| {
+                    let d = v - t;
+                    if d > 1e-9 * e {
+                        1
+                    } else if d < -1e-9 * e {
+                        -1
+                    } else {
+                        0
+                    }
+                })
+                .collect()
+        })
+        .collect()
 }
 
 /// PGRL's state: the parameter vector, the cost of its last re-evaluation and where the
@@ -317,7 +363,10 @@ impl<O: PgrlObjective> Evolver for Pgrl<O> {
                 })?
             }
         };
-        let delta = pgrl_step(&signs, &scores, &eps, self.params.eta);
+        // The gradient from the perturbations actually applied: the projection may have
+        // clamped or reordered a policy's values, so its groups are read off the policy.
+        let applied = applied_signs(&state.theta, &policies, &eps);
+        let delta = pgrl_step(&applied, &scores, &eps, self.params.eta);
         for (t, d) in state.theta.iter_mut().zip(&delta) {
             *t += d;
         }
@@ -352,7 +401,8 @@ mod tests {
     #[test]
     fn the_step_on_hand_made_scores() {
         // Dimension 0: + group better (lower cost) than -: moves by +. Dimension 1: the unmoved
-        // group is best: stays. Dimension 2: never perturbed by -: empty group, stays.
+        // group is best: stays. Dimension 2: never perturbed by -, its cost flat: the + and
+        // unmoved groups average alike (each has every s0 once per 6 policies), stays.
         let mut signs = Vec::new();
         let mut scores = Vec::new();
         for j in 0..16 {
@@ -369,6 +419,59 @@ mod tests {
         // Every A zero: no move.
         let d = pgrl_step(&signs, &[1.0; 16], &[0.1, 0.1, 0.1], 0.2);
         assert_eq!(d, vec![0.0; 3]);
+    }
+
+    #[test]
+    fn the_update_groups_the_clamped_perturbations_not_the_drawn_signs() {
+        // Dimension 0 at its upper bound 1 (the +eps steps are clamped back to it), dimension 1
+        // free; the cost is dimension 1's value, plus a small noise that happens to favour the
+        // policies whose drawn dimension-0 sign was + (they did not move dimension 0 at all).
+        let theta = [1.0, 0.0];
+        let eps = [0.1, 0.1];
+        let mut drawn = Vec::new();
+        for j in 0..18 {
+            drawn.push(vec![[-1i8, 0, 1][j % 3], [-1i8, 0, 1][(j / 3) % 3]]);
+        }
+        let policies: Vec<Vec<f64>> = drawn
+            .iter()
+            .map(|s| {
+                (0..2)
+                    .map(|i| (theta[i] + f64::from(s[i]) * eps[i]).clamp(-1.0, 1.0))
+                    .collect()
+            })
+            .collect();
+        let scores: Vec<f64> = policies
+            .iter()
+            .zip(&drawn)
+            .map(|(p, s)| p[1] - if s[0] == 1 { 0.05 } else { 0.0 })
+            .collect();
+        let applied = applied_signs(&theta, &policies, &eps);
+        assert!(
+            applied
+                .iter()
+                .zip(&drawn)
+                .all(|(a, d)| a[0] == d[0].min(0) && a[1] == d[1])
+        );
+        let old = pgrl_step(&drawn, &scores, &eps, 0.2);
+        let new = pgrl_step(&applied, &scores, &eps, 0.2);
+        // The drawn signs credit the clamped + group with the noise and push theta into the
+        // bound, a move the projection undoes, which takes a share of the step from dimension 1.
+        assert!(old[0] > 0.0 && old[1] > -0.2 + 1e-6, "{old:?}");
+        // The applied ones see no + sample; the - group is no better than the unmoved one: the
+        // whole step goes to dimension 1.
+        assert_eq!(new[0], 0.0, "{new:?}");
+        assert!((new[1] + 0.2).abs() < 1e-12, "{new:?}");
+    }
+
+    #[test]
+    fn a_dimension_at_its_bound_leaves_it_when_the_inner_side_is_better() {
+        // theta at the lower bound: no - sample; the + group beats the unmoved one.
+        let signs: Vec<Vec<i8>> = (0..12).map(|j| vec![[0i8, 1][j % 2]]).collect();
+        let scores: Vec<f64> = signs.iter().map(|s| 1.0 - f64::from(s[0])).collect();
+        assert_eq!(pgrl_step(&signs, &scores, &[0.1], 0.2), vec![0.2]);
+        // And stays when staying is best.
+        let scores: Vec<f64> = signs.iter().map(|s| 1.0 + f64::from(s[0])).collect();
+        assert_eq!(pgrl_step(&signs, &scores, &[0.1], 0.2), vec![0.0]);
     }
 
     struct Quadratic;

@@ -1,21 +1,23 @@
 //! Scores the FSR walker's posture controllers on many strides (the measurements of the walker's documentation page).
 //!
 //! ```text
-//! cargo run --release --example walker_eval -- [--walker FILE] [--ranges E,DE,U] STEP STRIDES DIR...
+//! cargo run --release --example walker_eval -- [--walker FILE] [--ranges E,DE,U] [--seed S] STEP STRIDES DIR...
 //! ```
 //!
 //! For each run folder DIR (of `walker-pgrl`: the log's last `theta0 .. theta9`; of `walker-ga`:
 //! `best.json`'s individual, its cores ordered as the GA decodes them) and for the untuned cores,
-//! walks STRIDES strides of STEP m, each from rest (generator seed 7, the same strides for every
-//! controller), with the default walker and posture ranges (or the walker file and ranges
-//! given), and prints the mean cumulative ZMP error per stride, the falls per 100 strides and the
-//! median wobble (`Stride::wobble`: the RMS spread of the ZMP error over pose 2's second half,
-//! over the strides that did not fall before its end). `gains` as DIR scores the linear
+//! walks STRIDES consecutive strides of STEP m, one walk from rest (left, right, left, ...; the
+//! body's state carried from one stride to the next, a fall setting the walker up again;
+//! generator seed S, by default 7, the same draws for every controller), with the default walker
+//! and posture ranges (or the walker file and ranges given), and prints the mean cumulative ZMP
+//! error per stride, the falls per 100 strides and the median wobble (`Stride::wobble`: the RMS
+//! spread of the ZMP error over poses 2 and 3, over the strides that did not fall before its
+//! end). `gains` as DIR scores the linear
 //! controllers `u = a de + b e` (the ankle's displacement, unclipped) of a few hand-set gains.
 
 use std::path::Path;
 
-use animat::arenas::{Side, Stride, Walker, WalkerSpec};
+use animat::arenas::{Carry, Side, Stride, Walker, WalkerSpec};
 use animat::learn::{Posture, PostureRanges, untuned_cores};
 use animat::rng;
 use animat::system::walker::posture_stride;
@@ -56,17 +58,20 @@ fn cores_of(dir: &Path, ranges: &PostureRanges) -> Result<Vec<f64>, String> {
 }
 
 /// Mean error per stride, falls per 100 strides and the median wobble (mm, over the strides
-/// that did not fall in the wobble window; NaN if all did) of `n` strides from rest, each stride
-/// walked by `stride` with the shared generator.
+/// that did not fall in the wobble window; NaN if all did) of a walk of `n` consecutive strides
+/// from rest, each walked by `stride` (its side and start) with the shared generator of `seed`.
 fn score(
     n: usize,
-    mut stride: impl FnMut(&mut rng::WorkerRng) -> animat::Result<Stride>,
+    seed: u64,
+    mut stride: impl FnMut(Side, Option<Carry>, &mut rng::WorkerRng) -> animat::Result<Stride>,
 ) -> Result<Score, String> {
-    let mut r = rng::worker(7);
+    let mut r = rng::worker(seed);
+    let mut walk = (Side::Left, None);
     let (mut err, mut falls) = (0.0, 0usize);
     let mut wobble = Vec::new();
     for _ in 0..n {
-        let s = stride(&mut r).map_err(|e| e.to_string())?;
+        let s = stride(walk.0, walk.1, &mut r).map_err(|e| e.to_string())?;
+        walk = (walk.0.other(), s.end);
         err += s.error;
         falls += usize::from(s.fell);
         wobble.extend(s.wobble);
@@ -107,6 +112,7 @@ fn run() -> Result<(), String> {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
     let mut spec = WalkerSpec::default();
     let mut r = PostureRanges::default();
+    let mut seed = 7u64;
     // Leading options: another walker file, other posture ranges.
     while args.len() >= 2 && args[0].starts_with("--") {
         let (flag, value) = (args.remove(0), args.remove(0));
@@ -132,16 +138,21 @@ fn run() -> Result<(), String> {
                     output: v[2],
                 };
             }
+            "--seed" => {
+                seed = value
+                    .parse()
+                    .map_err(|_| format!("--seed `{value}`: a whole number"))?;
+            }
             _ => {
                 return Err(format!(
-                    "unknown option `{flag}` (--walker FILE, --ranges E,DE,U)"
+                    "unknown option `{flag}` (--walker FILE, --ranges E,DE,U, --seed S)"
                 ));
             }
         }
     }
     if args.len() < 3 {
         return Err(
-            "usage: walker_eval [--walker FILE] [--ranges E,DE,U] STEP STRIDES DIR... (or `gains`)"
+            "usage: walker_eval [--walker FILE] [--ranges E,DE,U] [--seed S] STEP STRIDES DIR... (or `gains`)"
                 .into(),
         );
     }
@@ -158,8 +169,8 @@ fn run() -> Result<(), String> {
     let w = Walker::new(spec, "walker").map_err(|e| e.to_string())?;
     let fuzzy = |cores: &[f64]| -> Result<Score, String> {
         let mut p = Posture::new(cores, r).map_err(|e| e.to_string())?;
-        score(n, |rng| {
-            posture_stride(&w, &mut p, step, Side::Left, None, rng, false)
+        score(n, seed, |side, from, rng| {
+            posture_stride(&w, &mut p, step, side, from, rng, false)
         })
     };
     println!("untuned\t{}", fuzzy(&untuned_cores(&r))?);
@@ -175,11 +186,11 @@ fn run() -> Result<(), String> {
                 (2.0, 3.0),
                 (-1.0, 3.0),
             ] {
-                let sc = score(n, |rng| {
+                let sc = score(n, seed, |side, from, rng| {
                     let ctl = |(e, de): ([f64; 2], [f64; 2])| {
                         [a * de[0] + b * e[0], a * de[1] + b * e[1]]
                     };
-                    Ok(w.stride(step, ctl, rng, false)?)
+                    Ok(w.walk_stride(step, side, from, ctl, rng, false)?)
                 })?;
                 println!("u = {a} de + {b} e\t{sc}");
             }

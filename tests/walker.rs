@@ -7,9 +7,9 @@ mod common;
 
 use animat::arenas::{Arena, Sense, Side, Walker, WalkerSpec};
 use animat::driver::experiment::Experiment;
-use animat::learn::{Posture, PostureRanges, untuned_cores};
+use animat::learn::{PostureRanges, untuned_cores};
 use animat::rng;
-use animat::system::walker::{WalkerObjective, posture_stride};
+use animat::system::walker::WalkerObjective;
 use animat::system::walker_ga::WalkerCores;
 use common::*;
 
@@ -48,8 +48,8 @@ fn walker_pgrl_resumes_exactly_at_one_and_two_threads_through_the_curriculum() {
             "zmp-error-per-gait-cycle.png",
             "zmp-x-gait-cycles.png",
             "zmp-y-gait-cycles.png",
-            "wobble-x.png",
-            "wobble-y.png",
+            "zmp-x-untuned-tuned.png",
+            "zmp-y-untuned-tuned.png",
         ] {
             let p = whole.path().join(name);
             assert!(
@@ -91,7 +91,7 @@ fn walker_pgrl_resumes_exactly_at_one_and_two_threads_through_the_curriculum() {
 }
 
 #[test]
-fn pgrl_lowers_the_walkers_zmp_error_and_its_wobble_at_9_cm() {
+fn pgrl_lowers_the_walkers_zmp_error_at_9_cm_on_consecutive_strides() {
     let exp = Experiment::load(&root().join("experiments").join("walker-pgrl-9cm.toml")).unwrap();
     let dir = tempdir();
     run_to(&exp, dir.path(), 90, 2);
@@ -106,28 +106,22 @@ fn pgrl_lowers_the_walkers_zmp_error_and_its_wobble_at_9_cm() {
     let (first, last) = (cost(0..3), cost(log.len() - 5..log.len()));
     assert!(last < 0.95 * first, "theta_cost first {first}, last {last}");
     assert_eq!(log[30]["gait_cycle"].as_f64(), Some(240.0));
-    // The final cores wobble less than the untuned ones on the same 40 strides.
+    // The final cores' error is below the untuned ones' on the same walk of 40 consecutive
+    // strides (the body's state carried from one to the next).
     let cores: Vec<f64> = (0..10)
         .map(|i| log[90][format!("theta{i}")].as_f64().unwrap())
         .collect();
     let w = Walker::new(WalkerSpec::default(), "default walker").unwrap();
     let r = PostureRanges::default();
-    let wobble = |c: &[f64]| {
-        let mut p = Posture::new(c, r).unwrap();
-        let mut g = rng::worker(3);
-        let v: Vec<f64> = (0..40)
-            .filter_map(|_| {
-                posture_stride(&w, &mut p, 0.09, Side::Left, None, &mut g, false)
-                    .unwrap()
-                    .wobble
-            })
-            .collect();
-        animat::stats::median(v)
+    let o = WalkerObjective::single(w, r, 0.09, 1);
+    let error = |c: &[f64]| {
+        let walk = o.walk(c, 0.09, 40, &mut rng::worker(3), false).unwrap();
+        walk.iter().map(|s| s.error).sum::<f64>() / 40.0
     };
-    let (untuned, tuned) = (wobble(&untuned_cores(&r)), wobble(&cores));
+    let (untuned, tuned) = (error(&untuned_cores(&r)), error(&cores));
     assert!(
-        untuned > 0.008 && tuned < 0.6 * untuned,
-        "wobble untuned {untuned}, tuned {tuned}"
+        tuned < 0.95 * untuned,
+        "error untuned {untuned}, tuned {tuned}"
     );
 }
 

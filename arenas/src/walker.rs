@@ -2,34 +2,36 @@
 //! force-sensing soles.
 //!
 //! **Model** (parameters in [`WalkerSpec`], "ours" where the paper gives none). Per horizontal
-//! axis (x forward, y to the left) the body's centre of mass is a cart on a table of height
-//! `com_height` (Kajita's cart-table, the 3-D linear inverted pendulum taken per axis):
+//! axis (x forward, y to the left) the body (mass `M - m`) is a linear inverted pendulum of
+//! height `z_c = com_height` whose centre of pressure `p_b` drives its centre of mass:
+//! `d'' = (g / z_c) (d - p_b) + a_swing`, with `d` the COM's deviation from the plan and `p_b`
+//! the centre of pressure's from the desired ZMP:
 //!
-//! * body COM `c = c_plan + w`: the planned COM and the trunk's compliant sway `w`
-//!   (`w'' = -omega^2 w - 2 zeta omega w' + a_swing`, natural frequency `sway_hz`, damping
-//!   `sway_damping`);
+//! * the ankle's position servos hold the body on the plan: they put `p_b = K d + D d'` with
+//!   `K = 1 + omega^2 z_c / g` and `D = 2 zeta omega z_c / g`, so that with nothing else acting
+//!   the deviation is the trunk's compliant sway `d'' = -omega^2 d - 2 zeta omega d' + a_swing`
+//!   (natural frequency `sway_hz`, damping `sway_damping`);
 //! * the swinging leg (mass `leg_mass`) follows a cubic spline through start, vertex and goal;
-//!   its hip acceleration `a_swing = -sway_gain * q''` excites the sway, so the disturbance grows
+//!   its hip acceleration `a_swing = -sway_gain * q''` pushes the body, so the disturbance grows
 //!   with the step length `L`;
-//! * the ZMP is `p = ((M - m) (c - h c'' / g) + m q) / M` with `M` the walker's mass, `m` the
-//!   leg's, `h` the COM height and `q` the swing foot's position. The plan is static: it puts
+//! * **the posture controller acts on the body**: its output `u` per axis is the ankle's
+//!   displacement; the ankle shifts the centre of pressure by `a`, a first-order lag
+//!   (`servo_lag`) behind the command `-u`: `p_b = K d + D d' + a`. The controller samples the
+//!   sensed ZMP in poses 2 and 3 (the single-leg stance) and its last command holds through
+//!   pose 4;
+//! * the whole walker's ZMP (what the soles carry) is
+//!   `p = p_des + ((M - m) (p_b - a_swing z_c / g) + m q) / M`, `q` the lifted foot's offset;
+//!   it cannot leave the support polygon: when the servos and the controller ask for a ZMP
+//!   beyond the polygon's edge the foot rolls about that edge, the ZMP stays on it and `p_b`
+//!   (hence the COM's acceleration) follows from the clamped ZMP. The plan is static: it puts
 //!   the body over the stance foot as if the swinging leg stayed where it started, so the leg's
-//!   travel `L` shifts the ZMP by about `m L / M`, which the posture controller must take back;
-//! * **the coupling (ours)**: the posture controller's output drives the stance ankle's servos,
-//!   whose torque moves the centre of pressure directly: `p_total = p + a`, the ankle shift `a` a
-//!   first-order lag (`servo_lag`) behind the commanded shift `cmd = -u`: the controller's
-//!   output `u` is the ankle servos' displacement (the "servo displacement per axis"),
-//!   held from its last sample of pose 2 through poses 3 and 4. The body's reaction to the
-//!   ankle torque over the short single-leg stance is neglected (the plan's COM is held by the
-//!   hip servos). This replaces two earlier couplings: the output moving the COM through two
-//!   servo lags (the cart-table's non-minimum-phase zero at `sqrt(g/h)` made every gain worsen
-//!   the ZMP error), and the output as an increment of the ankle's command (`cmd -= u`): there a
-//!   gain on `de` is a proportional gain on the error and one on `e` an integral gain, the
-//!   Mamdani table weighs the two alike (one core per row and column), so no table reached the
-//!   proportional gain that cancels the trunk's sway without an integral gain that oscillates,
-//!   and the tuned controller still wobbled. Here the ankle follows the error proportionally
-//!   (a gain on `de` adds phase lead); the trunk's sway itself is not damped, the ankle cancels
-//!   it in the ZMP while it acts.
+//!   travel `L` shifts the ZMP by about `m L / M`.
+//!
+//! The ankle alone makes the stance controllable (the centre of pressure moves the COM through
+//! the pendulum, within the sole), so no hip or torso strategy is modelled. Cancelling the ZMP
+//! error is not free: an ankle shift that brings the ZMP back to the desired point lowers the
+//! servos' effective stiffness `K` and lets the COM drift; the controller trades the ZMP error
+//! against the body's motion.
 //!
 //! The FSRs read each corner's force (bilinear share of the weight at the true ZMP), add
 //! Gaussian noise (`fsr_noise_kg`), saturate at `fsr_max_kg` and quantise to `fsr_step_kg`; the
@@ -42,9 +44,9 @@
 //! foot's centre); 2 lift the swing leg and carry it along the first half of the arc, start to
 //! vertex (desired ZMP at the stance foot's centre; the posture controller acts here, every
 //! sample); 3 the second half of the arc, vertex to goal (desired ZMP still at the centre; the
-//! servos hold); 4 put the foot down and move the ZMP back between the feet. A fall is the true
-//! ZMP outside the support polygon (the stance foot in poses 2 and 3, both feet's hull
-//! otherwise) for longer than `fall_time`: the stride ends and every remaining sample counts as
+//! controller goes on acting); 4 put the foot down and move the ZMP back between the feet. A fall is the ZMP held at
+//! the support polygon's edge (the stance foot in poses 2 and 3, both feet's hull otherwise)
+//! by a demand beyond it, the foot rolling, for longer than `fall_time`: the stride ends and every remaining sample counts as
 //! an error of `fall_error`.
 //!
 //! **A walk** (consecutive strides, [`Walker::walk_stride`]): a stride may start from the state
@@ -95,7 +97,7 @@ pub struct WalkerSpec {
     pub sway_hz: f64,
     /// Trunk sway damping ratio (ours: 0.1).
     pub sway_damping: f64,
-    /// How strongly the swing's acceleration excites the sway (ours: 1.5).
+    /// How strongly the swing's acceleration pushes the body (ours: 0.75).
     pub sway_gain: f64,
     /// Outward bulge of the arc in y, as a fraction of the step length (ours: 0.5).
     pub arc_bulge: f64,
@@ -130,7 +132,7 @@ impl Default for WalkerSpec {
             servo_lag: 0.05,
             sway_hz: 2.0,
             sway_damping: 0.1,
-            sway_gain: 1.5,
+            sway_gain: 0.75,
             arc_bulge: 0.5,
             start_noise: 0.01,
             poses: [0.4, 0.6, 0.4, 0.4],
@@ -305,7 +307,7 @@ pub enum Side {
     Right,
 }
 
-/// What the posture controller gets each sample of pose 2: the sensed ZMP error and its change
+/// What the posture controller gets each sample of poses 2 and 3: the sensed ZMP error and its change
 /// per axis `[x, y]` (y in the stance frame: positive towards the swing leg's side is negative
 /// for a left stance; the walker mirrors it so that both strides look alike).
 pub type Sense = ([f64; 2], [f64; 2]);
@@ -347,10 +349,13 @@ pub struct Stride {
     /// The state the next stride of a walk starts from (`None` after a fall).
     pub end: Option<Carry>,
     /// The wobble: the RMS deviation of the sensed ZMP error (sensed minus desired, both axes)
-    /// from its mean over the second half of pose 2, where the posture controller acts, m
-    /// (`sqrt(var_x + var_y)`; the leg's steady offset is not wobble). `None` when the stride
-    /// fell before that window ended.
+    /// from its mean over poses 2 and 3, the single-leg stance (the controller acts in pose 2,
+    /// its command holds through pose 3), m (`sqrt(var_x + var_y)`; the leg's steady offset is
+    /// not wobble). `None` when the stride fell before pose 3 ended.
     pub wobble: Option<f64>,
+    /// The body's COM per sample as its deviation from the plan, stance-foot frame (y mirrored
+    /// for a right stride), m; traced with the ZMP.
+    pub com: Vec<(f64, f64)>,
 }
 
 impl Stride {
@@ -473,9 +478,9 @@ impl Walker {
         fsr_zmp(&f, &s.fsr_layout())
     }
 
-    /// Runs one stride of step length `step` (m) with the posture `controller` acting in pose 2
-    /// (it returns the ankle servos' displacement per axis, m; the centre of pressure moves
-    /// against it, one servo lag later, and stays where pose 2 left it until the stride ends).
+    /// Runs one stride of step length `step` (m) with the posture `controller` acting in poses 2
+    /// and 3 (it returns the ankle servos' displacement per axis, m; the centre of pressure moves
+    /// against it, one servo lag later, and the body with it; pose 4 holds the last command).
     /// Coordinates: the stance foot's centre is the origin, the swing foot starts at
     /// `(0, -leg_spacing)`; a right stride is simulated mirrored, so it differs from a left one
     /// only in what its generator draws.
@@ -519,7 +524,15 @@ impl Walker {
         let mid_y = -s.leg_spacing / 2.0;
         let (half_x, half_y) = (s.foot_length / 2.0, s.foot_width / 2.0);
         let normal = Normal::new(0.0, s.start_noise.max(0.0)).expect("checked");
-        // Per axis: ankle's centre-of-pressure shift, commanded shift, sway and its velocity.
+        // The pendulum: omega0^2 = g / z_c; the ankle's position servos, holding the body on
+        // the plan, place the body's centre of pressure at `stiff * d + damp * d'` (d the COM's
+        // deviation from the plan), which makes the deviation the trunk's compliant sway
+        // (`d'' = -omega^2 d - 2 zeta omega d' + a_swing` while nothing else acts).
+        let w0sq = G / h;
+        let stiff = 1.0 + omega * omega / w0sq;
+        let damp = 2.0 * s.sway_damping * omega / w0sq;
+        // Per axis: ankle's centre-of-pressure shift, commanded shift, the COM's deviation from
+        // the plan and its velocity.
         let mut ankle = [0.0f64; 2];
         let mut cmd = [0.0f64; 2];
         let (mut sway, mut sway_v) = match from {
@@ -536,11 +549,6 @@ impl Walker {
                 ([0.0f64; 2], [draw(), draw()])
             }
         };
-        // The previous body COM and its velocity (for c'').
-        // A walk's stride continues the previous one's motion (no jump in c''); from rest, the
-        // first sample has no previous one.
-        let mut prev_c: Option<[f64; 2]> = from.map(|_| sway);
-        let mut prev_v = if from.is_some() { sway_v } else { [0.0f64; 2] };
         let mut prev_err = [0.0f64; 2];
         let mut out = Stride {
             error: 0.0,
@@ -550,6 +558,7 @@ impl Walker {
             side,
             end: None,
             wobble: None,
+            com: Vec::new(),
         };
         let mut outside = 0.0;
         let mut window = Wobble::default();
@@ -595,51 +604,57 @@ impl Walker {
                 ),
             };
             // The plan (a cart-table pattern for the desired ZMP that ignores the swinging
-            // leg) is dynamically consistent; what moves the ZMP off it is the deviation of the
-            // body from the plan (servo shift and sway) and the leg's travel while lifted.
-            for a in 0..2 {
-                // The ankle servo's lag behind its command.
-                ankle[a] += (cmd[a] - ankle[a]) * (dt / s.servo_lag).min(1.0);
-                let acc_in = if a == 0 { foot_acc.0 } else { foot_acc.1 };
-                let acc = -omega * omega * sway[a]
-                    - 2.0 * s.sway_damping * omega * sway_v[a]
-                    - s.sway_gain * acc_in;
-                sway_v[a] += acc * dt;
-                sway[a] += sway_v[a] * dt;
-            }
-            let c = sway;
-            let (v, a) = match prev_c {
-                None => ([0.0; 2], [0.0; 2]),
-                Some(p) => {
-                    let v = [(c[0] - p[0]) / dt, (c[1] - p[1]) / dt];
-                    (v, [(v[0] - prev_v[0]) / dt, (v[1] - prev_v[1]) / dt])
-                }
-            };
-            prev_c = Some(c);
-            prev_v = v;
+            // leg) is dynamically consistent; what moves the ZMP off it is the body's deviation
+            // from the plan (the pendulum under the ankle's servos and the controller's shift)
+            // and the leg's travel while lifted.
             let leg = if lifted {
                 (foot.0, foot.1 + s.leg_spacing)
             } else {
                 (0.0, 0.0)
             };
-            let zmp = (
-                des.0 + (m_body * (c[0] - h * a[0] / G) + m_leg * leg.0) / m_all + ankle[0],
-                des.1 + (m_body * (c[1] - h * a[1] / G) + m_leg * leg.1) / m_all + ankle[1],
-            );
-            if !(zmp.0.is_finite() && zmp.1.is_finite()) {
+            let leg = [leg.0, leg.1];
+            let des_a = [des.0, des.1];
+            let fx = foot.0;
+            // Support polygon: the stance foot when lifted, else the hull of both feet.
+            let bounds = if lifted {
+                [(-half_x, half_x), (-half_y, half_y)]
+            } else {
+                [
+                    ((-half_x).min(fx - half_x), half_x.max(fx + half_x)),
+                    (-s.leg_spacing - half_y, half_y),
+                ]
+            };
+            let mut zmp_a = [0.0f64; 2];
+            let mut inside = true;
+            for a in 0..2 {
+                // The ankle servo's lag behind its command.
+                ankle[a] += (cmd[a] - ankle[a]) * (dt / s.servo_lag).min(1.0);
+                let acc_in = if a == 0 { foot_acc.0 } else { foot_acc.1 };
+                // The swinging leg's reaction on the body.
+                let push = -s.sway_gain * acc_in;
+                // The body's centre of pressure the servos and the controller ask for, and the
+                // whole walker's ZMP it gives: (m_body (p_b - push / omega0^2) + m_leg q) / M.
+                let p_b = stiff * sway[a] + damp * sway_v[a] + ankle[a];
+                let demand = des_a[a] + (m_body * (p_b - push / w0sq) + m_leg * leg[a]) / m_all;
+                // The ground's centre of pressure cannot leave the support polygon: beyond it
+                // the foot rolls about its edge and the ZMP stays there.
+                let (lo, hi) = bounds[a];
+                let z = demand.clamp(lo, hi);
+                inside &= z == demand;
+                zmp_a[a] = z;
+                let p_b = ((z - des_a[a]) * m_all - m_leg * leg[a]) / m_body + push / w0sq;
+                // The linear inverted pendulum: d'' = omega0^2 (d - p_b) + push.
+                let acc = w0sq * (sway[a] - p_b) + push;
+                sway_v[a] += acc * dt;
+                sway[a] += sway_v[a] * dt;
+            }
+            let zmp = (zmp_a[0], zmp_a[1]);
+            if !(zmp.0.is_finite() && zmp.1.is_finite() && sway.iter().all(|x| x.is_finite())) {
                 return Err(ArenaError::Diverged(format!(
                     "ZMP ({}, {}) at sample {k}",
                     zmp.0, zmp.1
                 )));
             }
-            // Support polygon: the stance foot when lifted, else the hull of both feet.
-            let inside = if lifted {
-                zmp.0.abs() <= half_x && zmp.1.abs() <= half_y
-            } else {
-                let fx = foot.0;
-                let (x0, x1) = ((-half_x).min(fx - half_x), half_x.max(fx + half_x));
-                zmp.0 >= x0 && zmp.0 <= x1 && zmp.1 <= half_y && zmp.1 >= -s.leg_spacing - half_y
-            };
             outside = if inside { 0.0 } else { outside + dt };
             // The sensed ZMP: one foot, or the weight shared between both feet.
             let kg = m_all - if lifted { m_leg + s.foot_mass } else { 0.0 };
@@ -663,19 +678,20 @@ impl Walker {
             let sensed = sensed.unwrap_or((0.0, 0.0));
             let err = [sensed.0 - des.0, sensed.1 - des.1];
             out.error += err[0].hypot(err[1]);
-            if pose == 2 && 2 * i >= n[1] {
+            if pose == 2 || pose == 3 {
                 window.add(err);
             }
             if keep_trace {
                 out.zmp.push(sensed);
                 out.desired.push(des);
+                out.com.push((sway[0], sway[1]));
             }
             if outside > s.fall_time + 1e-12 {
                 out.fell = true;
                 out.error += (total - k - 1) as f64 * s.fall_error;
                 break;
             }
-            if pose == 2 {
+            if pose == 2 || pose == 3 {
                 let de = [err[0] - prev_err[0], err[1] - prev_err[1]];
                 let u = controller((err, de));
                 for a in 0..2 {
@@ -693,7 +709,7 @@ impl Walker {
         if !out.fell {
             out.end = Some(Carry { sway, sway_v });
         }
-        out.wobble = (window.n == n[1] - n[1].div_ceil(2)).then(|| window.rms());
+        out.wobble = (window.n == n[1] + n[2]).then(|| window.rms());
         Ok(out)
     }
 }
@@ -784,46 +800,80 @@ mod tests {
         );
     }
 
-    #[test]
-    fn a_zero_controller_falls_more_often_at_long_steps() {
-        let w = walker();
-        let falls = |step: f64| {
-            let mut r = X::seed_from_u64(5);
-            (0..100)
-                .filter(|_| w.stride(step, |_| [0.0; 2], &mut r, false).unwrap().fell)
-                .count()
-        };
-        let (short, long) = (falls(0.01), falls(0.09));
-        assert!(long > short, "falls at 1 cm {short}, at 9 cm {long}");
+    /// Mean error, falls and median wobble of a walk of 50 consecutive strides of `step` m with
+    /// the ankle gain `k` on the error.
+    fn walk_with(w: &Walker, step: f64, k: f64) -> (f64, usize, f64) {
+        let mut r = X::seed_from_u64(21);
+        let (mut err, mut falls, mut wobble) = (0.0, 0, Vec::new());
+        let mut at = (Side::Left, None);
+        for _ in 0..50 {
+            let s = w
+                .walk_stride(
+                    step,
+                    at.0,
+                    at.1,
+                    |(e, _)| [k * e[0], k * e[1]],
+                    &mut r,
+                    false,
+                )
+                .unwrap();
+            at = (at.0.other(), s.end);
+            err += s.error;
+            falls += usize::from(s.fell);
+            wobble.extend(s.wobble);
+        }
+        wobble.sort_by(f64::total_cmp);
+        let median = wobble.get(wobble.len() / 2).copied().unwrap_or(f64::NAN);
+        (err / 50.0, falls, median)
     }
 
     #[test]
-    fn a_proportional_ankle_gain_beats_the_zero_controller_and_cuts_the_wobble_at_9_cm() {
+    fn the_swings_push_grows_with_the_step_length() {
         let w = walker();
-        let run = |k: f64| {
-            let mut r = X::seed_from_u64(21);
-            let (mut err, mut falls, mut wobble) = (0.0, 0, Vec::new());
-            for _ in 0..50 {
-                let s = w
-                    .stride(0.09, |(e, _)| [k * e[0], k * e[1]], &mut r, false)
-                    .unwrap();
-                err += s.error;
-                falls += usize::from(s.fell);
-                wobble.extend(s.wobble);
-            }
-            wobble.sort_by(f64::total_cmp);
-            let median = wobble.get(wobble.len() / 2).copied().unwrap_or(f64::NAN);
-            (err / 50.0, falls, median)
-        };
-        let (zero, gain, wrong) = (run(0.0), run(3.0), run(-1.0));
+        let (short, long) = (walk_with(&w, 0.01, 0.0), walk_with(&w, 0.09, 0.0));
         assert!(
-            gain.0 < 0.9 * zero.0 && gain.1 <= zero.1,
-            "{gain:?} {zero:?}"
+            long.0 > 3.0 * short.0 && long.2 > 3.0 * short.2,
+            "1 cm {short:?}, 9 cm {long:?}"
         );
-        // The ankle cancels the trunk's sway in the ZMP while it acts.
-        assert!(gain.2 < 0.3 * zero.2, "{gain:?} {zero:?}");
-        // The sign matters: the same gain the wrong way round is worse than nothing.
-        assert!(wrong.0 > zero.0, "{wrong:?} {zero:?}");
+    }
+
+    #[test]
+    fn an_ankle_gain_on_the_error_trades_zmp_error_for_a_steadier_body_and_the_wrong_sign_falls() {
+        let w = walker();
+        let (zero, gain, wrong) = (
+            walk_with(&w, 0.09, 0.0),
+            walk_with(&w, 0.09, 1.0),
+            walk_with(&w, 0.09, -1.0),
+        );
+        // Shifting the centre of pressure against the error lowers the servos' effective
+        // stiffness: the ZMP sways less about its mean (wobble) but the body drifts, so the
+        // summed error is not lower than with the output at zero.
+        assert!(gain.1 == 0 && zero.1 == 0, "{gain:?} {zero:?}");
+        assert!(gain.2 < 0.9 * zero.2, "{gain:?} {zero:?}");
+        assert!(gain.0 > zero.0, "{gain:?} {zero:?}");
+        // The sign matters: the same gain the wrong way round throws the walker over.
+        assert!(wrong.1 > 10 && wrong.0 > 1.5 * zero.0, "{wrong:?} {zero:?}");
+    }
+
+    #[test]
+    fn the_controllers_output_moves_the_com_through_the_pendulum() {
+        let w = walker();
+        let n = w.spec().pose_samples();
+        let run = |u: f64| {
+            let mut r = X::seed_from_u64(6);
+            w.stride(0.03, |_| [u, u], &mut r, true).unwrap()
+        };
+        let (zero, held) = (run(0.0), run(0.01));
+        // The same draws, so the disturbance is the same: only the ankle differs.
+        assert_eq!(zero.com[..n[0]], held.com[..n[0]]);
+        assert_ne!(zero.com, held.com);
+        // A constant output u shifts the centre of pressure by -u (behind the body's COM), so
+        // the pendulum accelerates the COM towards +u in both axes from pose 2 on.
+        let k = n[0] + n[1] - 1;
+        let (dx, dy) = (held.com[k].0 - zero.com[k].0, held.com[k].1 - zero.com[k].1);
+        assert!(dx > 1e-4 && dy > 1e-4, "{dx} {dy}");
+        // And the sensed ZMP follows from the forces: it differs too.
+        assert_ne!(zero.zmp[k], held.zmp[k]);
     }
 
     #[test]

@@ -14,7 +14,11 @@
 use crate::fuzzy::{Engine, FuzzySystem, Mf, Output, Rule, Term, Variable};
 use crate::{Error, Result};
 
-/// Ranges of the posture controller (ours).
+/// Ranges of the posture controller, derived from the walker's traces: with the controller's
+/// output held at zero, 100 strides from rest at each step length of the curriculum (1 to 9 cm),
+/// over poses 2 and 3 (where it acts), both axes pooled, the 95th percentiles of `|e|` and of
+/// `|de|` (per 10 ms sample) are 22 mm and 2.8 mm: `e` spans 2 cm and `de` 3 mm, so that both
+/// inputs use their three terms over the traces they see.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PostureRanges {
     /// ZMP error range `[-e, e]`, m.
@@ -31,7 +35,7 @@ impl Default for PostureRanges {
     fn default() -> Self {
         Self {
             error: 0.02,
-            change: 0.02,
+            change: 0.003,
             output: 0.06,
         }
     }
@@ -206,22 +210,22 @@ mod walker_tests {
     }
 
     #[test]
-    fn the_untuned_controller_wobbles_at_9_cm_where_a_hand_set_gain_does_not() {
+    fn at_9_cm_the_untuned_table_does_worse_than_no_output_and_a_gain_steadies_the_body() {
         let zero = strides(&mut |_, _| [0.0; 2]);
         let r = PostureRanges::default();
         let mut p = Posture::new(&untuned_cores(&r), r).unwrap();
         let untuned = strides(&mut |e, de| p.act(e, de).unwrap());
-        // A hand-set proportional gain on the error, near what the tuned table gives.
-        let hand = strides(&mut |e, _| [3.0 * e[0], 3.0 * e[1]]);
+        // A hand-set proportional gain on the error: the ankle moves the body.
+        let hand = strides(&mut |e, _| [e[0], e[1]]);
+        // The untuned table's gain on de (half the output range per 3 mm of change)
+        // fights the servos: more error than the output held at zero: something to tune.
         assert!(
-            untuned.2 > 0.008 && untuned.2 < zero.2,
+            untuned.0 > 1.05 * zero.0 && untuned.1 == 0,
             "untuned {untuned:?}, zero {zero:?}"
         );
         assert!(
-            hand.2 < 0.005 && hand.2 < 0.6 * untuned.2,
-            "hand {hand:?}, untuned {untuned:?}"
+            hand.2 < 0.9 * zero.2 && hand.1 == 0,
+            "hand {hand:?}, zero {zero:?}"
         );
-        assert!(hand.1 == 0 && zero.1 > 0, "hand {hand:?}, zero {zero:?}");
-        assert!(hand.0 < 0.9 * untuned.0 && untuned.0 < zero.0);
     }
 }

@@ -7,8 +7,9 @@
 //!   strides of a walk from rest, seed 1) at the last step length with the cores in force at
 //!   five gait cycles of its stage (0, 20, 40, 60, 80 for the paper's 80), against the desired
 //!   trajectory (the paper's figure 5);
-//! * `wobble-x.png`, `wobble-y.png`: the untuned and the final cores over two gait cycles at the
-//!   last step length (seed 1), against the desired trajectory.
+//! * `zmp-x-untuned-tuned.png`, `zmp-y-untuned-tuned.png`: the ZMP's x and y over one gait
+//!   cycle (a left and a right stride of a walk from rest, seed 1) at the last step length:
+//!   desired, the untuned cores and the final (tuned) ones.
 //!
 //! The cores in force at gait cycle `c` of a stage are theta after `floor(c / k)` of its
 //! iterations (`k` gait cycles each), read from the log's `theta0 .. theta9`; x is in the stance
@@ -236,8 +237,8 @@ pub(crate) fn pgrl_pictures(dir: &Path, o: &WalkerObjective) -> Result<Vec<PathB
         None => return Ok(out),
     };
     let untuned = untuned_cores(&o.ranges()).to_vec();
-    let untuned_walk = walk_traces(o, &untuned, step, 4, 1)?;
-    let tuned_walk = walk_traces(o, &final_cores, step, 4, 1)?;
+    let untuned_walk = walk_traces(o, &untuned, step, 2, 1)?;
+    let tuned_walk = walk_traces(o, &final_cores, step, 2, 1)?;
     for (axis, name) in ["x", "y"].iter().enumerate() {
         let mut s = Vec::new();
         for (j, d) in desired_of(&[&tuned_walk, &untuned_walk], axis)
@@ -262,10 +263,10 @@ pub(crate) fn pgrl_pictures(dir: &Path, o: &WalkerObjective) -> Result<Vec<PathB
             "untuned (a fall ends a stride)",
             PALETTE[1],
         ));
-        let p = dir.join(format!("wobble-{name}.png"));
+        let p = dir.join(format!("zmp-{name}-untuned-tuned.png"));
         lines(
             &p,
-            &format!("ZMP {name}, two gait cycles at {cm:.0} cm: untuned against tuned"),
+            &format!("ZMP {name} over one gait cycle at {cm:.0} cm: desired, untuned, tuned"),
             "s",
             "m",
             &s,

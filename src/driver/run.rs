@@ -106,6 +106,9 @@ pub fn start(exp: &Experiment, dir: &Path, opts: &RunOptions) -> Result<Summary>
     }
     exp.budget.admit(&exp.system.cost()?, &exp.name)?;
     prepare_folder(dir)?;
+    if islands::leader() {
+        remove_strays(dir)?;
+    }
     if !checkpoint::list(&checkpoint_dir(dir))?.is_empty() || islands::run_in(dir)? {
         return Err(Error::RunFolderOccupied {
             dir: dir.to_owned(),
@@ -150,6 +153,9 @@ pub fn resume(registry: &Registry, dir: &Path, opts: &RunOptions) -> Result<Summ
         }
     }
     prepare_folder(dir)?;
+    if islands::leader() {
+        remove_strays(dir)?;
+    }
     // `drive` picks the newest checkpoint of the run's `checkpoints/` whose state decodes, as
     // it decodes it (once); the islands agree on the generation to continue from (see
     // `islands::drive`).
@@ -190,7 +196,6 @@ pub(crate) fn prepare_folder(dir: &Path) -> Result<()> {
         }
     }
     for d in [dir.to_path_buf(), checkpoint_dir(dir)] {
-        remove_strays(&d)?;
         let probe = d.join(".animat-write-test");
         std::fs::write(&probe, b"").map_err(|e| {
             Error::Other(format!(
@@ -207,7 +212,18 @@ pub(crate) fn prepare_folder(dir: &Path) -> Result<()> {
 /// temporary files of atomic writes (`.NAME.tmp`, `log.jsonl.tmp`) and checkpoints an island
 /// resume moved aside as ahead of the generation it continued from (`*.bin.ahead`; the run has
 /// since written its own). Damaged checkpoints (`*.bin.damaged`) are kept for inspection.
-fn remove_strays(dir: &Path) -> Result<()> {
+///
+/// Only the process that writes the folder may call it (of an MPI island run, rank 0 for the run
+/// folder, each rank for its own islands' folders): another's atomic write in progress is a
+/// `.NAME.tmp` too.
+pub(crate) fn remove_strays(dir: &Path) -> Result<()> {
+    for d in [dir.to_path_buf(), checkpoint_dir(dir)] {
+        remove_strays_in(&d)?;
+    }
+    Ok(())
+}
+
+fn remove_strays_in(dir: &Path) -> Result<()> {
     let entries = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
     for entry in entries.flatten() {
         let name = entry.file_name();

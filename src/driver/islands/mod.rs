@@ -59,8 +59,8 @@ pub use transport::{MAX_THREAD_ISLANDS, Threads, Transport};
 
 use super::experiment::Experiment;
 use super::run::{
-    Resume, RunOptions, Summary, continue_from, pictures_of, prepare_folder, thread_pool,
-    write_json,
+    Resume, RunOptions, Summary, continue_from, pictures_of, prepare_folder, remove_strays,
+    thread_pool, write_json,
 };
 use crate::checkpoint::{self, Header};
 use crate::config::Src;
@@ -677,6 +677,7 @@ where
         && check_on_disk(dir, spec.count).map_err(told)?.is_empty();
     for i in local.clone() {
         prepare_folder(&island_dir(dir, i)).map_err(told)?;
+        remove_strays(&island_dir(dir, i)).map_err(told)?;
     }
     // One executor per island of this process, all driving the one evolver.
     let mut execs: Vec<Executor<Arc<E>>> = local

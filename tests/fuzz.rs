@@ -213,7 +213,12 @@ impl Watchdog {
                 if let Some((t0, text)) = guard.as_ref()
                     && t0.elapsed().as_secs() > CASE_SECONDS
                 {
-                    eprintln!("a case ran over {CASE_SECONDS} s:\n{text}");
+                    // Past the test harness's capture of output, which an abort would lose.
+                    use std::io::Write;
+                    let _ = writeln!(
+                        std::io::stderr(),
+                        "a case ran over {CASE_SECONDS} s:\n{text}"
+                    );
                     std::process::abort();
                 }
             }

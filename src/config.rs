@@ -8,11 +8,6 @@ use std::path::Path;
 
 use crate::{Error, Result};
 
-/// The line of top-level `key` (a `key = ...` line before any table, or its `[key]` header).
-pub(crate) fn locate_key(text: &str, key: &str) -> Option<usize> {
-    animat_arenas::files::line_of_key(text, key)
-}
-
 /// The text of a file a user names (an experiment, a controller, a data set), read only if it is
 /// a regular file of at most [`FILE_BYTES`](crate::limits::FILE_BYTES) bytes of UTF-8; the error
 /// names the file.

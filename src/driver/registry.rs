@@ -349,7 +349,7 @@ pub(crate) fn read_config<S: System>(
     let top: toml::Table = toml::from_str(text).map_err(|e| src.toml(e))?;
     for key in top.keys() {
         if !super::experiment::COMMON.contains(&key.as_str()) && !tables.contains(&key.as_str()) {
-            let line = crate::config::locate_key(text, key)
+            let line = animat_arenas::files::line_of_key(text, key)
                 .map_or(String::new(), |l| format!(" (line {l})"));
             let mut known: Vec<&str> = super::experiment::COMMON.to_vec();
             known.extend(tables.iter().copied());
@@ -366,7 +366,7 @@ pub(crate) fn read_config<S: System>(
         return Err(src.dotted(&field, x, "must be a finite number"));
     }
     if top.contains_key("islands") && S::migration().is_none() {
-        let line = crate::config::locate_key(text, "islands")
+        let line = animat_arenas::files::line_of_key(text, "islands")
             .map_or(String::new(), |l| format!(" (line {l})"));
         return Err(src.msg(format!(
             "`[islands]`{line}: {}",

@@ -1410,8 +1410,12 @@ impl FuzzySystem {
                     let line = text
                         .lines()
                         .position(|l| {
-                            l.contains(&format!("term: {}", t.name))
-                                || l.contains(&format!("'{}'", t.name))
+                            // FLL `term: NAME Shape ...`, .fis `MFk='NAME':...`; the whole name.
+                            let l = l.trim();
+                            l.strip_prefix("term:")
+                                .and_then(|r| r.split_whitespace().next())
+                                .is_some_and(|n| n == t.name)
+                                || l.contains(&format!("='{}'", t.name))
                         })
                         .map(|i| i + 1);
                     let at = line.map_or(String::new(), |l| format!(" (line {l})"));

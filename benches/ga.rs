@@ -9,8 +9,8 @@ use std::hint::black_box;
 use animat::driver::experiment::Experiment;
 use animat::evolve::Evolver;
 use animat::prelude::*;
-use animat::system::benchmarks::{ONEMAX_100, ONEMAX_1000, RASTRIGIN_200};
-use animat::system::benchmarks::{OneMaxGa, RastriginGa};
+use animat::system::benchmarks::{ONEMAX_100, ONEMAX_1000, OneMaxGa};
+use animat::system::real::{RASTRIGIN_200, RastriginSystem};
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 
 fn step_bench<E: Evolver>(
@@ -48,7 +48,7 @@ fn generations(c: &mut Criterion) {
         if let Ok(ga) = exp.build::<OneMaxGa>() {
             step_bench(&mut g, id, ga);
         } else {
-            step_bench(&mut g, id, exp.build::<RastriginGa>().unwrap());
+            step_bench(&mut g, id, exp.build::<RastriginSystem>().unwrap());
         }
     }
     g.finish();

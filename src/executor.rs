@@ -132,6 +132,9 @@ pub struct Termination {
 pub enum Stopped {
     /// The target score was reached.
     Target,
+    /// The evolver has converged by its own stopping criteria ([`Evolver::finished`]: CMA-ES's
+    /// tolerances, say) and has nothing more to do.
+    Converged,
     /// The generation limit was reached.
     Generations,
     /// The stop signal was raised (Ctrl-C); the generation in progress was finished.
@@ -502,11 +505,13 @@ impl<E: Evolver> Executor<E> {
         }
     }
 
-    /// Why a run at `state` stops now, if it does: the target, then the generation limit,
-    /// then the stop signal (in [`Stopped`]'s order).
+    /// Why a run at `state` stops now, if it does: the target, then the evolver's own
+    /// convergence, then the generation limit, then the stop signal (in [`Stopped`]'s order).
     pub fn why_stop(&self, state: &State<E>) -> Option<Stopped> {
         if self.reached_target(state) {
             Some(Stopped::Target)
+        } else if self.evolver.finished(&state.evolver).is_some() {
+            Some(Stopped::Converged)
         } else if self
             .termination
             .generations

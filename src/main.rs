@@ -232,6 +232,7 @@ fn print_summary(s: &Summary) {
     let why = match s.stopped {
         Stopped::Generations => "generation limit",
         Stopped::Target => "target reached",
+        Stopped::Converged => "converged",
         Stopped::Signal => "stopped by signal",
         Stopped::Never => "finished",
     };
@@ -302,6 +303,16 @@ fn print_seeds(m: &SeedsSummary) {
             reached.len(),
             m.reached.len(),
         );
+        let evals: Vec<f64> = m
+            .evaluations_at_threshold
+            .iter()
+            .flatten()
+            .map(|&e| e as f64)
+            .collect();
+        if !evals.is_empty() {
+            let [q1, med, q3] = quartiles(evals);
+            println!("  evaluations when reaching it: median {med} [{q1}, {q3}]");
+        }
     }
     let sizes: Vec<f64> = m.size_at_threshold.iter().flatten().copied().collect();
     if !sizes.is_empty() {

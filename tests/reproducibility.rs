@@ -192,9 +192,7 @@ fn stop_signal_finishes_the_generation_checkpoints_and_resumes_exactly() {
     let flag = Arc::new(AtomicBool::new(false));
     let mut e = exp.clone();
     e.generations = Some(25);
-    let ga = e
-        .build::<animat::system::benchmarks::RastriginGa>()
-        .unwrap();
+    let ga = e.build::<animat::system::real::RastriginSystem>().unwrap();
     let mut exec = Executor::new(ga)
         .terminate(Termination {
             generations: Some(25),
@@ -272,7 +270,8 @@ fn value_stability_rastrigin_200_generations() {
         for (seed, pinned) in PINNED_RASTRIGIN_BEST {
             let best = pool
                 .install(|| exp.system.runner(seed, 200).and_then(|run| run()))
-                .unwrap();
+                .unwrap()
+                .0;
             assert_eq!(
                 best.to_bits(),
                 pinned.to_bits(),

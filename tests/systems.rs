@@ -7,10 +7,11 @@ mod common;
 use animat::driver::Registry;
 use animat::driver::experiment::Experiment;
 use animat::driver::registry::field_names;
-use animat::system::benchmarks::{OneMaxGa, RastriginGa};
+use animat::system::benchmarks::OneMaxGa;
 use animat::system::ga::CrossoverSpec;
 use animat::system::michigan::MazeMichigan;
 use animat::system::pittsburgh::MazePittsburgh;
+use animat::system::real::RastriginSystem;
 use common::*;
 
 #[test]
@@ -97,9 +98,8 @@ fn build_validates_what_it_builds() {
     assert!(exp.build::<OneMaxGa>().is_err());
     // And the wrong system is named.
     let e = exp
-        .build::<RastriginGa>()
-        .err()
-        .expect("refused")
+        .build::<RastriginSystem>()
+        .expect_err("refused")
         .to_string();
     assert!(e.contains("onemax") && e.contains("rastrigin"), "{e}");
     let mut maze = shipped("maze-pittsburgh.toml");

@@ -57,18 +57,86 @@ impl Rastrigin {
 impl Arena<[f64]> for Rastrigin {
     #[inline]
     fn evaluate<R: Rng + ?Sized>(&self, x: &[f64], _rng: &mut R) -> Result<f64, ArenaError> {
-        if x.len() != self.dims {
-            return Err(ArenaError::Candidate(format!(
-                "{} values for a {}-dimensional Rastrigin",
-                x.len(),
-                self.dims
-            )));
-        }
+        dims_match(x, self.dims, "Rastrigin")?;
         Ok(10.0 * self.dims as f64 + rastrigin_sum(x))
     }
 
     fn lower_is_better(&self) -> bool {
         true
+    }
+}
+
+/// The sphere: `f(x) = sum(x_i^2)`, to minimise; the minimum is `f(0) = 0`. Its box (for
+/// evolvers that draw the initial population from one) is `[-5.12, 5.12]^n`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Sphere {
+    /// Dimension `n`.
+    pub dims: usize,
+}
+
+impl Sphere {
+    /// The search box of every coordinate.
+    pub const BOX: (f64, f64) = (-5.12, 5.12);
+
+    /// The sphere in `dims` dimensions.
+    pub fn new(dims: usize) -> Self {
+        Self { dims }
+    }
+}
+
+impl Arena<[f64]> for Sphere {
+    #[inline]
+    fn evaluate<R: Rng + ?Sized>(&self, x: &[f64], _rng: &mut R) -> Result<f64, ArenaError> {
+        dims_match(x, self.dims, "sphere")?;
+        Ok(x.iter().map(|v| v * v).sum())
+    }
+
+    fn lower_is_better(&self) -> bool {
+        true
+    }
+}
+
+/// Rosenbrock's valley: `f(x) = sum_{i<n} 100 (x_{i+1} - x_i^2)^2 + (1 - x_i)^2`, to minimise; the
+/// minimum is `f(1, ..., 1) = 0`. Its box is `[-2.048, 2.048]^n` (De Jong's).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Rosenbrock {
+    /// Dimension `n` (at least 2).
+    pub dims: usize,
+}
+
+impl Rosenbrock {
+    /// The search box of every coordinate.
+    pub const BOX: (f64, f64) = (-2.048, 2.048);
+
+    /// Rosenbrock's function in `dims` dimensions.
+    pub fn new(dims: usize) -> Self {
+        Self { dims }
+    }
+}
+
+impl Arena<[f64]> for Rosenbrock {
+    #[inline]
+    fn evaluate<R: Rng + ?Sized>(&self, x: &[f64], _rng: &mut R) -> Result<f64, ArenaError> {
+        dims_match(x, self.dims, "Rosenbrock")?;
+        Ok(x.windows(2)
+            .map(|w| 100.0 * (w[1] - w[0] * w[0]).powi(2) + (1.0 - w[0]).powi(2))
+            .sum())
+    }
+
+    fn lower_is_better(&self) -> bool {
+        true
+    }
+}
+
+/// Refuses a candidate whose length is not the function's dimension.
+fn dims_match(x: &[f64], dims: usize, name: &str) -> Result<(), ArenaError> {
+    if x.len() == dims {
+        Ok(())
+    } else {
+        Err(ArenaError::Candidate(format!(
+            "{} values for a {dims}-dimensional {name}",
+            x.len()
+        )))
     }
 }
 

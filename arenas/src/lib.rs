@@ -6,7 +6,8 @@
 //!
 //! * [`Environment`]: a step-wise world for lifetime learners (`reset`, then `step` per action).
 //! * [`Arena`]: an episodic evaluator for evolution (`evaluate(candidate, rng) -> score`).
-//! * Benchmarks: [`OneMax`] and [`Rastrigin`], defined exactly as the baselines' workloads.
+//! * Benchmarks: [`OneMax`] and [`Rastrigin`], defined exactly as the baselines' workloads; the
+//!   [`Sphere`] and [`Rosenbrock`]'s valley.
 //! * [`ObstacleCourse`]: the infrared obstacle course of the fuzzy Q-learning robot.
 //! * [`humanoid`]: a sagittal-plane humanoid walking with given hip parameters (multi-link ZMP).
 //! * [`Maze`]: the sonar robot's maze of the fuzzy classifier systems, layouts in `arenas/layouts/`.
@@ -32,7 +33,7 @@ pub mod humanoid;
 mod maze;
 mod walker;
 
-pub use benchmarks::{OneMax, Rastrigin, cos_2pi, rastrigin_sum};
+pub use benchmarks::{OneMax, Rastrigin, Rosenbrock, Sphere, cos_2pi, rastrigin_sum};
 pub use course::{COURSE_ACTIONS, CourseLayout, CourseRobot, ObstacleCourse, Trace};
 pub use maze::{
     DistanceField, Ending, FIELD_CELL, Maze, MazeLayout, Proximity, SONAR_ANGLES, SonarRobot,

@@ -148,14 +148,18 @@ pub(crate) fn measure(registry: &Registry, case: &BenchCase, runs: usize) -> Res
             let exp = registry.parse(text, case.name, Some(&base))?;
             let gens = generations.or(exp.generations).unwrap_or(200);
             let mut bests = Vec::new();
+            let mut made = Vec::new();
             let (rates, _) = timed(
                 runs,
                 |k| exp.system.runner(k, gens),
                 |run| {
-                    bests.push(run()?);
+                    let (best, done) = run()?;
+                    bests.push(best);
+                    made.push(done);
                     Ok((
                         match per_run {
-                            PerRun::Generations => gens as f64,
+                            // An evolver that converges before the limit (CMA-ES) made fewer.
+                            PerRun::Generations => done as f64,
                             PerRun::Fits => 1.0,
                         },
                         String::new(),
@@ -164,6 +168,12 @@ pub(crate) fn measure(registry: &Registry, case: &BenchCase, runs: usize) -> Res
             )?;
             // The warm-up's best is not shown.
             bests.remove(0);
+            made.remove(0);
+            let gens = if made.iter().all(|&m| m == gens) {
+                gens.to_string()
+            } else {
+                format!("{made:?}")
+            };
             let unit = match per_run {
                 PerRun::Generations => "generations",
                 PerRun::Fits => "fits",

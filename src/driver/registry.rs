@@ -175,17 +175,19 @@ impl<S: System> Chosen for Configured<S> {
     }
 }
 
-/// A run built and ready ([`Chosen::runner`]): runs and returns the best score.
-pub(crate) type Runner = Box<dyn FnOnce() -> Result<f64> + Send>;
+/// A run built and ready ([`Chosen::runner`]): runs and returns the best score and the
+/// generations it made.
+pub(crate) type Runner = Box<dyn FnOnce() -> Result<(f64, u64)> + Send>;
 
-/// Runs `evolver` for `generations` from `seed` without observers or checkpoints: the best score.
-pub(crate) fn run_bare<E: Evolver>(evolver: E, seed: u64, generations: u64) -> Result<f64> {
+/// Runs `evolver` for `generations` from `seed` without observers or checkpoints: the best score
+/// and the generations made (fewer when the evolver converged first).
+pub(crate) fn run_bare<E: Evolver>(evolver: E, seed: u64, generations: u64) -> Result<(f64, u64)> {
     let mut exec = Executor::new(evolver).terminate(Termination {
         generations: Some(generations),
         target: None,
     });
     let state = exec.run(exec.init(seed, "")?)?;
-    Ok(state.best_score())
+    Ok((state.best_score(), state.generation))
 }
 
 /// Reads a system's part of an experiment text.
@@ -261,7 +263,9 @@ impl Registry {
         use system::*;
         Self::empty()
             .with::<benchmarks::OneMaxGa>()
-            .with::<benchmarks::RastriginGa>()
+            .with::<real::RastriginSystem>()
+            .with::<real::SphereSystem>()
+            .with::<real::RosenbrockSystem>()
             .with::<pittsburgh::MazePittsburgh>()
             .with::<michigan::MazeMichigan>()
             .with::<obstacle::ObstacleFql>()

@@ -40,6 +40,9 @@ pub struct SeedsSummary {
     pub reached: Vec<(u64, Option<u64>)>,
     /// Per seed: the best genome's size (`size` in the log) at that generation, if logged.
     pub size_at_threshold: Vec<Option<f64>>,
+    /// Per seed: the evaluations done when the threshold was reached (the whole generation's:
+    /// what CMA-ES's "evaluations to target" counts).
+    pub evaluations_at_threshold: Vec<Option<u64>>,
     /// Per seed: generations whose best score got worse by more than 30 % of the previous one
     /// (the Michigan "sawtooth"), by the evolver's objective (see [`worse_by`]).
     pub drops: Vec<usize>,
@@ -152,6 +155,15 @@ pub fn seeds(exp: &Experiment, dir: &Path, opts: &SeedsOptions) -> Result<SeedsS
         })
         .collect();
 
+    let evaluations_at_threshold: Vec<Option<u64>> = reached
+        .iter()
+        .zip(&logs)
+        .map(|((_, g), l)| {
+            g.and_then(|g| {
+                l.iter().find(|v| v["generation"].as_u64() == Some(g))?["evaluations"].as_u64()
+            })
+        })
+        .collect();
     let drops: Vec<usize> = logs
         .iter()
         .map(|l| {
@@ -176,21 +188,24 @@ pub fn seeds(exp: &Experiment, dir: &Path, opts: &SeedsOptions) -> Result<SeedsS
     let summary_csv = dir.join("summary.csv");
     checkpoint::write_atomic(&summary_csv, csv.as_bytes())?;
     let mut seeds_csv = String::from(
-        "seed,generation,best,reached_threshold_at,size_at_threshold,drops_30,digest\n",
+        "seed,generation,best,reached_threshold_at,size_at_threshold,drops_30,digest,evaluations,evaluations_at_threshold\n",
     );
-    for ((((s, r), (_, g)), z), d) in runs
+    for (((((s, r), (_, g)), z), d), e) in runs
         .iter()
         .zip(&reached)
         .zip(&size_at_threshold)
         .zip(&drops)
+        .zip(&evaluations_at_threshold)
     {
         seeds_csv.push_str(&format!(
-            "{s},{},{:?},{},{},{d},{}\n",
+            "{s},{},{:?},{},{},{d},{},{},{}\n",
             r.generation,
             r.best,
             g.map_or(String::new(), |g| g.to_string()),
             z.map_or(String::new(), |z| z.to_string()),
-            r.digest
+            r.digest,
+            r.evaluations,
+            e.map_or(String::new(), |e| e.to_string()),
         ));
     }
     let seeds_path = dir.join("seeds.csv");
@@ -227,6 +242,7 @@ pub fn seeds(exp: &Experiment, dir: &Path, opts: &SeedsOptions) -> Result<SeedsS
         table,
         reached,
         size_at_threshold,
+        evaluations_at_threshold,
         drops,
         files,
     })

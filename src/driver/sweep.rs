@@ -20,7 +20,8 @@ use crate::evolve::Evolver;
 use crate::executor::{Executor, State, Termination};
 use crate::observe::Observer;
 use crate::system::System;
-use crate::system::benchmarks::{OneMaxGa, RastriginGa};
+use crate::system::benchmarks::OneMaxGa;
+use crate::system::real::RastriginSystem;
 
 /// One measured point of a sweep.
 #[derive(Clone, Debug, Serialize)]
@@ -227,7 +228,7 @@ fn run_here(full: bool, runs: usize) -> Result<Vec<Sweep>> {
                     ga_point::<OneMaxGa>(&onemax(100, n), (n, 100 * n), budget, runs)?
                 }
                 "rastrigin-dims" => {
-                    ga_point::<RastriginGa>(&rastrigin(n), (n, 200 * n), budget, runs)?
+                    ga_point::<RastriginSystem>(&rastrigin(n), (n, 200 * n), budget, runs)?
                 }
                 _ => fuzzy_point(n, runs)?,
             };

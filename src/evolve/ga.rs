@@ -427,11 +427,7 @@ where
 
     fn build(params: GaParams, arena: A, breeder: B, learner: L) -> Result<Self> {
         params.check()?;
-        let objective = if arena.lower_is_better() {
-            Objective::Minimize
-        } else {
-            Objective::Maximize
-        };
+        let objective = super::objective_of(&arena);
         if params.selection == Select::Proportional && objective == Objective::Minimize {
             return Err(Error::param(
                 "selection",
@@ -484,16 +480,7 @@ where
         generation: u64,
         index: usize,
     ) -> Result<f64> {
-        let s = self.arena.evaluate(g.phenotype(), rng)?;
-        if s.is_finite() {
-            Ok(s)
-        } else {
-            Err(Error::NonFinite {
-                generation,
-                index,
-                value: s,
-            })
-        }
+        super::finite(self.arena.evaluate(g.phenotype(), rng)?, generation, index)
     }
 
     /// Lives one life of `g` (a new individual): its score, and in Lamarckian mode `g` becomes

@@ -4,7 +4,7 @@
 //! [`Migration`], a value that carries the evolver's migration operations without the
 //! `Migrate` bound, so that code generic over any evolver (the driver's islands) can use it.
 
-use animat_genomes::Genome;
+use animat_genomes::{Genome, Population};
 
 use crate::arenas::Arena;
 use crate::evolve::ga::best_first;
@@ -43,20 +43,38 @@ where
     }
 
     fn emigrants(&self, state: &Self::State, ranking: &[usize], m: usize) -> Vec<(f64, B::Genome)> {
-        let pop = &state.population;
-        ranking
-            .iter()
-            .take(m)
-            .map(|&i| (pop.scores[i], pop.genomes[i].clone()))
-            .collect()
+        emigrants(&state.population, ranking, m)
     }
 
     fn immigrate(&self, state: &mut Self::State, ranking: &[usize], migrants: &[(f64, B::Genome)]) {
-        let pop = &mut state.population;
-        for (&i, (score, genome)) in ranking.iter().rev().zip(migrants) {
-            pop.scores[i] = *score;
-            pop.genomes[i].clone_from(genome);
-        }
+        immigrate(&mut state.population, ranking, migrants);
+    }
+}
+
+/// Copies of the best `m` individuals of `pop` by `ranking`, with their scores: [`Migrate::emigrants`]
+/// of an evolver whose state is a population.
+pub(crate) fn emigrants<G: Clone>(
+    pop: &Population<G>,
+    ranking: &[usize],
+    m: usize,
+) -> Vec<(f64, G)> {
+    ranking
+        .iter()
+        .take(m)
+        .map(|&i| (pop.scores[i], pop.genomes[i].clone()))
+        .collect()
+}
+
+/// Replaces the worst `migrants.len()` individuals of `pop` by `ranking` with copies of
+/// `migrants`: [`Migrate::immigrate`] of an evolver whose state is a population.
+pub(crate) fn immigrate<G: Clone>(
+    pop: &mut Population<G>,
+    ranking: &[usize],
+    migrants: &[(f64, G)],
+) {
+    for (&i, (score, genome)) in ranking.iter().rev().zip(migrants) {
+        pop.scores[i] = *score;
+        pop.genomes[i].clone_from(genome);
     }
 }
 

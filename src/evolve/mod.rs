@@ -30,15 +30,24 @@ macro_rules! delegated_evolver {
             let $s = self;
             $inner.step(state, generation, rng)
         }
+
+        fn finished(&self, state: &Self::State) -> Option<String> {
+            let $s = self;
+            $inner.finished(state)
+        }
     };
 }
 pub(crate) use delegated_evolver;
 
 pub mod batch;
+pub mod cmaes;
+pub mod de;
 pub(crate) mod ga;
 mod migrate;
 
 pub use batch::{Batch, Split};
+pub use cmaes::{CmaEs, CmaParams, CmaState};
+pub use de::{De, DeParams, DeState, Strategy as DeStrategy};
 pub use ga::{
     Breeder, Ga, GaParams, GaState, Innate, Learns, Life, Lifetime, LifetimeMode, Operators, Select,
 };
@@ -50,6 +59,28 @@ use serde::de::DeserializeOwned;
 
 use crate::Result;
 use crate::rng::MasterRng;
+
+/// Whether `arena` maximises or minimises its score.
+pub(crate) fn objective_of<C: ?Sized, A: crate::arenas::Arena<C>>(arena: &A) -> Objective {
+    if arena.lower_is_better() {
+        Objective::Minimize
+    } else {
+        Objective::Maximize
+    }
+}
+
+/// `score` of individual `index` of `generation`, refused when it is not a finite number.
+pub(crate) fn finite(score: f64, generation: u64, index: usize) -> Result<f64> {
+    if score.is_finite() {
+        Ok(score)
+    } else {
+        Err(crate::Error::NonFinite {
+            generation,
+            index,
+            value: score,
+        })
+    }
+}
 
 /// What one iteration of an evolver reports to the executor.
 #[derive(Clone, Debug, PartialEq)]
@@ -90,4 +121,13 @@ pub trait Evolver: Sync {
         generation: u64,
         rng: &mut MasterRng,
     ) -> Result<Report<Self::Best>>;
+
+    /// Why the evolver has nothing more to do at `state`, if it has converged by its own
+    /// criteria (CMA-ES's tolerances on the step size and the scores, say): the run then stops
+    /// with [`Stopped::Converged`](crate::Stopped::Converged). `None` (the default) leaves the
+    /// stopping to the run's generation limit and target.
+    fn finished(&self, state: &Self::State) -> Option<String> {
+        let _ = state;
+        None
+    }
 }

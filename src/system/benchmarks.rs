@@ -1,10 +1,10 @@
-//! The GA benchmarks: OneMax and Rastrigin, exactly the baselines' workloads.
+//! The GA benchmark OneMax, exactly the baselines' workload; Rastrigin, the sphere and
+//! Rosenbrock's valley (by the GA, CMA-ES or DE) are in [`real`](super::real).
 
-use animat_arenas::{OneMax, Rastrigin};
-use animat_genomes::Bounds;
+use animat_arenas::OneMax;
 use serde::{Deserialize, Serialize};
 
-use super::ga::{BitBreeder, Family, GaSpec, RealBreeder};
+use super::ga::{BitBreeder, Family, GaSpec};
 use super::{BenchCase, Cost, PerRun, System, Work};
 use crate::config::Src;
 use crate::evolve::Ga;
@@ -113,99 +113,7 @@ impl System for OneMaxGa {
     }
 }
 
-/// `[problem]` of Rastrigin.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RastriginProblem {
-    /// `"rastrigin"`.
-    #[serde(rename = "type")]
-    pub kind: String,
-    /// Dimension.
-    pub dims: usize,
-}
-
-/// The tables of a Rastrigin experiment.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct RastriginConfig {
-    /// `[problem] type = "rastrigin"`, `dims`.
-    pub problem: RastriginProblem,
-    /// The GA.
-    pub ga: GaSpec,
-}
-
-/// The generational GA minimising Rastrigin in `[-5.12, 5.12]^dims`.
-#[derive(Debug)]
-pub struct RastriginGa;
-
-impl System for RastriginGa {
-    const KIND: &'static str = "rastrigin";
-    const ABOUT: &'static str = "the GA minimising Rastrigin (`dims`), [ga]";
-    type Config = RastriginConfig;
-    type Evolver = Ga<Rastrigin, RealBreeder>;
-
-    fn check(c: &RastriginConfig, src: &Src<'_>) -> Result<()> {
-        let dims = c.problem.dims;
-        if !(1..=limits::DIMS).contains(&dims) {
-            return Err(src.field(
-                "problem",
-                "dims",
-                dims,
-                &format!("from 1 to {}", limits::DIMS),
-            ));
-        }
-        c.ga.check(Family::Reals, src)?;
-        if limits::population_bytes(c.ga.population, dims as u128 * 8).is_none() {
-            return Err(src.field(
-                "ga",
-                "population",
-                c.ga.population,
-                &format!(
-                    "{} vectors of {dims} numbers need about {}, more than the {} allowed",
-                    c.ga.population,
-                    limits::bytes(3 * c.ga.population as u128 * dims as u128 * 8),
-                    limits::bytes(limits::POPULATION_BYTES)
-                ),
-            ));
-        }
-        Ok(())
-    }
-
-    fn migration() -> Option<crate::evolve::Migration<Self::Evolver>> {
-        Some(crate::evolve::Migration::of())
-    }
-
-    fn cost(c: &RastriginConfig) -> Result<Cost> {
-        let (pop, dims) = (c.ga.population as f64, c.problem.dims as f64);
-        Ok(Cost::of(
-            &[("ga.population", pop), ("problem.dims", dims)],
-            3.0 * pop * dims * 8.0,
-        ))
-    }
-
-    fn evolver(c: &RastriginConfig) -> Result<Self::Evolver> {
-        let bounds = Bounds::new(Rastrigin::BOX.0, Rastrigin::BOX.1)?;
-        let breeder = RealBreeder::new(c.problem.dims, bounds, &c.ga)?;
-        Ga::new(c.ga.params(), Rastrigin::new(c.problem.dims), breeder)
-    }
-
-    fn bench() -> Vec<BenchCase> {
-        vec![BenchCase {
-            name: "rastrigin-200",
-            parallel: true,
-            long: false,
-            work: Work::Experiment {
-                text: RASTRIGIN_200.into(),
-                generations: None,
-                files: &[],
-                per_run: PerRun::Generations,
-            },
-        }]
-    }
-}
-
 /// The shipped OneMax N = 100 experiment (the baselines' workload).
 pub const ONEMAX_100: &str = include_str!("../../experiments/onemax.toml");
 /// The shipped OneMax N = 1000 experiment.
 pub const ONEMAX_1000: &str = include_str!("../../experiments/onemax-1000.toml");
-/// The shipped Rastrigin N = 200 experiment.
-pub const RASTRIGIN_200: &str = include_str!("../../experiments/rastrigin.toml");

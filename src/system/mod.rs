@@ -29,6 +29,7 @@ pub mod michigan;
 pub mod obstacle;
 pub mod obstacle_ga;
 pub mod pittsburgh;
+pub mod real;
 pub mod tsk;
 pub mod walker;
 pub mod walker_ga;

@@ -74,19 +74,18 @@ fn resume_equals_uninterrupted_across_restarts() {
     let exp = quick_ipop();
     let wd = tempdir();
     let ipop = run_to(&exp, wd.path(), 300, 1).digest;
-    // The run restarted at least twice by generation 300, and after generation 120 and 200.
+    // The run restarted at least twice by generation 300; it is stopped just before and just
+    // after its first restart.
     let log = log_without_seconds(wd.path());
     let restarts: Vec<f64> = log
         .iter()
         .map(|l| l["restarts"].as_f64().unwrap())
         .collect();
-    assert!(
-        restarts[120] < restarts[200] && restarts[200] < restarts[300],
-        "{restarts:?}"
-    );
+    let first = restarts.iter().position(|&r| r >= 1.0).expect("a restart");
+    assert!(restarts[300] >= 2.0 && first > 10, "{restarts:?}");
     for (name, exp, stop, gens) in [
-        ("rastrigin-ipop", exp.clone(), 120, 300),
-        ("rastrigin-ipop", exp.clone(), 200, 300),
+        ("rastrigin-ipop", exp.clone(), first as u64 - 5, 300),
+        ("rastrigin-ipop", exp.clone(), first as u64 + 5, 300),
         ("rastrigin-de", shipped("rastrigin-de.toml"), 17, 40),
     ] {
         let whole = if name == "rastrigin-ipop" {
@@ -240,4 +239,29 @@ fn evolver_tables_are_refused_when_they_clash() {
     let (_, r) = load_changed("rastrigin-ipop.toml", &[("restarts = 9", "restarts = 61")]);
     let e = r.unwrap_err().to_string();
     assert!(e.contains("cmaes.restarts") && e.contains("61"), "{e}");
+}
+
+/// The best score of seed 1 after 100 generations, pinned bit for bit at 1 and 2 threads: any
+/// change to the algorithms' arithmetic or draws shows here. The figures do not depend on the
+/// machine or the C library (see the CMA-ES page).
+#[test]
+fn best_scores_are_pinned() {
+    for (file, pinned) in [
+        ("sphere-cmaes.toml", 0.000028195736250790677),
+        ("rastrigin-ipop.toml", 18.980240224363072),
+        ("rastrigin-de.toml", 11.360957200303076),
+    ] {
+        let exp = shipped(file);
+        for threads in [1, 2] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let (best, made) = pool
+                .install(|| exp.system.runner(exp.seed, 100).and_then(|run| run()))
+                .unwrap();
+            assert_eq!(made, 100);
+            assert_eq!(best.to_bits(), f64::to_bits(pinned), "{file}: {best}");
+        }
+    }
 }

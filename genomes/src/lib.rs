@@ -42,6 +42,22 @@ pub use real::{Bounds, RealVector};
 pub use rules::{FuzzyRule, RuleCrossover, RuleMutation, RuleSet, RuleSetShape, RuleShape};
 pub use selection::{Proportional, Rank, Roulette, Selection, Tournament};
 
+/// `e^x` with glibc's bits on any machine (the port SBX uses; the platform's `exp` for
+/// `|x| >= 512`, infinities and NaN): for evolvers whose results must not depend on the C library
+/// or the CPU.
+pub fn exp(x: f64) -> f64 {
+    let mut out = [0.0];
+    exp_log::exp_lanes(&[x], &mut out);
+    out[0]
+}
+
+/// `ln x` with glibc's bits on any machine (the port SBX uses).
+pub fn ln(x: f64) -> f64 {
+    let mut out = [0.0];
+    exp_log::ln_lanes(&[x], &mut out);
+    out[0]
+}
+
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 

@@ -37,16 +37,18 @@
 //! and generation counts, the history of best values) is [`CmaState`], in the checkpoint with the
 //! run's generator: a resumed run is bit-identical to an uninterrupted one. The samples are drawn
 //! from the master generator and only their evaluation is parallel (one seed per sample, as the
-//! GA's), so the result does not depend on the thread count.
+//! GA's), so the result does not depend on the thread count. Nor on the machine: the normals come
+//! from Marsaglia's polar method, and every `exp` and `ln` is the port of glibc's that SBX uses,
+//! whatever the C library; products are matrix-vector ones (nalgebra's products of larger
+//! dynamic matrices pick a kernel by the CPU, FMA or not).
 
 use std::collections::VecDeque;
 use std::sync::Mutex;
 
 use animat_arenas::Arena;
-use animat_genomes::{Objective, RealVector, Stats};
+use animat_genomes::{Objective, RealVector, Stats, exp, ln};
 use nalgebra::{DMatrix, DVector};
 use rand::RngExt;
-use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
 use super::batch::{Batch, Split};
@@ -103,7 +105,7 @@ impl CmaParams {
 
     /// The default population size for `n` coordinates: `4 + floor(3 ln n)`.
     pub fn default_population(n: usize) -> usize {
-        4 + (3.0 * (n as f64).ln()).floor() as usize
+        4 + (3.0 * ln(n as f64)).floor() as usize
     }
 
     /// Refuses settings the algorithm cannot run with, naming the field (`mean`, `sigma`, ...).
@@ -185,7 +187,7 @@ impl Strategy {
         let nf = n as f64;
         let mu = lambda / 2;
         let raw: Vec<f64> = (1..=lambda)
-            .map(|i| ((lambda as f64 + 1.0) / 2.0).ln() - (i as f64).ln())
+            .map(|i| ln((lambda as f64 + 1.0) / 2.0) - ln(i as f64))
             .collect();
         let (pos, neg) = raw.split_at(mu);
         let sum_pos: f64 = pos.iter().sum();
@@ -403,13 +405,15 @@ impl<A: Arena<[f64]>> CmaEs<A> {
             *z = DMatrix::zeros(n, lambda);
             *y = DMatrix::zeros(n, lambda);
         }
-        for col in z.column_iter_mut() {
-            for (zi, di) in col.into_iter().zip(s.d.iter()) {
-                let g: f64 = rng.sample(StandardNormal);
-                *zi = g * di;
-            }
+        normals(rng, z.as_mut_slice());
+        for mut col in z.column_iter_mut() {
+            col.component_mul_assign(&s.d);
         }
-        y.gemm(1.0, &s.b, z, 0.0);
+        // Column by column: nalgebra's matrix product of larger dynamic matrices goes through
+        // a kernel chosen by the CPU at run time (FMA or not), whose bits differ between machines.
+        for (mut yk, zk) in y.column_iter_mut().zip(z.column_iter()) {
+            yk.gemv(1.0, &s.b, &zk, 0.0);
+        }
         // The points evaluated (inside the box) and how far outside each sample was.
         points.clear();
         let mut excess = vec![0.0; lambda];
@@ -467,7 +471,7 @@ impl<A: Arena<[f64]>> CmaEs<A> {
         );
         let ps_norm = s.p_sigma.norm();
         let g1 = (s.generation + 1) as f64;
-        let h_sigma = ps_norm / (1.0 - (1.0 - cs).powf(2.0 * g1)).sqrt()
+        let h_sigma = ps_norm / (1.0 - exp(2.0 * g1 * ln(1.0 - cs))).sqrt()
             < (1.4 + 2.0 / (n as f64 + 1.0)) * st.chi_n;
         let cc = st.c_c;
         s.p_c.scale_mut(1.0 - cc);
@@ -493,11 +497,11 @@ impl<A: Arena<[f64]>> CmaEs<A> {
                 s.c.ger(st.c_mu * w, &y.column(i), &y.column(i), 1.0);
             }
         }
-        s.sigma *= ((cs / st.d_sigma) * (ps_norm / st.chi_n - 1.0)).exp();
+        s.sigma *= exp((cs / st.d_sigma) * (ps_norm / st.chi_n - 1.0));
         // A flat generation: widen the step size (the tutorial's escape).
         let flat_at = ((0.7 * lambda as f64).ceil() as usize).clamp(1, lambda) - 1;
         if ranked[order[0]] == ranked[order[flat_at]] {
-            s.sigma *= (0.2 + cs / st.d_sigma).exp();
+            s.sigma *= exp(0.2 + cs / st.d_sigma);
         }
         s.generation += 1;
         s.evaluations += lambda as u64;
@@ -607,6 +611,30 @@ impl<A: Arena<[f64]>> CmaEs<A> {
     }
 }
 
+/// Fills `out` with standard normal numbers from `rng` by Marsaglia's polar method, pairs in
+/// order: only uniform numbers, a square root and [`ln`] (glibc's bits on any machine), so the
+/// samples do not depend on the C library or the CPU (rand_distr's ziggurat calls the platform's
+/// `exp` and `ln` in its rare branches).
+fn normals(rng: &mut MasterRng, out: &mut [f64]) {
+    let mut k = 0;
+    while k < out.len() {
+        let (u, v, q) = loop {
+            let u = 2.0 * rng.random::<f64>() - 1.0;
+            let v = 2.0 * rng.random::<f64>() - 1.0;
+            let q = u * u + v * v;
+            if q > 0.0 && q < 1.0 {
+                break (u, v, q);
+            }
+        };
+        let f = (-2.0 * ln(q) / q).sqrt();
+        out[k] = u * f;
+        if k + 1 < out.len() {
+            out[k + 1] = v * f;
+        }
+        k += 2;
+    }
+}
+
 /// The population size after a restart: `lambda` times `increase`, and at least one more.
 fn next_population(lambda: usize, increase: f64) -> usize {
     (((lambda as f64) * increase).round() as usize).max(lambda + 1)
@@ -676,6 +704,7 @@ mod tests {
     use super::*;
     use animat_arenas::{Rastrigin, Rosenbrock, Sphere};
     use rand::Rng;
+    use rand_distr::StandardNormal;
 
     fn run<A: Arena<[f64]>>(es: &CmaEs<A>, seed: u64, target: f64, max_gens: u64) -> (u64, f64) {
         let mut rng = rng::master(seed);

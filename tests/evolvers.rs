@@ -247,8 +247,8 @@ fn evolver_tables_are_refused_when_they_clash() {
 #[test]
 fn best_scores_are_pinned() {
     for (file, pinned) in [
-        ("sphere-cmaes.toml", 0.000028195736250790677),
-        ("rastrigin-ipop.toml", 18.980240224363072),
+        ("sphere-cmaes.toml", 0.000028195736250788875),
+        ("rastrigin-ipop.toml", 18.980240224366838),
         ("rastrigin-de.toml", 11.360957200303076),
     ] {
         let exp = shipped(file);

@@ -455,20 +455,14 @@ impl<A: Arena<[f64]>> CmaEs<A> {
         }
         s.mean.axpy(s.sigma, &y_w, 1.0);
         // Step size: p_sigma with C^{-1/2} <y>_w = B D^{-1} B^T <y>_w.
-        let (b, d) = (&s.b, &s.d);
-        let inv_sqrt = |v: &DVector<f64>, t: &mut DVector<f64>| -> DVector<f64> {
-            t.gemv_tr(1.0, b, v, 0.0);
-            t.component_div_assign(d);
-            b * &*t
-        };
+        // D^{-1} B^T v into `t`: C^{-1/2} v is B t, and its length is t's (B is orthogonal).
         let mut t = DVector::zeros(n);
+        t.gemv_tr(1.0, &s.b, &y_w, 0.0);
+        t.component_div_assign(&s.d);
         let cs = st.c_sigma;
         s.p_sigma.scale_mut(1.0 - cs);
-        s.p_sigma.axpy(
-            (cs * (2.0 - cs) * st.mu_eff).sqrt(),
-            &inv_sqrt(&y_w, &mut t),
-            1.0,
-        );
+        s.p_sigma
+            .gemv((cs * (2.0 - cs) * st.mu_eff).sqrt(), &s.b, &t, 1.0);
         let ps_norm = s.p_sigma.norm();
         let g1 = (s.generation + 1) as f64;
         let h_sigma = ps_norm / (1.0 - exp(2.0 * g1 * ln(1.0 - cs))).sqrt()
@@ -488,7 +482,9 @@ impl<A: Arena<[f64]>> CmaEs<A> {
         for (k, &i) in order.iter().enumerate() {
             let mut w = st.weights[k];
             if w < 0.0 {
-                let len2 = inv_sqrt(&y.column(i).into_owned(), &mut t).norm_squared();
+                t.gemv_tr(1.0, &s.b, &y.column(i), 0.0);
+                t.component_div_assign(&s.d);
+                let len2 = t.norm_squared();
                 if len2 > 0.0 {
                     w *= n as f64 / len2;
                 }

@@ -442,8 +442,10 @@ fn mpi_ranks_equal_threads() {
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains("count = 2") && err.contains("3 ranks"),
-        "names both counts: {err}"
+        err.contains("experiment.toml: field `islands.count` (line ")
+            && err.contains(") = 2: ")
+            && err.contains("3 ranks"),
+        "names the file, the field, its line and both counts: {err}"
     );
 }
 
@@ -511,10 +513,44 @@ fn a_run_stopped_before_its_first_checkpoint_round_resumes_from_its_start() {
     refused_naming_2_and_3_islands(&dir);
 }
 
+/// More islands than the threads transport holds: refused when the experiment file is loaded
+/// (to run it, as `run`, `seeds` and `compare` do), naming the user's file, the field, its line
+/// and the value; one built in code is still refused when it starts, naming the run's copy.
 #[test]
 fn the_threads_transport_refuses_more_islands_than_it_can_hold() {
     let t = tempdir();
     let n = animat::driver::islands::MAX_THREAD_ISLANDS + 1;
+    let f = write_exp(t.path(), &text(n, "ring"));
+    let e = animat::driver::Registry::builtin()
+        .load(&f)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with(&format!("{}: ", f.display()))
+            && e.contains(&format!("field `islands.count` (line 16) = {n}"))
+            && e.contains("mpirun"),
+        "{e}"
+    );
+    let e2 = Experiment::load(&f).unwrap_err().to_string();
+    assert_eq!(e2, e);
+    let e3 = run::load_to_run(&animat::driver::Registry::builtin(), &f)
+        .unwrap_err()
+        .to_string();
+    assert_eq!(e3, e);
+    // The CLI says the same before it makes the run folder.
+    let out = t.path().join("r-cli");
+    let o = animat(&["run", f.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains(&e), "{err}");
+    assert!(!out.exists(), "nothing written");
+    // At the bound, the file loads.
+    let at = write_exp(
+        t.path(),
+        &text(animat::driver::islands::MAX_THREAD_ISLANDS, "ring"),
+    );
+    Experiment::load(&at).unwrap();
+    // Built in code (parsed, not loaded from a file): refused as it starts.
     let e = run::start(
         &parse(&text(n, "ring")),
         &t.path().join("r"),

@@ -237,14 +237,34 @@ impl Experiment {
 
     /// Reads and checks an experiment file of a built-in system. Relative paths inside it (a
     /// layout, a prior rule base) are relative to the file's folder; they are made absolute
-    /// here, so the copy of the experiment in a run folder still finds them.
+    /// here, so the copy of the experiment in a run folder still finds them. An `[islands]` count
+    /// this process cannot run (more islands than the threads transport holds, or other than the
+    /// ranks mpirun started) is refused naming the file, field, line and value.
     /// [`Registry::load`] reads the systems of a registry.
     pub fn load(path: &Path) -> Result<Self> {
         Self::load_with(&Registry::builtin(), path)
     }
 
-    /// Reads and checks an experiment file of a system of `registry`.
+    /// Reads and checks an experiment file of a system of `registry` to run it: an `[islands]`
+    /// count the process cannot run (more islands than the threads transport holds, or other
+    /// than the ranks mpirun started) is refused here, naming the file, `islands.count`, its line
+    /// and value.
     pub(crate) fn load_with(registry: &Registry, path: &Path) -> Result<Self> {
+        let (exp, text) = Self::read_text(registry, path)?;
+        if let Some(spec) = &exp.islands {
+            spec.check_room(&Src::new(&text, &path.display().to_string()))?;
+        }
+        Ok(exp)
+    }
+
+    /// Reads and checks an experiment file of a system of `registry` to look at a run of it
+    /// (`inspect`, `plot`): whether this process could run its islands is not asked.
+    pub(crate) fn read_with(registry: &Registry, path: &Path) -> Result<Self> {
+        Ok(Self::read_text(registry, path)?.0)
+    }
+
+    /// The experiment file at `path`, read and checked, and its text.
+    fn read_text(registry: &Registry, path: &Path) -> Result<(Self, String)> {
         let text = crate::config::read(path)?;
         let base = path.parent().unwrap_or(Path::new("."));
         let base = if base.as_os_str().is_empty() {
@@ -252,7 +272,8 @@ impl Experiment {
         } else {
             base
         };
-        Self::parse_with(registry, &text, &path.display().to_string(), Some(base))
+        let exp = Self::parse_with(registry, &text, &path.display().to_string(), Some(base))?;
+        Ok((exp, text))
     }
 
     /// The system's kind (`[problem] type`), also written into checkpoint headers.

@@ -304,8 +304,10 @@ impl Registry {
         Experiment::parse_with(self, text, file, base)
     }
 
-    /// Reads and checks an experiment file; relative paths inside it are relative to the file's
-    /// folder (made absolute, so that the copy in a run folder still finds them).
+    /// Reads and checks an experiment file to run it; relative paths inside it are relative to
+    /// the file's folder (made absolute, so that the copy in a run folder still finds them). An
+    /// `[islands]` count this process cannot run is refused naming the file, field, line and
+    /// value.
     pub fn load(&self, path: &Path) -> Result<Experiment> {
         Experiment::load_with(self, path)
     }

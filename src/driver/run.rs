@@ -70,7 +70,10 @@ pub struct Summary {
 /// in the obstacle course the reward and collisions per trial, the reward per step and the
 /// paths of the first and latest trial).
 pub fn pictures(registry: &Registry, dir: &Path) -> Result<Vec<PathBuf>> {
-    pictures_of(&registry.load(&dir.join("experiment.toml"))?, dir)
+    pictures_of(
+        &Experiment::read_with(registry, &dir.join("experiment.toml"))?,
+        dir,
+    )
 }
 
 /// [`pictures`] of the run of `exp` in `dir`, with the experiment at hand (not read again, so
@@ -432,7 +435,7 @@ pub fn inspect(registry: &Registry, path: &Path) -> Result<Inspection> {
     let experiment_of = |run: &Path| -> Result<Option<Experiment>> {
         let f = run.join("experiment.toml");
         if f.is_file() {
-            registry.load(&f).map(Some)
+            Experiment::read_with(registry, &f).map(Some)
         } else {
             Ok(None)
         }

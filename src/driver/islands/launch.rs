@@ -25,14 +25,34 @@ pub fn choose(count: usize) -> Result<Box<dyn Transport + Sync>> {
             }
         )));
     }
-    if count > MAX_THREAD_ISLANDS {
-        return Err(crate::Error::Other(format!(
-            "field `islands.count` = {count}: the threads transport runs at most \
-             {MAX_THREAD_ISLANDS} islands in one process (each keeps its log file open); run \
-             more under `mpirun -np {count}` (built with `--features mpi`), one island per rank"
-        )));
-    }
+    room(count)
+        .map_err(|why| crate::Error::Other(format!("field `islands.count` = {count}: {why}")))?;
     Ok(Box::new(Threads::new(count)))
+}
+
+/// Whether the transport this process runs its islands on ([`choose`]) holds `count` islands:
+/// under MPI one island per rank, on threads at most [`MAX_THREAD_ISLANDS`]; `Err` says why not,
+/// for a refusal of `islands.count`. A launcher's ranks without MPI are [`choose`]'s to refuse.
+pub(crate) fn room(count: usize) -> std::result::Result<(), String> {
+    #[cfg(feature = "mpi")]
+    if let Some(t) = super::mpi::Mpi::world() {
+        if count != t.count() {
+            return Err(format!(
+                "{}, but an island run takes one rank per island: run it under `mpirun -np \
+                 {count}`",
+                t.describe()
+            ));
+        }
+        return Ok(());
+    }
+    if count > MAX_THREAD_ISLANDS && launched_ranks() <= 1 {
+        return Err(format!(
+            "the threads transport runs at most {MAX_THREAD_ISLANDS} islands in one process \
+             (each keeps its log file open); run more under `mpirun -np {count}` (built with \
+             `--features mpi`), one island per rank"
+        ));
+    }
+    Ok(())
 }
 
 /// Refuses work that is not an island run (`what` names it: the experiment file, or the

@@ -126,6 +126,13 @@ impl IslandSpec {
         Ok(())
     }
 
+    /// Refuses a count of islands that the transport this process was started for cannot run
+    /// (more than the threads transport holds, or other than mpirun's ranks), naming the file,
+    /// the field, its line and the value: checked when an experiment is loaded to run.
+    pub(crate) fn check_room(&self, src: &Src<'_>) -> Result<()> {
+        launch::room(self.count).map_err(|why| src.field("islands", "count", self.count, &why))
+    }
+
     /// The islands that send to island `i`, in island order.
     pub(crate) fn senders(&self, i: usize) -> Vec<usize> {
         let k = self.count;

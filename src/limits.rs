@@ -169,21 +169,43 @@ impl Budget {
     /// Refuses `cost` if it is over the budget, naming the estimate, the fields it is made of and
     /// the `[budget]` field to raise; `what` names the experiment.
     pub fn admit(&self, cost: &Cost, what: &str) -> crate::Result<()> {
-        for (field, need, allowed, unit) in [
+        self.admit_named(cost, what, |key| {
+            (format!("budget.{key}"), format!("`[budget] {key}`"))
+        })
+    }
+
+    /// [`Budget::admit`] of a budget given on the command line as `{option}work` and
+    /// `{option}memory` (`--budget-`): the refusal names the option to raise.
+    pub fn admit_options(&self, cost: &Cost, what: &str, option: &str) -> crate::Result<()> {
+        self.admit_named(cost, what, |key| {
+            (format!("{option}{key}"), format!("`{option}{key}`"))
+        })
+    }
+
+    /// Refuses `cost` if over the budget; `name` gives the field of a key (`work`, `memory`)
+    /// and how the message tells to raise it.
+    fn admit_named(
+        &self,
+        cost: &Cost,
+        what: &str,
+        name: impl Fn(&str) -> (String, String),
+    ) -> crate::Result<()> {
+        for (key, need, allowed, unit) in [
             ("work", cost.work, self.work, "steps"),
             ("memory", cost.memory, self.memory, "bytes"),
         ] {
             // A NaN estimate is over any budget.
             use std::cmp::Ordering::{Equal, Less};
             if !matches!(need.partial_cmp(&allowed), Some(Less | Equal)) {
+                let (field, raise) = name(key);
                 return Err(crate::Error::Config {
                     file: what.to_string(),
-                    field: Some(format!("budget.{field}")),
+                    field: Some(field),
                     line: None,
                     value: Some(format!("{need:.3e}")),
                     message: format!(
                         "one generation is estimated at {need:.3e} {unit} ({}), over the budget \
-                         of {allowed:.3e} {unit}: lower those fields, or raise `[budget] {field}`",
+                         of {allowed:.3e} {unit}: lower those fields, or raise {raise}",
                         cost.made_of
                     ),
                 });

@@ -677,6 +677,13 @@ struct IdentifyArgs {
     /// The run folder (default: runs/identify-<data file name>).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Steps one epoch may take (as an experiment's `[budget] work`): an identification
+    /// estimated over it is refused before it starts.
+    #[arg(long, default_value_t = animat::limits::WORK, value_parser = finite)]
+    budget_work: f64,
+    /// Bytes one epoch may hold (as an experiment's `[budget] memory`).
+    #[arg(long, default_value_t = animat::limits::MEMORY, value_parser = finite)]
+    budget_memory: f64,
 }
 
 fn identify(a: IdentifyArgs) -> Result<ExitCode> {
@@ -718,6 +725,10 @@ fn identify(a: IdentifyArgs) -> Result<ExitCode> {
         },
         epochs: a.epochs,
         goal: a.goal,
+        budget: animat::limits::Budget {
+            work: a.budget_work,
+            memory: a.budget_memory,
+        },
         out,
         progress: true,
         stop: Some(stop_flag()),

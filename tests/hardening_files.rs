@@ -291,6 +291,7 @@ fn every_real_option_is_finite() {
         &["seeds", "experiments/onemax.toml", "--threshold", "nan"][..],
         &["run", "experiments/onemax.toml", "--stop-grace", "inf"],
         &["identify", "x.csv", "--radius", "1e400"],
+        &["identify", "x.csv", "--budget-work", "nan"],
     ] {
         let o = std::process::Command::new(env!("CARGO_BIN_EXE_animat"))
             .args(args)
@@ -330,6 +331,55 @@ fn the_work_budget_refuses_a_generation_too_long_and_names_its_fields() {
         e.contains("`budget.work`") && e.contains("a positive number"),
         "{e}"
     );
+}
+
+/// `identify --budget-work` and `--budget-memory` are the budget of one epoch: an identification
+/// over it is refused before anything is written, naming the estimate and the option to raise;
+/// a budget that is not a positive number is refused naming the option; one that admits it runs.
+#[test]
+fn identify_takes_a_budget_of_its_own() {
+    let t = tempdir();
+    let data = root().join("tests/data/tsk/mg_train.csv");
+    let out = t.path().join("out");
+    let identify = |extra: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_animat"))
+            .args(["identify", data.to_str().unwrap(), "--inputs", "1,2,3,4"])
+            .args(["--outputs", "5", "--grid", "2", "--epochs", "1"])
+            .args(["--out", out.to_str().unwrap()])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    // 16 rules, 80 unknowns: 580 rows x 80 x 80 = 3.712e6 steps.
+    let o = identify(&["--budget-work", "1e6"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{err}");
+    assert!(
+        err.contains("estimated at 3.712e6 steps")
+            && err.contains("rules (tsk.mfs ^ inputs) 16")
+            && err.contains("over the budget of 1.000e6 steps")
+            && err.contains("raise `--budget-work`"),
+        "{err}"
+    );
+    let o = identify(&["--budget-memory", "1000"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("raise `--budget-memory`"),
+        "{err}"
+    );
+    for v in ["0", "-1"] {
+        let o = identify(&[&format!("--budget-work={v}")]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            !o.status.success()
+                && err.contains(&format!("`--budget-work` = {v}: a positive number")),
+            "{err}"
+        );
+    }
+    assert!(!out.exists(), "nothing written");
+    let o = identify(&["--budget-work", "4e6"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.join("model.fis").is_file());
 }
 
 /// `identify --grid 3` on eight inputs (6 561 rules, 59 049 unknowns) would need some 56 GB

@@ -63,14 +63,19 @@ impl SummaryCsv {
 
     /// The message for a metric the file has no columns of (listing the ones it has).
     fn no_column(&self, metric: &str) -> Error {
+        let logged: Vec<&str> = self
+            .header
+            .iter()
+            .filter_map(|h| h.strip_suffix("_median"))
+            .collect();
+        let logged = if logged.is_empty() {
+            "it holds no logged number: no generation was logged".to_string()
+        } else {
+            format!("the logged numbers are: {}", logged.join(", "))
+        };
         Error::Other(format!(
-            "{}: no column `{metric}_q1` (the logged numbers are: {})",
-            self.path.display(),
-            self.header
-                .iter()
-                .filter_map(|h| h.strip_suffix("_median"))
-                .collect::<Vec<_>>()
-                .join(", ")
+            "{}: no column `{metric}_q1` ({logged})",
+            self.path.display()
         ))
     }
 
@@ -684,6 +689,15 @@ mod tests {
         let e = read_summary(&a, "q").unwrap_err().to_string();
         assert!(
             e.contains("summary.csv") && e.contains("q_q1") && e.contains("p"),
+            "{e}"
+        );
+        // A summary of runs that logged no generation says so.
+        let none = dir.path().join("none");
+        std::fs::create_dir_all(&none).unwrap();
+        std::fs::write(none.join("summary.csv"), "generation\n").unwrap();
+        let e = read_summary(&none, "p").unwrap_err().to_string();
+        assert!(
+            e.contains("p_q1") && e.contains("no generation was logged"),
             "{e}"
         );
         let methods = [

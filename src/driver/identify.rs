@@ -10,6 +10,7 @@ use super::experiment::Experiment;
 use super::registry::Configured;
 use super::run::{RunOptions, Summary, start};
 use crate::config::Src;
+use crate::limits::Budget;
 use crate::system::tsk::{DataSpec, Init, TskConfig, TskIdentify, TskSpec};
 use crate::system::{ProblemType, System};
 use crate::tsk::TskModel;
@@ -37,6 +38,10 @@ pub struct IdentifyOptions {
     /// The error goal: stop when the score (check RMSE with check data, else training RMSE)
     /// reaches it.
     pub goal: Option<f64>,
+    /// The work and memory one epoch may take (`--budget-work`, `--budget-memory`; the
+    /// library's default, [`Budget::default`], unless given): an identification estimated over
+    /// it is refused before anything runs.
+    pub budget: Budget,
     /// The run folder; the model is saved there as `model.fis` and `model.json`.
     pub out: PathBuf,
     /// Show a progress bar.
@@ -83,7 +88,15 @@ pub fn identify(opts: &IdentifyOptions) -> Result<Identified> {
     if let Some(g) = opts.goal
         && !(g.is_finite() && g >= 0.0)
     {
-        return Err(Error::param("goal", g, "an error >= 0"));
+        return Err(Error::param("--goal", g, "an error >= 0"));
+    }
+    for (option, v) in [
+        ("--budget-work", opts.budget.work),
+        ("--budget-memory", opts.budget.memory),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(Error::param(option, v, "a positive number"));
+        }
     }
     let cwd = std::env::current_dir().map_err(|e| Error::io(".", e))?;
     let text = |p: &Path| p.display().to_string();
@@ -102,6 +115,8 @@ pub fn identify(opts: &IdentifyOptions) -> Result<Identified> {
     let src = Src::new("", "animat identify");
     TskIdentify::check(&config, &src)?;
     TskIdentify::resolve(&mut config, &cwd, &src)?;
+    opts.budget
+        .admit_options(&TskIdentify::cost(&config)?, "animat identify", "--budget-")?;
     let name = opts
         .train
         .file_stem()
@@ -114,7 +129,7 @@ pub fn identify(opts: &IdentifyOptions) -> Result<Identified> {
         threads: 0,
         checkpoint: Default::default(),
         islands: None,
-        budget: Default::default(),
+        budget: opts.budget,
         system: Box::new(Configured::<TskIdentify> {
             config: config.clone(),
         }),

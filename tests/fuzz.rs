@@ -873,7 +873,10 @@ fn identify_runs_or_refuses() {
             for f in &r.files {
                 prop_assert!(f.is_file(), "{} not written", f.display());
             }
+            // The model evaluates, and the saved `.fis` reads back.
             prop_assert!(r.model.to_system().engine().is_ok());
+            let saved = FuzzySystem::load(&opts.out.join("model.fis"));
+            prop_assert!(saved.is_ok(), "{:?}", saved.err());
             std::fs::remove_dir_all(&case).unwrap();
             Ok(())
         })

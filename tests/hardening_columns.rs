@@ -1,6 +1,7 @@
 //! A TSK identification's columns: a column given twice (as an input twice, or as an input and an
-//! output, by name or by number) and a data row with more cells than the header are refused,
-//! naming the option or the file, the row and the column.
+//! output, by name or by number), columns chosen by number whose header names repeat or are no
+//! variable names, and a data row with more cells than the header are refused, naming the option
+//! or the file, the row and the column.
 
 mod common;
 
@@ -95,4 +96,50 @@ fn a_row_with_more_cells_than_the_header_is_refused() {
     std::fs::write(&p, "a,b,y\n1,2,3\n4,5,6,\n7,8,9\n1,1,1\n").unwrap();
     let d = Dataset::load(&p, &strings(&["a", "b"]), &strings(&["y"]), 0).unwrap();
     assert_eq!(d.len(), 4);
+}
+
+/// The model's variables take the header's names: columns chosen by number whose names repeat,
+/// or a name no controller format carries, are refused at the header (the model saved would
+/// not read back), naming the file, the row, the columns and the name; `identify` writes nothing.
+#[test]
+fn columns_whose_header_names_cannot_name_the_model_are_refused() {
+    let dir = tempdir();
+    let p = dir.path().join("names.csv");
+    let rows = "1,2,3,4\n2,3,4,5\n3,5,7,9\n4,4,1,2\n5,1,2,8\n";
+    std::fs::write(&p, format!("a,a,b,y\n{rows}")).unwrap();
+    let load = |inputs: &[&str], outputs: &[&str]| {
+        Dataset::load(&p, &strings(inputs), &strings(outputs), 0)
+            .unwrap_err()
+            .to_string()
+    };
+    let e = load(&["1", "2"], &["y"]);
+    assert!(
+        e.contains("names.csv: row 1: columns 1 (input `1`) and 2 (input `2`) are both named `a`"),
+        "{e}"
+    );
+    std::fs::write(&p, format!("a,time (s),,y\n{rows}")).unwrap();
+    let e = load(&["1", "2"], &["y"]);
+    assert!(
+        e.contains("row 1: input column 2 (`2`) is named `time (s)`"),
+        "{e}"
+    );
+    let e = load(&["1"], &["3"]);
+    assert!(e.contains("output column 3 (`3`) is named ``"), "{e}");
+    // The columns not chosen may be named anyhow.
+    assert_eq!(
+        Dataset::load(&p, &strings(&["a"]), &strings(&["y"]), 0)
+            .unwrap()
+            .len(),
+        5
+    );
+    // The command line refuses before it writes anything.
+    let out = dir.path().join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_animat"))
+        .args(["identify", p.to_str().unwrap(), "--inputs", "1,2"])
+        .args(["--outputs", "4", "--out", out.to_str().unwrap()])
+        .output()
+        .expect("animat runs");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("`time (s)`"), "{err}");
+    assert!(!out.exists(), "nothing written");
 }

@@ -458,7 +458,7 @@ impl Mf {
 }
 
 /// A name that FLL, `.fis` and FCL all carry unchanged: letters, digits, `_`, `-` and `.`.
-fn valid_name(name: &str) -> bool {
+pub(crate) fn valid_name(name: &str) -> bool {
     !name.is_empty()
         && name
             .chars()

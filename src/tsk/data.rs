@@ -87,8 +87,9 @@ impl Dataset {
     /// `path`: the outputs of row `t + lag` are paired with the inputs of row `t` (`lag = 1`
     /// identifies one step ahead). Errors name the file, the row (1 = the header) and the column:
     /// a missing value, a cell that is not a finite number or is beyond
-    /// [`limits::TSK_VALUE`](crate::limits::TSK_VALUE) in magnitude, an unknown column, fewer
-    /// samples than inputs + 1.
+    /// [`limits::TSK_VALUE`](crate::limits::TSK_VALUE) in magnitude, an unknown column, a column
+    /// whose header name is not a variable name (letters, digits, `_`, `-`, `.`) or repeats
+    /// another chosen column's, fewer samples than inputs + 1.
     pub fn load(path: &Path, inputs: &[String], outputs: &[String], lag: usize) -> Result<Self> {
         let name = path.display().to_string();
         let bad = |row: u64, msg: String| Error::Other(format!("{name}: row {row}: {msg}"));
@@ -146,6 +147,38 @@ impl Dataset {
                         header[all[k]],
                         role(j),
                         given[j],
+                        role(k),
+                        given[k]
+                    ),
+                ));
+            }
+        }
+        // The model's variables take the header's names: each a name every controller format
+        // carries, no two alike (a header may repeat a name that the columns' numbers choose).
+        for (k, &c) in all.iter().enumerate() {
+            let named = &header[c];
+            if !crate::fuzzy::valid_name(named) {
+                return Err(bad(
+                    1,
+                    format!(
+                        "{} column {} (`{}`) is named `{named}`: the model's variables take the \
+                         header's names, of letters, digits, `_`, `-` and `.`",
+                        role(k),
+                        c + 1,
+                        given[k]
+                    ),
+                ));
+            }
+            if let Some(j) = all[..k].iter().position(|&d| header[d] == *named) {
+                return Err(bad(
+                    1,
+                    format!(
+                        "columns {} ({} `{}`) and {} ({} `{}`) are both named `{named}`: the \
+                         model's variables take the header's names, one each",
+                        all[j] + 1,
+                        role(j),
+                        given[j],
+                        c + 1,
                         role(k),
                         given[k]
                     ),

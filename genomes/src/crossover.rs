@@ -1,7 +1,7 @@
 use rand::{Rng, RngExt};
 use serde::{Deserialize, Serialize};
 
-use crate::{BitString, Bounds, GenomeError, RealVector, check_probability, exp_log};
+use crate::{BitString, Bounds, GenomeError, RealVector, check_eta, check_probability, exp_log};
 
 /// Recombines two parents in place into two children.
 ///
@@ -137,15 +137,8 @@ fn half() -> f64 {
 impl SbxBounded {
     /// SBX with distribution index `eta` (> 0) in `bounds`, crossing each gene with probability 0.5.
     pub fn new(eta: f64, bounds: Bounds) -> Result<Self, GenomeError> {
-        if !(eta.is_finite() && eta > 0.0) {
-            return Err(GenomeError::OutOfRange {
-                name: "eta",
-                value: eta.to_string(),
-                expected: "a finite number > 0",
-            });
-        }
         Ok(Self {
-            eta,
+            eta: check_eta(eta)?,
             gene_rate: 0.5,
             bounds,
         })

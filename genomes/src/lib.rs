@@ -9,7 +9,7 @@
 //!   and fuzzy rules as integer fields ([`FuzzyRule`]) in variable-length [`RuleSet`]s.
 //! * Operators as values: [`Selection`] ([`Tournament`], [`Rank`], [`Roulette`], [`Proportional`]),
 //!   [`Crossover`] ([`OnePoint`], [`TwoPoint`], [`Uniform`], [`SbxBounded`]) and [`Mutation`]
-//!   ([`BitFlip`], [`Gaussian`]). Every stochastic function takes its generator explicitly.
+//!   ([`BitFlip`], [`Gaussian`], [`Polynomial`]). Every stochastic function takes its generator explicitly.
 //! * [`Population`]: genomes with their scores, and per-generation [`Stats`].
 //!
 //! ```
@@ -36,7 +36,7 @@ mod selection;
 
 pub use bits::BitString;
 pub use crossover::{Crossover, OnePoint, SbxBounded, TwoPoint, Uniform};
-pub use mutation::{BernoulliSkip, BitFlip, Gaussian, Mutation};
+pub use mutation::{BernoulliSkip, BitFlip, Gaussian, Mutation, Polynomial};
 pub use population::{Objective, Population, Stats};
 pub use real::{Bounds, RealVector};
 pub use rules::{FuzzyRule, RuleCrossover, RuleMutation, RuleSet, RuleSetShape, RuleShape};
@@ -92,6 +92,19 @@ pub(crate) fn check_probability(name: &'static str, p: f64) -> Result<f64, Genom
             name,
             value: p.to_string(),
             expected: "a probability in [0, 1]",
+        })
+    }
+}
+
+/// Checks that a distribution index (SBX's, polynomial mutation's) is a finite number > 0.
+pub(crate) fn check_eta(eta: f64) -> Result<f64, GenomeError> {
+    if eta.is_finite() && eta > 0.0 {
+        Ok(eta)
+    } else {
+        Err(GenomeError::OutOfRange {
+            name: "eta",
+            value: eta.to_string(),
+            expected: "a finite number > 0",
         })
     }
 }

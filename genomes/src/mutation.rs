@@ -3,7 +3,7 @@ use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
-use crate::{BitString, Bounds, GenomeError, RealVector, check_probability};
+use crate::{BitString, Bounds, GenomeError, RealVector, check_eta, check_probability, exp_log};
 
 /// Changes a genome in place.
 pub trait Mutation<G> {
@@ -268,6 +268,84 @@ impl Mutation<RealVector> for Gaussian {
     }
 }
 
+/// Deb's bounded polynomial mutation (Deb and Goyal 1996, in the form of Deb's NSGA-II code and
+/// pymoo's `PM`): each gene is chosen independently with probability `rate` (1/n is usual) and
+/// moved by `deltaq * (high - low)`, where `deltaq` in `[-1, 1]` is drawn from a polynomial
+/// distribution of index `eta` shaped so that the child stays in the box (larger `eta`: smaller
+/// steps). With `delta1 = (x - low) / (high - low)`, `delta2 = (high - x) / (high - low)` and a
+/// uniform `u`:
+///
+/// * `u <= 0.5`: `deltaq = (2u + (1 - 2u) (1 - delta1)^(eta + 1))^(1 / (eta + 1)) - 1`;
+/// * `u > 0.5`: `deltaq = 1 - (2 (1 - u) + 2 (u - 0.5) (1 - delta2)^(eta + 1))^(1 / (eta + 1))`.
+///
+/// The child is clipped to the box against rounding. The root is taken as
+/// `exp(ln v / (eta + 1))` with the crate's own logarithm and exponential, and the power as an
+/// integer power when `eta + 1` is an integer of at most 64, so that for such an `eta` the
+/// children are the same bits on every machine; another `eta` takes the C library's `powf`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Polynomial {
+    /// Distribution index (> 0): large values make small steps.
+    pub eta: f64,
+    /// Per-gene mutation probability.
+    pub rate: f64,
+    /// The box every gene lies in.
+    pub bounds: Bounds,
+}
+
+impl Polynomial {
+    /// Polynomial mutation of index `eta` (finite, > 0), per-gene probability `rate`, in `bounds`.
+    pub fn new(eta: f64, rate: f64, bounds: Bounds) -> Result<Self, GenomeError> {
+        Ok(Self {
+            eta: check_eta(eta)?,
+            rate: check_probability("rate", rate)?,
+            bounds,
+        })
+    }
+
+    /// The gene `x` moved for the uniform draw `u` in `[0, 1)` (see the type).
+    #[inline]
+    pub fn perturb(&self, x: f64, u: f64) -> f64 {
+        let (low, high) = (self.bounds.low, self.bounds.high);
+        let width = high - low;
+        let e1 = self.eta + 1.0;
+        let pow = |b: f64| match (e1.fract() == 0.0 && e1 <= 64.0).then_some(e1 as i32) {
+            Some(n) => b.powi(n),
+            None => b.powf(e1),
+        };
+        let root = |v: f64| exp_log::exp(exp_log::ln(v) / e1);
+        let deltaq = if u <= 0.5 {
+            let xy = 1.0 - (x - low) / width;
+            root(2.0 * u + (1.0 - 2.0 * u) * pow(xy)) - 1.0
+        } else {
+            let xy = 1.0 - (high - x) / width;
+            1.0 - root(2.0 * (1.0 - u) + 2.0 * (u - 0.5) * pow(xy))
+        };
+        self.bounds.clip(x + deltaq * width)
+    }
+
+    /// [`Mutation::mutate`] with the trials prepared once (`skip` must be
+    /// `BernoulliSkip::new(self.rate)`; the result is the same).
+    #[inline]
+    pub fn mutate_with<R: Rng + ?Sized>(
+        &self,
+        skip: &BernoulliSkip,
+        g: &mut RealVector,
+        rng: &mut R,
+    ) {
+        let values = &mut g.values;
+        skip.for_each(values.len(), rng, |i, rng| {
+            values[i] = self.perturb(values[i], rng.random::<f64>());
+        });
+    }
+}
+
+impl Mutation<RealVector> for Polynomial {
+    fn mutate<R: Rng + ?Sized>(&self, g: &mut RealVector, rng: &mut R) {
+        self.mutate_with(&BernoulliSkip::new(self.rate), g, rng);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -368,5 +446,58 @@ mod tests {
         m.mutate(&mut g, &mut rng);
         assert!(g.values.iter().all(|x| (-1.0..=1.0).contains(x)));
         assert!(g.values.iter().any(|&x| x == 1.0 || x == -1.0));
+    }
+
+    #[test]
+    fn polynomial_follows_debs_formula_and_stays_in_the_box() {
+        let b = Bounds::new(-1.0, 3.0).unwrap();
+        let m = Polynomial::new(20.0, 1.0, b).unwrap();
+        // Deb's formula written out with the C library's powers.
+        let deb = |x: f64, u: f64| {
+            let (d1, d2) = ((x + 1.0) / 4.0, (3.0 - x) / 4.0);
+            let p = 1.0 / 21.0;
+            let dq = if u <= 0.5 {
+                (2.0 * u + (1.0 - 2.0 * u) * (1.0 - d1).powf(21.0)).powf(p) - 1.0
+            } else {
+                1.0 - (2.0 * (1.0 - u) + 2.0 * (u - 0.5) * (1.0 - d2).powf(21.0)).powf(p)
+            };
+            (x + dq * 4.0).clamp(-1.0, 3.0)
+        };
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(9);
+        for _ in 0..20_000 {
+            let x = rng.random_range(-1.0..=3.0);
+            let u = rng.random::<f64>();
+            let y = m.perturb(x, u);
+            assert!((-1.0..=3.0).contains(&y), "{x} {u} -> {y}");
+            assert!(
+                (y - deb(x, u)).abs() < 1e-12,
+                "{x} {u}: {y} vs {}",
+                deb(x, u)
+            );
+        }
+        // u = 0.5 leaves the gene where it is; u -> 0 and u -> 1 reach the bounds.
+        assert!((m.perturb(1.0, 0.5) - 1.0).abs() < 1e-15);
+        assert!((m.perturb(1.0, 0.0) + 1.0).abs() < 1e-12);
+        assert!((m.perturb(1.0, 1.0 - f64::EPSILON / 2.0) - 3.0).abs() < 1e-9);
+        // A step is small for a large index: eta = 20 moves most genes by a few percent.
+        let mut g = RealVector {
+            values: vec![1.0; 10_000],
+        };
+        m.mutate(&mut g, &mut rng);
+        let moved: Vec<f64> = g.values.iter().map(|v| (v - 1.0).abs() / 4.0).collect();
+        let median = {
+            let mut s = moved.clone();
+            s.sort_by(f64::total_cmp);
+            s[s.len() / 2]
+        };
+        assert!(median > 0.005 && median < 0.05, "median step {median}");
+        assert!(Polynomial::new(0.0, 0.1, b).is_err());
+        assert!(Polynomial::new(20.0, 1.5, b).is_err());
+        // A non-integral index takes powf and is still Deb's distribution, in the box.
+        let m = Polynomial::new(2.5, 1.0, b).unwrap();
+        for _ in 0..1000 {
+            let y = m.perturb(rng.random_range(-1.0..=3.0), rng.random::<f64>());
+            assert!((-1.0..=3.0).contains(&y));
+        }
     }
 }

@@ -7,6 +7,9 @@
 //! * [`Environment`]: a step-wise world for lifetime learners (`reset`, then `step` per action).
 //! * [`Arena`]: an episodic evaluator for evolution (`evaluate(candidate, rng) -> score`).
 //! * Benchmarks: [`OneMax`] and [`Rastrigin`], defined exactly as the baselines' workloads.
+//! * [`Objectives`]: an evaluator of several objectives at once, for multi-objective evolution;
+//!   the test problems [`Zdt`] (ZDT1, ZDT2, ZDT3) and [`Dtlz2`] with their true fronts
+//!   ([`KnownFront`]).
 //! * [`ObstacleCourse`]: the infrared obstacle course of the fuzzy Q-learning robot.
 //! * [`humanoid`]: a sagittal-plane humanoid walking with given hip parameters (multi-link ZMP).
 //! * [`Maze`]: the sonar robot's maze of the fuzzy classifier systems, layouts in `arenas/layouts/`.
@@ -30,6 +33,7 @@ pub mod fixed;
 mod geometry;
 pub mod humanoid;
 mod maze;
+mod moo;
 mod walker;
 
 pub use benchmarks::{OneMax, Rastrigin, cos_2pi, rastrigin_sum};
@@ -37,6 +41,7 @@ pub use course::{COURSE_ACTIONS, CourseLayout, CourseRobot, ObstacleCourse, Trac
 pub use maze::{
     DistanceField, Ending, FIELD_CELL, Maze, MazeLayout, Proximity, SONAR_ANGLES, SonarRobot,
 };
+pub use moo::{Dtlz2, KnownFront, UNIT_BOX, ZDT3_PIECES, Zdt, ZdtKind, unit_ball_orthant};
 
 pub use walker::{Carry, G, MIN_DT, Sense, Side, Stride, Walker, WalkerSpec, fsr_read, fsr_zmp};
 
@@ -137,6 +142,76 @@ pub trait Arena<C: ?Sized>: Sync {
     fn lower_is_better(&self) -> bool {
         false
     }
+}
+
+/// An evaluator of several objectives at once: what a multi-objective evolver (NSGA-II) scores
+/// a candidate in, where [`Arena`] gives one score.
+///
+/// Each objective has its own direction ([`Objectives::lower_is_better`]) and name; the
+/// evaluation writes all of them into a caller's buffer, so the hot loop allocates nothing. Like
+/// [`Arena::evaluate`], [`Objectives::evaluate_into`] must be a pure function of the candidate
+/// and the generator, so that a run is reproducible for any thread count; it may return
+/// non-finite values, which the evolver refuses (naming the generation and the arena).
+///
+/// ```
+/// use animat_arenas::{ArenaError, Objectives};
+/// use rand::Rng;
+///
+/// /// Schaffer's problem: minimise x^2 and (x - 2)^2.
+/// struct Schaffer;
+/// impl Objectives<[f64]> for Schaffer {
+///     fn count(&self) -> usize {
+///         2
+///     }
+///     fn label(&self) -> String {
+///         "Schaffer's problem".into()
+///     }
+///     fn evaluate_into<R: Rng + ?Sized>(
+///         &self,
+///         x: &[f64],
+///         _: &mut R,
+///         out: &mut [f64],
+///     ) -> Result<(), ArenaError> {
+///         out[0] = x[0] * x[0];
+///         out[1] = (x[0] - 2.0) * (x[0] - 2.0);
+///         Ok(())
+///     }
+/// }
+/// let mut rng = <rand_xoshiro::Xoshiro256PlusPlus as rand::SeedableRng>::seed_from_u64(1);
+/// let mut f = [0.0; 2];
+/// Schaffer.evaluate_into(&[1.0][..], &mut rng, &mut f).unwrap();
+/// assert_eq!(f, [1.0, 1.0]);
+/// assert!(Schaffer.lower_is_better(1));
+/// assert_eq!(Schaffer.name(1), "f2");
+/// ```
+pub trait Objectives<C: ?Sized>: Sync {
+    /// How many objectives every evaluation gives (at least 1).
+    fn count(&self) -> usize;
+
+    /// True when smaller values of objective `k` (from 0) are better, a cost (the default), false
+    /// when larger ones are, a fitness.
+    fn lower_is_better(&self, k: usize) -> bool {
+        let _ = k;
+        true
+    }
+
+    /// The name of objective `k` (from 0), for logs, files and pictures: `f1`, `f2`, ... by
+    /// default.
+    fn name(&self, k: usize) -> String {
+        format!("f{}", k + 1)
+    }
+
+    /// What the arena is, for messages ("ZDT1 with 30 variables").
+    fn label(&self) -> String;
+
+    /// Writes the [`count`](Objectives::count) objectives of `candidate` into `out` (of that
+    /// length); stochastic arenas draw from `rng` only.
+    fn evaluate_into<R: Rng + ?Sized>(
+        &self,
+        candidate: &C,
+        rng: &mut R,
+        out: &mut [f64],
+    ) -> Result<(), ArenaError>;
 }
 
 /// What one [`Environment::step`] gives besides the new observation.

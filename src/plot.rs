@@ -454,8 +454,30 @@ pub struct Panel<'a> {
 /// Draws `panels` side by side, `columns` to a row (each 600 x 420, with its own title, legend
 /// and axes), under one `title`, into a PNG at `path`.
 pub fn panels(path: &Path, title: &str, columns: usize, panels: &[Panel<'_>]) -> Result<()> {
-    let columns = columns.clamp(1, panels.len().max(1));
-    let rows = panels.len().div_ceil(columns).max(1);
+    grid(path, title, columns, panels.len(), |area, k| {
+        let panel = &panels[k];
+        draw_lines(
+            area,
+            &panel.title,
+            panel.x_label,
+            panel.y_label,
+            &two_wide(&panel.series),
+        )
+        .map(|_| ())
+    })
+}
+
+/// Draws `count` charts side by side, `columns` to a row (each 600 x 420, drawn by
+/// `draw(area, k)`), under one `title`, into a PNG at `path`.
+fn grid(
+    path: &Path,
+    title: &str,
+    columns: usize,
+    count: usize,
+    draw_one: impl Fn(&Area<'_>, usize) -> Result<(), String>,
+) -> Result<()> {
+    let columns = columns.clamp(1, count.max(1));
+    let rows = count.div_ceil(columns).max(1);
     let size = (600 * columns as u32, 420 * rows as u32 + 40);
     let root = BitMapBackend::new(path, size).into_drawing_area();
     fonts();
@@ -465,19 +487,75 @@ pub fn panels(path: &Path, title: &str, columns: usize, panels: &[Panel<'_>]) ->
             .margin(TOP, 0, 0, 0)
             .titled(title, ("sans-serif", TITLE_FONT))
             .map_err(|e| e.to_string())?;
-        for (area, panel) in body.split_evenly((rows, columns)).iter().zip(panels) {
-            draw_lines(
-                area,
-                &panel.title,
-                panel.x_label,
-                panel.y_label,
-                &two_wide(&panel.series),
-            )?;
+        for (k, area) in body
+            .split_evenly((rows, columns))
+            .iter()
+            .enumerate()
+            .take(count)
+        {
+            draw_one(area, k)?;
         }
         Ok(())
     };
     draw().map_err(|e| err(path, e))?;
     root.present().map_err(|e| err(path, e))
+}
+
+/// Points drawn as square dots of one colour, for [`scatter`].
+pub struct Dots<'a> {
+    /// Legend label (an empty label has no legend entry).
+    pub label: &'a str,
+    /// The points `(x, y)`.
+    pub points: Vec<(f64, f64)>,
+    /// Their colour.
+    pub color: RGBColor,
+    /// The dots' side, pixels.
+    pub size: u32,
+}
+
+/// One chart of a [`scatter`] picture.
+pub struct DotPanel<'a> {
+    /// The chart's title.
+    pub title: String,
+    /// The x axis's label.
+    pub x_label: &'a str,
+    /// The y axis's label.
+    pub y_label: &'a str,
+    /// Its sets of points, the first drawn on top.
+    pub dots: Vec<Dots<'a>>,
+}
+
+/// Draws `panels` of points side by side, `columns` to a row (each 600 x 420, with its own
+/// title, legend and axes covering every point), under one `title`, into a PNG at `path`: fronts
+/// of a multi-objective run, say.
+pub fn scatter(path: &Path, title: &str, columns: usize, panels: &[DotPanel<'_>]) -> Result<()> {
+    grid(path, title, columns, panels.len(), |area, k| {
+        let panel = &panels[k];
+        // Each point alone between non-finite ones: the line's pen stamps one square there.
+        let apart: Vec<Vec<(f64, f64)>> = panel
+            .dots
+            .iter()
+            .map(|d| {
+                d.points
+                    .iter()
+                    .flat_map(|&p| [p, (f64::NAN, f64::NAN)])
+                    .collect()
+            })
+            .collect();
+        let styled: Vec<Styled<'_>> = panel
+            .dots
+            .iter()
+            .zip(&apart)
+            .map(|(d, points)| Styled {
+                label: d.label.to_string(),
+                points,
+                color: d.color,
+                width: d.size.max(1),
+                band: false,
+            })
+            .collect();
+        draw_lines(area, &panel.title, panel.x_label, panel.y_label, &styled).map(|_| ())
+    })
 }
 
 /// `series` as lines two pixels wide.

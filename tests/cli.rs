@@ -515,6 +515,62 @@ fn kill_9_loses_at_most_the_trial_in_progress_and_resumes_exactly() {
     assert_eq!(logged_generations(&dir), (1..=at + 4).collect::<Vec<_>>());
 }
 
+/// NSGA-II killed with SIGKILL mid-run (no chance to clean up) resumes from its newest
+/// checkpoint to the digest of an uninterrupted run, its log exactly once per generation.
+#[test]
+fn nsga2_killed_with_9_resumes_to_the_uninterrupted_run() {
+    let t = tempdir();
+    let file = t.path().join("zdt1.toml");
+    let text = std::fs::read_to_string(root().join("experiments/zdt1.toml"))
+        .unwrap()
+        .replace("max_overhead = 0.015", "every_generations = 25");
+    std::fs::write(&file, text).unwrap();
+    let dir = t.path().join("run");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_animat"))
+        .args([
+            "run",
+            p(&file),
+            "--out",
+            p(&dir),
+            "--generations",
+            "100000000",
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // Killed once a checkpoint is there (the log has passed generation 25).
+    let log = dir.join("log.jsonl");
+    for _ in 0..2000 {
+        if std::fs::read_to_string(&log).is_ok_and(|s| s.lines().count() > 60) {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let at: u64 = field(&ok(&["inspect", p(&dir)]), "generation")
+        .parse()
+        .unwrap();
+    assert!(at >= 25 && at.is_multiple_of(25), "stopped at {at}");
+    let target = (at + 30).to_string();
+    let resumed = ok(&["resume", p(&dir), "--generations", &target]);
+    assert!(
+        resumed.contains(&format!("resumed from generation {at}")),
+        "{resumed}"
+    );
+    let fresh = ok(&[
+        "run",
+        p(&file),
+        "--out",
+        p(&t.path().join("fresh")),
+        "--generations",
+        &target,
+    ]);
+    assert_eq!(field(&resumed, "digest"), field(&fresh, "digest"));
+    assert_eq!(logged_generations(&dir), (0..=at + 30).collect::<Vec<_>>());
+}
+
 #[test]
 fn seeds_summarises_many_runs() {
     let t = tempdir();

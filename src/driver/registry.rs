@@ -273,6 +273,10 @@ impl Registry {
             .with::<walker::WalkerPgrl>()
             .with::<hip_ga::HipGaDfql>()
             .with::<walker_ga::WalkerGa>()
+            .with::<moo::Zdt1Nsga2>()
+            .with::<moo::Zdt2Nsga2>()
+            .with::<moo::Zdt3Nsga2>()
+            .with::<moo::Dtlz2Nsga2>()
     }
 
     /// This registry and system `S`, which replaces a system of the same kind.

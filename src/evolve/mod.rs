@@ -2,6 +2,9 @@
 //!
 //! [`batch`] is the seeded parallel evaluation any evolver can use for the several things it
 //! scores per generation (the [`Ga`] does).
+//!
+//! [`Nsga2`] is the multi-objective evolver; [`pareto`] holds its tools (non-dominated sorting,
+//! crowding distance, hypervolume).
 
 /// The methods of [`Evolver`] for a wrapper that steps as the evolver it reaches with `$inner`
 /// from `$s` (its `self`) does, with the same state and best: a reference, an `Arc`, an evolver
@@ -37,12 +40,15 @@ pub(crate) use delegated_evolver;
 pub mod batch;
 pub(crate) mod ga;
 mod migrate;
+pub mod nsga2;
+pub mod pareto;
 
 pub use batch::{Batch, Split};
 pub use ga::{
     Breeder, Ga, GaParams, GaState, Innate, Learns, Life, Lifetime, LifetimeMode, Operators, Select,
 };
 pub use migrate::{Migrate, Migrating, Migration};
+pub use nsga2::{Front, Member, Nsga2, Nsga2Params, Nsga2State, SbxPolynomial};
 
 use animat_genomes::{Objective, Stats};
 use serde::Serialize;

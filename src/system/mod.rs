@@ -26,6 +26,7 @@ pub mod hip;
 pub mod hip_ga;
 pub mod maze;
 pub mod michigan;
+pub mod moo;
 pub mod obstacle;
 pub mod obstacle_ga;
 pub mod pittsburgh;

@@ -72,6 +72,7 @@ macro_rules! by_chunks {
 use by_chunks;
 
 /// `ln x`, glibc's bits (see the module).
+#[inline(always)]
 pub(crate) fn ln(x: f64) -> f64 {
     if ln_main_applies(x) {
         ln_main(x)
@@ -81,6 +82,7 @@ pub(crate) fn ln(x: f64) -> f64 {
 }
 
 /// `exp x`, glibc's bits (see the module).
+#[inline(always)]
 pub(crate) fn exp(x: f64) -> f64 {
     if exp_main_applies(x) {
         exp_main(x)

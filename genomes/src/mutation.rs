@@ -313,7 +313,7 @@ impl Polynomial {
             Some(n) => b.powi(n),
             None => b.powf(e1),
         };
-        let root = |v: f64| exp_log::exp(exp_log::ln(v) / e1);
+        let root = |v: f64| root(v, e1);
         let deltaq = if u <= 0.5 {
             let xy = 1.0 - (x - low) / width;
             root(2.0 * u + (1.0 - 2.0 * u) * pow(xy)) - 1.0
@@ -338,6 +338,17 @@ impl Polynomial {
             values[i] = self.perturb(values[i], rng.random::<f64>());
         });
     }
+}
+
+/// `v^(1 / e1)` as `exp(ln v / e1)`, by the crate's own logarithm and exponential.
+///
+/// Compiled twice, for the baseline x86-64 and for AVX2 with FMA, chosen once at run time by the
+/// CPU (the `multiversion` crate): the two run the same operations (the fused ones are exact on
+/// either, but without the instruction a software routine, several times slower), so the same
+/// bits.
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+fn root(v: f64, e1: f64) -> f64 {
+    exp_log::exp(exp_log::ln(v) / e1)
 }
 
 impl Mutation<RealVector> for Polynomial {

@@ -165,7 +165,8 @@ fn the_run_folder_holds_the_final_front() {
             })
             .collect();
         let costs = vec![true; m];
-        // Mutually non-dominated, and of the hypervolume the log says.
+        // Mutually non-dominated, and of the hypervolume the log says (to the last bits, which
+        // serde_json's reading of decimals may miss).
         assert_eq!(pareto::non_dominated_sort(&points, m, &costs).len(), 1);
         let reference: Vec<f64> = json["reference"]
             .as_array()
@@ -173,10 +174,9 @@ fn the_run_folder_holds_the_final_front() {
             .iter()
             .map(|v| v.as_f64().unwrap())
             .collect();
-        assert_eq!(
-            pareto::hypervolume(&points, m, &reference, &costs),
-            last["hypervolume"].as_f64().unwrap()
-        );
+        let hv = pareto::hypervolume(&points, m, &reference, &costs);
+        let logged = last["hypervolume"].as_f64().unwrap();
+        assert!((hv - logged).abs() < 1e-12, "{file}: {hv} vs {logged}");
         assert!(json["true_hypervolume"].as_f64().unwrap() > last["hypervolume"].as_f64().unwrap());
     }
     // Generation 0 made again from the seed is the logged one.

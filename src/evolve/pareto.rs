@@ -38,23 +38,31 @@ pub fn dominates(a: &[f64], b: &[f64], minimize: &[bool]) -> bool {
     better
 }
 
-/// The points as costs: each objective to maximise negated, into `out` (cleared first).
+/// The points as costs: each objective to maximise negated, into `out` (cleared first). A zero
+/// is made `+0` (`x + 0.0`), so that the order of [`f64::total_cmp`] is the order of `<` on the
+/// costs.
 fn as_costs(points: &[f64], m: usize, minimize: &[bool], out: &mut Vec<f64>) {
     out.clear();
     out.extend(points.chunks_exact(m.max(1)).flat_map(|p| {
         p.iter()
             .zip(minimize)
-            .map(|(&v, &min)| if min { v } else { -v })
+            .map(|(&v, &min)| if min { v + 0.0 } else { -v + 0.0 })
     }));
 }
 
-/// Deb's fast non-dominated sort with its buffers kept from one sort to the next (an evolver
-/// sorts every generation and allocates nothing once they have grown).
+/// Fast non-dominated sorting with its buffers kept from one sort to the next (an evolver sorts
+/// every generation and allocates nothing once they have grown).
 ///
 /// The points are first put in lexicographic order of their costs (ties by index), in which no
-/// point can dominate one before it; then each pair is compared once, as in Deb, Pratap,
-/// Agarwal and Meyarivan (2002), for `O(m n^2)` comparisons: the dominated sets are rows of a bit
-/// matrix, and the fronts are peeled off by counting down how many points dominate each one.
+/// point can dominate one before it. Then, for any number of objectives, Deb's fast
+/// non-dominated sort (Deb, Pratap, Agarwal and Meyarivan 2002; [`Sorter::sort_by_counts`]):
+/// each pair is compared once, `O(m n^2)` comparisons, the dominated sets are rows of a bit
+/// matrix, and the fronts are peeled off by counting down how many points dominate each one. For
+/// two objectives [`Sorter::sort`] takes a sweep of `O(n log n)` instead, which gives the same
+/// fronts (Jensen 2003): in lexicographic order each front is a staircase whose last member so
+/// far dominates a new point exactly when some member does, and a point dominated by a member of
+/// front `k` is dominated by one of every front before `k`, so its front is found by a binary
+/// search over the fronts' last members.
 #[derive(Clone, Debug, Default)]
 pub struct Sorter {
     costs: Vec<f64>,
@@ -66,6 +74,8 @@ pub struct Sorter {
     count: Vec<u32>,
     members: Vec<usize>,
     starts: Vec<usize>,
+    /// The sweep's last member of each front, then each front's next free place.
+    last: Vec<usize>,
 }
 
 impl Sorter {
@@ -77,37 +87,29 @@ impl Sorter {
     /// Sorts `points` (of `m` objectives) into fronts, stopping once at least `enough` points
     /// are in fronts (`points.len() / m` or more sorts them all). The fronts are then
     /// [`Sorter::front`]`(0)`, `(1)`, ..., [`Sorter::fronts`] of them; each lists its points'
-    /// indices in lexicographic order of their costs.
+    /// indices in lexicographic order of their costs. Two objectives take the sweep, more Deb's
+    /// counting (see the type); the fronts are the same.
     pub fn sort(&mut self, points: &[f64], m: usize, minimize: &[bool], enough: usize) {
+        if m == 2 {
+            self.order_costs(points, 2, minimize);
+            self.sweep(enough);
+        } else {
+            self.sort_by_counts(points, m, minimize, enough);
+        }
+    }
+
+    /// [`Sorter::sort`] by Deb's counting of dominators, for any number of objectives.
+    pub fn sort_by_counts(&mut self, points: &[f64], m: usize, minimize: &[bool], enough: usize) {
         let m = m.max(1);
-        let n = points.len() / m;
-        as_costs(points, m, minimize, &mut self.costs);
-        let costs = &self.costs;
-        self.order.clear();
-        self.order.extend(0..n);
-        self.order.sort_unstable_by(|&a, &b| {
-            let (pa, pb) = (&costs[a * m..(a + 1) * m], &costs[b * m..(b + 1) * m]);
-            pa.iter()
-                .zip(pb)
-                .map(|(x, y)| x.total_cmp(y))
-                .find(|o| *o != Ordering::Equal)
-                .unwrap_or(Ordering::Equal)
-                .then(a.cmp(&b))
-        });
+        self.order_costs(points, m, minimize);
+        let n = self.order.len();
         let words = n.div_ceil(64);
         self.bits.clear();
         self.bits.resize(n * words, 0);
         self.count.clear();
         self.count.resize(n, 0);
-        // The costs in sorted order, so that the pairs' loop reads memory in sequence.
         let mut sorted = std::mem::take(&mut self.members);
         sorted.clear();
-        self.sorted_costs.clear();
-        self.sorted_costs.extend(
-            self.order
-                .iter()
-                .flat_map(|&i| costs[i * m..(i + 1) * m].iter().copied()),
-        );
         let (bits, count) = (&mut self.bits[..], &mut self.count[..]);
         match m {
             1 => dominance::<1>(&self.sorted_costs, words, bits, count),
@@ -139,12 +141,113 @@ impl Sorter {
             done = end;
             self.starts.push(end);
         }
-        // Positions back to the points' indices (the fronts past `enough` are not kept).
+        // Each front in lexicographic order (its sorted positions in increasing order).
         sorted.truncate(done);
-        for p in sorted.iter_mut() {
-            *p = self.order[*p];
+        for w in self.starts.windows(2) {
+            sorted[w[0]..w[1]].sort_unstable();
         }
         self.members = sorted;
+        self.positions_to_indices();
+    }
+
+    /// The costs of `points` in `self.costs`, the points' indices in lexicographic order of
+    /// their costs (ties by index) in `self.order`, and the costs in that order in
+    /// `self.sorted_costs`.
+    fn order_costs(&mut self, points: &[f64], m: usize, minimize: &[bool]) {
+        let n = points.len() / m;
+        as_costs(points, m, minimize, &mut self.costs);
+        let costs = &self.costs;
+        self.order.clear();
+        self.order.extend(0..n);
+        if m == 2 {
+            let (rows, _) = costs.as_chunks::<2>();
+            self.order.sort_unstable_by(|&a, &b| {
+                let (pa, pb) = (&rows[a], &rows[b]);
+                pa[0]
+                    .total_cmp(&pb[0])
+                    .then(pa[1].total_cmp(&pb[1]))
+                    .then(a.cmp(&b))
+            });
+        } else {
+            self.order.sort_unstable_by(|&a, &b| {
+                let (pa, pb) = (&costs[a * m..(a + 1) * m], &costs[b * m..(b + 1) * m]);
+                pa.iter()
+                    .zip(pb)
+                    .map(|(x, y)| x.total_cmp(y))
+                    .find(|o| *o != Ordering::Equal)
+                    .unwrap_or(Ordering::Equal)
+                    .then(a.cmp(&b))
+            });
+        }
+        // In sorted order, so that the pairs' loop reads memory in sequence.
+        self.sorted_costs.clear();
+        self.sorted_costs.extend(
+            self.order
+                .iter()
+                .flat_map(|&i| costs[i * m..(i + 1) * m].iter().copied()),
+        );
+    }
+
+    /// The sweep of two objectives over `self.sorted_costs` (see the type), keeping the fronts
+    /// until at least `enough` points are in them.
+    fn sweep(&mut self, enough: usize) {
+        let (rows, _) = self.sorted_costs.as_chunks::<2>();
+        let n = rows.len();
+        // Per position its front (in `count`), and per front its last member so far.
+        let last = &mut self.last;
+        last.clear();
+        self.count.clear();
+        for (p, b) in rows.iter().enumerate() {
+            // The last member `a` (before `b` in lexicographic order, so `a[0] <= b[0]`)
+            // dominates `b` exactly when `a[1] <= b[1]` and the two differ.
+            let k = last.partition_point(|&q| {
+                let a = &rows[q];
+                a[1] <= b[1] && a != b
+            });
+            if k == last.len() {
+                last.push(p);
+            } else {
+                last[k] = p;
+            }
+            self.count.push(k as u32);
+        }
+        // The fronts' sizes, then their starts until enough points are in them.
+        let sizes = last;
+        sizes.iter_mut().for_each(|s| *s = 0);
+        for &k in &self.count {
+            sizes[k as usize] += 1;
+        }
+        self.starts.clear();
+        self.starts.push(0);
+        let mut kept = 0;
+        for &size in sizes.iter() {
+            if kept >= enough.min(n) {
+                break;
+            }
+            kept += size;
+            self.starts.push(kept);
+        }
+        // Each front in increasing position (lexicographic order): `sizes` becomes the fronts'
+        // next free places.
+        let fronts = self.starts.len() - 1;
+        sizes.truncate(fronts);
+        sizes.copy_from_slice(&self.starts[..fronts]);
+        self.members.clear();
+        self.members.resize(kept, 0);
+        for (p, &k) in self.count.iter().enumerate() {
+            if let Some(at) = sizes.get_mut(k as usize) {
+                self.members[*at] = p;
+                *at += 1;
+            }
+        }
+        self.positions_to_indices();
+    }
+
+    /// The members' sorted positions back to the points' indices.
+    fn positions_to_indices(&mut self) {
+        for p in self.members.iter_mut() {
+            *p = self.order[*p];
+        }
     }
 
     /// How many fronts the last sort made.
@@ -333,6 +436,13 @@ mod tests {
 
     const COSTS: [bool; 2] = [true, true];
 
+    /// The fronts of Deb's counting, for any number of objectives.
+    fn by_counts(points: &[f64], m: usize, minimize: &[bool]) -> Vec<Vec<usize>> {
+        let mut s = Sorter::new();
+        s.sort_by_counts(points, m, minimize, usize::MAX);
+        (0..s.fronts()).map(|k| s.front(k).to_vec()).collect()
+    }
+
     #[test]
     fn dominance_respects_directions() {
         assert!(dominates(&[1.0, 2.0], &[1.0, 3.0], &COSTS));
@@ -365,6 +475,7 @@ mod tests {
             fronts,
             vec![vec![0, 1, 2, 3, 4], vec![5, 6, 7], vec![8], vec![9]]
         );
+        assert_eq!(by_counts(&p, 2, &COSTS), fronts);
         // Front 0 by f1: 1 2 4 7 9 (range 8); by f2: 1 2 4 7 9 for points 4 3 2 1 0 (range 8).
         // Point 1: (4 - 1) / 8 + (9 - 4) / 8 = 1; point 2: (7 - 2) / 8 + (7 - 2) / 8 = 1.25;
         // point 3: (9 - 4) / 8 + (4 - 1) / 8 = 1; points 0 and 4 are the extremes.
@@ -378,9 +489,14 @@ mod tests {
         let fronts = non_dominated_sort(&p, 2, &[false, false]);
         assert_eq!(fronts[0], vec![9]);
         assert_eq!(fronts[1], vec![4, 7, 8, 5, 0]);
-        // A sort stopped once 6 points are ranked keeps the first two fronts only.
+        assert_eq!(by_counts(&p, 2, &[false, false]), fronts);
+        // A sort stopped once 6 points are ranked keeps the first two fronts only, by either
+        // method.
         let mut s = Sorter::new();
         s.sort(&p, 2, &COSTS, 6);
+        assert_eq!(s.fronts(), 2);
+        assert_eq!(s.front(1), &[5, 6, 7]);
+        s.sort_by_counts(&p, 2, &COSTS, 6);
         assert_eq!(s.fronts(), 2);
         assert_eq!(s.front(1), &[5, 6, 7]);
     }
@@ -392,6 +508,18 @@ mod tests {
         let p = [1.0, 5.0, 1.0, 5.0, 2.0, 5.0, 3.0, 5.0];
         let fronts = non_dominated_sort(&p, 2, &COSTS);
         assert_eq!(fronts, vec![vec![0, 1], vec![2], vec![3]]);
+        assert_eq!(by_counts(&p, 2, &COSTS), fronts);
+        // Zeros of either sign are one value (a maximised 0 is a cost of -0).
+        let z = [-0.0, 3.0, -0.0, 5.0, 0.0, 3.0];
+        assert_eq!(non_dominated_sort(&z, 2, &COSTS), vec![vec![0, 2], vec![1]]);
+        assert_eq!(
+            non_dominated_sort(&z, 2, &[false, true]),
+            vec![vec![0, 2], vec![1]]
+        );
+        assert_eq!(
+            non_dominated_sort(&z, 2, &[true, false]),
+            vec![vec![1], vec![0, 2]]
+        );
         let q = [1.0, 5.0, 2.0, 5.0, 4.0, 5.0];
         assert_eq!(
             crowding_distance(&q, 2, &[0, 1, 2]),
@@ -411,6 +539,7 @@ mod tests {
                     .collect();
                 let min: Vec<bool> = (0..m).map(|_| rng.random_bool(0.5)).collect();
                 let fronts = non_dominated_sort(&p, m, &min);
+                assert_eq!(by_counts(&p, m, &min), fronts, "{m} objectives");
                 let mut rank = vec![usize::MAX; n];
                 for (k, f) in fronts.iter().enumerate() {
                     for &i in f {
@@ -419,6 +548,20 @@ mod tests {
                     }
                 }
                 let row = |i: usize| &p[i * m..(i + 1) * m];
+                // Each front in lexicographic order of the costs, ties by index.
+                let cost = |i: usize| -> Vec<f64> {
+                    row(i)
+                        .iter()
+                        .zip(&min)
+                        .map(|(&v, &lo)| if lo { v } else { -v })
+                        .collect()
+                };
+                for f in &fronts {
+                    for w in f.windows(2) {
+                        let (a, b) = (cost(w[0]), cost(w[1]));
+                        assert!(a < b || (a == b && w[0] < w[1]), "{a:?} then {b:?}");
+                    }
+                }
                 for i in 0..n {
                     let above = (0..n)
                         .filter(|&j| dominates(row(j), row(i), &min))

@@ -517,7 +517,14 @@ where
                 title: format!("{} against {}", names[b], names[a]),
                 x_label: &names[a],
                 y_label: &names[b],
+                // The true front thin and on top, so that it shows through the final one.
                 dots: vec![
+                    Dots {
+                        label: "true front",
+                        points: truth.iter().map(|p| (p[a], p[b])).collect(),
+                        color: RGBColor(60, 60, 60),
+                        size: 2,
+                    },
                     Dots {
                         label: &final_label,
                         points: of(pop, &last),
@@ -529,12 +536,6 @@ where
                         points: of(&start, &first),
                         color: RGBColor(230, 120, 20),
                         size: 5,
-                    },
-                    Dots {
-                        label: "true front",
-                        points: truth.iter().map(|p| (p[a], p[b])).collect(),
-                        color: RGBColor(150, 150, 150),
-                        size: 2,
                     },
                 ],
             }

@@ -3,33 +3,9 @@
 mod common;
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Command;
 
 use common::*;
-
-fn animat(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_animat"))
-        .args(args)
-        .output()
-        .expect("animat runs")
-}
-
-fn ok(args: &[&str]) -> String {
-    let o = animat(args);
-    assert!(
-        o.status.success(),
-        "animat {args:?} failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8(o.stdout).unwrap()
-}
-
-fn field(out: &str, key: &str) -> String {
-    out.lines()
-        .find_map(|l| l.strip_prefix(&format!("{key}: ")))
-        .unwrap_or_else(|| panic!("no `{key}:` in {out}"))
-        .to_string()
-}
 
 fn exp(name: &str) -> String {
     root().join("experiments").join(name).display().to_string()

@@ -140,20 +140,6 @@ fn kill_9_during_a_run_and_resume_gives_the_uninterrupted_digest() {
         let path = t.path().join(file);
         std::fs::write(&path, text).unwrap();
         let dir = t.path().join(format!("{table}-run"));
-        let run = |args: &[&str]| {
-            let o = Command::new(env!("CARGO_BIN_EXE_animat"))
-                .args(args)
-                .output()
-                .unwrap();
-            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-            String::from_utf8(o.stdout).unwrap()
-        };
-        let field = |out: &str, key: &str| {
-            out.lines()
-                .find_map(|l| l.strip_prefix(&format!("{key}: ")))
-                .unwrap_or_else(|| panic!("no {key} in {out}"))
-                .to_string()
-        };
         let mut child = Command::new(env!("CARGO_BIN_EXE_animat"))
             .args([
                 "run",
@@ -175,14 +161,14 @@ fn kill_9_during_a_run_and_resume_gives_the_uninterrupted_digest() {
         }
         child.kill().unwrap();
         child.wait().unwrap();
-        let at: u64 = field(&run(&["inspect", dir.to_str().unwrap()]), "generation")
+        let at: u64 = field(&ok(&["inspect", dir.to_str().unwrap()]), "generation")
             .parse()
             .unwrap();
         assert!(at >= 5, "{table}: killed at {at}");
         let target = (at + 12).to_string();
-        let resumed = run(&["resume", dir.to_str().unwrap(), "--generations", &target]);
+        let resumed = ok(&["resume", dir.to_str().unwrap(), "--generations", &target]);
         let fresh_dir = t.path().join(format!("{table}-fresh"));
-        let fresh = run(&[
+        let fresh = ok(&[
             "run",
             path.to_str().unwrap(),
             "--out",

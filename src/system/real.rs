@@ -243,6 +243,15 @@ impl FunctionConfig {
         }
     }
 
+    /// The table of the evolver chosen (after [`System::check`]: exactly one).
+    fn evolver_table(&self) -> &'static str {
+        match (&self.ga, &self.cmaes) {
+            (Some(_), _) => "ga",
+            (_, Some(_)) => "cmaes",
+            _ => "de",
+        }
+    }
+
     /// The largest population a generation evaluates (CMA-ES: after its last restart).
     fn largest_population<F: Function>(&self) -> f64 {
         if let Some(g) = &self.ga {
@@ -476,14 +485,9 @@ impl<F: Function> System for Minimise<F> {
         if pop > limits::POPULATION as f64
             || limits::population_bytes(pop as usize, dims as u128 * 8).is_none()
         {
-            let (table, key) = match (&c.ga, &c.cmaes) {
-                (Some(_), _) => ("ga", "population"),
-                (_, Some(_)) => ("cmaes", "population"),
-                _ => ("de", "population"),
-            };
             return Err(src.field(
-                table,
-                key,
+                c.evolver_table(),
+                "population",
                 pop,
                 &format!(
                     "{pop} vectors of {dims} numbers need about {}, more than the {} allowed",
@@ -501,11 +505,8 @@ impl<F: Function> System for Minimise<F> {
 
     fn cost(c: &FunctionConfig) -> Result<Cost> {
         let (pop, dims) = (c.largest_population::<F>(), c.problem.dims as f64);
-        let table = match (&c.ga, &c.cmaes) {
-            (Some(_), _) => "ga.population",
-            (_, Some(_)) => "cmaes.population",
-            _ => "de.population",
-        };
+        let table = format!("{}.population", c.evolver_table());
+        let table = table.as_str();
         if c.cmaes.is_some() {
             // Sampling and the covariance update are lambda n^2 (an eigendecomposition, n^3, is
             // done at most every n / lambda generations or so).

@@ -162,3 +162,30 @@ pub fn log_without_seconds(dir: &std::path::Path) -> Vec<serde_json::Value> {
         })
         .collect()
 }
+
+/// Runs the `animat` binary with `args`.
+pub fn animat(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_animat"))
+        .args(args)
+        .output()
+        .expect("animat runs")
+}
+
+/// Runs the `animat` binary with `args`, which must succeed: its standard output.
+pub fn ok(args: &[&str]) -> String {
+    let o = animat(args);
+    assert!(
+        o.status.success(),
+        "animat {args:?} failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8(o.stdout).unwrap()
+}
+
+/// The value of the line `key: value` of a command's output.
+pub fn field(out: &str, key: &str) -> String {
+    out.lines()
+        .find_map(|l| l.strip_prefix(&format!("{key}: ")))
+        .unwrap_or_else(|| panic!("no `{key}:` in {out}"))
+        .to_string()
+}

@@ -78,6 +78,7 @@ fn forced_split_gives_one_digest_at_1_2_and_4_threads() {
             mutation_rate: 1.0,
             reference: vec![1.1, 1.1],
             split,
+            distinct: false,
         };
         let breeder =
             SbxPolynomial::new(30, Bounds::new(0.0, 1.0).unwrap(), 15.0, 0.5, 20.0, None).unwrap();

@@ -20,7 +20,21 @@ fn every_registered_system_has_a_shipped_experiment_and_distinct_kind() {
     let mut kinds: Vec<&str> = registry.entries().iter().map(|e| e.kind).collect();
     kinds.sort();
     kinds.dedup();
-    assert_eq!(kinds.len(), registry.entries().len(), "kinds are unique");
+    // Systems of one kind are told apart by tables only each of them has.
+    for k in &kinds {
+        let variants: Vec<_> = registry.variants(k).collect();
+        for v in &variants {
+            let own = v
+                .tables
+                .iter()
+                .filter(|t| variants.iter().filter(|w| w.tables.contains(t)).count() == 1)
+                .count();
+            assert!(
+                variants.len() == 1 || own > 0,
+                "`{k}`: a system with no table of its own"
+            );
+        }
+    }
     let dir = root().join("experiments");
     let shipped: Vec<Experiment> = std::fs::read_dir(&dir)
         .unwrap()
@@ -29,10 +43,17 @@ fn every_registered_system_has_a_shipped_experiment_and_distinct_kind() {
             (p.extension()? == "toml").then(|| Experiment::load(&p).unwrap())
         })
         .collect();
-    for k in kinds {
+    // Every system, each of a kind's too, has a shipped experiment: one whose tables are its.
+    for entry in registry.entries() {
         assert!(
-            shipped.iter().any(|e| e.kind() == k),
-            "no shipped `{k}` experiment"
+            shipped.iter().any(|e| e.kind() == entry.kind
+                && e.system
+                    .tables()
+                    .keys()
+                    .all(|t| entry.tables.contains(&t.as_str()))),
+            "no shipped `{}` experiment with the tables {:?}",
+            entry.kind,
+            entry.tables
         );
     }
 }

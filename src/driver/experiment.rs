@@ -142,7 +142,7 @@ impl Experiment {
     ) -> Result<Self> {
         let src = Src::new(text, file);
         let header = Self::header(text, &src)?;
-        let Some(entry) = registry.find(&header.problem.kind) else {
+        let Some(entry) = registry.choose(&header.problem.kind, text, &src)? else {
             let kinds: Vec<String> = registry
                 .entries()
                 .iter()

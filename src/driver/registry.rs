@@ -5,6 +5,10 @@
 //! library user's own, which then gets everything a built-in one gets: experiment files,
 //! run folders, resume, inspect, pictures, many seeds, compare and bench.
 //!
+//! One kind may have several systems, told apart by their tables ([`Registry::with_variant`]):
+//! `maze-pittsburgh` is the GA with `[ga]` and NSGA-II with `[nsga2]`, two systems with their
+//! own evolvers, states and pictures under one `[problem] type`.
+//!
 //! ```
 //! use animat::driver::Registry;
 //! let registry = Registry::builtin();
@@ -204,6 +208,9 @@ pub struct Entry {
     pub bench: fn() -> Vec<BenchCase>,
     /// Whether it runs as islands ([`System::migration`] is set).
     pub islands: bool,
+    /// The tables of its experiment file (the fields of [`System::Config`]): among the systems
+    /// of one kind, those only it has choose it.
+    pub tables: &'static [&'static str],
     parse: ParseFn,
 }
 
@@ -234,6 +241,7 @@ pub(crate) fn entry<S: System>() -> Entry {
         about: S::ABOUT,
         bench: S::bench,
         islands: S::migration().is_some(),
+        tables: field_names::<S::Config>(),
         parse: parse_config::<S>,
     }
 }
@@ -267,6 +275,7 @@ impl Registry {
             .with::<real::SphereSystem>()
             .with::<real::RosenbrockSystem>()
             .with::<pittsburgh::MazePittsburgh>()
+            .with_variant::<pittsburgh::MazePittsburghNsga2>()
             .with::<michigan::MazeMichigan>()
             .with::<obstacle::ObstacleFql>()
             .with::<hinton_nowlan::HintonNowlanSystem>()
@@ -283,16 +292,101 @@ impl Registry {
             .with::<moo::Dtlz2Nsga2>()
     }
 
-    /// This registry and system `S`, which replaces a system of the same kind.
+    /// This registry and system `S`, which replaces every system of the same kind.
     pub fn with<S: System>(mut self) -> Self {
         self.entries.retain(|e| e.kind != S::KIND);
         self.entries.push(entry::<S>());
         self
     }
 
-    /// The entry of `kind`.
+    /// This registry and system `S` beside the systems of its kind: an experiment of the kind
+    /// is read by the one system whose own tables (those no other system of the kind has) it
+    /// has, so each must have one at least (an evolver's table, say). `S` replaces a system of
+    /// the kind with the same tables.
+    ///
+    /// ```
+    /// use animat::driver::Registry;
+    /// use animat::system::pittsburgh::{MazePittsburgh, MazePittsburghNsga2};
+    /// let registry = Registry::empty()
+    ///     .with::<MazePittsburgh>()
+    ///     .with_variant::<MazePittsburghNsga2>();
+    /// assert_eq!(registry.variants("maze-pittsburgh").count(), 2);
+    /// ```
+    pub fn with_variant<S: System>(mut self) -> Self {
+        let new = entry::<S>();
+        self.entries
+            .retain(|e| !(e.kind == new.kind && e.tables == new.tables));
+        self.entries.push(new);
+        self
+    }
+
+    /// The first entry of `kind`.
     pub fn find(&self, kind: &str) -> Option<&Entry> {
         self.entries.iter().find(|e| e.kind == kind)
+    }
+
+    /// Every entry of `kind` (one, unless [`Registry::with_variant`] added more).
+    pub fn variants<'a>(&'a self, kind: &'a str) -> impl Iterator<Item = &'a Entry> + 'a {
+        self.entries.iter().filter(move |e| e.kind == kind)
+    }
+
+    /// The system of `kind` that the experiment `text` chooses: the only one of its kind, or
+    /// the one whose own tables the text has. None when the registry has no system of `kind`.
+    pub(crate) fn choose<'a>(
+        &'a self,
+        kind: &'a str,
+        text: &str,
+        src: &Src<'_>,
+    ) -> Result<Option<&'a Entry>> {
+        let variants: Vec<&Entry> = self.variants(kind).collect();
+        if variants.len() <= 1 {
+            return Ok(variants.first().copied());
+        }
+        let top: toml::Table = toml::from_str(text).map_err(|e| src.toml(e))?;
+        // Each system's own tables: those no other system of the kind has.
+        let own = |v: &Entry| -> Vec<&'static str> {
+            v.tables
+                .iter()
+                .copied()
+                .filter(|t| variants.iter().filter(|w| w.tables.contains(t)).count() == 1)
+                .collect()
+        };
+        let shown = |t: &str| {
+            let line = animat_arenas::files::line_of_key(text, t)
+                .map_or(String::new(), |l| format!(" (line {l})"));
+            format!("[{t}]{line}")
+        };
+        let mut choices = Vec::new();
+        let mut given = Vec::new();
+        let mut chosen = Vec::new();
+        for v in &variants {
+            let mine = own(v);
+            choices.extend(mine.iter().map(|t| format!("[{t}]")));
+            let present: Vec<&str> = mine.into_iter().filter(|t| top.contains_key(*t)).collect();
+            if !present.is_empty() {
+                given.extend(present.iter().map(|t| shown(t)));
+                chosen.push(*v);
+            }
+        }
+        if let [one] = chosen[..] {
+            return Ok(Some(one));
+        }
+        // A table no system of the kind has: the first system names it as not its own.
+        let known = |k: &str| {
+            super::experiment::COMMON.contains(&k) || variants.iter().any(|v| v.tables.contains(&k))
+        };
+        if chosen.is_empty() && top.keys().any(|k| !known(k)) {
+            return Ok(Some(variants[0]));
+        }
+        let given = if given.is_empty() {
+            "none".to_string()
+        } else {
+            given.join(" and ")
+        };
+        Err(src.msg(format!(
+            "a `{kind}` experiment has exactly one of the tables {}; it has {given}",
+            choices.join(", ")
+        )))
     }
 
     /// Every entry, in the order they were added.
@@ -423,4 +517,27 @@ pub fn field_names<T: DeserializeOwned>() -> &'static [&'static str] {
     let mut fields: &'static [&'static str] = &[];
     let _ = T::deserialize(Probe(&mut fields));
     fields
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::system::pittsburgh::{MazePittsburgh, MazePittsburghNsga2};
+
+    #[test]
+    fn a_kind_holds_its_variants_until_one_replaces_them_all() {
+        let r = Registry::empty()
+            .with::<MazePittsburgh>()
+            .with_variant::<MazePittsburghNsga2>()
+            .with_variant::<MazePittsburghNsga2>();
+        assert_eq!(
+            r.variants("maze-pittsburgh").count(),
+            2,
+            "same tables: replaced"
+        );
+        let r = r.with::<MazePittsburgh>();
+        let left: Vec<_> = r.variants("maze-pittsburgh").collect();
+        assert_eq!(left.len(), 1);
+        assert!(left[0].tables.contains(&"ga"));
+    }
 }

@@ -50,6 +50,13 @@ pub struct Nsga2Params {
     pub reference: Vec<f64>,
     /// How the evaluations are split over threads (never changes the results).
     pub split: Split,
+    /// Copies last: an individual whose objectives equal those of another in its front is
+    /// kept only after every distinct point of every front (ranked after the last front, with
+    /// crowding distance 0), and the crowding distances are those of the distinct points. Off
+    /// in Deb's algorithm; on where objectives are counts (rules, terms) and many individuals
+    /// tie, which would otherwise fill the population with copies of a few points.
+    #[serde(default)]
+    pub distinct: bool,
 }
 
 impl Nsga2Params {
@@ -211,6 +218,7 @@ impl Breeder for SbxPolynomial {
 ///     mutation_rate: 1.0,
 ///     reference: vec![1.1, 1.1],
 ///     split: Split::Auto,
+///     distinct: false,
 /// };
 /// let bounds = Bounds::new(0.0, 1.0)?;
 /// let breeder = SbxPolynomial::new(10, bounds, 15.0, 0.5, 20.0, None)?;
@@ -255,6 +263,8 @@ struct Scratch<G> {
     order: Vec<usize>,
     crowding: Vec<f64>,
     survivors: Vec<(usize, u32, f64)>,
+    distinct: Vec<usize>,
+    copies: Vec<(usize, u32)>,
     next: Vec<G>,
     next_objectives: Vec<f64>,
 }
@@ -271,6 +281,8 @@ impl<G> Default for Scratch<G> {
             order: Vec::new(),
             crowding: Vec::new(),
             survivors: Vec::new(),
+            distinct: Vec::new(),
+            copies: Vec::new(),
             next: Vec::new(),
             next_objectives: Vec::new(),
         }
@@ -372,10 +384,28 @@ where
     /// most `keep` of them: the chosen `(index, rank, crowding)`, front by front.
     fn survive(&self, points: &[f64], keep: usize, s: &mut Scratch<B::Genome>) {
         let m = self.minimize.len();
-        s.sorter.sort(points, m, &self.minimize, keep);
+        let distinct = self.params.distinct;
+        // Copies wait for every distinct point: all of them sorted then.
+        let enough = if distinct { points.len() / m } else { keep };
+        s.sorter.sort(points, m, &self.minimize, enough);
         s.survivors.clear();
-        for k in 0..s.sorter.fronts() {
-            let front = s.sorter.front(k);
+        s.copies.clear();
+        let fronts = s.sorter.fronts();
+        for k in 0..fronts {
+            let mut front = s.sorter.front(k);
+            if distinct {
+                // A front lists its points in lexicographic order: copies are neighbours.
+                s.distinct.clear();
+                for (j, &i) in front.iter().enumerate() {
+                    let row = |i: usize| &points[i * m..(i + 1) * m];
+                    if j > 0 && row(front[j - 1]) == row(i) {
+                        s.copies.push((i, k as u32));
+                    } else {
+                        s.distinct.push(i);
+                    }
+                }
+                front = &s.distinct;
+            }
             s.crowding.resize(front.len(), 0.0);
             pareto::crowding_into(points, m, front, &mut s.order, &mut s.crowding);
             let room = keep - s.survivors.len();
@@ -396,9 +426,17 @@ where
                 );
             }
             if s.survivors.len() == keep {
-                break;
+                return;
             }
         }
+        // Copies last, front by front, ranked after the last front.
+        let room = keep - s.survivors.len();
+        s.survivors.extend(
+            s.copies
+                .iter()
+                .take(room)
+                .map(|&(i, k)| (i, fronts as u32 + k, 0.0)),
+        );
     }
 
     fn report(
@@ -605,6 +643,7 @@ mod tests {
             mutation_rate: 1.0,
             reference: vec![1.1, 1.1],
             split: Split::Auto,
+            distinct: false,
         };
         let b = Bounds::new(0.0, 1.0).unwrap();
         let breeder = SbxPolynomial::new(variables, b, 15.0, 0.5, 20.0, None).unwrap();
@@ -700,6 +739,33 @@ mod tests {
     }
 
     #[test]
+    fn copies_survive_after_every_distinct_point_when_asked() {
+        // Three copies of (0, 1), then (1, 0), (0.5, 0.5) in the first front, (1, 1) behind.
+        let points = [0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0, 0.5, 0.5, 1.0, 1.0];
+        let survivors = |distinct: bool, keep: usize| {
+            let mut nsga2 = zdt1(6, 3);
+            nsga2.params.distinct = distinct;
+            let mut s = Scratch::default();
+            nsga2.survive(&points, keep, &mut s);
+            let mut kept = s.survivors.clone();
+            kept.sort_by_key(|&(i, _, _)| i);
+            kept
+        };
+        // Deb's: the first front is cut by crowding, and a copy of an end beats (1, 1).
+        let deb: Vec<usize> = survivors(false, 4).iter().map(|s| s.0).collect();
+        assert!(!deb.contains(&5), "{deb:?}");
+        // Copies last: the distinct points of both fronts, ranked 0 and 1.
+        let ranks: Vec<(usize, u32)> = survivors(true, 4).iter().map(|s| (s.0, s.1)).collect();
+        assert_eq!(ranks, vec![(0, 0), (3, 0), (4, 0), (5, 1)]);
+        // Room for copies: ranked after the last front, with no crowding distance.
+        let all = survivors(true, 6);
+        assert_eq!(all[1], (1, 2, 0.0));
+        assert_eq!(all[2], (2, 2, 0.0));
+        // The distinct points' crowding: the ends infinite, (0.5, 0.5) between them.
+        assert!(all[0].2.is_infinite() && all[3].2.is_infinite() && all[4].2.is_finite());
+    }
+
+    #[test]
     fn a_non_finite_objective_is_an_error_naming_the_generation_and_the_arena() {
         let params = Nsga2Params {
             population: 20,
@@ -707,6 +773,7 @@ mod tests {
             mutation_rate: 1.0,
             reference: vec![2.0, 2.0],
             split: Split::Auto,
+            distinct: false,
         };
         let b = Bounds::new(0.0, 1.0).unwrap();
         let breeder = SbxPolynomial::new(3, b, 15.0, 0.5, 20.0, None).unwrap();

@@ -13,7 +13,7 @@ pub use michigan::{
     MichiganRule, MichiganState, Plan,
 };
 
-use animat_arenas::{Arena, ArenaError, Ending, Environment, Maze};
+use animat_arenas::{Arena, ArenaError, Ending, Environment, Maze, Objectives};
 use animat_genomes::{FuzzyRule, RuleCrossover, RuleMutation, RuleSet, RuleSetShape};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
@@ -311,6 +311,123 @@ impl MazeTask {
 impl Arena<RuleSet> for MazeTask {
     fn evaluate<R: Rng + ?Sized>(&self, set: &RuleSet, rng: &mut R) -> Result<f64, ArenaError> {
         Ok(self.episode(set, rng, false)?.fitness)
+    }
+}
+
+/// One objective of a rule set in the maze ([`MazeObjectives`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MazeObjective {
+    /// The episode's fitness ([`MazeTask`]'s weighted sum), maximised.
+    Score,
+    /// The rules held, minimised.
+    Rules,
+    /// The terms read: input conditions that are not "don't care", over every rule,
+    /// minimised.
+    Terms,
+}
+
+impl MazeObjective {
+    /// Its name in experiment files, logs and pictures.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Score => "score",
+            Self::Rules => "rules",
+            Self::Terms => "terms",
+        }
+    }
+
+    /// Its value for `set`, whose episode scored `score`.
+    pub fn of(self, set: &RuleSet, score: f64) -> f64 {
+        match self {
+            Self::Score => score,
+            Self::Rules => set.rules.len() as f64,
+            Self::Terms => terms(set) as f64,
+        }
+    }
+}
+
+/// The input conditions of `set` that are not "don't care" (field 0), over every rule: what a
+/// person reads of the rule base besides the rules' consequents.
+pub fn terms(set: &RuleSet) -> usize {
+    set.rules
+        .iter()
+        .map(|r| r.inputs().iter().filter(|&&f| f > 0).count())
+        .sum()
+}
+
+/// A rule set in the maze judged by several objectives at once: its score in one episode and
+/// the size of what a person must read (rules, terms), for multi-objective evolution
+/// ([`Nsga2`](crate::evolve::Nsga2)): accuracy against interpretability, as in the
+/// multi-objective genetic fuzzy systems of Ishibuchi and colleagues.
+#[derive(Clone, Debug)]
+pub struct MazeObjectives {
+    task: MazeTask,
+    objectives: Vec<MazeObjective>,
+}
+
+impl MazeObjectives {
+    /// `objectives` of rule sets in `task`: at least one, none twice, `score` among them
+    /// (without it, the smallest rule set would be the only answer).
+    pub fn new(task: MazeTask, objectives: Vec<MazeObjective>) -> Result<Self, String> {
+        Self::check(&objectives)?;
+        Ok(Self { task, objectives })
+    }
+
+    /// Whether `objectives` can judge rule sets: at least one, none twice, `score` among them;
+    /// if not, what they must be.
+    pub fn check(objectives: &[MazeObjective]) -> Result<(), String> {
+        if !objectives.contains(&MazeObjective::Score) {
+            return Err("`score` among them (without it the smallest rule set wins)".into());
+        }
+        for (i, o) in objectives.iter().enumerate() {
+            if objectives[..i].contains(o) {
+                return Err(format!("each objective once (`{}` is twice)", o.name()));
+            }
+        }
+        Ok(())
+    }
+
+    /// The task that scores an episode.
+    pub fn task(&self) -> &MazeTask {
+        &self.task
+    }
+
+    /// The objectives, in order.
+    pub fn objectives(&self) -> &[MazeObjective] {
+        &self.objectives
+    }
+}
+
+impl Objectives<RuleSet> for MazeObjectives {
+    fn count(&self) -> usize {
+        self.objectives.len()
+    }
+
+    fn lower_is_better(&self, k: usize) -> bool {
+        self.objectives[k] != MazeObjective::Score
+    }
+
+    fn name(&self, k: usize) -> String {
+        self.objectives[k].name().to_string()
+    }
+
+    fn label(&self) -> String {
+        let names: Vec<&str> = self.objectives.iter().map(|o| o.name()).collect();
+        format!("rule sets in the maze ({})", names.join(", "))
+    }
+
+    fn evaluate_into<R: Rng + ?Sized>(
+        &self,
+        set: &RuleSet,
+        rng: &mut R,
+        out: &mut [f64],
+    ) -> Result<(), ArenaError> {
+        let score = self.task.episode(set, rng, false)?.fitness;
+        for (o, v) in self.objectives.iter().zip(out.iter_mut()) {
+            *v = o.of(set, score);
+        }
+        Ok(())
     }
 }
 

@@ -240,11 +240,32 @@ pub(crate) fn maze_picture(
     task: &crate::fcs::MazeTask,
     best: Option<&crate::executor::Best<animat_genomes::RuleSet>>,
 ) -> Result<PathBuf> {
-    use crate::plot::{Shape, Track, world};
-    use plotters::style::RGBColor;
     let best =
         best.ok_or_else(|| Error::Other(format!("{}: no best individual yet", ckpt.display())))?;
-    let ep = task.episode(&best.individual, &mut crate::rng::worker(0), true)?;
+    let out = dir.join("path-best.png");
+    path_picture(
+        &out,
+        task,
+        &best.individual,
+        &format!("generation {}: fitness {:.3}", best.generation, best.score),
+        "best controller",
+    )?;
+    Ok(out)
+}
+
+/// Draws the path of one episode of `rules` in `task`'s maze (noise-free generator 0) into
+/// `out`, titled `heading` and the episode's rules, firing and ending, the path labelled
+/// `label`.
+pub(crate) fn path_picture(
+    out: &Path,
+    task: &crate::fcs::MazeTask,
+    rules: &animat_genomes::RuleSet,
+    heading: &str,
+    label: &str,
+) -> Result<()> {
+    use crate::plot::{Shape, Track, world};
+    use plotters::style::RGBColor;
+    let ep = task.episode(rules, &mut crate::rng::worker(0), true)?;
     let layout = task.maze().layout();
     let shapes: Vec<Shape> = layout
         .obstacles
@@ -258,7 +279,7 @@ pub(crate) fn maze_picture(
     };
     let goal: Vec<(f64, f64)> = layout.goal.map(|[x, y]| vec![(x, y)]).unwrap_or_default();
     let mut tracks = vec![Track {
-        label: "best controller",
+        label,
         points: &ep.positions,
         marks: &crash,
         color: RGBColor(0, 90, 200),
@@ -273,17 +294,13 @@ pub(crate) fn maze_picture(
     }
     let active = ep.fired.iter().filter(|&&n| n > 0).count();
     let title = format!(
-        "generation {}: fitness {:.3}, {} rules ({} fired), {:?} after {} steps",
-        best.generation,
-        best.score,
-        best.individual.rules.len(),
+        "{heading}, {} rules ({} fired), {:?} after {} steps",
+        rules.rules.len(),
         active,
         ep.ending,
         ep.steps
     );
-    let out = dir.join("path-best.png");
-    world(&out, &title, (layout.size, layout.size), &shapes, &tracks)?;
-    Ok(out)
+    world(out, &title, (layout.size, layout.size), &shapes, &tracks)
 }
 
 #[cfg(test)]

@@ -104,6 +104,10 @@ pub struct Nsga2Spec {
     /// result.
     #[serde(default)]
     pub split: Split,
+    /// Copies last ([`Nsga2Params::distinct`]; default false, Deb's algorithm: real-valued
+    /// objectives rarely tie).
+    #[serde(default)]
+    pub distinct: bool,
 }
 
 /// What the `[nsga2]` table needs to know of its problem.
@@ -229,6 +233,7 @@ impl Nsga2Spec {
             mutation_rate: self.mutation_rate,
             reference: self.reference(arena.count()),
             split: self.split,
+            distinct: self.distinct,
         };
         Nsga2::new(params, arena, breeder)
     }
@@ -468,7 +473,6 @@ where
     S: System<Evolver = Nsga2<A, SbxPolynomial>>,
     A: Objectives<[f64]> + KnownFront,
 {
-    use crate::plot::{DotPanel, Dots, scatter};
     use plotters::style::RGBColor;
     let (_, state) = run.state()?;
     let evolver = run.evolver;
@@ -498,61 +502,95 @@ where
 
     // Generation 0, made again: a run starts from the master generator of its seed.
     let (start, _) = evolver.init(&mut crate::rng::master(state.seed))?;
-    let first = start.first_front();
     let truth = evolver.arena().true_front(if m == 2 { 400 } else { 600 });
-    let pairs: Vec<(usize, usize)> = (0..m)
-        .flat_map(|a| (a + 1..m).map(move |b| (a, b)))
-        .collect();
     let final_label = format!("generation {}", state.generation);
-    let panels: Vec<DotPanel<'_>> = pairs
-        .iter()
-        .map(|&(a, b)| {
-            let of = |s: &crate::evolve::Nsga2State<_>, members: &[usize]| {
-                members
-                    .iter()
-                    .map(|&i| (s.objectives_of(i)[a], s.objectives_of(i)[b]))
-                    .collect::<Vec<_>>()
-            };
-            DotPanel {
-                title: format!("{} against {}", names[b], names[a]),
-                x_label: &names[a],
-                y_label: &names[b],
-                // The true front thin and on top, so that it shows through the final one.
-                dots: vec![
-                    Dots {
-                        label: "true front",
-                        points: truth.iter().map(|p| (p[a], p[b])).collect(),
-                        color: RGBColor(60, 60, 60),
-                        size: 2,
-                    },
-                    Dots {
-                        label: &final_label,
-                        points: of(pop, &last),
-                        color: RGBColor(0, 90, 200),
-                        size: 5,
-                    },
-                    Dots {
-                        label: "generation 0",
-                        points: of(&start, &first),
-                        color: RGBColor(230, 120, 20),
-                        size: 5,
-                    },
-                ],
-            }
-        })
-        .collect();
     let png = run.dir.join("front.png");
-    scatter(
+    draw_fronts(
         &png,
         &format!(
             "{}: first fronts, hypervolume {:.5}",
             evolver.arena().label(),
             listing.hypervolume
         ),
-        3,
-        &panels,
+        &names,
+        &[
+            // The true front thin and on top, so that it shows through the final one.
+            FrontDots {
+                label: "true front",
+                points: truth,
+                color: RGBColor(60, 60, 60),
+                size: 2,
+            },
+            FrontDots::first_front(&final_label, pop, RGBColor(0, 90, 200)),
+            FrontDots::first_front("generation 0", &start, RGBColor(230, 120, 20)),
+        ],
     )?;
     Ok(vec![png, json])
+}
+
+/// Points of one set in a picture of fronts: each a vector of the objectives.
+pub(crate) struct FrontDots<'a> {
+    /// The legend's label.
+    pub label: &'a str,
+    /// The points.
+    pub points: Vec<Vec<f64>>,
+    /// Their colour.
+    pub color: plotters::style::RGBColor,
+    /// Their dots' size.
+    pub size: u32,
+}
+
+impl<'a> FrontDots<'a> {
+    /// The first front of `state`, in dots of size 5.
+    pub fn first_front<G>(
+        label: &'a str,
+        state: &crate::evolve::Nsga2State<G>,
+        color: plotters::style::RGBColor,
+    ) -> Self {
+        Self {
+            label,
+            points: state
+                .first_front()
+                .into_iter()
+                .map(|i| state.objectives_of(i).to_vec())
+                .collect(),
+            color,
+            size: 5,
+        }
+    }
+}
+
+/// Draws the point `sets` (the first on top) against the objectives `names` into `png`, titled
+/// `title`: for more than two objectives, every pair of objectives in its own panel.
+pub(crate) fn draw_fronts(
+    png: &std::path::Path,
+    title: &str,
+    names: &[String],
+    sets: &[FrontDots<'_>],
+) -> Result<()> {
+    use crate::plot::{DotPanel, Dots, scatter};
+    let m = names.len();
+    let pairs: Vec<(usize, usize)> = (0..m)
+        .flat_map(|a| (a + 1..m).map(move |b| (a, b)))
+        .collect();
+    let panels: Vec<DotPanel<'_>> = pairs
+        .iter()
+        .map(|&(a, b)| DotPanel {
+            title: format!("{} against {}", names[b], names[a]),
+            x_label: &names[a],
+            y_label: &names[b],
+            dots: sets
+                .iter()
+                .map(|set| Dots {
+                    label: set.label,
+                    points: set.points.iter().map(|p| (p[a], p[b])).collect(),
+                    color: set.color,
+                    size: set.size,
+                })
+                .collect(),
+        })
+        .collect();
+    scatter(png, title, 3, &panels)
 }
 
 /// The shipped ZDT1 experiment (population 100, 200 generations, reference (1.1, 1.1)).

@@ -113,6 +113,10 @@ enum Command {
         /// repeatable.
         #[arg(long)]
         at: Vec<u64>,
+        /// At the end, test each run at its own last logged value, not at the last generation
+        /// every run reached (for runs that stop at a target or converge: evaluations to 1e-8).
+        #[arg(long)]
+        each_end: bool,
         /// Draw generation g at g * X_SCALE (e.g. 40 walking cycles per hip trial).
         #[arg(long, default_value_t = 1.0, value_parser = finite)]
         x_scale: f64,
@@ -449,6 +453,7 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
             title,
             per_step,
             at,
+            each_end,
         } => {
             refuse_ranks("animat compare")?;
             let methods = methods
@@ -462,6 +467,7 @@ fn main_inner(cli: Cli) -> Result<ExitCode> {
                 title,
                 per_step,
                 at,
+                each_end,
                 runs: SeedsOptions {
                     seeds: seed_range(first, seeds)?,
                     generations,

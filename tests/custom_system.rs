@@ -231,6 +231,7 @@ fn a_users_system_runs_over_seeds_and_compares() {
             title: None,
             per_step: false,
             at: Vec::new(),
+            each_end: false,
             runs: SeedsOptions {
                 seeds: vec![1, 2],
                 generations: Some(8),

@@ -1166,6 +1166,8 @@ fn compare_runs_or_refuses() {
                         title: None,
                         per_step,
                         at: at.clone(),
+                        // Each run's own end in the cases of an odd number of `--at`.
+                        each_end: at.len() % 2 == 1,
                         runs: SeedsOptions {
                             seeds: seed_range(o.first, o.seeds)?,
                             generations: o.generations,

@@ -67,6 +67,7 @@ fn compare_runs_the_methods_over_seeds_and_draws_their_medians() {
         title: None,
         per_step: false,
         at: Vec::new(),
+        each_end: false,
         runs: SeedsOptions {
             seeds: vec![1, 2, 3],
             generations: Some(3),

@@ -163,6 +163,13 @@ fn the_tables_choose_the_system_and_bad_ones_are_refused_by_name() {
         e.contains(&name) && e.contains("[ga] (line") && e.contains("[nsga2] (line"),
         "{e}"
     );
+    // A table of no system of the kind: named, with every system's tables.
+    let (name, unknown) = load_changed(FILE, &[("[nsga2]", "[unused]")]);
+    let e = unknown.unwrap_err().to_string();
+    assert!(
+        e.contains(&name) && e.contains("`unused` (line") && e.contains("ga, nsga2"),
+        "{e}"
+    );
     let text = std::fs::read_to_string(root().join("experiments").join(FILE)).unwrap();
     let (head, tail) = text.split_once("[nsga2]").unwrap();
     let neither = format!("{head}{}", &tail[tail.find("[checkpoint]").unwrap()..]);

@@ -199,6 +199,12 @@ pub struct CompareOptions {
     pub per_step: bool,
     /// Generations at which every pair of methods is tested, besides the last (`--at`).
     pub at: Vec<u64>,
+    /// At the end of the runs, take each run at its own last logged value of the metric
+    /// (`--each-end`), not every run of a method at the last generation they all reached: for
+    /// runs that stop at a target or converge at generations of their own (the evaluations a
+    /// CMA-ES run needed to reach 1e-8, say). The pair's generations are then each method's
+    /// longest run's.
+    pub each_end: bool,
     /// The seeds and budget of the methods given as experiment files.
     pub runs: SeedsOptions,
 }
@@ -436,7 +442,7 @@ pub fn compare(
             }
             rows.push((label.clone(), metric.clone(), d));
         }
-        let tested = test_pairs(&folders, &runs, metric, &opts.at)?;
+        let tested = test_pairs(&folders, &runs, metric, &opts.at, opts.each_end)?;
         for t in &tested {
             let x = if opts.per_step {
                 String::new()
@@ -535,6 +541,31 @@ impl SeedLogs {
             .unwrap_or(0)
     }
 
+    /// Each run's last value of `metric`, and the latest generation of those values; a run
+    /// that logs none is an error naming its log.
+    fn ends(&self, metric: &str) -> Result<(u64, Vec<f64>)> {
+        let mut latest = 0;
+        let values = self
+            .logs
+            .iter()
+            .map(|(path, l)| {
+                let (g, v) = l
+                    .iter()
+                    .rev()
+                    .find_map(|v| {
+                        let g = v.get("generation")?.as_u64()?;
+                        Some((g, value_of(v, metric)?))
+                    })
+                    .ok_or_else(|| {
+                        Error::Other(format!("{}: no line logs `{metric}`", path.display()))
+                    })?;
+                latest = latest.max(g);
+                Ok(v)
+            })
+            .collect::<Result<_>>()?;
+        Ok((latest, values))
+    }
+
     /// Each run's `metric` at `generation`; a run without it is an error naming its log.
     fn at(&self, metric: &str, generation: u64) -> Result<Vec<f64>> {
         self.logs
@@ -573,13 +604,15 @@ fn value_of(line: &serde_json::Value, metric: &str) -> Option<f64> {
 /// Every pair of the methods whose runs log `metric`: at each of `at` (the same generation for
 /// every method; one beyond a method's last is an error), then each method at its own last
 /// generation (the last every run of it logs the metric: the end of the run, so methods whose
-/// generations cost differently are compared on their budgets). Each generation of `at`, and the
-/// last, is one family for Holm's correction. Methods without per-seed runs are left out.
+/// generations cost differently are compared on their budgets), or with `each_end` each run at
+/// its own last value. Each generation of `at`, and the end, is one family for Holm's
+/// correction. Methods without per-seed runs are left out.
 fn test_pairs(
     folders: &[(String, PathBuf)],
     runs: &[Option<SeedLogs>],
     metric: &str,
     at: &[u64],
+    each_end: bool,
 ) -> Result<Vec<Pair>> {
     let tested: Vec<(&str, &SeedLogs)> = folders
         .iter()
@@ -602,17 +635,30 @@ fn test_pairs(
             )));
         }
     }
-    let mut families: Vec<Vec<u64>> = at.iter().map(|&g| vec![g; tested.len()]).collect();
-    if last.iter().all(|&l| l > 0) && !families.contains(&last) {
-        families.push(last);
+    let at_each = |gens: &[u64]| -> Result<Vec<Vec<f64>>> {
+        tested
+            .iter()
+            .zip(gens)
+            .map(|((_, r), &g)| r.at(metric, g))
+            .collect()
+    };
+    let mut families: Vec<(Vec<u64>, Vec<Vec<f64>>)> = Vec::new();
+    for &g in &at {
+        let gens = vec![g; tested.len()];
+        families.push((gens.clone(), at_each(&gens)?));
+    }
+    if each_end {
+        let ends: Vec<(u64, Vec<f64>)> = tested
+            .iter()
+            .map(|(_, r)| r.ends(metric))
+            .collect::<Result<_>>()?;
+        let (gens, values) = ends.into_iter().unzip();
+        families.push((gens, values));
+    } else if last.iter().all(|&l| l > 0) && !families.iter().any(|(g, _)| *g == last) {
+        families.push((last.clone(), at_each(&last)?));
     }
     let mut out = Vec::new();
-    for gens in families {
-        let values: Vec<Vec<f64>> = tested
-            .iter()
-            .zip(&gens)
-            .map(|((_, r), &g)| r.at(metric, g))
-            .collect::<Result<_>>()?;
+    for (gens, values) in families {
         let mut family = Vec::new();
         for i in 0..tested.len() {
             for j in i + 1..tested.len() {
@@ -673,6 +719,7 @@ mod tests {
             title: None,
             per_step: false,
             at: Vec::new(),
+            each_end: false,
             runs: SeedsOptions::default(),
         }
     }
@@ -781,6 +828,45 @@ mod tests {
         }
         std::fs::write(a.join("seeds.csv"), seeds).unwrap();
         a
+    }
+
+    #[test]
+    fn each_end_takes_every_run_at_its_own_last_value() {
+        let dir = tempfile::tempdir().unwrap();
+        // Runs that stop at generations of their own (a target reached): a's end values are
+        // [1, 2, 3] at generations 3, 1, 2; b's [10, 20, 30] at 2, 4, 1. At the last generation
+        // every run reached (1) the values are others.
+        let a = seeds_folder(
+            dir.path(),
+            "a",
+            &[vec![9.0, 9.0, 1.0], vec![2.0], vec![9.0, 3.0]],
+        );
+        let b = seeds_folder(
+            dir.path(),
+            "b",
+            &[vec![0.0, 10.0], vec![0.0, 0.0, 0.0, 20.0], vec![30.0]],
+        );
+        let methods: Vec<Method> = [&a, &b]
+            .iter()
+            .map(|d| Method::parse(&reg(), &d.display().to_string()).unwrap())
+            .collect();
+        let mut o = opts("p");
+        let common = compare(&reg(), &methods, &o, &dir.path().join("common"), |_| {}).unwrap();
+        assert_eq!(common.pairs.len(), 1);
+        assert_eq!(
+            (common.pairs[0].generation, common.pairs[0].generation_b),
+            (1, 1)
+        );
+        assert_eq!(common.pairs[0].quartiles_a[1], 9.0);
+        o.each_end = true;
+        let ends = compare(&reg(), &methods, &o, &dir.path().join("ends"), |_| {}).unwrap();
+        assert_eq!(ends.pairs.len(), 1);
+        let p = &ends.pairs[0];
+        // Each method's longest run, its medians, and every value of a below every value of b.
+        assert_eq!((p.generation, p.generation_b), (3, 4));
+        assert_eq!(p.quartiles_a[1], 2.0);
+        assert_eq!(p.median_difference, 2.0 - 20.0);
+        assert_eq!((p.test.u, p.a12), (0.0, 0.0));
     }
 
     #[test]

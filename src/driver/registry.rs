@@ -457,6 +457,12 @@ pub(crate) fn read_config<S: System>(
                 .map_or(String::new(), |l| format!(" (line {l})"));
             let mut known: Vec<&str> = super::experiment::COMMON.to_vec();
             known.extend(tables.iter().copied());
+            // The tables of the kind's other systems too (`[nsga2]` beside `[ga]`, say).
+            for t in registry.variants(S::KIND).flat_map(|e| e.tables.iter()) {
+                if !known.contains(t) {
+                    known.push(t);
+                }
+            }
             return Err(src.msg(format!(
                 "`{key}`{line} is not part of a `{}` experiment (its fields and tables: {})",
                 S::KIND,

@@ -96,7 +96,9 @@ pub fn seeds(exp: &Experiment, dir: &Path, opts: &SeedsOptions) -> Result<SeedsS
         .iter()
         .map(|(s, _)| crate::plot::read_log(&dir.join(format!("seed-{s}"))))
         .collect::<Result<_>>()?;
-    let skip = ["generation", "seconds", "evaluations", "trial", "std"];
+    // The evaluations so far are summarised too (evaluations to a target, with `compare
+    // --each-end`).
+    let skip = ["generation", "seconds", "trial", "std"];
     let metrics: Vec<String> = logs
         .first()
         .and_then(|l| l.first())

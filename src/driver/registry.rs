@@ -281,6 +281,7 @@ impl Registry {
             .with::<moo::Zdt2Nsga2>()
             .with::<moo::Zdt3Nsga2>()
             .with::<moo::Dtlz2Nsga2>()
+            .with::<fis_tune::FisTune>()
     }
 
     /// This registry and system `S`, which replaces a system of the same kind.

@@ -385,6 +385,113 @@ impl Mf {
         }
     }
 
+    /// The same kind of term with the parameters `p`, in the order of [`Mf::params`] (a height
+    /// last; a discrete term's points as `x y` pairs): `None` when `p` has another length. The
+    /// result is not checked (see [`FuzzySystem::check`]).
+    pub fn with_params(&self, p: &[f64]) -> Option<Mf> {
+        let n = self.params().len();
+        if p.len() != n {
+            return None;
+        }
+        Some(match self {
+            Mf::Triangle { .. } => Mf::Triangle {
+                a: p[0],
+                b: p[1],
+                c: p[2],
+            },
+            Mf::Trapezoid { .. } => Mf::Trapezoid {
+                a: p[0],
+                b: p[1],
+                c: p[2],
+                d: p[3],
+            },
+            Mf::Gaussian { .. } => Mf::Gaussian {
+                mean: p[0],
+                sigma: p[1],
+            },
+            Mf::Bell { .. } => Mf::Bell {
+                a: p[0],
+                b: p[1],
+                c: p[2],
+            },
+            Mf::Singleton { .. } => Mf::Singleton { x: p[0] },
+            Mf::Constant { .. } => Mf::Constant { value: p[0] },
+            Mf::Linear { .. } => Mf::Linear {
+                coefficients: p.to_vec(),
+            },
+            Mf::Rectangle { .. } => Mf::Rectangle {
+                start: p[0],
+                end: p[1],
+            },
+            Mf::Ramp { .. } => Mf::Ramp {
+                start: p[0],
+                end: p[1],
+            },
+            Mf::SShape { .. } => Mf::SShape {
+                start: p[0],
+                end: p[1],
+            },
+            Mf::ZShape { .. } => Mf::ZShape {
+                start: p[0],
+                end: p[1],
+            },
+            Mf::GaussianProduct { .. } => Mf::GaussianProduct {
+                mean_a: p[0],
+                sigma_a: p[1],
+                mean_b: p[2],
+                sigma_b: p[3],
+            },
+            Mf::Cosine { .. } => Mf::Cosine {
+                center: p[0],
+                width: p[1],
+            },
+            Mf::Spike { .. } => Mf::Spike {
+                center: p[0],
+                width: p[1],
+            },
+            Mf::Concave { .. } => Mf::Concave {
+                inflection: p[0],
+                end: p[1],
+            },
+            Mf::Sigmoid { .. } => Mf::Sigmoid {
+                inflection: p[0],
+                slope: p[1],
+            },
+            Mf::SigmoidDifference { .. } => Mf::SigmoidDifference {
+                left: p[0],
+                rising: p[1],
+                falling: p[2],
+                right: p[3],
+            },
+            Mf::SigmoidProduct { .. } => Mf::SigmoidProduct {
+                left: p[0],
+                rising: p[1],
+                falling: p[2],
+                right: p[3],
+            },
+            Mf::PiShape { .. } => Mf::PiShape {
+                bottom_left: p[0],
+                top_left: p[1],
+                top_right: p[2],
+                bottom_right: p[3],
+            },
+            Mf::Binary { .. } => Mf::Binary {
+                start: p[0],
+                direction: p[1],
+            },
+            Mf::Discrete { .. } => Mf::Discrete {
+                xy: p.chunks(2).map(|c| (c[0], c[1])).collect(),
+            },
+            Mf::Function { formula } => Mf::Function {
+                formula: formula.clone(),
+            },
+            Mf::Height { mf, .. } => Mf::Height {
+                height: p[n - 1],
+                mf: Box::new(mf.with_params(&p[..n - 1])?),
+            },
+        })
+    }
+
     /// fuzzylite's name of the term's type (`Triangle`, ..., `Spike` for a singleton).
     pub fn type_name(&self) -> &'static str {
         match self {

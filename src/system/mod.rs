@@ -20,6 +20,7 @@
 //! Ctrl-C, resume and the many-seed command like any evolver.
 
 pub mod benchmarks;
+pub mod fis_tune;
 pub mod ga;
 pub mod hinton_nowlan;
 pub mod hip;

@@ -107,11 +107,11 @@ pub struct Nsga2Spec {
 }
 
 /// What the `[nsga2]` table needs to know of its problem.
-struct Shape<'a> {
-    variables: usize,
-    objectives: usize,
+pub(crate) struct Shape<'a> {
+    pub(crate) variables: usize,
+    pub(crate) objectives: usize,
     /// The least value of each objective on the true front: a reference point must lie beyond it.
-    ideal: &'a [f64],
+    pub(crate) ideal: &'a [f64],
 }
 
 impl Nsga2Spec {
@@ -123,7 +123,7 @@ impl Nsga2Spec {
     }
 
     /// Checks the table for a problem of `shape`.
-    fn check(&self, shape: &Shape<'_>, src: &Src<'_>) -> Result<()> {
+    pub(crate) fn check(&self, shape: &Shape<'_>, src: &Src<'_>) -> Result<()> {
         let pop = self.population;
         src.count(
             "nsga2",
@@ -196,7 +196,7 @@ impl Nsga2Spec {
     /// The work of a generation: evaluating and breeding `population` vectors of `variables`
     /// numbers, and sorting the `2 population` parents and offspring, `4 population^2`
     /// comparisons of `objectives` numbers; its memory: the genomes and the sort's bit matrix.
-    fn cost(&self, variables: usize, objectives: usize) -> Cost {
+    pub(crate) fn cost(&self, variables: usize, objectives: usize) -> Cost {
         let (n, v, m) = (self.population as f64, variables as f64, objectives as f64);
         Cost::of(
             &[
@@ -209,7 +209,7 @@ impl Nsga2Spec {
     }
 
     /// The evolver in `arena` of `variables` variables in `[0, 1]`.
-    fn evolver<A: Objectives<[f64]>>(
+    pub(crate) fn evolver<A: Objectives<[f64]>>(
         &self,
         arena: A,
         variables: usize,

@@ -207,13 +207,57 @@ impl FunctionConfig {
         self.problem.bounds.map_or(F::BOX, |[lo, hi]| (lo, hi))
     }
 
-    /// CMA-ES's parameters from `[cmaes]`.
-    fn cma_params<F: Function>(&self, c: &CmaesSpec) -> CmaParams {
+    /// The evolver table the experiment chose (after [`System::check`]: exactly one).
+    fn chosen(&self) -> Option<Chosen<'_>> {
+        Chosen::of(self.ga.as_ref(), self.cmaes.as_ref(), self.de.as_ref())
+    }
+
+    /// CMA-ES's default mean: the box's centre.
+    fn centre<F: Function>(&self) -> Vec<f64> {
         let (lo, hi) = self.bounds::<F>();
-        let n = self.problem.dims;
+        vec![(lo + hi) / 2.0; self.problem.dims]
+    }
+}
+
+/// The evolver table of an experiment whose individuals are real vectors in a box: `[ga]`,
+/// `[cmaes]` or `[de]`. The test functions and `fis-tune` choose their evolver with it.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Chosen<'a> {
+    /// The generational GA.
+    Ga(&'a GaSpec),
+    /// CMA-ES.
+    Cmaes(&'a CmaesSpec),
+    /// Differential evolution.
+    De(&'a DeSpec),
+}
+
+impl<'a> Chosen<'a> {
+    /// The first table given, if any.
+    pub(crate) fn of(
+        ga: Option<&'a GaSpec>,
+        cmaes: Option<&'a CmaesSpec>,
+        de: Option<&'a DeSpec>,
+    ) -> Option<Self> {
+        ga.map(Chosen::Ga)
+            .or(cmaes.map(Chosen::Cmaes))
+            .or(de.map(Chosen::De))
+    }
+
+    /// The table's name.
+    pub(crate) fn table(self) -> &'static str {
+        match self {
+            Chosen::Ga(_) => "ga",
+            Chosen::Cmaes(_) => "cmaes",
+            Chosen::De(_) => "de",
+        }
+    }
+
+    /// CMA-ES's parameters for `dims` coordinates in `(lo, hi)`; `centre` is the mean when the
+    /// table gives none.
+    fn cma_params(c: &CmaesSpec, dims: usize, (lo, hi): (f64, f64), centre: Vec<f64>) -> CmaParams {
         let mean = match &c.mean {
-            None => vec![(lo + hi) / 2.0; n],
-            Some(Mean::All(x)) => vec![*x; n],
+            None => centre,
+            Some(Mean::All(x)) => vec![*x; dims],
             Some(Mean::Each(v)) => v.clone(),
         };
         let mut p = CmaParams::new(mean, c.sigma.unwrap_or(0.3 * (hi - lo)));
@@ -229,12 +273,12 @@ impl FunctionConfig {
         p
     }
 
-    /// DE's parameters from `[de]`.
-    fn de_params<F: Function>(&self, d: &DeSpec) -> DeParams {
+    /// DE's parameters for `dims` coordinates in `bounds`.
+    fn de_params(d: &DeSpec, dims: usize, bounds: (f64, f64)) -> DeParams {
         DeParams {
-            population: d.population.unwrap_or((10 * self.problem.dims).max(4)),
-            dims: self.problem.dims,
-            bounds: self.bounds::<F>(),
+            population: d.population.unwrap_or((10 * dims).max(4)),
+            dims,
+            bounds,
             strategy: d.strategy,
             f: d.f,
             cr: d.cr,
@@ -243,30 +287,176 @@ impl FunctionConfig {
         }
     }
 
-    /// The table of the evolver chosen (after [`System::check`]: exactly one).
-    fn evolver_table(&self) -> &'static str {
-        match (&self.ga, &self.cmaes) {
-            (Some(_), _) => "ga",
-            (_, Some(_)) => "cmaes",
-            _ => "de",
+    /// The largest population a generation evaluates (CMA-ES: after its last restart).
+    pub(crate) fn largest_population(self, dims: usize, bounds: (f64, f64)) -> f64 {
+        match self {
+            Chosen::Ga(g) => g.population as f64,
+            Chosen::Cmaes(c) => {
+                let l0 = c
+                    .population
+                    .unwrap_or_else(|| CmaParams::default_population(dims));
+                l0 as f64 * c.increase.powi(c.restarts as i32)
+            }
+            Chosen::De(d) => Self::de_params(d, dims, bounds).population as f64,
         }
     }
 
-    /// The largest population a generation evaluates (CMA-ES: after its last restart).
-    fn largest_population<F: Function>(&self) -> f64 {
-        if let Some(g) = &self.ga {
-            g.population as f64
-        } else if let Some(c) = &self.cmaes {
-            let l0 = c
-                .population
-                .unwrap_or_else(|| CmaParams::default_population(self.problem.dims));
-            l0 as f64 * c.increase.powi(c.restarts as i32)
-        } else if let Some(d) = &self.de {
-            self.de_params::<F>(d).population as f64
-        } else {
-            0.0
+    /// Checks the table for `dims` coordinates in `bounds` (`centre`: CMA-ES's default mean),
+    /// and the memory of its largest population.
+    pub(crate) fn check(
+        self,
+        dims: usize,
+        bounds: (f64, f64),
+        centre: Vec<f64>,
+        src: &Src<'_>,
+    ) -> Result<()> {
+        // Checked before the population's memory, so that the estimate never overflows.
+        match self {
+            Chosen::Ga(ga) => ga.check(Family::Reals, src)?,
+            Chosen::Cmaes(cm) => Self::check_cmaes(cm, dims, bounds, centre, src)?,
+            Chosen::De(d) => {
+                if let Some(p) = d.population {
+                    src.count("de", "population", p as u64, 4, limits::POPULATION as u64)?;
+                }
+                Self::de_params(d, dims, bounds)
+                    .check()
+                    .map_err(|e| src.param("de", e))?;
+            }
         }
+        let pop = self.largest_population(dims, bounds);
+        if pop > limits::POPULATION as f64
+            || limits::population_bytes(pop as usize, dims as u128 * 8).is_none()
+        {
+            return Err(src.field(
+                self.table(),
+                "population",
+                pop,
+                &format!(
+                    "{pop} vectors of {dims} numbers need about {}, more than the {} allowed",
+                    limits::bytes(3 * pop as u128 * dims as u128 * 8),
+                    limits::bytes(limits::POPULATION_BYTES)
+                ),
+            ));
+        }
+        Ok(())
     }
+
+    fn check_cmaes(
+        cm: &CmaesSpec,
+        dims: usize,
+        bounds: (f64, f64),
+        centre: Vec<f64>,
+        src: &Src<'_>,
+    ) -> Result<()> {
+        let islands =
+            toml::from_str::<toml::Table>(src.text).is_ok_and(|t| t.contains_key("islands"));
+        if islands {
+            return Err(src.msg(format!(
+                "`[islands]`{}: CMA-ES keeps a distribution, not a population, and cannot run as islands ([ga] and [de] can)",
+                animat_arenas::files::line_of_key(src.text, "islands")
+                    .map_or(String::new(), |l| format!(" (line {l})"))
+            )));
+        }
+        if let Some(Mean::Each(v)) = &cm.mean
+            && v.len() != dims
+        {
+            return Err(src.field(
+                "cmaes",
+                "mean",
+                format!("{} values", v.len()),
+                &format!("one value, or {dims} (problem.dims)"),
+            ));
+        }
+        if let Some(p) = cm.population {
+            src.count(
+                "cmaes",
+                "population",
+                p as u64,
+                2,
+                limits::POPULATION as u64,
+            )?;
+        }
+        if let Some(m) = cm.max_evaluations {
+            src.count("cmaes", "max_evaluations", m, 1, u64::MAX / 2)?;
+        }
+        src.count("cmaes", "restarts", cm.restarts as u64, 0, 60)?;
+        Self::cma_params(cm, dims, bounds, centre)
+            .check()
+            .map_err(|e| src.param("cmaes", e))
+    }
+
+    /// The work and memory of a generation of `dims` coordinates.
+    pub(crate) fn cost(self, dims: usize, bounds: (f64, f64)) -> Cost {
+        let (pop, dims) = (self.largest_population(dims, bounds), dims as f64);
+        let table = format!("{}.population", self.table());
+        let table = table.as_str();
+        if let Chosen::Cmaes(_) = self {
+            // Sampling and the covariance update are lambda n^2 (an eigendecomposition, n^3, is
+            // done at most every n / lambda generations or so).
+            return Cost::of(
+                &[(table, pop), ("problem.dims", dims), ("problem.dims", dims)],
+                8.0 * (3.0 * dims * dims + 2.0 * pop * dims),
+            );
+        }
+        Cost::of(
+            &[(table, pop), ("problem.dims", dims)],
+            3.0 * pop * dims * 8.0,
+        )
+    }
+
+    /// The evolver of the table in `arena`, over `dims` coordinates in `bounds` (`centre`:
+    /// CMA-ES's default mean).
+    pub(crate) fn evolver<A: Arena<[f64]>>(
+        self,
+        arena: A,
+        dims: usize,
+        bounds: (f64, f64),
+        centre: Vec<f64>,
+    ) -> Result<FunctionEvolver<A>> {
+        Ok(match self {
+            Chosen::Ga(ga) => {
+                let breeder = RealBreeder::new(dims, Bounds::new(bounds.0, bounds.1)?, ga)?;
+                FunctionEvolver::Ga(Ga::new(ga.params(), arena, breeder)?)
+            }
+            Chosen::Cmaes(cm) => FunctionEvolver::Cmaes(CmaEs::new(
+                Self::cma_params(cm, dims, bounds, centre),
+                arena,
+            )?),
+            Chosen::De(d) => FunctionEvolver::De(De::new(Self::de_params(d, dims, bounds), arena)?),
+        })
+    }
+}
+
+/// Refuses an experiment of `kind` unless exactly one of `tables` (name, given) is given,
+/// naming the tables given and their lines.
+pub(crate) fn exactly_one(kind: &str, tables: &[(&str, bool)], src: &Src<'_>) -> Result<()> {
+    let chosen: Vec<&str> = tables
+        .iter()
+        .filter(|(_, on)| *on)
+        .map(|(t, _)| *t)
+        .collect();
+    if chosen.len() == 1 {
+        return Ok(());
+    }
+    let given = if chosen.is_empty() {
+        "none".to_string()
+    } else {
+        chosen
+            .iter()
+            .map(|t| {
+                let line = animat_arenas::files::line_of_key(src.text, t)
+                    .map_or(String::new(), |l| format!(" (line {l})"));
+                format!("[{t}]{line}")
+            })
+            .collect::<Vec<_>>()
+            .join(" and ")
+    };
+    let names: Vec<String> = tables.iter().map(|(t, _)| format!("[{t}]")).collect();
+    let (last, first) = names.split_last().expect("at least one table");
+    Err(src.msg(format!(
+        "a `{kind}` experiment has exactly one evolver table, {} or {last}; it has {given}",
+        first.join(", ")
+    )))
 }
 
 /// The system minimising the test function `F` with the GA, CMA-ES or DE.
@@ -278,17 +468,18 @@ impl<F> fmt::Debug for Minimise<F> {
     }
 }
 
-/// The evolver a test function's experiment chose.
-pub enum FunctionEvolver<F: Function> {
+/// The evolver a real-valued experiment chose, scoring vectors in the arena `A` (a test
+/// function, a controller's error on data).
+pub enum FunctionEvolver<A> {
     /// The generational GA.
-    Ga(Ga<F, RealBreeder>),
+    Ga(Ga<A, RealBreeder>),
     /// CMA-ES.
-    Cmaes(CmaEs<F>),
+    Cmaes(CmaEs<A>),
     /// Differential evolution.
-    De(De<F>),
+    De(De<A>),
 }
 
-impl<F: Function> fmt::Debug for FunctionEvolver<F> {
+impl<A> fmt::Debug for FunctionEvolver<A> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(match self {
             Self::Ga(_) => "FunctionEvolver::Ga",
@@ -313,7 +504,7 @@ fn mismatch() -> Error {
     Error::Other("the state is of another evolver than the experiment's".into())
 }
 
-impl<F: Function> Evolver for FunctionEvolver<F> {
+impl<A: Arena<[f64]>> Evolver for FunctionEvolver<A> {
     type State = FunctionState;
     type Best = RealVector;
 
@@ -367,7 +558,7 @@ impl<F: Function> Evolver for FunctionEvolver<F> {
 /// Islands of the GA or of DE exchange individuals; CMA-ES keeps a distribution, not a
 /// population, so it neither sends nor takes migrants (an experiment with `[islands]` and
 /// `[cmaes]` is refused when it is checked).
-impl<F: Function> Migrate for FunctionEvolver<F> {
+impl<A: Arena<[f64]>> Migrate for FunctionEvolver<A> {
     fn population(&self) -> usize {
         match self {
             Self::Ga(e) => e.population(),
@@ -438,65 +629,19 @@ impl<F: Function> System for Minimise<F> {
                 "[low, high] with low below high",
             ));
         }
-        let chosen: Vec<&str> = [
-            ("ga", c.ga.is_some()),
-            ("cmaes", c.cmaes.is_some()),
-            ("de", c.de.is_some()),
-        ]
-        .iter()
-        .filter(|(_, on)| *on)
-        .map(|(t, _)| *t)
-        .collect();
-        if chosen.len() != 1 {
-            let given = if chosen.is_empty() {
-                "none".to_string()
-            } else {
-                chosen
-                    .iter()
-                    .map(|t| {
-                        let line = animat_arenas::files::line_of_key(src.text, t)
-                            .map_or(String::new(), |l| format!(" (line {l})"));
-                        format!("[{t}]{line}")
-                    })
-                    .collect::<Vec<_>>()
-                    .join(" and ")
-            };
-            return Err(src.msg(format!(
-                "a `{}` experiment has exactly one evolver table, [ga], [cmaes] or [de]; it has {given}",
-                F::KIND
-            )));
+        exactly_one(
+            F::KIND,
+            &[
+                ("ga", c.ga.is_some()),
+                ("cmaes", c.cmaes.is_some()),
+                ("de", c.de.is_some()),
+            ],
+            src,
+        )?;
+        match c.chosen() {
+            Some(t) => t.check(dims, c.bounds::<F>(), c.centre::<F>(), src),
+            None => Ok(()),
         }
-        // Checked before the population's memory, so that the estimate never overflows.
-        if let Some(ga) = &c.ga {
-            ga.check(Family::Reals, src)?;
-        }
-        if let Some(cm) = &c.cmaes {
-            Self::check_cmaes(c, cm, src)?;
-        }
-        if let Some(d) = &c.de {
-            if let Some(p) = d.population {
-                src.count("de", "population", p as u64, 4, limits::POPULATION as u64)?;
-            }
-            c.de_params::<F>(d)
-                .check()
-                .map_err(|e| src.param("de", e))?;
-        }
-        let pop = c.largest_population::<F>();
-        if pop > limits::POPULATION as f64
-            || limits::population_bytes(pop as usize, dims as u128 * 8).is_none()
-        {
-            return Err(src.field(
-                c.evolver_table(),
-                "population",
-                pop,
-                &format!(
-                    "{pop} vectors of {dims} numbers need about {}, more than the {} allowed",
-                    limits::bytes(3 * pop as u128 * dims as u128 * 8),
-                    limits::bytes(limits::POPULATION_BYTES)
-                ),
-            ));
-        }
-        Ok(())
     }
 
     fn migration() -> Option<Migration<Self::Evolver>> {
@@ -504,43 +649,18 @@ impl<F: Function> System for Minimise<F> {
     }
 
     fn cost(c: &FunctionConfig) -> Result<Cost> {
-        let (pop, dims) = (c.largest_population::<F>(), c.problem.dims as f64);
-        let table = format!("{}.population", c.evolver_table());
-        let table = table.as_str();
-        if c.cmaes.is_some() {
-            // Sampling and the covariance update are lambda n^2 (an eigendecomposition, n^3, is
-            // done at most every n / lambda generations or so).
-            return Ok(Cost::of(
-                &[(table, pop), ("problem.dims", dims), ("problem.dims", dims)],
-                8.0 * (3.0 * dims * dims + 2.0 * pop * dims),
-            ));
-        }
-        Ok(Cost::of(
-            &[(table, pop), ("problem.dims", dims)],
-            3.0 * pop * dims * 8.0,
-        ))
+        let t = c.chosen().ok_or_else(|| no_table(F::KIND))?;
+        Ok(t.cost(c.problem.dims, c.bounds::<F>()))
     }
 
     fn evolver(c: &FunctionConfig) -> Result<Self::Evolver> {
-        let arena = F::of(c.problem.dims);
-        if let Some(ga) = &c.ga {
-            let (lo, hi) = c.bounds::<F>();
-            let breeder = RealBreeder::new(c.problem.dims, Bounds::new(lo, hi)?, ga)?;
-            return Ok(FunctionEvolver::Ga(Ga::new(ga.params(), arena, breeder)?));
-        }
-        if let Some(cm) = &c.cmaes {
-            return Ok(FunctionEvolver::Cmaes(CmaEs::new(
-                c.cma_params::<F>(cm),
-                arena,
-            )?));
-        }
-        if let Some(d) = &c.de {
-            return Ok(FunctionEvolver::De(De::new(c.de_params::<F>(d), arena)?));
-        }
-        Err(Error::Other(format!(
-            "a `{}` experiment needs an evolver table: [ga], [cmaes] or [de]",
-            F::KIND
-        )))
+        let t = c.chosen().ok_or_else(|| no_table(F::KIND))?;
+        t.evolver(
+            F::of(c.problem.dims),
+            c.problem.dims,
+            c.bounds::<F>(),
+            c.centre::<F>(),
+        )
     }
 
     fn bench() -> Vec<BenchCase> {
@@ -563,44 +683,10 @@ impl<F: Function> System for Minimise<F> {
     }
 }
 
-impl<F: Function> Minimise<F> {
-    fn check_cmaes(c: &FunctionConfig, cm: &CmaesSpec, src: &Src<'_>) -> Result<()> {
-        let islands =
-            toml::from_str::<toml::Table>(src.text).is_ok_and(|t| t.contains_key("islands"));
-        if islands {
-            return Err(src.msg(format!(
-                "`[islands]`{}: CMA-ES keeps a distribution, not a population, and cannot run as islands ([ga] and [de] can)",
-                animat_arenas::files::line_of_key(src.text, "islands")
-                    .map_or(String::new(), |l| format!(" (line {l})"))
-            )));
-        }
-        if let Some(Mean::Each(v)) = &cm.mean
-            && v.len() != c.problem.dims
-        {
-            return Err(src.field(
-                "cmaes",
-                "mean",
-                format!("{} values", v.len()),
-                &format!("one value, or {} (problem.dims)", c.problem.dims),
-            ));
-        }
-        if let Some(p) = cm.population {
-            src.count(
-                "cmaes",
-                "population",
-                p as u64,
-                2,
-                limits::POPULATION as u64,
-            )?;
-        }
-        if let Some(m) = cm.max_evaluations {
-            src.count("cmaes", "max_evaluations", m, 1, u64::MAX / 2)?;
-        }
-        src.count("cmaes", "restarts", cm.restarts as u64, 0, 60)?;
-        c.cma_params::<F>(cm)
-            .check()
-            .map_err(|e| src.param("cmaes", e))
-    }
+fn no_table(kind: &str) -> Error {
+    Error::Other(format!(
+        "a `{kind}` experiment needs an evolver table: [ga], [cmaes] or [de]"
+    ))
 }
 
 /// The sphere minimised by CMA-ES.

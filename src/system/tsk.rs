@@ -226,6 +226,47 @@ impl TskSpec {
     }
 }
 
+/// Checks a `[data]` table: columns given, each once, and the lag.
+pub(crate) fn check_data(d: &DataSpec, src: &Src<'_>) -> Result<()> {
+    if d.inputs.is_empty() {
+        return Err(src.field("data", "inputs", "[]", "at least one column"));
+    }
+    if d.outputs.is_empty() {
+        return Err(src.field("data", "outputs", "[]", "at least one column"));
+    }
+    if let Some((key, column)) = crate::tsk::data::repeated_column(&d.inputs, &d.outputs) {
+        return Err(src.field(
+            "data",
+            key,
+            format!("\"{column}\""),
+            "each column once, and no output also an input",
+        ));
+    }
+    src.count("data", "lag", d.lag as u64, 0, crate::limits::LAG)
+}
+
+/// Makes a `[data]` table's paths absolute (relative to `base`) and loads its files, refusing
+/// one that does not exist or does not read.
+pub(crate) fn resolve_data(d: &mut DataSpec, base: &Path, src: &Src<'_>) -> Result<()> {
+    d.train = src.resolve(base, &d.train, "data", "train")?;
+    if let Some(p) = &d.check {
+        d.check = Some(src.resolve(base, p, "data", "check")?);
+    }
+    if let Some(p) = &d.test {
+        d.test = Some(src.resolve(base, p, "data", "test")?);
+    }
+    d.load().map_err(|e| src.msg(format!("[data]: {e}")))?;
+    Ok(())
+}
+
+/// The files of a `[data]` table.
+pub(crate) fn data_files(d: &DataSpec) -> Vec<PathBuf> {
+    let mut v = vec![PathBuf::from(&d.train)];
+    v.extend(d.check.iter().map(PathBuf::from));
+    v.extend(d.test.iter().map(PathBuf::from));
+    v
+}
+
 /// The tables of an identification experiment.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TskConfig {
@@ -310,43 +351,16 @@ impl System for TskIdentify {
     type Evolver = TskEvolver;
 
     fn check(c: &TskConfig, src: &Src<'_>) -> Result<()> {
-        if c.data.inputs.is_empty() {
-            return Err(src.field("data", "inputs", "[]", "at least one column"));
-        }
-        if c.data.outputs.is_empty() {
-            return Err(src.field("data", "outputs", "[]", "at least one column"));
-        }
-        if let Some((key, column)) =
-            crate::tsk::data::repeated_column(&c.data.inputs, &c.data.outputs)
-        {
-            return Err(src.field(
-                "data",
-                key,
-                format!("\"{column}\""),
-                "each column once, and no output also an input",
-            ));
-        }
-        src.count("data", "lag", c.data.lag as u64, 0, crate::limits::LAG)?;
+        check_data(&c.data, src)?;
         c.tsk.check(src)
     }
 
     fn resolve(c: &mut TskConfig, base: &Path, src: &Src<'_>) -> Result<()> {
-        c.data.train = src.resolve(base, &c.data.train, "data", "train")?;
-        if let Some(p) = &c.data.check {
-            c.data.check = Some(src.resolve(base, p, "data", "check")?);
-        }
-        if let Some(p) = &c.data.test {
-            c.data.test = Some(src.resolve(base, p, "data", "test")?);
-        }
-        c.data.load().map_err(|e| src.msg(format!("[data]: {e}")))?;
-        Ok(())
+        resolve_data(&mut c.data, base, src)
     }
 
     fn files(c: &TskConfig) -> Vec<PathBuf> {
-        let mut v = vec![PathBuf::from(&c.data.train)];
-        v.extend(c.data.check.iter().map(PathBuf::from));
-        v.extend(c.data.test.iter().map(PathBuf::from));
-        v
+        data_files(&c.data)
     }
 
     fn pictures(c: &TskConfig, run: &RunFolder<'_, Self>) -> Result<Vec<PathBuf>> {

@@ -68,7 +68,7 @@ use super::ga::GaSpec;
 use super::moo::{Nsga2Spec, Shape};
 use super::real::{Chosen, CmaesSpec, DeSpec, FunctionEvolver, FunctionState, exactly_one};
 use super::tsk::{DataSpec, Sets};
-use super::{Cost, ProblemType, RunFolder, System};
+use super::{BenchCase, Cost, PerRun, ProblemType, RunFolder, System, Work};
 use crate::config::Src;
 use crate::evolve::{Evolver, Front, Nsga2, Nsga2State, Report, SbxPolynomial};
 use crate::fuzzy::{FuzzySystem, Kind, Mf};
@@ -1052,6 +1052,20 @@ impl System for FisTune {
         })
     }
 
+    fn bench() -> Vec<BenchCase> {
+        vec![BenchCase {
+            name: "fis-tune-obstacle",
+            parallel: true,
+            long: false,
+            work: Work::Experiment {
+                text: OBSTACLE.into(),
+                generations: Some(100),
+                files: OBSTACLE_FILES,
+                per_run: PerRun::Generations,
+            },
+        }]
+    }
+
     fn pictures(c: &FisTuneConfig, run: &RunFolder<'_, Self>) -> Result<Vec<PathBuf>> {
         let (_, state) = run.state()?;
         let Some(best) = &state.best else {
@@ -1070,12 +1084,32 @@ impl System for FisTune {
         out.push(tuned);
         out.push(fit_csv(run.dir, ev, genes)?);
         out.push(error_png(run.dir, ev)?);
+        out.push(mfs_png(run.dir, &ev.coder.base, &ev.coder.decode(genes))?);
         if let TuneState::Front(s) = &state.evolver {
             out.extend(front_files(run.dir, ev, s, state.seed, state.generation)?);
         }
         Ok(out)
     }
 }
+
+/// The shipped recovery experiment (the perturbed obstacle controller tuned by CMA-ES).
+pub const OBSTACLE: &str = include_str!("../../experiments/fis-tune.toml");
+
+/// The files [`OBSTACLE`] names.
+const OBSTACLE_FILES: &[(&str, &[u8])] = &[
+    (
+        "fuzzy/obstacle_perturbed.fll",
+        include_bytes!("../../experiments/fuzzy/obstacle_perturbed.fll"),
+    ),
+    (
+        "../tests/data/fis-tune/obstacle_train.csv",
+        include_bytes!("../../tests/data/fis-tune/obstacle_train.csv"),
+    ),
+    (
+        "../tests/data/fis-tune/obstacle_check.csv",
+        include_bytes!("../../tests/data/fis-tune/obstacle_check.csv"),
+    ),
+];
 
 /// `fit.csv`: the RMSE of the controller given and of the tuned one on each data set.
 fn fit_csv(dir: &Path, ev: &TuneEvolver, genes: &[f64]) -> Result<PathBuf> {
@@ -1126,6 +1160,64 @@ fn error_png(dir: &Path, ev: &TuneEvolver) -> Result<PathBuf> {
         "generation",
         "RMSE",
         &series,
+    )?;
+    Ok(path)
+}
+
+/// `mfs.png`: the membership functions of each variable (inputs, and a Mamdani controller's
+/// outputs) as given and as tuned, one panel per variable.
+fn mfs_png(dir: &Path, given: &FuzzySystem, tuned: &FuzzySystem) -> Result<PathBuf> {
+    use crate::plot::{Panel, Series, panels};
+    use plotters::style::RGBColor;
+    let vars = |s: &FuzzySystem| -> Vec<crate::fuzzy::Variable> {
+        let mut v = s.inputs.clone();
+        v.extend(s.outputs.iter().map(|o| o.var.clone()));
+        v
+    };
+    let (before, after) = (vars(given), vars(tuned));
+    let tol = given.tolerance;
+    let drawn: Vec<Panel<'_>> = before
+        .iter()
+        .zip(&after)
+        .filter(|(v, _)| v.terms.iter().any(|t| !t.mf.is_functional()))
+        .map(|(b, a)| {
+            let (lo, hi) = b.range;
+            let curve = |mf: &Mf| -> Vec<(f64, f64)> {
+                (0..=200)
+                    .map(|k| lo + (hi - lo) * k as f64 / 200.0)
+                    .map(|x| (x, mf.membership(x, tol)))
+                    .collect()
+            };
+            let mut series = Vec::new();
+            for (k, (s, t)) in b.terms.iter().zip(&a.terms).enumerate() {
+                if s.mf.is_functional() {
+                    continue;
+                }
+                series.push(Series {
+                    label: if k == 0 { "tuned" } else { "" },
+                    points: curve(&t.mf),
+                    color: RGBColor(0, 90, 200),
+                });
+                series.push(Series {
+                    label: if k == 0 { "given" } else { "" },
+                    points: curve(&s.mf),
+                    color: RGBColor(170, 170, 170),
+                });
+            }
+            Panel {
+                title: format!("`{}`", b.name),
+                x_label: "value",
+                y_label: "membership",
+                series,
+            }
+        })
+        .collect();
+    let path = dir.join("mfs.png");
+    panels(
+        &path,
+        &format!("`{}`: membership functions given and tuned", given.name),
+        drawn.len().min(3),
+        &drawn,
     )?;
     Ok(path)
 }

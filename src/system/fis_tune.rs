@@ -595,6 +595,10 @@ impl Coder {
 
     /// The controller of `genes` (of [`Coder::len`]; values outside `[0, 1]` are clamped): its
     /// masked rules with weight 0.
+    ///
+    /// # Panics
+    ///
+    /// When `genes` is shorter than [`Coder::len`].
     pub fn decode(&self, genes: &[f64]) -> FuzzySystem {
         let mut sys = self.base.clone();
         let unit: Vec<f64> = genes
@@ -707,6 +711,13 @@ impl Arena<[f64]> for Tuning {
         genes: &[f64],
         _: &mut R,
     ) -> std::result::Result<f64, ArenaError> {
+        if genes.len() != self.coder.len() {
+            return Err(ArenaError::Candidate(format!(
+                "{} genes, the encoding has {}",
+                genes.len(),
+                self.coder.len()
+            )));
+        }
         self.coder.rmse(&self.coder.decode(genes), &self.train)
     }
 
@@ -1073,6 +1084,14 @@ impl System for FisTune {
         };
         let ev = run.evolver;
         let genes = best.individual.genes();
+        if genes.len() != ev.coder.len() {
+            return Err(Error::Other(format!(
+                "{}: the best genome has {} genes, the experiment's encoding {}",
+                run.dir.display(),
+                genes.len(),
+                ev.coder.len()
+            )));
+        }
         let mut out = Vec::new();
         let ext = Path::new(&c.tune.controller)
             .extension()

@@ -1386,6 +1386,30 @@ mod tests {
     }
 
     #[test]
+    fn the_mask_counts_rules_or_their_conditions() {
+        // The obstacle controller's 10 rules have 3, 2, 2, 3, 1, 1, 2, 2, 2, 2 conditions.
+        let rules = Coder::new(sys(), "x", false, 1.0, Some(Count::Rules)).unwrap();
+        let terms = Coder::new(sys(), "x", false, 1.0, Some(Count::Terms)).unwrap();
+        assert_eq!((rules.len(), terms.len()), (52, 52));
+        let mut g = rules.start();
+        assert_eq!((rules.counted(&g), terms.counted(&g)), (10.0, 20.0));
+        // Rules 1 and 5 dropped: their weights are 0, and the written controller leaves them out.
+        g[42] = 0.49;
+        g[46] = 0.0;
+        assert_eq!((rules.counted(&g), terms.counted(&g)), (8.0, 16.0));
+        assert_eq!(rules.kept(&g), vec![2, 3, 4, 6, 7, 8, 9, 10]);
+        let d = rules.decode(&g);
+        assert_eq!(
+            (d.rules[0].weight, d.rules[4].weight, d.rules[1].weight),
+            (0.0, 0.0, 1.0)
+        );
+        let w = rules.written(&g);
+        assert_eq!(w.rules.len(), 8);
+        assert_eq!(w.rules[0], sys().rules[1]);
+        assert_eq!(terms.most(), 20.0);
+    }
+
+    #[test]
     fn widths_stay_positive_and_slopes_keep_their_sign() {
         let bell = Mf::Bell {
             a: 2.0,

@@ -1385,6 +1385,126 @@ mod tests {
         }
     }
 
+    /// The obstacle controller with terms of many shapes on its inputs.
+    fn shapes() -> FuzzySystem {
+        let mut s = sys();
+        let mfs = [
+            Mf::Trapezoid {
+                a: 0.0,
+                b: 20.0,
+                c: 60.0,
+                d: 120.0,
+            },
+            Mf::Gaussian {
+                mean: 127.5,
+                sigma: 30.0,
+            },
+            Mf::Bell {
+                a: 40.0,
+                b: 2.0,
+                c: 255.0,
+            },
+            Mf::GaussianProduct {
+                mean_a: 20.0,
+                sigma_a: 10.0,
+                mean_b: 60.0,
+                sigma_b: 15.0,
+            },
+            Mf::PiShape {
+                bottom_left: 50.0,
+                top_left: 100.0,
+                top_right: 150.0,
+                bottom_right: 200.0,
+            },
+            Mf::Ramp {
+                start: 200.0,
+                end: 50.0,
+            },
+            Mf::Sigmoid {
+                inflection: 60.0,
+                slope: -0.2,
+            },
+            Mf::Height {
+                height: 0.5,
+                mf: Box::new(Mf::Triangle {
+                    a: 50.0,
+                    b: 127.5,
+                    c: 200.0,
+                }),
+            },
+            Mf::Discrete {
+                xy: vec![(100.0, 0.0), (180.0, 1.0), (255.0, 0.2)],
+            },
+        ];
+        for (k, mf) in mfs.into_iter().enumerate() {
+            s.inputs[k / 3].terms[k % 3].mf = mf;
+        }
+        s
+    }
+
+    #[test]
+    fn terms_of_every_shape_stay_valid_and_keep_their_direction() {
+        use rand::RngExt;
+        let c = Coder::new(shapes(), "x", false, 1.0, None).unwrap();
+        // 4 + 2 + 3 | 4 + 4 + 2 | 2 + 3 + 6 input genes, 15 output genes.
+        assert_eq!(c.len(), 30 + 15);
+        let back = c.decode(&c.start());
+        for (a, b) in back.inputs.iter().zip(&c.base.inputs) {
+            for (s, t) in a.terms.iter().zip(&b.terms) {
+                for (x, y) in s.mf.params().iter().zip(t.mf.params()) {
+                    assert!((x - y).abs() < 1e-9, "{:?} {:?}", s.mf, t.mf);
+                }
+            }
+        }
+        let mut rng = crate::rng::master(3);
+        for _ in 0..300 {
+            let g: Vec<f64> = (0..c.len()).map(|_| rng.random_range(0.0..1.0)).collect();
+            let s = c.decode(&g);
+            s.check().unwrap();
+            for t in s.inputs.iter().flat_map(|v| &v.terms) {
+                let p = t.mf.params();
+                let ok = match &t.mf {
+                    Mf::Trapezoid { .. } | Mf::PiShape { .. } => p.windows(2).all(|w| w[0] <= w[1]),
+                    Mf::Gaussian { sigma, .. } => *sigma > 0.0,
+                    Mf::Bell { a, b, .. } => *a > 0.0 && *b > 0.0,
+                    Mf::GaussianProduct {
+                        mean_a,
+                        sigma_a,
+                        mean_b,
+                        sigma_b,
+                    } => mean_a <= mean_b && *sigma_a > 0.0 && *sigma_b > 0.0,
+                    // A falling ramp stays falling, a falling sigmoid falling.
+                    Mf::Ramp { start, end } => start >= end,
+                    Mf::Sigmoid { slope, .. } => *slope < 0.0,
+                    Mf::Height { height, mf } => {
+                        *height == 0.5 && mf.params().windows(2).all(|w| w[0] <= w[1])
+                    }
+                    Mf::Discrete { xy } => {
+                        xy.windows(2).all(|w| w[0].0 <= w[1].0)
+                            && xy.iter().all(|&(x, y)| {
+                                (0.0..=255.0).contains(&x) && (0.0..=1.0).contains(&y)
+                            })
+                    }
+                    _ => true,
+                };
+                assert!(ok, "{:?}", t.mf);
+                assert!(p.iter().all(|v| v.is_finite()), "{:?}", t.mf);
+            }
+        }
+    }
+
+    #[test]
+    fn with_params_gives_back_the_term_of_its_params() {
+        for mf in shapes()
+            .inputs
+            .iter()
+            .flat_map(|v| v.terms.iter().map(|t| t.mf.clone()))
+        {
+            assert_eq!(mf.with_params(&mf.params()), Some(mf.clone()));
+            assert_eq!(mf.with_params(&[1.0]), None);
+        }
+    }
+
     #[test]
     fn the_mask_counts_rules_or_their_conditions() {
         // The obstacle controller's 10 rules have 3, 2, 2, 3, 1, 1, 2, 2, 2, 2 conditions.

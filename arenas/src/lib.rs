@@ -143,6 +143,27 @@ pub trait Arena<C: ?Sized>: Sync {
     fn lower_is_better(&self) -> bool {
         false
     }
+
+    /// Whether the arena scores a whole generation in one call, [`Arena::evaluate_batch`]
+    /// (false, the default: the evolvers score candidates one by one with
+    /// [`Arena::evaluate`], in parallel). An arena whose cost lies in a call to something
+    /// outside Rust (a function of another language over an array of the whole generation)
+    /// answers true; the evolvers that support it (CMA-ES, differential evolution, the GA
+    /// without lifetime learning) then call `evaluate_batch` once per generation instead.
+    fn batched(&self) -> bool {
+        false
+    }
+
+    /// Scores every one of `candidates` into `scores` (as long), in one call; called only
+    /// when [`Arena::batched`] says so. Such an arena draws no randomness: the scores must be
+    /// a function of the candidates alone. The default refuses (an arena that is not batched).
+    fn evaluate_batch(&self, candidates: &[&C], scores: &mut [f64]) -> Result<(), ArenaError> {
+        let _ = scores;
+        Err(ArenaError::Candidate(format!(
+            "this arena scores candidates one at a time, not a batch of {}",
+            candidates.len()
+        )))
+    }
 }
 
 /// An evaluator of several objectives at once: what a multi-objective evolver (NSGA-II) scores

@@ -12,6 +12,7 @@
 //!   methods over seeds, drawn together;
 //! * [`bench`](mod@bench): the one timing loop, over the systems' bench cases; [`sweep`]: the cost of a
 //!   generation as the sizes grow;
+//! * [`optimize`]: a caller's own function optimised by CMA-ES, DE or the GA, resumable;
 //! * [`identify`]: TSK identification from data files; [`islands`]: the island model, over
 //!   threads or MPI.
 
@@ -21,6 +22,7 @@ pub mod experiment;
 pub mod fis;
 pub mod identify;
 pub mod islands;
+pub mod optimize;
 pub mod registry;
 pub mod run;
 pub mod seeds;

@@ -390,9 +390,15 @@ pub(crate) fn continue_from<E: Evolver>(
             why,
         });
     }
+    set_aside_newer(path, state.generation, suffix)
+}
+
+/// Moves every checkpoint beside `path` newer than `generation` out of the way of the
+/// checkpoints to come, renamed `*.<suffix>` (kept, not deleted).
+pub(crate) fn set_aside_newer(path: &Path, generation: u64, suffix: &str) -> Result<()> {
     let folder = path.parent().unwrap_or(Path::new("."));
     for (g, p) in checkpoint::list(folder)? {
-        if g > state.generation {
+        if g > generation {
             let to = p.with_extension(suffix);
             std::fs::rename(&p, &to).map_err(|e| Error::io(&p, e))?;
         }

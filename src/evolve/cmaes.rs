@@ -431,9 +431,13 @@ impl<A: Arena<[f64]>> CmaEs<A> {
         rng::seeds(rng, lambda, seeds);
         let points: &[f64] = points;
         let chunks: Vec<&[f64]> = points.chunks_exact(n).collect();
-        let scores = self.batch.evaluate(&chunks, seeds, |i, x, r| {
-            super::finite(self.arena.evaluate(x, r)?, gen_no, i)
-        })?;
+        let scores = if self.arena.batched() {
+            super::scores_at_once(&self.arena, &chunks, gen_no, 0)?
+        } else {
+            self.batch.evaluate(&chunks, seeds, |i, x, r| {
+                super::finite(self.arena.evaluate(x, r)?, gen_no, i)
+            })?
+        };
         // Ranked by the penalised value, as a cost (smaller first); ties by index.
         let sign = match self.objective {
             Objective::Minimize => 1.0,

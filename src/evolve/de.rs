@@ -159,6 +159,10 @@ impl<A: Arena<[f64]>> De<A> {
     ) -> Result<Vec<f64>> {
         let mut seeds = Vec::new();
         rng::seeds(rng, xs.len(), &mut seeds);
+        if self.arena.batched() {
+            let all: Vec<&[f64]> = xs.iter().map(|x| x.values.as_slice()).collect();
+            return super::scores_at_once(&self.arena, &all, generation, 0);
+        }
         self.batch.evaluate(xs, &seeds, |i, x, r| {
             super::finite(self.arena.evaluate(&x.values, r)?, generation, i)
         })

@@ -483,6 +483,19 @@ where
         super::finite(self.arena.evaluate(g.phenotype(), rng)?, generation, index)
     }
 
+    /// The scores of `genomes` of `generation` in one call of a batched arena (see
+    /// [`Arena::batched`]), the first of them individual `first` of the population.
+    fn evaluate_at_once(
+        &self,
+        genomes: &[B::Genome],
+        generation: u64,
+        first: usize,
+    ) -> Result<Vec<f64>> {
+        let all: Vec<&<B::Genome as Genome>::Phenotype> =
+            genomes.iter().map(|g| g.phenotype()).collect();
+        super::scores_at_once(&self.arena, &all, generation, first)
+    }
+
     /// Lives one life of `g` (a new individual): its score, and in Lamarckian mode `g` becomes
     /// what the learner ended with.
     fn live(
@@ -570,6 +583,7 @@ where
         let mut seeds = Vec::new();
         rng::seeds(rng, n, &mut seeds);
         let scores = match self.params.lifetime {
+            None if self.arena.batched() => self.evaluate_at_once(&genomes, 0, 0)?,
             None => self
                 .batch
                 .evaluate(&genomes, &seeds, |i, g, r| self.evaluate(g, r, 0, i))?,
@@ -639,6 +653,8 @@ where
         }
         let parents = &parents[..];
         let elites_len = e;
+        // A batched arena scores the children together once they are all bred.
+        let at_once = p.lifetime.is_none() && self.arena.batched();
         self.batch.for_each_chunks(
             &mut genomes[e..],
             &mut scores[e..],
@@ -664,6 +680,9 @@ where
                     }
                     let seed = r.next_u64();
                     let index = elites_len + 2 * k + j;
+                    if at_once {
+                        continue;
+                    }
                     *s = match p.lifetime {
                         // Seeded only if the arena draws (a pure function draws nothing).
                         None => self.evaluate(
@@ -680,6 +699,10 @@ where
                 Ok(())
             },
         )?;
+        if at_once {
+            let children = self.evaluate_at_once(&genomes[e..], generation, e)?;
+            scores[e..].copy_from_slice(&children);
+        }
 
         // The new population takes the buffers; the old one's become the next scratch.
         std::mem::swap(&mut state.population.genomes, genomes);

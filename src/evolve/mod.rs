@@ -88,6 +88,23 @@ pub(crate) fn finite(score: f64, generation: u64, index: usize) -> Result<f64> {
     }
 }
 
+/// The scores of `candidates` of `generation` from an arena that scores a whole batch at once
+/// ([`Arena::batched`](crate::arenas::Arena::batched)), each refused when it is not a finite
+/// number (naming the individual's index, `first` for the first candidate).
+pub(crate) fn scores_at_once<C: ?Sized, A: crate::arenas::Arena<C>>(
+    arena: &A,
+    candidates: &[&C],
+    generation: u64,
+    first: usize,
+) -> Result<Vec<f64>> {
+    let mut scores = vec![0.0; candidates.len()];
+    arena.evaluate_batch(candidates, &mut scores)?;
+    for (i, &s) in scores.iter().enumerate() {
+        finite(s, generation, first + i)?;
+    }
+    Ok(scores)
+}
+
 /// What one iteration of an evolver reports to the executor.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Report<B> {

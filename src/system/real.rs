@@ -208,7 +208,7 @@ impl FunctionConfig {
     }
 
     /// CMA-ES's parameters from `[cmaes]`.
-    fn cma_params<F: Function>(&self, c: &CmaesSpec) -> CmaParams {
+    pub(crate) fn cma_params<F: Function>(&self, c: &CmaesSpec) -> CmaParams {
         let (lo, hi) = self.bounds::<F>();
         let n = self.problem.dims;
         let mean = match &c.mean {
@@ -230,7 +230,7 @@ impl FunctionConfig {
     }
 
     /// DE's parameters from `[de]`.
-    fn de_params<F: Function>(&self, d: &DeSpec) -> DeParams {
+    pub(crate) fn de_params<F: Function>(&self, d: &DeSpec) -> DeParams {
         DeParams {
             population: d.population.unwrap_or((10 * self.problem.dims).max(4)),
             dims: self.problem.dims,

@@ -1,0 +1,510 @@
+"""animat from Python: evolving and teaching fuzzy controllers, on animat's Rust engine.
+
+* Experiments: :func:`run`, :func:`resume`, :func:`inspect`, :func:`read_log` work on run
+  folders exactly as ``animat run``, ``animat resume`` and ``animat inspect`` do.
+* Fuzzy systems: :class:`FuzzySystem` reads ``.fis`` and ``.fll`` controllers and evaluates
+  numpy arrays of cases without holding the GIL.
+* Optimisation of a Python function: :func:`minimize` and :func:`maximize` with CMA-ES,
+  differential evolution or the GA (real vectors or bit strings); the function gets a whole
+  generation as one array per call. Runs are reproducible from their seed and, with
+  ``checkpoint_dir``, resume after the process is killed.
+
+Errors raise :class:`AnimatError` or one of its subclasses (:class:`ConfigError`,
+:class:`CheckpointError`, :class:`RunFolderError`) with the command line's text. Ctrl-C ends
+the generation, writes a checkpoint and then raises ``KeyboardInterrupt``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _animat
+from ._errors import AnimatError, CheckpointError, ConfigError, RunFolderError
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "AnimatError",
+    "CheckpointError",
+    "ConfigError",
+    "FuzzySystem",
+    "Inspection",
+    "OptimizeResult",
+    "RunFolderError",
+    "RunResult",
+    "inspect",
+    "maximize",
+    "minimize",
+    "read_log",
+    "resume",
+    "run",
+]
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+
+def _path(p: Any, what: str) -> str:
+    if isinstance(p, (str, os.PathLike)):
+        return os.fspath(p)
+    raise TypeError(f"{what} must be a path (str or os.PathLike), not {type(p).__name__}")
+
+
+def _count(x: Any, what: str, low: int = 0) -> Optional[int]:
+    if x is None:
+        return None
+    if isinstance(x, bool) or not isinstance(x, (int, np.integer)):
+        raise TypeError(f"{what} must be an integer, not {type(x).__name__}")
+    if x < low:
+        raise ValueError(f"{what} must be at least {low}, not {x}")
+    return int(x)
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """What a run did (``animat run``'s summary)."""
+
+    folder: str
+    """The run folder."""
+    generation: int
+    """The generation reached."""
+    best_score: float
+    """The best score so far."""
+    evaluations: int
+    """Evaluations so far."""
+    digests: List[str]
+    """The digest of the final state (one per island for an island run)."""
+    stopped: str
+    """Why the run stopped: ``generations``, ``target``, ``converged`` or ``signal``."""
+    seconds: float
+    """Wall time of this session."""
+    resumed_from: Optional[int] = None
+    """The generation resumed from, for a resumed run."""
+    skipped: List[str] = field(default_factory=list)
+    """Damaged checkpoints skipped when resuming (kept as ``*.damaged``)."""
+    pictures: List[str] = field(default_factory=list)
+    """The pictures drawn."""
+    warnings: List[str] = field(default_factory=list)
+    """What went wrong without stopping the run."""
+
+    @property
+    def digest(self) -> str:
+        """The digest of the final state (island 0's for an island run)."""
+        return self.digests[0]
+
+
+@dataclass(frozen=True)
+class Inspection:
+    """A run folder's newest usable checkpoint (``animat inspect``)."""
+
+    checkpoint: str
+    """The checkpoint file read."""
+    kind: str
+    """The run's kind (its system)."""
+    generation: int
+    """The checkpoint's generation."""
+    best_score: float
+    """The best score so far."""
+    digests: List[str]
+    """The digest of its state (one per island)."""
+    decoded: bool
+    """Whether the payload was decoded as the run's experiment."""
+    problem: Optional[str] = None
+    """Why a resume could not continue from it (a single file inspected)."""
+    skipped: List[str] = field(default_factory=list)
+    """Newer checkpoints a resume could not continue from."""
+
+    @property
+    def digest(self) -> str:
+        """The digest of the state (island 0's for an island run)."""
+        return self.digests[0]
+
+
+def run(
+    path: PathLike,
+    out: Optional[PathLike] = None,
+    seed: Optional[int] = None,
+    threads: Optional[int] = None,
+    generations: Optional[int] = None,
+) -> RunResult:
+    """Runs the experiment file ``path`` as ``animat run`` does.
+
+    ``out`` is the run folder (default ``runs/<name>-seed<seed>``); ``seed``, ``threads``
+    (0 = all cores; results do not depend on it) and ``generations`` override the file's.
+    Writes the folder's ``log.jsonl``, ``checkpoints/`` and ``best.json``. Raises
+    :class:`RunFolderError` when ``out`` already holds a run, :class:`ConfigError` for an
+    invalid file. Ctrl-C ends the generation, writes a checkpoint, then raises
+    ``KeyboardInterrupt``; :func:`resume` continues.
+    """
+    r = _animat.run(
+        _path(path, "path"),
+        None if out is None else _path(out, "out"),
+        _count(seed, "seed"),
+        _count(threads, "threads"),
+        _count(generations, "generations"),
+    )
+    return RunResult(**r)
+
+
+def resume(
+    folder: PathLike, generations: Optional[int] = None, threads: Optional[int] = None
+) -> RunResult:
+    """Continues the run in ``folder`` from its newest good checkpoint, as ``animat resume``
+    does (``generations``: the new total). The result equals an uninterrupted run's."""
+    r = _animat.resume(
+        _path(folder, "folder"), _count(generations, "generations"), _count(threads, "threads")
+    )
+    return RunResult(**r)
+
+
+def inspect(folder: PathLike) -> Inspection:
+    """Reads the newest checkpoint of the run folder ``folder`` that a resume could continue
+    from (or one checkpoint file), as ``animat inspect`` does."""
+    return Inspection(**_animat.inspect(_path(folder, "folder")))
+
+
+def read_log(folder: PathLike, as_frame: bool = False) -> Any:
+    """The run's log, ``folder/log.jsonl``: a list of dicts, one per generation (``generation``,
+    ``best``, ``mean``, ``worst``, ``std``, ``evaluations``, ``best_so_far`` and what the system
+    adds); with ``as_frame=True`` a pandas DataFrame (pandas must be installed)."""
+    folder = _path(folder, "folder")
+    log = os.path.join(folder, "log.jsonl")
+    if not os.path.isdir(folder):
+        raise RunFolderError(f"{folder}: not a run folder (no such folder)")
+    try:
+        with open(log, encoding="utf-8") as f:
+            rows = [json.loads(line) for line in f if line.strip()]
+    except FileNotFoundError:
+        raise RunFolderError(f"{log}: no log: the folder holds no run") from None
+    except json.JSONDecodeError as e:
+        raise RunFolderError(f"{log}: line {e.lineno}: not JSON ({e.msg})") from None
+    if as_frame:
+        try:
+            import pandas as pd
+        except ImportError:
+            raise ImportError("read_log(as_frame=True) needs pandas: pip install pandas") from None
+        return pd.DataFrame(rows)
+    return rows
+
+
+class FuzzySystem:
+    """A fuzzy controller of animat's engine, read from a ``.fis`` or ``.fll`` file.
+
+    >>> fs = FuzzySystem.load("controller.fll")           # doctest: +SKIP
+    >>> y = fs.eval(np.array([[0.1, 0.2], [0.3, 0.4]]))   # doctest: +SKIP
+    """
+
+    __slots__ = ("_sys",)
+
+    def __init__(self, _sys: Any) -> None:
+        self._sys = _sys
+
+    @classmethod
+    def load(cls, path: PathLike) -> "FuzzySystem":
+        """Reads the controller in ``path`` (``.fis`` or ``.fll``, by extension)."""
+        return cls(_animat.FuzzySystem.load(_path(path, "path")))
+
+    @property
+    def name(self) -> str:
+        """The system's name."""
+        return self._sys.name
+
+    @property
+    def inputs(self) -> List[str]:
+        """The input variables' names, in order (the columns of :meth:`eval`'s array)."""
+        return list(self._sys.inputs)
+
+    @property
+    def outputs(self) -> List[str]:
+        """The output variables' names, in order (the columns of :meth:`eval`'s result)."""
+        return list(self._sys.outputs)
+
+    @property
+    def rule_count(self) -> int:
+        """The number of rules."""
+        return self._sys.rule_count
+
+    def eval(self, X: Any) -> np.ndarray:
+        """The outputs for the cases of ``X``, computed without the GIL.
+
+        ``X`` is a 2-D array (rows = cases, columns = the inputs in order), a 1-D array of one
+        case (the result is then 1-D), or a mapping of input names to 1-D columns (other keys
+        are ignored). Returns a float64 array with one column per output. One engine evaluates
+        all rows in order, as ``animat fis eval`` does (a variable that keeps its previous
+        value keeps it across rows). Inputs must be finite numbers.
+        """
+        if isinstance(X, Mapping):
+            missing = [n for n in self.inputs if n not in X]
+            if missing:
+                raise ValueError(
+                    f"no column for input `{missing[0]}` (columns: {', '.join(map(str, X))})"
+                )
+            cols = [np.asarray(X[n], dtype=np.float64) for n in self.inputs]
+            if any(c.ndim != 1 for c in cols) or len({len(c) for c in cols}) > 1:
+                raise ValueError("the columns must be 1-D and of one length")
+            X = np.stack(cols, axis=1) if cols else np.zeros((0, 0))
+            one = False
+        else:
+            X = np.asarray(X, dtype=np.float64)
+            one = X.ndim == 1
+            if one:
+                X = X.reshape(1, -1)
+            if X.ndim != 2:
+                raise ValueError(f"X must be a 2-D array (cases x inputs), not {X.ndim}-D")
+        n_in = len(self.inputs)
+        if X.shape[1] != n_in:
+            raise ValueError(
+                f"X has {X.shape[1]} columns; {self.name} has {n_in} inputs "
+                f"({', '.join(self.inputs)})"
+            )
+        bad = ~np.isfinite(X)
+        if bad.any():
+            r, c = map(int, np.argwhere(bad)[0])
+            raise ValueError(
+                f"row {r + 1}: column `{self.inputs[c]}`: {X[r, c]} is not a finite number"
+            )
+        Y = self._sys.eval_array(np.ascontiguousarray(X))
+        return Y[0] if one else Y
+
+    def save(self, path: PathLike) -> List[str]:
+        """Writes the system to ``path`` in the format of its extension (``.fis``, ``.fll``,
+        ``.fcl``); returns what that format could not carry (empty when nothing was lost)."""
+        return list(self._sys.save(_path(path, "path")))
+
+    def to_fll(self) -> str:
+        """The system in fuzzylite's language (FLL)."""
+        return self._sys.to_fll()
+
+    def __repr__(self) -> str:
+        return repr(self._sys)
+
+
+@dataclass(frozen=True)
+class OptimizeResult:
+    """What :func:`minimize` or :func:`maximize` found."""
+
+    best: np.ndarray
+    """The best individual (real numbers, or 0s and 1s for bits)."""
+    best_score: float
+    """Its score."""
+    generations: int
+    """The generation reached (generation 0 is the first evaluation)."""
+    evaluations: int
+    """Evaluations of the function, counting individuals."""
+    folder: Optional[str]
+    """The run folder (``checkpoint_dir``), if any."""
+    digest: str
+    """The digest of the final state (the algorithm's state and the scores it was given)."""
+    stopped: str
+    """Why the run stopped: ``generations``, ``target``, ``converged`` or ``signal``."""
+    resumed_from: Optional[int] = None
+    """The generation a ``checkpoint_dir`` run was resumed from."""
+
+
+_ALGORITHMS = ("cmaes", "de", "ga")
+
+
+def _fitness(f: Callable[..., Any], n_out: int, vectorized: bool, scale: Any) -> Callable:
+    """Wraps the user's ``f`` into the function of one generation the engine calls: an
+    (n, d) array in, n float64 scores out, checked."""
+
+    def scores(X: np.ndarray) -> np.ndarray:
+        if scale is not None:
+            lo, width = scale
+            X = lo + X * width
+        if vectorized:
+            y = f(X)
+        else:
+            y = [f(x) for x in X]
+        y = np.asarray(y, dtype=np.float64)
+        if y.shape != (X.shape[0],):
+            y = y.reshape(-1) if y.size == X.shape[0] else y
+        if y.shape != (X.shape[0],):
+            raise ValueError(
+                f"the fitness must return {X.shape[0]} scores (one per row of its "
+                f"{X.shape[0]}x{X.shape[1]} array), not an array of shape {np.shape(y)}"
+            )
+        return np.ascontiguousarray(y)
+
+    return scores
+
+
+def _bounds(bounds: Any) -> Tuple[np.ndarray, np.ndarray]:
+    try:
+        b = np.asarray(bounds, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError("bounds must be a sequence of (low, high) pairs") from None
+    if b.ndim == 1 and b.shape == (2,):
+        raise ValueError(
+            "bounds must be a sequence of (low, high) pairs, one per coordinate: "
+            "[(low, high)] * d"
+        )
+    if b.ndim != 2 or b.shape[1] != 2 or b.shape[0] == 0:
+        raise ValueError(
+            f"bounds must be a sequence of (low, high) pairs, one per coordinate, "
+            f"not an array of shape {b.shape}"
+        )
+    lo, hi = b[:, 0], b[:, 1]
+    if not (np.isfinite(b).all() and (lo < hi).all()):
+        i = int(np.argmax(~(np.isfinite(lo) & np.isfinite(hi) & (lo < hi))))
+        raise ValueError(f"bounds[{i}] = ({lo[i]}, {hi[i]}): low must be below high, both finite")
+    return lo, hi
+
+
+def _optimize(
+    f: Callable[..., Any],
+    bounds: Any,
+    minimize: bool,
+    algorithm: str,
+    population: Optional[int],
+    generations: int,
+    seed: int,
+    threads: Optional[int],
+    checkpoint_dir: Optional[PathLike],
+    vectorized: bool,
+    genome: str,
+    length: Optional[int],
+    target: Optional[float],
+    checkpoint_every: Optional[int],
+    settings: Dict[str, Any],
+) -> OptimizeResult:
+    if not callable(f):
+        raise TypeError(f"the fitness must be callable, not {type(f).__name__}")
+    if algorithm not in _ALGORITHMS:
+        raise ValueError(f"algorithm must be one of {', '.join(_ALGORITHMS)}, not {algorithm!r}")
+    generations = _count(generations, "generations")
+    seed = _count(seed, "seed")
+    if generations is None or seed is None:
+        raise TypeError("generations and seed are required integers")
+    threads = _count(threads, "threads")
+    checkpoint_every = _count(checkpoint_every, "checkpoint_every", 1)
+    if target is not None and not math.isfinite(float(target)):
+        raise ValueError(f"target must be a finite number, not {target}")
+    settings = dict(settings)
+    if population is not None:
+        settings["population"] = _count(population, "population", 1)
+    folder = None if checkpoint_dir is None else _path(checkpoint_dir, "checkpoint_dir")
+    common = dict(
+        minimize=minimize,
+        algorithm=algorithm,
+        settings=settings,
+        seed=seed,
+        generations=generations,
+        target=None if target is None else float(target),
+        threads=1 if threads is None else threads,
+        folder=folder,
+        checkpoint_every=checkpoint_every,
+    )
+    if genome == "bits":
+        if bounds is not None:
+            raise ValueError("bit strings take no bounds (genome='bits', length=L)")
+        length = _count(length, "length", 1)
+        if length is None:
+            raise ValueError("genome='bits' needs length=L, the number of bits")
+        if algorithm != "ga":
+            raise ValueError(f"genome='bits' needs algorithm='ga', not {algorithm!r}")
+        r = _animat.optimize(
+            _fitness(f, 1, vectorized, None), bits=length, **common  # type: ignore[arg-type]
+        )
+        best = np.asarray(r["best"], dtype=np.uint8)
+    elif genome == "reals":
+        if length is not None:
+            raise ValueError("length is for genome='bits'; real vectors take bounds")
+        lo, hi = _bounds(bounds)
+        same = bool((lo == lo[0]).all() and (hi == hi[0]).all())
+        # One box for every coordinate: searched as given. Otherwise in the unit cube, mapped
+        # onto each coordinate's range (settings such as sigma are then fractions of it).
+        scale = None if same else (lo, hi - lo)
+        low, high = (float(lo[0]), float(hi[0])) if same else (0.0, 1.0)
+        r = _animat.optimize(
+            _fitness(f, 1, vectorized, scale),
+            low=low,
+            high=high,
+            dims=len(lo),
+            **common,  # type: ignore[arg-type]
+        )
+        best = np.asarray(r["best"], dtype=np.float64)
+        if scale is not None and best.size:
+            best = scale[0] + best * scale[1]
+    else:
+        raise ValueError(f"genome must be 'reals' or 'bits', not {genome!r}")
+    r["best"] = best
+    return OptimizeResult(**r)
+
+
+def minimize(
+    f: Callable[..., Any],
+    bounds: Optional[Sequence[Tuple[float, float]]] = None,
+    algorithm: str = "cmaes",
+    population: Optional[int] = None,
+    generations: int = 100,
+    seed: int = 1,
+    threads: Optional[int] = None,
+    checkpoint_dir: Optional[PathLike] = None,
+    *,
+    vectorized: bool = True,
+    genome: str = "reals",
+    length: Optional[int] = None,
+    target: Optional[float] = None,
+    checkpoint_every: Optional[int] = None,
+    **settings: Any,
+) -> OptimizeResult:
+    """Minimises the Python function ``f`` with CMA-ES, differential evolution or the GA.
+
+    ``f`` takes the whole generation as an (n, d) float64 array, one row per individual, and
+    returns n scores (one call per generation); with ``vectorized=False`` it takes one
+    individual (a 1-D array) and returns one score. ``bounds`` is one ``(low, high)`` pair per
+    coordinate. ``algorithm`` is ``"cmaes"``, ``"de"`` or ``"ga"``; ``population`` its
+    population size (default: the algorithm's). ``genome="bits", length=L`` evolves bit
+    strings with the GA: ``f`` then gets an (n, L) uint8 array of 0s and 1s.
+
+    Further keywords are the algorithm's settings, the keys of its experiment-file table
+    (``[cmaes]``: ``sigma``, ``mean``, ``restarts``, ``tol_fun``, ...; ``[de]``: ``strategy``,
+    ``f``, ``cr``, ``jde``; ``[ga]``: ``elitism``, ``crossover_rate``, ``mutation_rate``,
+    ``selection``, ``crossover``, ``mutation`` as dicts), checked as in a file: an unknown or
+    invalid one raises :class:`ConfigError`. When all coordinates share one box, settings are
+    in its units; otherwise the search runs in the unit cube mapped onto each range, and
+    ``sigma`` or ``mean`` are fractions of the ranges.
+
+    The run is a function of ``seed`` only (``threads`` changes nothing but speed). With
+    ``checkpoint_dir`` the run writes a log, checkpoints (every ``checkpoint_every``
+    generations, else by its overhead policy) and ``best.json`` there; called again with the
+    same arguments after the process was killed, it resumes from the newest checkpoint and
+    returns what the uninterrupted run would have. ``target`` stops the run when the best
+    score reaches it. An exception raised by ``f`` reaches the caller unchanged; the
+    checkpoints written before it stand.
+    """
+    return _optimize(
+        f, bounds, True, algorithm, population, generations, seed, threads, checkpoint_dir,
+        vectorized, genome, length, target, checkpoint_every, settings,
+    )
+
+
+def maximize(
+    f: Callable[..., Any],
+    bounds: Optional[Sequence[Tuple[float, float]]] = None,
+    algorithm: str = "cmaes",
+    population: Optional[int] = None,
+    generations: int = 100,
+    seed: int = 1,
+    threads: Optional[int] = None,
+    checkpoint_dir: Optional[PathLike] = None,
+    *,
+    vectorized: bool = True,
+    genome: str = "reals",
+    length: Optional[int] = None,
+    target: Optional[float] = None,
+    checkpoint_every: Optional[int] = None,
+    **settings: Any,
+) -> OptimizeResult:
+    """Maximises the Python function ``f``: :func:`minimize`'s arguments and result, with
+    larger scores better (``target`` then a score to reach or exceed)."""
+    return _optimize(
+        f, bounds, False, algorithm, population, generations, seed, threads, checkpoint_dir,
+        vectorized, genome, length, target, checkpoint_every, settings,
+    )

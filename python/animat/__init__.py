@@ -439,6 +439,7 @@ def _optimize(
 
 def minimize(
     f: Callable[..., Any],
+    /,
     bounds: Optional[Sequence[Tuple[float, float]]] = None,
     algorithm: str = "cmaes",
     population: Optional[int] = None,
@@ -471,6 +472,9 @@ def minimize(
     in its units; otherwise the search runs in the unit cube mapped onto each range, and
     ``sigma`` or ``mean`` are fractions of the ranges.
 
+    ``f`` is positional-only, so that differential evolution's ``f`` setting can be given
+    (``minimize(fn, bounds, algorithm="de", f=0.7)``).
+
     The run is a function of ``seed`` only (``threads`` changes nothing but speed). With
     ``checkpoint_dir`` the run writes a log, checkpoints (every ``checkpoint_every``
     generations, else by its overhead policy) and ``best.json`` there; called again with the
@@ -487,6 +491,7 @@ def minimize(
 
 def maximize(
     f: Callable[..., Any],
+    /,
     bounds: Optional[Sequence[Tuple[float, float]]] = None,
     algorithm: str = "cmaes",
     population: Optional[int] = None,

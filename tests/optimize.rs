@@ -135,3 +135,79 @@ fn settings_are_checked_as_an_experiment_files_table() {
     let e = optimize_reals(&opts("de", "", 5), (1.0, 0.0), 2, Sphere::new(2)).unwrap_err();
     assert!(e.to_string().contains("box"), "{e}");
 }
+
+/// `A`'s objectives, scored a batch at once.
+struct FrontAtOnce<A> {
+    inner: A,
+    calls: Arc<AtomicU64>,
+}
+
+impl<A: animat::arenas::Objectives<[f64]>> animat::arenas::Objectives<[f64]> for FrontAtOnce<A> {
+    fn count(&self) -> usize {
+        self.inner.count()
+    }
+    fn label(&self) -> String {
+        self.inner.label()
+    }
+    fn evaluate_into<R: Rng + ?Sized>(
+        &self,
+        _: &[f64],
+        _: &mut R,
+        _: &mut [f64],
+    ) -> Result<(), ArenaError> {
+        panic!("a batched arena is scored in batches")
+    }
+    fn batched(&self) -> bool {
+        true
+    }
+    fn evaluate_batch(&self, xs: &[&[f64]], out: &mut [f64]) -> Result<(), ArenaError> {
+        self.calls.fetch_add(1, Ordering::Relaxed);
+        let m = self.inner.count();
+        let mut rng = animat::rng::worker(0);
+        for (x, row) in xs.iter().zip(out.chunks_exact_mut(m)) {
+            self.inner.evaluate_into(x, &mut rng, row)?;
+        }
+        Ok(())
+    }
+}
+
+#[test]
+fn nsga2_with_a_batched_arena_runs_as_with_its_per_candidate_twin() {
+    use animat::arenas::{Zdt, ZdtKind};
+    use animat::evolve::{Nsga2, Nsga2Params, SbxPolynomial, Split};
+    use animat::executor::{Executor, Termination};
+    use animat::genomes::Bounds;
+    let run = |batched: bool| {
+        let breeder =
+            SbxPolynomial::new(6, Bounds::new(0.0, 1.0).unwrap(), 15.0, 0.5, 20.0, None).unwrap();
+        let params = Nsga2Params {
+            population: 20,
+            crossover_rate: 0.9,
+            mutation_rate: 0.9,
+            reference: vec![1.1, 1.1],
+            split: Split::Auto,
+        };
+        let zdt = Zdt::new(ZdtKind::Zdt1, 6).unwrap();
+        let end = Termination {
+            generations: Some(12),
+            target: None,
+        };
+        let calls = Arc::new(AtomicU64::new(0));
+        let digest = if batched {
+            let arena = FrontAtOnce {
+                inner: zdt,
+                calls: calls.clone(),
+            };
+            let mut e = Executor::new(Nsga2::new(params, arena, breeder).unwrap()).terminate(end);
+            e.run(e.init(3, "").unwrap()).unwrap().digest()
+        } else {
+            let mut e = Executor::new(Nsga2::new(params, zdt, breeder).unwrap()).terminate(end);
+            e.run(e.init(3, "").unwrap()).unwrap().digest()
+        };
+        (digest, calls.load(Ordering::Relaxed))
+    };
+    let (plain, none) = run(false);
+    let (batched, calls) = run(true);
+    assert_eq!(plain, batched);
+    assert_eq!((none, calls), (0, 13));
+}

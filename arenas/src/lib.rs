@@ -234,6 +234,23 @@ pub trait Objectives<C: ?Sized>: Sync {
         rng: &mut R,
         out: &mut [f64],
     ) -> Result<(), ArenaError>;
+
+    /// Whether the arena scores a whole generation in one call,
+    /// [`Objectives::evaluate_batch`], as [`Arena::batched`] (false, the default).
+    fn batched(&self) -> bool {
+        false
+    }
+
+    /// Writes the objectives of every one of `candidates` into `out`, row by row (candidate
+    /// `i`'s objective `k` at `i * count + k`), in one call; called only when
+    /// [`Objectives::batched`] says so, and drawing no randomness. The default refuses.
+    fn evaluate_batch(&self, candidates: &[&C], out: &mut [f64]) -> Result<(), ArenaError> {
+        let _ = out;
+        Err(ArenaError::Candidate(format!(
+            "this arena scores candidates one at a time, not a batch of {}",
+            candidates.len()
+        )))
+    }
 }
 
 /// What one [`Environment::step`] gives besides the new observation.

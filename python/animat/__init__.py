@@ -19,6 +19,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import tempfile
 from dataclasses import dataclass, field
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
@@ -34,10 +35,12 @@ __all__ = [
     "CheckpointError",
     "ConfigError",
     "FuzzySystem",
+    "Identified",
     "Inspection",
     "OptimizeResult",
     "RunFolderError",
     "RunResult",
+    "identify",
     "inspect",
     "maximize",
     "minimize",
@@ -513,3 +516,144 @@ def maximize(
         f, bounds, False, algorithm, population, generations, seed, threads, checkpoint_dir,
         vectorized, genome, length, target, checkpoint_every, settings,
     )
+
+
+def _rows(a: Any, what: str, columns: Optional[int] = None) -> np.ndarray:
+    a = np.asarray(a, dtype=np.float64)
+    if a.ndim == 1:
+        a = a.reshape(-1, 1)
+    if a.ndim != 2 or a.shape[0] == 0 or a.shape[1] == 0:
+        raise ValueError(f"{what} must be a non-empty 2-D array (rows x columns), not {a.shape}")
+    if columns is not None and a.shape[1] != columns:
+        raise ValueError(f"{what} has {a.shape[1]} columns, not {columns}")
+    bad = ~np.isfinite(a)
+    if bad.any():
+        r, c = map(int, np.argwhere(bad)[0])
+        raise ValueError(f"{what}: row {r + 1}, column {c + 1}: {a[r, c]} is not a finite number")
+    return a
+
+
+class Identified:
+    """A TSK model found by :func:`identify`, with its errors."""
+
+    def __init__(self, r: Dict[str, Any], folder: Optional[str]) -> None:
+        self._model = r["model"]
+        self.epoch: int = r["epoch"]
+        """The epoch the model comes from (1-based; the best on the check data when given)."""
+        self.epochs: int = r["epochs"]
+        """The epochs run."""
+        self.train: Dict[str, List[Any]] = r["train"]
+        """Errors on the training data: ``rmse``, ``vaf`` (percent) and ``ndei``, per output."""
+        self.check: Optional[Dict[str, List[Any]]] = r["check"]
+        """The same on the check data, if any."""
+        self.stopped: str = r["stopped"]
+        """Why the learning stopped: ``generations`` (the epochs), ``target`` (the goal)."""
+        self.folder = folder
+        """The run folder (``out``), if one was given."""
+
+    @property
+    def inputs(self) -> List[str]:
+        """The inputs' names."""
+        return list(self._model.inputs)
+
+    @property
+    def outputs(self) -> List[str]:
+        """The outputs' names."""
+        return list(self._model.outputs)
+
+    @property
+    def rules(self) -> List[str]:
+        """The rules, one line each, as ``animat identify`` prints them."""
+        return list(self._model.rules)
+
+    def predict(self, X: Any) -> np.ndarray:
+        """The model's outputs for the rows of ``X`` (one column per input): a 2-D array with
+        one column per output (1-D for a model of one output)."""
+        X = _rows(X, "X", len(self.inputs))
+        Y = self._model.predict_array(np.ascontiguousarray(X))
+        return Y[:, 0] if Y.shape[1] == 1 else Y
+
+    def fuzzy_system(self) -> FuzzySystem:
+        """The model as a :class:`FuzzySystem` of the engine."""
+        return FuzzySystem(self._model.to_system())
+
+    def save(self, path: PathLike) -> List[str]:
+        """Writes the model as a fuzzy system (``.fis``, ``.fll``, ``.fcl`` by extension)."""
+        return self.fuzzy_system().save(path)
+
+    def __repr__(self) -> str:
+        return (
+            f"Identified({len(self.rules)} rules, epoch {self.epoch}, "
+            f"train rmse {self.train['rmse']})"
+        )
+
+
+def identify(
+    X: Any,
+    y: Any,
+    X_check: Any = None,
+    y_check: Any = None,
+    *,
+    out: Optional[PathLike] = None,
+    radius: float = 0.5,
+    squash: float = 1.5,
+    grid: Optional[int] = None,
+    mf: Optional[str] = None,
+    ridge: float = 1e-6,
+    step_size: float = 0.01,
+    epochs: int = 10,
+    goal: Optional[float] = None,
+    lag: int = 0,
+) -> Identified:
+    """Identifies a TSK model of ``y`` from ``X`` as ``animat identify`` does: subtractive
+    clustering (``radius``, ``squash``) or a grid of ``grid`` membership functions per input
+    (``mf``: ``"gauss"`` or ``"bell"``), then ``epochs`` of hybrid learning (least squares with
+    ``ridge`` for the consequents, a gradient step from ``step_size`` for the premises).
+
+    ``X`` is (rows, inputs), ``y`` (rows,) or (rows, outputs); ``X_check``, ``y_check`` the
+    check data, which choose the best epoch. ``goal`` stops at that RMSE; ``lag`` fits the
+    outputs of row t + lag against the inputs of row t. ``out`` keeps the run folder (the data
+    as CSV, log, checkpoints, ``model.fis``); without it nothing is kept.
+    """
+    X = _rows(X, "X")
+    y = _rows(y, "y")
+    if len(y) != len(X):
+        raise ValueError(f"X has {len(X)} rows but y has {len(y)}")
+    if (X_check is None) != (y_check is None):
+        raise ValueError("give both X_check and y_check, or neither")
+    check = None
+    if X_check is not None:
+        Xc = _rows(X_check, "X_check", X.shape[1])
+        yc = _rows(y_check, "y_check", y.shape[1])
+        if len(Xc) != len(yc):
+            raise ValueError(f"X_check has {len(Xc)} rows but y_check has {len(yc)}")
+        check = (Xc, yc)
+    epochs = _count(epochs, "epochs", 1)
+    lag = _count(lag, "lag")
+    grid = _count(grid, "grid")
+    names_in = [f"x{i + 1}" for i in range(X.shape[1])]
+    names_out = [f"y{i + 1}" for i in range(y.shape[1])]
+    header = ",".join(names_in + names_out)
+
+    def go(folder: str) -> Dict[str, Any]:
+        data = os.path.join(folder, "data")
+        os.makedirs(data, exist_ok=True)
+        train = os.path.join(data, "train.csv")
+        np.savetxt(train, np.hstack([X, y]), delimiter=",", header=header, comments="",
+                   fmt="%.17g")
+        check_path = None
+        if check is not None:
+            check_path = os.path.join(data, "check.csv")
+            np.savetxt(check_path, np.hstack(check), delimiter=",", header=header,
+                       comments="", fmt="%.17g")
+        return _animat.identify(
+            train, check_path, names_in, names_out, folder, float(radius), float(squash),
+            grid, mf, float(ridge), float(step_size), epochs,
+            None if goal is None else float(goal), lag,
+        )
+
+    if out is not None:
+        folder = _path(out, "out")
+        return Identified(go(folder), folder)
+    with tempfile.TemporaryDirectory(prefix="animat-identify-") as d:
+        return Identified(go(d), None)

@@ -120,3 +120,38 @@ def maximize(
     checkpoint_every: Optional[int] = None,
     **settings: Any,
 ) -> OptimizeResult: ...
+
+class Identified:
+    epoch: int
+    epochs: int
+    train: Dict[str, List[Any]]
+    check: Optional[Dict[str, List[Any]]]
+    stopped: str
+    folder: Optional[str]
+    @property
+    def inputs(self) -> List[str]: ...
+    @property
+    def outputs(self) -> List[str]: ...
+    @property
+    def rules(self) -> List[str]: ...
+    def predict(self, X: npt.ArrayLike) -> npt.NDArray[np.float64]: ...
+    def fuzzy_system(self) -> FuzzySystem: ...
+    def save(self, path: PathLike) -> List[str]: ...
+
+def identify(
+    X: npt.ArrayLike,
+    y: npt.ArrayLike,
+    X_check: Optional[npt.ArrayLike] = None,
+    y_check: Optional[npt.ArrayLike] = None,
+    *,
+    out: Optional[PathLike] = None,
+    radius: float = 0.5,
+    squash: float = 1.5,
+    grid: Optional[int] = None,
+    mf: Optional[str] = None,
+    ridge: float = 1e-6,
+    step_size: float = 0.01,
+    epochs: int = 10,
+    goal: Optional[float] = None,
+    lag: int = 0,
+) -> Identified: ...

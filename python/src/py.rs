@@ -564,6 +564,150 @@ fn optimize<'py>(
     Ok(d)
 }
 
+/// A TSK model found by [`identify`].
+#[pyclass(name = "TskModel", module = "animat._animat", frozen)]
+struct PyTskModel {
+    model: animat::tsk::TskModel,
+}
+
+#[pymethods]
+impl PyTskModel {
+    /// The input columns' names, in order.
+    #[getter]
+    fn inputs(&self) -> Vec<String> {
+        self.model.inputs.clone()
+    }
+
+    /// The output columns' names, in order.
+    #[getter]
+    fn outputs(&self) -> Vec<String> {
+        self.model.outputs.clone()
+    }
+
+    /// The rules, one line each, as `animat identify` prints them.
+    #[getter]
+    fn rules(&self) -> Vec<String> {
+        self.model.rules_text()
+    }
+
+    /// The number of rules.
+    #[getter]
+    fn rule_count(&self) -> usize {
+        self.model.n_rules()
+    }
+
+    /// The model's outputs for the rows of `x` (C-contiguous float64, one column per input),
+    /// without the GIL.
+    fn predict_array<'py>(
+        &self,
+        py: Python<'py>,
+        x: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let (n, d) = (x.shape()[0], x.shape()[1]);
+        if d != self.model.inputs.len() {
+            return Err(PyValueError::new_err(format!(
+                "the array has {d} columns; the model has {} inputs",
+                self.model.inputs.len()
+            )));
+        }
+        let data = x.as_slice()?;
+        let out = py.detach(|| self.model.predict(data));
+        let arr = Array2::from_shape_vec((n, self.model.outputs.len()), out)
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        Ok(PyArray2::from_owned_array(py, arr))
+    }
+
+    /// The model as a fuzzy system of the engine.
+    fn to_system(&self) -> PyFuzzySystem {
+        PyFuzzySystem {
+            sys: self.model.to_system(),
+        }
+    }
+}
+
+fn fit_dict<'py>(py: Python<'py>, f: &animat::tsk::Fit) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("rmse", f.rmse.clone())?;
+    d.set_item("vaf", f.vaf.clone())?;
+    d.set_item("ndei", f.ndei.clone())?;
+    Ok(d)
+}
+
+/// Identifies a TSK model from CSV files as `animat identify` does (the package's `identify`
+/// writes the arrays it is given as CSV in the run folder first).
+#[pyfunction]
+#[pyo3(signature = (train, check, inputs, outputs, out, radius, squash, grid, mf, ridge,
+    step_size, epochs, goal, lag))]
+#[allow(clippy::too_many_arguments)]
+fn identify<'py>(
+    py: Python<'py>,
+    train: PathBuf,
+    check: Option<PathBuf>,
+    inputs: Vec<String>,
+    outputs: Vec<String>,
+    out: PathBuf,
+    radius: f64,
+    squash: f64,
+    grid: Option<usize>,
+    mf: Option<String>,
+    ridge: f64,
+    step_size: f64,
+    epochs: u64,
+    goal: Option<f64>,
+    lag: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    use animat::driver::identify::IdentifyOptions;
+    use animat::system::tsk::{Init, TskSpec};
+    use animat::tsk::MfShape;
+    let mf = match mf.as_deref() {
+        None => None,
+        Some("gauss") => Some(MfShape::Gauss),
+        Some("bell") => Some(MfShape::Bell),
+        Some(o) => return Err(py_err(py, &Error::param("mf", o, "gauss or bell"), None)),
+    };
+    let stop = Arc::new(AtomicBool::new(false));
+    let opts = IdentifyOptions {
+        train,
+        check,
+        test: None,
+        inputs,
+        outputs,
+        lag,
+        tsk: TskSpec {
+            init: if grid.is_some() {
+                Init::Grid
+            } else {
+                Init::Cluster
+            },
+            radius,
+            squash,
+            mfs: grid.unwrap_or(2),
+            mf,
+            ridge,
+            step_size,
+        },
+        epochs,
+        goal,
+        budget: animat::limits::Budget::default(),
+        out: out.clone(),
+        progress: false,
+        stop: Some(stop.clone()),
+    };
+    let r = interruptible(py, &stop, || animat::driver::identify::identify(&opts))?
+        .map_err(|e| py_err(py, &e, Some(&out)))?;
+    let d = PyDict::new(py);
+    d.set_item("epoch", r.epoch)?;
+    d.set_item("train", fit_dict(py, &r.train)?)?;
+    d.set_item(
+        "check",
+        r.check.as_ref().map(|c| fit_dict(py, c)).transpose()?,
+    )?;
+    d.set_item("stopped", stopped_name(r.summary.stopped))?;
+    d.set_item("epochs", r.summary.generation + 1)?;
+    d.set_item("model", Py::new(py, PyTskModel { model: r.model })?)?;
+    Ok(d)
+}
+
 /// The extension module.
 #[pymodule]
 fn _animat(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -571,6 +715,8 @@ fn _animat(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(resume, m)?)?;
     m.add_function(wrap_pyfunction!(inspect, m)?)?;
     m.add_function(wrap_pyfunction!(optimize, m)?)?;
+    m.add_function(wrap_pyfunction!(identify, m)?)?;
     m.add_class::<PyFuzzySystem>()?;
+    m.add_class::<PyTskModel>()?;
     Ok(())
 }

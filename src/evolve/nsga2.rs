@@ -368,6 +368,33 @@ where
         }
     }
 
+    /// The objectives of `genomes` of `generation`, row by row, in one call of a batched
+    /// arena (see [`Objectives::batched`]), refused as [`Nsga2::evaluate`] refuses them.
+    fn evaluate_at_once<'a>(
+        &self,
+        genomes: impl Iterator<Item = &'a B::Genome>,
+        generation: u64,
+    ) -> Result<Vec<f64>>
+    where
+        B::Genome: 'a,
+    {
+        let m = self.minimize.len();
+        let all: Vec<&<B::Genome as Genome>::Phenotype> = genomes.map(|g| g.phenotype()).collect();
+        let mut out = vec![0.0; all.len() * m];
+        self.arena.evaluate_batch(&all, &mut out)?;
+        match out.iter().position(|v| !v.is_finite()) {
+            None => Ok(out),
+            Some(j) => Err(Error::Other(format!(
+                "{}: generation {generation}: individual {}: objective `{}` is {}, not a \
+                 finite number",
+                self.label,
+                j / m,
+                self.names[j % m],
+                out[j]
+            ))),
+        }
+    }
+
     /// Ranks and crowding distances of the rows `points` (the arena's directions), keeping at
     /// most `keep` of them: the chosen `(index, rank, crowding)`, front by front.
     fn survive(&self, points: &[f64], keep: usize, s: &mut Scratch<B::Genome>) {
@@ -466,12 +493,16 @@ where
         let genomes: Vec<B::Genome> = (0..n).map(|_| self.breeder.random(rng)).collect();
         let mut seeds = Vec::new();
         rng::seeds(rng, n, &mut seeds);
-        let rows = self.batch.evaluate(&genomes, &seeds, |i, g, r| {
-            let mut row = vec![0.0; m];
-            self.evaluate(g, r, &mut row, 0, i)?;
-            Ok(row)
-        })?;
-        let objectives: Vec<f64> = rows.into_iter().flatten().collect();
+        let objectives: Vec<f64> = if self.arena.batched() {
+            self.evaluate_at_once(genomes.iter(), 0)?
+        } else {
+            let rows = self.batch.evaluate(&genomes, &seeds, |i, g, r| {
+                let mut row = vec![0.0; m];
+                self.evaluate(g, r, &mut row, 0, i)?;
+                Ok(row)
+            })?;
+            rows.into_iter().flatten().collect()
+        };
         let mut s = Scratch::default();
         self.survive(&objectives, n, &mut s);
         let (mut rank, mut crowding) = (vec![0; n], vec![0.0; n]);
@@ -521,6 +552,8 @@ where
         for row in &mut s.rows {
             row.resize(m, 0.0);
         }
+        // A batched arena scores the children together once they are all bred.
+        let at_once = self.arena.batched();
         {
             let parents = &s.parents[..];
             let pop = &state.genomes;
@@ -546,6 +579,9 @@ where
                             self.breeder.mutate(child, &mut r);
                         }
                         let seed = r.next_u64();
+                        if at_once {
+                            continue;
+                        }
                         self.evaluate(
                             child,
                             &mut rng::LazyWorker::new(seed),
@@ -557,6 +593,12 @@ where
                     Ok(())
                 },
             )?;
+        }
+        if at_once {
+            let all = self.evaluate_at_once(s.children.iter(), generation)?;
+            for (row, values) in s.rows.iter_mut().zip(all.chunks_exact(m)) {
+                row.copy_from_slice(values);
+            }
         }
         // The parents' rows, then the offspring's.
         s.merged.clear();

@@ -204,7 +204,16 @@ def test_a_run_killed_with_sigkill_resumes_to_the_uninterrupted_result(tmp_path)
     same(r, animat.minimize(f, [(-5, 5)] * 5, **args))
 
 
-def test_ctrl_c_ends_the_generation_writes_a_checkpoint_then_raises(tmp_path):
+@pytest.fixture
+def ctrl_c():
+    """SIGINT raising KeyboardInterrupt, as in an interactive Python (a process started in the
+    background by a shell inherits SIGINT ignored, and Python then leaves it so)."""
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, before)
+
+
+def test_ctrl_c_ends_the_generation_writes_a_checkpoint_then_raises(tmp_path, ctrl_c):
     calls = [0]
 
     def f(X):

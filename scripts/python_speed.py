@@ -91,11 +91,11 @@ def cmaes_animat(runs):
 
     per_gen, evals = [], []
     animat.minimize(sphere, [(-1e3, 1e3)] * 10, generations=50, mean=3.0, sigma=2.0,
-                    bounds="none")
+                    options={"bounds": "none"})
     for seed in range(1, runs + 1):
         t = time.perf_counter()
         r = animat.minimize(sphere, [(-1e3, 1e3)] * 10, generations=100000, seed=seed,
-                            target=1e-8, mean=3.0, sigma=2.0, bounds="none",
+                            target=1e-8, mean=3.0, sigma=2.0, options={"bounds": "none"},
                             max_evaluations=100000)
         dt = time.perf_counter() - t
         per_gen.append(dt / (r.generations + 1))

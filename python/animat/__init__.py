@@ -456,6 +456,7 @@ def minimize(
     length: Optional[int] = None,
     target: Optional[float] = None,
     checkpoint_every: Optional[int] = None,
+    options: Optional[Mapping[str, Any]] = None,
     **settings: Any,
 ) -> OptimizeResult:
     """Minimises the Python function ``f`` with CMA-ES, differential evolution or the GA.
@@ -476,7 +477,9 @@ def minimize(
     ``sigma`` or ``mean`` are fractions of the ranges.
 
     ``f`` is positional-only, so that differential evolution's ``f`` setting can be given
-    (``minimize(fn, bounds, algorithm="de", f=0.7)``).
+    (``minimize(fn, bounds, algorithm="de", f=0.7)``). A setting whose name is taken by an
+    argument goes in ``options``: CMA-ES searching outside the box is
+    ``options={"bounds": "none"}`` (the box then only gives the default mean and sigma).
 
     The run is a function of ``seed`` only (``threads`` changes nothing but speed). With
     ``checkpoint_dir`` the run writes a log, checkpoints (every ``checkpoint_every``
@@ -488,7 +491,7 @@ def minimize(
     """
     return _optimize(
         f, bounds, True, algorithm, population, generations, seed, threads, checkpoint_dir,
-        vectorized, genome, length, target, checkpoint_every, settings,
+        vectorized, genome, length, target, checkpoint_every, {**(options or {}), **settings},
     )
 
 
@@ -508,13 +511,14 @@ def maximize(
     length: Optional[int] = None,
     target: Optional[float] = None,
     checkpoint_every: Optional[int] = None,
+    options: Optional[Mapping[str, Any]] = None,
     **settings: Any,
 ) -> OptimizeResult:
     """Maximises the Python function ``f``: :func:`minimize`'s arguments and result, with
     larger scores better (``target`` then a score to reach or exceed)."""
     return _optimize(
         f, bounds, False, algorithm, population, generations, seed, threads, checkpoint_dir,
-        vectorized, genome, length, target, checkpoint_every, settings,
+        vectorized, genome, length, target, checkpoint_every, {**(options or {}), **settings},
     )
 
 

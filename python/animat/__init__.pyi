@@ -100,6 +100,7 @@ def minimize(
     length: Optional[int] = None,
     target: Optional[float] = None,
     checkpoint_every: Optional[int] = None,
+    options: Optional[Mapping[str, Any]] = None,
     **settings: Any,
 ) -> OptimizeResult: ...
 def maximize(
@@ -118,6 +119,7 @@ def maximize(
     length: Optional[int] = None,
     target: Optional[float] = None,
     checkpoint_every: Optional[int] = None,
+    options: Optional[Mapping[str, Any]] = None,
     **settings: Any,
 ) -> OptimizeResult: ...
 

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex, mpsc};
+use std::sync::{Arc, Condvar, Mutex, mpsc};
 use std::time::Duration;
 
 use animat::Error;
@@ -490,6 +490,52 @@ fn toml_table(d: &Bound<'_, PyDict>) -> PyResult<toml::Table> {
     Ok(t)
 }
 
+/// How many threads of a [`python_pool`] are still running, and the signal of each end.
+type Alive = Arc<(Mutex<usize>, Condvar)>;
+
+/// A pool of `threads` worker threads (0 = all cores) each attached to Python once for its
+/// whole life (and detached while it runs rayon's loop): a fitness called from it each
+/// generation then only takes the GIL, where a thread never attached would make and delete a
+/// Python thread state (and its frame stack) at every call. The counter falls to 0 when every
+/// thread has ended (each needs the GIL to detach for good).
+fn python_pool(threads: usize) -> animat::Result<(rayon::ThreadPool, Alive)> {
+    let threads = animat::driver::run::check_threads(threads)?;
+    let alive: Alive = Arc::new((Mutex::new(0), Condvar::new()));
+    let count = alive.clone();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .spawn_handler(move |thread| {
+            let count = count.clone();
+            *count.0.lock().unwrap_or_else(|p| p.into_inner()) += 1;
+            let mut b = std::thread::Builder::new();
+            if let Some(name) = thread.name() {
+                b = b.name(name.to_owned());
+            }
+            if let Some(size) = thread.stack_size() {
+                b = b.stack_size(size);
+            }
+            b.spawn(move || {
+                Python::attach(|py| py.detach(|| thread.run()));
+                let (n, ended) = &*count;
+                *n.lock().unwrap_or_else(|p| p.into_inner()) -= 1;
+                ended.notify_all();
+            })?;
+            Ok(())
+        })
+        .build()
+        .map_err(|e| Error::Other(format!("cannot start {threads} threads: {e}")))?;
+    Ok((pool, alive))
+}
+
+/// Waits until every thread of a [`python_pool`] (dropped) has ended.
+fn wait_ended(alive: &Alive) {
+    let (n, ended) = &**alive;
+    let mut n = n.lock().unwrap_or_else(|p| p.into_inner());
+    while *n > 0 {
+        n = ended.wait(n).unwrap_or_else(|p| p.into_inner());
+    }
+}
+
 /// Optimises `fitness` (see the package's `minimize`); returns a dict.
 #[pyfunction]
 #[pyo3(signature = (fitness, minimize, algorithm, settings, seed, generations, target, threads,
@@ -515,7 +561,7 @@ fn optimize<'py>(
     let settings = toml::to_string(&toml_table(settings)?)
         .map_err(|e| PyValueError::new_err(e.to_string()))?;
     let stop = Arc::new(AtomicBool::new(false));
-    let opts = OptimizeOptions {
+    let mut opts = OptimizeOptions {
         algorithm,
         settings,
         seed,
@@ -528,6 +574,7 @@ fn optimize<'py>(
             None => CheckpointPolicy::default(),
         },
         stop: Some(stop.clone()),
+        pool: None,
     };
     let raised = Arc::new(Mutex::new(None));
     let arena = PyFitness {
@@ -537,10 +584,16 @@ fn optimize<'py>(
         raised: raised.clone(),
     };
     let r = interruptible(py, &stop, || -> animat::Result<Optimized> {
-        match bits {
+        // Built here, without the GIL (its threads attach as they start).
+        let (pool, alive) = python_pool(threads)?;
+        opts.pool = Some(Arc::new(pool));
+        let r = match bits {
             Some(l) => optimize_bits(&opts, l, arena),
             None => optimize_reals(&opts, (low, high), dims, arena),
-        }
+        };
+        opts.pool = None;
+        wait_ended(&alive);
+        r
     })?;
     let o = match r {
         Ok(o) => o,

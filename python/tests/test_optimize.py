@@ -231,3 +231,11 @@ def test_ctrl_c_ends_the_generation_writes_a_checkpoint_then_raises(tmp_path, ct
     r = animat.minimize(sphere, [(-5, 5)] * 3, generations=400, checkpoint_dir=d, tol_fun=0.0)
     assert r.resumed_from == i.generation
     same(r, animat.minimize(sphere, [(-5, 5)] * 3, generations=400, tol_fun=0.0))
+
+
+def test_a_setting_named_like_an_argument_goes_in_options():
+    f = lambda X: ((X - 10.0) ** 2).sum(axis=1)  # noqa: E731
+    boxed = animat.minimize(f, [(-1, 1)] * 2, generations=200)
+    free = animat.minimize(f, [(-1, 1)] * 2, generations=400, sigma=2.0,
+                           options={"bounds": "none"})
+    assert np.allclose(boxed.best, 1.0) and np.allclose(free.best, 10.0, atol=1e-3)

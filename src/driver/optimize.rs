@@ -65,6 +65,10 @@ pub struct OptimizeOptions {
     /// The stop signal (Ctrl-C): the generation ends, a checkpoint is written, the run returns
     /// with [`Stopped::Signal`].
     pub stop: Option<Arc<AtomicBool>>,
+    /// The pool to run on, instead of one of `threads` threads built for the run (a caller
+    /// whose arena needs something of every worker thread, such as an embedding language's
+    /// per-thread state, builds it).
+    pub pool: Option<Arc<rayon::ThreadPool>>,
 }
 
 impl OptimizeOptions {
@@ -81,6 +85,7 @@ impl OptimizeOptions {
             dir: None,
             checkpoint: CheckpointPolicy::default(),
             stop: None,
+            pool: None,
         }
     }
 }
@@ -249,7 +254,14 @@ where
         0,
         crate::limits::GENERATIONS,
     )?;
-    let pool = super::run::thread_pool(opts.threads)?;
+    let own;
+    let pool = match &opts.pool {
+        Some(p) => p.as_ref(),
+        None => {
+            own = super::run::thread_pool(opts.threads)?;
+            &own
+        }
+    };
     pool.install(|| {
         let mut exec = Executor::new(evolver).terminate(Termination {
             generations: Some(opts.generations),

@@ -243,7 +243,7 @@ fn remove_strays_in(dir: &Path) -> Result<()> {
 }
 
 /// `threads` if it is at most [`limits::THREADS`](crate::limits::THREADS) (0 = all cores).
-pub(crate) fn check_threads(threads: usize) -> Result<usize> {
+pub fn check_threads(threads: usize) -> Result<usize> {
     if threads > crate::limits::THREADS {
         return Err(Error::Other(format!(
             "--threads {threads}: at most {} worker threads (0 = all cores)",

@@ -211,3 +211,32 @@ fn nsga2_with_a_batched_arena_runs_as_with_its_per_candidate_twin() {
     assert_eq!(plain, batched);
     assert_eq!((none, calls), (0, 13));
 }
+
+#[test]
+fn optimize_front_runs_nsga2_with_the_nsga2_tables_settings() {
+    use animat::arenas::{Zdt, ZdtKind};
+    use animat::driver::optimize::optimize_front;
+    let zdt = || Zdt::new(ZdtKind::Zdt1, 6).unwrap();
+    let o = opts("nsga2", "population = 24\nreference = [1.1, 1.1]", 30);
+    let plain = optimize_front(&o, (0.0, 1.0), 6, zdt()).unwrap();
+    let calls = Arc::new(AtomicU64::new(0));
+    let batched = FrontAtOnce {
+        inner: zdt(),
+        calls: calls.clone(),
+    };
+    let at_once = optimize_front(&o, (0.0, 1.0), 6, batched).unwrap();
+    same(&plain, &at_once);
+    assert_eq!(calls.load(Ordering::Relaxed), 31);
+    assert!(plain.best.is_empty() && !plain.front.is_empty());
+    assert!(plain.best_score > 0.0 && plain.best_score < 1.21);
+    assert!(plain.front.iter().all(|m| m.objectives.len() == 2));
+    for (settings, word) in [
+        ("population = 24", "reference"),
+        ("reference = [1.1]", "reference"),
+        ("reference = [1.1, 1.1]\npopulation = 1", "population"),
+        ("reference = [1.1, 1.1]\ncolour = 1", "colour"),
+    ] {
+        let e = optimize_front(&opts("nsga2", settings, 3), (0.0, 1.0), 6, zdt()).unwrap_err();
+        assert!(e.to_string().contains(word), "{settings}: {e}");
+    }
+}

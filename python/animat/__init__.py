@@ -307,9 +307,12 @@ class OptimizeResult:
     """Why the run stopped: ``generations``, ``target``, ``converged`` or ``signal``."""
     resumed_from: Optional[int] = None
     """The generation a ``checkpoint_dir`` run was resumed from."""
+    front_scores: Optional[np.ndarray] = None
+    """NSGA-II: the objectives of the final first front, one row per member (``best`` then holds
+    the members, one row each, and ``best_score`` the front's best hypervolume so far)."""
 
 
-_ALGORITHMS = ("cmaes", "de", "ga")
+_ALGORITHMS = ("cmaes", "de", "ga", "nsga2")
 
 
 def _fitness(f: Callable[..., Any], n_out: int, vectorized: bool, scale: Any) -> Callable:
@@ -325,12 +328,19 @@ def _fitness(f: Callable[..., Any], n_out: int, vectorized: bool, scale: Any) ->
         else:
             y = [f(x) for x in X]
         y = np.asarray(y, dtype=np.float64)
-        if y.shape != (X.shape[0],):
-            y = y.reshape(-1) if y.size == X.shape[0] else y
-        if y.shape != (X.shape[0],):
+        n = X.shape[0]
+        if n_out == 1:
+            if y.shape != (n,) and y.size == n:
+                y = y.reshape(-1)
+            if y.shape != (n,):
+                raise ValueError(
+                    f"the fitness must return {n} scores (one per row of its "
+                    f"{n}x{X.shape[1]} array), not an array of shape {np.shape(y)}"
+                )
+        elif y.shape != (n, n_out):
             raise ValueError(
-                f"the fitness must return {X.shape[0]} scores (one per row of its "
-                f"{X.shape[0]}x{X.shape[1]} array), not an array of shape {np.shape(y)}"
+                f"the fitness must return an {n}x{n_out} array of scores (one row per row of "
+                f"its {n}x{X.shape[1]} array, one column per objective), not {np.shape(y)}"
             )
         return np.ascontiguousarray(y)
 
@@ -419,24 +429,41 @@ def _optimize(
         if length is not None:
             raise ValueError("length is for genome='bits'; real vectors take bounds")
         lo, hi = _bounds(bounds)
+        n_out = 1
+        if algorithm == "nsga2":
+            ref = settings.get("reference")
+            if ref is None:
+                raise ValueError(
+                    "algorithm='nsga2' needs reference=[r1, ..., rm], the hypervolume's reference "
+                    "point: one value per objective, worse than every point of the front"
+                )
+            n_out = len(ref)
+            common["objectives"] = n_out
         same = bool((lo == lo[0]).all() and (hi == hi[0]).all())
         # One box for every coordinate: searched as given. Otherwise in the unit cube, mapped
         # onto each coordinate's range (settings such as sigma are then fractions of it).
         scale = None if same else (lo, hi - lo)
         low, high = (float(lo[0]), float(hi[0])) if same else (0.0, 1.0)
         r = _animat.optimize(
-            _fitness(f, 1, vectorized, scale),
+            _fitness(f, n_out, vectorized, scale),
             low=low,
             high=high,
             dims=len(lo),
             **common,  # type: ignore[arg-type]
         )
         best = np.asarray(r["best"], dtype=np.float64)
+        if algorithm == "nsga2":
+            members = r["front"]
+            best = np.array([x for x, _ in members], dtype=np.float64).reshape(-1, len(lo))
+            r["front_scores"] = np.array([y for _, y in members], dtype=np.float64).reshape(
+                -1, n_out
+            )
         if scale is not None and best.size:
             best = scale[0] + best * scale[1]
     else:
         raise ValueError(f"genome must be 'reals' or 'bits', not {genome!r}")
     r["best"] = best
+    r.pop("front", None)
     return OptimizeResult(**r)
 
 
@@ -459,14 +486,19 @@ def minimize(
     options: Optional[Mapping[str, Any]] = None,
     **settings: Any,
 ) -> OptimizeResult:
-    """Minimises the Python function ``f`` with CMA-ES, differential evolution or the GA.
+    """Minimises the Python function ``f`` with CMA-ES, differential evolution, the GA or
+    NSGA-II.
 
     ``f`` takes the whole generation as an (n, d) float64 array, one row per individual, and
     returns n scores (one call per generation); with ``vectorized=False`` it takes one
     individual (a 1-D array) and returns one score. ``bounds`` is one ``(low, high)`` pair per
-    coordinate. ``algorithm`` is ``"cmaes"``, ``"de"`` or ``"ga"``; ``population`` its
-    population size (default: the algorithm's). ``genome="bits", length=L`` evolves bit
-    strings with the GA: ``f`` then gets an (n, L) uint8 array of 0s and 1s.
+    coordinate. ``algorithm`` is ``"cmaes"``, ``"de"``, ``"ga"`` or ``"nsga2"``;
+    ``population`` its population size (default: the algorithm's). ``genome="bits",
+    length=L`` evolves bit strings with the GA: ``f`` then gets an (n, L) uint8 array of 0s
+    and 1s. With ``algorithm="nsga2"`` ``f`` returns an (n, m) array, one column per objective
+    (all minimised), and the ``reference=`` setting, the hypervolume's reference point of m
+    values, is required; the result's ``best`` is then the final first front (one row per
+    member) and ``front_scores`` its objectives.
 
     Further keywords are the algorithm's settings, the keys of its experiment-file table
     (``[cmaes]``: ``sigma``, ``mean``, ``restarts``, ``tol_fun``, ...; ``[de]``: ``strategy``,

@@ -51,6 +51,7 @@ class OptimizeResult:
     digest: str
     stopped: str
     resumed_from: Optional[int]
+    front_scores: Optional[np.ndarray]
 
 class FuzzySystem:
     @classmethod

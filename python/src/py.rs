@@ -9,11 +9,13 @@ use std::time::Duration;
 use animat::Error;
 use animat::arenas::{Arena, ArenaError};
 use animat::checkpoint::CheckpointPolicy;
-use animat::driver::optimize::{OptimizeOptions, Optimized, optimize_bits, optimize_reals};
+use animat::driver::optimize::{
+    OptimizeOptions, Optimized, optimize_bits, optimize_front, optimize_reals,
+};
 use animat::driver::{Registry, RunOptions, Summary};
 use animat::executor::Stopped;
 use numpy::ndarray::Array2;
-use numpy::{PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{PyArray2, PyReadonlyArray2, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
@@ -339,27 +341,30 @@ struct PyFitness {
     fitness: Py<PyAny>,
     minimize: bool,
     bits: usize,
+    /// The objectives of a multi-objective fitness (NSGA-II), 1 otherwise.
+    objectives: usize,
     raised: Arc<Mutex<Option<PyErr>>>,
 }
 
 impl PyFitness {
+    /// Calls the fitness on the array `fill` makes of `n` individuals; its scores (row by row,
+    /// as many as `scores` holds: one or `objectives` per individual) go into `scores`.
     fn call(
         &self,
         n: usize,
-        d: usize,
         fill: impl FnOnce(Python<'_>) -> PyResult<Bound<'_, PyAny>>,
         scores: &mut [f64],
     ) -> Result<(), ArenaError> {
-        let _ = d;
         let r = Python::attach(|py| -> PyResult<()> {
             let x = fill(py)?;
             let y = self.fitness.bind(py).call1((x,))?;
-            let y: PyReadonlyArray1<'_, f64> = y.extract()?;
+            let y: PyReadonlyArrayDyn<'_, f64> = y.extract()?;
             let y = y.as_slice()?;
-            if y.len() != n {
+            if y.len() != scores.len() {
                 return Err(PyValueError::new_err(format!(
-                    "the fitness returned {} scores for {n} individuals",
-                    y.len()
+                    "the fitness returned {} scores for {n} individuals ({} expected)",
+                    y.len(),
+                    scores.len()
                 )));
             }
             scores.copy_from_slice(y);
@@ -391,19 +396,42 @@ impl Arena<[f64]> for PyFitness {
         true
     }
     fn evaluate_batch(&self, xs: &[&[f64]], scores: &mut [f64]) -> Result<(), ArenaError> {
-        let n = xs.len();
-        let d = xs.first().map_or(0, |x| x.len());
-        self.call(
-            n,
-            d,
-            |py| {
-                let flat: Vec<f64> = xs.iter().flat_map(|x| x.iter().copied()).collect();
-                let a = Array2::from_shape_vec((n, d), flat)
-                    .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-                Ok(PyArray2::from_owned_array(py, a).into_any())
-            },
-            scores,
-        )
+        self.call(xs.len(), |py| reals(py, xs), scores)
+    }
+}
+
+/// The (n, d) float64 array of `xs`.
+fn reals<'py>(py: Python<'py>, xs: &[&[f64]]) -> PyResult<Bound<'py, PyAny>> {
+    let (n, d) = (xs.len(), xs.first().map_or(0, |x| x.len()));
+    let flat: Vec<f64> = xs.iter().flat_map(|x| x.iter().copied()).collect();
+    let a =
+        Array2::from_shape_vec((n, d), flat).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    Ok(PyArray2::from_owned_array(py, a).into_any())
+}
+
+impl animat::arenas::Objectives<[f64]> for PyFitness {
+    fn count(&self) -> usize {
+        self.objectives
+    }
+    fn lower_is_better(&self, _: usize) -> bool {
+        self.minimize
+    }
+    fn label(&self) -> String {
+        "the fitness function".into()
+    }
+    fn evaluate_into<R: animat::prelude::Rng + ?Sized>(
+        &self,
+        x: &[f64],
+        _: &mut R,
+        out: &mut [f64],
+    ) -> Result<(), ArenaError> {
+        animat::arenas::Objectives::evaluate_batch(self, &[x], out)
+    }
+    fn batched(&self) -> bool {
+        true
+    }
+    fn evaluate_batch(&self, xs: &[&[f64]], out: &mut [f64]) -> Result<(), ArenaError> {
+        self.call(xs.len(), |py| reals(py, xs), out)
     }
 }
 
@@ -427,7 +455,6 @@ impl Arena<[u64]> for PyFitness {
         let (n, l) = (xs.len(), self.bits);
         self.call(
             n,
-            l,
             |py| {
                 let mut flat = vec![0u8; n * l];
                 for (x, row) in xs.iter().zip(flat.chunks_exact_mut(l.max(1))) {
@@ -539,7 +566,7 @@ fn wait_ended(alive: &Alive) {
 /// Optimises `fitness` (see the package's `minimize`); returns a dict.
 #[pyfunction]
 #[pyo3(signature = (fitness, minimize, algorithm, settings, seed, generations, target, threads,
-    folder, checkpoint_every, low=0.0, high=1.0, dims=0, bits=None))]
+    folder, checkpoint_every, low=0.0, high=1.0, dims=0, bits=None, objectives=None))]
 #[allow(clippy::too_many_arguments)]
 fn optimize<'py>(
     py: Python<'py>,
@@ -557,6 +584,7 @@ fn optimize<'py>(
     high: f64,
     dims: usize,
     bits: Option<usize>,
+    objectives: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let settings = toml::to_string(&toml_table(settings)?)
         .map_err(|e| PyValueError::new_err(e.to_string()))?;
@@ -581,15 +609,17 @@ fn optimize<'py>(
         fitness,
         minimize,
         bits: bits.unwrap_or(0),
+        objectives: objectives.unwrap_or(1),
         raised: raised.clone(),
     };
     let r = interruptible(py, &stop, || -> animat::Result<Optimized> {
         // Built here, without the GIL (its threads attach as they start).
         let (pool, alive) = python_pool(threads)?;
         opts.pool = Some(Arc::new(pool));
-        let r = match bits {
-            Some(l) => optimize_bits(&opts, l, arena),
-            None => optimize_reals(&opts, (low, high), dims, arena),
+        let r = match (bits, objectives) {
+            (Some(l), _) => optimize_bits(&opts, l, arena),
+            (None, Some(_)) => optimize_front(&opts, (low, high), dims, arena),
+            (None, None) => optimize_reals(&opts, (low, high), dims, arena),
         };
         opts.pool = None;
         wait_ended(&alive);
@@ -607,6 +637,13 @@ fn optimize<'py>(
     };
     let d = PyDict::new(py);
     d.set_item("best", o.best.clone())?;
+    d.set_item(
+        "front",
+        o.front
+            .iter()
+            .map(|m| (m.genome.values.clone(), m.objectives.clone()))
+            .collect::<Vec<_>>(),
+    )?;
     d.set_item("best_score", o.best_score)?;
     d.set_item("generations", o.generation)?;
     d.set_item("evaluations", o.evaluations)?;

@@ -239,3 +239,33 @@ def test_a_setting_named_like_an_argument_goes_in_options():
     free = animat.minimize(f, [(-1, 1)] * 2, generations=400, sigma=2.0,
                            options={"bounds": "none"})
     assert np.allclose(boxed.best, 1.0) and np.allclose(free.best, 10.0, atol=1e-3)
+
+
+def zdt1(X):
+    g = 1 + 9 * X[:, 1:].mean(axis=1)
+    f1 = X[:, 0]
+    return np.stack([f1, g * (1 - np.sqrt(f1 / g))], axis=1)
+
+
+def test_nsga2_finds_a_front_of_a_two_objective_function(tmp_path):
+    kw = dict(algorithm="nsga2", population=40, generations=60, seed=2, reference=[1.1, 1.1])
+    r = animat.minimize(zdt1, [(0, 1)] * 6, **kw)
+    assert r.best.ndim == 2 and r.best.shape[1] == 6 and len(r.best) >= 5
+    assert r.front_scores.shape == (len(r.best), 2)
+    assert np.allclose(zdt1(r.best), r.front_scores)
+    assert 0.5 < r.best_score < 1.21
+    d = tmp_path / "run"
+    half = animat.minimize(zdt1, [(0, 1)] * 6, checkpoint_dir=d, checkpoint_every=5,
+                           **{**kw, "generations": 30})
+    assert half.generations == 30
+    again = animat.minimize(zdt1, [(0, 1)] * 6, checkpoint_dir=d, **kw)
+    assert again.resumed_from == 30
+    same(again, r)
+    with pytest.raises(ValueError, match="reference"):
+        animat.minimize(zdt1, [(0, 1)] * 6, algorithm="nsga2")
+    with pytest.raises(ValueError, match="40x2 array"):
+        animat.minimize(lambda X: X[:, 0], [(0, 1)] * 6, **kw)
+    with pytest.raises(ValueError, match="40x3 array"):
+        animat.minimize(zdt1, [(0, 1)] * 6, **{**kw, "reference": [1.1, 1.1, 1.1]})
+    with pytest.raises(animat.ConfigError, match="crossover_rate"):
+        animat.minimize(zdt1, [(0, 1)] * 6, **{**kw, "crossover_rate": 2.0})

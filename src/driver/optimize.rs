@@ -25,18 +25,19 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
-use animat_arenas::{Arena, Sphere};
+use animat_arenas::{Arena, Objectives, Sphere};
 use animat_genomes::{BitString, RealVector};
 use serde::Serialize;
 
 use crate::checkpoint::{self, CheckpointPolicy};
 use crate::config::Src;
-use crate::evolve::{CmaEs, De, Evolver, Ga};
-use crate::executor::{Checkpointing, Executor, Stopped, Termination, load_state};
+use crate::evolve::{CmaEs, De, Evolver, Front, Ga, Member, Nsga2, Nsga2Params, SbxPolynomial};
+use crate::executor::{Checkpointing, Executor, State, Stopped, Termination, load_state};
 use crate::observe::JsonlLog;
 use crate::system::System;
 use crate::system::benchmarks::{OneMaxConfig, OneMaxGa};
 use crate::system::ga::{BitBreeder, RealBreeder};
+use crate::system::moo::Nsga2Spec;
 use crate::system::real::{FunctionConfig, Minimise};
 use crate::{Error, Result};
 
@@ -109,6 +110,10 @@ pub struct Optimized {
     pub resumed_from: Option<u64>,
     /// Damaged checkpoints skipped when resuming (each kept, renamed `*.damaged`).
     pub skipped: Vec<String>,
+    /// Of several objectives ([`optimize_front`]): the final population's first front, each
+    /// member with its objectives (then `best` is empty and `best_score` the front's
+    /// hypervolume); empty for one objective.
+    pub front: Vec<Member<RealVector>>,
 }
 
 /// An individual as numbers.
@@ -214,6 +219,82 @@ where
     )
 }
 
+/// Minimises (or maximises, as `arena` says of every objective) the [`Objectives`] of a function
+/// of `dims` numbers, each in `bounds`, with NSGA-II (`opts.algorithm` = `nsga2`; the settings
+/// are the keys of an experiment's `[nsga2]` table, `reference` required: the hypervolume's
+/// reference point, one value per objective, beyond the front). The result's `front` is the
+/// final population's first front and `best_score` its hypervolume.
+pub fn optimize_front<A>(
+    opts: &OptimizeOptions,
+    bounds: (f64, f64),
+    dims: usize,
+    arena: A,
+) -> Result<Optimized>
+where
+    A: Objectives<[f64]> + Send,
+{
+    if opts.algorithm != "nsga2" {
+        return Err(Error::param(
+            "algorithm",
+            &opts.algorithm,
+            "\"nsga2\" (the algorithm for several objectives)",
+        ));
+    }
+    let (lo, hi) = bounds;
+    let problem = format!("type = \"function\"\ndims = {dims}\nbox = [{lo:?}, {hi:?}]\n");
+    let text = document(&problem, "nsga2", &opts.settings, "population = 100\n")?;
+    let src = Src::new("", FILE);
+    let doc: toml::Table = toml::from_str(&text).map_err(|e| src.toml(e))?;
+    let spec: Nsga2Spec = doc["nsga2"]
+        .clone()
+        .try_into()
+        .map_err(|e: toml::de::Error| src.msg(format!("[nsga2]: {}", e.message())))?;
+    let reference = spec.reference.clone().ok_or_else(|| {
+        Error::param(
+            "reference",
+            "none",
+            "one value per objective, beyond the front (the hypervolume's reference point)",
+        )
+    })?;
+    if reference.len() != arena.count() {
+        return Err(Error::param(
+            "reference",
+            format!("{reference:?}"),
+            &format!("{} numbers, one per objective", arena.count()),
+        ));
+    }
+    crate::limits::option("dims", dims as u64, 1, crate::limits::DIMS as u64)?;
+    let breeder = SbxPolynomial::new(
+        dims,
+        animat_genomes::Bounds::new(lo, hi)?,
+        spec.crossover.eta,
+        spec.crossover.gene_rate,
+        spec.mutation.eta,
+        spec.mutation.rate,
+    )?;
+    let params = Nsga2Params {
+        population: spec.population,
+        crossover_rate: spec.crossover_rate,
+        mutation_rate: spec.mutation_rate,
+        reference,
+        split: spec.split,
+    };
+    params.check()?;
+    let direction = if arena.lower_is_better(0) {
+        "minimize"
+    } else {
+        "maximize"
+    };
+    let model = model(&text, direction);
+    drive_with(
+        Nsga2::new(params, arena, breeder)?,
+        &model,
+        "optimize/nsga2",
+        opts,
+        |state| (Vec::new(), Front::of(&state.evolver).members),
+    )
+}
+
 fn arena_direction<C: ?Sized, A: Arena<C>>(arena: &A) -> String {
     if arena.lower_is_better() {
         "minimize".into()
@@ -247,6 +328,27 @@ fn drive<E>(evolver: E, model: &str, kind: &str, opts: &OptimizeOptions) -> Resu
 where
     E: Evolver + Send,
     E::Best: Serialize + Numbers,
+{
+    drive_with(evolver, model, kind, opts, |state| {
+        let best = state
+            .best
+            .as_ref()
+            .map_or_else(Vec::new, |b| b.individual.numbers());
+        (best, Vec::new())
+    })
+}
+
+/// [`drive`], with the best individual and the front taken from the final state by `outcome`.
+fn drive_with<E>(
+    evolver: E,
+    model: &str,
+    kind: &str,
+    opts: &OptimizeOptions,
+    outcome: impl FnOnce(&State<E>) -> (Vec<f64>, Vec<Member<RealVector>>) + Send,
+) -> Result<Optimized>
+where
+    E: Evolver + Send,
+    E::Best: Serialize,
 {
     crate::limits::option(
         "generations",
@@ -298,11 +400,10 @@ where
         if let (Some(dir), Some(b)) = (&opts.dir, &state.best) {
             super::run::write_json(&dir.join("best.json"), b)?;
         }
+        let (best, front) = outcome(&state);
         Ok(Optimized {
-            best: state
-                .best
-                .as_ref()
-                .map_or_else(Vec::new, |b| b.individual.numbers()),
+            best,
+            front,
             best_score: state.best_score(),
             generation: state.generation,
             evaluations: state.evaluations,
@@ -323,7 +424,7 @@ fn resume_state<E: Evolver>(
     checkpoints: &Path,
     model: &str,
     kind: &str,
-) -> Result<Option<(crate::executor::State<E>, Vec<String>)>> {
+) -> Result<Option<(State<E>, Vec<String>)>> {
     if checkpoint::list(checkpoints)?.is_empty() {
         return Ok(None);
     }

@@ -157,8 +157,12 @@ where
         a => return Err(Error::param("algorithm", a, "\"cmaes\", \"de\" or \"ga\"")),
     };
     let (lo, hi) = bounds;
-    let problem = format!("type = \"function\"\ndims = {dims}\nbox = [{lo:?}, {hi:?}]\n");
-    let text = document(&problem, &opts.algorithm, &opts.settings, defaults)?;
+    let text = document(
+        &reals(dims, bounds),
+        &opts.algorithm,
+        &opts.settings,
+        defaults,
+    )?;
     // Checked without the text, which the caller did not write: messages name no line.
     let src = Src::new("", FILE);
     let c: FunctionConfig = toml::from_str(&text).map_err(|e| src.toml(e))?;
@@ -193,13 +197,7 @@ pub fn optimize_bits<A>(opts: &OptimizeOptions, length: usize, arena: A) -> Resu
 where
     A: Arena<[u64]> + Send,
 {
-    if opts.algorithm != "ga" {
-        return Err(Error::param(
-            "algorithm",
-            &opts.algorithm,
-            "\"ga\" (the algorithm for bit strings)",
-        ));
-    }
+    require(opts, "ga", "bit strings")?;
     // The defaults of the shipped OneMax experiment.
     let defaults = "population = 100\ncrossover_rate = 0.9\nmutation_rate = 1.0\n\
                     crossover = { type = \"one-point\" }\nmutation = { type = \"bit-flip\" }\n";
@@ -233,16 +231,14 @@ pub fn optimize_front<A>(
 where
     A: Objectives<[f64]> + Send,
 {
-    if opts.algorithm != "nsga2" {
-        return Err(Error::param(
-            "algorithm",
-            &opts.algorithm,
-            "\"nsga2\" (the algorithm for several objectives)",
-        ));
-    }
+    require(opts, "nsga2", "several objectives")?;
     let (lo, hi) = bounds;
-    let problem = format!("type = \"function\"\ndims = {dims}\nbox = [{lo:?}, {hi:?}]\n");
-    let text = document(&problem, "nsga2", &opts.settings, "population = 100\n")?;
+    let text = document(
+        &reals(dims, bounds),
+        "nsga2",
+        &opts.settings,
+        "population = 100\n",
+    )?;
     let src = Src::new("", FILE);
     let doc: toml::Table = toml::from_str(&text).map_err(|e| src.toml(e))?;
     let spec: Nsga2Spec = doc["nsga2"]
@@ -293,6 +289,23 @@ where
         opts,
         |state| (Vec::new(), Front::of(&state.evolver).members),
     )
+}
+
+/// Refuses `opts.algorithm` unless it is `algorithm`, the one for `what`.
+fn require(opts: &OptimizeOptions, algorithm: &str, what: &str) -> Result<()> {
+    if opts.algorithm == algorithm {
+        return Ok(());
+    }
+    Err(Error::param(
+        "algorithm",
+        &opts.algorithm,
+        &format!("\"{algorithm}\" (the algorithm for {what})"),
+    ))
+}
+
+/// The `[problem]` keys of a function of `dims` numbers in `bounds`.
+fn reals(dims: usize, (lo, hi): (f64, f64)) -> String {
+    format!("type = \"function\"\ndims = {dims}\nbox = [{lo:?}, {hi:?}]\n")
 }
 
 fn arena_direction<C: ?Sized, A: Arena<C>>(arena: &A) -> String {

@@ -232,14 +232,17 @@ class FuzzySystem:
         """The number of rules."""
         return self._sys.rule_count
 
-    def eval(self, X: Any) -> np.ndarray:
+    def eval(self, X: Any, threads: int = 1) -> np.ndarray:
         """The outputs for the cases of ``X``, computed without the GIL.
 
         ``X`` is a 2-D array (rows = cases, columns = the inputs in order), a 1-D array of one
         case (the result is then 1-D), or a mapping of input names to 1-D columns (other keys
-        are ignored). Returns a float64 array with one column per output. One engine evaluates
-        all rows in order, as ``animat fis eval`` does (a variable that keeps its previous
-        value keeps it across rows). Inputs must be finite numbers.
+        are ignored). Returns a float64 array with one column per output. With one thread (the
+        default) one engine evaluates all rows in order, as ``animat fis eval`` does (an output
+        that is ``lock-previous`` keeps its value across rows); ``threads`` > 1 (0 = all
+        cores) splits the rows over threads, with the same result, unless the system may carry
+        values from row to row (options of fuzzylite's language such as ``lock-previous``: then
+        one engine, in order). Inputs must be finite numbers.
         """
         if isinstance(X, Mapping):
             missing = [n for n in self.inputs if n not in X]
@@ -271,7 +274,8 @@ class FuzzySystem:
             raise ValueError(
                 f"row {r + 1}: column `{self.inputs[c]}`: {X[r, c]} is not a finite number"
             )
-        Y = self._sys.eval_array(np.ascontiguousarray(X))
+        threads = _count(threads, "threads")
+        Y = self._sys.eval_array(np.ascontiguousarray(X), 1 if threads is None else threads)
         return Y[0] if one else Y
 
     def save(self, path: PathLike) -> List[str]:

@@ -277,11 +277,17 @@ impl PyFuzzySystem {
     }
 
     /// Evaluates the rows of `x` (a C-contiguous 2-D float64 array, one column per input in
-    /// order) with one engine for all rows, without the GIL; returns one row per case.
+    /// order) without the GIL; returns one row per case. With one thread, one engine evaluates
+    /// every row in order (as `animat fis eval`); with more (0 = all cores), blocks of rows
+    /// are evaluated in parallel by engines of their own, unless the system's language may
+    /// carry values from row to row (`lock-previous`, function terms reading outputs: then one
+    /// engine, in order, whatever `threads`).
+    #[pyo3(signature = (x, threads=1))]
     fn eval_array<'py>(
         &self,
         py: Python<'py>,
         x: PyReadonlyArray2<'py, f64>,
+        threads: usize,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let (n, d) = (x.shape()[0], x.shape()[1]);
         let ni = self.sys.inputs.len();
@@ -294,22 +300,42 @@ impl PyFuzzySystem {
         }
         let m = self.sys.outputs.len();
         let data = x.as_slice()?;
+        // Rows are independent unless the system's language says more than its plain fields
+        // (`lock-previous`, function terms reading outputs: values carried from row to row).
+        let carries = self
+            .sys
+            .language
+            .as_ref()
+            .is_some_and(|l| !l.is_trivial(&self.sys));
         let out = py
             .detach(|| -> animat::Result<Vec<f64>> {
-                let mut engine = self.sys.engine()?;
+                animat::driver::run::check_threads(threads)?;
                 let mut out = vec![0.0; n * m];
-                if ni == 0 {
+                if ni == 0 || m == 0 || n == 0 {
                     return Ok(out);
                 }
-                for (i, (row, y)) in data
-                    .chunks_exact(ni)
-                    .zip(out.chunks_exact_mut(m))
-                    .enumerate()
-                {
-                    engine
-                        .eval(row, y)
-                        .map_err(|e| Error::Other(format!("row {}: {e}", i + 1)))?;
+                if threads == 1 || carries {
+                    self.eval_rows(data, 0, &mut out)?;
+                    return Ok(out);
                 }
+                // Blocks of rows, each by an engine of its own: the same numbers as one engine
+                // when no value carries from row to row.
+                const ROWS: usize = 2048;
+                let pool = animat::driver::run::thread_pool(threads)?;
+                let blocks: Vec<(usize, &[f64], &mut [f64])> = data
+                    .chunks(ROWS * ni)
+                    .zip(out.chunks_mut(ROWS * m))
+                    .enumerate()
+                    .map(|(k, (x, y))| (k * ROWS, x, y))
+                    .collect();
+                let results: Vec<animat::Result<()>> = pool.install(|| {
+                    use rayon::prelude::*;
+                    blocks
+                        .into_par_iter()
+                        .map(|(first, x, y)| self.eval_rows(x, first, y))
+                        .collect()
+                });
+                results.into_iter().collect::<animat::Result<Vec<()>>>()?;
                 Ok(out)
             })
             .map_err(|e| py_err(py, &e, None))?;
@@ -331,6 +357,25 @@ impl PyFuzzySystem {
             self.sys.outputs.len(),
             self.sys.rules.len()
         )
+    }
+}
+
+impl PyFuzzySystem {
+    /// Evaluates the rows `data` (the first of them row `first` of the whole array) into `out`
+    /// with one engine, in order.
+    fn eval_rows(&self, data: &[f64], first: usize, out: &mut [f64]) -> animat::Result<()> {
+        let (ni, m) = (self.sys.inputs.len(), self.sys.outputs.len());
+        let mut engine = self.sys.engine()?;
+        for (i, (row, y)) in data
+            .chunks_exact(ni)
+            .zip(out.chunks_exact_mut(m))
+            .enumerate()
+        {
+            engine
+                .eval(row, y)
+                .map_err(|e| Error::Other(format!("row {}: {e}", first + i + 1)))?;
+        }
+        Ok(())
     }
 }
 

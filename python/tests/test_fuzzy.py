@@ -99,3 +99,22 @@ def test_threads_evaluating_at_once_agree(repo):
     for t in ts:
         t.join()
     assert all(np.array_equal(o, alone) for o in out)
+
+
+@pytest.mark.parametrize(
+    "path",
+    [
+        "fuzzylite/two_blocks_mamdani.fll",
+        "fuzzylite/two_blocks_tsk.fll",
+        "peers/fuzzy_controller.fll",
+        "fuzzylite/lang/option_lock_previous.fll",
+    ],
+)
+def test_threads_give_the_one_engine_result(repo, path):
+    fs = animat.FuzzySystem.load(repo / "tests" / "data" / path)
+    x = np.random.default_rng(3).uniform(-1, 11, size=(9000, len(fs.inputs)))
+    one = fs.eval(x)
+    np.testing.assert_array_equal(fs.eval(x, threads=2), one)
+    np.testing.assert_array_equal(fs.eval(x, threads=0), one)
+    with pytest.raises(animat.AnimatError, match="threads"):
+        fs.eval(x, threads=5000)

@@ -5,7 +5,8 @@
 WORKLOAD is one of
 
 * ``fuzzy-animat``: ``animat.FuzzySystem.eval`` of the baselines' Mamdani controller
-  (``tests/data/peers/fuzzy_controller.fll``) on its 10 000 input rows; rows per second.
+  (``tests/data/peers/fuzzy_controller.fll``) on its 10 000 input rows; rows per second
+  (``fuzzy-animat-2threads``: with ``threads=2``).
 * ``fuzzy-pyfuzzylite``: pyfuzzylite 8's vectorised mode on the same rows (one
   ``engine.process()`` with each input's value a column); run it with pyfuzzylite's Python.
 * ``cmaes-animat``: ``animat.minimize`` by CMA-ES of the 10-D sphere with a numpy fitness,
@@ -45,18 +46,19 @@ def out(workload, unit, values, **extra):
                       "runs": values, **extra}))
 
 
-def fuzzy_animat(runs):
+def fuzzy_animat(runs, threads=1):
     import animat
 
     fs = animat.FuzzySystem.load(os.path.join(PEERS, "fuzzy_controller.fll"))
     x = inputs()
-    fs.eval(x[:1000])
+    fs.eval(x[:1000], threads=threads)
     rates = []
     for _ in range(runs):
         t = time.perf_counter()
-        y = fs.eval(x)
+        y = fs.eval(x, threads=threads)
         rates.append(len(x) / (time.perf_counter() - t))
-    out("fuzzy-animat", "rows/s", rates, rows=len(x), nan=int(np.isnan(y).sum()))
+    name = "fuzzy-animat" if threads == 1 else f"fuzzy-animat-{threads}threads"
+    out(name, "rows/s", rates, rows=len(x), nan=int(np.isnan(y).sum()))
 
 
 def fuzzy_pyfuzzylite(runs):
@@ -189,6 +191,7 @@ def onemax_deap(runs):
 
 WORKLOADS = {
     "fuzzy-animat": fuzzy_animat,
+    "fuzzy-animat-2threads": lambda runs: fuzzy_animat(runs, threads=2),
     "fuzzy-pyfuzzylite": fuzzy_pyfuzzylite,
     "cmaes-animat": cmaes_animat,
     "cmaes-pycma": cmaes_pycma,

@@ -143,6 +143,27 @@ pub trait Arena<C: ?Sized>: Sync {
     fn lower_is_better(&self) -> bool {
         false
     }
+
+    /// Whether the arena scores a whole generation in one call, [`Arena::evaluate_batch`]
+    /// (false, the default: the evolvers score candidates one by one with
+    /// [`Arena::evaluate`], in parallel). An arena whose cost lies in a call to something
+    /// outside Rust (a function of another language over an array of the whole generation)
+    /// answers true; the evolvers that support it (CMA-ES, differential evolution, the GA
+    /// without lifetime learning) then call `evaluate_batch` once per generation instead.
+    fn batched(&self) -> bool {
+        false
+    }
+
+    /// Scores every one of `candidates` into `scores` (as long), in one call; called only
+    /// when [`Arena::batched`] says so. Such an arena draws no randomness: the scores must be
+    /// a function of the candidates alone. The default refuses (an arena that is not batched).
+    fn evaluate_batch(&self, candidates: &[&C], scores: &mut [f64]) -> Result<(), ArenaError> {
+        let _ = scores;
+        Err(ArenaError::Candidate(format!(
+            "this arena scores candidates one at a time, not a batch of {}",
+            candidates.len()
+        )))
+    }
 }
 
 /// An evaluator of several objectives at once: what a multi-objective evolver (NSGA-II) scores
@@ -213,6 +234,23 @@ pub trait Objectives<C: ?Sized>: Sync {
         rng: &mut R,
         out: &mut [f64],
     ) -> Result<(), ArenaError>;
+
+    /// Whether the arena scores a whole generation in one call,
+    /// [`Objectives::evaluate_batch`], as [`Arena::batched`] (false, the default).
+    fn batched(&self) -> bool {
+        false
+    }
+
+    /// Writes the objectives of every one of `candidates` into `out`, row by row (candidate
+    /// `i`'s objective `k` at `i * count + k`), in one call; called only when
+    /// [`Objectives::batched`] says so, and drawing no randomness. The default refuses.
+    fn evaluate_batch(&self, candidates: &[&C], out: &mut [f64]) -> Result<(), ArenaError> {
+        let _ = out;
+        Err(ArenaError::Candidate(format!(
+            "this arena scores candidates one at a time, not a batch of {}",
+            candidates.len()
+        )))
+    }
 }
 
 /// What one [`Environment::step`] gives besides the new observation.

@@ -218,10 +218,22 @@ impl Nsga2Spec {
         arena: A,
         variables: usize,
     ) -> Result<Nsga2<A, SbxPolynomial>> {
-        let bounds = Bounds::new(UNIT_BOX.0, UNIT_BOX.1)?;
+        let reference = self.reference(arena.count());
+        self.evolver_in(arena, variables, UNIT_BOX, reference)
+    }
+
+    /// The evolver in `arena` of `variables` variables in `(lo, hi)`, the hypervolume taken
+    /// against `reference`.
+    pub(crate) fn evolver_in<A: Objectives<[f64]>>(
+        &self,
+        arena: A,
+        variables: usize,
+        (lo, hi): (f64, f64),
+        reference: Vec<f64>,
+    ) -> Result<Nsga2<A, SbxPolynomial>> {
         let breeder = SbxPolynomial::new(
             variables,
-            bounds,
+            Bounds::new(lo, hi)?,
             self.crossover.eta,
             self.crossover.gene_rate,
             self.mutation.eta,
@@ -231,7 +243,7 @@ impl Nsga2Spec {
             population: self.population,
             crossover_rate: self.crossover_rate,
             mutation_rate: self.mutation_rate,
-            reference: self.reference(arena.count()),
+            reference,
             split: self.split,
             distinct: self.distinct,
         };

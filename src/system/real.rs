@@ -208,7 +208,7 @@ impl FunctionConfig {
     }
 
     /// The evolver table the experiment chose (after [`System::check`]: exactly one).
-    fn chosen(&self) -> Option<Chosen<'_>> {
+    pub(crate) fn chosen(&self) -> Option<Chosen<'_>> {
         Chosen::of(self.ga.as_ref(), self.cmaes.as_ref(), self.de.as_ref())
     }
 

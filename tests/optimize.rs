@@ -186,6 +186,7 @@ fn nsga2_with_a_batched_arena_runs_as_with_its_per_candidate_twin() {
             mutation_rate: 0.9,
             reference: vec![1.1, 1.1],
             split: Split::Auto,
+            distinct: false,
         };
         let zdt = Zdt::new(ZdtKind::Zdt1, 6).unwrap();
         let end = Termination {

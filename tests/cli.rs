@@ -443,52 +443,12 @@ fn bench_runs_from_an_empty_folder_with_the_files_its_cases_name() {
 fn kill_9_loses_at_most_the_trial_in_progress_and_resumes_exactly() {
     let t = tempdir();
     let dir = t.path().join("run");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_animat"))
-        .args([
-            "run",
-            &exp("obstacle-fql.toml"),
-            "--out",
-            p(&dir),
-            "--generations",
-            "1000000",
-        ])
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
-    let log = dir.join("log.jsonl");
-    for _ in 0..400 {
-        if std::fs::read_to_string(&log)
-            .map(|s| s.lines().count() > 8)
-            .unwrap_or(false)
-        {
-            break;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(25));
-    }
-    child.kill().unwrap(); // SIGKILL: no chance to clean up, like a power loss
-    child.wait().unwrap();
+    let file = root().join("experiments/obstacle-fql.toml");
+    let k = killed_and_resumed(&file, &dir, &t.path().join("fresh"), 8, 4);
     // The newest checkpoint is the last finished trial (checkpoints after every trial).
-    let at: u64 = field(&ok(&["inspect", p(&dir)]), "generation")
-        .parse()
-        .unwrap();
-    assert!(at >= 8, "stopped at {at}");
-    let target = (at + 4).to_string();
-    let resumed = ok(&["resume", p(&dir), "--generations", &target]);
-    assert!(
-        resumed.contains(&format!("resumed from generation {at}")),
-        "{resumed}"
-    );
-    let fresh = ok(&[
-        "run",
-        &exp("obstacle-fql.toml"),
-        "--out",
-        p(&t.path().join("fresh")),
-        "--generations",
-        &target,
-    ]);
-    assert_eq!(field(&resumed, "digest"), field(&fresh, "digest"));
-    assert_eq!(logged_generations(&dir), (1..=at + 4).collect::<Vec<_>>());
+    assert!(k.at >= 8, "stopped at {}", k.at);
+    assert_eq!(field(&k.resumed, "digest"), field(&k.fresh, "digest"));
+    assert_eq!(logged_generations(&dir), (1..=k.at + 4).collect::<Vec<_>>());
 }
 
 /// NSGA-II killed with SIGKILL mid-run (no chance to clean up) resumes from its newest
@@ -502,49 +462,14 @@ fn nsga2_killed_with_9_resumes_to_the_uninterrupted_run() {
         .replace("max_overhead = 0.015", "every_generations = 25");
     std::fs::write(&file, text).unwrap();
     let dir = t.path().join("run");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_animat"))
-        .args([
-            "run",
-            p(&file),
-            "--out",
-            p(&dir),
-            "--generations",
-            "100000000",
-        ])
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
     // Killed once a checkpoint is there (the log has passed generation 25).
-    let log = dir.join("log.jsonl");
-    for _ in 0..2000 {
-        if std::fs::read_to_string(&log).is_ok_and(|s| s.lines().count() > 60) {
-            break;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(10));
-    }
-    child.kill().unwrap();
-    child.wait().unwrap();
-    let at: u64 = field(&ok(&["inspect", p(&dir)]), "generation")
-        .parse()
-        .unwrap();
-    assert!(at >= 25 && at.is_multiple_of(25), "stopped at {at}");
-    let target = (at + 30).to_string();
-    let resumed = ok(&["resume", p(&dir), "--generations", &target]);
-    assert!(
-        resumed.contains(&format!("resumed from generation {at}")),
-        "{resumed}"
+    let k = killed_and_resumed(&file, &dir, &t.path().join("fresh"), 60, 30);
+    assert!(k.at >= 25 && k.at.is_multiple_of(25), "stopped at {}", k.at);
+    assert_eq!(field(&k.resumed, "digest"), field(&k.fresh, "digest"));
+    assert_eq!(
+        logged_generations(&dir),
+        (0..=k.at + 30).collect::<Vec<_>>()
     );
-    let fresh = ok(&[
-        "run",
-        p(&file),
-        "--out",
-        p(&t.path().join("fresh")),
-        "--generations",
-        &target,
-    ]);
-    assert_eq!(field(&resumed, "digest"), field(&fresh, "digest"));
-    assert_eq!(logged_generations(&dir), (0..=at + 30).collect::<Vec<_>>());
 }
 
 #[test]

@@ -4,8 +4,6 @@
 
 mod common;
 
-use std::process::Command;
-
 use animat::driver::experiment::Experiment;
 use animat::evolve::batch::Split;
 use animat::executor::Stopped;
@@ -140,45 +138,12 @@ fn kill_9_during_a_run_and_resume_gives_the_uninterrupted_digest() {
         let path = t.path().join(file);
         std::fs::write(&path, text).unwrap();
         let dir = t.path().join(format!("{table}-run"));
-        let mut child = Command::new(env!("CARGO_BIN_EXE_animat"))
-            .args([
-                "run",
-                path.to_str().unwrap(),
-                "--out",
-                dir.to_str().unwrap(),
-            ])
-            .args(["--generations", "100000000"])
-            .stdout(std::process::Stdio::null())
-            .stderr(std::process::Stdio::null())
-            .spawn()
-            .unwrap();
-        let log = dir.join("log.jsonl");
-        for _ in 0..800 {
-            if std::fs::read_to_string(&log).is_ok_and(|s| s.lines().count() > 30) {
-                break;
-            }
-            std::thread::sleep(std::time::Duration::from_millis(10));
-        }
-        child.kill().unwrap();
-        child.wait().unwrap();
-        let at: u64 = field(&ok(&["inspect", dir.to_str().unwrap()]), "generation")
-            .parse()
-            .unwrap();
-        assert!(at >= 5, "{table}: killed at {at}");
-        let target = (at + 12).to_string();
-        let resumed = ok(&["resume", dir.to_str().unwrap(), "--generations", &target]);
-        let fresh_dir = t.path().join(format!("{table}-fresh"));
-        let fresh = ok(&[
-            "run",
-            path.to_str().unwrap(),
-            "--out",
-            fresh_dir.to_str().unwrap(),
-            "--generations",
-            &target,
-        ]);
+        let fresh = t.path().join(format!("{table}-fresh"));
+        let k = killed_and_resumed(&path, &dir, &fresh, 30, 12);
+        assert!(k.at >= 5, "{table}: killed at {}", k.at);
         assert_eq!(
-            field(&resumed, "digest"),
-            field(&fresh, "digest"),
+            field(&k.resumed, "digest"),
+            field(&k.fresh, "digest"),
             "{table}"
         );
     }

@@ -189,3 +189,69 @@ pub fn field(out: &str, key: &str) -> String {
         .unwrap_or_else(|| panic!("no `{key}:` in {out}"))
         .to_string()
 }
+
+/// What [`killed_and_resumed`] saw: the generation of the newest checkpoint after the kill, and
+/// the output of the resume and of the fresh run to the same generation.
+pub struct Killed {
+    /// The newest checkpoint's generation after the kill.
+    pub at: u64,
+    /// `animat resume`'s output.
+    pub resumed: String,
+    /// The fresh run's output.
+    pub fresh: String,
+}
+
+/// Runs the experiment `file` with the binary into `dir` without end, kills it with SIGKILL
+/// once its log has more than `lines` lines (no chance to clean up, like a power loss), then
+/// resumes the run to `more` generations past its newest checkpoint, which it must say it
+/// resumed from, and runs `file` afresh into `fresh` to the same generation.
+pub fn killed_and_resumed(
+    file: &std::path::Path,
+    dir: &std::path::Path,
+    fresh: &std::path::Path,
+    lines: usize,
+    more: u64,
+) -> Killed {
+    let s = |p: &std::path::Path| p.to_str().unwrap().to_string();
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_animat"))
+        .args([
+            "run",
+            &s(file),
+            "--out",
+            &s(dir),
+            "--generations",
+            "100000000",
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("animat runs");
+    let log = dir.join("log.jsonl");
+    // At most a minute (a slow machine), looking every 10 ms.
+    for _ in 0..6000 {
+        if std::fs::read_to_string(&log).is_ok_and(|t| t.lines().count() > lines) {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    child.kill().expect("SIGKILL");
+    child.wait().expect("the killed run");
+    let at: u64 = field(&ok(&["inspect", &s(dir)]), "generation")
+        .parse()
+        .expect("a generation");
+    let target = (at + more).to_string();
+    let resumed = ok(&["resume", &s(dir), "--generations", &target]);
+    assert!(
+        resumed.contains(&format!("resumed from generation {at}")),
+        "{resumed}"
+    );
+    let fresh = ok(&[
+        "run",
+        &s(file),
+        "--out",
+        &s(fresh),
+        "--generations",
+        &target,
+    ]);
+    Killed { at, resumed, fresh }
+}

@@ -179,13 +179,18 @@ def read_log(folder: PathLike, as_frame: bool = False) -> Any:
     log = os.path.join(folder, "log.jsonl")
     if not os.path.isdir(folder):
         raise RunFolderError(f"{folder}: not a run folder (no such folder)")
+    rows = []
     try:
         with open(log, encoding="utf-8") as f:
-            rows = [json.loads(line) for line in f if line.strip()]
+            for number, line in enumerate(f, 1):
+                if not line.strip():
+                    continue
+                try:
+                    rows.append(json.loads(line))
+                except json.JSONDecodeError as e:
+                    raise RunFolderError(f"{log}: line {number}: not JSON ({e.msg})") from None
     except FileNotFoundError:
         raise RunFolderError(f"{log}: no log: the folder holds no run") from None
-    except json.JSONDecodeError as e:
-        raise RunFolderError(f"{log}: line {e.lineno}: not JSON ({e.msg})") from None
     if as_frame:
         try:
             import pandas as pd
@@ -373,6 +378,31 @@ def _bounds(bounds: Any) -> Tuple[np.ndarray, np.ndarray]:
     return lo, hi
 
 
+def _same_bounds(folder: str, lo: np.ndarray, hi: np.ndarray) -> None:
+    """Records the bounds in ``folder/bounds.json``, or refuses bounds other than those a run
+    there was made with (the run's settings hold only the unit cube when the coordinates' boxes
+    differ)."""
+    path = os.path.join(folder, "bounds.json")
+    mine = [[float(a), float(b)] for a, b in zip(lo, hi)]
+    if os.path.exists(path):
+        try:
+            with open(path, encoding="utf-8") as f:
+                theirs = json.load(f)
+        except (OSError, ValueError) as e:
+            raise RunFolderError(f"{path}: not the run's bounds ({e})") from None
+        if theirs != mine:
+            raise RunFolderError(
+                f"{path}: the run in {folder} was made with the bounds {theirs}, not {mine}; a "
+                "run resumes only with its own arguments"
+            )
+        return
+    os.makedirs(folder, exist_ok=True)
+    tmp = path + ".writing"
+    with open(tmp, "w", encoding="utf-8") as f:
+        json.dump(mine, f)
+    os.replace(tmp, path)
+
+
 def _optimize(
     f: Callable[..., Any],
     bounds: Any,
@@ -448,6 +478,8 @@ def _optimize(
         # onto each coordinate's range (settings such as sigma are then fractions of it).
         scale = None if same else (lo, hi - lo)
         low, high = (float(lo[0]), float(hi[0])) if same else (0.0, 1.0)
+        if folder is not None:
+            _same_bounds(folder, lo, hi)
         r = _animat.optimize(
             _fitness(f, n_out, vectorized, scale),
             low=low,
@@ -694,6 +726,14 @@ def identify(
 
     if out is not None:
         folder = _path(out, "out")
+        # Checked before the data are written: a run's own data are never overwritten.
+        if os.path.exists(os.path.join(folder, "experiment.toml")) or os.path.isdir(
+            os.path.join(folder, "checkpoints")
+        ):
+            raise RunFolderError(
+                f"{folder} already holds a run; continue it with `animat resume {folder}` or "
+                "choose another out"
+            )
         return Identified(go(folder), folder)
     with tempfile.TemporaryDirectory(prefix="animat-identify-") as d:
         return Identified(go(d), None)

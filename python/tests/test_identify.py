@@ -58,3 +58,12 @@ def test_bad_data_and_options(repo):
     m = animat.identify(X, y, epochs=1)
     with pytest.raises(ValueError, match="columns"):
         m.predict(X[:, :3])
+
+
+def test_an_occupied_folder_is_refused_before_its_data_are_touched(repo, tmp_path):
+    X, y = mackey_glass(repo, "train")
+    animat.identify(X, y, epochs=2, out=tmp_path / "run")
+    data = (tmp_path / "run" / "data" / "train.csv").read_bytes()
+    with pytest.raises(animat.RunFolderError, match="already holds a run"):
+        animat.identify(X[:100] * 2.0, y[:100], epochs=2, out=tmp_path / "run")
+    assert (tmp_path / "run" / "data" / "train.csv").read_bytes() == data

@@ -269,3 +269,28 @@ def test_nsga2_finds_a_front_of_a_two_objective_function(tmp_path):
         animat.minimize(zdt1, [(0, 1)] * 6, **{**kw, "reference": [1.1, 1.1, 1.1]})
     with pytest.raises(animat.ConfigError, match="crossover_rate"):
         animat.minimize(zdt1, [(0, 1)] * 6, **{**kw, "crossover_rate": 2.0})
+
+
+def test_a_checkpoint_folder_resumes_only_with_its_own_seed_and_bounds(tmp_path):
+    def f(X):
+        return (X ** 2).sum(axis=1)
+
+    box = [(0.0, 1.0), (0.0, 2.0)]
+    d = tmp_path / "run"
+    animat.minimize(f, box, algorithm="de", generations=5, seed=1, checkpoint_dir=d)
+    with pytest.raises(animat.AnimatError, match="seed 1, not 7"):
+        animat.minimize(f, box, algorithm="de", generations=10, seed=7, checkpoint_dir=d)
+    with pytest.raises(animat.RunFolderError, match="bounds"):
+        animat.minimize(f, [(-10.0, 10.0), (5.0, 9.0)], algorithm="de", generations=10,
+                        seed=1, checkpoint_dir=d)
+    r = animat.minimize(f, box, algorithm="de", generations=10, seed=1, checkpoint_dir=d)
+    assert r.resumed_from == 5 and r.generations == 10
+
+
+def test_a_folder_of_ones_own_keeps_its_files(tmp_path):
+    (tmp_path / ".notes.tmp").write_text("mine")
+    (tmp_path / "log.jsonl.tmp").write_text("mine too")
+    animat.minimize(lambda X: (X ** 2).sum(axis=1), [(-1.0, 1.0)] * 2, algorithm="de",
+                    generations=3, checkpoint_dir=tmp_path)
+    assert (tmp_path / ".notes.tmp").read_text() == "mine"
+    assert (tmp_path / "log.jsonl.tmp").read_text() == "mine too"

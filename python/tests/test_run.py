@@ -106,3 +106,13 @@ def test_a_damaged_checkpoint_is_skipped_and_a_resume_still_equals(onemax, tmp_p
     assert r.digest == animat.run(onemax, out=tmp_path / "b").digest
     with pytest.raises(animat.CheckpointError):
         animat.inspect(newest.with_suffix(".bin.damaged"))
+
+
+def test_a_torn_log_line_is_named_by_its_number(onemax, tmp_path):
+    animat.run(onemax, out=tmp_path / "a")
+    log = tmp_path / "a" / "log.jsonl"
+    lines = log.read_text().splitlines()
+    lines[3] = lines[3][: len(lines[3]) // 2]
+    log.write_text("\n".join(lines) + "\n")
+    with pytest.raises(animat.RunFolderError, match="line 4"):
+        animat.read_log(tmp_path / "a")

@@ -363,8 +363,12 @@ where
         let (state, resumed_from, skipped) = match &opts.dir {
             None => (exec.init(opts.seed, model)?, None, Vec::new()),
             Some(dir) => {
+                // A folder of the caller's own: strays are removed only from a run's folder.
+                let a_run = dir.join("settings.toml").exists();
                 super::run::prepare_folder(dir)?;
-                super::run::remove_strays(dir)?;
+                if a_run {
+                    super::run::remove_strays(dir)?;
+                }
                 let checkpoints = dir.join("checkpoints");
                 exec = exec
                     .checkpoint(Checkpointing {
@@ -373,7 +377,7 @@ where
                         policy: opts.checkpoint.clone(),
                     })
                     .observe(JsonlLog::new(dir.join("log.jsonl")));
-                let found = resume_state::<E>(dir, &checkpoints, model, kind)?;
+                let found = resume_state::<E>(dir, &checkpoints, model, kind, opts.seed)?;
                 checkpoint::write_atomic(&dir.join("settings.toml"), model.as_bytes())?;
                 match found {
                     Some((state, skipped)) => {
@@ -405,13 +409,14 @@ where
 
 /// The state to continue from in the run folder `dir`, none when it has no checkpoint yet;
 /// refused when the checkpoint's model is not `model` (other settings, bounds, algorithm or
-/// direction).
+/// direction) or its seed not `seed`.
 #[allow(clippy::type_complexity)]
 fn resume_state<E: Evolver>(
     dir: &Path,
     checkpoints: &Path,
     model: &str,
     kind: &str,
+    seed: u64,
 ) -> Result<Option<(State<E>, Vec<String>)>> {
     if checkpoint::list(checkpoints)?.is_empty() {
         return Ok(None);
@@ -423,6 +428,13 @@ fn resume_state<E: Evolver>(
             experiment: dir.join("settings.toml"),
             checkpoint: path,
             why: "the run was made with other settings, bounds, algorithm or direction".into(),
+        });
+    }
+    if state.seed != seed {
+        return Err(Error::ModelDiffers {
+            experiment: dir.join("settings.toml"),
+            checkpoint: path,
+            why: format!("the run was made from seed {}, not {seed}", state.seed),
         });
     }
     super::run::set_aside_newer(&path, state.generation, "bin.damaged")?;

@@ -1083,7 +1083,13 @@ impl System for FisTune {
             return Ok(Vec::new());
         };
         let ev = run.evolver;
-        let genes = best.individual.genes();
+        // NSGA-II: the final first front's least-RMSE member, as front.json lists it (the
+        // champion is the front of the largest hypervolume so far, which may be an earlier one).
+        let last = match &state.evolver {
+            TuneState::Front(s) => Some(TuneBest::Front(Front::of(s))),
+            TuneState::One(_) => None,
+        };
+        let genes = last.as_ref().unwrap_or(&best.individual).genes();
         if genes.len() != ev.coder.len() {
             return Err(Error::Other(format!(
                 "{}: the best genome has {} genes, the experiment's encoding {}",

@@ -48,6 +48,15 @@ pub use lang::{
 
 use serde::{Deserialize, Serialize};
 
+/// `:line` of a [`FuzzyError::Parse`], nothing when the whole file is at fault (line 0).
+fn at_line(line: &usize) -> String {
+    if *line == 0 {
+        String::new()
+    } else {
+        format!(":{line}")
+    }
+}
+
 /// fuzzylite's comparison tolerance (`fl::fuzzylite::macheps`): `a == b` when `|a - b| < 1e-6`.
 pub const FUZZYLITE_TOLERANCE: f64 = 1e-6;
 
@@ -56,7 +65,7 @@ pub const FUZZYLITE_TOLERANCE: f64 = 1e-6;
 #[non_exhaustive]
 pub enum FuzzyError {
     /// A file could not be parsed; names the file, the line and the offending text.
-    #[error("{file}:{line}: {message}")]
+    #[error("{file}{}: {message}", at_line(.line))]
     Parse {
         /// The file (or a label for text).
         file: String,

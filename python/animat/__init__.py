@@ -553,7 +553,8 @@ def minimize(
     ``checkpoint_dir`` the run writes a log, checkpoints (every ``checkpoint_every``
     generations, else by its overhead policy) and ``best.json`` there; called again with the
     same arguments after the process was killed, it resumes from the newest checkpoint and
-    returns what the uninterrupted run would have. ``target`` stops the run when the best
+    returns what the uninterrupted run would have (another seed, other settings or other
+    bounds are refused). ``target`` stops the run when the best
     score reaches it. An exception raised by ``f`` reaches the caller unchanged; the
     checkpoints written before it stand.
     """

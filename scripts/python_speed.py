@@ -1,4 +1,4 @@
-"""The Python package's speed against the Python baselines, measured in one session.
+"""The Python package's speed against the Python baselines, measured in one sitting.
 
     python scripts/python_speed.py WORKLOAD [--runs R]
 
@@ -19,7 +19,7 @@ WORKLOAD is one of
 * ``onemax-deap``: DEAP 1.4's OneMax with the same settings (the baselines' loop).
 
 Each prints one JSON line: the workload, the median and every run. Run the workloads one after
-another in one session and compare ratios: the machine is shared and its speed varies.
+another in one sitting and compare ratios: the machine is shared and its speed varies.
 """
 
 import argparse

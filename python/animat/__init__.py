@@ -378,6 +378,26 @@ def _bounds(bounds: Any) -> Tuple[np.ndarray, np.ndarray]:
     return lo, hi
 
 
+# The fields of the documents `minimize` builds that are arguments of the call, not settings.
+_ARGUMENTS = {"problem.bits": "length", "problem.dims": "bounds", "problem.box": "bounds"}
+
+
+def _optimize_call(*args: Any, **kwargs: Any) -> Dict[str, Any]:
+    """``_animat.optimize``, its errors naming the call's arguments (``length``, ``bounds``)
+    where they name a field of the document the package built from them."""
+    try:
+        return _animat.optimize(*args, **kwargs)
+    except ConfigError as e:
+        argument = _ARGUMENTS.get(e.field or "")
+        if argument is None:
+            raise
+        renamed = ConfigError(str(e).replace(f"field `{e.field}`", f"argument `{argument}`"))
+        renamed.file, renamed.field, renamed.line, renamed.value = (
+            e.file, argument, e.line, e.value
+        )
+        raise renamed from None
+
+
 def _same_bounds(folder: str, lo: np.ndarray, hi: np.ndarray) -> None:
     """Records the bounds in ``folder/bounds.json``, or refuses bounds other than those a run
     there was made with (the run's settings hold only the unit cube when the coordinates' boxes
@@ -455,7 +475,7 @@ def _optimize(
             raise ValueError("genome='bits' needs length=L, the number of bits")
         if algorithm != "ga":
             raise ValueError(f"genome='bits' needs algorithm='ga', not {algorithm!r}")
-        r = _animat.optimize(
+        r = _optimize_call(
             _fitness(f, 1, vectorized, None), bits=length, **common  # type: ignore[arg-type]
         )
         best = np.asarray(r["best"], dtype=np.uint8)
@@ -480,7 +500,7 @@ def _optimize(
         low, high = (float(lo[0]), float(hi[0])) if same else (0.0, 1.0)
         if folder is not None:
             _same_bounds(folder, lo, hi)
-        r = _animat.optimize(
+        r = _optimize_call(
             _fitness(f, n_out, vectorized, scale),
             low=low,
             high=high,

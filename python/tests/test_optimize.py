@@ -294,3 +294,15 @@ def test_a_folder_of_ones_own_keeps_its_files(tmp_path):
                     generations=3, checkpoint_dir=tmp_path)
     assert (tmp_path / ".notes.tmp").read_text() == "mine"
     assert (tmp_path / "log.jsonl.tmp").read_text() == "mine too"
+
+
+def test_an_argument_the_package_turned_into_a_field_is_named_as_the_argument():
+    with pytest.raises(animat.ConfigError, match="argument `length` = 1") as e:
+        animat.maximize(lambda X: X.sum(axis=1), genome="bits", length=1, algorithm="ga",
+                        generations=2)
+    assert e.value.field == "length" and e.value.value == "1"
+    # A setting keeps its table's name, as in an experiment file.
+    with pytest.raises(animat.ConfigError, match="de.population") as e:
+        animat.minimize(lambda X: (X ** 2).sum(axis=1), [(-1.0, 1.0)] * 3, algorithm="de",
+                        population=1, generations=2)
+    assert e.value.field == "de.population"

@@ -173,6 +173,62 @@ impl TryFrom<Raw> for MutationSpec {
     }
 }
 
+impl MutationSpec {
+    /// Checks the mutation of the evolver table `table` for individuals of `family`: its type
+    /// fits them and its numbers are in range, refused by field, line and value.
+    pub(crate) fn check(&self, table: &str, family: Family, src: &Src<'_>) -> Result<()> {
+        let probability = "a probability in [0, 1]";
+        let (m_family, m_type) = match *self {
+            MutationSpec::BitFlip { .. } => (Family::Bits, "bit-flip"),
+            MutationSpec::Gaussian { .. } => (Family::Reals, "gaussian"),
+            MutationSpec::Rules { .. } => (Family::Rules, "rules"),
+            MutationSpec::Redraw { .. } => (Family::Alleles, "redraw"),
+        };
+        if m_family != family {
+            let needs = if m_family == Family::Bits {
+                "a bit-string problem"
+            } else {
+                m_family.name()
+            };
+            return Err(src.field(
+                table,
+                "mutation.type",
+                format!("\"{m_type}\""),
+                &format!("this mutation needs {needs}"),
+            ));
+        }
+        match *self {
+            MutationSpec::BitFlip { rate: Some(r) }
+            | MutationSpec::Gaussian { rate: Some(r), .. }
+            | MutationSpec::Redraw { rate: Some(r) }
+                if !(0.0..=1.0).contains(&r) =>
+            {
+                Err(src.field(table, "mutation.rate", r, probability))
+            }
+            MutationSpec::Gaussian { sigma, .. } if !(sigma.is_finite() && sigma >= 0.0) => {
+                Err(src.field(table, "mutation.sigma", sigma, "a finite number >= 0"))
+            }
+            MutationSpec::Rules {
+                field_rate,
+                insert_rate,
+                delete_rate,
+            } => {
+                for (k, v) in [
+                    ("field_rate", field_rate),
+                    ("insert_rate", insert_rate),
+                    ("delete_rate", delete_rate),
+                ] {
+                    if !(0.0..=1.0).contains(&v) {
+                        return Err(src.field(table, &format!("mutation.{k}"), v, probability));
+                    }
+                }
+                Ok(())
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
 /// The `[ga]` table.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -295,54 +351,7 @@ impl GaSpec {
             }
             _ => {}
         }
-        let (m_family, m_type) = match self.mutation {
-            MutationSpec::BitFlip { .. } => (Family::Bits, "bit-flip"),
-            MutationSpec::Gaussian { .. } => (Family::Reals, "gaussian"),
-            MutationSpec::Rules { .. } => (Family::Rules, "rules"),
-            MutationSpec::Redraw { .. } => (Family::Alleles, "redraw"),
-        };
-        if m_family != family {
-            let needs = if m_family == Family::Bits {
-                "a bit-string problem"
-            } else {
-                m_family.name()
-            };
-            return Err(src.field(
-                "ga",
-                "mutation.type",
-                format!("\"{m_type}\""),
-                &format!("this mutation needs {needs}"),
-            ));
-        }
-        match self.mutation {
-            MutationSpec::BitFlip { rate: Some(r) }
-            | MutationSpec::Gaussian { rate: Some(r), .. }
-            | MutationSpec::Redraw { rate: Some(r) }
-                if !(0.0..=1.0).contains(&r) =>
-            {
-                Err(src.field("ga", "mutation.rate", r, probability))
-            }
-            MutationSpec::Gaussian { sigma, .. } if !(sigma.is_finite() && sigma >= 0.0) => {
-                Err(src.field("ga", "mutation.sigma", sigma, "a finite number >= 0"))
-            }
-            MutationSpec::Rules {
-                field_rate,
-                insert_rate,
-                delete_rate,
-            } => {
-                for (k, v) in [
-                    ("field_rate", field_rate),
-                    ("insert_rate", insert_rate),
-                    ("delete_rate", delete_rate),
-                ] {
-                    if !(0.0..=1.0).contains(&v) {
-                        return Err(src.field("ga", &format!("mutation.{k}"), v, probability));
-                    }
-                }
-                Ok(())
-            }
-            _ => Ok(()),
-        }
+        self.mutation.check("ga", family, src)
     }
 }
 

@@ -253,25 +253,10 @@ impl System for MazePittsburghNsga2 {
             2,
             limits::POPULATION as u64,
         )?;
-        let MutationSpec::Rules {
-            field_rate,
-            insert_rate,
-            delete_rate,
-        } = n.mutation
-        else {
-            return Err(src.field(
-                "nsga2",
-                "mutation.type",
-                format!("{:?}", n.mutation),
-                "\"rules\" (the maze evolves rule sets)",
-            ));
-        };
+        n.mutation.check("nsga2", Family::Rules, src)?;
         for (key, p) in [
             ("crossover_rate", n.crossover_rate),
             ("mutation_rate", n.mutation_rate),
-            ("mutation.field_rate", field_rate),
-            ("mutation.insert_rate", insert_rate),
-            ("mutation.delete_rate", delete_rate),
         ] {
             if !(0.0..=1.0).contains(&p) {
                 return Err(src.field("nsga2", key, p, "a probability in [0, 1]"));

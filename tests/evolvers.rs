@@ -181,6 +181,25 @@ fn evolver_tables_are_refused_when_they_clash() {
     );
     let e = r.unwrap_err().to_string();
     assert!(e.contains("[islands]") && e.contains("CMA-ES"), "{e}");
+    // Built in code past the file's check, the run refuses it too.
+    let cmaes = shipped("rastrigin-ipop.toml")
+        .config::<RastriginSystem>()
+        .unwrap()
+        .cmaes
+        .clone();
+    let mut islands = shipped("rastrigin-islands.toml");
+    let c = islands.config_mut::<RastriginSystem>().unwrap();
+    c.ga = None;
+    c.cmaes = cmaes;
+    let t = tempdir();
+    let e = animat::driver::run::start(
+        &islands,
+        t.path(),
+        &animat::driver::run::RunOptions::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("experiment.toml") && e.contains("CMA-ES"), "{e}");
     let (_, r) = load_changed("rastrigin-de.toml", &[("f = 0.5", "f = 3.0")]);
     let e = r.unwrap_err().to_string();
     assert!(e.contains("de.f") && e.contains('3'), "{e}");

@@ -130,6 +130,12 @@ impl<S: System> Chosen for Configured<S> {
                     cannot_run_as_islands(S::KIND, None)
                 ))
             })?;
+            if let Some(why) = S::islands_refused(&self.config) {
+                return Err(Error::Other(format!(
+                    "{}: {why}",
+                    dir.join("experiment.toml").display()
+                )));
+            }
             return super::islands::drive(
                 migration.attach(S::build(&self.config)?),
                 exp,
@@ -476,15 +482,23 @@ pub(crate) fn read_config<S: System>(
     if let Some((field, x)) = animat_arenas::files::non_finite(&top) {
         return Err(src.dotted(&field, x, "must be a finite number"));
     }
+    let islands_at = || {
+        animat_arenas::files::line_of_key(text, "islands")
+            .map_or(String::new(), |l| format!(" (line {l})"))
+    };
     if top.contains_key("islands") && S::migration().is_none() {
-        let line = animat_arenas::files::line_of_key(text, "islands")
-            .map_or(String::new(), |l| format!(" (line {l})"));
         return Err(src.msg(format!(
-            "`[islands]`{line}: {}",
+            "`[islands]`{}: {}",
+            islands_at(),
             cannot_run_as_islands(S::KIND, Some(registry))
         )));
     }
     let mut config: S::Config = toml::from_str(text).map_err(|e| src.toml(e))?;
+    if top.contains_key("islands")
+        && let Some(why) = S::islands_refused(&config)
+    {
+        return Err(src.msg(format!("`[islands]`{}: {why}", islands_at())));
+    }
     // Values first (so an error in the experiment file is reported against it), then the files
     // it names.
     S::check(&config, src)?;

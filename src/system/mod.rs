@@ -117,6 +117,15 @@ pub trait System: Send + Sync + 'static {
     fn migration() -> Option<Migration<Self::Evolver>> {
         None
     }
+
+    /// Why `config` cannot run as islands although the system can ([`System::migration`] is
+    /// set): an evolver table whose evolver keeps no population, say. `None` (the default):
+    /// it can. An experiment with `[islands]` is then refused when it is read, and when it is
+    /// run.
+    fn islands_refused(config: &Self::Config) -> Option<String> {
+        let _ = config;
+        None
+    }
 }
 
 /// One `animat bench` case of a system: what to measure, as data; the driver's bench is the

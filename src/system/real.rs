@@ -348,15 +348,6 @@ impl<'a> Chosen<'a> {
         centre: Vec<f64>,
         src: &Src<'_>,
     ) -> Result<()> {
-        let islands =
-            toml::from_str::<toml::Table>(src.text).is_ok_and(|t| t.contains_key("islands"));
-        if islands {
-            return Err(src.msg(format!(
-                "`[islands]`{}: CMA-ES keeps a distribution, not a population, and cannot run as islands ([ga] and [de] can)",
-                animat_arenas::files::line_of_key(src.text, "islands")
-                    .map_or(String::new(), |l| format!(" (line {l})"))
-            )));
-        }
         if let Some(Mean::Each(v)) = &cm.mean
             && v.len() != dims
         {
@@ -557,7 +548,7 @@ impl<A: Arena<[f64]>> Evolver for FunctionEvolver<A> {
 
 /// Islands of the GA or of DE exchange individuals; CMA-ES keeps a distribution, not a
 /// population, so it neither sends nor takes migrants (an experiment with `[islands]` and
-/// `[cmaes]` is refused when it is checked).
+/// `[cmaes]` is refused when it is read or run: [`System::islands_refused`]).
 impl<A: Arena<[f64]>> Migrate for FunctionEvolver<A> {
     fn population(&self) -> usize {
         match self {
@@ -646,6 +637,14 @@ impl<F: Function> System for Minimise<F> {
 
     fn migration() -> Option<Migration<Self::Evolver>> {
         Some(Migration::of())
+    }
+
+    fn islands_refused(c: &FunctionConfig) -> Option<String> {
+        c.cmaes.is_some().then(|| {
+            "CMA-ES keeps a distribution, not a population, and cannot run as islands ([ga] \
+             and [de] can)"
+                .to_string()
+        })
     }
 
     fn cost(c: &FunctionConfig) -> Result<Cost> {
